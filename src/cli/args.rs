@@ -1,0 +1,92 @@
+//! Arguments shared by every command that reads a volume.
+
+use crate::formats::{options, AtlasLayout, LoadOptions, RawLayout};
+use crate::volume::{SampleType, Volume};
+use anyhow::{anyhow, Result};
+use clap::Args;
+use std::path::PathBuf;
+
+/// A volume to read, with the flags raw files and atlases need.
+#[derive(Args, Debug, Clone)]
+pub struct InputArgs {
+    /// The volume: a file, or a folder of slices.
+    pub file: PathBuf,
+    /// Raw: dimensions, e.g. 64x64x64.
+    #[arg(long)]
+    pub dims: Option<String>,
+    /// Raw: sample type (u8, i8, u16, i16, f16, f32; uint8, float32... too).
+    #[arg(long = "type")]
+    pub sample_type: Option<String>,
+    /// Raw: interleaved channels per voxel.
+    #[arg(long, default_value_t = 1)]
+    pub channels: u8,
+    /// Raw: byte order (little or big).
+    #[arg(long, default_value = "little")]
+    pub endian: String,
+    /// Refuse volumes larger than this (bytes, or with K/M/G/T). Default: half of RAM.
+    #[arg(long)]
+    pub max_memory: Option<String>,
+    /// 4D files: which volume of the series to load (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub frame: usize,
+    /// Read a PNG/EXR as a slice atlas of ROWSxCOLS tiles.
+    #[arg(long)]
+    pub atlas: Option<String>,
+    /// Atlas: number of slices (default rows·cols).
+    #[arg(long)]
+    pub slices: Option<u32>,
+    /// Atlas: tiles run down columns first.
+    #[arg(long)]
+    pub column_major: bool,
+}
+
+impl InputArgs {
+    /// Loader options from the flags.
+    pub fn load_options(&self) -> Result<LoadOptions> {
+        let mut o = LoadOptions::default();
+        if let Some(m) = &self.max_memory {
+            o.max_bytes =
+                options::parse_size(m).ok_or_else(|| anyhow!("--max-memory {m}: not a size"))?;
+        }
+        o.frame = self.frame;
+        if self.dims.is_some() || self.sample_type.is_some() {
+            let dims = self
+                .dims
+                .as_deref()
+                .ok_or_else(|| anyhow!("--type needs --dims too"))?;
+            let dims = options::parse_dims(dims)
+                .ok_or_else(|| anyhow!("--dims {dims}: expected WxHxD"))?;
+            let t = self.sample_type.as_deref().unwrap_or("u8");
+            let sample_type = SampleType::parse(t)
+                .ok_or_else(|| anyhow!("--type {t}: expected u8, i8, u16, i16, f16 or f32"))?;
+            let big_endian = match self.endian.to_ascii_lowercase().as_str() {
+                "little" | "le" => false,
+                "big" | "be" => true,
+                e => return Err(anyhow!("--endian {e}: expected little or big")),
+            };
+            o.raw = Some(RawLayout {
+                dims,
+                sample_type,
+                channels: self.channels,
+                big_endian,
+            });
+        }
+        if let Some(a) = &self.atlas {
+            let d =
+                options::parse_dims(a).ok_or_else(|| anyhow!("--atlas {a}: expected ROWSxCOLS"))?;
+            o.atlas = Some(AtlasLayout {
+                rows: d.w,
+                cols: d.h,
+                slices: self.slices,
+                column_major: self.column_major,
+            });
+        }
+        Ok(o)
+    }
+
+    /// Load the volume (errors name the file).
+    pub fn load(&self) -> Result<Volume> {
+        let o = self.load_options()?;
+        Ok(crate::formats::load(&self.file, &o)?)
+    }
+}

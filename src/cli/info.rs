@@ -1,0 +1,149 @@
+//! `volscope info`: what a volume is, in words or as stable JSON.
+
+use super::InputArgs;
+use crate::formats::human_bytes;
+use crate::volume::Volume;
+use anyhow::Result;
+use clap::Args;
+use serde_json::json;
+
+/// Arguments of `volscope info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Print JSON with the stable field names documented in the README.
+    #[arg(long)]
+    json: bool,
+    /// Print how long the load and the statistics took.
+    #[arg(long)]
+    timing: bool,
+}
+
+/// Run `info`.
+pub fn run(a: InfoArgs) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let v = a.input.load()?;
+    let load_secs = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    v.stats();
+    let stats_secs = t1.elapsed().as_secs_f64();
+    if a.json {
+        let mut j = to_json(&v);
+        if a.timing {
+            j["timing"] = json!({"load_secs": load_secs, "stats_secs": stats_secs,
+                "load_gb_per_sec": v.bytes_in_memory() as f64 / load_secs / 1e9});
+        }
+        println!("{}", serde_json::to_string_pretty(&j)?);
+    } else {
+        print!("{}", describe(&v));
+        if a.timing {
+            println!(
+                "load:      {:.3} ms ({:.2} GB/s)\nstats:     {:.3} ms",
+                load_secs * 1e3,
+                v.bytes_in_memory() as f64 / load_secs / 1e9,
+                stats_secs * 1e3
+            );
+        }
+    }
+    Ok(())
+}
+
+fn finite(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// The `--json` document. Field names are stable (see README).
+pub fn to_json(v: &Volume) -> serde_json::Value {
+    let d = v.dims();
+    json!({
+        "format": v.format,
+        "dims": [d.w, d.h, d.d],
+        "channels": v.channels,
+        "sample_type": v.sample_type().name(),
+        "normalized": v.normalized,
+        "srgb": v.srgb,
+        "semantics": v.semantics,
+        "compressed": v.compressed.as_ref().map(|c| c.format.name()),
+        "spacing": v.grid.spacing,
+        "origin": v.grid.origin,
+        "mip_levels": v.mip_levels(),
+        "bytes": v.bytes_in_memory(),
+        "channels_stats": v.stats().iter().map(|s| json!({
+            "min": finite(s.min), "max": finite(s.max), "mean": finite(s.mean),
+            "nan": s.nan, "inf": s.inf,
+        })).collect::<Vec<_>>(),
+        "metadata": v.metadata.iter().map(|(k, val)| (k.clone(), json!(val))).collect::<serde_json::Map<_, _>>(),
+        "warnings": v.warnings,
+    })
+}
+
+/// The human-readable description.
+pub fn describe(v: &Volume) -> String {
+    use std::fmt::Write;
+    let d = v.dims();
+    let mut s = String::new();
+    let ty = format!(
+        "{}{}{}",
+        v.sample_type(),
+        match (v.sample_type().is_float(), v.normalized) {
+            (true, _) => "",
+            (false, true) =>
+                if matches!(
+                    v.sample_type(),
+                    crate::volume::SampleType::I8 | crate::volume::SampleType::I16
+                ) {
+                    " snorm"
+                } else {
+                    " unorm"
+                },
+            (false, false) => " integer",
+        },
+        if v.srgb { " sRGB" } else { "" }
+    );
+    let _ = writeln!(s, "format:    {}", v.format);
+    if let Some(c) = &v.compressed {
+        let _ = writeln!(
+            s,
+            "blocks:    {} (kept for GPU upload; decoded to {ty})",
+            c.format.name()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "dims:      {d} ({} voxels)",
+        d.voxel_count().unwrap_or(0)
+    );
+    let _ = writeln!(s, "channels:  {} ({:?})", v.channels, v.semantics);
+    let _ = writeln!(s, "type:      {ty}");
+    let sp = v.grid.spacing;
+    let o = v.grid.origin;
+    let _ = writeln!(s, "spacing:   {} x {} x {}", sp[0], sp[1], sp[2]);
+    let _ = writeln!(s, "origin:    {}, {}, {}", o[0], o[1], o[2]);
+    let _ = writeln!(s, "mips:      {}", v.mip_levels());
+    let _ = writeln!(
+        s,
+        "memory:    {} ({} bytes)",
+        human_bytes(v.bytes_in_memory()),
+        v.bytes_in_memory()
+    );
+    for (k, val) in &v.metadata {
+        let _ = writeln!(s, "{k:<10} {val}", k = format!("{k}:"));
+    }
+    const NAMES: [&str; 4] = ["R", "G", "B", "A"];
+    for (c, st) in v.stats().iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "channel {}: min {:.6} max {:.6} mean {:.6} nan {} inf {}",
+            NAMES[c], st.min, st.max, st.mean, st.nan, st.inf
+        );
+    }
+    for w in &v.warnings {
+        let _ = writeln!(s, "warning:   {w}");
+    }
+    s
+}

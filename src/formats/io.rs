@@ -1,0 +1,142 @@
+//! Reading helpers shared by the loaders: bounded reads, memory mapping and
+//! decompression with an output cap (the defence against bombs).
+
+use super::{FormatError, Result};
+use std::io::Read;
+use std::path::Path;
+
+/// The first `n` bytes of a file (fewer if it is shorter).
+pub fn read_head(path: &Path, n: usize) -> Result<Vec<u8>> {
+    let f = std::fs::File::open(path)?;
+    let mut buf = Vec::with_capacity(n);
+    f.take(n as u64).read_to_end(&mut buf)?;
+    Ok(buf)
+}
+
+/// A read-only view of a whole file. Memory mapping gives page-cache speed
+/// for large raw, NRRD and DDS payloads; small files are read.
+pub enum FileBytes {
+    /// Mapped file.
+    Mapped(memmap2::Mmap),
+    /// Read into memory.
+    Owned(Vec<u8>),
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Mapped(m) => m,
+            FileBytes::Owned(v) => v,
+        }
+    }
+}
+
+/// Map a file (or read it, when it is small or cannot be mapped).
+pub fn map_file(path: &Path) -> Result<FileBytes> {
+    let f = std::fs::File::open(path)?;
+    let len = f.metadata()?.len();
+    if len >= 1 << 20 {
+        // SAFETY: the map is read-only, and every read of it is bounds-checked
+        // slice access. A file truncated by another process while mapped can
+        // still raise SIGBUS; loaders copy out of the map promptly.
+        if let Ok(m) = unsafe { memmap2::Mmap::map(&f) } {
+            return Ok(FileBytes::Mapped(m));
+        }
+    }
+    let mut v = Vec::with_capacity(len.min(1 << 30) as usize);
+    let mut f = f;
+    f.read_to_end(&mut v)?;
+    Ok(FileBytes::Owned(v))
+}
+
+/// Compression of a payload.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Codec {
+    /// gzip (RFC 1952).
+    Gzip,
+    /// zlib (RFC 1950).
+    Zlib,
+    /// Zstandard.
+    Zstd,
+}
+
+/// Decompress `data`, refusing to produce more than `cap` bytes. When
+/// `expected` is given the output must be exactly that long.
+pub fn decompress(codec: Codec, data: &[u8], cap: u64, expected: Option<u64>) -> Result<Vec<u8>> {
+    let limit = expected.map_or(cap, |e| e.min(cap));
+    let reader: Box<dyn Read + '_> = match codec {
+        Codec::Gzip => Box::new(flate2::read::MultiGzDecoder::new(data)),
+        Codec::Zlib => Box::new(flate2::read::ZlibDecoder::new(data)),
+        Codec::Zstd => Box::new(
+            ruzstd::decoding::StreamingDecoder::new(data)
+                .map_err(|e| FormatError::invalid(format!("zstd stream: {e}")))?,
+        ),
+    };
+    let mut out = Vec::with_capacity(limit.min(1 << 28) as usize);
+    // Read one byte past the limit to tell "exactly full" from "bomb".
+    let n = reader.take(limit + 1).read_to_end(&mut out).map_err(|e| {
+        FormatError::invalid(format!("{codec:?} data is corrupt or truncated: {e}"))
+    })?;
+    if n as u64 > limit {
+        return Err(match expected {
+            Some(e) if e <= cap => FormatError::invalid(format!(
+                "{codec:?} data decompresses to more than the {e} bytes the header says"
+            )),
+            _ => FormatError::TooLarge {
+                what: format!("{codec:?} data"),
+                needed: n as u64,
+                cap,
+            },
+        });
+    }
+    if let Some(e) = expected {
+        if (n as u64) < e {
+            return Err(FormatError::Truncated {
+                what: format!("decompressed {codec:?} data"),
+                expected: e,
+                actual: n as u64,
+            });
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn gz(data: &[u8]) -> Vec<u8> {
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(data).unwrap();
+        e.finish().unwrap()
+    }
+
+    #[test]
+    fn bomb_is_capped() {
+        let z = gz(&vec![0u8; 10 << 20]);
+        assert!(z.len() < 100_000);
+        let e = decompress(Codec::Gzip, &z, 1 << 20, None).unwrap_err();
+        assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+    }
+
+    #[test]
+    fn truncated_stream_is_an_error() {
+        let z = gz(&(0..100_000u32)
+            .map(|i| (i * 7 % 251) as u8)
+            .collect::<Vec<_>>());
+        let cut = &z[..z.len() / 2];
+        assert!(decompress(Codec::Gzip, cut, 1 << 30, Some(100_000)).is_err());
+    }
+
+    #[test]
+    fn exact_length_passes() {
+        let z = gz(&[1, 2, 3]);
+        assert_eq!(
+            decompress(Codec::Gzip, &z, 3, Some(3)).unwrap(),
+            vec![1, 2, 3]
+        );
+        assert!(decompress(Codec::Gzip, &z, 100, Some(2)).is_err());
+    }
+}

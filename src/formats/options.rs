@@ -1,0 +1,115 @@
+//! Options every loader honours: the memory cap, raw layout flags, the frame
+//! of a 4D file, and the slice-atlas layout.
+
+use crate::volume::{Dims, SampleType};
+
+/// Layout of a headerless raw file (from flags or from its name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RawLayout {
+    /// Voxel dimensions.
+    pub dims: Dims,
+    /// Sample type.
+    pub sample_type: SampleType,
+    /// Interleaved channels.
+    pub channels: u8,
+    /// Big-endian samples.
+    pub big_endian: bool,
+}
+
+/// Layout of a 2D slice atlas (flipbook): `rows × cols` tiles, slices taken
+/// row by row from the top left unless `column_major`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AtlasLayout {
+    /// Tile rows.
+    pub rows: u32,
+    /// Tile columns.
+    pub cols: u32,
+    /// Slices used (≤ rows·cols; the rest of the tiles are padding).
+    pub slices: Option<u32>,
+    /// Tiles run down columns first.
+    pub column_major: bool,
+}
+
+/// Options for [`super::load`].
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// Largest decoded volume accepted, in bytes.
+    pub max_bytes: u64,
+    /// Layout for raw files; without it the file name must carry one.
+    pub raw: Option<RawLayout>,
+    /// Which volume of a 4D file (time series) to take.
+    pub frame: usize,
+    /// Treat a PNG/EXR as a slice atlas with this layout.
+    pub atlas: Option<AtlasLayout>,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            max_bytes: default_memory_cap(),
+            raw: None,
+            frame: 0,
+            atlas: None,
+        }
+    }
+}
+
+impl LoadOptions {
+    /// Fail with [`super::FormatError::TooLarge`] when `bytes` is over the cap.
+    pub fn check_size(
+        &self,
+        what: impl FnOnce() -> String,
+        bytes: Option<u64>,
+    ) -> super::Result<u64> {
+        match bytes {
+            Some(b) if b <= self.max_bytes => Ok(b),
+            Some(b) => Err(super::FormatError::TooLarge {
+                what: what(),
+                needed: b,
+                cap: self.max_bytes,
+            }),
+            None => Err(super::FormatError::Invalid(format!(
+                "{}: byte count overflows 64 bits",
+                what()
+            ))),
+        }
+    }
+}
+
+/// Half of physical memory (from /proc/meminfo), or 4 GiB where unknown.
+pub fn default_memory_cap() -> u64 {
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("MemTotal:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    total.map_or(4 << 30, |t| t / 2)
+}
+
+/// Parse a size such as `8G`, `512M`, `1024` (bytes).
+pub fn parse_size(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, mul) = match s.chars().last()?.to_ascii_uppercase() {
+        'K' => (&s[..s.len() - 1], 1u64 << 10),
+        'M' => (&s[..s.len() - 1], 1 << 20),
+        'G' => (&s[..s.len() - 1], 1 << 30),
+        'T' => (&s[..s.len() - 1], 1 << 40),
+        _ => (s, 1),
+    };
+    num.trim().parse::<u64>().ok()?.checked_mul(mul)
+}
+
+/// Parse `64x64x32` (also with `X` or `,`).
+pub fn parse_dims(s: &str) -> Option<Dims> {
+    let v: Vec<u32> = s
+        .split(['x', 'X', ','])
+        .map(|p| p.trim().parse().ok())
+        .collect::<Option<_>>()?;
+    match v[..] {
+        [w, h, d] => Some(Dims::new(w, h, d)),
+        [w, h] => Some(Dims::new(w, h, 1)),
+        _ => None,
+    }
+}

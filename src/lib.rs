@@ -1,0 +1,21 @@
+//! volscope: an inspector and debugger for baked 3D textures and scientific
+//! volumes.
+//!
+//! How data flows:
+//!
+//! ```text
+//! file ──formats::load──▶ volume::Volume ──▶ analysis (checks, diffs)
+//!                             │
+//!                             ├──▶ cli (info, convert, ...)
+//!                             └──▶ formats::save ──▶ file
+//! bake ──▶ volume::Volume (the chapter's procedural volumes)
+//! ```
+//!
+//! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
+//!   mips, semantics, stats). No GPU, no UI, no file formats.
+//! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`cli`]: the command-line edge; it alone uses `anyhow`.
+
+pub mod cli;
+pub mod formats;
+pub mod volume;

@@ -1,0 +1,318 @@
+//! Typed sample storage. Each variant owns a properly aligned Vec, so the GPU
+//! upload and the writers can view it as bytes without copying.
+
+use half::f16;
+use serde::{Deserialize, Serialize};
+
+/// The scalar type of one stored sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SampleType {
+    /// Unsigned 8-bit (unorm when normalized).
+    U8,
+    /// Signed 8-bit (snorm when normalized).
+    I8,
+    /// Unsigned 16-bit.
+    U16,
+    /// Signed 16-bit.
+    I16,
+    /// IEEE half float.
+    F16,
+    /// IEEE single float.
+    F32,
+}
+
+impl SampleType {
+    /// Bytes per sample.
+    pub const fn size(self) -> usize {
+        match self {
+            Self::U8 | Self::I8 => 1,
+            Self::U16 | Self::I16 | Self::F16 => 2,
+            Self::F32 => 4,
+        }
+    }
+
+    /// True for f16 and f32.
+    pub const fn is_float(self) -> bool {
+        matches!(self, Self::F16 | Self::F32)
+    }
+
+    /// The lowercase name used by the CLI and `info --json`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::U8 => "u8",
+            Self::I8 => "i8",
+            Self::U16 => "u16",
+            Self::I16 => "i16",
+            Self::F16 => "f16",
+            Self::F32 => "f32",
+        }
+    }
+
+    /// Parse a CLI or file-name type: `u8`/`uint8`, `i16`/`int16`, `f32`/`float32`/`float`...
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "u8" | "uint8" | "uchar" | "ubyte" => Self::U8,
+            "i8" | "int8" | "char" | "byte" => Self::I8,
+            "u16" | "uint16" | "ushort" => Self::U16,
+            "i16" | "int16" | "short" => Self::I16,
+            "f16" | "float16" | "half" => Self::F16,
+            "f32" | "float32" | "float" => Self::F32,
+            _ => return None,
+        })
+    }
+}
+
+impl std::fmt::Display for SampleType {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Interleaved samples of one mip level.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Samples {
+    /// u8 samples.
+    U8(Vec<u8>),
+    /// i8 samples.
+    I8(Vec<i8>),
+    /// u16 samples.
+    U16(Vec<u16>),
+    /// i16 samples.
+    I16(Vec<i16>),
+    /// f16 samples.
+    F16(Vec<f16>),
+    /// f32 samples.
+    F32(Vec<f32>),
+}
+
+macro_rules! each {
+    ($s:expr, $v:ident => $e:expr) => {
+        match $s {
+            Samples::U8($v) => $e,
+            Samples::I8($v) => $e,
+            Samples::U16($v) => $e,
+            Samples::I16($v) => $e,
+            Samples::F16($v) => $e,
+            Samples::F32($v) => $e,
+        }
+    };
+}
+
+impl Samples {
+    /// A zero-filled buffer of `len` samples.
+    pub fn zeros(ty: SampleType, len: usize) -> Self {
+        match ty {
+            SampleType::U8 => Self::U8(vec![0; len]),
+            SampleType::I8 => Self::I8(vec![0; len]),
+            SampleType::U16 => Self::U16(vec![0; len]),
+            SampleType::I16 => Self::I16(vec![0; len]),
+            SampleType::F16 => Self::F16(vec![f16::ZERO; len]),
+            SampleType::F32 => Self::F32(vec![0.0; len]),
+        }
+    }
+
+    /// Decode little- or big-endian bytes into samples. `bytes` must hold a
+    /// whole number of samples; the caller checked the length against dims.
+    pub fn from_bytes(ty: SampleType, bytes: &[u8], big_endian: bool) -> Self {
+        fn conv<T: bytemuck::Pod, const N: usize>(
+            b: &[u8],
+            be: bool,
+            f: impl Fn([u8; N]) -> T,
+            g: impl Fn([u8; N]) -> T,
+        ) -> Vec<T> {
+            b.chunks_exact(N)
+                .map(|c| {
+                    let a: [u8; N] = c.try_into().expect("chunks_exact");
+                    if be {
+                        g(a)
+                    } else {
+                        f(a)
+                    }
+                })
+                .collect()
+        }
+        match ty {
+            SampleType::U8 => Self::U8(bytes.to_vec()),
+            SampleType::I8 => Self::I8(bytes.iter().map(|&b| b as i8).collect()),
+            SampleType::U16 => Self::U16(conv(
+                bytes,
+                big_endian,
+                u16::from_le_bytes,
+                u16::from_be_bytes,
+            )),
+            SampleType::I16 => Self::I16(conv(
+                bytes,
+                big_endian,
+                i16::from_le_bytes,
+                i16::from_be_bytes,
+            )),
+            SampleType::F16 => Self::F16(conv(
+                bytes,
+                big_endian,
+                |a| f16::from_bits(u16::from_le_bytes(a)),
+                |a| f16::from_bits(u16::from_be_bytes(a)),
+            )),
+            SampleType::F32 => Self::F32(conv(
+                bytes,
+                big_endian,
+                f32::from_le_bytes,
+                f32::from_be_bytes,
+            )),
+        }
+    }
+
+    /// The sample type held.
+    pub fn sample_type(&self) -> SampleType {
+        match self {
+            Self::U8(_) => SampleType::U8,
+            Self::I8(_) => SampleType::I8,
+            Self::U16(_) => SampleType::U16,
+            Self::I16(_) => SampleType::I16,
+            Self::F16(_) => SampleType::F16,
+            Self::F32(_) => SampleType::F32,
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        each!(self, v => v.len())
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Bytes held.
+    pub fn byte_len(&self) -> usize {
+        self.len() * self.sample_type().size()
+    }
+
+    /// The samples as little-endian bytes (the in-memory layout on every
+    /// platform volscope targets), for upload and writing.
+    pub fn as_bytes(&self) -> &[u8] {
+        each!(self, v => bytemuck::cast_slice(v.as_slice()))
+    }
+
+    /// Sample `i` as the shader would see it: normalized integers map to
+    /// [0,1] (unsigned) or [-1,1] (signed, clamping -128 and -32768 to -1 as
+    /// Direct3D and Vulkan do); otherwise the stored value.
+    #[inline]
+    pub fn get(&self, i: usize, normalized: bool) -> f32 {
+        match self {
+            Self::U8(v) => {
+                let x = v[i] as f32;
+                if normalized {
+                    x / 255.0
+                } else {
+                    x
+                }
+            }
+            Self::I8(v) => {
+                let x = v[i] as f32;
+                if normalized {
+                    (x / 127.0).max(-1.0)
+                } else {
+                    x
+                }
+            }
+            Self::U16(v) => {
+                let x = v[i] as f32;
+                if normalized {
+                    x / 65535.0
+                } else {
+                    x
+                }
+            }
+            Self::I16(v) => {
+                let x = v[i] as f32;
+                if normalized {
+                    (x / 32767.0).max(-1.0)
+                } else {
+                    x
+                }
+            }
+            Self::F16(v) => v[i].to_f32(),
+            Self::F32(v) => v[i],
+        }
+    }
+
+    /// All samples as f32 (see [`Samples::get`]).
+    pub fn to_f32(&self, normalized: bool) -> Vec<f32> {
+        (0..self.len()).map(|i| self.get(i, normalized)).collect()
+    }
+
+    /// Convert to another sample type. Normalized integers are rescaled and
+    /// rounded to nearest; floats going to normalized integers are clamped.
+    pub fn convert(&self, to: SampleType, normalized: bool) -> Samples {
+        if to == self.sample_type() {
+            return self.clone();
+        }
+        let n = self.len();
+        let f = |i: usize| self.get(i, normalized);
+        let q = |x: f32, scale: f32, lo: f32, hi: f32| {
+            let y = if normalized { x * scale } else { x };
+            y.round().clamp(lo, hi)
+        };
+        match to {
+            SampleType::U8 => {
+                Samples::U8((0..n).map(|i| q(f(i), 255.0, 0.0, 255.0) as u8).collect())
+            }
+            SampleType::I8 => Samples::I8(
+                (0..n)
+                    .map(|i| q(f(i), 127.0, -127.0, 127.0) as i8)
+                    .collect(),
+            ),
+            SampleType::U16 => Samples::U16(
+                (0..n)
+                    .map(|i| q(f(i), 65535.0, 0.0, 65535.0) as u16)
+                    .collect(),
+            ),
+            SampleType::I16 => Samples::I16(
+                (0..n)
+                    .map(|i| q(f(i), 32767.0, -32768.0, 32767.0) as i16)
+                    .collect(),
+            ),
+            SampleType::F16 => Samples::F16((0..n).map(|i| f16::from_f32(f(i))).collect()),
+            SampleType::F32 => Samples::F32((0..n).map(f).collect()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_round_trip_both_endians() {
+        let le = [0x01u8, 0x02, 0x03, 0x04];
+        let s = Samples::from_bytes(SampleType::U16, &le, false);
+        assert_eq!(s, Samples::U16(vec![0x0201, 0x0403]));
+        assert_eq!(s.as_bytes(), &le);
+        let b = Samples::from_bytes(SampleType::U16, &le, true);
+        assert_eq!(b, Samples::U16(vec![0x0102, 0x0304]));
+        let f = Samples::from_bytes(SampleType::F32, &1.5f32.to_be_bytes(), true);
+        assert_eq!(f, Samples::F32(vec![1.5]));
+    }
+
+    #[test]
+    fn normalized_reads() {
+        let s = Samples::I8(vec![-128, -127, 0, 127]);
+        assert_eq!(s.to_f32(true), vec![-1.0, -1.0, 0.0, 1.0]);
+        assert_eq!(s.to_f32(false), vec![-128.0, -127.0, 0.0, 127.0]);
+        let u = Samples::U8(vec![0, 255]);
+        assert_eq!(
+            u.convert(SampleType::U16, true),
+            Samples::U16(vec![0, 65535])
+        );
+    }
+
+    #[test]
+    fn parse_names() {
+        assert_eq!(SampleType::parse("uint8"), Some(SampleType::U8));
+        assert_eq!(SampleType::parse("float32"), Some(SampleType::F32));
+        assert_eq!(SampleType::parse("int16"), Some(SampleType::I16));
+        assert_eq!(SampleType::parse("complex"), None);
+    }
+}
