@@ -35,7 +35,16 @@ impl std::ops::Deref for FileBytes {
 /// Map a file (or read it, when it is small or cannot be mapped).
 pub fn map_file(path: &Path) -> Result<FileBytes> {
     let f = std::fs::File::open(path)?;
-    let len = f.metadata()?.len();
+    let meta = f.metadata()?;
+    if !meta.is_file() {
+        // A header may name /dev/zero or a FIFO as its data file: reading
+        // that would never end.
+        return Err(FormatError::invalid(format!(
+            "{} is not a regular file",
+            path.display()
+        )));
+    }
+    let len = meta.len();
     if len >= 1 << 20 {
         // SAFETY: the map is read-only, and every read of it is bounds-checked
         // slice access. A file truncated by another process while mapped can
@@ -128,6 +137,12 @@ mod tests {
             .collect::<Vec<_>>());
         let cut = &z[..z.len() / 2];
         assert!(decompress(Codec::Gzip, cut, 1 << 30, Some(100_000)).is_err());
+    }
+
+    #[test]
+    fn devices_are_not_read() {
+        let e = map_file(Path::new("/dev/zero")).err().expect("refused");
+        assert!(e.to_string().contains("not a regular file"), "{e}");
     }
 
     #[test]
