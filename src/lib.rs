@@ -16,6 +16,7 @@
 //! - [`formats`]: one module per file format and the registry that picks one.
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
+pub mod analysis;
 pub mod cli;
 pub mod formats;
 pub mod volume;

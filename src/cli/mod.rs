@@ -2,7 +2,9 @@
 //! here and are printed once, as one line naming the file and the problem.
 
 mod args;
+mod check;
 mod convert;
+mod diff;
 mod info;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +26,10 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a volume to another format.
     Convert(convert::ConvertArgs),
+    /// Check a baked volume for common mistakes and advise on storage.
+    Check(check::CheckArgs),
+    /// Compare two volumes voxel by voxel.
+    Diff(diff::DiffArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -31,11 +37,13 @@ pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Info(a) => info::run(a),
-        Command::Convert(a) => convert::run(a),
+        Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Convert(a) => convert::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Check(a) => check::run(a),
+        Command::Diff(a) => diff::run(a).map(|()| ExitCode::SUCCESS),
     };
     match r {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("volscope: {e:#}");
             ExitCode::FAILURE

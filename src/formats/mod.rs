@@ -19,7 +19,7 @@ pub mod nrrd;
 pub mod options;
 pub mod raw;
 pub mod stack;
-mod writers;
+pub mod writers;
 
 pub use error::{human_bytes, FileError, FormatError, Result};
 pub use options::{AtlasLayout, LoadOptions, RawLayout};

@@ -1,0 +1,103 @@
+//! Correctness checks for baked volumes, the storage advisor and diffs.
+//!
+//! Every check is a pure function over a [`Volume`] that returns
+//! [`Finding`]s, each with a measured value, the threshold it was held to,
+//! the worst voxel, and a sentence a user can act on. No GPU, no UI.
+
+mod basics;
+mod diff;
+mod falloff;
+mod field;
+mod finding;
+mod layout;
+mod noise;
+mod storage;
+mod symmetry;
+mod tiling;
+mod vectors;
+
+pub use diff::{diff, ChannelDiff, DiffReport};
+pub use field::Field;
+pub use finding::{Finding, Report, Severity};
+pub use storage::{StorageAdvice, StorageOption};
+
+use crate::volume::{ChannelSemantics, Volume};
+use serde::{Deserialize, Serialize};
+
+/// What the user says the volume should be; it selects the checks that only
+/// make sense for that kind of data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Expect {
+    /// Light vectors (bx2 or snorm) in RGB, maybe attenuation in A.
+    Vector,
+    /// A distance or attenuation falloff.
+    Attenuation,
+    /// Procedural noise or turbulence.
+    Noise,
+    /// A lookup table of three variables.
+    Lut,
+    /// Generic scalar data.
+    Scalar,
+}
+
+impl Expect {
+    /// Parse the CLI name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "vector" => Self::Vector,
+            "attenuation" => Self::Attenuation,
+            "noise" => Self::Noise,
+            "lut" => Self::Lut,
+            "scalar" => Self::Scalar,
+            _ => return None,
+        })
+    }
+
+    /// The guess when the user says nothing: vectors when the semantics say
+    /// so, otherwise generic scalar data.
+    pub fn infer(v: &Volume) -> Self {
+        match v.semantics {
+            ChannelSemantics::Bx2Vector | ChannelSemantics::SnormVector => Self::Vector,
+            _ => Self::Scalar,
+        }
+    }
+}
+
+/// Options of [`check`].
+#[derive(Debug, Clone)]
+pub struct CheckOptions {
+    /// The kind of data, or None to infer it.
+    pub expect: Option<Expect>,
+    /// Largest error the storage advisor may accept, in value units
+    /// (default 1/255: one 8-bit step).
+    pub tolerance: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            expect: None,
+            tolerance: 1.0 / 255.0,
+        }
+    }
+}
+
+/// Run every check that applies and the storage advisor.
+pub fn check(v: &Volume, o: &CheckOptions) -> Report {
+    let expect = o.expect.unwrap_or_else(|| Expect::infer(v));
+    let mut f = Vec::new();
+    f.extend(basics::check(v));
+    f.extend(layout::check(v, expect));
+    let sym = symmetry::measure(v);
+    f.extend(symmetry::findings(v, &sym, expect));
+    f.extend(tiling::check(v, expect));
+    match expect {
+        Expect::Vector => f.extend(vectors::check(v)),
+        Expect::Attenuation => f.extend(falloff::check(v)),
+        Expect::Noise => f.extend(noise::check(v)),
+        Expect::Lut | Expect::Scalar => {}
+    }
+    let storage = storage::advise(v, o.tolerance, &sym);
+    Report::new(v, expect, f, storage)
+}
