@@ -1,0 +1,463 @@
+use super::*;
+use std::path::PathBuf;
+
+/// Says whether an error is the one a hostile case expects.
+type Check = fn(&FormatError) -> bool;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data")).join(name)
+}
+
+/// The fixtures' pattern: i + 10j + 100k.
+fn pattern(i: u32, j: u32, k: u32) -> f32 {
+    (i + 10 * j + 100 * k) as f32
+}
+
+fn check_pattern(v: &Volume, offset: f32) {
+    assert_eq!(v.dims(), Dims::new(5, 4, 3));
+    for k in 0..3 {
+        for j in 0..4 {
+            for i in 0..5 {
+                for c in 0..v.channels {
+                    let want = pattern(i, j, k) + offset + c as f32;
+                    let got = v.data().get(v.index(i, j, k, c), false);
+                    assert_eq!(got, want, "voxel ({i},{j},{k}) channel {c}");
+                }
+            }
+        }
+    }
+}
+
+fn load(p: &Path) -> Result<Volume> {
+    NrrdLoader.load(p, &LoadOptions::default())
+}
+
+fn write_nrrd(dir: &Path, name: &str, header: &str, data: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    let mut b = header.as_bytes().to_vec();
+    b.extend_from_slice(data);
+    std::fs::write(&p, b).unwrap();
+    p
+}
+
+fn gz(data: &[u8]) -> Vec<u8> {
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    e.write_all(data).unwrap();
+    e.finish().unwrap()
+}
+
+#[test]
+fn pynrrd_raw_uint8_with_space_directions() {
+    let v = load(&fixture("nrrd_u8_raw.nrrd")).unwrap();
+    assert_eq!(v.sample_type(), SampleType::U8);
+    assert_eq!(v.channels, 1);
+    assert!(!v.normalized);
+    assert_eq!(v.grid.spacing, [0.5, 1.5, 2.5]);
+    assert_eq!(v.grid.origin, [10.0, 20.0, 30.0]);
+    check_pattern(&v, 0.0);
+}
+
+#[test]
+fn pynrrd_gzip_big_endian_int16() {
+    let v = load(&fixture("nrrd_i16_gzip.nrrd")).unwrap();
+    assert_eq!(v.sample_type(), SampleType::I16);
+    assert_eq!(v.grid.spacing, [0.5, 1.5, 2.5]);
+    check_pattern(&v, -100.0);
+}
+
+#[test]
+fn pynrrd_detached_float() {
+    let v = load(&fixture("nrrd_f32_detached.nhdr")).unwrap();
+    assert_eq!(v.sample_type(), SampleType::F32);
+    assert_eq!(v.grid.spacing, [2.0, 3.0, 4.0]);
+    assert_eq!(v.grid.origin, [0.0; 3]);
+    assert!(v.format.contains("detached"));
+    check_pattern(&v, 0.5);
+}
+
+#[test]
+fn pynrrd_ascii_uint16() {
+    let v = load(&fixture("nrrd_u16_ascii.nrrd")).unwrap();
+    assert_eq!(v.sample_type(), SampleType::U16);
+    check_pattern(&v, 1000.0);
+}
+
+#[test]
+fn pynrrd_double_becomes_f32_with_a_warning() {
+    let v = load(&fixture("nrrd_f64_gzip.nrrd")).unwrap();
+    assert_eq!(v.sample_type(), SampleType::F32);
+    assert!(
+        v.warnings.iter().any(|w| w.contains("float64")),
+        "{:?}",
+        v.warnings
+    );
+    check_pattern(&v, 0.25);
+}
+
+#[test]
+fn pynrrd_rgb_first_axis_is_channels() {
+    let v = load(&fixture("nrrd_rgb_u8.nrrd")).unwrap();
+    assert_eq!(v.channels, 3);
+    assert!(v.normalized, "RGB-color integers are colour");
+    assert_eq!(v.semantics, ChannelSemantics::ColourOpacity);
+    check_pattern(&v, 0.0);
+}
+
+#[test]
+fn the_registry_picks_nrrd_by_magic() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("no_extension");
+    std::fs::copy(fixture("nrrd_u8_raw.nrrd"), &p).unwrap();
+    let v = crate::formats::load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(v.format, "nrrd");
+}
+
+fn test_volume(ty: SampleType, channels: u8) -> Volume {
+    let dims = Dims::new(3, 4, 5);
+    let n = dims.sample_count(channels).unwrap();
+    let f: Vec<f32> = (0..n).map(|i| (i as f32 * 7.0) % 200.0 - 50.0).collect();
+    let s = match ty {
+        SampleType::U8 => Samples::U8(f.iter().map(|&x| (x + 50.0) as u8).collect()),
+        SampleType::I8 => Samples::I8(f.iter().map(|&x| (x * 0.5) as i8).collect()),
+        SampleType::U16 => Samples::U16(f.iter().map(|&x| (x * 300.0 + 20000.0) as u16).collect()),
+        SampleType::I16 => Samples::I16(f.iter().map(|&x| (x * 100.0) as i16).collect()),
+        SampleType::F16 => Samples::F16(f.iter().map(|&x| half::f16::from_f32(x / 8.0)).collect()),
+        SampleType::F32 => Samples::F32(f.iter().map(|&x| x / 3.0).collect()),
+    };
+    let mut v = Volume::new(dims, channels, s).unwrap();
+    v.grid.spacing = [0.25, 1.5, 3.0];
+    v.grid.origin = [-12.5, 0.0, 7.125];
+    v
+}
+
+fn round_trip(v: &Volume, gzip: bool) -> Volume {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("rt.nrrd");
+    std::fs::write(&p, encode(v, gzip).unwrap()).unwrap();
+    load(&p).unwrap()
+}
+
+#[test]
+fn writer_round_trips_every_type_and_channel_count() {
+    for gzip in [false, true] {
+        for ty in [
+            SampleType::U8,
+            SampleType::I8,
+            SampleType::U16,
+            SampleType::I16,
+            SampleType::F32,
+        ] {
+            for c in 1..=4 {
+                let v = test_volume(ty, c);
+                let back = round_trip(&v, gzip);
+                assert_eq!(back.dims(), v.dims());
+                assert_eq!(back.channels, c);
+                assert_eq!(back.data(), v.data(), "{ty} x{c} gzip={gzip}");
+                assert_eq!(back.grid.spacing, v.grid.spacing);
+                assert_eq!(back.grid.origin, v.grid.origin);
+            }
+        }
+    }
+}
+
+#[test]
+fn writer_keeps_colour_normalization() {
+    let mut v = test_volume(SampleType::U8, 4);
+    v.normalized = true;
+    let back = round_trip(&v, true);
+    assert!(back.normalized);
+    assert_eq!(back.value(1, 2, 3, 3), v.value(1, 2, 3, 3));
+    let mut s = test_volume(SampleType::U16, 2);
+    s.normalized = false;
+    assert!(!round_trip(&s, false).normalized);
+}
+
+#[test]
+fn writer_stores_f16_as_exact_float() {
+    let v = test_volume(SampleType::F16, 1);
+    let back = round_trip(&v, false);
+    assert_eq!(back.sample_type(), SampleType::F32);
+    assert_eq!(back.data(), &v.data().convert(SampleType::F32, false));
+}
+
+#[test]
+fn writer_output_is_gzip_when_asked() {
+    let v = test_volume(SampleType::U8, 1);
+    let raw = encode(&v, false).unwrap();
+    let z = encode(&v, true).unwrap();
+    let text = String::from_utf8_lossy(&z);
+    assert!(text.contains("encoding: gzip"));
+    let body = &z[z.windows(2).position(|w| w == b"\n\n").unwrap() + 2..];
+    assert_eq!(&body[..2], &[0x1f, 0x8b]);
+    assert!(raw.ends_with(v.data().as_bytes()));
+}
+
+const HDR: &str = "NRRD0004\ntype: uchar\ndimension: 3\nencoding: raw\n";
+
+#[test]
+fn overflowing_sizes_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_nrrd(
+        dir.path(),
+        "big.nrrd",
+        &format!("{HDR}sizes: 4294967295 4294967295 4294967295\n\n"),
+        &[0; 16],
+    );
+    let e = load(&p).unwrap_err();
+    assert!(
+        matches!(&e, FormatError::Invalid(m) if m.contains("overflows")),
+        "{e}"
+    );
+    let p = write_nrrd(
+        dir.path(),
+        "huge.nrrd",
+        &format!("{HDR}sizes: 65536 65536 65536\n\n"),
+        &[0; 16],
+    );
+    assert!(matches!(load(&p), Err(FormatError::TooLarge { .. })));
+    let p = write_nrrd(
+        dir.path(),
+        "wide.nrrd",
+        &format!("{HDR}sizes: 4294967296 1 1\n\n"),
+        &[0; 16],
+    );
+    assert!(matches!(load(&p), Err(FormatError::Invalid(_))));
+}
+
+#[test]
+fn gzip_bomb_stops_at_the_header_size() {
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    let chunk = vec![0u8; 1 << 20];
+    for _ in 0..100 {
+        e.write_all(&chunk).unwrap();
+    }
+    let bomb = e.finish().unwrap();
+    assert!(bomb.len() < 1_000_000, "{}", bomb.len());
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_nrrd(
+        dir.path(),
+        "bomb.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 10 10 10\nencoding: gzip\n\n",
+        &bomb,
+    );
+    let t = std::time::Instant::now();
+    let err = load(&p).unwrap_err();
+    assert!(
+        matches!(&err, FormatError::Invalid(m) if m.contains("more than the 1000 bytes")),
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs() < 5, "took {:?}", t.elapsed());
+}
+
+#[test]
+fn short_data_is_truncated() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_nrrd(
+        dir.path(),
+        "short.nrrd",
+        "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 8 8 8\nendian: little\nencoding: raw\n\n",
+        &[0; 100],
+    );
+    let e = load(&p).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FormatError::Truncated {
+                expected: 1024,
+                actual: 100,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("8x8x8 uint16"), "{e}");
+    let p = write_nrrd(
+        dir.path(),
+        "shortgz.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 8 8\nencoding: gzip\n\n",
+        &gz(&[1; 500]),
+    );
+    assert!(matches!(load(&p), Err(FormatError::Truncated { .. })));
+}
+
+#[test]
+fn malformed_headers_say_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, Check)] = &[
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 0 4\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("size 0"))
+        }),
+        ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("complex"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nfoo: bar\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("unknown NRRD field 'foo'"))
+        }),
+        ("NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("endian"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("2 entries"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("'encoding'"))
+        }),
+        ("NRRD0004\ntype: uchar\ntype: uchar\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("twice"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("bzip2"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: LIST\na.raw\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("LIST"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 2 1\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("pattern"))
+        }),
+        ("NRRD0009\ntype: uchar\n\n", |e| matches!(e, FormatError::Unsupported(_))),
+        ("NRRD0004\ntype: uchar\ndimension: 5\nsizes: 2 2 2 2 2\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("5 axes"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nspace directions: (1,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("needs 'space'"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 9 2 2 2\nkinds: vector domain domain domain\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("1 to 4 channels"))
+        }),
+    ];
+    for (i, (h, ok)) in cases.iter().enumerate() {
+        let p = write_nrrd(dir.path(), &format!("bad{i}.nrrd"), h, &[0; 64]);
+        let e = load(&p).unwrap_err();
+        assert!(ok(&e), "case {i}: {e}");
+    }
+}
+
+#[test]
+fn header_size_is_capped() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = String::from("NRRD0004\n");
+    while h.len() < 2 << 20 {
+        h += "# a comment line that goes on and on\n";
+    }
+    let p = write_nrrd(dir.path(), "long.nrrd", &h, &[]);
+    let e = load(&p).unwrap_err();
+    assert!(
+        matches!(&e, FormatError::Invalid(m) if m.contains("longer than")),
+        "{e}"
+    );
+    let p = write_nrrd(
+        dir.path(),
+        "line.nrrd",
+        &format!("NRRD0004\ncontent: {}\n\n", "x".repeat(100_000)),
+        &[],
+    );
+    let e = load(&p).unwrap_err();
+    assert!(
+        matches!(&e, FormatError::Invalid(m) if m.contains("longer than")),
+        "{e}"
+    );
+}
+
+#[test]
+fn byte_skip_line_skip_and_hex() {
+    let dir = tempfile::tempdir().unwrap();
+    // byte skip -1: the data is the last 8 bytes.
+    let p = write_nrrd(
+        dir.path(),
+        "tail.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nbyte skip: -1\n\n",
+        &[9, 9, 9, 0, 1, 2, 3, 4, 5, 6, 7],
+    );
+    assert_eq!(load(&p).unwrap().data(), &Samples::U8((0..8).collect()));
+    // Detached data with a text preamble of two lines and 3 more bytes.
+    std::fs::write(
+        dir.path().join("d.dat"),
+        b"line one\nline two\nXYZ\x01\x00\x02\x00",
+    )
+    .unwrap();
+    let p = write_nrrd(
+        dir.path(),
+        "d.nhdr",
+        "NRRD0004\ntype: ushort\ndimension: 2\nsizes: 2 1\nendian: little\nencoding: raw\ndatafile: d.dat\nline skip: 2\nbyte skip: 3\n",
+        &[],
+    );
+    let v = load(&p).unwrap();
+    assert_eq!(v.dims(), Dims::new(2, 1, 1));
+    assert_eq!(v.data(), &Samples::U16(vec![1, 2]));
+    // gzip with byte skip: skipped after decompression.
+    let p = write_nrrd(
+        dir.path(),
+        "skipgz.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 1\nsizes: 3\nencoding: gzip\nbyte skip: 2\n\n",
+        &gz(&[100, 101, 7, 8, 9]),
+    );
+    assert_eq!(load(&p).unwrap().data(), &Samples::U8(vec![7, 8, 9]));
+    // hex, big endian.
+    let p = write_nrrd(
+        dir.path(),
+        "h.nrrd",
+        "NRRD0004\ntype: short\ndimension: 1\nsizes: 2\nendian: big\nencoding: hex\n\n",
+        b"ff fe\n00 10\n",
+    );
+    assert_eq!(load(&p).unwrap().data(), &Samples::I16(vec![-2, 16]));
+}
+
+#[test]
+fn fourth_axis_is_time_and_frames_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = (0..24).collect();
+    let p = write_nrrd(
+        dir.path(),
+        "t.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 2 2 3\nkinds: domain domain domain time\nencoding: raw\n\n",
+        &data,
+    );
+    let opts = LoadOptions {
+        frame: 1,
+        ..Default::default()
+    };
+    let v = NrrdLoader.load(&p, &opts).unwrap();
+    assert_eq!(v.dims(), Dims::new(2, 2, 2));
+    assert_eq!(v.channels, 1);
+    assert_eq!(v.data(), &Samples::U8((8..16).collect()));
+    assert!(v.warnings[0].contains("3 volumes; showing volume 1"));
+    let opts = LoadOptions {
+        frame: 3,
+        ..Default::default()
+    };
+    let e = NrrdLoader.load(&p, &opts).unwrap_err();
+    assert!(
+        matches!(&e, FormatError::Invalid(m) if m.contains("out of range")),
+        "{e}"
+    );
+    // Without kinds a small first axis of a 4D file is channels.
+    let p = write_nrrd(
+        dir.path(),
+        "c.nrrd",
+        "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 2 2\nencoding: raw\n\n",
+        &data,
+    );
+    let v = load(&p).unwrap();
+    assert_eq!((v.channels, v.dims()), (3, Dims::new(2, 2, 2)));
+    assert!(!v.normalized);
+}
+
+#[test]
+fn wide_integers_load_as_f32_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = [-5i32, 70000]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    let p = write_nrrd(
+        dir.path(),
+        "i.nrrd",
+        "NRRD0004\ntype: int\ndimension: 1\nsizes: 2\nendian: little\nencoding: raw\nspacings: 0.5\n\n",
+        &data,
+    );
+    let v = load(&p).unwrap();
+    assert_eq!(v.data(), &Samples::F32(vec![-5.0, 70000.0]));
+    assert_eq!(v.grid.spacing, [0.5, 1.0, 1.0]);
+    assert!(v.warnings.iter().any(|w| w.contains("int32")));
+    assert!(!v.normalized);
+}
