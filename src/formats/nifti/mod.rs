@@ -1,0 +1,248 @@
+//! NIfTI-1 and NIfTI-2 single files (`.nii`), plain or gzip (`.nii.gz`).
+//!
+//! Reads either byte order; uint8, int8, int16, uint16 as they are; int32,
+//! uint32, int64, uint64 and float64 as f32 (with a warning); RGB24/RGBA32
+//! as 3/4 normalized u8 channels. A `scl_slope` other than 0 (unset) or
+//! 1-with-intercept-0 turns the data into f32 physical values
+//! `slope · x + inter`. Spacing is `pixdim[1..3]`; the origin is the
+//! translation of the sform (when `sform_code` > 0), else of the qform, else
+//! 0. Rotations and axis flips are not applied. Files of 4 or more
+//! dimensions are time series: one volume is taken (`--frame`), with a
+//! warning.
+//!
+//! Integers are physical values here (scanner units), so volumes load with
+//! `normalized = false`. Header/image pairs (`.hdr` + `.img`) are not read.
+
+mod header;
+#[cfg(test)]
+mod tests;
+
+use super::nrrd::elements::{pick_frame, Elem};
+use super::{io, FormatError, LoadOptions, Loader, Result};
+use crate::volume::{ChannelSemantics, Dims, Grid, Volume};
+use header::Header;
+use std::io::Read;
+use std::path::Path;
+
+/// Reader for `.nii` and `.nii.gz` files.
+pub struct NiftiLoader;
+
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+fn name_is_nifti(path: &Path) -> bool {
+    let n = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    n.ends_with(".nii") || n.ends_with(".nii.gz")
+}
+
+impl Loader for NiftiLoader {
+    fn name(&self) -> &'static str {
+        "nifti"
+    }
+    fn sniff(&self, head: &[u8]) -> bool {
+        header::sniff(head)
+    }
+    fn claims_name(&self, path: &Path) -> bool {
+        name_is_nifti(path)
+            || path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
+    }
+    fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
+        let bytes = io::map_file(path)?;
+        let gz = bytes.starts_with(&GZIP_MAGIC);
+        let head = if gz {
+            gunzip_head(&bytes, header::N2_LEN + 4)?
+        } else {
+            bytes[..bytes.len().min(header::N2_LEN + 4)].to_vec()
+        };
+        let Some((version, be)) = header::detect(&head) else {
+            if !name_is_nifti(path) {
+                return Err(FormatError::Incompatible("NIfTI"));
+            }
+            return Err(FormatError::invalid(format!(
+                "no NIfTI header: the first 4 bytes{} are not sizeof_hdr 348 (NIfTI-1) or 540 (NIfTI-2)",
+                if gz { " after gunzip" } else { "" }
+            )));
+        };
+        let h = header::parse(&head, version, be)?;
+        load_with(&h, &bytes, gz, opts)
+    }
+}
+
+/// The first `n` bytes of a gzip stream (fewer if it is shorter).
+fn gunzip_head(data: &[u8], n: usize) -> Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(n);
+    flate2::read::MultiGzDecoder::new(data)
+        .take(n as u64)
+        .read_to_end(&mut out)
+        .map_err(|e| FormatError::invalid(format!("gzip data is corrupt or truncated: {e}")))?;
+    Ok(out)
+}
+
+/// Element type and channel count of a NIfTI datatype code.
+fn datatype(code: i16) -> Result<(Elem, u8)> {
+    Ok(match code {
+        2 => (Elem::U8, 1),
+        4 => (Elem::I16, 1),
+        8 => (Elem::I32, 1),
+        16 => (Elem::F32, 1),
+        64 => (Elem::F64, 1),
+        128 => (Elem::U8, 3),
+        256 => (Elem::I8, 1),
+        512 => (Elem::U16, 1),
+        768 => (Elem::U32, 1),
+        1024 => (Elem::I64, 1),
+        1280 => (Elem::U64, 1),
+        2304 => (Elem::U8, 4),
+        _ => {
+            let name = match code {
+                0 => "unknown",
+                1 => "binary",
+                32 => "complex64",
+                1536 => "float128",
+                1792 => "complex128",
+                2048 => "complex256",
+                _ => "not a NIfTI type",
+            };
+            return Err(FormatError::Unsupported(format!(
+                "NIfTI datatype {code} ({name})"
+            )));
+        }
+    })
+}
+
+fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<Volume> {
+    let (elem, channels) = datatype(h.datatype)?;
+    let mut d = [1u32; 3];
+    for (a, &n) in h.dims.iter().take(3).enumerate() {
+        d[a] = u32::try_from(n).map_err(|_| {
+            FormatError::invalid(format!(
+                "NIfTI dim[{}] = {n} is larger than volscope takes ({})",
+                a + 1,
+                u32::MAX
+            ))
+        })?;
+    }
+    let dims = Dims::new(d[0], d[1], d[2]);
+    let frames = h
+        .dims
+        .iter()
+        .skip(3)
+        .try_fold(1u64, |acc, &n| acc.checked_mul(n))
+        .ok_or_else(|| FormatError::invalid("NIfTI dims 4 to 7 overflow"))?;
+    let mut warnings = Vec::new();
+    let frame = pick_frame(h.dims.len(), frames, opts.frame, &mut warnings)?;
+    let shape = h
+        .dims
+        .iter()
+        .map(u64::to_string)
+        .collect::<Vec<_>>()
+        .join("x");
+    let what = || format!("{shape} {}", elem.name());
+    let frame_bytes = dims.byte_count(channels, elem.size());
+    let total = opts.check_size(what, frame_bytes.and_then(|b| b.checked_mul(frames)))?;
+    let frame_bytes = total / frames;
+    let min_offset = if h.version == 1 { 352.0 } else { 544.0 };
+    if !(h.vox_offset.is_finite() && h.vox_offset >= 0.0 && h.vox_offset < 1e15) {
+        return Err(FormatError::invalid(format!(
+            "NIfTI vox_offset {} is not a valid byte offset",
+            h.vox_offset
+        )));
+    }
+    let offset = h.vox_offset.max(min_offset) as u64;
+    let end = offset
+        .checked_add(total)
+        .ok_or_else(|| FormatError::invalid("NIfTI vox_offset plus data size overflows"))?;
+    let scaled = channels == 1
+        && h.slope.is_finite()
+        && h.slope != 0.0
+        && !(h.slope == 1.0 && (h.inter == 0.0 || !h.inter.is_finite()));
+    let stored = if scaled { 4 } else { elem.stored_as().size() };
+    opts.check_size(
+        || format!("one volume of {}", what()),
+        dims.byte_count(channels, stored),
+    )?;
+    let unzipped;
+    let data: &[u8] = if gz {
+        unzipped = io::decompress(
+            io::Codec::Gzip,
+            bytes,
+            opts.max_bytes.saturating_add(offset),
+            Some(end),
+        )?;
+        &unzipped
+    } else {
+        if (bytes.len() as u64) < end {
+            return Err(FormatError::Truncated {
+                what: format!("a {offset}-byte header and {}", what()),
+                expected: end,
+                actual: bytes.len() as u64,
+            });
+        }
+        bytes
+    };
+    let start = (offset + frame * frame_bytes) as usize;
+    let one = &data[start..start + frame_bytes as usize];
+    let samples = if scaled {
+        let inter = if h.inter.is_finite() { h.inter } else { 0.0 };
+        elem.decode_scaled(one, h.big_endian, h.slope, inter)
+    } else {
+        elem.decode(one, h.big_endian)
+    };
+    let spacing = [1, 2, 3].map(|a| {
+        let p = h.pixdim[a].abs();
+        if a <= h.dims.len() && p.is_finite() && p > 0.0 {
+            p
+        } else {
+            1.0
+        }
+    });
+    let origin = if h.sform_code > 0 {
+        [h.srow[0][3], h.srow[1][3], h.srow[2][3]]
+    } else if h.qform_code > 0 {
+        h.qoffset
+    } else {
+        [0.0; 3]
+    };
+    let origin = origin.map(|o| if o.is_finite() { o } else { 0.0 });
+    let grid = Grid {
+        dims,
+        spacing,
+        origin,
+    };
+    let mut v = Volume::with_levels(grid, channels, vec![samples])?;
+    v.normalized = channels > 1;
+    v.semantics = ChannelSemantics::default_for(channels);
+    v.format = if h.version == 1 { "nifti" } else { "nifti2" }.into();
+    if !scaled {
+        warnings.extend(elem.widening_warning());
+    }
+    v.warnings = warnings;
+    v.metadata.push(("type".into(), elem.name().into()));
+    if scaled {
+        v.metadata.push((
+            "scaling".into(),
+            format!("value = {} · stored + {}", h.slope, h.inter),
+        ));
+    }
+    if h.big_endian {
+        v.metadata.push(("byte order".into(), "big-endian".into()));
+    }
+    let unit = match h.xyzt_units & 7 {
+        1 => Some("m"),
+        2 => Some("mm"),
+        3 => Some("µm"),
+        _ => None,
+    };
+    if let Some(u) = unit {
+        v.metadata.push(("space units".into(), u.into()));
+    }
+    if !h.descrip.is_empty() {
+        v.metadata.push(("description".into(), h.descrip.clone()));
+    }
+    Ok(v)
+}
