@@ -123,7 +123,7 @@ pub fn load(path: &Path, layout: &AtlasLayout, opts: &LoadOptions) -> Result<Vol
     v.metadata.push((
         "atlas".into(),
         format!(
-            "{} rows x {} columns, {slices} slices, {}",
+            "{}x{} tiles (rows x columns), {slices} slices, {}",
             layout.rows,
             layout.cols,
             if layout.column_major {

@@ -74,11 +74,13 @@ fn colour_type(shape: &Shape) -> Result<ExtendedColorType> {
         (SampleType::U16, 3) => ExtendedColorType::Rgb16,
         (SampleType::U16, 4) => ExtendedColorType::Rgba16,
         (SampleType::U8 | SampleType::U16, n) => {
-            return Err(FormatError::invalid(format!("{n} channels: PNG holds 1 to 4")))
+            return Err(FormatError::invalid(format!(
+                "{n} channels: PNG holds 1 to 4"
+            )))
         }
         (ty, _) => {
             return Err(FormatError::Unsupported(format!(
-                "writing {ty} samples to PNG, which holds only u8 and u16 (save as EXR to keep {ty} data)"
+                "{ty} samples in PNG (PNG holds u8 and u16; write EXR to keep {ty} data)"
             )))
         }
     })
