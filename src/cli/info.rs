@@ -131,8 +131,11 @@ pub fn describe(v: &Volume) -> String {
         human_bytes(v.bytes_in_memory()),
         v.bytes_in_memory()
     );
-    for (k, val) in &v.metadata {
-        let _ = writeln!(s, "{k:<10} {val}", k = format!("{k}:"));
+    if !v.metadata.is_empty() {
+        let _ = writeln!(s, "metadata:");
+        for (k, val) in &v.metadata {
+            let _ = writeln!(s, "  {k}: {val}");
+        }
     }
     const NAMES: [&str; 4] = ["R", "G", "B", "A"];
     for (c, st) in v.stats().iter().enumerate() {

@@ -57,14 +57,14 @@ impl FormatError {
     }
 }
 
-/// A [`FormatError`] with the file it concerns.
+/// A [`FormatError`] with the file it concerns. Its message already holds
+/// the inner error, so it names no `source` (which would print it twice).
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {error}", path.display())]
 pub struct FileError {
     /// The file.
     pub path: PathBuf,
     /// What is wrong with it.
-    #[source]
     pub error: FormatError,
 }
 
