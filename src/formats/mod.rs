@@ -9,6 +9,7 @@
 //! This module never imports the GPU or the UI.
 
 pub mod atlas;
+pub mod bc;
 pub mod dds;
 pub mod error;
 pub mod io;

@@ -1,0 +1,325 @@
+//! DirectDraw Surface (DDS): the reader ([`DdsLoader`]) and the writer
+//! ([`encode`]), plus the DXGI mapping the GPU upload shares.
+//!
+//! Reads volume textures with the legacy header (DDSCAPS2_VOLUME) and with
+//! the DX10 header (TEXTURE3D), plain 2D textures as depth-1 volumes, and
+//! their mip chains (every axis halving, depth too) into `Volume::levels`.
+//! 2D texture arrays and cube maps are read as a stack of depth slices
+//! (level 0 only); a 3D texture array gives the volume `LoadOptions::frame`.
+//! Block-compressed data is decoded on the CPU (see [`super::bc`]) and the
+//! original blocks are kept in `Volume::compressed` for direct upload.
+//!
+//! The header is parsed by hand ([`header`]) rather than through ddsfile,
+//! which reads the whole file into a second buffer and drops the number of an
+//! unknown DXGI format before it can be reported.
+
+pub mod dxgi;
+pub mod header;
+pub mod legacy;
+pub mod texel;
+mod write;
+
+#[cfg(test)]
+pub(crate) mod tests;
+
+pub use write::{dxgi_for, dxgi_for_bc, dxgi_for_samples, encode};
+
+use super::{io, FormatError, LoadOptions, Loader, Result};
+use crate::volume::{Compressed, Dims, Grid, Volume};
+use header::{caps2, dim, flags, Header, MISC_TEXTURECUBE};
+use std::path::Path;
+use texel::{PixelFormat, Texel};
+
+/// Reader for `.dds` files.
+pub struct DdsLoader;
+
+impl Loader for DdsLoader {
+    fn name(&self) -> &'static str {
+        "dds"
+    }
+    fn sniff(&self, head: &[u8]) -> bool {
+        head.starts_with(header::MAGIC)
+    }
+    fn claims_name(&self, path: &Path) -> bool {
+        path.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("dds"))
+    }
+    fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
+        let bytes = io::map_file(path)?;
+        load_bytes(&bytes, opts)
+    }
+}
+
+/// How the file's surfaces are arranged.
+struct Shape {
+    /// Size of level 0 of one surface.
+    dims: Dims,
+    /// Surfaces (array elements × cube faces), each with its own mip chain.
+    layers: u32,
+    /// The surfaces are volumes (else 2D images).
+    volume: bool,
+    /// Words for messages ("3D texture", "cube map").
+    kind: &'static str,
+}
+
+fn shape(h: &Header) -> Result<Shape> {
+    let (w, ht) = (h.width, h.height);
+    if w == 0 || ht == 0 {
+        return Err(FormatError::invalid(format!(
+            "DDS header says {w}x{ht}: a zero axis"
+        )));
+    }
+    let volume_depth = |d: u32| {
+        if d == 0 {
+            Err(FormatError::invalid(format!(
+                "DDS volume texture {w}x{ht} with depth 0"
+            )))
+        } else {
+            Ok(d)
+        }
+    };
+    match h.dx10 {
+        Some(mut x) => {
+            // Pillow writes 0 for a single texture; Direct3D means 1.
+            x.array_size = x.array_size.max(1);
+            match x.dimension {
+                dim::TEXTURE3D => Ok(Shape {
+                    dims: Dims::new(w, ht, volume_depth(h.depth)?),
+                    layers: x.array_size,
+                    volume: true,
+                    kind: "3D texture",
+                }),
+                dim::TEXTURE2D | dim::TEXTURE1D => {
+                    let cube = x.misc & MISC_TEXTURECUBE != 0;
+                    let layers = if cube {
+                        x.array_size.checked_mul(6).ok_or_else(|| {
+                            FormatError::invalid(format!(
+                                "DDS cube array of {} cubes overflows",
+                                x.array_size
+                            ))
+                        })?
+                    } else {
+                        x.array_size
+                    };
+                    Ok(Shape {
+                        dims: Dims::new(w, ht, 1),
+                        layers,
+                        volume: false,
+                        kind: if cube { "cube map" } else { "2D texture array" },
+                    })
+                }
+                d => Err(FormatError::invalid(format!(
+                    "DDS DX10 resource dimension {d} (2, 3 or 4 expected)"
+                ))),
+            }
+        }
+        None => {
+            if h.caps2 & caps2::VOLUME != 0 || (h.flags & flags::DEPTH != 0 && h.depth > 1) {
+                Ok(Shape {
+                    dims: Dims::new(w, ht, volume_depth(h.depth)?),
+                    layers: 1,
+                    volume: true,
+                    kind: "3D texture",
+                })
+            } else if h.caps2 & caps2::CUBEMAP != 0 {
+                let faces = (h.caps2 & caps2::CUBEMAP_FACES).count_ones();
+                if faces == 0 {
+                    return Err(FormatError::invalid("DDS cube map with no faces"));
+                }
+                Ok(Shape {
+                    dims: Dims::new(w, ht, 1),
+                    layers: faces,
+                    volume: false,
+                    kind: "cube map",
+                })
+            } else {
+                Ok(Shape {
+                    dims: Dims::new(w, ht, 1),
+                    layers: 1,
+                    volume: false,
+                    kind: "2D texture",
+                })
+            }
+        }
+    }
+}
+
+fn pixel_format(h: &Header, warnings: &mut Vec<String>) -> Result<PixelFormat> {
+    let Some(x) = h.dx10 else {
+        return legacy::format(&h.pf, warnings);
+    };
+    if let Some(f) = dxgi::format(x.format) {
+        return Ok(f);
+    }
+    if let Some(f) = dxgi::typeless(x.format).and_then(|(name, typed)| {
+        let f = dxgi::format(typed)?;
+        warnings.push(format!("{name} is typeless; read as {}", f.name));
+        Some(f)
+    }) {
+        return Ok(f);
+    }
+    Err(FormatError::Unsupported(format!(
+        "DDS DXGI format {} (volscope reads R8/R16/R32F, RG and RGBA of 8, 16 and 32 bits, R10G10B10A2, R11G11B10F and BC1-BC7)",
+        x.format
+    )))
+}
+
+/// Read a DDS file held in memory.
+pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
+    let (h, data_off) = Header::parse(b)?;
+    let mut warnings = Vec::new();
+    let fmt = pixel_format(&h, &mut warnings)?;
+    let sh = shape(&h)?;
+
+    let full = sh.dims.full_mip_count();
+    let claimed = h.mip_count.max(1);
+    let n_levels = if claimed > full {
+        warnings.push(format!(
+            "header claims {claimed} mip levels; {} has at most {full}, so {full} were read",
+            sh.dims
+        ));
+        full
+    } else {
+        claimed
+    };
+    let overflow = || FormatError::invalid(format!("DDS {} {} overflows", fmt.name, sh.dims));
+    let level_sizes: Vec<u64> = (0..n_levels)
+        .map(|l| fmt.texel.level_bytes(sh.dims.mip(l)).ok_or_else(overflow))
+        .collect::<Result<_>>()?;
+    let layer_bytes = level_sizes
+        .iter()
+        .try_fold(0u64, |a, &s| a.checked_add(s))
+        .ok_or_else(overflow)?;
+    let total = layer_bytes
+        .checked_mul(sh.layers as u64)
+        .ok_or_else(overflow)?;
+    let what = || {
+        let mut s = format!("DDS {} {} {}", sh.kind, sh.dims, fmt.name);
+        if n_levels > 1 {
+            s += &format!(", {n_levels} mip levels");
+        }
+        if sh.layers > 1 {
+            s += &format!(", {} surfaces", sh.layers);
+        }
+        s
+    };
+    let avail = (b.len() - data_off) as u64;
+    if avail < total {
+        return Err(FormatError::Truncated {
+            what: what(),
+            expected: total,
+            actual: avail,
+        });
+    }
+    if avail > total {
+        warnings.push(format!(
+            "{} bytes after the image data were ignored",
+            avail - total
+        ));
+    }
+    let data = &b[data_off..];
+
+    // Which surface and which levels become the volume.
+    let (dims, parts): (Dims, Vec<Vec<(u64, u64)>>) = if sh.volume || sh.layers == 1 {
+        let layer = if sh.layers > 1 {
+            if opts.frame as u64 >= sh.layers as u64 {
+                return Err(FormatError::invalid(format!(
+                    "volume {} asked for, but the DDS 3D texture array has {}",
+                    opts.frame, sh.layers
+                )));
+            }
+            warnings.push(format!(
+                "3D texture array of {}: volume {} taken",
+                sh.layers, opts.frame
+            ));
+            opts.frame as u64
+        } else {
+            0
+        };
+        let mut off = layer * layer_bytes;
+        let parts = level_sizes
+            .iter()
+            .map(|&s| {
+                let r = vec![(off, s)];
+                off += s;
+                r
+            })
+            .collect();
+        (sh.dims, parts)
+    } else {
+        if n_levels > 1 {
+            warnings.push(format!(
+                "{} of {} surfaces read as {} depth slices; its {} mip levels were dropped",
+                sh.kind, sh.layers, sh.layers, n_levels
+            ));
+        } else {
+            warnings.push(format!(
+                "{} of {} surfaces read as {} depth slices",
+                sh.kind, sh.layers, sh.layers
+            ));
+        }
+        let parts = (0..sh.layers as u64)
+            .map(|l| (l * layer_bytes, level_sizes[0]))
+            .collect();
+        (Dims::new(sh.dims.w, sh.dims.h, sh.layers), vec![parts])
+    };
+
+    // Memory: decoded levels, plus the blocks kept for upload.
+    let mut need = 0u64;
+    for l in 0..parts.len() as u32 {
+        let ld = dims.mip(l);
+        need = fmt
+            .texel
+            .decoded_bytes(ld)
+            .and_then(|x| need.checked_add(x))
+            .ok_or_else(overflow)?;
+        if let Texel::Block(_) = fmt.texel {
+            need = fmt
+                .texel
+                .level_bytes(ld)
+                .and_then(|x| need.checked_add(x))
+                .ok_or_else(overflow)?;
+        }
+    }
+    opts.check_size(what, Some(need))?;
+
+    let mut levels = Vec::with_capacity(parts.len());
+    let mut blocks = Vec::new();
+    for (l, ranges) in parts.iter().enumerate() {
+        let raw: Vec<u8> = if ranges.len() == 1 {
+            let (o, s) = ranges[0];
+            data[o as usize..(o + s) as usize].to_vec()
+        } else {
+            ranges
+                .iter()
+                .flat_map(|&(o, s)| data[o as usize..(o + s) as usize].iter().copied())
+                .collect()
+        };
+        levels.push(fmt.texel.decode(&raw, dims.mip(l as u32))?);
+        if let Texel::Block(_) = fmt.texel {
+            blocks.push(raw);
+        }
+    }
+
+    let channels = fmt.texel.channels();
+    let mut v = Volume::with_levels(Grid::unit(dims), channels, levels)?;
+    v.normalized = fmt.normalized && !fmt.texel.decoded_type().is_float();
+    v.srgb = fmt.srgb;
+    v.format = "dds".into();
+    if let Texel::Block(f) = fmt.texel {
+        v.compressed = Some(Compressed {
+            format: f,
+            levels: blocks,
+        });
+    }
+    if fmt.name == "DXT2" || fmt.name == "DXT4" {
+        warnings.push(format!("{}: colour is premultiplied by alpha", fmt.name));
+    }
+    v.metadata.push(("pixel format".into(), fmt.name.clone()));
+    v.metadata.push((
+        "header".into(),
+        if h.dx10.is_some() { "DX10" } else { "legacy" }.into(),
+    ));
+    v.warnings = warnings;
+    Ok(v)
+}

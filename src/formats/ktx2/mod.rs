@@ -1,0 +1,372 @@
+//! KTX2: the reader ([`Ktx2Loader`]) and the writer ([`encode`]), plus the
+//! vkFormat mapping the GPU upload shares.
+//!
+//! Reads 3D textures (pixelDepth > 0) and 2D ones as depth-1 volumes, in the
+//! vkFormats of [`vk`], with their mip chains (level 0 is first in the level
+//! index, though stored last), uncompressed or with zstd or zlib
+//! supercompression. 2D arrays and cube maps are read as a stack of depth
+//! slices (level 0 only); an array of 3D textures gives the volume
+//! `LoadOptions::frame`. BasisLZ and UASTC need transcoding and are refused.
+//!
+//! The ktx2 crate parses the structure once volscope has checked, in words a
+//! user can act on, that the header, level index and DFD it relies on are
+//! inside the file and sane (the crate panics on a DFD texel block dimension
+//! of 255).
+
+pub mod vk;
+mod write;
+
+#[cfg(test)]
+mod tests;
+
+pub use write::{encode, vk_format_for, vk_format_for_bc, vk_format_for_samples};
+
+use super::dds::texel::{PixelFormat, Texel};
+use super::io::{self, Codec};
+use super::{FormatError, LoadOptions, Loader, Result};
+use crate::volume::{Compressed, Dims, Grid, Samples, Volume};
+use std::path::Path;
+
+/// Reader for `.ktx2` files.
+pub struct Ktx2Loader;
+
+impl Loader for Ktx2Loader {
+    fn name(&self) -> &'static str {
+        "ktx2"
+    }
+    fn sniff(&self, head: &[u8]) -> bool {
+        head.starts_with(&ktx2::MAGIC)
+    }
+    fn claims_name(&self, path: &Path) -> bool {
+        path.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ktx2"))
+    }
+    fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
+        let bytes = io::map_file(path)?;
+        load_bytes(&bytes, opts)
+    }
+}
+
+const HEADER: usize = 80;
+const LEVEL_ENTRY: u64 = 24;
+
+fn u32_at(b: &[u8], off: usize) -> u32 {
+    u32::from_le_bytes([b[off], b[off + 1], b[off + 2], b[off + 3]])
+}
+fn u64_at(b: &[u8], off: usize) -> u64 {
+    u32_at(b, off) as u64 | (u32_at(b, off + 4) as u64) << 32
+}
+
+/// One entry of the level index.
+#[derive(Debug, Clone, Copy)]
+struct LevelEntry {
+    offset: u64,
+    length: u64,
+    uncompressed: u64,
+}
+
+/// Check that the level index and every level it names lie inside the file.
+fn level_index(b: &[u8], count: u32) -> Result<Vec<LevelEntry>> {
+    let len = b.len() as u64;
+    let end = HEADER as u64 + LEVEL_ENTRY * count as u64;
+    if end > len {
+        return Err(FormatError::Truncated {
+            what: format!("KTX2 level index of {count} levels"),
+            expected: end,
+            actual: len,
+        });
+    }
+    (0..count as usize)
+        .map(|l| {
+            let at = HEADER + 24 * l;
+            let e = LevelEntry {
+                offset: u64_at(b, at),
+                length: u64_at(b, at + 8),
+                uncompressed: u64_at(b, at + 16),
+            };
+            match e.offset.checked_add(e.length) {
+                Some(stop) if stop <= len => Ok(e),
+                stop => Err(FormatError::Truncated {
+                    what: format!(
+                        "KTX2 level {l} at offset {} with {} bytes",
+                        e.offset, e.length
+                    ),
+                    expected: stop.unwrap_or(u64::MAX),
+                    actual: len,
+                }),
+            }
+        })
+        .collect()
+}
+
+/// Check the DFD blocks where the ktx2 crate would panic (a texel block
+/// dimension byte of 255 overflows its `+ 1`), and return the first basic
+/// block's colour model.
+fn check_dfd(b: &[u8], offset: u32, length: u32) -> Result<Option<u8>> {
+    let bad = |what: &str| FormatError::invalid(format!("KTX2 data format descriptor: {what}"));
+    let start = offset as usize;
+    let stop = start
+        .checked_add(length as usize)
+        .filter(|&s| s <= b.len() && length >= 4)
+        .ok_or_else(|| bad("outside the file"))?;
+    let mut at = start + 4;
+    let mut model = None;
+    while at < stop {
+        if stop - at < 8 {
+            return Err(bad("a block header is cut short"));
+        }
+        let first = u32_at(b, at);
+        let size = u16::from_le_bytes([b[at + 6], b[at + 7]]) as usize;
+        if size < 8 || at + size > stop {
+            return Err(bad("a block size runs outside the descriptor"));
+        }
+        let basic = first == 0;
+        if basic {
+            if size < 24 {
+                return Err(bad("the basic block is shorter than 24 bytes"));
+            }
+            if b[at + 12..at + 16].contains(&255) {
+                return Err(bad("a texel block dimension of 256"));
+            }
+            model.get_or_insert(b[at + 8]);
+        }
+        at += size;
+    }
+    Ok(model)
+}
+
+/// Colour models of transcodable universal formats.
+const MODEL_ETC1S: u8 = 163;
+const MODEL_UASTC: u8 = 166;
+
+/// Read a KTX2 file held in memory.
+pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
+    if !b.starts_with(&ktx2::MAGIC) {
+        return Err(FormatError::Incompatible("KTX2"));
+    }
+    let head: &[u8; HEADER] =
+        b.get(..HEADER)
+            .and_then(|h| h.try_into().ok())
+            .ok_or(FormatError::Truncated {
+                what: "KTX2 header".into(),
+                expected: HEADER as u64,
+                actual: b.len() as u64,
+            })?;
+    let h = ktx2::Header::from_bytes(head)
+        .map_err(|e| FormatError::invalid(format!("KTX2 header: {e}")))?;
+    let scheme = h.supercompression_scheme.map_or(0, |s| s.value());
+    let vk_number = h.format.map_or(0, |f| f.value());
+    let basis = || {
+        FormatError::Unsupported(
+            "KTX2 BasisLZ/UASTC supercompression (transcode the file to a BC or plain format first, e.g. with `ktx transcode`)"
+                .into(),
+        )
+    };
+    if scheme == 1 {
+        return Err(basis());
+    }
+    let entries = level_index(b, h.level_count.max(1))?;
+    let model = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
+    if vk_number == 0 {
+        return Err(match model {
+            Some(MODEL_UASTC | MODEL_ETC1S) => basis(),
+            _ => FormatError::Unsupported(
+                "KTX2 with VK_FORMAT_UNDEFINED and no universal format".into(),
+            ),
+        });
+    }
+    // The crate re-checks the whole structure; its errors are structural.
+    ktx2::Reader::new(b).map_err(|e| FormatError::invalid(format!("KTX2 structure: {e}")))?;
+    let fmt = vk::format(vk_number).ok_or_else(|| {
+        FormatError::Unsupported(format!(
+            "KTX2 vkFormat {vk_number} (volscope reads R/RG/RGB/RGBA of 8, 16 and 32 bits, A2B10G10R10, B10G11R11_UFLOAT and BC1-BC7)"
+        ))
+    })?;
+    let codec = match scheme {
+        0 => None,
+        2 => Some(Codec::Zstd),
+        3 => Some(Codec::Zlib),
+        s => {
+            return Err(FormatError::Unsupported(format!(
+                "KTX2 supercompression scheme {s}"
+            )))
+        }
+    };
+    let w = h.pixel_width;
+    if h.pixel_height == 0 && h.pixel_depth > 0 {
+        return Err(FormatError::invalid(format!(
+            "KTX2 3D texture {w}x0x{}: height 0",
+            h.pixel_depth
+        )));
+    }
+    let volume = h.pixel_depth > 0;
+    let faces = h.face_count;
+    if faces != 1 && faces != 6 {
+        return Err(FormatError::invalid(format!(
+            "KTX2 face count {faces} (1 or 6 expected)"
+        )));
+    }
+    if volume && faces == 6 {
+        return Err(FormatError::invalid("KTX2 3D texture with 6 cube faces"));
+    }
+    let layers = h.layer_count.max(1).checked_mul(faces).ok_or_else(|| {
+        FormatError::invalid(format!(
+            "KTX2 {} layers of {faces} faces overflow",
+            h.layer_count
+        ))
+    })?;
+    let base = Dims::new(w, h.pixel_height.max(1), h.pixel_depth.max(1));
+    let kind = if volume {
+        "3D texture"
+    } else if faces == 6 {
+        "cube map"
+    } else if layers > 1 {
+        "2D texture array"
+    } else {
+        "2D texture"
+    };
+    let mut warnings = Vec::new();
+    let full = base.full_mip_count();
+    let n_levels = if entries.len() as u32 > full {
+        warnings.push(format!(
+            "header claims {} mip levels; {base} has at most {full}, so {full} were read",
+            entries.len()
+        ));
+        full
+    } else {
+        entries.len() as u32
+    };
+    let overflow = || FormatError::invalid(format!("KTX2 {} {base} overflows", fmt.name));
+    // Bytes of one surface of each level, and of the whole level.
+    let surface: Vec<u64> = (0..n_levels)
+        .map(|l| fmt.texel.level_bytes(base.mip(l)).ok_or_else(overflow))
+        .collect::<Result<_>>()?;
+    let what = |l: usize| format!("KTX2 {kind} {base} {} level {l}", fmt.name);
+
+    let stack = !volume && layers > 1;
+    let (dims, used, layer) = if stack {
+        warnings.push(if n_levels > 1 {
+            format!("{kind} of {layers} surfaces read as {layers} depth slices; its {n_levels} mip levels were dropped")
+        } else {
+            format!("{kind} of {layers} surfaces read as {layers} depth slices")
+        });
+        (Dims::new(base.w, base.h, layers), 1, None)
+    } else if layers > 1 {
+        if opts.frame as u64 >= layers as u64 {
+            return Err(FormatError::invalid(format!(
+                "volume {} asked for, but the KTX2 3D texture array has {layers}",
+                opts.frame
+            )));
+        }
+        warnings.push(format!(
+            "3D texture array of {layers}: volume {} taken",
+            opts.frame
+        ));
+        (base, n_levels as usize, Some(opts.frame as u64))
+    } else {
+        (base, n_levels as usize, Some(0))
+    };
+
+    // Memory: decoded levels, blocks kept, and one decompressed level at a time.
+    let mut need = 0u64;
+    for l in 0..used as u32 {
+        let ld = dims.mip(l);
+        let mut add = fmt.texel.decoded_bytes(ld);
+        if let Texel::Block(_) = fmt.texel {
+            add = add.and_then(|a| a.checked_add(fmt.texel.level_bytes(ld)?));
+        }
+        need = add.and_then(|a| need.checked_add(a)).ok_or_else(overflow)?;
+    }
+    let whole: Vec<u64> = surface
+        .iter()
+        .map(|s| s.checked_mul(layers as u64).ok_or_else(overflow))
+        .collect::<Result<_>>()?;
+    if codec.is_none() {
+        for l in 0..used {
+            if entries[l].length < whole[l] {
+                return Err(FormatError::Truncated {
+                    what: what(l),
+                    expected: whole[l],
+                    actual: entries[l].length,
+                });
+            }
+        }
+    }
+    let biggest = whole[..used].iter().copied().max().unwrap_or(0);
+    opts.check_size(
+        || format!("KTX2 {kind} {base} {}", fmt.name),
+        need.checked_add(if codec.is_some() { biggest } else { 0 }),
+    )?;
+
+    let mut levels: Vec<Samples> = Vec::with_capacity(used);
+    let mut blocks = Vec::new();
+    for l in 0..used {
+        let e = entries[l];
+        let expected = whole[l];
+        let stored = &b[e.offset as usize..(e.offset + e.length) as usize];
+        let data: std::borrow::Cow<'_, [u8]> = match codec {
+            Some(c) => {
+                if e.uncompressed != expected {
+                    return Err(FormatError::invalid(format!(
+                        "{}: the level index says {} bytes uncompressed; the format needs {expected}",
+                        what(l),
+                        e.uncompressed
+                    )));
+                }
+                io::decompress(c, stored, opts.max_bytes, Some(expected))?.into()
+            }
+            None => {
+                if e.length < expected {
+                    return Err(FormatError::Truncated {
+                        what: what(l),
+                        expected,
+                        actual: e.length,
+                    });
+                }
+                stored.into()
+            }
+        };
+        let raw: &[u8] = match layer {
+            Some(k) => {
+                let s = surface[l];
+                &data[(k * s) as usize..((k + 1) * s) as usize]
+            }
+            None => &data[..expected as usize],
+        };
+        let mut s = fmt.texel.decode(raw, dims.mip(l as u32))?;
+        if vk::is_bc1_rgb(vk_number) {
+            if let Samples::U8(v) = &mut s {
+                v.iter_mut().skip(3).step_by(4).for_each(|a| *a = 255);
+            }
+        }
+        levels.push(s);
+        if let Texel::Block(_) = fmt.texel {
+            blocks.push(raw.to_vec());
+        }
+    }
+    build(fmt, dims, levels, blocks, warnings, vk_number)
+}
+
+fn build(
+    fmt: PixelFormat,
+    dims: Dims,
+    levels: Vec<Samples>,
+    blocks: Vec<Vec<u8>>,
+    warnings: Vec<String>,
+    vk_number: u32,
+) -> Result<Volume> {
+    let mut v = Volume::with_levels(Grid::unit(dims), fmt.texel.channels(), levels)?;
+    v.normalized = fmt.normalized && !fmt.texel.decoded_type().is_float();
+    v.srgb = fmt.srgb;
+    v.format = "ktx2".into();
+    if let Texel::Block(f) = fmt.texel {
+        v.compressed = Some(Compressed {
+            format: f,
+            levels: blocks,
+        });
+    }
+    v.metadata
+        .push(("pixel format".into(), format!("{} ({vk_number})", fmt.name)));
+    v.warnings = warnings;
+    Ok(v)
+}
