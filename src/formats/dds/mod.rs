@@ -286,18 +286,18 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     let mut levels = Vec::with_capacity(parts.len());
     let mut blocks = Vec::new();
     for (l, ranges) in parts.iter().enumerate() {
-        let raw: Vec<u8> = if ranges.len() == 1 {
-            let (o, s) = ranges[0];
-            data[o as usize..(o + s) as usize].to_vec()
-        } else {
-            ranges
+        // One range is read straight from the file; array slices are gathered.
+        let raw: std::borrow::Cow<'_, [u8]> = match ranges[..] {
+            [(o, s)] => data[o as usize..(o + s) as usize].into(),
+            _ => ranges
                 .iter()
                 .flat_map(|&(o, s)| data[o as usize..(o + s) as usize].iter().copied())
-                .collect()
+                .collect::<Vec<u8>>()
+                .into(),
         };
         levels.push(fmt.texel.decode(&raw, dims.mip(l as u32))?);
         if let Texel::Block(_) = fmt.texel {
-            blocks.push(raw);
+            blocks.push(raw.into_owned());
         }
     }
 
