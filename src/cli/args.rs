@@ -38,6 +38,13 @@ pub struct InputArgs {
     /// Atlas: tiles run down columns first.
     #[arg(long)]
     pub column_major: bool,
+    /// DICOM: the SeriesInstanceUID to load where a folder holds several
+    /// series (a unique prefix will do).
+    #[arg(long)]
+    pub series: Option<String>,
+    /// DICOM: show patient-identifying fields (name, ID, birth date...).
+    #[arg(long)]
+    pub show_phi: bool,
 }
 
 impl InputArgs {
@@ -49,6 +56,8 @@ impl InputArgs {
                 options::parse_size(m).ok_or_else(|| anyhow!("--max-memory {m}: not a size"))?;
         }
         o.frame = self.frame;
+        o.series = self.series.clone();
+        o.show_phi = self.show_phi;
         if self.dims.is_some() || self.sample_type.is_some() {
             let dims = self
                 .dims

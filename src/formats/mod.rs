@@ -10,6 +10,7 @@
 
 pub mod atlas;
 pub mod dds;
+pub mod dicom;
 pub mod error;
 pub mod io;
 pub mod ktx2;
@@ -51,6 +52,7 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
         &ktx2::Ktx2Loader,
         &nrrd::NrrdLoader,
         &nifti::NiftiLoader,
+        &dicom::DicomLoader,
         &metaimage::MetaImageLoader,
         &stack::ImageLoader,
         &raw::RawLoader,
@@ -69,6 +71,9 @@ pub fn load(path: &Path, opts: &LoadOptions) -> std::result::Result<Volume, File
 fn load_inner(path: &Path, opts: &LoadOptions) -> Result<Volume> {
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
+        if dicom::dir_has_dicom(path) {
+            return finish(dicom::load_dir(path, opts)?, "dicom");
+        }
         return stack::load_dir(path, opts);
     }
     let head = io::read_head(path, HEAD_BYTES)?;

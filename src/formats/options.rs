@@ -41,6 +41,12 @@ pub struct LoadOptions {
     pub frame: usize,
     /// Treat a PNG/EXR as a slice atlas with this layout.
     pub atlas: Option<AtlasLayout>,
+    /// DICOM: the SeriesInstanceUID (or a unique prefix) to load where a
+    /// folder holds several series.
+    pub series: Option<String>,
+    /// DICOM: put patient-identifying fields (name, ID, birth date...) in
+    /// the volume's metadata. Off by default.
+    pub show_phi: bool,
 }
 
 impl Default for LoadOptions {
@@ -50,6 +56,8 @@ impl Default for LoadOptions {
             raw: None,
             frame: 0,
             atlas: None,
+            series: None,
+            show_phi: false,
         }
     }
 }

@@ -1,0 +1,183 @@
+//! DICOM: one multi-frame file (RT dose, enhanced CT/MR) or a series of
+//! single-slice files (a CT or MR folder) as one volume, on dicom-object and
+//! dicom-pixeldata.
+//!
+//! Every file is first walked by [`scan`], which checks each element length
+//! against the file size, so that no hostile header makes dicom-object
+//! allocate what the file does not hold. Values are rescaled to physical
+//! units (HU, Gy) and are not normalized. Patient-identifying fields reach
+//! [`Volume::metadata`] only with [`LoadOptions::show_phi`].
+//!
+//! Layout: [`header`] reads attributes, [`pixels`] decodes pixel data,
+//! [`values`] rescales, [`multiframe`] places the frames of one file,
+//! [`series`] groups and sorts files, [`geometry`] and [`metadata`] hold
+//! what both share.
+
+pub mod geometry;
+pub mod header;
+pub mod metadata;
+pub mod multiframe;
+pub mod pixels;
+mod rle;
+pub mod scan;
+pub mod series;
+#[cfg(test)]
+mod testfile;
+pub mod values;
+
+pub use series::{collect_files, dir_has_dicom, is_dicom_file, list_series, SeriesInfo};
+
+use super::{FormatError, LoadOptions, Loader, Result};
+use crate::volume::{Dims, Grid, Volume};
+use std::path::{Path, PathBuf};
+use values::{Raw, Rescale};
+
+/// Progress of a series load: called as (steps done, steps in all) from
+/// the worker threads.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// Reader for `.dcm` / `.dicom` files and anything with "DICM" at byte 128.
+pub struct DicomLoader;
+
+impl Loader for DicomLoader {
+    fn name(&self) -> &'static str {
+        "dicom"
+    }
+    fn sniff(&self, head: &[u8]) -> bool {
+        head.get(128..132) == Some(b"DICM")
+    }
+    fn claims_name(&self, path: &Path) -> bool {
+        path.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("dcm") || e.eq_ignore_ascii_case("dicom"))
+    }
+    fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
+        load_file(path, opts)
+    }
+}
+
+/// Load one file: its frames become the slices (one frame: depth 1).
+pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
+    let (obj, h) = header::open(path, opts, false)?;
+    let raw = pixels::decode(&obj, &h, opts)?;
+    let f = multiframe::layout(&obj, &h);
+    let frame_len = h.frame_samples().unwrap_or(0) as usize;
+    let raw = if f.order.iter().enumerate().all(|(k, &i)| k == i) {
+        raw
+    } else {
+        raw.permute(&f.order, frame_len)
+    };
+    build(
+        &h,
+        raw,
+        Placement {
+            dims: Dims::new(h.cols, h.rows, h.frames),
+            rescale: f.rescale,
+            z_spacing: f.z_spacing,
+            origin: f.origin,
+            orientation: f.orientation,
+            pixel_spacing: f.pixel_spacing,
+            window: f.window,
+            warnings: f.warnings,
+        },
+        opts,
+    )
+}
+
+/// Load a folder holding DICOM files (see [`load_series_with_progress`]).
+pub fn load_dir(dir: &Path, opts: &LoadOptions) -> Result<Volume> {
+    load_series(&[dir.to_path_buf()], opts)
+}
+
+/// Load the series among `paths` (files, or folders to search).
+pub fn load_series(paths: &[PathBuf], opts: &LoadOptions) -> Result<Volume> {
+    load_series_with_progress(paths, opts, &|_, _| {})
+}
+
+/// Load the series among `paths`, reading files in parallel and reporting
+/// progress. Where the files hold several series, `opts.series` picks one
+/// (the error lists them otherwise); [`list_series`] lists them up front.
+pub fn load_series_with_progress(
+    paths: &[PathBuf],
+    opts: &LoadOptions,
+    progress: Progress<'_>,
+) -> Result<Volume> {
+    series::load_series_with_progress(paths, opts, progress)
+}
+
+/// Where the slices go and how their values scale.
+struct Placement {
+    dims: Dims,
+    rescale: Vec<Rescale>,
+    z_spacing: f64,
+    origin: [f64; 3],
+    orientation: Option<[f64; 6]>,
+    pixel_spacing: Option<[f64; 2]>,
+    window: Option<(f64, f64)>,
+    warnings: Vec<String>,
+}
+
+/// Assemble the volume from stored values of all slices and their placement.
+fn build(h: &header::Header, raw: Raw, p: Placement, opts: &LoadOptions) -> Result<Volume> {
+    let channels = h.samples as u8;
+    let frame_len = h.frame_samples().unwrap_or(0) as usize;
+    let samples = if channels == 1 {
+        values::finish(raw, &p.rescale, frame_len)
+    } else {
+        values::finish(raw, &[], frame_len)
+    };
+    let mut warnings = p.warnings;
+    let ps = match p.pixel_spacing {
+        Some([r, c]) if r > 0.0 && c > 0.0 => [c, r],
+        _ => {
+            warnings.push("no PixelSpacing: x and y spacing set to 1".into());
+            [1.0, 1.0]
+        }
+    };
+    let grid = Grid {
+        dims: p.dims,
+        spacing: [ps[0], ps[1], p.z_spacing],
+        origin: p.origin,
+    };
+    let mut v = Volume::with_levels(grid, channels, vec![samples])?;
+    // Grey values are physical (HU, Gy, MR intensity); colour is unorm.
+    v.normalized = channels > 1;
+    v.srgb = false;
+    v.format = "dicom".into();
+    v.metadata = metadata::build(h, p.orientation.as_ref(), p.window, opts.show_phi);
+    v.warnings = warnings;
+    Ok(v)
+}
+
+/// Put the file's name into an error from one file of a series.
+fn at_file(e: FormatError, name: &str) -> FormatError {
+    match e {
+        FormatError::Incompatible(f) => FormatError::invalid(format!("{name}: not a {f} file")),
+        FormatError::Io(e) => {
+            FormatError::Io(std::io::Error::new(e.kind(), format!("{name}: {e}")))
+        }
+        FormatError::Invalid(m) if m.starts_with(name) => FormatError::Invalid(m),
+        FormatError::Invalid(m) => FormatError::Invalid(format!("{name}: {m}")),
+        FormatError::Unsupported(m) if m.starts_with(name) => FormatError::Unsupported(m),
+        FormatError::Unsupported(m) => FormatError::Unsupported(format!("{name}: {m}")),
+        FormatError::Truncated {
+            what,
+            expected,
+            actual,
+        } if !what.contains(name) => FormatError::Truncated {
+            what: format!("{what} of {name}"),
+            expected,
+            actual,
+        },
+        FormatError::TooLarge { what, needed, cap } if !what.contains(name) => {
+            FormatError::TooLarge {
+                what: format!("{name}: {what}"),
+                needed,
+                cap,
+            }
+        }
+        e => e,
+    }
+}
+
+#[cfg(test)]
+mod tests;

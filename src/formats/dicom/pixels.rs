@@ -1,0 +1,228 @@
+//! Pixel data of one file to stored values: native data (implicit or
+//! explicit VR, either byte order, deflated data sets) is read from the
+//! element itself; encapsulated data (RLE, the JPEG family) is decoded by
+//! dicom-pixeldata. Transfer syntaxes without a pure-Rust decoder get a
+//! "compressed with X" error.
+
+use super::super::{FormatError, LoadOptions, Result};
+use super::header::{Header, Object};
+use super::rle;
+use super::values::{Layout, Raw};
+use dicom_core::value::{PrimitiveValue, Value};
+use dicom_dictionary_std::tags;
+use dicom_encoding::transfer_syntax::TransferSyntaxIndex;
+use dicom_transfer_syntax_registry::TransferSyntaxRegistry;
+
+/// RLE Lossless, decoded here for every bit depth.
+const RLE_LOSSLESS: &str = "1.2.840.10008.1.2.5";
+
+/// True for the JPEG family, whose decoders return RGB from YBR.
+fn is_jpeg(uid: &str) -> bool {
+    uid.starts_with("1.2.840.10008.1.2.4.")
+}
+
+/// Refuse what cannot be read, before any pixel is touched: missing or
+/// float pixel data, bit depths other than 8/16/32, colour models other
+/// than grey and RGB, and transfer syntaxes without a decoder.
+pub fn check_supported(h: &Header) -> Result<()> {
+    if h.float_pixels {
+        return Err(FormatError::Unsupported(
+            "float pixel data (FloatPixelData/DoubleFloatPixelData)".into(),
+        ));
+    }
+    if !h.has_pixels {
+        return Err(FormatError::invalid(
+            "the file has no pixel data (it is not an image: a structure set, plan, report or directory)",
+        ));
+    }
+    if h.rows == 0 || h.cols == 0 {
+        return Err(FormatError::invalid(format!(
+            "image is {}x{}: Rows and Columns must be at least 1",
+            h.cols, h.rows
+        )));
+    }
+    if !matches!(h.bits_allocated, 8 | 16 | 32) {
+        return Err(FormatError::Unsupported(format!(
+            "BitsAllocated {} (volscope reads 8, 16 and 32)",
+            h.bits_allocated
+        )));
+    }
+    let ts = TransferSyntaxRegistry.get(&h.ts_uid).ok_or_else(|| {
+        FormatError::Unsupported(format!("transfer syntax {} (not a known one)", h.ts_uid))
+    })?;
+    if !ts.can_decode_all() {
+        return Err(FormatError::Unsupported(format!(
+            "pixel data compressed with {} ({}; decompress it first, e.g. with gdcmconv --raw)",
+            ts.name(),
+            h.ts_uid
+        )));
+    }
+    let pi = h.photometric.as_str();
+    match (h.samples, pi) {
+        (1, "MONOCHROME1" | "MONOCHROME2") => {}
+        (3, "RGB") => {}
+        (3, p) if p.starts_with("YBR") && is_jpeg(&h.ts_uid) => {}
+        (1, "PALETTE COLOR") => {
+            return Err(FormatError::Unsupported("palette colour images".into()))
+        }
+        (s, p) => {
+            return Err(FormatError::Unsupported(format!(
+                "{s} samples per pixel with photometric interpretation {p}"
+            )))
+        }
+    }
+    Ok(())
+}
+
+/// Samples in all frames, and the stored bytes they take, checked against
+/// the memory cap.
+pub fn sizes(h: &Header, opts: &LoadOptions) -> Result<(usize, u64)> {
+    let n = h
+        .frame_samples()
+        .and_then(|f| f.checked_mul(h.frames as u64))
+        .ok_or_else(|| FormatError::invalid(format!("{} overflows", h.describe())))?;
+    let bytes = opts.check_size(
+        || format!("pixel data of {}", h.describe()),
+        n.checked_mul((h.bits_allocated / 8) as u64),
+    )?;
+    let n =
+        usize::try_from(n).map_err(|_| FormatError::invalid("image too large for this machine"))?;
+    Ok((n, bytes))
+}
+
+/// Decode all frames of a parsed file into stored values.
+pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
+    check_supported(h)?;
+    let (n, need) = sizes(h, opts)?;
+    let elem = obj
+        .get(tags::PIXEL_DATA)
+        .ok_or_else(|| FormatError::invalid("the file has no pixel data"))?;
+    let layout = Layout {
+        bits_allocated: h.bits_allocated,
+        bits_stored: h.bits_stored,
+        high_bit: h.high_bit,
+        signed: h.signed,
+        big_endian: h.big_endian,
+    };
+    let truncated = |have: u64| FormatError::Truncated {
+        what: format!("pixel data of {}", h.describe()),
+        expected: need,
+        actual: have,
+    };
+    let raw = match elem.value() {
+        Value::PixelSequence(seq) if h.ts_uid == RLE_LOSSLESS => {
+            let frags = seq.fragments();
+            if frags.len() != h.frames as usize {
+                return Err(FormatError::invalid(format!(
+                    "RLE pixel data has {} fragments for {} frames (each frame must be one fragment)",
+                    frags.len(),
+                    h.frames
+                )));
+            }
+            let pixels = h.rows as usize * h.cols as usize;
+            let bps = (h.bits_allocated / 8) as usize;
+            let mut data = Vec::with_capacity(need as usize);
+            for f in frags {
+                rle::decode_frame(f, pixels, h.samples as usize, bps, &mut data)?;
+            }
+            Raw::from_bytes(
+                &data,
+                n,
+                Layout {
+                    big_endian: false,
+                    ..layout
+                },
+            )
+        }
+        Value::PixelSequence(_) => {
+            let data = decode_encapsulated(obj, h)?;
+            if (data.len() as u64) < need {
+                return Err(FormatError::invalid(format!(
+                    "compressed pixel data decodes to {} bytes; {} needs {need}",
+                    data.len(),
+                    h.describe()
+                )));
+            }
+            // Decoders write native (little-endian) samples.
+            Raw::from_bytes(
+                &data,
+                n,
+                Layout {
+                    big_endian: false,
+                    ..layout
+                },
+            )
+        }
+        Value::Primitive(PrimitiveValue::U8(b)) => {
+            if (b.len() as u64) < need {
+                return Err(truncated(b.len() as u64));
+            }
+            let b = planar_to_interleaved(b, h);
+            Raw::from_bytes(&b, n, layout)
+        }
+        Value::Primitive(PrimitiveValue::U16(w)) => {
+            let have = w.len() as u64 * 2;
+            if have < need {
+                return Err(truncated(have));
+            }
+            // OW was decoded into native words; rebuild the file's byte
+            // order so that 8- and 32-bit samples in OW read right too.
+            let mut b = Vec::with_capacity(w.len() * 2);
+            for x in w.iter() {
+                b.extend_from_slice(&if h.big_endian {
+                    x.to_be_bytes()
+                } else {
+                    x.to_le_bytes()
+                });
+            }
+            let b = planar_to_interleaved(&b, h);
+            Raw::from_bytes(&b, n, layout)
+        }
+        Value::Primitive(PrimitiveValue::Empty) => return Err(truncated(0)),
+        _ => {
+            return Err(FormatError::invalid(
+                "pixel data is neither bytes (OB) nor words (OW)",
+            ))
+        }
+    };
+    Ok(raw)
+}
+
+/// Colour planes one after the other (PlanarConfiguration 1) to
+/// interleaved RGB, frame by frame.
+fn planar_to_interleaved<'a>(b: &'a [u8], h: &Header) -> std::borrow::Cow<'a, [u8]> {
+    if h.samples != 3 || h.planar != 1 || h.bits_allocated != 8 {
+        return b.into();
+    }
+    let plane = h.rows as usize * h.cols as usize;
+    let frame = plane * 3;
+    let mut out = Vec::with_capacity(b.len());
+    for f in b.chunks_exact(frame) {
+        for i in 0..plane {
+            out.extend_from_slice(&[f[i], f[plane + i], f[2 * plane + i]]);
+        }
+    }
+    out.into()
+}
+
+fn decode_encapsulated(obj: &Object, h: &Header) -> Result<Vec<u8>> {
+    use dicom_pixeldata::PixelDecoder;
+    let name = TransferSyntaxRegistry
+        .get(&h.ts_uid)
+        .map_or("compressed", |t| t.name());
+    // The decoders are third-party code fed untrusted bytes: a panic in
+    // one is reported as corrupt data rather than taking the program down.
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        obj.decode_pixel_data().map(|d| d.into_data())
+    }));
+    match r {
+        Ok(Ok(d)) => Ok(d),
+        Ok(Err(e)) => Err(FormatError::invalid(format!(
+            "{name} pixel data could not be decoded: {}",
+            super::header::chain(&e)
+        ))),
+        Err(_) => Err(FormatError::invalid(format!(
+            "{name} pixel data is corrupt (the decoder failed)"
+        ))),
+    }
+}

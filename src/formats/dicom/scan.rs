@@ -1,0 +1,497 @@
+//! A bounds check of a DICOM file's element structure, run before the bytes
+//! are handed to dicom-object.
+//!
+//! dicom-object allocates each element's value at the length its header
+//! claims before it reads the bytes, so a 300-byte file that claims a 4 GiB
+//! element would make it zero 4 GiB first. This walk reads only element
+//! headers (tag, VR, length), descends into sequences and items, and refuses
+//! any length that runs past the end of the file. It also finds the preamble,
+//! the transfer syntax and the top-level pixel data element, whose declared
+//! length gives the precise "file is short" error.
+
+use super::super::{FormatError, LoadOptions, Result};
+use dicom_core::dictionary::{DataDictionary, DataDictionaryEntry};
+use dicom_core::{Tag, VR};
+use dicom_dictionary_std::StandardDataDictionary;
+use std::io::Read;
+
+/// Implicit VR Little Endian.
+pub const IMPLICIT_LE: &str = "1.2.840.10008.1.2";
+/// Explicit VR Big Endian (retired, still met).
+pub const EXPLICIT_BE: &str = "1.2.840.10008.1.2.2";
+/// Deflated Explicit VR Little Endian.
+pub const DEFLATED_LE: &str = "1.2.840.10008.1.2.1.99";
+
+/// What the walk found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scanned {
+    /// Transfer syntax UID from the file meta group, trimmed.
+    pub ts_uid: String,
+    /// The data set's samples are big-endian.
+    pub big_endian: bool,
+    /// A top-level PixelData element is present.
+    pub has_pixels: bool,
+    /// Declared length of the top-level native PixelData; None when the
+    /// pixel data is encapsulated (compressed) or absent.
+    pub pixel_len: Option<u64>,
+    /// The file holds FloatPixelData or DoubleFloatPixelData instead.
+    pub float_pixels: bool,
+}
+
+/// The byte offset where the file meta group starts (after "DICM"), or None
+/// when the file has no DICM marker at byte 128 (or, without preamble, at 0).
+pub fn meta_start(bytes: &[u8]) -> Option<usize> {
+    if bytes.get(128..132) == Some(b"DICM") {
+        Some(132)
+    } else if bytes.get(0..4) == Some(b"DICM") {
+        Some(4)
+    } else {
+        None
+    }
+}
+
+/// Walk the whole file. Errors: not DICOM, a length past the end
+/// ([`FormatError::Truncated`]), a deflated data set over the memory cap.
+pub fn scan(bytes: &[u8], opts: &LoadOptions) -> Result<Scanned> {
+    let start = meta_start(bytes).ok_or_else(|| {
+        FormatError::invalid(format!(
+            "not a DICOM file: no \"DICM\" marker at byte 128 (the file starts with {})",
+            describe_start(bytes)
+        ))
+    })?;
+    let mut found = Found::default();
+    let data_start = walk(bytes, start, Mode::META, &mut found)?;
+    let ts = found.ts_uid.clone().ok_or_else(|| {
+        FormatError::invalid("the file meta group has no transfer syntax (0002,0010)")
+    })?;
+    let mut found = Found::default();
+    let big_endian = ts == EXPLICIT_BE;
+    let rest = &bytes[data_start.min(bytes.len())..];
+    if ts == DEFLATED_LE {
+        let inflated = inflate(rest, opts.max_bytes)?;
+        walk(&inflated, 0, Mode::EXPLICIT_LE, &mut found)?;
+    } else {
+        let mode = match ts.as_str() {
+            IMPLICIT_LE => Mode::IMPLICIT_LE,
+            EXPLICIT_BE => Mode::EXPLICIT_BE,
+            _ => Mode::EXPLICIT_LE,
+        };
+        walk(rest, 0, mode, &mut found)?;
+    }
+    Ok(Scanned {
+        ts_uid: ts,
+        big_endian,
+        has_pixels: found.pixels.is_some(),
+        pixel_len: found.pixels.flatten(),
+        float_pixels: found.float_pixels,
+    })
+}
+
+fn describe_start(bytes: &[u8]) -> String {
+    if bytes.is_empty() {
+        return "nothing: it is empty".into();
+    }
+    let head: String = bytes
+        .iter()
+        .take(8)
+        .map(|&b| {
+            if b.is_ascii_graphic() || b == b' ' {
+                b as char
+            } else {
+                '.'
+            }
+        })
+        .collect();
+    format!("\"{head}\", {} bytes in all", bytes.len())
+}
+
+/// Inflate a deflated data set, refusing more than `cap` bytes.
+fn inflate(data: &[u8], cap: u64) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    flate2::read::DeflateDecoder::new(data)
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut out)
+        .map_err(|e| FormatError::invalid(format!("deflated data set is corrupt: {e}")))?;
+    if out.len() as u64 > cap {
+        return Err(FormatError::TooLarge {
+            what: "the deflated data set".into(),
+            needed: out.len() as u64,
+            cap,
+        });
+    }
+    Ok(out)
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Mode {
+    implicit: bool,
+    big: bool,
+    meta: bool,
+}
+
+impl Mode {
+    const META: Mode = Mode {
+        implicit: false,
+        big: false,
+        meta: true,
+    };
+    const EXPLICIT_LE: Mode = Mode {
+        implicit: false,
+        big: false,
+        meta: false,
+    };
+    const EXPLICIT_BE: Mode = Mode {
+        implicit: false,
+        big: true,
+        meta: false,
+    };
+    const IMPLICIT_LE: Mode = Mode {
+        implicit: true,
+        big: false,
+        meta: false,
+    };
+}
+
+#[derive(Default)]
+struct Found {
+    ts_uid: Option<String>,
+    /// Some(None): encapsulated; Some(Some(n)): native of n bytes.
+    pixels: Option<Option<u64>>,
+    float_pixels: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Seq,
+    Item,
+    Fragments,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    kind: Kind,
+    implicit: bool,
+    /// End offset for defined-length containers.
+    end: Option<usize>,
+}
+
+const UNDEFINED: u32 = 0xFFFF_FFFF;
+
+/// VRs with a 2-byte length in explicit VR (PS3.5 7.1.2); all others,
+/// unknown ones included, have 2 reserved bytes and a 4-byte length, as
+/// dicom-parser reads them.
+fn short_vr(vr: [u8; 2]) -> bool {
+    matches!(
+        &vr,
+        b"AE"
+            | b"AS"
+            | b"AT"
+            | b"CS"
+            | b"DA"
+            | b"DS"
+            | b"DT"
+            | b"FL"
+            | b"FD"
+            | b"IS"
+            | b"LO"
+            | b"LT"
+            | b"PN"
+            | b"SH"
+            | b"SL"
+            | b"SS"
+            | b"ST"
+            | b"TM"
+            | b"UI"
+            | b"UL"
+            | b"US"
+    )
+}
+
+fn dict_says_sequence(tag: Tag) -> bool {
+    StandardDataDictionary
+        .by_tag(tag)
+        .is_some_and(|e| e.vr().relaxed() == VR::SQ)
+}
+
+fn name_of(tag: Tag) -> String {
+    if tag == Tag(0x7FE0, 0x0010) {
+        return "pixel data (7FE0,0010)".into();
+    }
+    let name = StandardDataDictionary.by_tag(tag).map(|e| e.alias());
+    match name {
+        Some(n) => format!("element {n} ({:04X},{:04X})", tag.0, tag.1),
+        None => format!("element ({:04X},{:04X})", tag.0, tag.1),
+    }
+}
+
+/// Walk elements from `pos`. In meta mode, stops at the first element
+/// outside group 0002 and returns its offset; otherwise returns the end.
+fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize> {
+    let mut stack: Vec<Frame> = Vec::new();
+    let u16_at = |p: usize, big: bool| -> Option<u16> {
+        let b: [u8; 2] = d.get(p..p + 2)?.try_into().ok()?;
+        Some(if big {
+            u16::from_be_bytes(b)
+        } else {
+            u16::from_le_bytes(b)
+        })
+    };
+    let u32_at = |p: usize, big: bool| -> Option<u32> {
+        let b: [u8; 4] = d.get(p..p + 4)?.try_into().ok()?;
+        Some(if big {
+            u32::from_be_bytes(b)
+        } else {
+            u32::from_le_bytes(b)
+        })
+    };
+    loop {
+        while let Some(f) = stack.last() {
+            match f.end {
+                Some(end) if pos >= end => {
+                    stack.pop();
+                }
+                _ => break,
+            }
+        }
+        // Fewer than 8 bytes cannot hold a header: trailing padding, which
+        // the parser reports itself if it minds.
+        if d.len().saturating_sub(pos) < 8 {
+            return Ok(d.len());
+        }
+        let implicit = stack.last().map_or(base.implicit, |f| f.implicit);
+        let big = base.big;
+        let (Some(group), Some(elem)) = (u16_at(pos, big), u16_at(pos + 2, big)) else {
+            return Ok(d.len());
+        };
+        let tag = Tag(group, elem);
+        if base.meta && group != 0x0002 {
+            return Ok(pos);
+        }
+        let in_fragments = stack.last().is_some_and(|f| f.kind == Kind::Fragments);
+        if group == 0xFFFE {
+            let len = u32_at(pos + 4, big).unwrap_or(0);
+            pos += 8;
+            match elem {
+                0xE000 if in_fragments || len != UNDEFINED => {
+                    check_fits(tag, len as u64, d.len() - pos)?;
+                    if in_fragments {
+                        pos += len as usize;
+                    } else {
+                        stack.push(Frame {
+                            kind: Kind::Item,
+                            implicit,
+                            end: Some(pos + len as usize),
+                        });
+                    }
+                }
+                0xE000 => stack.push(Frame {
+                    kind: Kind::Item,
+                    implicit,
+                    end: None,
+                }),
+                0xE00D => pop_until(&mut stack, |k| k == Kind::Item),
+                0xE0DD => pop_until(&mut stack, |k| k != Kind::Item),
+                _ => {
+                    check_fits(tag, len as u64, d.len() - pos)?;
+                    pos += len as usize;
+                }
+            }
+            continue;
+        }
+        let (vr, len, header) = if implicit {
+            let len = u32_at(pos + 4, big).unwrap_or(0);
+            let vr = if dict_says_sequence(tag) {
+                *b"SQ"
+            } else {
+                *b"UN"
+            };
+            (vr, len, 8)
+        } else {
+            let vr = [d[pos + 4], d[pos + 5]];
+            if short_vr(vr) {
+                (vr, u16_at(pos + 6, big).unwrap_or(0) as u32, 8)
+            } else {
+                let Some(len) = u32_at(pos + 8, big) else {
+                    return Err(FormatError::Truncated {
+                        what: format!("the header of {}", name_of(tag)),
+                        expected: 12,
+                        actual: (d.len() - pos) as u64,
+                    });
+                };
+                (vr, len, 12)
+            }
+        };
+        pos += header;
+        let remaining = d.len() - pos;
+        let top_level = stack.is_empty();
+        if tag == Tag(0x0002, 0x0010) && base.meta && len != UNDEFINED {
+            check_fits(tag, len as u64, remaining)?;
+            let v = &d[pos..pos + len as usize];
+            let s = String::from_utf8_lossy(v);
+            found.ts_uid = Some(s.trim_matches(|c: char| c == '\0' || c == ' ').to_string());
+        }
+        if top_level && group == 0x7FE0 && (elem == 0x0008 || elem == 0x0009) {
+            found.float_pixels = true;
+        }
+        if tag == Tag(0x7FE0, 0x0010) && len == UNDEFINED {
+            if top_level {
+                found.pixels = Some(None);
+            }
+            stack.push(Frame {
+                kind: Kind::Fragments,
+                implicit,
+                end: None,
+            });
+            continue;
+        }
+        if len == UNDEFINED {
+            // A sequence, or an explicit UN of undefined length, whose
+            // contents are implicit VR (PS3.5 6.2.2).
+            stack.push(Frame {
+                kind: Kind::Seq,
+                implicit: implicit || &vr == b"UN",
+                end: None,
+            });
+            continue;
+        }
+        check_fits(tag, len as u64, remaining)?;
+        if top_level && tag == Tag(0x7FE0, 0x0010) {
+            found.pixels = Some(Some(len as u64));
+        }
+        if &vr == b"SQ" {
+            stack.push(Frame {
+                kind: Kind::Seq,
+                implicit,
+                end: Some(pos + len as usize),
+            });
+        } else {
+            pos += len as usize;
+        }
+    }
+}
+
+fn pop_until(stack: &mut Vec<Frame>, want: impl Fn(Kind) -> bool) {
+    // Only an undefined-length container is closed by a delimiter; defined
+    // ones above it were closed by their length already.
+    if let Some(i) = stack.iter().rposition(|f| f.end.is_none() && want(f.kind)) {
+        stack.truncate(i);
+    }
+}
+
+fn check_fits(tag: Tag, len: u64, remaining: usize) -> Result<()> {
+    if len > remaining as u64 {
+        return Err(FormatError::Truncated {
+            what: name_of(tag),
+            expected: len,
+            actual: remaining as u64,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testfile::{el, file, EXPLICIT_LE};
+    use super::*;
+
+    #[test]
+    fn finds_transfer_syntax_and_pixels() {
+        let px = vec![0u8; 32];
+        let f = file(EXPLICIT_LE, &[el(0x7FE0, 0x0010, b"OW", &px)]);
+        let s = scan(&f, &LoadOptions::default()).unwrap();
+        assert_eq!(s.ts_uid, EXPLICIT_LE);
+        assert!(s.has_pixels);
+        assert_eq!(s.pixel_len, Some(32));
+        assert!(!s.big_endian);
+    }
+
+    #[test]
+    fn not_dicom_is_invalid_and_says_what_it_found() {
+        let e = scan(b"hello world", &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, FormatError::Invalid(_)), "{e}");
+        assert!(e.to_string().contains("DICM"), "{e}");
+        assert!(e.to_string().contains("hello wo"), "{e}");
+    }
+
+    #[test]
+    fn a_length_past_the_end_is_truncated_not_allocated() {
+        // An OB element that claims 4 GiB in a file of a few hundred bytes.
+        let mut f = file(EXPLICIT_LE, &[]);
+        f.extend_from_slice(&[0x09, 0x00, 0x10, 0x00, b'O', b'B', 0, 0]);
+        f.extend_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
+        f.extend_from_slice(&[1, 2, 3]);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FormatError::Truncated {
+                    expected: 0xFFFF_FFF0,
+                    actual: 3,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn lengths_inside_sequences_are_checked() {
+        // SQ of undefined length, one item of undefined length holding an
+        // element that claims too much.
+        let mut f = file(EXPLICIT_LE, &[]);
+        f.extend_from_slice(&[0x08, 0x00, 0x15, 0x11, b'S', b'Q', 0, 0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&[0xFE, 0xFF, 0x00, 0xE0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&[0x08, 0x00, 0x50, 0x11, b'U', b'T', 0, 0]);
+        f.extend_from_slice(&1_000_000u32.to_le_bytes());
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, FormatError::Truncated { .. }), "{e}");
+    }
+
+    #[test]
+    fn encapsulated_fragments_are_skipped_not_parsed() {
+        let mut px = Vec::new();
+        // Basic offset table (empty), one fragment of 6 bytes that looks
+        // like a header claiming a huge length, then the delimiter.
+        px.extend_from_slice(&[0xFE, 0xFF, 0x00, 0xE0, 0, 0, 0, 0]);
+        px.extend_from_slice(&[0xFE, 0xFF, 0x00, 0xE0, 6, 0, 0, 0]);
+        px.extend_from_slice(&[0x10, 0x00, 0xFF, 0xFF, 0xFF, 0xFF]);
+        px.extend_from_slice(&[0xFE, 0xFF, 0xDD, 0xE0, 0, 0, 0, 0]);
+        let mut f = file("1.2.840.10008.1.2.5", &[]);
+        f.extend_from_slice(&[0xE0, 0x7F, 0x10, 0x00, b'O', b'B', 0, 0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&px);
+        let s = scan(&f, &LoadOptions::default()).unwrap();
+        assert!(s.has_pixels);
+        assert_eq!(s.pixel_len, None);
+        // A fragment longer than the file is caught.
+        let n = f.len();
+        f[n - 18] = 200;
+        assert!(matches!(
+            scan(&f, &LoadOptions::default()),
+            Err(FormatError::Truncated { .. })
+        ));
+    }
+
+    #[test]
+    fn deflate_bomb_hits_the_cap() {
+        use std::io::Write;
+        let mut inner = Vec::new();
+        inner.extend_from_slice(&[0x09, 0x00, 0x10, 0x00, b'O', b'B', 0, 0]);
+        inner.extend_from_slice(&(8u32 << 20).to_le_bytes());
+        inner.resize(inner.len() + (8 << 20), 0);
+        let mut z = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&inner).unwrap();
+        let mut f = file(DEFLATED_LE, &[]);
+        f.extend_from_slice(&z.finish().unwrap());
+        let opts = LoadOptions {
+            max_bytes: 1 << 20,
+            ..Default::default()
+        };
+        let e = scan(&f, &opts).unwrap_err();
+        assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+        let s = scan(&f, &LoadOptions::default()).unwrap();
+        assert!(!s.has_pixels);
+    }
+}

@@ -1,0 +1,1 @@
+//! Loader tests on synthetic files.
