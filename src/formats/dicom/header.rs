@@ -154,7 +154,7 @@ fn reinterpret(vr: VR, b: &[u8], big: bool) -> Option<PrimitiveValue> {
     }
     let text = || {
         String::from_utf8_lossy(b)
-            .trim_end_matches(|c: char| c == '\0' || c == ' ')
+            .trim_end_matches(['\0', ' '])
             .to_string()
     };
     Some(match vr {

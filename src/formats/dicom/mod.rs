@@ -58,8 +58,24 @@ impl Loader for DicomLoader {
 /// Load one file: its frames become the slices (one frame: depth 1).
 pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
     let (obj, h) = header::open(path, opts, false)?;
-    let raw = pixels::decode(&obj, &h, opts)?;
+    pixels::check_supported(&h)?;
     let f = multiframe::layout(&obj, &h);
+    let dims = Dims::new(h.cols, h.rows, h.frames);
+    // The volume's sample size: f32 when a fractional scale applies.
+    let fractional = f
+        .rescale
+        .iter()
+        .any(|r| r.slope != 1.0 || r.intercept.fract() != 0.0);
+    let out_bytes = match (h.bits_allocated, fractional) {
+        (32, _) | (_, true) => 4,
+        (8, false) if h.samples > 1 || f.rescale.iter().all(|r| *r == Rescale::IDENTITY) => 1,
+        _ => 2,
+    };
+    opts.check_size(
+        || format!("{} as {out_bytes}-byte samples", h.describe()),
+        dims.byte_count(h.samples as u8, out_bytes),
+    )?;
+    let raw = pixels::decode(&obj, &h, opts)?;
     let frame_len = h.frame_samples().unwrap_or(0) as usize;
     let raw = if f.order.iter().enumerate().all(|(k, &i)| k == i) {
         raw
@@ -70,7 +86,7 @@ pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
         &h,
         raw,
         Placement {
-            dims: Dims::new(h.cols, h.rows, h.frames),
+            dims,
             rescale: f.rescale,
             z_spacing: f.z_spacing,
             origin: f.origin,

@@ -52,7 +52,7 @@ pub fn check_supported(h: &Header) -> Result<()> {
     })?;
     if !ts.can_decode_all() {
         return Err(FormatError::Unsupported(format!(
-            "pixel data compressed with {} ({}; decompress it first, e.g. with gdcmconv --raw)",
+            "pixel data compressed with {} ({})",
             ts.name(),
             h.ts_uid
         )));

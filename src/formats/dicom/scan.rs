@@ -328,7 +328,7 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             check_fits(tag, len as u64, remaining)?;
             let v = &d[pos..pos + len as usize];
             let s = String::from_utf8_lossy(v);
-            found.ts_uid = Some(s.trim_matches(|c: char| c == '\0' || c == ' ').to_string());
+            found.ts_uid = Some(s.trim_matches(['\0', ' ']).to_string());
         }
         if top_level && group == 0x7FE0 && (elem == 0x0008 || elem == 0x0009) {
             found.float_pixels = true;
