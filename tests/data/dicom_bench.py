@@ -64,5 +64,5 @@ for _ in range(3):
     if r.returncode != 0:
         sys.exit(r.stderr)
     best = dt if best is None else min(best, dt)
-print(r.stdout.splitlines()[2])
+print(r.stdout.splitlines()[1])
 print(f"{count} files: best of 3 `volscope info` = {best * 1000:.0f} ms")

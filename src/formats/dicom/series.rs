@@ -56,7 +56,8 @@ impl std::fmt::Display for SeriesInfo {
 }
 
 /// True when a file looks like DICOM: a .dcm/.dicom name, or "DICM" at
-/// byte 128. DICOMDIR index files are not images and are left out.
+/// byte 128 (files named for another format are not opened). DICOMDIR
+/// index files are not images and are left out.
 pub fn is_dicom_file(path: &Path) -> bool {
     if path
         .file_name()
@@ -69,6 +70,17 @@ pub fn is_dicom_file(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("dcm") || e.eq_ignore_ascii_case("dicom"))
     {
         return true;
+    }
+    // Files of the other formats a volume folder holds are not opened.
+    const OTHERS: [&str; 16] = [
+        "png", "exr", "tif", "tiff", "jpg", "jpeg", "bmp", "raw", "nrrd", "nhdr", "nii", "gz",
+        "mha", "mhd", "dds", "ktx2",
+    ];
+    if path
+        .extension()
+        .is_some_and(|e| OTHERS.iter().any(|o| e.eq_ignore_ascii_case(o)))
+    {
+        return false;
     }
     super::super::io::read_head(path, 132)
         .map(|h| h.get(128..132) == Some(b"DICM"))
