@@ -14,8 +14,10 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`bake`]: the chapter's procedural volumes, CLI-free.
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
+pub mod bake;
 pub mod cli;
 pub mod formats;
 pub mod volume;

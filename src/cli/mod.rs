@@ -2,6 +2,7 @@
 //! here and are printed once, as one line naming the file and the problem.
 
 mod args;
+mod bake;
 mod convert;
 mod info;
 
@@ -24,6 +25,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a volume to another format.
     Convert(convert::ConvertArgs),
+    /// Bake one of the chapter's procedural volumes (sphere, noise, marble...).
+    Bake(bake::BakeArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -33,6 +36,7 @@ pub fn main() -> ExitCode {
     let r = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => convert::run(a),
+        Command::Bake(a) => bake::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
