@@ -33,17 +33,39 @@ fn grid(i: u32, n: u32) -> f64 {
     }
 }
 
-/// The `marschner-lobb` kind.
+/// The `marschner-lobb` kind. The z term and the radial term are made once
+/// (per k, and per (i, j)); the sum is the same expression, in the same
+/// order, as [`marschner_lobb`], so the values are bit for bit the same.
 pub(super) struct MlField {
-    pub(super) n: u32,
+    n: u32,
+    z_term: Vec<f64>,
+    radial: Vec<f64>,
+}
+
+impl MlField {
+    pub(super) fn new(n: u32) -> Self {
+        let z_term = (0..n)
+            .map(|k| 1.0 - (PI * grid(k, n) / 2.0).sin())
+            .collect();
+        let mut radial = Vec::with_capacity(n as usize * n as usize);
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = (grid(i, n), grid(j, n));
+                let r = (x * x + y * y).sqrt();
+                let rho_r = (2.0 * PI * F_M * (PI * r / 2.0).cos()).cos();
+                radial.push(ALPHA * (1.0 + rho_r));
+            }
+        }
+        Self { n, z_term, radial }
+    }
 }
 
 impl Field for MlField {
     const CHANNELS: usize = 1;
     #[inline]
     fn eval(&self, i: u32, j: u32, k: u32, out: &mut [f64; 4]) {
-        let [x, y, z] = [i, j, k].map(|c| grid(c, self.n));
-        out[0] = marschner_lobb(x, y, z);
+        let r = self.radial[j as usize * self.n as usize + i as usize];
+        out[0] = (self.z_term[k as usize] + r) / (2.0 * (1.0 + ALPHA));
     }
 }
 
@@ -88,6 +110,15 @@ mod tests {
         // At r8, the origin is round(0.6·255) = 153.
         let b = bake(Kind::MarschnerLobb, &BakeOptions::default(), None).unwrap();
         assert_eq!(b.data().as_bytes()[b.index(20, 20, 20, 0)], 153);
+        // Bit for bit the analytic function at the grid points.
+        for k in 0..41 {
+            for j in 0..41 {
+                for i in 0..41 {
+                    let [x, y, z] = [i, j, k].map(|c| grid(c, 41));
+                    assert_eq!(v.value(i, j, k, 0), marschner_lobb(x, y, z) as f32);
+                }
+            }
+        }
         // Any size works.
         for n in [1, 2, 7] {
             let o = BakeOptions {

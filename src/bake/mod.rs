@@ -460,7 +460,7 @@ pub fn bake(kind: Kind, opts: &BakeOptions, progress: Progress) -> Result<Volume
                 "values".into(),
                 "Marschner-Lobb, f_M = 6, alpha = 0.25, in [0,1]".into(),
             ));
-            render(&marschner_lobb::MlField { n }, n, format, progress)
+            render(&marschner_lobb::MlField::new(n), n, format, progress)
         }
     };
     let mut v = Volume::new(dims, format.channels(), samples)?;

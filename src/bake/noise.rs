@@ -44,9 +44,10 @@ fn lerp(t: f64, a: f64, b: f64) -> f64 {
 }
 
 /// The reference gradient: the low 4 bits of the hash pick one of the 12
-/// cube-edge directions (four repeated).
-#[inline]
-fn grad(hash: u8, x: f64, y: f64, z: f64) -> f64 {
+/// cube-edge directions (four repeated). Kept as the reference for
+/// [`GRADIENTS`], which the noise uses (no unpredictable branches).
+#[cfg(test)]
+fn grad_reference(hash: u8, x: f64, y: f64, z: f64) -> f64 {
     let h = hash & 15;
     let u = if h < 8 { x } else { y };
     let v = if h < 4 {
@@ -57,6 +58,34 @@ fn grad(hash: u8, x: f64, y: f64, z: f64) -> f64 {
         z
     };
     (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+/// The reference gradient's 16 directions, by hash & 15.
+const GRADIENTS: [[f64; 3]; 16] = [
+    [1.0, 1.0, 0.0],
+    [-1.0, 1.0, 0.0],
+    [1.0, -1.0, 0.0],
+    [-1.0, -1.0, 0.0],
+    [1.0, 0.0, 1.0],
+    [-1.0, 0.0, 1.0],
+    [1.0, 0.0, -1.0],
+    [-1.0, 0.0, -1.0],
+    [0.0, 1.0, 1.0],
+    [0.0, -1.0, 1.0],
+    [0.0, 1.0, -1.0],
+    [0.0, -1.0, -1.0],
+    [1.0, 1.0, 0.0],
+    [0.0, -1.0, 1.0],
+    [-1.0, 1.0, 0.0],
+    [0.0, -1.0, -1.0],
+];
+
+/// The gradient's dot product with (x, y, z): the same sums as the
+/// reference's `u ± v` (multiplying by ±1 and adding a zero are exact).
+#[inline]
+fn grad(hash: u8, x: f64, y: f64, z: f64) -> f64 {
+    let g = GRADIENTS[(hash & 15) as usize];
+    g[0] * x + g[1] * y + g[2] * z
 }
 
 /// Map noise in [−1,1] to a texture value: 0.5·n + 0.5, clamped to [0,1].
@@ -96,43 +125,30 @@ impl Noise {
         &self.perm
     }
 
+    /// Noise at a point given by its three axis lookups.
     #[inline]
-    fn hash(&self, x: usize, y: usize, z: usize) -> u8 {
+    pub fn at(&self, ax: &Axis, ay: &Axis, az: &Axis) -> f64 {
         let p = &self.perm;
-        p[(p[(p[x & 255] as usize + y) & 255] as usize + z) & 255]
-    }
-
-    #[inline]
-    fn eval(&self, x: f64, y: f64, z: f64, wrap: impl Fn(f64) -> (usize, usize)) -> f64 {
-        let (x0, x1) = wrap(x);
-        let (y0, y1) = wrap(y);
-        let (z0, z1) = wrap(z);
-        let (x, y, z) = (x - x.floor(), y - y.floor(), z - z.floor());
-        let (u, v, w) = (fade(x), fade(y), fade(z));
-        let g = |a, b, c, dx, dy, dz| grad(self.hash(a, b, c), dx, dy, dz);
+        let h = |i: usize| p[i & 255] as usize;
+        // Perlin's A = p[X] + Y, AA = p[A] + Z, ... with the lattice
+        // neighbours taken from the axis lookups (wrapped or not).
+        let (hx0, hx1) = (h(ax.c0), h(ax.c1));
+        let (a0, a1) = (h(hx0 + ay.c0), h(hx0 + ay.c1));
+        let (b0, b1) = (h(hx1 + ay.c0), h(hx1 + ay.c1));
+        let g = |hash: usize, dx, dy, dz| grad(p[hash & 255], dx, dy, dz);
+        let (x, y, z) = (ax.f, ay.f, az.f);
+        let (x1, y1, z1) = (x - 1.0, y - 1.0, z - 1.0);
         lerp(
-            w,
+            az.u,
             lerp(
-                v,
-                lerp(u, g(x0, y0, z0, x, y, z), g(x1, y0, z0, x - 1.0, y, z)),
-                lerp(
-                    u,
-                    g(x0, y1, z0, x, y - 1.0, z),
-                    g(x1, y1, z0, x - 1.0, y - 1.0, z),
-                ),
+                ay.u,
+                lerp(ax.u, g(a0 + az.c0, x, y, z), g(b0 + az.c0, x1, y, z)),
+                lerp(ax.u, g(a1 + az.c0, x, y1, z), g(b1 + az.c0, x1, y1, z)),
             ),
             lerp(
-                v,
-                lerp(
-                    u,
-                    g(x0, y0, z1, x, y, z - 1.0),
-                    g(x1, y0, z1, x - 1.0, y, z - 1.0),
-                ),
-                lerp(
-                    u,
-                    g(x0, y1, z1, x, y - 1.0, z - 1.0),
-                    g(x1, y1, z1, x - 1.0, y - 1.0, z - 1.0),
-                ),
+                ay.u,
+                lerp(ax.u, g(a0 + az.c1, x, y, z1), g(b0 + az.c1, x1, y, z1)),
+                lerp(ax.u, g(a1 + az.c1, x, y1, z1), g(b1 + az.c1, x1, y1, z1)),
             ),
         )
     }
@@ -143,10 +159,7 @@ impl Noise {
         if !(x.is_finite() && y.is_finite() && z.is_finite()) {
             return 0.0;
         }
-        self.eval(x, y, z, |c| {
-            let i = c.floor() as i64;
-            ((i & 255) as usize, ((i + 1) & 255) as usize)
-        })
+        self.at(&Axis::plain(x), &Axis::plain(y), &Axis::plain(z))
     }
 
     /// Improved noise whose lattice wraps every `period` cells on each axis:
@@ -156,31 +169,78 @@ impl Noise {
         if !(x.is_finite() && y.is_finite() && z.is_finite()) {
             return 0.0;
         }
+        self.at(
+            &Axis::periodic(x, period),
+            &Axis::periodic(y, period),
+            &Axis::periodic(z, period),
+        )
+    }
+}
+
+/// Where a coordinate falls on the lattice: the two lattice indices around
+/// it (after wrapping), its fraction in the cell and the faded fraction.
+/// Computed once per texel column, so a bake does it n times per axis, not
+/// n³ times.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    c0: usize,
+    c1: usize,
+    f: f64,
+    u: f64,
+}
+
+impl Axis {
+    /// The reference lattice (indices mod 256). `x` must be finite.
+    #[inline]
+    pub fn plain(x: f64) -> Axis {
+        let fl = x.floor();
+        let i = fl as i64;
+        Axis {
+            c0: (i & 255) as usize,
+            c1: ((i + 1) & 255) as usize,
+            f: x - fl,
+            u: fade(x - fl),
+        }
+    }
+
+    /// A lattice wrapping every `period` cells (0 is taken as 1). `x` must
+    /// be finite.
+    #[inline]
+    pub fn periodic(x: f64, period: u32) -> Axis {
         let p = period.max(1) as i64;
-        self.eval(x, y, z, |c| {
-            let i = (c.floor() as i64).rem_euclid(p);
-            (i as usize, ((i + 1) % p) as usize)
-        })
+        let fl = x.floor();
+        let i = (fl as i64).rem_euclid(p);
+        Axis {
+            c0: i as usize,
+            c1: ((i + 1) % p) as usize,
+            f: x - fl,
+            u: fade(x - fl),
+        }
+    }
+
+    /// `plain` or `periodic`, by flag.
+    #[inline]
+    pub fn new(x: f64, period: u32, periodic: bool) -> Axis {
+        if periodic {
+            Axis::periodic(x, period)
+        } else {
+            Axis::plain(x)
+        }
     }
 }
 
 /// The `noise` kind: one octave at `frequency` cells across the volume.
 pub(super) struct NoiseField {
     noise: Noise,
-    coords: Vec<f64>,
-    frequency: u32,
-    periodic: bool,
+    axis: Vec<Axis>,
 }
 
 impl NoiseField {
     pub(super) fn new(noise: Noise, n: u32, frequency: u32, periodic: bool) -> Self {
-        let coords = (0..n).map(|i| texcoord(i, n) * frequency as f64).collect();
-        Self {
-            noise,
-            coords,
-            frequency,
-            periodic,
-        }
+        let axis = (0..n)
+            .map(|i| Axis::new(texcoord(i, n) * frequency as f64, frequency, periodic))
+            .collect();
+        Self { noise, axis }
     }
 }
 
@@ -188,13 +248,11 @@ impl Field for NoiseField {
     const CHANNELS: usize = 1;
     #[inline]
     fn eval(&self, i: u32, j: u32, k: u32, out: &mut [f64; 4]) {
-        let [x, y, z] = [i, j, k].map(|a| self.coords[a as usize]);
-        let n = if self.periodic {
-            self.noise.periodic(x, y, z, self.frequency)
-        } else {
-            self.noise.noise(x, y, z)
-        };
-        out[0] = to_unit(n);
+        let a = &self.axis;
+        out[0] = to_unit(
+            self.noise
+                .at(&a[i as usize], &a[j as usize], &a[k as usize]),
+        );
     }
 }
 
@@ -244,6 +302,15 @@ mod tests {
         // Zero at every lattice point.
         assert_eq!(n.noise(5.0, -3.0, 200.0), 0.0);
         assert_eq!(n.noise(f64::NAN, 0.5, 0.5), 0.0);
+    }
+
+    #[test]
+    fn gradient_table_is_the_reference_gradient() {
+        for h in 0..=255u8 {
+            for &(x, y, z) in &[(0.3, -0.7, 0.11), (-0.9, 0.25, 0.6), (0.0, 1.0, -1.0)] {
+                assert_eq!(grad(h, x, y, z), grad_reference(h, x, y, z), "hash {h}");
+            }
+        }
     }
 
     #[test]

@@ -18,7 +18,7 @@
 //! turbulence) instead of the [0,1]-mapped noise. With `periodic`, octave i
 //! wraps every F·2^i cells, so the volume tiles.
 
-use super::noise::{to_unit, Noise};
+use super::noise::{to_unit, Axis, Noise};
 use super::{texcoord, Field};
 
 /// What the baked turbulence values are, for the metadata.
@@ -49,23 +49,32 @@ impl Default for TurbulenceParams {
     }
 }
 
-/// The octave values t_i at texture coordinates `s` in [0,1]³.
+/// An octave's texel value from raw noise n: 0.5·n + 0.5, or |n| with `abs`.
+#[inline]
+fn octave_value(n: f64, abs: bool) -> f64 {
+    if abs {
+        n.abs().min(1.0)
+    } else {
+        to_unit(n)
+    }
+}
+
+/// The octave values t_i at texture coordinates `s` in [0,1]³ (finite).
 fn octaves(noise: &Noise, s: [f64; 3], p: &TurbulenceParams, out: &mut impl FnMut(f64)) {
     let mut f = p.frequency;
     for _ in 0..p.octaves {
-        let [x, y, z] = s.map(|c| c * f as f64);
-        let n = if p.periodic {
-            noise.periodic(x, y, z, f)
-        } else {
-            noise.noise(x, y, z)
-        };
-        out(if p.abs { n.abs().min(1.0) } else { to_unit(n) });
+        let [ax, ay, az] = s.map(|c| Axis::new(c * f as f64, f, p.periodic));
+        out(octave_value(noise.at(&ax, &ay, &az), p.abs));
         f = f.saturating_mul(2);
     }
 }
 
-/// Turbulence T at texture coordinates `s` in [0,1]³ (see the module doc).
+/// Turbulence T at texture coordinates `s` in [0,1]³ (see the module doc);
+/// 0 for non-finite `s`.
 pub fn turbulence(noise: &Noise, s: [f64; 3], p: &TurbulenceParams) -> f64 {
+    if s.iter().any(|c| !c.is_finite()) {
+        return 0.0;
+    }
     let mut t = 0.0;
     let mut w = 0.5;
     octaves(noise, s, p, &mut |ti| {
@@ -75,26 +84,46 @@ pub fn turbulence(noise: &Noise, s: [f64; 3], p: &TurbulenceParams) -> f64 {
     t
 }
 
-/// The `turbulence` kind, also the input of `marble`.
+/// The `turbulence` kind, also the input of `marble`: the lattice lookups
+/// of every octave are made once per axis.
 pub(super) struct TurbulenceField {
     noise: Noise,
-    coords: Vec<f64>,
-    params: TurbulenceParams,
+    tables: Vec<Vec<Axis>>,
+    abs: bool,
 }
 
 impl TurbulenceField {
-    pub(super) fn new(noise: Noise, n: u32, params: TurbulenceParams) -> Self {
+    pub(super) fn new(noise: Noise, n: u32, p: TurbulenceParams) -> Self {
+        let mut f = p.frequency;
+        let mut tables = Vec::with_capacity(p.octaves as usize);
+        for _ in 0..p.octaves {
+            tables.push(
+                (0..n)
+                    .map(|i| Axis::new(texcoord(i, n) * f as f64, f, p.periodic))
+                    .collect(),
+            );
+            f = f.saturating_mul(2);
+        }
         Self {
             noise,
-            coords: (0..n).map(|i| texcoord(i, n)).collect(),
-            params,
+            tables,
+            abs: p.abs,
         }
     }
 
+    /// Turbulence at voxel (i, j, k); equals [`turbulence`] at its texel centre.
     #[inline]
     pub(super) fn at(&self, i: u32, j: u32, k: u32) -> f64 {
-        let s = [i, j, k].map(|a| self.coords[a as usize]);
-        turbulence(&self.noise, s, &self.params)
+        let mut t = 0.0;
+        let mut w = 0.5;
+        for a in &self.tables {
+            let n = self
+                .noise
+                .at(&a[i as usize], &a[j as usize], &a[k as usize]);
+            t += w * octave_value(n, self.abs);
+            w *= 0.5;
+        }
+        t
     }
 }
 
@@ -192,6 +221,39 @@ mod tests {
             })
             .sum();
         assert!((turbulence(&noise, s, &a) - by_hand).abs() < 1e-15);
+    }
+
+    #[test]
+    fn field_equals_the_function_exactly() {
+        let n = 20;
+        for abs in [false, true] {
+            for periodic in [false, true] {
+                let p = TurbulenceParams {
+                    frequency: 3,
+                    octaves: 4,
+                    abs,
+                    periodic,
+                };
+                let noise = Noise::seeded(5);
+                let f = TurbulenceField::new(noise.clone(), n, p);
+                for k in 0..n {
+                    for j in 0..n {
+                        for i in 0..n {
+                            let s = [i, j, k].map(|a| texcoord(a, n));
+                            assert_eq!(f.at(i, j, k), turbulence(&noise, s, &p));
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            turbulence(
+                &Noise::reference(),
+                [f64::NAN, 0.0, 0.0],
+                &Default::default()
+            ),
+            0.0
+        );
     }
 
     #[test]
