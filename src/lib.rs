@@ -14,9 +14,12 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`analysis`]: checks, storage advice and diffs over a Volume.
+//! - [`bake`]: the chapter's procedural volumes, CLI-free.
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
 pub mod analysis;
+pub mod bake;
 pub mod cli;
 pub mod formats;
 pub mod volume;

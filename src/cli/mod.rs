@@ -2,6 +2,7 @@
 //! here and are printed once, as one line naming the file and the problem.
 
 mod args;
+mod bake;
 mod check;
 mod convert;
 mod diff;
@@ -30,6 +31,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Compare two volumes voxel by voxel.
     Diff(diff::DiffArgs),
+    /// Bake one of the chapter's procedural volumes (sphere, noise, marble...).
+    Bake(bake::BakeArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
         Command::Convert(a) => convert::run(a).map(|()| ExitCode::SUCCESS),
         Command::Check(a) => check::run(a),
         Command::Diff(a) => diff::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Bake(a) => bake::run(a).map(|()| ExitCode::SUCCESS),
     };
     match r {
         Ok(code) => code,
