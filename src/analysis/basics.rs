@@ -7,7 +7,10 @@ use crate::volume::{SampleType, Samples, Volume};
 const NAMES: [&str; 4] = ["R", "G", "B", "A"];
 
 /// NaN/Inf/denormals, constant channels, clipping.
-pub fn check(v: &Volume) -> Vec<Finding> {
+///
+/// `lut`: the volume is a lookup table, whose values clamp at the domain's
+/// edges by design, so clipping there is only a note.
+pub fn check(v: &Volume, lut: bool) -> Vec<Finding> {
     let mut out = Vec::new();
     let stats = v.stats();
     for (c, st) in stats.iter().enumerate() {
@@ -38,11 +41,15 @@ pub fn check(v: &Volume) -> Vec<Finding> {
             .advise("flush values this small to zero when baking: some GPUs flush them anyway, others are slow on them");
             out.push(fi);
         }
-        if st.min == st.max && st.nan == 0 {
+        let constant = st.min == st.max && st.nan == 0;
+        if constant {
             let unused = st.min == 0.0;
+            // An opaque alpha in a four-channel texture costs nothing where
+            // the GPU has no three-channel format of that type.
+            let opaque_alpha = c == 3 && st.min == 1.0;
             let fi = Finding::new(
                 if unused { "unused-channel" } else { "constant-channel" },
-                Severity::Warn,
+                if opaque_alpha { Severity::Info } else { Severity::Warn },
                 format!("channel {name} is constant {}", st.min),
                 0.0,
                 0.0,
@@ -53,7 +60,11 @@ pub fn check(v: &Volume) -> Vec<Finding> {
             ));
             out.push(fi);
         }
-        if let Some(fi) = clipping(v, &f, name) {
+        if let Some(mut fi) = clipping(v, &f, name).filter(|_| !constant) {
+            if lut {
+                // A lookup table clamps at its domain's edges by design.
+                fi.severity = Severity::Info;
+            }
             out.push(fi);
         }
     }
@@ -132,7 +143,7 @@ mod tests {
         let mut data = vec![0.5f32; 2 * 8];
         data[6] = f32::NAN;
         let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::F32(data)).unwrap();
-        let f = check(&v);
+        let f = check(&v, false);
         let nan = f
             .iter()
             .find(|f| f.id == "non-finite")
@@ -145,11 +156,11 @@ mod tests {
     fn saturation_is_clipping_but_a_ramp_is_not() {
         let ramp: Vec<u8> = (0..4096u32).map(|i| (i % 256) as u8).collect();
         let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(ramp)).unwrap();
-        assert!(!check(&v).iter().any(|f| f.id == "clipped"));
+        assert!(!check(&v, false).iter().any(|f| f.id == "clipped"));
         let sat: Vec<u8> = (0..4096u32)
             .map(|i| (i as f32 * 0.1).min(255.0) as u8)
             .collect();
         let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(sat)).unwrap();
-        assert!(check(&v).iter().any(|f| f.id == "clipped"));
+        assert!(check(&v, false).iter().any(|f| f.id == "clipped"));
     }
 }

@@ -23,8 +23,11 @@ fn attenuation_channel(v: &Volume) -> u8 {
     }
 }
 
-/// Value-weighted centroid of the voxels above 10% of the maximum.
-pub fn centroid(f: &Field) -> [f64; 3] {
+/// The centre of the falloff: the mean position of the voxels within
+/// `step` of the maximum. An even-sized centred ball has its 8 central
+/// voxels tied, so their mean is the true centre; a ball baked half a texel
+/// off has one top voxel, half a voxel away from it.
+pub fn peak_centre(f: &Field, step: f64) -> [f64; 3] {
     let max = f
         .data
         .iter()
@@ -32,28 +35,53 @@ pub fn centroid(f: &Field) -> [f64; 3] {
         .filter(|x| x.is_finite())
         .fold(f64::MIN, f64::max);
     let mut c = [0.0; 3];
-    let mut w = 0.0;
+    let mut n = 0.0;
     for (idx, &x) in f.data.iter().enumerate() {
-        if x.is_finite() && x > 0.1 * max {
+        if x.is_finite() && x >= max - step {
             let p = f.ijk(idx);
             for a in 0..3 {
-                c[a] += x * p[a] as f64;
+                c[a] += p[a] as f64;
             }
-            w += x;
+            n += 1.0;
         }
     }
-    c.map(|x| x / w.max(1e-300))
+    c.map(|x| x / f64::max(n, 1.0))
 }
 
 /// Falloff findings.
 pub fn check(v: &Volume) -> Vec<Finding> {
     let f = Field::channel(v, attenuation_channel(v));
     let d = f.dims;
-    let mut out = Vec::new();
+    let mut out: Vec<Finding> = Vec::new();
     let centre = [d.w, d.h, d.d].map(|n| (n as f64 - 1.0) / 2.0);
-    let c = centroid(&f);
-    let off = [0, 1, 2].map(|a| c[a] - centre[a]);
+    let q = quantum(v).unwrap_or(1e-6 * f.range());
+    let c = peak_centre(&f, q * 1.0001);
+    let n3 = d.to_array();
+    // A peak on the first voxel of an axis is a mirror plane: the volume is
+    // a half (or octant) meant for mirror-once, and its face there is not a
+    // border.
+    let mirrored: [bool; 3] = [0, 1, 2].map(|a| c[a] < 0.5 && n3[a] > 1);
+    let off = [0, 1, 2].map(|a| if mirrored[a] { 0.0 } else { c[a] - centre[a] });
     let worst = off.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    if mirrored.iter().any(|&m| m) {
+        let axes: Vec<&str> = (0..3)
+            .filter(|&a| mirrored[a])
+            .map(|a| ["x", "y", "z"][a])
+            .collect();
+        out.push(
+            Finding::new(
+                "mirror-part",
+                Severity::Info,
+                format!(
+                    "the falloff peaks on the first voxel along {}: a part meant for mirror-once",
+                    axes.join(", ")
+                ),
+                axes.len() as f64,
+                0.0,
+            )
+            .advise("sample with mirror-once on those axes; texel i then sits at |x| = (i + 0.5)/N of the full volume"),
+        );
+    }
     if worst > CENTRE_TOLERANCE {
         out.push(
             Finding::new(
@@ -74,9 +102,8 @@ pub fn check(v: &Volume) -> Vec<Finding> {
             }),
         );
     }
-    // Monotonic: stepping one voxel toward the centroid along the dominant
+    // Monotonic: stepping one voxel toward the centre along the dominant
     // axis must not decrease the value (beyond one quantum).
-    let q = quantum(v).unwrap_or(1e-6 * f.range());
     let (mut bad, mut n) = (0u64, 0u64);
     let mut worst_voxel = None;
     let mut worst_rise = 0.0;
@@ -128,12 +155,7 @@ pub fn check(v: &Volume) -> Vec<Finding> {
     let mut edge_voxel = [0u32; 3];
     for (idx, &x) in f.data.iter().enumerate() {
         let p = f.ijk(idx);
-        let on = p[0] == 0
-            || p[1] == 0
-            || p[2] == 0
-            || p[0] == d.w - 1
-            || p[1] == d.h - 1
-            || p[2] == d.d - 1;
+        let on = (0..3).any(|a| (p[a] == 0 && !mirrored[a]) || p[a] == n3[a] - 1);
         if on && x > edge {
             edge = x;
             edge_voxel = p;

@@ -84,6 +84,25 @@ fn shear(f: &Field) -> Option<Finding> {
     if share < SHEAR_SHARE {
         return None;
     }
+    // With a wrong pitch the end of one row and the start of the next were
+    // neighbours in the file, so they are as alike as interior neighbours.
+    // Content with slanted structure (a lookup table of s/t) shears too, but
+    // its opposite row ends differ.
+    let (mut across, mut inside, mut n) = (0.0, 0.0, 0u64);
+    for k in 0..d.d {
+        for j in 0..d.h - 1 {
+            let a = (f.at(d.w - 1, j, k) - f.at(0, j + 1, k)).abs();
+            let b = (f.at(d.w / 2, j, k) - f.at(d.w / 2 + 1, j, k)).abs();
+            if a.is_finite() && b.is_finite() {
+                across += a;
+                inside += b;
+                n += 1;
+            }
+        }
+    }
+    if n == 0 || across > 2.0 * f64::max(inside, 1e-300) {
+        return None;
+    }
     Some(
         Finding::new(
             "row-pitch",

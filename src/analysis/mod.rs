@@ -87,7 +87,7 @@ impl Default for CheckOptions {
 pub fn check(v: &Volume, o: &CheckOptions) -> Report {
     let expect = o.expect.unwrap_or_else(|| Expect::infer(v));
     let mut f = Vec::new();
-    f.extend(basics::check(v));
+    f.extend(basics::check(v, expect == Expect::Lut));
     f.extend(layout::check(v, expect));
     let sym = symmetry::measure(v);
     f.extend(symmetry::findings(v, &sym, expect));

@@ -7,6 +7,7 @@ mod check;
 mod convert;
 mod diff;
 mod info;
+mod samples;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +32,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Compare two volumes voxel by voxel.
     Diff(diff::DiffArgs),
+    /// Write the shipped sample volumes into a folder.
+    Samples(samples::SamplesArgs),
     /// Bake one of the chapter's procedural volumes (sphere, noise, marble...).
     Bake(bake::BakeArgs),
 }
@@ -44,6 +47,7 @@ pub fn main() -> ExitCode {
         Command::Convert(a) => convert::run(a).map(|()| ExitCode::SUCCESS),
         Command::Check(a) => check::run(a),
         Command::Diff(a) => diff::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Samples(a) => samples::run(a).map(|()| ExitCode::SUCCESS),
         Command::Bake(a) => bake::run(a).map(|()| ExitCode::SUCCESS),
     };
     match r {

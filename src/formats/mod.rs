@@ -20,6 +20,7 @@ pub mod nifti;
 pub mod nrrd;
 pub mod options;
 pub mod raw;
+pub mod samples;
 pub mod stack;
 pub mod writers;
 

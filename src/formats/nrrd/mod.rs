@@ -25,6 +25,11 @@ use header::{Encoding, Header};
 use std::io::Write;
 use std::path::Path;
 
+/// Key of the pair that records whether integers are normalized.
+const NORMALIZED_KEY: &str = "volscope normalized";
+/// Key of the pair that records the channel semantics.
+const SEMANTICS_KEY: &str = "volscope semantics";
+
 /// Reader for `.nrrd` and `.nhdr` files.
 pub struct NrrdLoader;
 
@@ -98,6 +103,17 @@ impl Loader for NrrdLoader {
         }
         if let Some(k) = &h.kinds {
             v.metadata.push(("kinds".into(), k.join(" ")));
+        }
+        for (k, val) in &h.pairs {
+            match k.as_str() {
+                NORMALIZED_KEY if !h.elem.is_float() => v.normalized = val == "true",
+                SEMANTICS_KEY => {
+                    if let Ok(s) = serde_json::from_value(serde_json::Value::String(val.clone())) {
+                        v.semantics = s;
+                    }
+                }
+                _ => {}
+            }
         }
         v.metadata.extend(h.pairs.iter().cloned());
         Ok(v)
@@ -337,7 +353,18 @@ pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
     } else {
         "encoding: raw\n"
     };
-    h += &format!("space origin: ({ox},{oy},{oz})\n\n");
+    h += &format!("space origin: ({ox},{oy},{oz})\n");
+    // NRRD has no notion of normalized integers or of bx2 vectors: keep
+    // both as key/value pairs, which other readers ignore.
+    if !v.sample_type().is_float() {
+        h += &format!("{NORMALIZED_KEY}:={}\n", v.normalized);
+    }
+    if v.semantics != ChannelSemantics::default_for(c) {
+        if let Ok(serde_json::Value::String(name)) = serde_json::to_value(v.semantics) {
+            h += &format!("{SEMANTICS_KEY}:={name}\n");
+        }
+    }
+    h += "\n";
     let mut out = h.into_bytes();
     if gzip {
         let mut e = flate2::write::GzEncoder::new(out, flate2::Compression::default());

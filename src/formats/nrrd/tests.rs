@@ -461,3 +461,16 @@ fn wide_integers_load_as_f32_with_a_warning() {
     assert!(v.warnings.iter().any(|w| w.contains("int32")));
     assert!(!v.normalized);
 }
+
+#[test]
+fn writer_keeps_scalar_normalization_and_semantics_in_pairs() {
+    let mut v = test_volume(SampleType::U16, 1);
+    v.normalized = true;
+    let back = round_trip(&v, false);
+    assert!(back.normalized);
+    assert_eq!(back.value(1, 2, 3, 0), v.value(1, 2, 3, 0));
+    let mut t = test_volume(SampleType::U8, 4);
+    t.semantics = crate::volume::ChannelSemantics::Bx2Vector;
+    let back = round_trip(&t, true);
+    assert_eq!(back.semantics, crate::volume::ChannelSemantics::Bx2Vector);
+}
