@@ -48,8 +48,9 @@ pub fn map_file(path: &Path) -> Result<FileBytes> {
     if len >= 1 << 20 {
         // SAFETY: the map is read-only, and every read of it is bounds-checked
         // slice access. A file truncated by another process while mapped can
-        // still raise SIGBUS; loaders copy out of the map promptly.
-        if let Ok(m) = unsafe { memmap2::Mmap::map(&f) } {
+        // still raise SIGBUS; loaders copy out of the map promptly. `populate`
+        // faults the pages in one go, which is what makes large loads fast.
+        if let Ok(m) = unsafe { memmap2::MmapOptions::new().populate().map(&f) } {
             return Ok(FileBytes::Mapped(m));
         }
     }

@@ -115,51 +115,39 @@ impl Samples {
     /// Decode little- or big-endian bytes into samples. `bytes` must hold a
     /// whole number of samples; the caller checked the length against dims.
     pub fn from_bytes(ty: SampleType, bytes: &[u8], big_endian: bool) -> Self {
-        fn conv<T: bytemuck::Pod, const N: usize>(
-            b: &[u8],
-            be: bool,
-            f: impl Fn([u8; N]) -> T,
-            g: impl Fn([u8; N]) -> T,
-        ) -> Vec<T> {
-            b.chunks_exact(N)
-                .map(|c| {
-                    let a: [u8; N] = c.try_into().expect("chunks_exact");
-                    if be {
-                        g(a)
-                    } else {
-                        f(a)
+        let n = bytes.len() / ty.size();
+        let mut out = Samples::zeros(ty, n);
+        out.fill_from_bytes(&bytes[..n * ty.size()], big_endian);
+        out
+    }
+
+    /// Overwrite the samples with `bytes` (exactly `byte_len()` long), in
+    /// parallel over 1 MiB chunks: large raw loads are copy-bound.
+    fn fill_from_bytes(&mut self, bytes: &[u8], big_endian: bool) {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 20;
+        let size = self.sample_type().size();
+        let dst: &mut [u8] = match self {
+            Samples::U8(v) => v.as_mut_slice(),
+            Samples::I8(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::U16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::I16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F32(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+        };
+        // The in-memory layout is little-endian on every target volscope
+        // builds for; big-endian files swap each sample's bytes.
+        let swap = big_endian && size > 1;
+        dst.par_chunks_mut(CHUNK)
+            .zip(bytes.par_chunks(CHUNK))
+            .for_each(|(d, s)| {
+                d.copy_from_slice(s);
+                if swap {
+                    for sample in d.chunks_exact_mut(size) {
+                        sample.reverse();
                     }
-                })
-                .collect()
-        }
-        match ty {
-            SampleType::U8 => Self::U8(bytes.to_vec()),
-            SampleType::I8 => Self::I8(bytes.iter().map(|&b| b as i8).collect()),
-            SampleType::U16 => Self::U16(conv(
-                bytes,
-                big_endian,
-                u16::from_le_bytes,
-                u16::from_be_bytes,
-            )),
-            SampleType::I16 => Self::I16(conv(
-                bytes,
-                big_endian,
-                i16::from_le_bytes,
-                i16::from_be_bytes,
-            )),
-            SampleType::F16 => Self::F16(conv(
-                bytes,
-                big_endian,
-                |a| f16::from_bits(u16::from_le_bytes(a)),
-                |a| f16::from_bits(u16::from_be_bytes(a)),
-            )),
-            SampleType::F32 => Self::F32(conv(
-                bytes,
-                big_endian,
-                f32::from_le_bytes,
-                f32::from_be_bytes,
-            )),
-        }
+                }
+            });
     }
 
     /// The sample type held.
