@@ -14,8 +14,10 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
 pub mod cli;
 pub mod formats;
+pub mod tf;
 pub mod volume;
