@@ -15,9 +15,12 @@
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
 //! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
+//! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
+//!   f64 CPU reference. Never imports a UI crate.
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
 pub mod cli;
 pub mod formats;
+pub mod render;
 pub mod tf;
 pub mod volume;

@@ -1,0 +1,111 @@
+// Compute path: each invocation marches one pixel's ray through the same
+// view-aligned planes as the raster path (same sample points, same
+// classification), front to back in f32, with early ray termination and
+// empty-space skipping over min/max bricks. Prepended with
+// volume_common.wgsl; TARGET_FORMAT is replaced by the storage format.
+
+@group(1) @binding(0) var out_image: texture_storage_2d<TARGET_FORMAT, write>;
+@group(1) @binding(1) var<storage, read> brick_busy: array<u32>;
+
+// 1 / d without infinities for axis-parallel rays.
+fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
+    let tiny = vec3<f32>(1e-20);
+    return 1.0 / select(d, tiny, abs(d) < tiny);
+}
+
+// Ray parameter interval inside the box, or (1, 0) when it misses.
+fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    let h = frame.box_half.xyz;
+    let inv = safe_inverse(d);
+    let t0 = (-h - o) * inv;
+    let t1 = (h - o) * inv;
+    let lo = min(t0, t1);
+    let hi = max(t0, t1);
+    return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
+}
+
+// When the brick holding p is empty, the ray parameter where the ray leaves
+// it; otherwise -1.
+fn empty_brick_exit(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> f32 {
+    let dims = vec3<f32>(textureDimensions(volume_tex, 0));
+    let t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * dims;
+    let b = frame.bricks.w;
+    let nb = frame.bricks.xyz;
+    let bi = min(vec3<u32>(max(floor(t / f32(b)), vec3<f32>(0.0))), nb - vec3<u32>(1u));
+    let idx = (bi.z * nb.y + bi.y) * nb.x + bi.x;
+    if (brick_busy[idx] != 0u) {
+        return -1.0;
+    }
+    // Brick box in world space.
+    let lo_t = vec3<f32>(bi * b) / dims;
+    let hi_t = min(vec3<f32>((bi + vec3<u32>(1u)) * b) / dims, vec3<f32>(1.0));
+    let lo = (lo_t - vec3<f32>(0.5)) * 2.0 * frame.box_half.xyz;
+    let hi = (hi_t - vec3<f32>(0.5)) * 2.0 * frame.box_half.xyz;
+    let inv = safe_inverse(d);
+    let ta = (lo - o) * inv;
+    let tb = (hi - o) * inv;
+    let far = max(ta, tb);
+    return min(min(far.x, far.y), far.z);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let w = u32(frame.view.x);
+    let h = u32(frame.view.y);
+    if (gid.x >= w || gid.y >= h) {
+        return;
+    }
+    let ndc = vec2<f32>((f32(gid.x) + 0.5) / frame.view.x * 2.0 - 1.0,
+                        1.0 - (f32(gid.y) + 0.5) / frame.view.y * 2.0);
+    let pn4 = frame.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+    let pf4 = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let pn = pn4.xyz / pn4.w;
+    let pf = pf4.xyz / pf4.w;
+    let fwd = frame.forward.xyz;
+    var origin = pn;
+    var dir = fwd;
+    var cosv = 1.0;
+    if (is_perspective()) {
+        origin = frame.eye.xyz;
+        dir = normalize(pf - pn);
+        cosv = max(dot(dir, fwd), 1e-4);
+    }
+    let d_origin = dot(origin - frame.eye.xyz, fwd);
+    var acc = vec4<f32>(0.0);
+    let span = box_interval(origin, dir);
+    let count = u32(frame.slices.z);
+    if (span.y >= span.x && count > 0u) {
+        let first = frame.slices.x;
+        let delta = frame.slices.y;
+        let kf_lo = ceil((d_origin + max(span.x, 0.0) * cosv - first) / delta);
+        let kf_hi = floor((d_origin + span.y * cosv - first) / delta);
+        let k_lo = u32(clamp(kf_lo, 0.0, f32(count)));
+        let k_hi = i32(clamp(kf_hi, -1.0, f32(count) - 1.0));
+        let skip = (frame.modes.w & 16u) != 0u;
+        let thr = frame.view.w;
+        var k = k_lo;
+        loop {
+            if (i32(k) > k_hi) {
+                break;
+            }
+            let depth = first + f32(k) * delta;
+            let t = (depth - d_origin) / cosv;
+            let p = origin + dir * t;
+            if (skip) {
+                let t_exit = empty_brick_exit(p, origin, dir);
+                if (t_exit >= 0.0) {
+                    let k_next = ceil((d_origin + t_exit * cosv - first) / delta);
+                    k = max(k + 1u, u32(max(k_next, 0.0)));
+                    continue;
+                }
+            }
+            let c = shade(p, dir);
+            acc = acc + (1.0 - acc.a) * c;
+            if (acc.a >= thr) {
+                break;
+            }
+            k = k + 1u;
+        }
+    }
+    textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+}

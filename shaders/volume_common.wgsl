@@ -1,0 +1,199 @@
+// Shared by slice_raster.wgsl and slice_compute.wgsl (prepended to each):
+// the frame block, the volume and table bindings, sampling and
+// classification. One classification for both paths, so they agree.
+
+// Keep in sync with FrameUniforms in src/render/uniforms.rs (288 bytes).
+struct Frame {
+    clip_from_world: mat4x4<f32>,
+    world_from_clip: mat4x4<f32>,
+    eye: vec4<f32>,        // w: 1 perspective, 0 orthographic
+    forward: vec4<f32>,    // w: near clip depth
+    box_half: vec4<f32>,
+    tex_scale: vec4<f32>,
+    tex_offset: vec4<f32>,
+    slices: vec4<f32>,     // first depth, delta, count, preint delta
+    tf: vec4<f32>,         // lo, hi, 1D size, preint size
+    view: vec4<f32>,       // width, height, lod scale, termination
+    modes: vec4<u32>,      // channel mode, classify, filter, flags
+    bricks: vec4<u32>,     // bricks per axis, brick edge
+};
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var volume_tex: texture_3d<f32>;
+@group(0) @binding(2) var volume_smp: sampler;
+@group(0) @binding(3) var tf_table: texture_1d<f32>;
+@group(0) @binding(4) var preint_table: texture_2d<f32>;
+
+const LUMA: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
+
+fn is_perspective() -> bool {
+    return frame.eye.w > 0.5;
+}
+
+// NaN-safe: shader compilers may fold `x != x`, so test the bits.
+fn is_nan(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+}
+
+// Texture coordinates of a world point, with mirror-once emulated as
+// |t| (the sampler clamps afterwards).
+fn tex_coord(p: vec3<f32>) -> vec3<f32> {
+    var t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * frame.tex_scale.xyz
+        + frame.tex_offset.xyz;
+    let f = frame.modes.w;
+    if ((f & 2u) != 0u) { t.x = abs(t.x); }
+    if ((f & 4u) != 0u) { t.y = abs(t.y); }
+    if ((f & 8u) != 0u) { t.z = abs(t.z); }
+    return t;
+}
+
+// Mip level from the pixel footprint at `depth` (quadrilinear only).
+fn lod_at(depth: f32) -> f32 {
+    if (frame.modes.z != 2u) {
+        return 0.0;
+    }
+    var px = frame.view.z;
+    if (is_perspective()) {
+        px = px * max(depth, 0.0);
+    }
+    return max(log2(max(px, 1e-8)), 0.0);
+}
+
+fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
+    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);
+}
+
+// Opacity of optical depth x: 1 - exp(-x), with a series where the
+// subtraction would cancel (WGSL has no expm1). The series' first omitted
+// term, x^5/120, is below 2e-10 at the switch point x = 0.03.
+fn alpha_of_depth(x: f32) -> f32 {
+    if (x < 0.03) {
+        return x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0)));
+    }
+    return 1.0 - exp(-x);
+}
+
+// The scalar the transfer function sees.
+fn scalar_of(s: vec4<f32>) -> f32 {
+    let m = frame.modes.x;
+    if (m == 4u) {
+        return dot(s.rgb, LUMA);
+    }
+    if (m >= 6u) {
+        // Vectors: opacity from A when there are four channels, else |v|.
+        if (((frame.modes.w >> 8u) & 7u) == 4u) {
+            return s.a;
+        }
+        return length(vector_of(s));
+    }
+    return s[min(m, 3u)];
+}
+
+fn vector_of(s: vec4<f32>) -> vec3<f32> {
+    if (frame.modes.x == 6u) {
+        return 2.0 * s.rgb - vec3<f32>(1.0);
+    }
+    return s.rgb;
+}
+
+// Normalized transfer-function coordinate; NaN maps to 0.
+fn tf_u(value: f32) -> f32 {
+    let u = (value - frame.tf.x) / (frame.tf.y - frame.tf.x);
+    if (is_nan(u)) {
+        return 0.0;
+    }
+    return clamp(u, 0.0, 1.0);
+}
+
+// 1D table: RGB emission, A extinction per voxel; blended in f32 here
+// rather than by the sampler.
+fn tf_lookup(u: f32) -> vec4<f32> {
+    let n = u32(frame.tf.z);
+    let x = u * (frame.tf.z - 1.0);
+    let i0 = min(u32(floor(x)), n - 1u);
+    let i1 = min(i0 + 1u, n - 1u);
+    let f = x - f32(i0);
+    return mix(textureLoad(tf_table, i0, 0), textureLoad(tf_table, i1, 0), f);
+}
+
+fn preint_lookup(uf: f32, ub: f32) -> vec4<f32> {
+    let n = u32(frame.tf.w);
+    let x = uf * (frame.tf.w - 1.0);
+    let y = ub * (frame.tf.w - 1.0);
+    let x0 = min(u32(floor(x)), n - 1u);
+    let y0 = min(u32(floor(y)), n - 1u);
+    let x1 = min(x0 + 1u, n - 1u);
+    let y1 = min(y0 + 1u, n - 1u);
+    let fx = x - f32(x0);
+    let fy = y - f32(y0);
+    let a = mix(textureLoad(preint_table, vec2<u32>(x0, y0), 0),
+                textureLoad(preint_table, vec2<u32>(x1, y0), 0), fx);
+    let b = mix(textureLoad(preint_table, vec2<u32>(x0, y1), 0),
+                textureLoad(preint_table, vec2<u32>(x1, y1), 0), fx);
+    return mix(a, b, fy);
+}
+
+// Premultiplied colour and opacity of the slab at a sample, post-classified.
+fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
+    let m = frame.modes.x;
+    if (m == 5u) {
+        // Colour + opacity per voxel: alpha over Δ voxels is 1 - (1 - a)^Δ.
+        let a = clamp(s.a, 0.0, 0.9999999);
+        var rgb = s.rgb;
+        if ((frame.modes.w & 1u) != 0u) {
+            rgb = select(vec3<f32>(0.0), s.rgb / a, a > 0.0);
+        }
+        let alpha = alpha_of_depth(-log(1.0 - a) * delta_ray);
+        return vec4<f32>(rgb * alpha, alpha);
+    }
+    let e = tf_lookup(tf_u(scalar_of(s)));
+    let alpha = alpha_of_depth(e.a * delta_ray);
+    if (m >= 6u) {
+        let v = vector_of(s);
+        let len = length(v);
+        let dir = select(vec3<f32>(0.0), abs(v) / len, len > 0.0);
+        return vec4<f32>(dir * alpha, alpha);
+    }
+    return vec4<f32>(e.rgb * alpha, alpha);
+}
+
+// Pre-integrated slab from the front sample to the back sample. The table
+// is for slabs of frame.slices.w; a longer oblique slab rescales optical
+// depth and keeps the table's mean colour. Equal ends use the 1D table.
+fn classify_preint(sf: vec4<f32>, sb: vec4<f32>, delta_ray: f32) -> vec4<f32> {
+    let uf = tf_u(scalar_of(sf));
+    let ub = tf_u(scalar_of(sb));
+    if (uf == ub) {
+        let e = tf_lookup(uf);
+        let alpha = alpha_of_depth(e.a * delta_ray);
+        return vec4<f32>(e.rgb * alpha, alpha);
+    }
+    let t = preint_lookup(uf, ub);
+    let r = delta_ray / frame.slices.w;
+    if (r == 1.0) {
+        return t;
+    }
+    let depth = -log(max(1.0 - t.a, 1e-30));
+    let alpha = alpha_of_depth(depth * r);
+    let scale = select(0.0, alpha / t.a, t.a > 0.0);
+    return vec4<f32>(t.rgb * scale, alpha);
+}
+
+// The slab that starts at world point p on a slice plane, for a ray along
+// unit `dir`.
+fn shade(p: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
+    var cosv = 1.0;
+    if (is_perspective()) {
+        cosv = max(dot(dir, frame.forward.xyz), 1e-4);
+    }
+    let delta_ray = frame.slices.y / cosv;
+    let depth = dot(p - frame.eye.xyz, frame.forward.xyz);
+    let lod = lod_at(depth);
+    let sf = sample_volume(p, lod);
+    if (frame.modes.y == 1u && frame.modes.x <= 4u) {
+        let pb = p + dir * delta_ray;
+        let sb = sample_volume(pb, lod_at(depth + frame.slices.y));
+        return classify_preint(sf, sb, delta_ray);
+    }
+    return classify_post(sf, delta_ray);
+}

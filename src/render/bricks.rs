@@ -1,0 +1,201 @@
+//! Min/max bricks for empty-space skipping in the compute path.
+//!
+//! The volume is cut into bricks of [`BRICK`]³ texels; each brick keeps the
+//! range of every value the transfer function might see there (each channel,
+//! luminance, and vector length). A brick is empty for a frame when the
+//! transfer function's extinction is zero over the whole range of it and its
+//! neighbours: a trilinear sample inside a brick reads texels at most one
+//! texel outside it, and a pre-integrated slab also reaches its back sample
+//! one slab further on, so the ring of neighbours consulted grows with the
+//! slab length. Skipping an empty brick therefore changes no pixel.
+
+use super::ChannelMode;
+use crate::tf::TransferFunction;
+use crate::volume::Dims;
+
+/// Brick edge in texels.
+pub const BRICK: u32 = 8;
+
+/// Scalars tracked per brick: R, G, B, A, luminance, |2c − 1|, |c|.
+const SCALARS: usize = 7;
+
+/// Per-brick value ranges of level 0.
+#[derive(Debug, Clone)]
+pub struct BrickGrid {
+    /// Bricks along x, y, z.
+    pub dims: [u32; 3],
+    /// (min, max) of each scalar, brick-major; NaN texels make the brick
+    /// never empty.
+    ranges: Vec<[(f32, f32); SCALARS]>,
+    nan: Vec<bool>,
+    channels: u8,
+}
+
+fn scalars(t: &[f32], ch: usize) -> [f32; SCALARS] {
+    let g = |c: usize| {
+        if c < ch {
+            t[c]
+        } else if c == 3 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    let (r, gg, b, a) = (g(0), g(1), g(2), g(3));
+    let bx2 = ((2.0 * r - 1.0).powi(2) + (2.0 * gg - 1.0).powi(2) + (2.0 * b - 1.0).powi(2)).sqrt();
+    let len = (r * r + gg * gg + b * b).sqrt();
+    [r, gg, b, a, 0.2126 * r + 0.7152 * gg + 0.0722 * b, bx2, len]
+}
+
+impl BrickGrid {
+    /// Build from level-0 texels (`channels` per texel, x fastest).
+    pub fn build(texels: &[f32], dims: Dims, channels: u8) -> Self {
+        let ch = channels as usize;
+        let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
+        let nb = (bd[0] * bd[1] * bd[2]) as usize;
+        let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; nb];
+        let mut nan = vec![false; nb];
+        for k in 0..dims.d {
+            for j in 0..dims.h {
+                for i in 0..dims.w {
+                    let v = dims.voxel_index(i, j, k) * ch;
+                    let Some(t) = texels.get(v..v + ch) else {
+                        continue;
+                    };
+                    let b = (((k / BRICK) * bd[1] + j / BRICK) * bd[0] + i / BRICK) as usize;
+                    let s = scalars(t, ch);
+                    for (r, x) in ranges[b].iter_mut().zip(s) {
+                        if x.is_nan() {
+                            nan[b] = true;
+                        } else {
+                            r.0 = r.0.min(x);
+                            r.1 = r.1.max(x);
+                        }
+                    }
+                }
+            }
+        }
+        Self {
+            dims: bd,
+            ranges,
+            nan,
+            channels,
+        }
+    }
+
+    /// Number of bricks.
+    pub fn len(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// True when there are no bricks.
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// Which scalar and whether it goes through the transfer function.
+    fn scalar_for(&self, mode: ChannelMode) -> usize {
+        match mode {
+            ChannelMode::R => 0,
+            ChannelMode::G => 1,
+            ChannelMode::B => 2,
+            ChannelMode::A | ChannelMode::Rgba => 3,
+            ChannelMode::Luminance => 4,
+            ChannelMode::Bx2 if self.channels == 4 => 3,
+            ChannelMode::Vector if self.channels == 4 => 3,
+            ChannelMode::Bx2 => 5,
+            ChannelMode::Vector => 6,
+        }
+    }
+
+    /// One flag per brick (1 = may contribute, 0 = skip) for this transfer
+    /// function and mode, consulting `ring` bricks around each.
+    pub fn occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Vec<u32> {
+        let s = self.scalar_for(mode);
+        let vector_len = matches!(s, 5 | 6);
+        let [bx, by, bz] = self.dims;
+        let idx = |i: u32, j: u32, k: u32| ((k * by + j) * bx + i) as usize;
+        let mut out = vec![0u32; self.len()];
+        let r = ring as i64;
+        for k in 0..bz {
+            for j in 0..by {
+                for i in 0..bx {
+                    let (mut lo, mut hi, mut nan) = (f32::INFINITY, f32::NEG_INFINITY, false);
+                    for dk in -r..=r {
+                        for dj in -r..=r {
+                            for di in -r..=r {
+                                let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                                if ii < 0
+                                    || jj < 0
+                                    || kk < 0
+                                    || ii >= bx as i64
+                                    || jj >= by as i64
+                                    || kk >= bz as i64
+                                {
+                                    continue;
+                                }
+                                let b = idx(ii as u32, jj as u32, kk as u32);
+                                nan |= self.nan[b];
+                                lo = lo.min(self.ranges[b][s].0);
+                                hi = hi.max(self.ranges[b][s].1);
+                            }
+                        }
+                    }
+                    let busy = if nan {
+                        true
+                    } else if lo > hi {
+                        false
+                    } else if mode == ChannelMode::Rgba {
+                        hi > 0.0
+                    } else {
+                        // Interpolated vectors can be shorter than any texel.
+                        let lo = if vector_len { 0.0 } else { lo };
+                        tf.max_tau_over(tf.normalize(lo as f64), tf.normalize(hi as f64)) > 0.0
+                    };
+                    out[idx(i, j, k)] = busy as u32;
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tf::preset;
+
+    #[test]
+    fn empty_bricks_and_their_neighbours() {
+        // 16x8x8: left brick all 0, right brick holds 1.0 at its far end.
+        let d = Dims::new(16, 8, 8);
+        let mut t = vec![0.0f32; 16 * 64];
+        for k in 0..8 {
+            for j in 0..8 {
+                t[d.voxel_index(15, j, k)] = 1.0;
+            }
+        }
+        let g = BrickGrid::build(&t, d, 1);
+        assert_eq!(g.dims, [2, 1, 1]);
+        let tf = preset("grey").unwrap(); // τ(0) = 0
+        assert_eq!(g.occupancy(&tf, ChannelMode::R, 0), vec![0, 1]);
+        // With one ring the left brick sees its neighbour's range.
+        assert_eq!(g.occupancy(&tf, ChannelMode::R, 1), vec![1, 1]);
+        // A spike at 0.5 lies inside [0, 1]: never empty with pre-integration's range.
+        let spike = preset("spike").unwrap();
+        assert_eq!(g.occupancy(&spike, ChannelMode::R, 1), vec![1, 1]);
+        assert_eq!(g.occupancy(&spike, ChannelMode::R, 0), vec![0, 1]);
+    }
+
+    #[test]
+    fn nan_bricks_are_never_skipped() {
+        let d = Dims::new(8, 8, 8);
+        let mut t = vec![0.0f32; 512];
+        t[3] = f32::NAN;
+        let g = BrickGrid::build(&t, d, 1);
+        assert_eq!(
+            g.occupancy(&preset("grey").unwrap(), ChannelMode::R, 0),
+            vec![1]
+        );
+    }
+}

@@ -1,0 +1,330 @@
+//! The same view-aligned slicing in f64 on the CPU: the accuracy contract the
+//! GPU paths are tested against.
+//!
+//! It reads the exact texels the GPU got ([`PreparedVolume::texels_f32`]),
+//! the exact tables ([`TfTextures`]' CPU copies), uses the same camera,
+//! planes ([`SlicePlan`]), per-pixel rays, Vulkan's texel addressing and the
+//! same classification, and composites front to back in f64. What is left
+//! to differ is the GPU's f32 arithmetic, its filtering hardware and the
+//! target's quantization, which the tests bound.
+
+use super::camera::{Camera, View};
+use super::slicer::SlicePlan;
+use super::uniforms::tex_transform;
+use super::upload::PreparedVolume;
+use super::{Address, ChannelMode, Classify, Filter, RenderError, RenderSettings};
+use crate::tf::{lookup_1d, slab_alpha, PreintTable};
+use crate::volume::Dims;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// A volume as the shader sees it, level 0.
+#[derive(Debug, Clone)]
+pub struct CpuVolume {
+    /// Texture size.
+    pub dims: Dims,
+    /// Channels per texel (1, 2 or 4).
+    pub channels: usize,
+    /// Shader-visible values.
+    pub texels: Vec<f32>,
+    /// RGB holds colour × A.
+    pub premultiplied: bool,
+    /// Box half extent (world).
+    pub half_extent: [f64; 3],
+}
+
+impl CpuVolume {
+    /// From prepared (non-BC) data.
+    pub fn new(p: &PreparedVolume, half_extent: [f64; 3]) -> Option<Self> {
+        Some(Self {
+            dims: p.dims,
+            channels: p.channels as usize,
+            texels: p.texels_f32(0)?,
+            premultiplied: p.premultiplied,
+            half_extent,
+        })
+    }
+
+    fn texel(&self, i: [i64; 3]) -> [f64; 4] {
+        let d = self.dims;
+        let v = d.voxel_index(i[0] as u32, i[1] as u32, i[2] as u32) * self.channels;
+        let mut out = [0.0, 0.0, 0.0, 1.0];
+        for (c, o) in out.iter_mut().enumerate().take(self.channels) {
+            *o = self.texels[v + c] as f64;
+        }
+        out
+    }
+}
+
+/// The tables the reference classifies with.
+#[derive(Debug, Clone, Copy)]
+pub struct CpuTables<'a> {
+    /// Transfer-function domain.
+    pub domain: [f32; 2],
+    /// 1D table.
+    pub table: &'a [[f32; 4]],
+    /// Pre-integration table (needed for `Classify::Preint`).
+    pub preint: Option<&'a PreintTable>,
+}
+
+fn wrap(i: i64, n: i64, a: Address) -> i64 {
+    match a {
+        Address::Clamp | Address::MirrorOnce => i.clamp(0, n - 1),
+        Address::Repeat => i.rem_euclid(n),
+        Address::Mirror => {
+            let t = i.rem_euclid(2 * n);
+            if t < n {
+                t
+            } else {
+                2 * n - 1 - t
+            }
+        }
+    }
+}
+
+struct Ctx<'a> {
+    vol: &'a CpuVolume,
+    tables: CpuTables<'a>,
+    s: &'a RenderSettings,
+    view: &'a View,
+    plan: &'a SlicePlan,
+    tex_scale: f64,
+    tex_offset: f64,
+}
+
+impl Ctx<'_> {
+    fn tex_coord(&self, p: DVec3) -> [f64; 3] {
+        let h = self.vol.half_extent;
+        let mut t = [0.0; 3];
+        for a in 0..3 {
+            t[a] = (p[a] / (2.0 * h[a]) + 0.5) * self.tex_scale + self.tex_offset;
+            if self.s.address[a] == Address::MirrorOnce {
+                t[a] = t[a].abs();
+            }
+        }
+        t
+    }
+
+    fn sample(&self, p: DVec3) -> [f64; 4] {
+        let t = self.tex_coord(p);
+        let n = self.vol.dims.to_array().map(|x| x as i64);
+        let addr = self.s.address;
+        if self.s.filter == Filter::Nearest {
+            let i = [0, 1, 2].map(|a| wrap((t[a] * n[a] as f64).floor() as i64, n[a], addr[a]));
+            return self.vol.texel(i);
+        }
+        let mut i0 = [0i64; 3];
+        let mut f = [0.0; 3];
+        for a in 0..3 {
+            let x = t[a] * n[a] as f64 - 0.5;
+            i0[a] = x.floor() as i64;
+            f[a] = x - i0[a] as f64;
+        }
+        let mut out = [0.0; 4];
+        for corner in 0..8 {
+            let mut w = 1.0;
+            let mut i = [0i64; 3];
+            for a in 0..3 {
+                let hi = (corner >> a) & 1 == 1;
+                w *= if hi { f[a] } else { 1.0 - f[a] };
+                i[a] = wrap(i0[a] + hi as i64, n[a], addr[a]);
+            }
+            if w != 0.0 {
+                let v = self.vol.texel(i);
+                for c in 0..4 {
+                    out[c] += w * v[c];
+                }
+            }
+        }
+        out
+    }
+
+    fn scalar_of(&self, s: [f64; 4]) -> f64 {
+        match self.s.channel {
+            ChannelMode::R => s[0],
+            ChannelMode::G => s[1],
+            ChannelMode::B => s[2],
+            ChannelMode::A | ChannelMode::Rgba => s[3],
+            ChannelMode::Luminance => 0.2126 * s[0] + 0.7152 * s[1] + 0.0722 * s[2],
+            ChannelMode::Bx2 | ChannelMode::Vector if self.vol.channels == 4 => s[3],
+            ChannelMode::Bx2 | ChannelMode::Vector => {
+                let v = self.vector_of(s);
+                v.length()
+            }
+        }
+    }
+
+    fn vector_of(&self, s: [f64; 4]) -> DVec3 {
+        let v = DVec3::new(s[0], s[1], s[2]);
+        if self.s.channel == ChannelMode::Bx2 {
+            v * 2.0 - DVec3::ONE
+        } else {
+            v
+        }
+    }
+
+    fn tf_u(&self, value: f64) -> f64 {
+        let [lo, hi] = self.tables.domain;
+        let u = (value - lo as f64) / (hi as f64 - lo as f64);
+        if u.is_nan() {
+            0.0
+        } else {
+            u.clamp(0.0, 1.0)
+        }
+    }
+
+    fn post(&self, s: [f64; 4], delta_ray: f64) -> [f64; 4] {
+        if self.s.channel == ChannelMode::Rgba {
+            let a = s[3].clamp(0.0, 0.999_999_9);
+            let rgb = if self.vol.premultiplied {
+                if a > 0.0 {
+                    [s[0] / a, s[1] / a, s[2] / a]
+                } else {
+                    [0.0; 3]
+                }
+            } else {
+                [s[0], s[1], s[2]]
+            };
+            let alpha = slab_alpha(-(-a).ln_1p() * delta_ray);
+            return [rgb[0] * alpha, rgb[1] * alpha, rgb[2] * alpha, alpha];
+        }
+        let e = lookup_1d(self.tables.table, self.tf_u(self.scalar_of(s)));
+        let alpha = slab_alpha(e[3] * delta_ray);
+        if matches!(self.s.channel, ChannelMode::Bx2 | ChannelMode::Vector) {
+            let v = self.vector_of(s);
+            let len = v.length();
+            let d = if len > 0.0 {
+                v.abs() / len
+            } else {
+                DVec3::ZERO
+            };
+            return [d.x * alpha, d.y * alpha, d.z * alpha, alpha];
+        }
+        [e[0] * alpha, e[1] * alpha, e[2] * alpha, alpha]
+    }
+
+    fn preint(&self, t: &PreintTable, sf: [f64; 4], sb: [f64; 4], delta_ray: f64) -> [f64; 4] {
+        let uf = self.tf_u(self.scalar_of(sf));
+        let ub = self.tf_u(self.scalar_of(sb));
+        if uf == ub {
+            let e = lookup_1d(self.tables.table, uf);
+            let alpha = slab_alpha(e[3] * delta_ray);
+            return [e[0] * alpha, e[1] * alpha, e[2] * alpha, alpha];
+        }
+        let v = t.lookup(uf, ub);
+        let r = delta_ray / t.delta;
+        if (r - 1.0).abs() < 1e-12 {
+            return v;
+        }
+        let depth = -(1.0 - v[3]).max(1e-30).ln();
+        let alpha = slab_alpha(depth * r);
+        let scale = if v[3] > 0.0 { alpha / v[3] } else { 0.0 };
+        [v[0] * scale, v[1] * scale, v[2] * scale, alpha]
+    }
+
+    fn shade(&self, p: DVec3, dir: DVec3) -> [f64; 4] {
+        let cosv = if self.view.ortho {
+            1.0
+        } else {
+            dir.dot(self.view.forward).max(1e-4)
+        };
+        let delta_ray = self.plan.delta / cosv;
+        let sf = self.sample(p);
+        if self.s.classify == Classify::Preint && self.s.channel.is_scalar() {
+            if let Some(t) = self.tables.preint {
+                let sb = self.sample(p + dir * delta_ray);
+                return self.preint(t, sf, sb, delta_ray);
+            }
+        }
+        self.post(sf, delta_ray)
+    }
+
+    fn pixel(&self, x: u32, y: u32) -> [f64; 4] {
+        let (origin, dir) = self.view.pixel_ray(x, y);
+        let cosv = if self.view.ortho {
+            1.0
+        } else {
+            dir.dot(self.view.forward).max(1e-4)
+        };
+        let d_origin = self.view.origin_depth(origin);
+        let h = DVec3::from(self.vol.half_extent);
+        let inv = DVec3::new(
+            1.0 / if dir.x.abs() < 1e-20 { 1e-20 } else { dir.x },
+            1.0 / if dir.y.abs() < 1e-20 { 1e-20 } else { dir.y },
+            1.0 / if dir.z.abs() < 1e-20 { 1e-20 } else { dir.z },
+        );
+        let t0 = (-h - origin) * inv;
+        let t1 = (h - origin) * inv;
+        let lo = t0.min(t1).max_element();
+        let hi = t0.max(t1).min_element();
+        let mut acc = [0.0f64; 4];
+        if hi < lo || self.plan.count == 0 {
+            return acc;
+        }
+        let p = self.plan;
+        let k_lo = ((d_origin + lo.max(0.0) * cosv - p.first) / p.delta)
+            .ceil()
+            .max(0.0) as i64;
+        let k_hi = ((d_origin + hi * cosv - p.first) / p.delta)
+            .floor()
+            .min(p.count as f64 - 1.0) as i64;
+        for k in k_lo..=k_hi {
+            let t = (p.depth(k as u32) - d_origin) / cosv;
+            let c = self.shade(origin + dir * t, dir);
+            let tr = 1.0 - acc[3];
+            for i in 0..4 {
+                acc[i] += tr * c[i];
+            }
+            if acc[3] >= self.s.termination as f64 {
+                break;
+            }
+        }
+        acc
+    }
+}
+
+/// Render `width`×`height` premultiplied linear RGBA, row 0 at the top.
+pub fn render(
+    vol: &CpuVolume,
+    tables: CpuTables<'_>,
+    camera: &Camera,
+    s: &RenderSettings,
+    width: u32,
+    height: u32,
+) -> Result<Vec<[f64; 4]>, RenderError> {
+    if s.filter == Filter::Quadrilinear {
+        return Err(RenderError::Unsupported(
+            "the CPU reference has no mip levels: use nearest or trilinear".into(),
+        ));
+    }
+    if s.classify == Classify::Preint && s.channel.is_scalar() && tables.preint.is_none() {
+        return Err(RenderError::Invalid(
+            "pre-integration needs the table".into(),
+        ));
+    }
+    let view = camera.view(vol.half_extent, width, height);
+    let plan = SlicePlan::new(&view, s.spacing, s.slices)?;
+    if let Some(t) = tables.preint {
+        if s.classify == Classify::Preint && (t.delta - plan.delta).abs() > 1e-9 * plan.delta {
+            return Err(RenderError::Invalid(format!(
+                "the pre-integration table is for Δ = {}, the frame has Δ = {}",
+                t.delta, plan.delta
+            )));
+        }
+    }
+    let (tex_scale, tex_offset) = tex_transform(s.tile);
+    let c = Ctx {
+        vol,
+        tables,
+        s,
+        view: &view,
+        plan: &plan,
+        tex_scale,
+        tex_offset,
+    };
+    Ok((0..height)
+        .into_par_iter()
+        .flat_map_iter(|y| (0..width).map(move |x| (x, y)).collect::<Vec<_>>())
+        .map(|(x, y)| c.pixel(x, y))
+        .collect())
+}

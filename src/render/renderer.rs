@@ -1,0 +1,500 @@
+//! The volume renderer: pipelines for both paths, built once per device, and
+//! one `render` call per frame into any target view.
+
+use super::bricks::BRICK;
+use super::camera::{Camera, View};
+use super::slicer::{slice_triangles, SlicePlan};
+use super::timing::GpuTimer;
+use super::uniforms::{FrameInputs, FrameUniforms};
+use super::{
+    Address, Classify, Filter, GpuContext, RenderError, RenderPath, RenderSettings, Target,
+    TargetFormat, TfTextures, VolumeTexture,
+};
+use wgpu::util::DeviceExt;
+
+/// WGSL shared by both volume pipelines.
+pub const COMMON_WGSL: &str = include_str!("../../shaders/volume_common.wgsl");
+/// Raster pipeline WGSL (after [`COMMON_WGSL`]).
+pub const RASTER_WGSL: &str = include_str!("../../shaders/slice_raster.wgsl");
+/// Compute pipeline WGSL (after [`COMMON_WGSL`]; `TARGET_FORMAT` replaced).
+pub const COMPUTE_WGSL: &str = include_str!("../../shaders/slice_compute.wgsl");
+
+/// The full raster shader source.
+pub fn raster_source() -> String {
+    format!("{COMMON_WGSL}\n{RASTER_WGSL}")
+}
+
+/// The full compute shader source for a target format.
+pub fn compute_source(f: TargetFormat) -> String {
+    format!(
+        "{COMMON_WGSL}\n{}",
+        COMPUTE_WGSL.replace("TARGET_FORMAT", f.wgsl())
+    )
+}
+
+fn idx(f: TargetFormat) -> usize {
+    match f {
+        TargetFormat::Rgba8 => 0,
+        TargetFormat::Rgba16f => 1,
+        TargetFormat::Rgba32f => 2,
+    }
+}
+
+/// Long-lived pipelines and layouts.
+#[derive(Debug)]
+pub struct VolumeRenderer {
+    layout: wgpu::BindGroupLayout,
+    raster: [Option<wgpu::RenderPipeline>; 3],
+    compute: Vec<(wgpu::BindGroupLayout, wgpu::ComputePipeline)>,
+}
+
+/// What a frame did.
+#[derive(Debug, Clone)]
+pub struct FrameInfo {
+    /// The camera placed for the box.
+    pub view: View,
+    /// The slice planes drawn.
+    pub plan: SlicePlan,
+    /// Bricks skipped as empty / total, when skipping was on.
+    pub empty_bricks: Option<(usize, usize)>,
+}
+
+fn tex_entry(
+    binding: u32,
+    dim: wgpu::TextureViewDimension,
+    filterable: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: dim,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// The sampler for the volume.
+fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
+    let am = |a: Address| match a {
+        Address::Clamp | Address::MirrorOnce => wgpu::AddressMode::ClampToEdge,
+        Address::Repeat => wgpu::AddressMode::Repeat,
+        Address::Mirror => wgpu::AddressMode::MirrorRepeat,
+    };
+    let (f, m) = match s.filter {
+        Filter::Nearest => (wgpu::FilterMode::Nearest, wgpu::MipmapFilterMode::Nearest),
+        Filter::Trilinear => (wgpu::FilterMode::Linear, wgpu::MipmapFilterMode::Nearest),
+        Filter::Quadrilinear => (wgpu::FilterMode::Linear, wgpu::MipmapFilterMode::Linear),
+    };
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("volume"),
+        address_mode_u: am(s.address[0]),
+        address_mode_v: am(s.address[1]),
+        address_mode_w: am(s.address[2]),
+        mag_filter: f,
+        min_filter: f,
+        mipmap_filter: m,
+        lod_min_clamp: 0.0,
+        lod_max_clamp: 32.0,
+        compare: None,
+        anisotropy_clamp: 1,
+        border_color: None,
+    })
+}
+
+impl VolumeRenderer {
+    /// Build every pipeline this device supports.
+    pub fn new(ctx: &GpuContext) -> Result<Self, RenderError> {
+        let dev = &ctx.device;
+        ctx.scoped("building the volume pipelines", || {
+            let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("volume frame"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::VERTEX
+                            | wgpu::ShaderStages::FRAGMENT
+                            | wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: wgpu::BufferSize::new(
+                                std::mem::size_of::<FrameUniforms>() as u64,
+                            ),
+                        },
+                        count: None,
+                    },
+                    tex_entry(1, wgpu::TextureViewDimension::D3, true),
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 2,
+                        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                        count: None,
+                    },
+                    tex_entry(3, wgpu::TextureViewDimension::D1, false),
+                    tex_entry(4, wgpu::TextureViewDimension::D2, false),
+                ],
+            });
+            let raster_module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("slice_raster.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(raster_source().into()),
+            });
+            let raster_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("raster"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let blend = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            };
+            let attrs = [wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x3,
+                offset: 0,
+                shader_location: 0,
+            }];
+            let mut raster: [Option<wgpu::RenderPipeline>; 3] = [None, None, None];
+            for f in TargetFormat::ALL {
+                if f == TargetFormat::Rgba32f && !ctx.caps.f32_blendable {
+                    continue;
+                }
+                raster[idx(f)] =
+                    Some(dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                        label: Some("slice raster"),
+                        layout: Some(&raster_layout),
+                        vertex: wgpu::VertexState {
+                            module: &raster_module,
+                            entry_point: Some("vs_main"),
+                            compilation_options: Default::default(),
+                            buffers: &[Some(wgpu::VertexBufferLayout {
+                                array_stride: 12,
+                                step_mode: wgpu::VertexStepMode::Vertex,
+                                attributes: &attrs,
+                            })],
+                        },
+                        primitive: wgpu::PrimitiveState {
+                            topology: wgpu::PrimitiveTopology::TriangleList,
+                            cull_mode: None,
+                            ..Default::default()
+                        },
+                        depth_stencil: None,
+                        multisample: wgpu::MultisampleState::default(),
+                        fragment: Some(wgpu::FragmentState {
+                            module: &raster_module,
+                            entry_point: Some("fs_main"),
+                            compilation_options: Default::default(),
+                            targets: &[Some(wgpu::ColorTargetState {
+                                format: f.wgpu(),
+                                blend: Some(wgpu::BlendState {
+                                    color: blend,
+                                    alpha: blend,
+                                }),
+                                write_mask: wgpu::ColorWrites::ALL,
+                            })],
+                        }),
+                        multiview_mask: None,
+                        cache: None,
+                    }));
+            }
+            let mut compute = Vec::new();
+            for f in TargetFormat::ALL {
+                let l1 = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("compute output"),
+                    entries: &[
+                        wgpu::BindGroupLayoutEntry {
+                            binding: 0,
+                            visibility: wgpu::ShaderStages::COMPUTE,
+                            ty: wgpu::BindingType::StorageTexture {
+                                access: wgpu::StorageTextureAccess::WriteOnly,
+                                format: f.wgpu(),
+                                view_dimension: wgpu::TextureViewDimension::D2,
+                            },
+                            count: None,
+                        },
+                        wgpu::BindGroupLayoutEntry {
+                            binding: 1,
+                            visibility: wgpu::ShaderStages::COMPUTE,
+                            ty: wgpu::BindingType::Buffer {
+                                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                                has_dynamic_offset: false,
+                                min_binding_size: None,
+                            },
+                            count: None,
+                        },
+                    ],
+                });
+                let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("slice_compute.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(compute_source(f).into()),
+                });
+                let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("compute"),
+                    bind_group_layouts: &[Some(&layout), Some(&l1)],
+                    immediate_size: 0,
+                });
+                let p = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("slice compute"),
+                    layout: Some(&pl),
+                    module: &module,
+                    entry_point: Some("cs_main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                compute.push((l1, p));
+            }
+            Self {
+                layout,
+                raster,
+                compute,
+            }
+        })
+    }
+
+    /// Place the camera and plan the slices for a frame.
+    pub fn plan(
+        volume: &VolumeTexture,
+        camera: &Camera,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(View, SlicePlan), RenderError> {
+        let view = camera.view(volume.half_extent, width, height);
+        let plan = SlicePlan::new(&view, settings.spacing, settings.slices)?;
+        Ok((view, plan))
+    }
+
+    /// Render one frame into `target` (cleared first). The work is
+    /// submitted, not waited for; read the target back or call
+    /// [`GpuContext::wait`].
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        volume: &VolumeTexture,
+        tables: &mut TfTextures,
+        camera: &Camera,
+        settings: &RenderSettings,
+        target: &Target,
+        timer: Option<&GpuTimer>,
+    ) -> Result<FrameInfo, RenderError> {
+        self.render_to_view(
+            ctx,
+            volume,
+            tables,
+            camera,
+            settings,
+            (&target.view, target.format, target.width, target.height),
+            timer,
+        )
+    }
+
+    /// Render into any view of a `format` texture of `width`×`height`
+    /// (storage binding is needed for the compute path, render attachment
+    /// for the raster path).
+    pub fn render_to_view(
+        &self,
+        ctx: &GpuContext,
+        volume: &VolumeTexture,
+        tables: &mut TfTextures,
+        camera: &Camera,
+        settings: &RenderSettings,
+        (target, format, width, height): (&wgpu::TextureView, TargetFormat, u32, u32),
+        timer: Option<&GpuTimer>,
+    ) -> Result<FrameInfo, RenderError> {
+        let (view, plan) = Self::plan(volume, camera, settings, width, height)?;
+        if settings.channel == super::ChannelMode::Rgba
+            && volume.source_channels == 4
+            && !volume.premultiplied
+        {
+            log::debug!("colour volume not premultiplied before filtering (BC data)");
+        }
+        let preint = settings.classify == Classify::Preint && settings.channel.is_scalar();
+        if preint && plan.count > 0 {
+            tables.ensure_preint(ctx, plan.delta)?;
+        }
+        let (occupancy, empty) = self.occupancy(volume, tables, settings, &view, &plan);
+        let uniforms = FrameUniforms::new(&FrameInputs {
+            view: &view,
+            plan: &plan,
+            settings,
+            volume,
+            domain: tables.tf.domain,
+            table_size: tables.table_size,
+            preint: tables.preint_params(),
+            bricks: occupancy
+                .as_ref()
+                .and(volume.bricks.as_ref().map(|b| b.dims)),
+        });
+        let dev = &ctx.device;
+        ctx.scoped("drawing the volume", || -> Result<(), RenderError> {
+            let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("frame"),
+                contents: bytemuck::bytes_of(&uniforms),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let smp = sampler(ctx, settings);
+            let bg0 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("volume frame"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: ubuf.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&volume.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&smp),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&tables.table_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::TextureView(&tables.preint_view),
+                    },
+                ],
+            });
+            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("volume frame"),
+            });
+            match settings.path {
+                RenderPath::Raster => {
+                    let pipe = self.raster[idx(format)].as_ref().ok_or_else(|| {
+                        RenderError::Unsupported(
+                            "this device cannot blend into an Rgba32Float target (no FLOAT32_BLENDABLE); use rgba16f".into(),
+                        )
+                    })?;
+                    let verts = slice_triangles(&view, volume.half_extent, &plan);
+                    let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("slices"),
+                        contents: if verts.is_empty() {
+                            &[0u8; 12]
+                        } else {
+                            bytemuck::cast_slice(&verts)
+                        },
+                        usage: wgpu::BufferUsages::VERTEX,
+                    });
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("slices"),
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: target,
+                            depth_slice: None,
+                            resolve_target: None,
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        depth_stencil_attachment: None,
+                        timestamp_writes: timer.map(|t| wgpu::RenderPassTimestampWrites {
+                            query_set: &t.query_set,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    if !verts.is_empty() {
+                        pass.set_pipeline(pipe);
+                        pass.set_bind_group(0, &bg0, &[]);
+                        pass.set_vertex_buffer(0, vbuf.slice(..));
+                        pass.draw(0..verts.len() as u32, 0..1);
+                    }
+                }
+                RenderPath::Compute => {
+                    let (l1, pipe) = &self.compute[idx(format)];
+                    let flags = occupancy.clone().unwrap_or_else(|| vec![1u32]);
+                    let bbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("bricks"),
+                        contents: bytemuck::cast_slice(&flags),
+                        usage: wgpu::BufferUsages::STORAGE,
+                    });
+                    let bg1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("compute output"),
+                        layout: l1,
+                        entries: &[
+                            wgpu::BindGroupEntry {
+                                binding: 0,
+                                resource: wgpu::BindingResource::TextureView(target),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 1,
+                                resource: bbuf.as_entire_binding(),
+                            },
+                        ],
+                    });
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("march"),
+                        timestamp_writes: timer.map(|t| wgpu::ComputePassTimestampWrites {
+                            query_set: &t.query_set,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }),
+                    });
+                    pass.set_pipeline(pipe);
+                    pass.set_bind_group(0, &bg0, &[]);
+                    pass.set_bind_group(1, &bg1, &[]);
+                    pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
+                }
+            }
+            if let Some(t) = timer {
+                t.resolve(&mut enc);
+            }
+            ctx.queue.submit([enc.finish()]);
+            Ok(())
+        })??;
+        Ok(FrameInfo {
+            view,
+            plan,
+            empty_bricks: empty,
+        })
+    }
+
+    /// Brick flags for empty-space skipping, when it applies to this frame.
+    #[allow(clippy::type_complexity)]
+    fn occupancy(
+        &self,
+        volume: &VolumeTexture,
+        tables: &TfTextures,
+        s: &RenderSettings,
+        view: &View,
+        plan: &SlicePlan,
+    ) -> (Option<Vec<u32>>, Option<(usize, usize)>) {
+        let Some(bricks) = volume.bricks.as_ref() else {
+            return (None, None);
+        };
+        let applies = s.skip_empty
+            && s.path == RenderPath::Compute
+            && s.filter != Filter::Quadrilinear
+            && s.tile == 0
+            && s.address.iter().all(|a| *a == Address::Clamp);
+        if !applies || plan.count == 0 {
+            return (None, None);
+        }
+        // Longest slab (corner rays of a perspective view are oblique) in
+        // texels, for how far a pre-integrated slab reaches.
+        let cos_min = if view.ortho {
+            1.0
+        } else {
+            let (_, d) = view.pixel_ray(0, 0);
+            d.dot(view.forward).max(1e-3)
+        };
+        let reach = plan.delta / cos_min / volume.texel_world().max(1e-12);
+        let ring = if s.classify == Classify::Preint && s.channel.is_scalar() {
+            1 + (reach / BRICK as f64).ceil() as u32
+        } else {
+            1
+        };
+        let occ = bricks.occupancy(&tables.tf, s.channel, ring);
+        let empty = occ.iter().filter(|b| **b == 0).count();
+        let total = occ.len();
+        (Some(occ), Some((empty, total)))
+    }
+}

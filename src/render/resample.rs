@@ -1,0 +1,125 @@
+//! CPU box-filter resampling of interleaved f32 volumes: the mip chain
+//! (2×2×2 boxes, correct for odd sizes) and shrinking a volume that is larger
+//! than the GPU's 3D texture limit.
+//!
+//! Each output voxel averages the input over the interval it covers, with
+//! partial weights at the ends: output i of m along an axis of n covers input
+//! [i·n/m, (i+1)·n/m). For n = 2m that is the plain 2-voxel box; for odd n
+//! (n = 5 → 2) the middle voxel is shared (weights 0.4, 0.4, 0.2 | 0.2, 0.4,
+//! 0.4), so no input voxel is dropped and the mean is preserved.
+
+use crate::volume::Dims;
+use rayon::prelude::*;
+
+/// Weights of input voxels for each output voxel along one axis.
+fn axis_weights(n: usize, m: usize) -> Vec<Vec<(usize, f32)>> {
+    let r = n as f64 / m as f64;
+    (0..m)
+        .map(|i| {
+            let (a, b) = (i as f64 * r, (i + 1) as f64 * r);
+            let mut w = Vec::new();
+            let mut j = a.floor() as usize;
+            while (j as f64) < b && j < n {
+                let lo = a.max(j as f64);
+                let hi = b.min(j as f64 + 1.0);
+                if hi > lo {
+                    w.push((j, ((hi - lo) / r) as f32));
+                }
+                j += 1;
+            }
+            w
+        })
+        .collect()
+}
+
+/// Resample along one axis (0 = x, 1 = y, 2 = z).
+fn resample_axis(src: &[f32], dims: [usize; 3], ch: usize, axis: usize, m: usize) -> Vec<f32> {
+    let mut out_dims = dims;
+    out_dims[axis] = m;
+    let w = axis_weights(dims[axis], m);
+    let [ow, oh, od] = out_dims;
+    let mut out = vec![0.0f32; ow * oh * od * ch];
+    let row = ow * ch;
+    out.par_chunks_mut(row).enumerate().for_each(|(r, line)| {
+        let (y, z) = (r % oh, r / oh);
+        for x in 0..ow {
+            let o = [x, y, z];
+            for &(j, wt) in &w[o[axis]] {
+                let mut s = o;
+                s[axis] = j;
+                let si = ((s[2] * dims[1] + s[1]) * dims[0] + s[0]) * ch;
+                for c in 0..ch {
+                    line[x * ch + c] += wt * src[si + c];
+                }
+            }
+        }
+    });
+    out
+}
+
+/// Box-resample an interleaved volume of `ch` channels from `from` to `to`.
+pub fn resample(src: &[f32], from: Dims, ch: usize, to: Dims) -> Vec<f32> {
+    let mut dims = [from.w as usize, from.h as usize, from.d as usize];
+    let target = [to.w as usize, to.h as usize, to.d as usize];
+    let mut cur: Option<Vec<f32>> = None;
+    for axis in 0..3 {
+        if dims[axis] != target[axis] {
+            let next = resample_axis(cur.as_deref().unwrap_or(src), dims, ch, axis, target[axis]);
+            dims[axis] = target[axis];
+            cur = Some(next);
+        }
+    }
+    cur.unwrap_or_else(|| src.to_vec())
+}
+
+/// The full mip chain below `level0` (levels 1.. down to 1×1×1), each level
+/// halving every axis (rounding down, never below 1) as `Dims::mip` does.
+pub fn mip_chain(level0: &[f32], dims: Dims, ch: usize) -> Vec<Vec<f32>> {
+    let n = dims.full_mip_count();
+    let mut out: Vec<Vec<f32>> = Vec::new();
+    for l in 1..n {
+        let prev_dims = dims.mip(l - 1);
+        let prev = out.last().map(Vec::as_slice).unwrap_or(level0);
+        out.push(resample(prev, prev_dims, ch, dims.mip(l)));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn even_mip_is_the_2x2x2_mean() {
+        let d = Dims::new(2, 2, 2);
+        let v: Vec<f32> = (0..8).map(|i| i as f32).collect();
+        let m = mip_chain(&v, d, 1);
+        assert_eq!(m.len(), 1);
+        assert_eq!(m[0], vec![3.5]);
+    }
+
+    #[test]
+    fn odd_sizes_keep_the_mean_and_use_every_voxel() {
+        let d = Dims::new(5, 3, 7);
+        let v: Vec<f32> = (0..105).map(|i| ((i * 37) % 11) as f32).collect();
+        let mean = v.iter().sum::<f32>() / 105.0;
+        let m = mip_chain(&v, d, 1);
+        assert_eq!(m.len(), 2); // 2x1x3, 1x1x1
+        let l1 = &m[0];
+        assert_eq!(l1.len(), 2 * 3);
+        assert!((l1.iter().sum::<f32>() / 6.0 - mean).abs() < 1e-4);
+        assert!((m[1][0] - mean).abs() < 1e-4);
+        // 5 → 2 along x: weights 0.4 0.4 0.2 | 0.2 0.4 0.4.
+        let w = axis_weights(5, 2);
+        assert_eq!(w[0].len(), 3);
+        assert!((w[0][2].1 - 0.2).abs() < 1e-6);
+        assert!((w[1][0].1 - 0.2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn channels_stay_apart() {
+        let d = Dims::new(2, 1, 1);
+        let v = vec![1.0, 10.0, 3.0, 30.0];
+        assert_eq!(resample(&v, d, 2, Dims::new(1, 1, 1)), vec![2.0, 20.0]);
+    }
+}

@@ -1,0 +1,134 @@
+//! Transfer-function tables on the GPU: the 1D table (always) and the
+//! pre-integration table for the current slab length (rebuilt when the
+//! slab length changes). Both are Rgba32Float read with `textureLoad`, so
+//! they need no filterable-float feature.
+
+use super::{GpuContext, RenderError};
+use crate::tf::{self, TransferFunction};
+
+/// The tables of one transfer function.
+#[derive(Debug)]
+pub struct TfTextures {
+    /// The function they were built from.
+    pub tf: TransferFunction,
+    /// 1D table texture view.
+    pub table_view: wgpu::TextureView,
+    /// 1D entries.
+    pub table_size: u32,
+    /// The 1D table as uploaded (for the CPU reference).
+    pub table: Vec<[f32; 4]>,
+    /// Pre-integration table view (1×1 until one is built).
+    pub preint_view: wgpu::TextureView,
+    /// The pre-integration table as uploaded, if built.
+    pub preint: Option<tf::PreintTable>,
+    /// Side of the pre-integration table to build.
+    pub preint_size: usize,
+}
+
+fn texture(
+    ctx: &GpuContext,
+    label: &'static str,
+    dim: wgpu::TextureDimension,
+    w: u32,
+    h: u32,
+    data: &[[f32; 4]],
+) -> Result<wgpu::TextureView, RenderError> {
+    ctx.scoped("uploading a transfer-function table", || {
+        let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: dim,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &t,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(data),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(w * 16),
+                rows_per_image: Some(h),
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        t.create_view(&wgpu::TextureViewDescriptor::default())
+    })
+}
+
+impl TfTextures {
+    /// Bake and upload the 1D table of `tf`.
+    pub fn new(ctx: &GpuContext, tf: &TransferFunction) -> Result<Self, RenderError> {
+        let max1 = ctx.limits.max_texture_dimension_1d as usize;
+        let n = tf::DEFAULT_TABLE_SIZE.min(max1).max(2);
+        let table = tf::bake_1d(tf, n);
+        let table_view = texture(
+            ctx,
+            "tf 1d",
+            wgpu::TextureDimension::D1,
+            n as u32,
+            1,
+            &table,
+        )?;
+        let preint_view = texture(
+            ctx,
+            "preint (empty)",
+            wgpu::TextureDimension::D2,
+            1,
+            1,
+            &[[0.0; 4]],
+        )?;
+        let max2 = ctx.limits.max_texture_dimension_2d as usize;
+        Ok(Self {
+            tf: tf.clone(),
+            table_view,
+            table_size: n as u32,
+            table,
+            preint_view,
+            preint: None,
+            preint_size: tf::DEFAULT_PREINT_SIZE.min(max2).max(2),
+        })
+    }
+
+    /// Make sure the pre-integration table is for slabs of `delta` voxels
+    /// (rebuilt on the CPU, O(R²), when it is not).
+    pub fn ensure_preint(&mut self, ctx: &GpuContext, delta: f64) -> Result<(), RenderError> {
+        let close = |t: &tf::PreintTable| (t.delta - delta).abs() <= 1e-9 * delta.abs().max(1e-9);
+        if self.preint.as_ref().is_some_and(close) {
+            return Ok(());
+        }
+        let t = tf::preintegrate(&self.tf, self.preint_size, delta);
+        self.preint_view = texture(
+            ctx,
+            "preint",
+            wgpu::TextureDimension::D2,
+            t.size as u32,
+            t.size as u32,
+            &t.data,
+        )?;
+        self.preint = Some(t);
+        Ok(())
+    }
+
+    /// (side, slab length) of the current pre-integration table, or (1, 0).
+    pub fn preint_params(&self) -> (u32, f64) {
+        self.preint
+            .as_ref()
+            .map_or((1, 0.0), |t| (t.size as u32, t.delta))
+    }
+}

@@ -1,0 +1,156 @@
+//! The per-frame uniform block shared by the raster and compute pipelines.
+
+use super::camera::View;
+use super::slicer::SlicePlan;
+use super::{Address, Classify, Filter, RenderSettings, VolumeTexture};
+use bytemuck::{Pod, Zeroable};
+use glam::DMat4;
+
+/// Frame constants. Keep in sync with `struct Frame` in
+/// shaders/volume_common.wgsl (field order, types and the 288-byte size).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct FrameUniforms {
+    /// Clip from world.
+    pub clip_from_world: [[f32; 4]; 4],
+    /// World from clip (ray generation in the compute path).
+    pub world_from_clip: [[f32; 4]; 4],
+    /// Eye position; w = 1 perspective, 0 orthographic.
+    pub eye: [f32; 4],
+    /// Unit view direction; w = near clip depth.
+    pub forward: [f32; 4],
+    /// Half extent of the box (world); w unused.
+    pub box_half: [f32; 4],
+    /// Texture coordinate = (p / (2·half) + 0.5) · scale + offset.
+    pub tex_scale: [f32; 4],
+    /// See `tex_scale`.
+    pub tex_offset: [f32; 4],
+    /// x = depth of the nearest plane, y = Δ, z = plane count, w = Δ the
+    /// pre-integration table was built for.
+    pub slices: [f32; 4],
+    /// x = lo, y = hi of the transfer-function domain, z = 1D table size,
+    /// w = pre-integration table size.
+    pub tf: [f32; 4],
+    /// x = width, y = height, z = texels per pixel at depth 1 (or anywhere,
+    /// ortho) for the mip level, w = early-termination opacity.
+    pub view: [f32; 4],
+    /// x = channel mode, y = classify (0 post, 1 pre-integrated), z = filter
+    /// (0 nearest, 1 trilinear, 2 quadrilinear), w = flags (bit 0 texture is
+    /// premultiplied, bits 1-3 mirror-once on x/y/z, bit 4 skip empty bricks,
+    /// bits 8-10 texture channels).
+    pub modes: [u32; 4],
+    /// xyz = bricks per axis, w = brick edge in texels.
+    pub bricks: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 288);
+
+fn mat(m: &DMat4) -> [[f32; 4]; 4] {
+    m.to_cols_array_2d().map(|c| c.map(|x| x as f32))
+}
+
+/// The texture-coordinate transform of `--tile N`: [0, 1] or [−N, N].
+pub fn tex_transform(tile: u32) -> (f64, f64) {
+    if tile == 0 {
+        (1.0, 0.0)
+    } else {
+        (2.0 * tile as f64, -(tile as f64))
+    }
+}
+
+/// Everything the shaders need to know about the frame.
+pub struct FrameInputs<'a> {
+    /// Camera placed for the box and image.
+    pub view: &'a View,
+    /// Slice planes.
+    pub plan: &'a SlicePlan,
+    /// Settings.
+    pub settings: &'a RenderSettings,
+    /// The volume.
+    pub volume: &'a VolumeTexture,
+    /// Transfer-function domain.
+    pub domain: [f32; 2],
+    /// 1D table entries.
+    pub table_size: u32,
+    /// Pre-integration table side and slab length.
+    pub preint: (u32, f64),
+    /// Bricks per axis, when skipping is on.
+    pub bricks: Option<[u32; 3]>,
+}
+
+impl FrameUniforms {
+    /// Fill the block for one frame.
+    pub fn new(f: &FrameInputs<'_>) -> Self {
+        let v = f.view;
+        let s = f.settings;
+        let (scale, offset) = tex_transform(s.tile);
+        let texel = f.volume.texel_world().max(1e-12);
+        let lod_scale = v.pixel_footprint * scale / texel;
+        let mut flags = 0u32;
+        if f.volume.premultiplied {
+            flags |= 1;
+        }
+        for (a, m) in s.address.iter().enumerate() {
+            if *m == Address::MirrorOnce {
+                flags |= 2 << a;
+            }
+        }
+        if f.bricks.is_some() {
+            flags |= 16;
+        }
+        flags |= (f.volume.channels as u32 & 7) << 8;
+        let h = f.volume.half_extent;
+        let b = f.bricks.unwrap_or([0; 3]);
+        Self {
+            clip_from_world: mat(&v.clip_from_world),
+            world_from_clip: mat(&v.world_from_clip),
+            eye: [
+                v.eye.x as f32,
+                v.eye.y as f32,
+                v.eye.z as f32,
+                if v.ortho { 0.0 } else { 1.0 },
+            ],
+            forward: [
+                v.forward.x as f32,
+                v.forward.y as f32,
+                v.forward.z as f32,
+                v.near as f32,
+            ],
+            box_half: [h[0] as f32, h[1] as f32, h[2] as f32, 0.0],
+            tex_scale: [scale as f32, scale as f32, scale as f32, 0.0],
+            tex_offset: [offset as f32, offset as f32, offset as f32, 0.0],
+            slices: [
+                f.plan.first as f32,
+                f.plan.delta as f32,
+                f.plan.count as f32,
+                f.preint.1 as f32,
+            ],
+            tf: [
+                f.domain[0],
+                f.domain[1],
+                f.table_size as f32,
+                f.preint.0 as f32,
+            ],
+            view: [
+                v.width as f32,
+                v.height as f32,
+                lod_scale as f32,
+                s.termination,
+            ],
+            modes: [
+                s.channel.code(),
+                match s.classify {
+                    Classify::Post => 0,
+                    Classify::Preint => 1,
+                },
+                match s.filter {
+                    Filter::Nearest => 0,
+                    Filter::Trilinear => 1,
+                    Filter::Quadrilinear => 2,
+                },
+                flags,
+            ],
+            bricks: [b[0], b[1], b[2], super::bricks::BRICK],
+        }
+    }
+}

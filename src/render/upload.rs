@@ -1,0 +1,743 @@
+//! Volume upload: choose a texture format for each sample type and channel
+//! count, convert on the CPU where the device lacks a format, build mips,
+//! shrink volumes over the 3D texture limit, and upload.
+//!
+//! [`PreparedVolume`] is the CPU side: the exact texel bytes the GPU gets.
+//! The CPU reference renderer reads them back through
+//! [`PreparedVolume::texels_f32`], so both sides see identical values.
+//!
+//! | samples            | texture (1, 2, 3→4 padded, 4 channels)            |
+//! |--------------------|---------------------------------------------------|
+//! | u8 unorm           | R8Unorm / Rg8Unorm / Rgba8Unorm                   |
+//! | i8 snorm           | R8Snorm / …                                       |
+//! | u16 unorm          | R16Unorm with TEXTURE_FORMAT_16BIT_NORM, else float |
+//! | i16 snorm          | R16Snorm with the feature, else float             |
+//! | integers, not normalized (CT) | float of the value                     |
+//! | f16                | R16Float / …                                      |
+//! | f32                | R32Float with FLOAT32_FILTERABLE, else R16Float    |
+//! | RGBA colour mode   | premultiplied on the CPU, Rgba16Float (Rgba32Float for f32) |
+//! | BC1-7 (kept blocks)| the BC format, with TEXTURE_COMPRESSION_BC(_SLICED_3D) |
+//!
+//! "float" is R32Float where filterable, else R16Float. Padding a third
+//! channel to four sets alpha to 1.
+
+use super::bricks::BrickGrid;
+use super::{Caps, GpuContext, RenderError};
+use crate::volume::{BcFormat, Dims, Samples, Volume};
+use half::f16;
+
+/// What the upload should provide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct UploadOptions {
+    /// A mip chain is needed (quadrilinear filtering): the file's, or one
+    /// built on the CPU when the file has none.
+    pub mips: bool,
+    /// Premultiply RGB by A before upload (colour+opacity mode), decoding
+    /// sRGB first when the volume is sRGB.
+    pub premultiply: bool,
+    /// Upload kept BC blocks directly when the device can sample 3D BC.
+    pub use_bc: bool,
+}
+
+/// How texels are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Enc {
+    Unorm8,
+    Snorm8,
+    Unorm16,
+    Snorm16,
+    F16,
+    F32,
+}
+
+impl Enc {
+    fn bytes(self) -> usize {
+        match self {
+            Enc::Unorm8 | Enc::Snorm8 => 1,
+            Enc::Unorm16 | Enc::Snorm16 | Enc::F16 => 2,
+            Enc::F32 => 4,
+        }
+    }
+
+    fn format(self, ch: u8) -> wgpu::TextureFormat {
+        use wgpu::TextureFormat as F;
+        let i = match ch {
+            1 => 0,
+            2 => 1,
+            _ => 2,
+        };
+        let t = match self {
+            Enc::Unorm8 => [F::R8Unorm, F::Rg8Unorm, F::Rgba8Unorm],
+            Enc::Snorm8 => [F::R8Snorm, F::Rg8Snorm, F::Rgba8Snorm],
+            Enc::Unorm16 => [F::R16Unorm, F::Rg16Unorm, F::Rgba16Unorm],
+            Enc::Snorm16 => [F::R16Snorm, F::Rg16Snorm, F::Rgba16Snorm],
+            Enc::F16 => [F::R16Float, F::Rg16Float, F::Rgba16Float],
+            Enc::F32 => [F::R32Float, F::Rg32Float, F::Rgba32Float],
+        };
+        t[i]
+    }
+
+    fn put(self, out: &mut Vec<u8>, x: f32) {
+        match self {
+            Enc::Unorm8 => out.push((x.clamp(0.0, 1.0) * 255.0).round() as u8),
+            Enc::Snorm8 => out.push((x.clamp(-1.0, 1.0) * 127.0).round() as i8 as u8),
+            Enc::Unorm16 => {
+                out.extend_from_slice(&((x.clamp(0.0, 1.0) * 65535.0).round() as u16).to_le_bytes())
+            }
+            Enc::Snorm16 => out
+                .extend_from_slice(&((x.clamp(-1.0, 1.0) * 32767.0).round() as i16).to_le_bytes()),
+            Enc::F16 => out.extend_from_slice(&f16::from_f32(x).to_bits().to_le_bytes()),
+            Enc::F32 => out.extend_from_slice(&x.to_le_bytes()),
+        }
+    }
+
+    fn get(self, b: &[u8]) -> f32 {
+        match self {
+            Enc::Unorm8 => b[0] as f32 / 255.0,
+            Enc::Snorm8 => (b[0] as i8 as f32 / 127.0).max(-1.0),
+            Enc::Unorm16 => u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0,
+            Enc::Snorm16 => (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0),
+            Enc::F16 => f16::from_bits(u16::from_le_bytes([b[0], b[1]])).to_f32(),
+            Enc::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        }
+    }
+}
+
+/// The CPU side of a volume texture: format and the bytes of every level.
+#[derive(Debug, Clone)]
+pub struct PreparedVolume {
+    /// Texture format.
+    pub format: wgpu::TextureFormat,
+    /// Level-0 texture size (smaller than the volume when shrunk to fit).
+    pub dims: Dims,
+    /// The volume's own level-0 size.
+    pub source_dims: Dims,
+    /// Channels in the texture (1, 2 or 4).
+    pub channels: u8,
+    /// Channels in the volume.
+    pub source_channels: u8,
+    /// Texel bytes of each level, level 0 first.
+    pub levels: Vec<Vec<u8>>,
+    /// RGB was premultiplied by A before upload.
+    pub premultiplied: bool,
+    /// Set when the levels are BC blocks.
+    pub bc: Option<BcFormat>,
+    /// Conversions made and why (shown as warnings).
+    pub notes: Vec<String>,
+    enc: Option<Enc>,
+}
+
+fn sanitize_spacing(s: [f64; 3]) -> [f64; 3] {
+    s.map(|x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
+}
+
+/// Half extent of the volume's box in world units (reference voxels).
+pub fn world_half_extent(v: &Volume) -> [f64; 3] {
+    let s = sanitize_spacing(v.grid.spacing);
+    let min = s[0].min(s[1]).min(s[2]);
+    let d = v.dims().to_array();
+    [0, 1, 2].map(|a| 0.5 * d[a] as f64 * s[a] / min)
+}
+
+fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
+    use wgpu::TextureFormat as F;
+    match f {
+        BcFormat::Bc1 { .. } => F::Bc1RgbaUnorm,
+        BcFormat::Bc2 { .. } => F::Bc2RgbaUnorm,
+        BcFormat::Bc3 { .. } => F::Bc3RgbaUnorm,
+        BcFormat::Bc4 { signed: false } => F::Bc4RUnorm,
+        BcFormat::Bc4 { signed: true } => F::Bc4RSnorm,
+        BcFormat::Bc5 { signed: false } => F::Bc5RgUnorm,
+        BcFormat::Bc5 { signed: true } => F::Bc5RgSnorm,
+        BcFormat::Bc6h { signed: false } => F::Bc6hRgbUfloat,
+        BcFormat::Bc6h { signed: true } => F::Bc6hRgbFloat,
+        BcFormat::Bc7 { .. } => F::Bc7RgbaUnorm,
+    }
+}
+
+/// sRGB transfer function decode.
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Read one level's voxel as up to four shader-visible values.
+struct VoxelReader<'a> {
+    s: &'a Samples,
+    normalized: bool,
+    src_ch: usize,
+    premultiply: bool,
+    srgb: bool,
+}
+
+impl VoxelReader<'_> {
+    #[inline]
+    fn read(&self, voxel: usize, out: &mut [f32; 4]) {
+        let base = voxel * self.src_ch;
+        *out = [0.0, 0.0, 0.0, 1.0];
+        for (c, o) in out.iter_mut().enumerate().take(self.src_ch) {
+            *o = self.s.get(base + c, self.normalized);
+        }
+        if self.premultiply {
+            let a = out[3];
+            for c in out.iter_mut().take(3) {
+                let lin = if self.srgb { srgb_to_linear(*c) } else { *c };
+                *c = lin * a;
+            }
+        }
+    }
+}
+
+impl PreparedVolume {
+    /// Prepare `v` for a device with `caps`, a 3D size limit of `max_3d` and
+    /// `filterable(format)` telling which formats may be filtered.
+    pub fn new(
+        v: &Volume,
+        caps: Caps,
+        max_3d: u32,
+        filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        let d = v.dims();
+        let max_3d = max_3d.max(1);
+        let fits = d.w <= max_3d && d.h <= max_3d && d.d <= max_3d;
+        let mut notes = Vec::new();
+        if let Some(c) = &v.compressed {
+            if opts.use_bc {
+                match Self::try_bc(v, c, caps, fits, opts) {
+                    Ok(p) => return Ok(p),
+                    Err(why) => notes.push(format!(
+                        "BC blocks not uploaded ({why}); using the CPU-decoded samples"
+                    )),
+                }
+            }
+        }
+        let src_ch = v.channels as usize;
+        if src_ch == 0 || src_ch > 4 || v.levels.is_empty() {
+            return Err(RenderError::Invalid(format!(
+                "a volume with {} channels and {} levels cannot be drawn",
+                v.channels,
+                v.levels.len()
+            )));
+        }
+        let tex_ch: u8 = match src_ch {
+            1 => 1,
+            2 => 2,
+            _ => 4,
+        };
+        let premultiply = opts.premultiply && src_ch == 4;
+        use crate::volume::SampleType as T;
+        let ty = v.sample_type();
+        let float_enc = if caps.f32_filterable {
+            Enc::F32
+        } else {
+            Enc::F16
+        };
+        let mut enc = if premultiply {
+            if ty == T::F32 && caps.f32_filterable {
+                Enc::F32
+            } else {
+                Enc::F16
+            }
+        } else {
+            match (ty, v.normalized) {
+                (T::U8, true) => Enc::Unorm8,
+                (T::I8, true) => Enc::Snorm8,
+                (T::U16, true) if caps.norm16 => Enc::Unorm16,
+                (T::I16, true) if caps.norm16 => Enc::Snorm16,
+                (T::F16, _) => Enc::F16,
+                _ => float_enc,
+            }
+        };
+        if !filterable(enc.format(tex_ch)) {
+            let fallback = if filterable(Enc::F32.format(tex_ch)) {
+                Enc::F32
+            } else {
+                Enc::F16
+            };
+            notes.push(format!(
+                "{:?} cannot be filtered on this device; using {:?}",
+                enc.format(tex_ch),
+                fallback.format(tex_ch)
+            ));
+            enc = fallback;
+        }
+        if enc == Enc::F16 && ty == T::F32 {
+            notes.push("f32 volume stored as f16: this device cannot filter R32Float".into());
+        }
+        if enc == Enc::F16 && !v.normalized && matches!(ty, T::U16 | T::I16) {
+            notes.push(
+                "integer values stored as f16 (exact to ±2048 only): this device cannot filter R32Float"
+                    .into(),
+            );
+        }
+        if matches!(
+            (ty, v.normalized, enc),
+            (T::U16 | T::I16, true, Enc::F32 | Enc::F16)
+        ) {
+            notes.push("16-bit normalized samples converted to float: TEXTURE_FORMAT_16BIT_NORM is missing".into());
+        }
+        fn reader<'a>(
+            s: &'a Samples,
+            v: &Volume,
+            src_ch: usize,
+            premultiply: bool,
+        ) -> VoxelReader<'a> {
+            VoxelReader {
+                s,
+                normalized: v.normalized,
+                src_ch,
+                premultiply,
+                srgb: v.srgb,
+            }
+        }
+        let encode_level = |s: &Samples, n: usize| -> Vec<u8> {
+            let r = reader(s, v, src_ch, premultiply);
+            let mut out = Vec::with_capacity(n * tex_ch as usize * enc.bytes());
+            let mut t = [0.0f32; 4];
+            for i in 0..n {
+                r.read(i, &mut t);
+                for &x in t.iter().take(tex_ch as usize) {
+                    enc.put(&mut out, x);
+                }
+            }
+            out
+        };
+        let to_f32 = |s: &Samples, n: usize| -> Vec<f32> {
+            let r = reader(s, v, src_ch, premultiply);
+            let mut out = Vec::with_capacity(n * tex_ch as usize);
+            let mut t = [0.0f32; 4];
+            for i in 0..n {
+                r.read(i, &mut t);
+                out.extend_from_slice(&t[..tex_ch as usize]);
+            }
+            out
+        };
+        let encode_f32 = |x: &[f32]| -> Vec<u8> {
+            let mut out = Vec::with_capacity(x.len() * enc.bytes());
+            for &y in x {
+                enc.put(&mut out, y);
+            }
+            out
+        };
+        let n0 = d.voxel_count().ok_or_else(|| {
+            RenderError::Invalid(format!("{d} voxels overflow this machine's address space"))
+        })?;
+        let mut levels = Vec::new();
+        let tex_dims;
+        if !fits {
+            tex_dims = Dims::new(d.w.min(max_3d), d.h.min(max_3d), d.d.min(max_3d));
+            let f = [
+                d.w as f64 / tex_dims.w as f64,
+                d.h as f64 / tex_dims.h as f64,
+                d.d as f64 / tex_dims.d as f64,
+            ];
+            let msg = format!(
+                "{d} is over this GPU's 3D texture limit of {max_3d}: downsampled on the CPU to {tex_dims} (by {:.2}x, {:.2}x, {:.2}x)",
+                f[0], f[1], f[2]
+            );
+            log::warn!("{msg}");
+            notes.push(msg);
+            let l0 =
+                super::resample::resample(&to_f32(&v.levels[0], n0), d, tex_ch as usize, tex_dims);
+            if opts.mips {
+                let chain = super::resample::mip_chain(&l0, tex_dims, tex_ch as usize);
+                levels.push(encode_f32(&l0));
+                levels.extend(chain.iter().map(|l| encode_f32(l)));
+            } else {
+                levels.push(encode_f32(&l0));
+            }
+        } else {
+            tex_dims = d;
+            levels.push(encode_level(&v.levels[0], n0));
+            if opts.mips {
+                if v.levels.len() > 1 {
+                    for (l, s) in v.levels.iter().enumerate().skip(1) {
+                        let n = d.mip(l as u32).voxel_count().unwrap_or(0);
+                        if s.len() != n * src_ch {
+                            break;
+                        }
+                        levels.push(encode_level(s, n));
+                    }
+                } else {
+                    let chain =
+                        super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
+                    if !chain.is_empty() {
+                        notes.push(format!(
+                            "built {} mip levels on the CPU (the file has none)",
+                            chain.len()
+                        ));
+                    }
+                    levels.extend(chain.iter().map(|l| encode_f32(l)));
+                }
+            }
+        }
+        Ok(Self {
+            format: enc.format(tex_ch),
+            dims: tex_dims,
+            source_dims: d,
+            channels: tex_ch,
+            source_channels: v.channels,
+            levels,
+            premultiplied: premultiply,
+            bc: None,
+            notes,
+            enc: Some(enc),
+        })
+    }
+
+    fn try_bc(
+        v: &Volume,
+        c: &crate::volume::Compressed,
+        caps: Caps,
+        fits: bool,
+        opts: UploadOptions,
+    ) -> Result<Self, String> {
+        let d = v.dims();
+        if !caps.bc_3d {
+            return Err("the device has no 3D BC textures".into());
+        }
+        if !fits {
+            return Err("the volume is over the 3D texture limit".into());
+        }
+        if d.w % 4 != 0 || d.h % 4 != 0 {
+            return Err(format!("{d} is not a multiple of the 4x4 block"));
+        }
+        if opts.premultiply {
+            return Err("colour mode premultiplies before filtering".into());
+        }
+        if opts.mips && c.levels.len() < 2 {
+            return Err("quadrilinear filtering needs mips the file does not have".into());
+        }
+        let n = if opts.mips { c.levels.len() } else { 1 };
+        for (l, data) in c.levels.iter().take(n).enumerate() {
+            let ld = d.mip(l as u32);
+            let want = c
+                .format
+                .slice_bytes(ld.w, ld.h)
+                .and_then(|s| s.checked_mul(ld.d as usize));
+            if want != Some(data.len()) {
+                return Err(format!(
+                    "level {l} holds {} bytes, {ld} {} needs {want:?}",
+                    data.len(),
+                    c.format.name()
+                ));
+            }
+        }
+        Ok(Self {
+            format: bc_wgpu(c.format),
+            dims: d,
+            source_dims: d,
+            channels: match c.format.channels() {
+                1 => 1,
+                2 => 2,
+                _ => 4,
+            },
+            source_channels: v.channels,
+            levels: c.levels[..n].to_vec(),
+            premultiplied: false,
+            bc: Some(c.format),
+            notes: vec![format!("{} blocks uploaded as they are", c.format.name())],
+            enc: None,
+        })
+    }
+
+    /// Prepare for an open device.
+    pub fn for_context(
+        v: &Volume,
+        ctx: &GpuContext,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        let features = ctx.device.features();
+        let filterable = |f: wgpu::TextureFormat| {
+            f.guaranteed_format_features(features)
+                .flags
+                .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+        };
+        Self::new(
+            v,
+            ctx.caps,
+            ctx.limits.max_texture_dimension_3d,
+            &filterable,
+            opts,
+        )
+    }
+
+    /// Size of mip level `l`.
+    pub fn level_dims(&self, l: usize) -> Dims {
+        self.dims.mip(l as u32)
+    }
+
+    /// The values a shader reads from level `l`, `channels` per texel
+    /// (None for BC data, which only the GPU decodes here).
+    pub fn texels_f32(&self, l: usize) -> Option<Vec<f32>> {
+        let enc = self.enc?;
+        let b = self.levels.get(l)?;
+        Some(b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect())
+    }
+
+    /// Create the texture and upload every level.
+    pub fn upload(&self, ctx: &GpuContext) -> Result<wgpu::Texture, RenderError> {
+        let d = self.dims;
+        let tex = ctx.scoped("creating the volume texture", || {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("volume"),
+                size: wgpu::Extent3d {
+                    width: d.w,
+                    height: d.h,
+                    depth_or_array_layers: d.d,
+                },
+                mip_level_count: self.levels.len() as u32,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format: self.format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        let (bw, bh) = self.format.block_dimensions();
+        let block_bytes = self.format.block_copy_size(None).unwrap_or(4) as usize;
+        ctx.scoped("uploading the volume", || {
+            for (l, data) in self.levels.iter().enumerate() {
+                let ld = self.level_dims(l);
+                let (blocks_w, blocks_h) = (ld.w.div_ceil(bw), ld.h.div_ceil(bh));
+                let row = blocks_w as usize * block_bytes;
+                let slice = row * blocks_h as usize;
+                // Upload in chunks of slices so the staging buffer stays small.
+                let per_chunk = ((64usize << 20) / slice.max(1)).clamp(1, ld.d as usize);
+                let mut z = 0u32;
+                while z < ld.d {
+                    let n = (per_chunk as u32).min(ld.d - z);
+                    let start = z as usize * slice;
+                    let end = start + n as usize * slice;
+                    if let Some(bytes) = data.get(start..end) {
+                        ctx.queue.write_texture(
+                            wgpu::TexelCopyTextureInfo {
+                                texture: &tex,
+                                mip_level: l as u32,
+                                origin: wgpu::Origin3d { x: 0, y: 0, z },
+                                aspect: wgpu::TextureAspect::All,
+                            },
+                            bytes,
+                            wgpu::TexelCopyBufferLayout {
+                                offset: 0,
+                                bytes_per_row: Some(row as u32),
+                                rows_per_image: Some(blocks_h),
+                            },
+                            wgpu::Extent3d {
+                                width: blocks_w * bw,
+                                height: blocks_h * bh,
+                                depth_or_array_layers: n,
+                            },
+                        );
+                    }
+                    z += n;
+                }
+            }
+        })?;
+        Ok(tex)
+    }
+}
+
+/// A volume on the GPU, with what the renderer needs to draw it.
+#[derive(Debug)]
+pub struct VolumeTexture {
+    /// The 3D texture.
+    pub texture: wgpu::Texture,
+    /// A view of all its levels.
+    pub view: wgpu::TextureView,
+    /// Texture format.
+    pub format: wgpu::TextureFormat,
+    /// Level-0 texture size.
+    pub dims: Dims,
+    /// The volume's own level-0 size (larger when shrunk to fit).
+    pub source_dims: Dims,
+    /// Mip levels uploaded.
+    pub mip_levels: u32,
+    /// Channels in the texture (1, 2, 4) and in the volume.
+    pub channels: u8,
+    /// Channels in the source volume (the shader pads to the texture's).
+    pub source_channels: u8,
+    /// RGB holds colour × A.
+    pub premultiplied: bool,
+    /// Half extent of the box in world units (reference voxels).
+    pub half_extent: [f64; 3],
+    /// Per-brick value ranges for empty-space skipping (None for BC data).
+    pub bricks: Option<BrickGrid>,
+    /// Conversions made during upload.
+    pub notes: Vec<String>,
+}
+
+impl VolumeTexture {
+    /// Prepare and upload `v`.
+    pub fn new(ctx: &GpuContext, v: &Volume, opts: UploadOptions) -> Result<Self, RenderError> {
+        let p = PreparedVolume::for_context(v, ctx, opts)?;
+        Self::from_prepared(ctx, &p, world_half_extent(v))
+    }
+
+    /// Upload a prepared volume whose box has `half_extent` (world units).
+    pub fn from_prepared(
+        ctx: &GpuContext,
+        p: &PreparedVolume,
+        half_extent: [f64; 3],
+    ) -> Result<Self, RenderError> {
+        let texture = p.upload(ctx)?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let bricks = p
+            .texels_f32(0)
+            .map(|t| BrickGrid::build(&t, p.dims, p.channels));
+        Ok(Self {
+            texture,
+            view,
+            format: p.format,
+            dims: p.dims,
+            source_dims: p.source_dims,
+            mip_levels: p.levels.len() as u32,
+            channels: p.channels,
+            source_channels: p.source_channels,
+            premultiplied: p.premultiplied,
+            half_extent,
+            bricks,
+            notes: p.notes.clone(),
+        })
+    }
+
+    /// Smallest world size of one level-0 texel.
+    pub fn texel_world(&self) -> f64 {
+        let d = self.dims.to_array();
+        (0..3)
+            .map(|a| 2.0 * self.half_extent[a] / d[a] as f64)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::volume::{Grid, SampleType};
+
+    fn all_filterable(_: wgpu::TextureFormat) -> bool {
+        true
+    }
+
+    fn full_caps() -> Caps {
+        Caps {
+            bc: true,
+            bc_3d: true,
+            f32_filterable: true,
+            f32_blendable: true,
+            norm16: true,
+            timestamp: true,
+        }
+    }
+
+    fn vol(ty: SampleType, ch: u8, normalized: bool) -> Volume {
+        let d = Dims::new(5, 3, 2);
+        let n = 30 * ch as usize;
+        let s = match ty {
+            SampleType::U8 => Samples::U8((0..n).map(|i| (i * 7) as u8).collect()),
+            SampleType::I8 => Samples::I8((0..n).map(|i| (i as i32 * 7 - 100) as i8).collect()),
+            SampleType::U16 => Samples::U16((0..n).map(|i| (i * 999) as u16).collect()),
+            SampleType::I16 => Samples::I16((0..n).map(|i| (i as i16) * 40 - 1024).collect()),
+            SampleType::F16 => {
+                Samples::F16((0..n).map(|i| f16::from_f32(i as f32 * 0.1)).collect())
+            }
+            SampleType::F32 => Samples::F32((0..n).map(|i| i as f32 * 0.1 - 1.0).collect()),
+        };
+        let mut v = Volume::with_levels(Grid::unit(d), ch, vec![s]).unwrap();
+        v.normalized = normalized;
+        v
+    }
+
+    #[test]
+    fn formats_per_type_and_channels() {
+        use wgpu::TextureFormat as F;
+        let o = UploadOptions::default();
+        let caps = full_caps();
+        let cases = [
+            (SampleType::U8, 1, true, F::R8Unorm),
+            (SampleType::U8, 2, true, F::Rg8Unorm),
+            (SampleType::U8, 3, true, F::Rgba8Unorm),
+            (SampleType::I8, 1, true, F::R8Snorm),
+            (SampleType::U16, 1, true, F::R16Unorm),
+            (SampleType::I16, 1, false, F::R32Float),
+            (SampleType::F16, 4, true, F::Rgba16Float),
+            (SampleType::F32, 1, true, F::R32Float),
+        ];
+        for (ty, ch, norm, want) in cases {
+            let p =
+                PreparedVolume::new(&vol(ty, ch, norm), caps, 2048, &all_filterable, o).unwrap();
+            assert_eq!(p.format, want, "{ty:?} {ch}");
+        }
+        // Fallbacks.
+        let weak = caps.without(
+            wgpu::Features::FLOAT32_FILTERABLE | wgpu::Features::TEXTURE_FORMAT_16BIT_NORM,
+        );
+        let p = PreparedVolume::new(
+            &vol(SampleType::F32, 1, true),
+            weak,
+            2048,
+            &all_filterable,
+            o,
+        )
+        .unwrap();
+        assert_eq!(p.format, F::R16Float);
+        let p = PreparedVolume::new(
+            &vol(SampleType::U16, 1, true),
+            weak,
+            2048,
+            &all_filterable,
+            o,
+        )
+        .unwrap();
+        assert_eq!(p.format, F::R16Float);
+        assert!(!p.notes.is_empty());
+    }
+
+    #[test]
+    fn texels_are_the_shader_values() {
+        let o = UploadOptions::default();
+        let v = vol(SampleType::I16, 1, false);
+        let p = PreparedVolume::new(&v, full_caps(), 2048, &all_filterable, o).unwrap();
+        let t = p.texels_f32(0).unwrap();
+        assert_eq!(t[0], -1024.0);
+        assert_eq!(t[29], 29.0 * 40.0 - 1024.0);
+        // Padding a third channel gives alpha 1.
+        let v = vol(SampleType::U8, 3, true);
+        let p = PreparedVolume::new(&v, full_caps(), 2048, &all_filterable, o).unwrap();
+        let t = p.texels_f32(0).unwrap();
+        assert_eq!(t.len(), 30 * 4);
+        assert_eq!(t[3], 1.0);
+        assert_eq!(t[1], 7.0 / 255.0);
+    }
+
+    #[test]
+    fn premultiply_and_mips_and_shrinking() {
+        let v = vol(SampleType::U8, 4, true);
+        let o = UploadOptions {
+            premultiply: true,
+            mips: true,
+            use_bc: false,
+        };
+        let p = PreparedVolume::new(&v, full_caps(), 2048, &all_filterable, o).unwrap();
+        assert_eq!(p.format, wgpu::TextureFormat::Rgba16Float);
+        assert_eq!(p.levels.len(), 3); // 5x3x2, 2x1x1, 1x1x1
+        let t = p.texels_f32(0).unwrap();
+        let a = 21.0 / 255.0;
+        assert!((t[0] - 0.0).abs() < 1e-3 && (t[1] - 7.0 / 255.0 * a).abs() < 1e-3);
+        // Over the limit: shrunk with a note saying by how much.
+        let p = PreparedVolume::new(
+            &vol(SampleType::F32, 1, true),
+            full_caps(),
+            2,
+            &all_filterable,
+            UploadOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(p.dims, Dims::new(2, 2, 2));
+        assert!(p.notes.iter().any(|n| n.contains("2.50x")), "{:?}", p.notes);
+    }
+}

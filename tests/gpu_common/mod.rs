@@ -1,0 +1,224 @@
+//! Shared helpers for the GPU tests: one lavapipe device per test binary,
+//! sample volumes, GPU and CPU-reference renders, and image comparison.
+#![allow(dead_code)]
+
+use std::sync::OnceLock;
+use volscope::render::cpu_slicer::{self, CpuTables, CpuVolume};
+use volscope::render::upload::world_half_extent;
+use volscope::render::{
+    read_target, Camera, ContextOptions, GpuContext, PreparedVolume, RenderSettings, Target,
+    TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
+};
+use volscope::tf::TransferFunction;
+use volscope::volume::{Dims, Samples, Volume};
+
+/// The test device: the CPU Vulkan adapter (lavapipe) when present. A
+/// machine without any adapter fails the test with instructions.
+pub fn ctx() -> &'static GpuContext {
+    static CTX: OnceLock<GpuContext> = OnceLock::new();
+    CTX.get_or_init(|| {
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            let d = std::env::temp_dir().join("volscope-xdg");
+            let _ = std::fs::create_dir_all(&d);
+            std::env::set_var("XDG_RUNTIME_DIR", d);
+        }
+        match GpuContext::new(&ContextOptions {
+            adapter: None,
+            prefer_cpu: true,
+        }) {
+            Ok(c) => {
+                eprintln!("GPU tests on {}", c.describe());
+                c
+            }
+            Err(e) => panic!(
+                "the GPU tests need a Vulkan adapter and found none: {e}. \
+                 Install mesa-vulkan-drivers (lavapipe) and libvulkan1."
+            ),
+        }
+    })
+}
+
+pub fn renderer() -> &'static VolumeRenderer {
+    static R: OnceLock<VolumeRenderer> = OnceLock::new();
+    R.get_or_init(|| VolumeRenderer::new(ctx()).expect("pipelines"))
+}
+
+/// An f32 scalar volume from a function of texture coordinates (0..1).
+pub fn field(n: u32, f: impl Fn(f64, f64, f64) -> f64) -> Volume {
+    let d = Dims::new(n, n, n);
+    let mut s = Vec::with_capacity((n * n * n) as usize);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let c = |x: u32| (x as f64 + 0.5) / n as f64;
+                s.push(f(c(i), c(j), c(k)) as f32);
+            }
+        }
+    }
+    Volume::new(d, 1, Samples::F32(s)).unwrap()
+}
+
+/// A soft sphere: 1 at the centre falling to 0 at radius 0.45.
+pub fn sphere(n: u32) -> Volume {
+    field(n, |x, y, z| {
+        let r = ((x - 0.5).powi(2) + (y - 0.5).powi(2) + (z - 0.5).powi(2)).sqrt();
+        (1.0 - r / 0.45).clamp(0.0, 1.0)
+    })
+}
+
+/// A smooth turbulence-like field: a few octaves of sines, in [0, 1].
+pub fn turbulence(n: u32) -> Volume {
+    field(n, |x, y, z| {
+        let mut v = 0.0;
+        let mut amp = 0.5;
+        let mut f = 2.0;
+        for o in 0..4 {
+            let ph = o as f64 * 1.7;
+            v += amp
+                * ((f * 6.283 * x + ph).sin() * (f * 6.283 * y + 2.0 * ph).cos()
+                    + (f * 6.283 * z + 0.5 * ph).sin())
+                .abs()
+                * 0.5;
+            amp *= 0.5;
+            f *= 2.0;
+        }
+        v.clamp(0.0, 1.0)
+    })
+}
+
+pub struct Rendered {
+    pub gpu: Vec<[f32; 4]>,
+    pub info: volscope::render::renderer::FrameInfo,
+}
+
+/// Upload, render on the GPU and read back.
+pub fn render_gpu(
+    v: &Volume,
+    tf: &TransferFunction,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+    fmt: TargetFormat,
+) -> Rendered {
+    let c = ctx();
+    let vt = VolumeTexture::new(c, v, upload_options(s)).expect("upload");
+    let mut tables = TfTextures::new(c, tf).expect("tables");
+    let target = Target::new(c, w, h, fmt).expect("target");
+    let info = renderer()
+        .render(c, &vt, &mut tables, cam, s, &target, None)
+        .expect("render");
+    Rendered {
+        gpu: read_target(c, &target).expect("readback"),
+        info,
+    }
+}
+
+pub fn upload_options(s: &RenderSettings) -> UploadOptions {
+    UploadOptions {
+        mips: s.filter == volscope::render::Filter::Quadrilinear,
+        premultiply: s.channel == volscope::render::ChannelMode::Rgba,
+        use_bc: true,
+    }
+}
+
+/// The f64 reference on the same texels and tables.
+pub fn render_cpu(
+    v: &Volume,
+    tf: &TransferFunction,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+) -> Vec<[f64; 4]> {
+    let c = ctx();
+    let mut opts = upload_options(s);
+    opts.use_bc = false;
+    let p = PreparedVolume::for_context(v, c, opts).expect("prepare");
+    let cv = CpuVolume::new(&p, world_half_extent(v)).expect("cpu texels");
+    let mut tables = TfTextures::new(c, tf).expect("tables");
+    let view = cam.view(cv.half_extent, w, h);
+    let plan = volscope::render::slicer::SlicePlan::new(&view, s.spacing, s.slices).unwrap();
+    if s.classify == volscope::render::Classify::Preint {
+        tables.ensure_preint(c, plan.delta).unwrap();
+    }
+    cpu_slicer::render(
+        &cv,
+        CpuTables {
+            domain: tables.tf.domain,
+            table: &tables.table,
+            preint: tables.preint.as_ref(),
+        },
+        cam,
+        s,
+        w,
+        h,
+    )
+    .expect("cpu render")
+}
+
+/// Largest per-channel difference and the pixel where it is.
+pub fn max_diff<A: Copy + Into<f64>, B: Copy + Into<f64>>(
+    a: &[[A; 4]],
+    b: &[[B; 4]],
+) -> (f64, usize) {
+    assert_eq!(a.len(), b.len());
+    let mut worst = (0.0, 0);
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        for c in 0..4 {
+            let d = (x[c].into() - y[c].into()).abs();
+            if !(d <= worst.0) {
+                worst = (d, i);
+            }
+        }
+    }
+    worst
+}
+
+/// Mean opacity, to check an image is not empty.
+pub fn mean_alpha<A: Copy + Into<f64>>(a: &[[A; 4]]) -> f64 {
+    a.iter().map(|p| p[3].into()).sum::<f64>() / a.len() as f64
+}
+
+/// Write premultiplied linear pixels as an sRGB PNG (over black).
+pub fn save_png<A: Copy + Into<f64>>(path: &std::path::Path, px: &[[A; 4]], w: u32, h: u32) {
+    let f: Vec<[f32; 4]> = px
+        .iter()
+        .map(|p| [0, 1, 2, 3].map(|c| p[c].into() as f32))
+        .collect();
+    let rgb = volscope::render::readback::to_srgb8(&f, [0.0; 3]);
+    image::RgbImage::from_raw(w, h, rgb)
+        .unwrap()
+        .save(path)
+        .unwrap();
+}
+
+/// An image of |a − b| × `gain`, to look at where a golden test fails.
+pub fn save_diff<A: Copy + Into<f64>, B: Copy + Into<f64>>(
+    path: &std::path::Path,
+    a: &[[A; 4]],
+    b: &[[B; 4]],
+    w: u32,
+    h: u32,
+    gain: f64,
+) {
+    let d: Vec<[f64; 4]> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| {
+            let e = (0..4)
+                .map(|c| (x[c].into() - y[c].into()).abs())
+                .fold(0.0, f64::max);
+            let v = (e * gain).min(1.0);
+            [v, v, v, 1.0]
+        })
+        .collect();
+    save_png(path, &d, w, h);
+}
+
+/// Where failing tests leave images.
+pub fn out_dir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join("volscope-gpu-tests");
+    let _ = std::fs::create_dir_all(&d);
+    d
+}
