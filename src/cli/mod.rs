@@ -4,6 +4,7 @@
 mod args;
 mod convert;
 mod info;
+mod render;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +25,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a volume to another format.
     Convert(convert::ConvertArgs),
+    /// Render a volume (or one orthogonal plane) to a PNG or EXR image.
+    Render(Box<render::RenderArgs>),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -33,6 +36,7 @@ pub fn main() -> ExitCode {
     let r = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => convert::run(a),
+        Command::Render(a) => render::run(*a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -23,7 +23,7 @@ mod writers;
 
 pub use error::{human_bytes, FileError, FormatError, Result};
 pub use options::{AtlasLayout, LoadOptions, RawLayout};
-pub use writers::{save, writer_names, SaveOptions};
+pub use writers::{save, write_atomic, writer_names, SaveOptions};
 
 use crate::volume::Volume;
 use std::path::Path;

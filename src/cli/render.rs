@@ -1,0 +1,507 @@
+//! `volscope render FILE -o OUT.png|OUT.exr`: draw a volume (or one
+//! orthogonal plane) offscreen and write the image. PNG is 8-bit sRGB over a
+//! background; EXR is linear premultiplied f32 RGBA. Both carry the render
+//! settings (a PNG tEXt chunk / an EXR header attribute, key
+//! `volscope-render`).
+
+use super::InputArgs;
+use crate::render::timing::GpuTimer;
+use crate::render::{
+    self, Address, Camera, ChannelMode, Classify, ContextOptions, Filter, GpuContext,
+    PlaneRenderer, PlaneSettings, PlaneView, RenderPath, RenderSettings, Target, TargetFormat,
+    TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
+};
+use crate::tf::{self, TransferFunction};
+use crate::volume::Volume;
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `volscope render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Output image: .png (8-bit sRGB) or .exr (linear f32).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 512)]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 512)]
+    height: u32,
+    /// Number of slices over the box's depth (overrides --spacing). Named
+    /// --slice-count because --slices reads atlases.
+    #[arg(long = "slice-count")]
+    slice_count: Option<u32>,
+    /// Slice spacing along the view direction, in voxels.
+    #[arg(long, default_value_t = 0.5)]
+    spacing: f64,
+    /// Classification: post (1D table) or preint (pre-integrated slabs).
+    #[arg(long, default_value = "post")]
+    classify: String,
+    /// Implementation: raster (slice polygons) or compute (per-pixel march).
+    #[arg(long, default_value = "raster")]
+    path: String,
+    /// Offscreen target: rgba8, rgba16f or rgba32f.
+    #[arg(long, default_value = "rgba16f")]
+    target: String,
+    /// Transfer function: a preset (grey, marble, hot, spike, ct) or a JSON file.
+    #[arg(long, default_value = "grey")]
+    tf: String,
+    /// Transfer-function value domain LO,HI (default: the channel's range;
+    /// the ct preset's is -1024,3071).
+    #[arg(long, allow_hyphen_values = true)]
+    range: Option<String>,
+    /// Write the transfer function used (with its domain) to this JSON file.
+    #[arg(long)]
+    save_tf: Option<PathBuf>,
+    /// Channel: r, g, b, a, luminance, rgba (colour+opacity), bx2, vector.
+    #[arg(long)]
+    channel: Option<String>,
+    /// Filtering: nearest, trilinear or quadrilinear.
+    #[arg(long, default_value = "trilinear")]
+    filter: String,
+    /// Address mode: clamp, repeat, mirror, mirror-once; one for all axes
+    /// or three separated by commas.
+    #[arg(long, default_value = "clamp")]
+    address: String,
+    /// Show texture space over [-N, N] (0: the texture once).
+    #[arg(long, default_value_t = 0)]
+    tile: u32,
+    /// Camera azimuth in degrees (about +y; 0 looks down -z).
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    azimuth: f64,
+    /// Camera elevation in degrees.
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
+    elevation: f64,
+    /// Camera distance in bounding-sphere radii (below 1 can be inside the volume).
+    #[arg(long, default_value_t = 3.0)]
+    distance: f64,
+    /// Orthographic projection.
+    #[arg(long)]
+    ortho: bool,
+    /// Vertical field of view in degrees (perspective).
+    #[arg(long, default_value_t = 40.0)]
+    fov: f64,
+    /// Draw one orthogonal plane instead: x=INDEX, y=INDEX or z=INDEX.
+    #[arg(long)]
+    plane: Option<String>,
+    /// Planes: window/level as LEVEL,WIDTH (grey ramp instead of the TF).
+    #[arg(long, allow_hyphen_values = true)]
+    window: Option<String>,
+    /// Compute path: stop rays at this opacity (1 = never; error ≤ (1 - t) × max emission).
+    #[arg(long, default_value_t = 1.0)]
+    termination: f32,
+    /// Compute path: do not skip empty bricks.
+    #[arg(long)]
+    no_skip: bool,
+    /// Background colour R,G,B (linear, 0-1) for PNG output.
+    #[arg(long, default_value = "0,0,0")]
+    background: String,
+    /// Use the GPU adapter whose name contains this (else $VOLSCOPE_ADAPTER).
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Render this many timed frames after a warm-up one and print ms/frame.
+    #[arg(long, default_value_t = 0)]
+    frames: u32,
+}
+
+fn parse_pair(s: &str, what: &str) -> Result<[f32; 2]> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| anyhow!("{what} {s}: expected two numbers A,B"))?;
+    match v.as_slice() {
+        [a, b] if a.is_finite() && b.is_finite() => Ok([*a, *b]),
+        _ => bail!("{what} {s}: expected two finite numbers A,B"),
+    }
+}
+
+fn parse_address(s: &str) -> Result<[Address; 3]> {
+    let one = |m: &str| -> Result<Address> {
+        Ok(match m.trim().to_ascii_lowercase().as_str() {
+            "clamp" => Address::Clamp,
+            "repeat" | "wrap" => Address::Repeat,
+            "mirror" => Address::Mirror,
+            "mirror-once" | "mirroronce" => Address::MirrorOnce,
+            o => bail!("--address {o}: expected clamp, repeat, mirror or mirror-once"),
+        })
+    };
+    let parts: Vec<&str> = s.split(',').collect();
+    match parts.as_slice() {
+        [a] => Ok([one(a)?; 3]),
+        [a, b, c] => Ok([one(a)?, one(b)?, one(c)?]),
+        _ => bail!("--address {s}: give one mode or three (x,y,z)"),
+    }
+}
+
+fn parse_channel(s: &str) -> Result<ChannelMode> {
+    Ok(match s.to_ascii_lowercase().as_str() {
+        "r" | "red" | "0" => ChannelMode::R,
+        "g" | "green" | "1" => ChannelMode::G,
+        "b" | "blue" | "2" => ChannelMode::B,
+        "a" | "alpha" | "3" => ChannelMode::A,
+        "l" | "luminance" | "lum" => ChannelMode::Luminance,
+        "rgba" | "colour" | "color" => ChannelMode::Rgba,
+        "bx2" => ChannelMode::Bx2,
+        "vector" | "snorm" => ChannelMode::Vector,
+        o => bail!("--channel {o}: expected r, g, b, a, luminance, rgba, bx2 or vector"),
+    })
+}
+
+/// The transfer function: a preset or a JSON file, over the right domain.
+fn load_tf(a: &RenderArgs, v: &Volume, mode: ChannelMode) -> Result<TransferFunction> {
+    let is_file = a.tf.ends_with(".json") || Path::new(&a.tf).is_file();
+    let mut tf = if is_file {
+        TransferFunction::load(Path::new(&a.tf)).with_context(|| a.tf.clone())?
+    } else {
+        tf::preset(&a.tf)?
+    };
+    if let Some(r) = &a.range {
+        let [lo, hi] = parse_pair(r, "--range")?;
+        if lo >= hi {
+            bail!("--range {r}: LO must be below HI");
+        }
+        tf.domain = [lo, hi];
+    } else if !is_file && tf.name != "ct" {
+        tf.domain = default_domain(v, mode);
+    }
+    Ok(tf)
+}
+
+/// The range of the value the transfer function will see.
+fn default_domain(v: &Volume, mode: ChannelMode) -> [f32; 2] {
+    let st = v.stats();
+    let ch = |c: usize| st.get(c.min(st.len().saturating_sub(1)));
+    let (lo, hi) = match mode {
+        ChannelMode::R => ch(0).map_or((0.0, 1.0), |s| (s.min, s.max)),
+        ChannelMode::G => ch(1).map_or((0.0, 1.0), |s| (s.min, s.max)),
+        ChannelMode::B => ch(2).map_or((0.0, 1.0), |s| (s.min, s.max)),
+        ChannelMode::A | ChannelMode::Rgba => ch(3).map_or((0.0, 1.0), |s| (s.min, s.max)),
+        ChannelMode::Luminance => {
+            let n = st.len().min(3);
+            let lo = st[..n].iter().map(|s| s.min).fold(f64::INFINITY, f64::min);
+            let hi = st[..n]
+                .iter()
+                .map(|s| s.max)
+                .fold(f64::NEG_INFINITY, f64::max);
+            (lo, hi)
+        }
+        ChannelMode::Bx2 | ChannelMode::Vector if v.channels == 4 => {
+            ch(3).map_or((0.0, 1.0), |s| (s.min, s.max))
+        }
+        ChannelMode::Bx2 | ChannelMode::Vector => (0.0, 1.0),
+    };
+    if !(lo.is_finite() && hi.is_finite()) {
+        return [0.0, 1.0];
+    }
+    if hi > lo {
+        [lo as f32, hi as f32]
+    } else {
+        [lo as f32 - 0.5, hi as f32 + 0.5]
+    }
+}
+
+/// ASCII-only text (JSON escapes), safe for tEXt and EXR attributes.
+fn ascii(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if c.is_ascii() {
+            out.push(c);
+        } else {
+            let mut b = [0u16; 2];
+            for u in c.encode_utf16(&mut b) {
+                out.push_str(&format!("\\u{u:04x}"));
+            }
+        }
+    }
+    out
+}
+
+fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32, text: &str) -> Result<()> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        enc.add_text_chunk("volscope-render".into(), ascii(text))?;
+        let mut wr = enc.write_header()?;
+        wr.write_image_data(rgb)?;
+        wr.finish()?;
+    }
+    crate::formats::write_atomic(path, &bytes)?;
+    Ok(())
+}
+
+fn write_exr(path: &Path, px: &[[f32; 4]], w: u32, h: u32, text: &str) -> Result<()> {
+    use exr::meta::attribute::{AttributeValue, Text};
+    use exr::prelude::*;
+    let (wu, hu) = (w as usize, h as usize);
+    let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
+        let v = px.get(p.y() * wu + p.x()).copied().unwrap_or([0.0; 4]);
+        (v[0], v[1], v[2], v[3])
+    });
+    let mut image = Image::from_channels((wu, hu), channels);
+    if let Some(t) = Text::new_or_none(ascii(text)) {
+        image.attributes.other.insert(
+            Text::new_or_none("volscope-render").unwrap_or_default(),
+            AttributeValue::Text(t),
+        );
+    }
+    let mut buf = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .to_buffered(&mut buf)
+        .map_err(|e| anyhow!("encoding the EXR: {e}"))?;
+    crate::formats::write_atomic(path, buf.get_ref())?;
+    Ok(())
+}
+
+/// Run `render`.
+pub fn run(a: RenderArgs) -> Result<()> {
+    let ext = a
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if ext != "png" && ext != "exr" {
+        bail!("-o {}: the image must be .png or .exr", a.output.display());
+    }
+    let v = a.input.load()?;
+    let mode = match &a.channel {
+        Some(c) => parse_channel(c)?,
+        None => ChannelMode::default_for(&v),
+    };
+    if mode.code() > 0
+        && mode.code() <= 3
+        && mode.code() as u8 >= v.channels
+        && mode != ChannelMode::A
+    {
+        bail!(
+            "--channel {:?}: the volume has {} channel(s)",
+            mode,
+            v.channels
+        );
+    }
+    if matches!(mode, ChannelMode::Rgba) && v.channels != 4 {
+        bail!(
+            "--channel rgba needs 4 channels; the volume has {}",
+            v.channels
+        );
+    }
+    let tf = load_tf(&a, &v, mode)?;
+    if let Some(p) = &a.save_tf {
+        tf.save(p).with_context(|| p.display().to_string())?;
+    }
+    let filter = match a.filter.to_ascii_lowercase().as_str() {
+        "nearest" | "point" => Filter::Nearest,
+        "trilinear" | "linear" => Filter::Trilinear,
+        "quadrilinear" | "mip" => Filter::Quadrilinear,
+        o => bail!("--filter {o}: expected nearest, trilinear or quadrilinear"),
+    };
+    let classify = match a.classify.to_ascii_lowercase().as_str() {
+        "post" => Classify::Post,
+        "preint" | "pre" => Classify::Preint,
+        o => bail!("--classify {o}: expected post or preint"),
+    };
+    let path = match a.path.to_ascii_lowercase().as_str() {
+        "raster" => RenderPath::Raster,
+        "compute" => RenderPath::Compute,
+        o => bail!("--path {o}: expected raster or compute"),
+    };
+    let mut target = match a.target.to_ascii_lowercase().as_str() {
+        "rgba8" => TargetFormat::Rgba8,
+        "rgba16f" => TargetFormat::Rgba16f,
+        "rgba32f" => TargetFormat::Rgba32f,
+        o => bail!("--target {o}: expected rgba8, rgba16f or rgba32f"),
+    };
+    let bg = {
+        let v: Vec<f32> = a
+            .background
+            .split(',')
+            .map(|x| x.trim().parse::<f32>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| anyhow!("--background {}: expected R,G,B", a.background))?;
+        match v.as_slice() {
+            [r, g, b] => [*r, *g, *b],
+            _ => bail!("--background {}: expected R,G,B", a.background),
+        }
+    };
+    let settings = RenderSettings {
+        path,
+        classify,
+        filter,
+        address: parse_address(&a.address)?,
+        tile: a.tile,
+        channel: mode,
+        spacing: a.spacing,
+        slices: a.slice_count,
+        termination: a.termination,
+        skip_empty: !a.no_skip,
+    };
+    let camera = Camera {
+        azimuth_deg: a.azimuth,
+        elevation_deg: a.elevation,
+        distance: a.distance,
+        ortho: a.ortho,
+        fov_y_deg: a.fov,
+        ..Camera::default()
+    };
+    let ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    log::info!("rendering on {}", ctx.describe());
+    if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
+        eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");
+        target = TargetFormat::Rgba16f;
+    }
+    let t0 = Instant::now();
+    let vt = VolumeTexture::new(
+        &ctx,
+        &v,
+        UploadOptions {
+            mips: filter == Filter::Quadrilinear,
+            premultiply: mode == ChannelMode::Rgba,
+            use_bc: true,
+        },
+    )?;
+    for n in &vt.notes {
+        eprintln!("volscope: {n}");
+    }
+    let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mut tables = TfTextures::new(&ctx, &tf)?;
+    let out = Target::new(&ctx, a.width, a.height, target)?;
+    let mut summary = serde_json::json!({
+        "input": a.input.file.display().to_string(),
+        "dims": v.dims().to_string(),
+        "adapter": ctx.describe(),
+        "tf": { "name": tf.name, "domain": tf.domain },
+        "settings": settings,
+        "camera": camera,
+        "target": a.target,
+        "width": a.width,
+        "height": a.height,
+    });
+    let what;
+    if let Some(p) = &a.plane {
+        let plane = PlaneView::parse(p)
+            .ok_or_else(|| anyhow!("--plane {p}: expected x=INDEX, y=INDEX or z=INDEX"))?;
+        let window = match &a.window {
+            Some(w) => {
+                let [level, width] = parse_pair(w, "--window")?;
+                if width <= 0.0 {
+                    bail!("--window {w}: WIDTH must be positive");
+                }
+                Some([level - 0.5 * width, level + 0.5 * width])
+            }
+            None => None,
+        };
+        let pr = PlaneRenderer::new(&ctx)?;
+        pr.render(
+            &ctx,
+            &vt,
+            &tables,
+            plane,
+            &PlaneSettings {
+                filter,
+                address: settings.address,
+                tile: a.tile,
+                channel: mode,
+                window,
+            },
+            &out,
+        )?;
+        summary["plane"] = serde_json::json!(p);
+        what = format!("plane {p}");
+    } else {
+        let r = VolumeRenderer::new(&ctx)?;
+        let info = r.render(&ctx, &vt, &mut tables, &camera, &settings, &out, None)?;
+        ctx.wait()?;
+        if let Some((e, n)) = info.empty_bricks {
+            log::info!("{e} of {n} bricks empty");
+        }
+        what = format!(
+            "{} slices, Δ = {:.3} voxels, {:?}",
+            info.plan.count, info.plan.delta, path
+        );
+        summary["slices"] = serde_json::json!(info.plan.count);
+        summary["delta"] = serde_json::json!(info.plan.delta);
+        if a.frames > 0 {
+            bench(
+                &ctx,
+                &r,
+                &vt,
+                &mut tables,
+                &camera,
+                &settings,
+                &out,
+                a.frames,
+            )?;
+        }
+    }
+    let px = render::read_target(&ctx, &out)?;
+    let text = summary.to_string();
+    if ext == "png" {
+        let rgb = render::readback::to_srgb8(&px, bg);
+        write_png(&a.output, &rgb, a.width, a.height, &text)?;
+    } else {
+        write_exr(&a.output, &px, a.width, a.height, &text)?;
+    }
+    println!(
+        "wrote {} ({}x{}, {what}; upload {upload_ms:.0} ms)",
+        a.output.display(),
+        a.width,
+        a.height
+    );
+    Ok(())
+}
+
+/// Time `frames` frames after a warm-up one: GPU timestamps when the device
+/// has them, and wall time (submit to finish) always.
+#[allow(clippy::too_many_arguments)]
+fn bench(
+    ctx: &GpuContext,
+    r: &VolumeRenderer,
+    vt: &VolumeTexture,
+    tables: &mut TfTextures,
+    camera: &Camera,
+    s: &RenderSettings,
+    out: &Target,
+    frames: u32,
+) -> Result<()> {
+    let timer = GpuTimer::new(ctx);
+    r.render(ctx, vt, tables, camera, s, out, timer.as_ref())?;
+    ctx.wait()?;
+    let (mut wall, mut gpu) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        let t = Instant::now();
+        r.render(ctx, vt, tables, camera, s, out, timer.as_ref())?;
+        ctx.wait()?;
+        wall.push(t.elapsed().as_secs_f64() * 1e3);
+        if let Some(t) = &timer {
+            gpu.push(t.read_ms(ctx)?);
+        }
+    }
+    let stat = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        (v[v.len() / 2], v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let (wm, wa) = stat(&mut wall);
+    print!(
+        "{:?} {}x{}: wall {wm:.2} ms/frame median, {wa:.2} mean over {frames} frames",
+        s.path, out.width, out.height
+    );
+    if !gpu.is_empty() {
+        let (gm, ga) = stat(&mut gpu);
+        print!("; GPU timestamps {gm:.2} ms median, {ga:.2} mean");
+    }
+    println!(" on {}", ctx.describe());
+    Ok(())
+}
