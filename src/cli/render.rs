@@ -45,8 +45,10 @@ pub struct RenderArgs {
     /// Implementation: raster (slice polygons) or compute (per-pixel march).
     #[arg(long, default_value = "raster")]
     path: String,
-    /// Offscreen target: rgba8, rgba16f or rgba32f.
-    #[arg(long, default_value = "rgba16f")]
+    /// Offscreen target: rgba8, rgba16f, rgba32f, or auto (rgba32f where the
+    /// GPU can blend it, else rgba16f: half-float blending drifts by up to
+    /// ~1e-2 over hundreds of thin slices on drivers that round toward zero).
+    #[arg(long, default_value = "auto")]
     target: String,
     /// Transfer function: a preset (grey, marble, hot, spike, ct) or a JSON file.
     #[arg(long, default_value = "grey")]
@@ -316,10 +318,11 @@ pub fn run(a: RenderArgs) -> Result<()> {
         o => bail!("--path {o}: expected raster or compute"),
     };
     let mut target = match a.target.to_ascii_lowercase().as_str() {
+        "auto" => TargetFormat::Rgba32f,
         "rgba8" => TargetFormat::Rgba8,
         "rgba16f" => TargetFormat::Rgba16f,
         "rgba32f" => TargetFormat::Rgba32f,
-        o => bail!("--target {o}: expected rgba8, rgba16f or rgba32f"),
+        o => bail!("--target {o}: expected auto, rgba8, rgba16f or rgba32f"),
     };
     let bg = {
         let v: Vec<f32> = a
@@ -359,7 +362,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
     })?;
     log::info!("rendering on {}", ctx.describe());
     if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
-        eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");
+        if a.target != "auto" {
+            eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");
+        }
         target = TargetFormat::Rgba16f;
     }
     let t0 = Instant::now();
@@ -385,7 +390,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         "tf": { "name": tf.name, "domain": tf.domain },
         "settings": settings,
         "camera": camera,
-        "target": a.target,
+        "target": format!("{target:?}"),
         "width": a.width,
         "height": a.height,
     });

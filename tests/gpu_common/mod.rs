@@ -222,3 +222,81 @@ pub fn out_dir() -> std::path::PathBuf {
     let _ = std::fs::create_dir_all(&d);
     d
 }
+
+/// Pixels where raster and ray marching may legitimately disagree by one
+/// slab: the ray enters or leaves the box within `frac` of a slab of a slice
+/// plane. There the rasterizer's fixed-point vertex snapping (lavapipe: 1/256
+/// pixel) decides whether that plane's polygon covers the pixel centre,
+/// while the ray march decides with the f32 box interval. Nowhere else can
+/// the two differ by a whole slab. Pixels on the box's silhouette count too.
+pub fn boundary_pixels(
+    v: &Volume,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+    frac: f64,
+) -> Vec<bool> {
+    let half = world_half_extent(v);
+    let view = cam.view(half, w, h);
+    let plan = volscope::render::slicer::SlicePlan::new(&view, s.spacing, s.slices).unwrap();
+    let hv = glam::DVec3::from(half);
+    let hits = |x: u32, y: u32| {
+        let (o, d) = view.pixel_ray(x, y);
+        let inv = glam::DVec3::ONE / d;
+        let t0 = (-hv - o) * inv;
+        let t1 = (hv - o) * inv;
+        t0.max(t1).min_element() >= t0.min(t1).max_element().max(0.0)
+    };
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let (o, d) = view.pixel_ray(x, y);
+            let cosv = if view.ortho { 1.0 } else { d.dot(view.forward) };
+            let inv = glam::DVec3::ONE / d;
+            let t0 = (-hv - o) * inv;
+            let t1 = (hv - o) * inv;
+            let (lo, hi) = (t0.min(t1).max_element(), t0.max(t1).min_element());
+            if hi < lo {
+                out.push(false);
+                continue;
+            }
+            let d0 = view.origin_depth(o);
+            let near = |depth: f64| {
+                let k = (depth - plan.first) / plan.delta;
+                (k - k.round()).abs() < frac
+            };
+            // On the silhouette the faces are seen edge-on, and a sub-pixel
+            // snap moves the entry depth by far more than a slab.
+            let silhouette = (-1i32..=1).any(|dy| {
+                (-1i32..=1).any(|dx| {
+                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                    nx >= 0
+                        && ny >= 0
+                        && nx < w as i32
+                        && ny < h as i32
+                        && !hits(nx as u32, ny as u32)
+                })
+            });
+            out.push(silhouette || near(d0 + lo.max(0.0) * cosv) || near(d0 + hi * cosv));
+        }
+    }
+    out
+}
+
+/// Zero the masked pixels of both images (and report how many).
+pub fn apply_mask<A: Copy + Default, B: Copy + Default>(
+    a: &mut [[A; 4]],
+    b: &mut [[B; 4]],
+    mask: &[bool],
+) -> usize {
+    let mut n = 0;
+    for ((x, y), m) in a.iter_mut().zip(b.iter_mut()).zip(mask) {
+        if *m {
+            *x = [A::default(); 4];
+            *y = [B::default(); 4];
+            n += 1;
+        }
+    }
+    n
+}

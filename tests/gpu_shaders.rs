@@ -1,0 +1,69 @@
+//! Every shader under shaders/ parsed and validated with naga, as the
+//! pipelines compose them; no GPU needed.
+
+use volscope::render::renderer::{compute_source, raster_source, COMMON_WGSL};
+use volscope::render::{plane::PLANE_WGSL, TargetFormat};
+
+fn validate(name: &str, src: &str) {
+    let module = naga::front::wgsl::parse_str(src)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+}
+
+#[test]
+fn every_wgsl_file_validates_as_composed() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".wgsl"))
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "plane.wgsl",
+            "slice_compute.wgsl",
+            "slice_raster.wgsl",
+            "volume_common.wgsl"
+        ],
+        "a shader file was added or removed: validate it here"
+    );
+    validate("volume_common.wgsl", COMMON_WGSL);
+    validate("slice_raster.wgsl", &raster_source());
+    for f in TargetFormat::ALL {
+        validate(
+            &format!("slice_compute.wgsl ({})", f.wgsl()),
+            &compute_source(f),
+        );
+    }
+    validate("plane.wgsl", PLANE_WGSL);
+}
+
+#[test]
+fn uniform_blocks_match_their_rust_mirrors() {
+    // naga's layout of `struct Frame` / `struct Plane` must equal the Rust
+    // structs' sizes (the Rust side asserts 288 and 144 at compile time).
+    for (src, name, size) in [
+        (raster_source(), "Frame", 288u32),
+        (PLANE_WGSL.to_string(), "Plane", 144),
+    ] {
+        let module = naga::front::wgsl::parse_str(&src).unwrap();
+        let ty = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .map(|(_, t)| t)
+            .unwrap();
+        match &ty.inner {
+            naga::TypeInner::Struct { span, .. } => assert_eq!(*span, size, "{name}"),
+            _ => panic!("{name} is not a struct"),
+        }
+    }
+}
