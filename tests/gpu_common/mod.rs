@@ -300,3 +300,49 @@ pub fn apply_mask<A: Copy + Default, B: Copy + Default>(
     }
     n
 }
+
+/// Render an already uploaded volume.
+pub fn render_texture(
+    vt: &VolumeTexture,
+    tf: &TransferFunction,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+    fmt: TargetFormat,
+) -> Vec<[f32; 4]> {
+    let c = ctx();
+    let mut tables = TfTextures::new(c, tf).expect("tables");
+    let target = Target::new(c, w, h, fmt).expect("target");
+    renderer()
+        .render(c, vt, &mut tables, cam, s, &target, None)
+        .expect("render");
+    read_target(c, &target).expect("readback")
+}
+
+/// The CPU reference for a prepared volume (same texels as the GPU got).
+pub fn render_cpu_prepared(
+    p: &PreparedVolume,
+    half: [f64; 3],
+    tf: &TransferFunction,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+) -> Vec<[f64; 4]> {
+    let cv = CpuVolume::new(p, half).expect("cpu texels");
+    let table = volscope::tf::bake_1d(tf, volscope::tf::DEFAULT_TABLE_SIZE);
+    cpu_slicer::render(
+        &cv,
+        CpuTables {
+            domain: tf.domain,
+            table: &table,
+            preint: None,
+        },
+        cam,
+        s,
+        w,
+        h,
+    )
+    .expect("cpu render")
+}
