@@ -214,10 +214,16 @@ impl PlaneRenderer {
         } else {
             (w, w / aspect)
         };
+        // Tiling repeats the slice within its plane; the index still picks
+        // the slice, so the normal axis is left alone.
         let (scale, offset) = tex_transform(s.tile);
+        let mut tex_scale = [scale as f32; 4];
+        let mut tex_offset = [offset as f32; 4];
+        tex_scale[plane.axis] = 1.0;
+        tex_offset[plane.axis] = 0.0;
         let mut flags = volume.premultiplied as u32;
         for (a, m) in s.address.iter().enumerate() {
-            if *m == Address::MirrorOnce {
+            if *m == Address::MirrorOnce && a != plane.axis {
                 flags |= 2 << a;
             }
         }
@@ -225,8 +231,8 @@ impl PlaneRenderer {
             origin,
             axis_u,
             axis_v,
-            tex_scale: [scale as f32; 4],
-            tex_offset: [offset as f32; 4],
+            tex_scale,
+            tex_offset,
             rect: [
                 ((w - rw) * 0.5) as f32,
                 ((hh - rh) * 0.5) as f32,

@@ -148,11 +148,9 @@ fn marble_colours() -> Vec<ColourPoint> {
 }
 
 fn marble_opacity() -> Vec<OpacityPoint> {
-    vec![
-        OpacityPoint { x: 0.0, tau: 0.01 },
-        OpacityPoint { x: 0.75, tau: 0.02 },
-        OpacityPoint { x: 1.0, tau: 0.08 },
-    ]
+    // Clear at 0 so empty space stays empty; the veins (high v) densest.
+    let o = |x: f32, tau: f32| OpacityPoint { x, tau };
+    vec![o(0.0, 0.0), o(0.5, 0.01), o(0.75, 0.03), o(1.0, 0.1)]
 }
 
 #[cfg(test)]
