@@ -124,7 +124,7 @@ fn exr_is_linear_with_a_header_attribute_and_planes_work() {
                 .iter()
                 .flat_map(|l| l.attributes.other.iter()),
         )
-        .find(|(k, _)| k.to_string() == "volscope-render")
+        .find(|(k, _)| *k == "volscope-render")
         .map(|(_, v)| format!("{v:?}"))
         .expect("header attribute");
     assert!(attr.contains("compute"), "{attr}");

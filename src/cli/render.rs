@@ -5,6 +5,7 @@
 //! `volscope-render`).
 
 use super::InputArgs;
+use crate::render::renderer::Scene;
 use crate::render::timing::GpuTimer;
 use crate::render::{
     self, Address, Camera, ChannelMode, Classify, ContextOptions, Filter, GpuContext,
@@ -264,6 +265,18 @@ fn write_exr(path: &Path, px: &[[f32; 4]], w: u32, h: u32, text: &str) -> Result
     Ok(())
 }
 
+/// Images are for sharing: give them the usual rw-r--r-- rather than the
+/// temporary file's private mode.
+fn publish(path: &Path) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644));
+    }
+    #[cfg(not(unix))]
+    let _ = path;
+}
+
 /// Run `render`.
 pub fn run(a: RenderArgs) -> Result<()> {
     let ext = a
@@ -427,7 +440,12 @@ pub fn run(a: RenderArgs) -> Result<()> {
         what = format!("plane {p}");
     } else {
         let r = VolumeRenderer::new(&ctx)?;
-        let info = r.render(&ctx, &vt, &mut tables, &camera, &settings, &out, None)?;
+        let scene = Scene {
+            volume: &vt,
+            camera: &camera,
+            settings: &settings,
+        };
+        let info = r.render(&ctx, scene, &mut tables, &out, None)?;
         ctx.wait()?;
         if let Some((e, n)) = info.empty_bricks {
             log::info!("{e} of {n} bricks empty");
@@ -439,16 +457,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         summary["slices"] = serde_json::json!(info.plan.count);
         summary["delta"] = serde_json::json!(info.plan.delta);
         if a.frames > 0 {
-            bench(
-                &ctx,
-                &r,
-                &vt,
-                &mut tables,
-                &camera,
-                &settings,
-                &out,
-                a.frames,
-            )?;
+            bench(&ctx, &r, scene, &mut tables, &out, a.frames)?;
         }
     }
     let px = render::read_target(&ctx, &out)?;
@@ -459,6 +468,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     } else {
         write_exr(&a.output, &px, a.width, a.height, &text)?;
     }
+    publish(&a.output);
     println!(
         "wrote {} ({}x{}, {what}; upload {upload_ms:.0} ms)",
         a.output.display(),
@@ -470,24 +480,22 @@ pub fn run(a: RenderArgs) -> Result<()> {
 
 /// Time `frames` frames after a warm-up one: GPU timestamps when the device
 /// has them, and wall time (submit to finish) always.
-#[allow(clippy::too_many_arguments)]
 fn bench(
     ctx: &GpuContext,
     r: &VolumeRenderer,
-    vt: &VolumeTexture,
+    scene: Scene<'_>,
     tables: &mut TfTextures,
-    camera: &Camera,
-    s: &RenderSettings,
     out: &Target,
     frames: u32,
 ) -> Result<()> {
+    let s = scene.settings;
     let timer = GpuTimer::new(ctx);
-    r.render(ctx, vt, tables, camera, s, out, timer.as_ref())?;
+    r.render(ctx, scene, tables, out, timer.as_ref())?;
     ctx.wait()?;
     let (mut wall, mut gpu) = (Vec::new(), Vec::new());
     for _ in 0..frames {
         let t = Instant::now();
-        r.render(ctx, vt, tables, camera, s, out, timer.as_ref())?;
+        r.render(ctx, scene, tables, out, timer.as_ref())?;
         ctx.wait()?;
         wall.push(t.elapsed().as_secs_f64() * 1e3);
         if let Some(t) = &timer {

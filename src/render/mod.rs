@@ -35,7 +35,7 @@ pub use camera::Camera;
 pub use context::{Caps, ContextOptions, GpuContext};
 pub use plane::{PlaneRenderer, PlaneSettings, PlaneView};
 pub use readback::{read_target, Target};
-pub use renderer::VolumeRenderer;
+pub use renderer::{Scene, TargetView, VolumeRenderer};
 pub use tables::TfTextures;
 pub use upload::{PreparedVolume, UploadOptions, VolumeTexture};
 

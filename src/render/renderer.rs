@@ -48,6 +48,41 @@ pub struct VolumeRenderer {
     compute: Vec<(wgpu::BindGroupLayout, wgpu::ComputePipeline)>,
 }
 
+/// What to draw: the volume, from where, how.
+#[derive(Debug, Clone, Copy)]
+pub struct Scene<'a> {
+    /// The uploaded volume.
+    pub volume: &'a VolumeTexture,
+    /// The camera.
+    pub camera: &'a Camera,
+    /// Everything else about the frame.
+    pub settings: &'a RenderSettings,
+}
+
+/// A target to draw into: any view of a texture of `format` and size.
+#[derive(Debug, Clone, Copy)]
+pub struct TargetView<'a> {
+    /// The view (render attachment for raster, storage for compute).
+    pub view: &'a wgpu::TextureView,
+    /// Its format.
+    pub format: TargetFormat,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl<'a> From<&'a Target> for TargetView<'a> {
+    fn from(t: &'a Target) -> Self {
+        Self {
+            view: &t.view,
+            format: t.format,
+            width: t.width,
+            height: t.height,
+        }
+    }
+}
+
 /// What a frame did.
 #[derive(Debug, Clone)]
 pub struct FrameInfo {
@@ -272,22 +307,12 @@ impl VolumeRenderer {
     pub fn render(
         &self,
         ctx: &GpuContext,
-        volume: &VolumeTexture,
+        scene: Scene<'_>,
         tables: &mut TfTextures,
-        camera: &Camera,
-        settings: &RenderSettings,
         target: &Target,
         timer: Option<&GpuTimer>,
     ) -> Result<FrameInfo, RenderError> {
-        self.render_to_view(
-            ctx,
-            volume,
-            tables,
-            camera,
-            settings,
-            (&target.view, target.format, target.width, target.height),
-            timer,
-        )
+        self.render_to_view(ctx, scene, tables, target.into(), timer)
     }
 
     /// Render into any view of a `format` texture of `width`×`height`
@@ -296,13 +321,22 @@ impl VolumeRenderer {
     pub fn render_to_view(
         &self,
         ctx: &GpuContext,
-        volume: &VolumeTexture,
+        scene: Scene<'_>,
         tables: &mut TfTextures,
-        camera: &Camera,
-        settings: &RenderSettings,
-        (target, format, width, height): (&wgpu::TextureView, TargetFormat, u32, u32),
+        target: TargetView<'_>,
         timer: Option<&GpuTimer>,
     ) -> Result<FrameInfo, RenderError> {
+        let Scene {
+            volume,
+            camera,
+            settings,
+        } = scene;
+        let TargetView {
+            view: target,
+            format,
+            width,
+            height,
+        } = target;
         let (view, plan) = Self::plan(volume, camera, settings, width, height)?;
         if settings.channel == super::ChannelMode::Rgba
             && volume.source_channels == 4

@@ -34,7 +34,7 @@ impl SlicePlan {
         let (dmin, dmax) = view.box_depth;
         let start = dmin.max(view.near);
         let range = dmax - start;
-        if !(range > 0.0) {
+        if range.is_nan() || range <= 0.0 {
             return Ok(Self {
                 first: dmax,
                 delta: delta.max(1e-6),

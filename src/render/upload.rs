@@ -403,7 +403,7 @@ impl PreparedVolume {
         if !fits {
             return Err("the volume is over the 3D texture limit".into());
         }
-        if d.w % 4 != 0 || d.h % 4 != 0 {
+        if !d.w.is_multiple_of(4) || !d.h.is_multiple_of(4) {
             return Err(format!("{d} is not a multiple of the 4x4 block"));
         }
         if opts.premultiply {

@@ -311,8 +311,8 @@ pub fn preintegrate_brute_force(
                 let w = (s as f64 + 0.5) / steps as f64;
                 let (e, t) = tf.eval(uf + (ub - uf) * w);
                 let a = slab_alpha(t * dx);
-                for k in 0..3 {
-                    acc.c[k] += trans * e[k] * a;
+                for (c, ek) in acc.c.iter_mut().zip(e) {
+                    *c += trans * ek * a;
                 }
                 acc.d += t * dx;
                 trans = (-acc.d).exp();
@@ -408,7 +408,7 @@ mod tests {
         let v = t.lookup(0.3, 0.7);
         // ∫τ du over the spike = 3 · 0.01 (triangle 0.02 wide); the slab
         // spends Δ/(0.4) voxels per unit u.
-        let expect = 1.0 - (-(0.03 / 0.4) as f64).exp();
+        let expect = 1.0 - (-(0.03f64 / 0.4)).exp();
         assert!((v[3] - expect).abs() < 2e-4, "{v:?} vs {expect}");
         assert_eq!(t.lookup(0.3, 0.3)[3], 0.0);
     }
@@ -443,12 +443,12 @@ mod tests {
         steps: usize,
     ) -> [f64; 4] {
         let dx = delta / steps as f64;
-        let (mut c, mut d) = ([0.0; 3], 0.0);
+        let (mut c, mut d) = ([0.0; 3], 0.0f64);
         for s in 0..steps {
             let w = (s as f64 + 0.5) / steps as f64;
             let (e, t) = tf.eval(uf + (ub - uf) * w);
             let a = slab_alpha(t * dx);
-            let tr = (-d as f64).exp();
+            let tr = (-d).exp();
             for k in 0..3 {
                 c[k] += tr * e[k] * a;
             }

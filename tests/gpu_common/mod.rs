@@ -2,8 +2,10 @@
 //! sample volumes, GPU and CPU-reference renders, and image comparison.
 #![allow(dead_code)]
 
+use std::f64::consts::TAU;
 use std::sync::OnceLock;
 use volscope::render::cpu_slicer::{self, CpuTables, CpuVolume};
+use volscope::render::renderer::Scene;
 use volscope::render::upload::world_half_extent;
 use volscope::render::{
     read_target, Camera, ContextOptions, GpuContext, PreparedVolume, RenderSettings, Target,
@@ -75,8 +77,8 @@ pub fn turbulence(n: u32) -> Volume {
         for o in 0..4 {
             let ph = o as f64 * 1.7;
             v += amp
-                * ((f * 6.283 * x + ph).sin() * (f * 6.283 * y + 2.0 * ph).cos()
-                    + (f * 6.283 * z + 0.5 * ph).sin())
+                * ((f * TAU * x + ph).sin() * (f * TAU * y + 2.0 * ph).cos()
+                    + (f * TAU * z + 0.5 * ph).sin())
                 .abs()
                 * 0.5;
             amp *= 0.5;
@@ -105,8 +107,13 @@ pub fn render_gpu(
     let vt = VolumeTexture::new(c, v, upload_options(s)).expect("upload");
     let mut tables = TfTextures::new(c, tf).expect("tables");
     let target = Target::new(c, w, h, fmt).expect("target");
+    let scene = Scene {
+        volume: &vt,
+        camera: cam,
+        settings: s,
+    };
     let info = renderer()
-        .render(c, &vt, &mut tables, cam, s, &target, None)
+        .render(c, scene, &mut tables, &target, None)
         .expect("render");
     Rendered {
         gpu: read_target(c, &target).expect("readback"),
@@ -167,7 +174,7 @@ pub fn max_diff<A: Copy + Into<f64>, B: Copy + Into<f64>>(
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         for c in 0..4 {
             let d = (x[c].into() - y[c].into()).abs();
-            if !(d <= worst.0) {
+            if d > worst.0 || d.is_nan() {
                 worst = (d, i);
             }
         }
@@ -314,8 +321,13 @@ pub fn render_texture(
     let c = ctx();
     let mut tables = TfTextures::new(c, tf).expect("tables");
     let target = Target::new(c, w, h, fmt).expect("target");
+    let scene = Scene {
+        volume: vt,
+        camera: cam,
+        settings: s,
+    };
     renderer()
-        .render(c, vt, &mut tables, cam, s, &target, None)
+        .render(c, scene, &mut tables, &target, None)
         .expect("render");
     read_target(c, &target).expect("readback")
 }
