@@ -11,7 +11,7 @@ use volscope::tf::{preset, ColourPoint, OpacityPoint, TransferFunction};
 use volscope::volume::{Dims, Samples, Volume};
 
 /// Compare, save both images and a difference image, and assert.
-fn check<A: Copy + Into<f64> + Default, B: Copy + Into<f64> + Default>(
+fn check<A: Copy + Into<f64>, B: Copy + Into<f64>>(
     name: &str,
     got: &[[A; 4]],
     want: &[[B; 4]],
@@ -19,29 +19,6 @@ fn check<A: Copy + Into<f64> + Default, B: Copy + Into<f64> + Default>(
     h: u32,
     tol: f64,
 ) {
-    check_masked(name, got, want, w, h, tol, None)
-}
-
-/// As `check`, leaving out the `boundary_pixels` (at most 6% of them).
-fn check_masked<A: Copy + Into<f64> + Default, B: Copy + Into<f64> + Default>(
-    name: &str,
-    got: &[[A; 4]],
-    want: &[[B; 4]],
-    w: u32,
-    h: u32,
-    tol: f64,
-    mask: Option<&[bool]>,
-) {
-    let (mut got, mut want) = (got.to_vec(), want.to_vec());
-    if let Some(m) = mask {
-        let n = apply_mask(&mut got, &mut want, m);
-        eprintln!("{name}: {n} boundary pixels left out");
-        assert!(
-            n * 100 <= got.len() * 6,
-            "{name}: {n} boundary pixels is too many"
-        );
-    }
-    let (got, want) = (&got[..], &want[..]);
     let dir = out_dir();
     save_png(&dir.join(format!("{name}_got.png")), got, w, h);
     save_png(&dir.join(format!("{name}_want.png")), want, w, h);
@@ -72,12 +49,6 @@ const F32_TARGET: f64 = 1e-4;
 //   instead of averaging out. Hence 4/255 for the half-float target; the
 //   f32 target is held to F32_TARGET.
 const F16_TARGET: f64 = 4.0 / 255.0;
-// - BOUNDARY: where a ray enters or leaves the box within a small part of a
-//   plane (0.5% of a slab), rasterization (vertex snapping to 1/256 pixel) and ray marching
-//   (f32 box interval) may disagree about that one slab; such pixels (a few
-//   in a thousand) are left out of comparisons for volumes that are not
-//   empty at the box faces. See `boundary_pixels`.
-const BOUNDARY: f64 = 0.005;
 
 fn tf_const(tau: f32, rgb: [f32; 3]) -> TransferFunction {
     TransferFunction {
@@ -106,8 +77,7 @@ fn f16_target_is_within_its_quantization() {
     let (cam, s) = (Camera::default(), RenderSettings::default());
     let g = render_gpu(&v, &tf, &cam, &s, 64, 64, TargetFormat::Rgba16f);
     let c = render_cpu(&v, &tf, &cam, &s, 64, 64);
-    let m = boundary_pixels(&v, &cam, &s, 64, 64, BOUNDARY);
-    check_masked("turbulence_f16", &g.gpu, &c, 64, 64, F16_TARGET, Some(&m));
+    check("turbulence_f16", &g.gpu, &c, 64, 64, F16_TARGET);
 }
 
 #[test]
@@ -129,8 +99,7 @@ fn u8_volume_matches_cpu_reference() {
     let (cam, s) = (Camera::default(), RenderSettings::default());
     let g = render_gpu(&v, &tf, &cam, &s, 64, 64, TargetFormat::Rgba32f);
     let c = render_cpu(&v, &tf, &cam, &s, 64, 64);
-    let m = boundary_pixels(&v, &cam, &s, 64, 64, BOUNDARY);
-    check_masked("u8_raster", &g.gpu, &c, 64, 64, 2.0 / 255.0, Some(&m));
+    check("u8_raster", &g.gpu, &c, 64, 64, 2.0 / 255.0);
 }
 
 #[test]
@@ -198,29 +167,26 @@ fn raster_and_compute_agree_without_termination() {
         };
         let c = render_gpu(&v, &tf, &cam, &comp, 64, 64, TargetFormat::Rgba32f);
         assert!(mean_alpha(&r.gpu) > 0.005, "{tfn}: empty image");
-        let m = boundary_pixels(&v, &cam, &base, 64, 64, BOUNDARY);
-        check_masked(
+        check(
             &format!("raster_vs_compute_{tfn}"),
             &c.gpu,
             &r.gpu,
             64,
             64,
             1.0 / 255.0,
-            Some(&m),
         );
         // Both in the default half-float target too.
         let r16 = render_gpu(&v, &tf, &cam, &base, 64, 64, TargetFormat::Rgba16f);
         let c16 = render_gpu(&v, &tf, &cam, &comp, 64, 64, TargetFormat::Rgba16f);
         // The compute path rounds to f16 once; the raster path after every
         // slice (see F16_TARGET).
-        check_masked(
+        check(
             &format!("raster_vs_compute16_{tfn}"),
             &c16.gpu,
             &r16.gpu,
             64,
             64,
             F16_TARGET,
-            Some(&m),
         );
     }
 }
@@ -333,16 +299,7 @@ fn camera_inside_the_volume() {
         let lit = g.gpu.iter().filter(|p| p[3] > 0.0).count();
         assert!(lit > 64 * 64 * 9 / 10, "{path:?}: only {lit} pixels drawn");
         let c = render_cpu(&v, &tf, &cam, &s, 64, 64);
-        let m = boundary_pixels(&v, &cam, &s, 64, 64, BOUNDARY);
-        check_masked(
-            &format!("inside_{path:?}"),
-            &g.gpu,
-            &c,
-            64,
-            64,
-            F32_TARGET,
-            Some(&m),
-        );
+        check(&format!("inside_{path:?}"), &g.gpu, &c, 64, 64, F32_TARGET);
     }
 }
 
@@ -372,16 +329,7 @@ fn address_modes_and_tiling_match_the_reference() {
         } else {
             F32_TARGET
         };
-        let m = boundary_pixels(&v, &cam, &s, 64, 64, BOUNDARY);
-        check_masked(
-            &format!("tiled_{filter:?}"),
-            &g.gpu,
-            &c,
-            64,
-            64,
-            tol,
-            Some(&m),
-        );
+        check(&format!("tiled_{filter:?}"), &g.gpu, &c, 64, 64, tol);
     }
 }
 
@@ -425,16 +373,7 @@ fn colour_and_vector_channels_match_the_reference() {
         let g = render_gpu(v, &tf, &cam, &s, 64, 64, TargetFormat::Rgba32f);
         assert!(mean_alpha(&g.gpu) > 0.005, "{name}: empty image");
         let c = render_cpu(v, &tf, &cam, &s, 64, 64);
-        let m = boundary_pixels(v, &cam, &s, 64, 64, BOUNDARY);
-        check_masked(
-            &format!("channel_{name}"),
-            &g.gpu,
-            &c,
-            64,
-            64,
-            F32_TARGET,
-            Some(&m),
-        );
+        check(&format!("channel_{name}"), &g.gpu, &c, 64, 64, F32_TARGET);
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::bricks::BRICK;
 use super::camera::{Camera, View};
-use super::slicer::{slice_triangles, SlicePlan};
+use super::slicer::{raster_margin, slice_triangles, SlicePlan};
 use super::timing::GpuTimer;
 use super::uniforms::{FrameInputs, FrameUniforms};
 use super::{
@@ -405,7 +405,8 @@ impl VolumeRenderer {
                             "this device cannot blend into an Rgba32Float target (no FLOAT32_BLENDABLE); use rgba16f".into(),
                         )
                     })?;
-                    let verts = slice_triangles(&view, volume.half_extent, &plan);
+                    let verts =
+                        slice_triangles(&view, volume.half_extent, &plan, raster_margin(&view));
                     let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("slices"),
                         contents: if verts.is_empty() {

@@ -138,12 +138,31 @@ pub fn slice_polygon(view: &View, half: [f64; 3], depth: f64) -> Vec<DVec3> {
     pts
 }
 
+/// How much the raster path grows the box before cutting polygons: one
+/// pixel at the far end of the box, so the rasterizer's coverage never cuts
+/// into the true box (the fragment shader discards what lies outside it).
+pub fn raster_margin(view: &View) -> f64 {
+    let px = if view.ortho {
+        view.pixel_footprint
+    } else {
+        view.pixel_footprint * view.box_depth.1.max(view.near)
+    };
+    px.max(1e-6)
+}
+
 /// Triangle-list vertices (world positions, f32) of every slice, back to
-/// front, ready for the raster pipeline.
-pub fn slice_triangles(view: &View, half: [f64; 3], plan: &SlicePlan) -> Vec<[f32; 3]> {
+/// front, ready for the raster pipeline: each plane cut with the box grown
+/// by `margin` on every side.
+pub fn slice_triangles(
+    view: &View,
+    half: [f64; 3],
+    plan: &SlicePlan,
+    margin: f64,
+) -> Vec<[f32; 3]> {
+    let grown = half.map(|h| h + margin.max(0.0));
     let mut out = Vec::with_capacity(plan.count as usize * 12);
     for k in (0..plan.count).rev() {
-        let poly = slice_polygon(view, half, plan.depth(k));
+        let poly = slice_polygon(view, grown, plan.depth(k));
         for i in 1..poly.len().saturating_sub(1) {
             for p in [poly[0], poly[i], poly[i + 1]] {
                 out.push([p.x as f32, p.y as f32, p.z as f32]);
@@ -216,7 +235,7 @@ mod tests {
         let plan = SlicePlan::new(&v, 0.5, None).unwrap();
         assert!(plan.count > 10);
         assert!(plan.depth(0) >= v.near);
-        let tris = slice_triangles(&v, [16.0; 3], &plan);
+        let tris = slice_triangles(&v, [16.0; 3], &plan, raster_margin(&v));
         assert!(!tris.is_empty());
     }
 
