@@ -109,20 +109,7 @@ pub fn read_target(ctx: &GpuContext, t: &Target) -> Result<Vec<[f32; 4]>, Render
         ctx.queue.submit([enc.finish()]);
     })?;
     let slice = buf.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.wait()?;
-    match rx.try_recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
-        Err(_) => {
-            return Err(RenderError::Readback(
-                "the GPU did not finish the frame".into(),
-            ))
-        }
-    }
+    map_read(ctx, &slice)?;
     let mut out = Vec::with_capacity((t.width * t.height) as usize);
     {
         let view = slice
@@ -145,6 +132,35 @@ pub fn read_target(ctx: &GpuContext, t: &Target) -> Result<Vec<[f32; 4]>, Render
     }
     buf.unmap();
     Ok(out)
+}
+
+/// Map a buffer slice for reading and wait until it is mapped. The map
+/// callback may run on whichever thread polls the device, so keep polling
+/// until it has reported (bounded: lavapipe can be slow, not endless).
+pub fn map_read(ctx: &GpuContext, slice: &wgpu::BufferSlice<'_>) -> Result<(), RenderError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    let start = std::time::Instant::now();
+    loop {
+        ctx.wait()?;
+        match rx.try_recv() {
+            Ok(Ok(())) => return Ok(()),
+            Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                return Err(RenderError::Readback("the map request was dropped".into()))
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => {
+                if start.elapsed() > std::time::Duration::from_secs(120) {
+                    return Err(RenderError::Readback(
+                        "the GPU did not finish the frame within 120 s".into(),
+                    ));
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        }
+    }
 }
 
 /// sRGB encode of a linear value in [0, 1].

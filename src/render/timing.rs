@@ -49,8 +49,7 @@ impl GpuTimer {
     /// Milliseconds between the two timestamps of the last submitted frame.
     pub fn read_ms(&self, ctx: &GpuContext) -> Result<f64, RenderError> {
         let slice = self.read.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        ctx.wait()?;
+        super::readback::map_read(ctx, &slice)?;
         let ms = {
             let view = slice
                 .get_mapped_range()
