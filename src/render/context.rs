@@ -60,13 +60,19 @@ impl Caps {
 
     /// Pretend some features are missing (to exercise fallbacks in tests).
     pub fn without(mut self, f: wgpu::Features) -> Self {
-        let off = Caps::from_features(f);
-        self.bc &= !off.bc;
-        self.bc_3d &= !off.bc_3d;
-        self.f32_filterable &= !off.f32_filterable;
-        self.f32_blendable &= !off.f32_blendable;
-        self.norm16 &= !off.norm16;
-        self.timestamp &= !off.timestamp;
+        use wgpu::Features as F;
+        let has = |x: F| f.contains(x);
+        if has(F::TEXTURE_COMPRESSION_BC) {
+            self.bc = false;
+            self.bc_3d = false;
+        }
+        if has(F::TEXTURE_COMPRESSION_BC_SLICED_3D) {
+            self.bc_3d = false;
+        }
+        self.f32_filterable &= !has(F::FLOAT32_FILTERABLE);
+        self.f32_blendable &= !has(F::FLOAT32_BLENDABLE);
+        self.norm16 &= !has(F::TEXTURE_FORMAT_16BIT_NORM);
+        self.timestamp &= !has(F::TIMESTAMP_QUERY);
         self
     }
 }
@@ -230,5 +236,22 @@ impl GpuContext {
             })
             .map(|_| ())
             .map_err(|e| RenderError::Readback(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn features_switch_off_one_at_a_time() {
+        let all = Caps::from_features(Caps::wanted());
+        assert!(all.bc && all.bc_3d && all.f32_filterable && all.timestamp);
+        let c = all.without(wgpu::Features::TEXTURE_COMPRESSION_BC_SLICED_3D);
+        assert!(c.bc && !c.bc_3d);
+        let c = all.without(wgpu::Features::TEXTURE_COMPRESSION_BC);
+        assert!(!c.bc && !c.bc_3d);
+        let c = all.without(wgpu::Features::FLOAT32_BLENDABLE);
+        assert!(!c.f32_blendable && c.f32_filterable);
     }
 }

@@ -190,3 +190,23 @@ pub fn to_srgb8(pixels: &[[f32; 4]], background: [f32; 3]) -> Vec<u8> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_srgb_encode_over_the_background() {
+        assert_eq!(linear_to_srgb(0.0), 0.0);
+        assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
+        // Linear 0.5 is sRGB 188; 0.0031308 is the knee.
+        assert_eq!(to_srgb8(&[[0.5, 0.5, 0.5, 1.0]], [0.0; 3]), vec![188; 3]);
+        // Half-transparent black over white: 0.5 linear.
+        assert_eq!(to_srgb8(&[[0.0, 0.0, 0.0, 0.5]], [1.0; 3]), vec![188; 3]);
+        // NaN and out-of-range values do not wrap.
+        assert_eq!(
+            to_srgb8(&[[f32::NAN, 2.0, -1.0, f32::NAN]], [0.0; 3]),
+            vec![0, 255, 0]
+        );
+    }
+}
