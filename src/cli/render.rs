@@ -16,6 +16,7 @@ use crate::tf::{self, TransferFunction};
 use crate::volume::Volume;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -469,7 +470,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
         write_exr(&a.output, &px, a.width, a.height, &text)?;
     }
     publish(&a.output);
-    println!(
+    // A closed stdout (`| head`) is not an error worth a panic.
+    let _ = writeln!(
+        std::io::stdout(),
         "wrote {} ({}x{}, {what}; upload {upload_ms:.0} ms)",
         a.output.display(),
         a.width,
@@ -507,14 +510,14 @@ fn bench(
         (v[v.len() / 2], v.iter().sum::<f64>() / v.len() as f64)
     };
     let (wm, wa) = stat(&mut wall);
-    print!(
+    let mut line = format!(
         "{:?} {}x{}: wall {wm:.2} ms/frame median, {wa:.2} mean over {frames} frames",
         s.path, out.width, out.height
     );
     if !gpu.is_empty() {
         let (gm, ga) = stat(&mut gpu);
-        print!("; GPU timestamps {gm:.2} ms median, {ga:.2} mean");
+        line += &format!("; GPU timestamps {gm:.2} ms median, {ga:.2} mean");
     }
-    println!(" on {}", ctx.describe());
+    let _ = writeln!(std::io::stdout(), "{line} on {}", ctx.describe());
     Ok(())
 }
