@@ -182,4 +182,22 @@ fn bad_arguments_say_what_is_wrong() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("0 to 7"), "{err}");
     assert!(!dir.path().join("x.png").exists());
+    // An adapter that is not there is named, with the ones that are.
+    let o = volscope(&[
+        "render",
+        raw.to_str().unwrap(),
+        "--dims",
+        "8x8x8",
+        "--type",
+        "f32",
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+        "--adapter",
+        "no-such-gpu",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("no GPU adapter's name contains 'no-such-gpu'"),
+        "{err}"
+    );
 }
