@@ -4,7 +4,11 @@
 //! anchored half a slab in front of the box's far corner so that a face-on
 //! box of depth L gets exactly L/Δ slabs. Each plane is cut with the box:
 //! the 3 to 6 edge crossings are ordered by angle around their centroid and
-//! fanned into triangles, so only the inside of the box is ever drawn.
+//! fanned into triangles, so only the box's cross-section is drawn, never a
+//! full-screen quad. The raster path cuts them from the box grown by one
+//! pixel ([`raster_margin`]) and discards fragments outside the true box, so
+//! coverage at the faces follows the same "is the sample inside?" test as
+//! the compute path instead of the rasterizer's vertex snapping.
 //! Planes in front of the near clip depth are dropped, which is what keeps
 //! an eye inside the volume working.
 //!
