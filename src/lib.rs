@@ -16,10 +16,15 @@
 //! - [`formats`]: one module per file format and the registry that picks one.
 //! - [`analysis`]: checks, storage advice and diffs over a Volume.
 //! - [`bake`]: the chapter's procedural volumes, CLI-free.
+//! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
+//! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
+//!   f64 CPU reference. Never imports a UI crate.
 //! - [`cli`]: the command-line edge; it alone uses `anyhow`.
 
 pub mod analysis;
 pub mod bake;
 pub mod cli;
 pub mod formats;
+pub mod render;
+pub mod tf;
 pub mod volume;

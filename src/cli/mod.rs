@@ -8,6 +8,7 @@ mod convert;
 mod diff;
 mod info;
 mod samples;
+mod render;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,8 @@ enum Command {
     Samples(samples::SamplesArgs),
     /// Bake one of the chapter's procedural volumes (sphere, noise, marble...).
     Bake(bake::BakeArgs),
+    /// Render a volume (or one orthogonal plane) to a PNG or EXR image.
+    Render(Box<render::RenderArgs>),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Diff(a) => diff::run(a).map(|()| ExitCode::SUCCESS),
         Command::Samples(a) => samples::run(a).map(|()| ExitCode::SUCCESS),
         Command::Bake(a) => bake::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Render(a) => render::run(*a).map(|()| ExitCode::SUCCESS),
     };
     match r {
         Ok(code) => code,
