@@ -20,7 +20,7 @@
 //! value replicated into R, G, B and A. Four-channel kinds (marble,
 //! tube-light) refuse single-channel formats.
 
-mod marble;
+pub mod marble;
 mod marschner_lobb;
 mod noise;
 mod point_light;

@@ -81,69 +81,29 @@ pub fn preset(name: &str) -> Result<TransferFunction, TfError> {
     })
 }
 
-// The Blue Marble colour table, as the chapter's marble volume uses it:
-// csp = clamp(4v − 3, 0, 1) through a Catmull-Rom colour spline.
-// TODO: once `crate::bake::marble::marble_table(n)` is merged, sample that
-// table here instead, so that the bake and the preset cannot disagree.
-const PALE_BLUE: [f64; 3] = [0.25, 0.25, 0.35];
-const MEDIUM_BLUE: [f64; 3] = [0.10, 0.10, 0.30];
-const DARK_BLUE: [f64; 3] = [0.05, 0.05, 0.26];
-const DARKER_BLUE: [f64; 3] = [0.03, 0.03, 0.20];
+// The Blue Marble colour table, the same function the `marble` bake uses
+// (`bake::marble`), so the live preset and the baked volume cannot disagree.
+// Over a turbulence texel T the spline's argument is clamp(8T − 3, 0, 1):
+// constant below T = 3/8 and above T = 1/2.
 
-/// The spline's knots, first and last being end tangent controls.
-const MARBLE_KNOTS: [[f64; 3]; 13] = [
-    PALE_BLUE,
-    PALE_BLUE,
-    MEDIUM_BLUE,
-    MEDIUM_BLUE,
-    MEDIUM_BLUE,
-    PALE_BLUE,
-    PALE_BLUE,
-    DARK_BLUE,
-    DARK_BLUE,
-    DARKER_BLUE,
-    DARKER_BLUE,
-    PALE_BLUE,
-    DARKER_BLUE,
-];
-
-/// A Catmull-Rom spline through `knots` at t ∈ [0, 1] (RenderMan's
-/// `spline()`: n knots make n − 3 spans; the end knots only set tangents).
-pub(crate) fn catmull_rom(knots: &[[f64; 3]], t: f64) -> [f64; 3] {
-    let spans = knots.len().saturating_sub(3).max(1);
-    let x = t.clamp(0.0, 1.0) * spans as f64;
-    let span = (x.floor() as usize).min(spans - 1);
-    let f = x - span as f64;
-    let k = |i: usize| knots[(span + i).min(knots.len() - 1)];
-    let (k0, k1, k2, k3) = (k(0), k(1), k(2), k(3));
-    [0, 1, 2].map(|c| {
-        0.5 * ((-k0[c] + 3.0 * k1[c] - 3.0 * k2[c] + k3[c]) * f * f * f
-            + (2.0 * k0[c] - 5.0 * k1[c] + 4.0 * k2[c] - k3[c]) * f * f
-            + (-k0[c] + k2[c]) * f
-            + 2.0 * k1[c])
-    })
-}
-
-/// Marble colour at value v ∈ [0, 1].
+/// Marble colour at turbulence texel value v ∈ [0, 1].
 pub(crate) fn marble_colour(v: f64) -> [f64; 3] {
-    catmull_rom(&MARBLE_KNOTS, (4.0 * v - 3.0).clamp(0.0, 1.0))
+    crate::bake::marble::marble_colour_for_texel(v)
 }
 
 fn marble_colours() -> Vec<ColourPoint> {
-    // Below v = 0.75 the colour is constant; above, 8 samples per spline span
-    // keep the piecewise-linear copy within 1/255 of the spline.
-    const STEPS: usize = 80;
-    let mut pts = vec![ColourPoint {
-        x: 0.0,
-        rgb: PALE_BLUE.map(|c| c as f32),
-    }];
+    // 16 points per spline span (10 spans over T ∈ [3/8, 1/2]) keep the
+    // piecewise-linear copy well within 1/255 of the spline.
+    const STEPS: usize = 160;
+    let point = |v: f64| ColourPoint {
+        x: v as f32,
+        rgb: marble_colour(v).map(|c| c as f32),
+    };
+    let mut pts = vec![point(0.0)];
     for k in 0..=STEPS {
-        let v = 0.75 + 0.25 * k as f64 / STEPS as f64;
-        pts.push(ColourPoint {
-            x: v as f32,
-            rgb: marble_colour(v).map(|c| c as f32),
-        });
+        pts.push(point(0.375 + 0.125 * k as f64 / STEPS as f64));
     }
+    pts.push(point(1.0));
     pts
 }
 
@@ -168,17 +128,27 @@ mod tests {
     }
 
     #[test]
-    fn marble_spline_hits_its_knots() {
-        // spline(0) is the second knot, spline(1) the second to last.
-        assert_eq!(marble_colour(0.2), PALE_BLUE);
-        let end = marble_colour(1.0);
-        for c in 0..3 {
-            assert!((end[c] - PALE_BLUE[c]).abs() < 1e-12);
+    fn live_marble_on_turbulence_matches_the_baked_marble() {
+        use crate::bake::{bake, BakeOptions, Kind, TexelFormat};
+        let o = |format| BakeOptions {
+            size: Some(32),
+            format: Some(format),
+            ..Default::default()
+        };
+        let turb = bake(Kind::Turbulence, &o(TexelFormat::R32f), None).unwrap();
+        let baked = bake(Kind::Marble, &o(TexelFormat::Rgba8), None).unwrap();
+        let tf = preset("marble").unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..turb.data().len() {
+            let live = tf.colour_at(tf.normalize(turb.data().get(i, false) as f64));
+            for c in 0..3 {
+                let b = baked.data().get(i * 4 + c, true) as f64;
+                worst = worst.max((live[c] - b).abs());
+            }
         }
-        // At span boundaries the spline passes through the inner knots.
-        let at = |t: f64| marble_colour((t + 3.0) / 4.0);
-        assert!((at(0.1)[2] - MEDIUM_BLUE[2]).abs() < 1e-12);
-        assert!((at(0.8)[2] - DARKER_BLUE[2]).abs() < 1e-12);
+        // The baked bytes round to nearest (0.5/255); the rest is the
+        // preset's piecewise-linear copy of the spline.
+        assert!(worst <= 1.0 / 255.0, "worst {worst}");
     }
 
     #[test]
