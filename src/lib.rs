@@ -7,6 +7,7 @@
 //! file ──formats::load──▶ volume::Volume ──▶ analysis (checks, diffs)
 //!                             │
 //!                             ├──▶ cli (info, convert, ...)
+//!                             ├──▶ gui (slice views, probe, 3D view)
 //!                             └──▶ formats::save ──▶ file
 //! bake ──▶ volume::Volume (the chapter's procedural volumes)
 //! ```
@@ -14,8 +15,11 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
-//! - [`cli`]: the command-line edge; it alone uses `anyhow`.
+//! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
+//! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
+//!   panels, and the one bridge to the renderer.
 
 pub mod cli;
 pub mod formats;
+pub mod gui;
 pub mod volume;

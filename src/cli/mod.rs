@@ -11,11 +11,21 @@ use std::process::ExitCode;
 pub use args::InputArgs;
 
 /// Inspect, check and convert baked 3D textures and volumes.
+///
+/// Without a subcommand, opens the viewer: on FILE, or on the built-in
+/// default volume.
 #[derive(Parser, Debug)]
-#[command(name = "volscope", version, about)]
+#[command(
+    name = "volscope",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// A volume (file or folder of slices) to open in the viewer.
+    file: Option<std::path::PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -31,8 +41,9 @@ pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Info(a) => info::run(a),
-        Command::Convert(a) => convert::run(a),
+        Some(Command::Info(a)) => info::run(a),
+        Some(Command::Convert(a)) => convert::run(a),
+        None => crate::gui::run(cli.file),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,459 @@
+//! The eframe app: owns the document, the view state and the workers, lays
+//! out the panels and views each frame, collects their [`Command`]s and
+//! applies them after layout (see `apply.rs`).
+
+use super::bridge::Bridge;
+use super::command::Command;
+use super::default_volume::default_volume;
+use super::document::Document;
+use super::loader::BackgroundLoader;
+use super::log::{Level, Log};
+use super::panels::{self, raw_dialog::RawDialog, PanelCtx};
+use super::probe::Probe;
+use super::session::{Session, STORAGE_KEY};
+use super::state::{Axis, ViewId, ViewState};
+use super::tf_editor::TfEditor;
+use super::tf_worker::{self, TfTables, TfWorker};
+use super::views::{self, slice_view::SliceView, volume_view::VolumeView};
+use egui::ColorImage;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How the app starts.
+#[derive(Debug, Clone, Default)]
+pub struct AppConfig {
+    /// File to open (None: the default volume, or the last session's file).
+    pub file: Option<PathBuf>,
+    /// Restore and save the last session through eframe's storage.
+    pub persist: bool,
+    /// Where F12 screenshots go (None: the current folder).
+    pub screenshot_dir: Option<PathBuf>,
+}
+
+/// The application.
+pub struct VolscopeApp {
+    pub(super) doc: Document,
+    pub(super) view: ViewState,
+    pub(super) loader: BackgroundLoader,
+    pub(super) toasts: egui_notify::Toasts,
+    pub(super) log: Log,
+    /// Slice views indexed by [`Axis::index`].
+    pub(super) slices: [SliceView; 3],
+    pub(super) volume_view: VolumeView,
+    pub(super) bridge: Bridge,
+    pub(super) tf_worker: TfWorker,
+    pub(super) tables: TfTables,
+    pub(super) tf_editor: TfEditor,
+    pub(super) recent: Vec<PathBuf>,
+    pub(super) files: Vec<PathBuf>,
+    pub(super) raw_dialog: Option<RawDialog>,
+    pub(super) show_help: bool,
+    pub(super) show_log: bool,
+    pub(super) screenshot_dir: PathBuf,
+    pub(super) shot_tx: Sender<(PathBuf, Arc<ColorImage>)>,
+    shot_rx: Receiver<(PathBuf, Arc<ColorImage>)>,
+    pub(super) last_screenshot: Option<PathBuf>,
+    pub(super) probe: Option<Probe>,
+    pub(super) view_rects: Vec<(ViewId, egui::Rect)>,
+    pub(super) pending_view: Option<ViewState>,
+    pub(super) ctx: egui::Context,
+    persist: bool,
+    last_watch: Instant,
+    frame_ms: f32,
+    title: String,
+}
+
+impl VolscopeApp {
+    /// Build the app from eframe's creation context.
+    pub fn new(cc: &eframe::CreationContext<'_>, config: AppConfig) -> Self {
+        let ctx = cc.egui_ctx.clone();
+        let wake = ctx.clone();
+        let mut tf_worker = TfWorker::new(move || wake.request_repaint());
+        let view = ViewState::default();
+        let (shot_tx, shot_rx) = channel();
+        let doc = Document::new(default_volume(), None, None);
+        let (g, _) = tf_worker.request(&view.tf);
+        let tables = tf_worker::compute(g, &view.tf);
+        let mut app = Self {
+            loader: BackgroundLoader::new(ctx.clone()),
+            toasts: egui_notify::Toasts::default(),
+            log: Log::default(),
+            slices: [Axis::X, Axis::Y, Axis::Z].map(SliceView::new),
+            volume_view: VolumeView::default(),
+            bridge: Bridge::new(cc.wgpu_render_state.as_ref()),
+            tf_worker,
+            tables,
+            tf_editor: TfEditor::default(),
+            recent: Vec::new(),
+            files: Vec::new(),
+            raw_dialog: None,
+            show_help: false,
+            show_log: false,
+            screenshot_dir: config
+                .screenshot_dir
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(".")),
+            shot_tx,
+            shot_rx,
+            last_screenshot: None,
+            probe: None,
+            view_rects: Vec::new(),
+            pending_view: None,
+            ctx,
+            persist: config.persist,
+            last_watch: Instant::now(),
+            frame_ms: 0.0,
+            title: String::new(),
+            doc,
+            view,
+        };
+        let range = app.doc.range(0);
+        app.view.fit_to(app.doc.volume.dims(), range, false);
+        app.request_tables();
+        app.log.push(
+            Level::Info,
+            format!(
+                "volscope {} on {}",
+                env!("CARGO_PKG_VERSION"),
+                app.bridge.adapter_name()
+            ),
+        );
+        let mut restored_file = None;
+        if config.persist {
+            if let Some(s) = cc
+                .storage
+                .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY))
+            {
+                restored_file = s.file.clone().filter(|p| p.exists());
+                app.restore_session(s, false);
+                if restored_file.is_some() && config.file.is_none() {
+                    app.pending_view = Some(app.view.clone());
+                }
+            }
+        }
+        if let Some(f) = config.file.or(restored_file) {
+            app.apply(Command::Open(f));
+        }
+        app
+    }
+
+    /// The document on screen.
+    pub fn document(&self) -> &Document {
+        &self.doc
+    }
+
+    /// The view state.
+    pub fn view(&self) -> &ViewState {
+        &self.view
+    }
+
+    /// True while a load runs.
+    pub fn is_loading(&self) -> bool {
+        self.loader.busy().is_some()
+    }
+
+    /// The log.
+    pub fn log(&self) -> &Log {
+        &self.log
+    }
+
+    /// The last screenshot written.
+    pub fn last_screenshot(&self) -> Option<&Path> {
+        self.last_screenshot.as_deref()
+    }
+
+    /// The raw-layout dialog, if open.
+    pub fn raw_dialog(&self) -> Option<&RawDialog> {
+        self.raw_dialog.as_ref()
+    }
+
+    /// The TF editor's widget state (tests aim at its rects).
+    pub fn tf_editor(&self) -> &TfEditor {
+        &self.tf_editor
+    }
+
+    /// Screen rects of the visible views in the last frame.
+    pub fn view_rects(&self) -> &[(ViewId, egui::Rect)] {
+        &self.view_rects
+    }
+
+    /// The generation of the transfer-function tables in use.
+    pub fn tables_generation(&self) -> u64 {
+        self.tables.generation
+    }
+
+    /// The 3D view's last frame, if one was drawn.
+    pub fn last_3d_frame(&self) -> Option<super::bridge::FrameInfo> {
+        self.volume_view.last_frame
+    }
+
+    /// The last 3D image (CPU copy).
+    pub fn last_3d_image(&self) -> Option<&ColorImage> {
+        self.bridge.last_image()
+    }
+
+    /// Smoothed CPU time per frame, milliseconds.
+    pub fn frame_ms(&self) -> f32 {
+        self.frame_ms
+    }
+
+    /// The probe under the pointer in the last frame.
+    pub fn probe(&self) -> Option<&Probe> {
+        self.probe.as_ref()
+    }
+
+    /// The slice index a slice view shows (from the image it last drew).
+    pub fn slice_shown(&self, axis: Axis) -> Option<u32> {
+        self.slices[axis.index()].shown_index()
+    }
+
+    /// Show an in-memory volume (a baked or generated one) as if loaded.
+    pub fn show_volume(&mut self, volume: crate::volume::Volume) {
+        let d = Document::new(volume, None, None);
+        self.apply_document(d);
+    }
+
+    /// Recent files.
+    pub fn recent(&self) -> &[PathBuf] {
+        &self.recent
+    }
+
+    /// The file list.
+    pub fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    /// Ask the worker for tables of the current transfer function.
+    pub(super) fn request_tables(&mut self) {
+        let (_, now) = self.tf_worker.request(&self.view.tf);
+        if let Some(t) = now {
+            self.tables = t;
+        }
+    }
+
+    /// Put everything that arrived from the workers in place.
+    fn poll_workers(&mut self, out: &mut Vec<Command>) {
+        if let Some(done) = self.loader.poll() {
+            self.finish_load(done);
+        }
+        if let Some(t) = self.tf_worker.poll() {
+            self.tables = t;
+        }
+        while let Ok((path, img)) = self.shot_rx.try_recv() {
+            match super::screenshot::save_png_atomic(&img, &path) {
+                Ok(()) => {
+                    self.log
+                        .push(Level::Info, format!("screenshot saved: {}", path.display()));
+                    self.toasts.success(format!("Saved {}", path.display()));
+                    self.last_screenshot = Some(path);
+                }
+                Err(e) => {
+                    let msg = format!("screenshot failed: {e:#}");
+                    self.toasts.error(msg.clone());
+                    self.log.push(Level::Error, msg);
+                }
+            }
+        }
+        // Reload when the file changes on disk.
+        if self.last_watch.elapsed() > Duration::from_secs(1) {
+            self.last_watch = Instant::now();
+            if let (Some(p), Some(m)) = (&self.doc.path, self.doc.modified) {
+                if self.loader.busy().is_none()
+                    && super::document::modified_time(p).is_some_and(|now| now != m)
+                {
+                    self.log
+                        .push(Level::Info, format!("{} changed on disk", p.display()));
+                    out.push(Command::Reload);
+                }
+            }
+        }
+        if self.doc.path.is_some() {
+            self.ctx.request_repaint_after(Duration::from_secs(1));
+        }
+        if self.loader.busy().is_some() {
+            self.ctx.request_repaint_after(Duration::from_millis(100));
+        }
+    }
+
+    fn update_title(&mut self) {
+        let t = match &self.doc.path {
+            Some(_) => format!("{} — volscope", self.doc.name),
+            None => "volscope — default volume".to_string(),
+        };
+        if t != self.title {
+            self.ctx
+                .send_viewport_cmd(egui::ViewportCommand::Title(t.clone()));
+            self.title = t;
+        }
+    }
+
+    /// The window title (as last sent).
+    pub fn title(&self) -> &str {
+        &self.title
+    }
+
+    /// The session as it stands.
+    pub fn session(&self) -> Session {
+        Session {
+            version: 1,
+            file: self.doc.path.clone(),
+            raw: self.doc.raw.map(Into::into),
+            view: self.view.clone(),
+            recent: self.recent.clone(),
+            files: self.files.clone(),
+        }
+    }
+
+    /// Lay out one frame and apply its commands.
+    fn frame_ui(&mut self, ui: &mut egui::Ui) {
+        let t0 = Instant::now();
+        let mut out = Vec::new();
+        self.poll_workers(&mut out);
+        super::input::global(self, ui.ctx(), &mut out);
+
+        let p = PanelCtx {
+            doc: &self.doc,
+            view: &self.view,
+            probe: self.probe.as_ref(),
+            recent: &self.recent,
+            files: &self.files,
+        };
+        egui::Panel::top("menu").show(ui, |ui| panels::menu::show(ui, &p, &mut out));
+        let status = panels::status_bar::Status {
+            frame_ms: self.frame_ms,
+            render_ms: self.volume_view.last_frame.map(|f| f.render_ms),
+            slices: self.volume_view.last_frame.map(|f| f.slices),
+            reduced: self.volume_view.reduced,
+            adapter: self.bridge.adapter_name(),
+            path: self.bridge.path_name(),
+            loading: self.loader.busy().map(|(p, s, b)| {
+                (
+                    p.file_name().map_or_else(
+                        || p.display().to_string(),
+                        |n| n.to_string_lossy().into_owned(),
+                    ),
+                    s,
+                    b,
+                )
+            }),
+            probe: self.probe.as_ref(),
+            errors: self.log.errors(),
+        };
+        egui::Panel::bottom("status").show(ui, |ui| {
+            if panels::status_bar::show(ui, &status) {
+                out.push(Command::ToggleLog);
+            }
+        });
+        if self.show_log {
+            egui::Panel::bottom("log")
+                .resizable(true)
+                .default_size(140.0)
+                .show(ui, |ui| panels::log_panel::show(ui, &self.log));
+        }
+        let tf_editor = &mut self.tf_editor;
+        egui::Panel::left("side")
+            .resizable(true)
+            .default_size(340.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    egui::CollapsingHeader::new("Volume")
+                        .default_open(true)
+                        .show(ui, |ui| panels::volume_panel::show(ui, &p, &mut out));
+                    egui::CollapsingHeader::new("Probe")
+                        .default_open(true)
+                        .show(ui, |ui| panels::probe_panel::show(ui, &p));
+                    egui::CollapsingHeader::new("Slice display")
+                        .default_open(true)
+                        .show(ui, |ui| panels::display_panel::show(ui, &p, &mut out));
+                    egui::CollapsingHeader::new("3D rendering")
+                        .default_open(false)
+                        .show(ui, |ui| panels::render_panel::show(ui, &p, &mut out));
+                    egui::CollapsingHeader::new("Transfer function")
+                        .default_open(true)
+                        .show(ui, |ui| panels::tf_panel::show(ui, &p, tf_editor, &mut out));
+                });
+            });
+
+        let mut probe = None;
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let area = ui.max_rect();
+            let rects = views::layout(area, self.view.maximised);
+            for (id, rect) in &rects {
+                let maxed = self.view.maximised.is_some();
+                let subtitle = match id {
+                    ViewId::Volume => String::new(),
+                    ViewId::Slice(a) => {
+                        let n = self.doc.volume.dims().to_array()[a.index()];
+                        format!("slice {} / {}", self.view.crosshair[a.index()], n)
+                    }
+                };
+                let content = views::header(ui, *rect, *id, maxed, &subtitle, &mut out);
+                match id {
+                    ViewId::Volume => self.volume_view.show(
+                        ui,
+                        content,
+                        &self.doc,
+                        &self.view,
+                        &mut self.bridge,
+                        &self.tables,
+                        &mut out,
+                    ),
+                    ViewId::Slice(a) => {
+                        if let Some(pr) = self.slices[a.index()]
+                            .show(ui, content, &self.doc, &self.view, &mut out)
+                        {
+                            probe = Some(pr);
+                        }
+                    }
+                }
+            }
+            self.view_rects = rects;
+            let hovering_files = ui.input(|i| !i.raw.hovered_files.is_empty());
+            if hovering_files {
+                ui.painter()
+                    .rect_filled(area, 0.0, egui::Color32::from_black_alpha(160));
+                ui.painter().text(
+                    area.center(),
+                    egui::Align2::CENTER_CENTER,
+                    "Drop to open",
+                    egui::FontId::proportional(28.0),
+                    egui::Color32::WHITE,
+                );
+            }
+        });
+        self.probe = probe;
+
+        panels::help::show(ui.ctx(), &mut self.show_help);
+        if let Some(d) = &mut self.raw_dialog {
+            if let Some(c) = d.show(ui.ctx()) {
+                out.push(c);
+            }
+        }
+        self.toasts.show(ui.ctx());
+
+        for c in out {
+            self.apply(c);
+        }
+        self.update_title();
+        let ms = t0.elapsed().as_secs_f32() * 1000.0;
+        self.frame_ms = if self.frame_ms == 0.0 {
+            ms
+        } else {
+            self.frame_ms * 0.9 + ms * 0.1
+        };
+    }
+}
+
+impl eframe::App for VolscopeApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frame_ui(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        if self.persist {
+            eframe::set_value(storage, STORAGE_KEY, &self.session());
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! Applying commands to the app, after layout. The one place where state
+//! changes.
+
+use super::app::VolscopeApp;
+use super::command::Command;
+use super::default_volume::default_volume;
+use super::document::Document;
+use super::loader::{needs_raw_layout, LoadRequest, Loaded};
+use super::log::Level;
+use super::panels::raw_dialog::RawDialog;
+use super::session::{self, Session};
+use super::tf_model::TransferFunction;
+use crate::formats::raw::layout_from_name;
+use std::path::{Path, PathBuf};
+
+/// True when a raw file's name gives a layout whose size matches the file,
+/// so it can be opened without asking.
+fn name_layout_fits(p: &Path) -> bool {
+    let (Some(l), Ok(m)) = (layout_from_name(p), std::fs::metadata(p)) else {
+        return false;
+    };
+    l.dims.byte_count(l.channels, l.sample_type.size()) == Some(m.len())
+}
+
+impl VolscopeApp {
+    /// Apply one command.
+    pub fn apply(&mut self, c: Command) {
+        match c {
+            Command::Open(p) => self.open(p),
+            Command::OpenMany(ps) => {
+                let Some(first) = ps.first().cloned() else {
+                    return;
+                };
+                self.files = ps;
+                self.open(first);
+            }
+            Command::OpenRaw(p, layout) => {
+                self.raw_dialog = None;
+                self.loader.request(LoadRequest {
+                    path: p,
+                    raw: Some(layout),
+                    reload: false,
+                });
+            }
+            Command::OpenDialog => {
+                if let Some(p) = rfd::FileDialog::new()
+                    .set_title("Open a volume")
+                    .pick_file()
+                {
+                    self.open(p);
+                }
+            }
+            Command::Reload => match &self.doc.path {
+                Some(p) => self.loader.request(LoadRequest {
+                    path: p.clone(),
+                    raw: self.doc.raw,
+                    reload: true,
+                }),
+                None => {
+                    self.toasts.info("The default volume has no file to reload");
+                }
+            },
+            Command::LoadDefault => {
+                let d = Document::new(default_volume(), None, None);
+                self.show_document(d, false);
+            }
+            Command::NextFile(step) => {
+                if self.files.len() > 1 {
+                    let n = self.files.len() as i64;
+                    let cur = self
+                        .doc
+                        .path
+                        .as_ref()
+                        .and_then(|p| self.files.iter().position(|f| f == p))
+                        .unwrap_or(0) as i64;
+                    let next = (cur + step as i64).rem_euclid(n) as usize;
+                    let p = self.files[next].clone();
+                    self.open(p);
+                }
+            }
+            Command::CloseRawDialog => self.raw_dialog = None,
+            Command::SetCrosshair(c) => {
+                let n = self.doc.volume.dims().to_array();
+                self.view.crosshair = [0, 1, 2].map(|a| c[a].min(n[a] - 1));
+            }
+            Command::StepSlice(axis, d) => {
+                let a = axis.index();
+                let n = self.doc.volume.dims().to_array()[a] as i64;
+                let v = (self.view.crosshair[a] as i64 + d as i64).clamp(0, n - 1);
+                self.view.crosshair[a] = v as u32;
+            }
+            Command::SetZoom(axis, z) => self.view.zoom[axis.index()] = z,
+            Command::Maximise(v) => self.view.maximised = v,
+            Command::SetView(v) => {
+                let tf_changed = v.tf != self.view.tf;
+                self.view = *v;
+                if tf_changed {
+                    self.request_tables();
+                }
+            }
+            Command::Camera(c) => self.view.camera = c,
+            Command::SetTf(tf) => {
+                self.view.tf = tf;
+                self.request_tables();
+            }
+            Command::SetSemantics(s) => match std::sync::Arc::get_mut(&mut self.doc.volume) {
+                Some(v) => {
+                    v.semantics = s;
+                    for sv in &mut self.slices {
+                        sv.invalidate();
+                    }
+                }
+                None => self.log.push(
+                    Level::Warning,
+                    "the volume is in use; semantics not changed",
+                ),
+            },
+            Command::LoadTf(p) => {
+                let p = p.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("transfer function", &["json"])
+                        .pick_file()
+                });
+                if let Some(p) = p {
+                    self.load_tf(&p);
+                }
+            }
+            Command::SaveTf(p) => {
+                let p = p.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("transfer function", &["json"])
+                        .set_file_name("transfer-function.json")
+                        .save_file()
+                });
+                if let Some(p) = p {
+                    match session::write_atomic(&p, self.view.tf.to_json().as_bytes()) {
+                        Ok(()) => self.info(format!("transfer function saved: {}", p.display())),
+                        Err(e) => self.error(format!("cannot save {}: {e}", p.display())),
+                    }
+                }
+            }
+            Command::Screenshot(p) => {
+                let path = p.unwrap_or_else(|| {
+                    super::screenshot::next_name(&self.screenshot_dir, &self.doc.name)
+                });
+                let tx = self.shot_tx.clone();
+                let ctx = self.ctx.clone();
+                self.ctx
+                    .send_viewport_cmd(egui::ViewportCommand::Screenshot(
+                        egui::ScreenshotCallback::new(move |img| {
+                            let _ = tx.send((path, img));
+                            ctx.request_repaint();
+                        }),
+                    ));
+                self.ctx.request_repaint();
+            }
+            Command::ScreenshotDialog => {
+                if let Some(p) = rfd::FileDialog::new()
+                    .add_filter("PNG", &["png"])
+                    .set_file_name("volscope.png")
+                    .save_file()
+                {
+                    self.apply(Command::Screenshot(Some(p)));
+                }
+            }
+            Command::SaveSession(p) => {
+                let p = p.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("volscope session", &["ron"])
+                        .set_file_name("session.volscope.ron")
+                        .save_file()
+                });
+                if let Some(p) = p {
+                    match self.session().save(&p) {
+                        Ok(()) => self.info(format!("session saved: {}", p.display())),
+                        Err(e) => self.error(format!("{e:#}")),
+                    }
+                }
+            }
+            Command::OpenSession(p) => {
+                let p = p.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("volscope session", &["ron"])
+                        .pick_file()
+                });
+                if let Some(p) = p {
+                    match Session::load(&p) {
+                        Ok(s) => self.restore_session(s, true),
+                        Err(e) => self.error(format!("{e:#}")),
+                    }
+                }
+            }
+            Command::ToggleHelp => self.show_help = !self.show_help,
+            Command::ToggleLog => self.show_log = !self.show_log,
+            Command::ClearRecent => self.recent.clear(),
+            Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+        }
+    }
+
+    fn info(&mut self, msg: String) {
+        self.toasts.info(msg.clone());
+        self.log.push(Level::Info, msg);
+    }
+
+    fn error(&mut self, msg: String) {
+        self.toasts.error(msg.clone());
+        self.log.push(Level::Error, msg);
+    }
+
+    fn load_tf(&mut self, p: &Path) {
+        let r = std::fs::read_to_string(p)
+            .map_err(|e| e.to_string())
+            .and_then(|s| TransferFunction::from_json(&s).map_err(|e| e.to_string()));
+        match r {
+            Ok(tf) => {
+                self.view.tf = tf;
+                self.request_tables();
+                self.info(format!("transfer function loaded: {}", p.display()));
+            }
+            Err(e) => self.error(format!("{}: {e}", p.display())),
+        }
+    }
+
+    fn open(&mut self, p: PathBuf) {
+        if session::is_session_file(&p) {
+            self.apply(Command::OpenSession(Some(p)));
+            return;
+        }
+        if !self.files.contains(&p) {
+            self.files = vec![p.clone()];
+        }
+        if needs_raw_layout(&p) && !name_layout_fits(&p) {
+            self.raw_dialog = Some(RawDialog::new(p));
+            return;
+        }
+        self.log
+            .push(Level::Info, format!("loading {}", p.display()));
+        self.loader.request(LoadRequest {
+            path: p,
+            raw: None,
+            reload: false,
+        });
+    }
+
+    /// Show a finished load, or report its error and keep the current volume.
+    pub(super) fn finish_load(&mut self, done: Loaded) {
+        match done.result {
+            Ok(doc) => {
+                let same = doc.path == self.doc.path;
+                if let Some(p) = &doc.path {
+                    session::push_recent(&mut self.recent, p);
+                }
+                let verb = if done.request.reload {
+                    "reloaded"
+                } else {
+                    "loaded"
+                };
+                let msg = format!(
+                    "{verb} {} ({} in {:.2} s)",
+                    doc.name,
+                    doc.volume.dims(),
+                    doc.load_secs
+                );
+                for w in &doc.volume.warnings {
+                    self.log.push(Level::Warning, format!("{}: {w}", doc.name));
+                }
+                self.log.push(Level::Info, msg.clone());
+                self.toasts.success(msg);
+                self.show_document(doc, same || done.request.reload);
+                if let Some(v) = self.pending_view.take() {
+                    let n = self.doc.volume.dims().to_array();
+                    self.view = v;
+                    self.view.crosshair = [0, 1, 2].map(|a| self.view.crosshair[a].min(n[a] - 1));
+                    self.request_tables();
+                }
+            }
+            Err(e) => {
+                self.pending_view = None;
+                let msg = format!("could not open {}: {e}", done.request.path.display());
+                self.toasts.error(msg.clone());
+                self.log.push(Level::Error, msg);
+            }
+        }
+    }
+
+    /// Show a document that came from nowhere on disk.
+    pub(super) fn apply_document(&mut self, doc: Document) {
+        self.show_document(doc, false);
+    }
+
+    fn show_document(&mut self, doc: Document, same_file: bool) {
+        let ch = self
+            .view
+            .channel
+            .single()
+            .unwrap_or(0)
+            .min(doc.volume.channels - 1);
+        if self
+            .view
+            .channel
+            .single()
+            .is_some_and(|c| c >= doc.volume.channels && c != 3)
+        {
+            self.view.channel = super::state::ChannelView::Rgba;
+        }
+        let range = doc.range(ch);
+        self.view.fit_to(doc.volume.dims(), range, same_file);
+        self.doc = doc;
+        self.request_tables();
+    }
+
+    /// Take over a saved session; `open_file` also loads its file.
+    pub fn restore_session(&mut self, s: Session, open_file: bool) {
+        self.view = s.view;
+        self.recent = s.recent;
+        self.files = s.files;
+        self.request_tables();
+        if open_file {
+            if let Some(f) = s.file {
+                self.pending_view = Some(self.view.clone());
+                match s.raw {
+                    Some(r) => self.apply(Command::OpenRaw(f, r.into())),
+                    None => self.open(f),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,227 @@
+//! The 3D view's orbit camera: yaw/pitch around a target, a distance, and a
+//! perspective or orthographic projection. World units here are the
+//! volume's box scaled so its longest side is 1, centred on the origin.
+
+use glam::{Mat4, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// A view along an axis, for the "view along ±X/±Y/±Z" buttons and keys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisView {
+    /// Looking along +X (from −X).
+    PosX,
+    /// Looking along −X.
+    NegX,
+    /// Looking along +Y.
+    PosY,
+    /// Looking along −Y.
+    NegY,
+    /// Looking along +Z.
+    PosZ,
+    /// Looking along −Z.
+    NegZ,
+}
+
+impl AxisView {
+    /// All six, in button order.
+    pub const ALL: [AxisView; 6] = [
+        AxisView::PosX,
+        AxisView::NegX,
+        AxisView::PosY,
+        AxisView::NegY,
+        AxisView::PosZ,
+        AxisView::NegZ,
+    ];
+
+    /// Button label.
+    pub fn label(self) -> &'static str {
+        match self {
+            AxisView::PosX => "+X",
+            AxisView::NegX => "−X",
+            AxisView::PosY => "+Y",
+            AxisView::NegY => "−Y",
+            AxisView::PosZ => "+Z",
+            AxisView::NegZ => "−Z",
+        }
+    }
+}
+
+/// Orbit camera state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OrbitCamera {
+    /// Rotation around the world up axis (y), radians.
+    pub yaw: f32,
+    /// Elevation, radians, within ±89°.
+    pub pitch: f32,
+    /// Distance from the target, in box units.
+    pub distance: f32,
+    /// Point orbited around.
+    pub target: [f32; 3],
+    /// Perspective (true) or orthographic.
+    pub perspective: bool,
+    /// Vertical field of view for perspective, radians.
+    pub fov_y: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            yaw: 0.6,
+            pitch: 0.45,
+            distance: 2.2,
+            target: [0.0; 3],
+            perspective: true,
+            fov_y: 40f32.to_radians(),
+        }
+    }
+}
+
+const MAX_PITCH: f32 = 1.553; // 89°
+
+impl OrbitCamera {
+    /// Orbit by screen-space drag (radians per point given by `speed`).
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.yaw -= dx * 0.01;
+        self.pitch = (self.pitch + dy * 0.01).clamp(-MAX_PITCH, MAX_PITCH);
+    }
+
+    /// Pan the target in the view plane by a drag of (dx, dy) points in a
+    /// view `height` points tall.
+    pub fn pan(&mut self, dx: f32, dy: f32, height: f32) {
+        let (_, right, up) = self.basis();
+        let scale = self.view_height() / height.max(1.0);
+        let t = Vec3::from(self.target) - right * dx * scale + up * dy * scale;
+        self.target = t.to_array();
+    }
+
+    /// Zoom by a factor (> 1 moves closer).
+    pub fn zoom(&mut self, factor: f32) {
+        if factor.is_finite() && factor > 0.0 {
+            self.distance = (self.distance / factor).clamp(0.2, 50.0);
+        }
+    }
+
+    /// Look along an axis, keeping the distance.
+    pub fn look_along(&mut self, v: AxisView) {
+        let half = std::f32::consts::FRAC_PI_2;
+        let (yaw, pitch) = match v {
+            AxisView::PosX => (-half, 0.0),
+            AxisView::NegX => (half, 0.0),
+            AxisView::PosY => (0.0, -MAX_PITCH),
+            AxisView::NegY => (0.0, MAX_PITCH),
+            AxisView::PosZ => (std::f32::consts::PI, 0.0),
+            AxisView::NegZ => (0.0, 0.0),
+        };
+        self.yaw = yaw;
+        self.pitch = pitch;
+        self.target = [0.0; 3];
+    }
+
+    /// Reset to the default view, keeping the projection.
+    pub fn reset(&mut self) {
+        *self = Self {
+            perspective: self.perspective,
+            ..Self::default()
+        };
+    }
+
+    /// Eye position in world space.
+    pub fn eye(&self) -> Vec3 {
+        let dir = Vec3::new(
+            self.pitch.cos() * self.yaw.sin(),
+            self.pitch.sin(),
+            self.pitch.cos() * self.yaw.cos(),
+        );
+        Vec3::from(self.target) + dir * self.distance
+    }
+
+    /// (forward, right, up) unit vectors.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let fwd = (Vec3::from(self.target) - self.eye()).normalize_or(Vec3::NEG_Z);
+        let right = fwd.cross(Vec3::Y).normalize_or(Vec3::X);
+        let up = right.cross(fwd);
+        (fwd, right, up)
+    }
+
+    /// Height of the view at the target plane, in world units.
+    pub fn view_height(&self) -> f32 {
+        2.0 * self.distance * (self.fov_y * 0.5).tan()
+    }
+
+    /// `view_from_world` (right-handed, looking down −z).
+    pub fn view_from_world(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.eye(), Vec3::from(self.target), Vec3::Y)
+    }
+
+    /// `clip_from_view` in wgpu's clip space (depth 0..1).
+    pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
+        let aspect = aspect.max(1e-3);
+        if self.perspective {
+            glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, 0.01, 100.0)
+        } else {
+            let h = self.view_height() * 0.5;
+            let w = h * aspect;
+            glam::camera::rh::proj::directx::orthographic(-w, w, -h, h, 0.01, 100.0)
+        }
+    }
+
+    /// A ray (origin, unit direction) through the normalised view point
+    /// `(u, v)` in [-1, 1]² (v up), for an image of `aspect` = width/height.
+    pub fn ray(&self, u: f32, v: f32, aspect: f32) -> (Vec3, Vec3) {
+        let (fwd, right, up) = self.basis();
+        let h = self.view_height() * 0.5;
+        let w = h * aspect;
+        if self.perspective {
+            let d = (fwd * self.distance + right * (u * w) + up * (v * h)).normalize();
+            (self.eye(), d)
+        } else {
+            let o = self.eye() + right * (u * w) + up * (v * h);
+            (o, fwd)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_views_look_along_their_axis() {
+        let mut c = OrbitCamera::default();
+        c.look_along(AxisView::PosX);
+        let (f, _, _) = c.basis();
+        assert!((f - Vec3::X).length() < 1e-3, "{f}");
+        c.look_along(AxisView::NegZ);
+        assert!((c.basis().0 - Vec3::NEG_Z).length() < 1e-3);
+        c.look_along(AxisView::PosY);
+        assert!(c.basis().0.y > 0.99);
+    }
+
+    #[test]
+    fn centre_ray_hits_the_target_and_zoom_is_clamped() {
+        let mut c = OrbitCamera::default();
+        for persp in [true, false] {
+            c.perspective = persp;
+            let (o, d) = c.ray(0.0, 0.0, 1.5);
+            let to_t = Vec3::from(c.target) - o;
+            assert!(to_t.normalize().dot(d) > 0.9999);
+        }
+        c.zoom(1e9);
+        assert_eq!(c.distance, 0.2);
+        c.zoom(f32::NAN);
+        assert_eq!(c.distance, 0.2);
+        c.pitch = 0.0;
+        c.orbit(0.0, 1e6);
+        assert!(c.pitch <= MAX_PITCH);
+    }
+
+    #[test]
+    fn pan_moves_the_target_in_the_view_plane() {
+        let mut c = OrbitCamera::default();
+        let (f, _, _) = c.basis();
+        c.pan(10.0, 0.0, 100.0);
+        let t = Vec3::from(c.target);
+        assert!(t.length() > 0.0);
+        assert!(t.dot(f).abs() < 1e-4);
+    }
+}

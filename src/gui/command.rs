@@ -1,0 +1,67 @@
+//! Everything the UI can ask for. Views and panels only read state and
+//! return commands; the app applies them after layout, so no panel reaches
+//! into another's state.
+
+use super::camera::OrbitCamera;
+use super::state::{Axis, SliceZoom, ViewId, ViewState};
+use super::tf_model::TransferFunction;
+use crate::formats::RawLayout;
+use crate::volume::ChannelSemantics;
+use std::path::PathBuf;
+
+/// A state change or action requested by the UI.
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Open a file or folder (raw files without a layout ask for one).
+    Open(PathBuf),
+    /// Open several files: the first is loaded, all join the file list.
+    OpenMany(Vec<PathBuf>),
+    /// Open a raw file with this layout.
+    OpenRaw(PathBuf, RawLayout),
+    /// Show the File → Open dialog.
+    OpenDialog,
+    /// Reload the file on screen.
+    Reload,
+    /// Show the built-in default volume.
+    LoadDefault,
+    /// Step through the file list (±1).
+    NextFile(i32),
+    /// Close the raw layout dialog.
+    CloseRawDialog,
+    /// Move the crosshair to a voxel (the slice views follow).
+    SetCrosshair([u32; 3]),
+    /// Move one slice view's slice by a number of slices.
+    StepSlice(Axis, i32),
+    /// Set a slice view's zoom and pan.
+    SetZoom(Axis, SliceZoom),
+    /// Maximise a view, or restore the 2×2 layout with None.
+    Maximise(Option<ViewId>),
+    /// Replace the whole view state (panels edit a copy).
+    SetView(Box<ViewState>),
+    /// Set the 3D camera.
+    Camera(OrbitCamera),
+    /// Set the transfer function.
+    SetTf(TransferFunction),
+    /// Override the channel semantics of the volume.
+    SetSemantics(ChannelSemantics),
+    /// Load a transfer function from JSON (None: ask with a dialog).
+    LoadTf(Option<PathBuf>),
+    /// Save the transfer function as JSON (None: ask with a dialog).
+    SaveTf(Option<PathBuf>),
+    /// Export a PNG screenshot (None: next free name in the screenshot folder).
+    Screenshot(Option<PathBuf>),
+    /// Ask where to save a screenshot.
+    ScreenshotDialog,
+    /// Save the session (None: ask with a dialog).
+    SaveSession(Option<PathBuf>),
+    /// Open a session file (None: ask with a dialog).
+    OpenSession(Option<PathBuf>),
+    /// Show or hide the shortcut sheet.
+    ToggleHelp,
+    /// Show or hide the log panel.
+    ToggleLog,
+    /// Forget the recent files.
+    ClearRecent,
+    /// Quit.
+    Quit,
+}

@@ -1,0 +1,123 @@
+//! The loaded volume and what is derived from it once, off the UI thread:
+//! statistics, per-channel histograms, its name and where it came from.
+
+use crate::formats::RawLayout;
+use crate::volume::Volume;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::SystemTime;
+
+/// Bins per histogram.
+pub const BINS: usize = 256;
+
+/// Counts of one channel's finite values over `[lo, hi]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    /// Value at the left edge of bin 0.
+    pub lo: f32,
+    /// Value at the right edge of the last bin.
+    pub hi: f32,
+    /// Counts per bin.
+    pub counts: Vec<u64>,
+}
+
+impl Histogram {
+    /// Histogram of channel `c` of `vol` over its finite range.
+    pub fn of(vol: &Volume, c: u8) -> Self {
+        let st = vol.stats().get(c as usize).copied();
+        let (lo, hi) = st
+            .filter(|s| s.min.is_finite() && s.max.is_finite())
+            .map_or((0.0, 1.0), |s| (s.min as f32, s.max as f32));
+        let hi = if hi > lo { hi } else { lo + 1.0 };
+        let mut counts = vec![0u64; BINS];
+        let data = vol.data();
+        let ch = vol.channels as usize;
+        let scale = BINS as f32 / (hi - lo);
+        let mut i = c as usize;
+        while i < data.len() {
+            let x = data.get(i, vol.normalized);
+            if x.is_finite() {
+                let b = (((x - lo) * scale) as usize).min(BINS - 1);
+                counts[b] += 1;
+            }
+            i += ch;
+        }
+        Self { lo, hi, counts }
+    }
+}
+
+/// A volume on screen, with where it came from.
+#[derive(Debug, Clone)]
+pub struct Document {
+    /// The volume.
+    pub volume: Arc<Volume>,
+    /// The file, or None for the built-in volume.
+    pub path: Option<PathBuf>,
+    /// Name shown in the title ("bonsai.nrrd", "default volume").
+    pub name: String,
+    /// Raw layout used to read it, kept for reloads.
+    pub raw: Option<RawLayout>,
+    /// Histogram per channel.
+    pub histograms: Vec<Histogram>,
+    /// File modification time when read, to notice changes on disk.
+    pub modified: Option<SystemTime>,
+    /// Seconds the load took.
+    pub load_secs: f64,
+}
+
+impl Document {
+    /// Wrap a volume, computing its statistics and histograms (slow for big
+    /// volumes: call it off the UI thread).
+    pub fn new(volume: Volume, path: Option<&Path>, raw: Option<RawLayout>) -> Self {
+        let _ = volume.stats();
+        let histograms = (0..volume.channels)
+            .map(|c| Histogram::of(&volume, c))
+            .collect();
+        let name = path.and_then(|p| p.file_name()).map_or_else(
+            || "default volume".to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let modified = path.and_then(modified_time);
+        Self {
+            volume: Arc::new(volume),
+            path: path.map(Path::to_path_buf),
+            name,
+            raw,
+            histograms,
+            modified,
+            load_secs: 0.0,
+        }
+    }
+
+    /// Finite value range of channel `c` (0..1 when it has no finite value).
+    pub fn range(&self, c: u8) -> (f32, f32) {
+        self.histograms
+            .get(c as usize)
+            .map_or((0.0, 1.0), |h| (h.lo, h.hi))
+    }
+}
+
+/// A file's modification time, if it can be read.
+pub fn modified_time(p: &Path) -> Option<SystemTime> {
+    std::fs::metadata(p).and_then(|m| m.modified()).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::volume::{Dims, Samples};
+
+    #[test]
+    fn histogram_counts_finite_values_only() {
+        let data = vec![0.0, 1.0, 1.0, f32::NAN, 0.5, f32::INFINITY, 0.25, 0.75];
+        let v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(data)).unwrap();
+        let h = Histogram::of(&v, 0);
+        assert_eq!((h.lo, h.hi), (0.0, 1.0));
+        assert_eq!(h.counts.iter().sum::<u64>(), 6);
+        assert_eq!(h.counts[0], 1);
+        assert_eq!(h.counts[BINS - 1], 2);
+        let d = Document::new(v, None, None);
+        assert_eq!(d.name, "default volume");
+        assert_eq!(d.range(0), (0.0, 1.0));
+    }
+}

@@ -1,0 +1,85 @@
+//! Input that belongs to no single view: dropped files and the global
+//! keyboard shortcuts (see `panels/help.rs` for the sheet).
+
+use super::app::VolscopeApp;
+use super::command::Command;
+use super::panels::edit_view;
+use super::state::{ChannelView, ViewId};
+use egui::{Key, Modifiers};
+
+/// Turn dropped files and global keys into commands.
+pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
+    let dropped: Vec<_> = ctx.input(|i| {
+        i.raw
+            .dropped_files
+            .iter()
+            .map(|f| f.path().to_path_buf())
+            .collect()
+    });
+    match dropped.len() {
+        0 => {}
+        1 => out.extend(dropped.into_iter().map(Command::Open)),
+        _ => out.push(Command::OpenMany(dropped)),
+    }
+    if ctx.text_edit_focused() {
+        return;
+    }
+    let key = |m: Modifiers, k: Key| ctx.input_mut(|i| i.consume_key(m, k));
+    if key(Modifiers::COMMAND, Key::O) {
+        out.push(Command::OpenDialog);
+    }
+    if key(Modifiers::COMMAND, Key::S) || key(Modifiers::NONE, Key::F12) {
+        out.push(Command::Screenshot(None));
+    }
+    if key(Modifiers::COMMAND, Key::L) {
+        out.push(Command::ToggleLog);
+    }
+    if key(Modifiers::NONE, Key::F5) {
+        out.push(Command::Reload);
+    }
+    if key(Modifiers::NONE, Key::F1) || key(Modifiers::NONE, Key::H) {
+        out.push(Command::ToggleHelp);
+    }
+    if key(Modifiers::NONE, Key::Escape) {
+        if app.raw_dialog.is_some() {
+            out.push(Command::CloseRawDialog);
+        } else if app.show_help {
+            out.push(Command::ToggleHelp);
+        } else {
+            out.push(Command::Maximise(None));
+        }
+    }
+    if key(Modifiers::NONE, Key::OpenBracket) {
+        out.push(Command::NextFile(-1));
+    }
+    if key(Modifiers::NONE, Key::CloseBracket) {
+        out.push(Command::NextFile(1));
+    }
+    if key(Modifiers::NONE, Key::O) {
+        edit_view(&app.view, out, |v| {
+            v.bad_value_overlay = !v.bad_value_overlay
+        });
+    }
+    // Channel keys act over a slice view only (R resets the 3D camera).
+    let pointer = ctx.input(|i| i.pointer.hover_pos());
+    let over_slice = pointer.is_some_and(|p| {
+        app.view_rects
+            .iter()
+            .any(|(id, r)| matches!(id, ViewId::Slice(_)) && r.contains(p))
+    });
+    if over_slice {
+        let keys = [
+            (Key::R, ChannelView::R),
+            (Key::G, ChannelView::G),
+            (Key::B, ChannelView::B),
+            (Key::A, ChannelView::A),
+            (Key::Y, ChannelView::Luminance),
+            (Key::C, ChannelView::Rgba),
+        ];
+        for (k, c) in keys {
+            if key(Modifiers::NONE, k) {
+                edit_view(&app.view, out, |v| v.channel = c);
+            }
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! Background loading: one load at a time on a worker thread, its result
+//! sent back over a channel. The UI keeps showing the current volume until
+//! a load succeeds; a failure comes back as one line of text.
+
+use super::document::Document;
+use crate::formats::{LoadOptions, RawLayout};
+use std::path::PathBuf;
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::time::Instant;
+
+/// What to load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadRequest {
+    /// File or folder.
+    pub path: PathBuf,
+    /// Layout for a headerless raw file.
+    pub raw: Option<RawLayout>,
+    /// A reload of the file on screen (keeps the view).
+    pub reload: bool,
+}
+
+/// A finished load.
+#[derive(Debug)]
+pub struct Loaded {
+    /// What was asked.
+    pub request: LoadRequest,
+    /// The document, or the error in words.
+    pub result: Result<Document, String>,
+}
+
+/// Runs loads on a worker thread, one at a time; a request made while one
+/// runs waits (only the latest waits).
+pub struct BackgroundLoader {
+    tx: Sender<Loaded>,
+    rx: Receiver<Loaded>,
+    running: Option<(LoadRequest, Instant, u64)>,
+    queued: Option<LoadRequest>,
+    repaint: Option<egui::Context>,
+}
+
+impl Default for BackgroundLoader {
+    fn default() -> Self {
+        let (tx, rx) = channel();
+        Self {
+            tx,
+            rx,
+            running: None,
+            queued: None,
+            repaint: None,
+        }
+    }
+}
+
+impl BackgroundLoader {
+    /// A loader that wakes `ctx` when a load finishes.
+    pub fn new(ctx: egui::Context) -> Self {
+        Self {
+            repaint: Some(ctx),
+            ..Self::default()
+        }
+    }
+
+    /// Start (or queue) a load.
+    pub fn request(&mut self, req: LoadRequest) {
+        if self.running.is_some() {
+            self.queued = Some(req);
+        } else {
+            self.spawn(req);
+        }
+    }
+
+    fn spawn(&mut self, req: LoadRequest) {
+        let bytes = std::fs::metadata(&req.path).map_or(0, |m| m.len());
+        self.running = Some((req.clone(), Instant::now(), bytes));
+        let tx = self.tx.clone();
+        let ctx = self.repaint.clone();
+        let spawned = std::thread::Builder::new()
+            .name("volscope-load".into())
+            .spawn(move || {
+                let result = load_document(&req);
+                let _ = tx.send(Loaded {
+                    request: req,
+                    result,
+                });
+                if let Some(ctx) = ctx {
+                    ctx.request_repaint();
+                }
+            });
+        if let Err(e) = spawned {
+            let req = self.running.take().map(|r| r.0);
+            if let Some(request) = req {
+                let _ = self.tx.send(Loaded {
+                    request,
+                    result: Err(format!("could not start a loading thread: {e}")),
+                });
+            }
+        }
+    }
+
+    /// A finished load, if any; starts the queued one.
+    pub fn poll(&mut self) -> Option<Loaded> {
+        let done = self.rx.try_recv().ok()?;
+        self.running = None;
+        if let Some(q) = self.queued.take() {
+            self.spawn(q);
+        }
+        Some(done)
+    }
+
+    /// The load in progress: its path, seconds so far and file size.
+    pub fn busy(&self) -> Option<(&std::path::Path, f32, u64)> {
+        self.running
+            .as_ref()
+            .map(|(r, t, b)| (r.path.as_path(), t.elapsed().as_secs_f32(), *b))
+    }
+}
+
+/// Load synchronously (the worker's body).
+pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
+    let t = Instant::now();
+    let opts = LoadOptions {
+        raw: req.raw,
+        ..LoadOptions::default()
+    };
+    let v = crate::formats::load(&req.path, &opts)
+        .map_err(|e| format!("{:#}", anyhow::Error::from(e)))?;
+    let mut d = Document::new(v, Some(&req.path), req.raw);
+    d.load_secs = t.elapsed().as_secs_f64();
+    Ok(d)
+}
+
+/// True when a path looks like a headerless raw file that needs a layout.
+pub fn needs_raw_layout(p: &std::path::Path) -> bool {
+    p.is_file()
+        && p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("raw") || e.eq_ignore_ascii_case("bin"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    fn wait(l: &mut BackgroundLoader) -> Loaded {
+        for _ in 0..500 {
+            if let Some(d) = l.poll() {
+                return d;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        panic!("load did not finish");
+    }
+
+    #[test]
+    fn loads_in_the_background_and_reports_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("v_2x2x2_uint8.raw");
+        std::fs::write(&good, [1u8; 8]).unwrap();
+        let bad = dir.path().join("w_4x4x4_uint8.raw");
+        std::fs::write(&bad, [1u8; 3]).unwrap();
+        let mut l = BackgroundLoader::default();
+        l.request(LoadRequest {
+            path: bad.clone(),
+            raw: None,
+            reload: false,
+        });
+        l.request(LoadRequest {
+            path: good.clone(),
+            raw: None,
+            reload: false,
+        });
+        assert!(l.busy().is_some());
+        let first = wait(&mut l);
+        let e = first.result.unwrap_err();
+        assert!(e.contains("w_4x4x4_uint8.raw"), "{e}");
+        let second = wait(&mut l);
+        let d = second.result.unwrap();
+        assert_eq!(d.name, "v_2x2x2_uint8.raw");
+        assert!(l.busy().is_none());
+        assert!(needs_raw_layout(&good));
+    }
+}

@@ -1,0 +1,99 @@
+//! Slice display settings: channel isolation, window/level or transfer
+//! function, the NaN/Inf/negative overlay, vector arrows, filter, address
+//! mode per axis and tile count.
+
+use super::{edit_view, PanelCtx};
+use crate::gui::command::Command;
+use crate::gui::state::{AddressMode, ChannelView, Filter, Mapping};
+
+/// Draw the section.
+pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
+    let doc = p.doc;
+    let channels = doc.volume.channels;
+    edit_view(p.view, out, |v| {
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Channel:");
+            for c in ChannelView::ALL {
+                let available = match c.single() {
+                    Some(i) => i < channels,
+                    None => c != ChannelView::Luminance || channels >= 3,
+                };
+                ui.add_enabled_ui(available, |ui| {
+                    ui.selectable_value(&mut v.channel, c, c.label())
+                        .on_hover_text(format!(
+                            "Show {} (over a slice view: R, G, B, A, Y, C)",
+                            c.label()
+                        ));
+                });
+            }
+        });
+        let ch = v
+            .channel
+            .single()
+            .unwrap_or(0)
+            .min(channels.saturating_sub(1));
+        let (lo, hi) = doc.range(ch);
+        let mut use_tf = v.mapping == Mapping::Tf;
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut use_tf, false, "Window/level")
+                .on_hover_text("Map values to grey with a linear ramp");
+            ui.radio_value(&mut use_tf, true, "Transfer function")
+                .on_hover_text("Colour the slices with the transfer function");
+        });
+        if use_tf {
+            v.mapping = Mapping::Tf;
+        } else {
+            let (mut window, mut level) = match v.mapping {
+                Mapping::WindowLevel { window, level } => (window, level),
+                Mapping::Tf => (hi - lo, (lo + hi) / 2.0),
+            };
+            let span = (hi - lo).abs().max(f32::EPSILON);
+            ui.add(
+                egui::Slider::new(&mut window, span * 1e-3..=span * 2.0)
+                    .text("Window")
+                    .logarithmic(true),
+            )
+            .on_hover_text("Width of the grey ramp");
+            ui.add(
+                egui::Slider::new(&mut level, (lo - span * 0.5)..=(hi + span * 0.5)).text("Level"),
+            )
+            .on_hover_text("Centre of the grey ramp");
+            if ui
+                .button("Auto window")
+                .on_hover_text("Fit the ramp to the channel's finite range")
+                .clicked()
+            {
+                window = span;
+                level = (lo + hi) / 2.0;
+            }
+            v.mapping = Mapping::WindowLevel { window, level };
+        }
+        ui.checkbox(&mut v.bad_value_overlay, "NaN / Inf / negative overlay")
+            .on_hover_text("NaN magenta, +Inf yellow, −Inf cyan, negative tinted blue (key O)");
+        ui.checkbox(&mut v.arrows, "Vector arrows")
+            .on_hover_text("Draw direction arrows for vector semantics");
+        ui.horizontal(|ui| {
+            ui.label("Filter:");
+            ui.radio_value(&mut v.filter, Filter::Nearest, "nearest")
+                .on_hover_text("Nearest texel when magnified");
+            ui.radio_value(&mut v.filter, Filter::Linear, "linear")
+                .on_hover_text("Bilinear when magnified (nearest is used anyway at high zoom)");
+        });
+        let names = ["Address x", "Address y", "Address z"];
+        for (a, name) in names.iter().enumerate() {
+            egui::ComboBox::from_label(*name)
+                .selected_text(v.address[a].label())
+                .show_ui(ui, |ui| {
+                    for m in AddressMode::ALL {
+                        ui.selectable_value(&mut v.address[a], m, m.label());
+                    }
+                })
+                .response
+                .on_hover_text(
+                    "How coordinates outside the volume wrap along this axis, seen when tiling",
+                );
+        }
+        ui.add(egui::Slider::new(&mut v.tiles, 1..=4).text("Tiles"))
+            .on_hover_text("Repeat the slice to see the address modes and seams");
+    });
+}

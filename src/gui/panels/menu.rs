@@ -1,0 +1,161 @@
+//! The menu bar: File, View, Transfer function, Help.
+
+use super::PanelCtx;
+use crate::gui::command::Command;
+use crate::gui::state::{Axis, ViewId};
+use crate::gui::tf_model;
+
+/// Draw the menu bar.
+pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
+    egui::MenuBar::new().ui(ui, |ui| {
+        ui.menu_button("File", |ui| {
+            if ui
+                .button("Open…  (Ctrl+O)")
+                .on_hover_text("Open a volume file or folder")
+                .clicked()
+            {
+                out.push(Command::OpenDialog);
+            }
+            ui.menu_button("Open recent", |ui| {
+                if p.recent.is_empty() {
+                    ui.weak("No recent files");
+                }
+                for r in p.recent {
+                    let name = r.display().to_string();
+                    if ui
+                        .button(&name)
+                        .on_hover_text("Open this file again")
+                        .clicked()
+                    {
+                        out.push(Command::Open(r.clone()));
+                    }
+                }
+                ui.separator();
+                if ui
+                    .button("Clear recent files")
+                    .on_hover_text("Forget the list")
+                    .clicked()
+                {
+                    out.push(Command::ClearRecent);
+                }
+            });
+            if ui
+                .button("Reload  (F5)")
+                .on_hover_text("Read the file on screen again")
+                .clicked()
+            {
+                out.push(Command::Reload);
+            }
+            if ui
+                .button("Default volume")
+                .on_hover_text("Show the built-in volume")
+                .clicked()
+            {
+                out.push(Command::LoadDefault);
+            }
+            ui.separator();
+            if ui
+                .button("Export screenshot  (F12, Ctrl+S)")
+                .on_hover_text("Save the window as a PNG in the screenshot folder")
+                .clicked()
+            {
+                out.push(Command::Screenshot(None));
+            }
+            if ui
+                .button("Export screenshot as…")
+                .on_hover_text("Choose where to save the PNG")
+                .clicked()
+            {
+                out.push(Command::ScreenshotDialog);
+            }
+            ui.separator();
+            if ui
+                .button("Save session…")
+                .on_hover_text("Save file, view and transfer function as .volscope.ron")
+                .clicked()
+            {
+                out.push(Command::SaveSession(None));
+            }
+            if ui
+                .button("Open session…")
+                .on_hover_text("Restore a .volscope.ron session")
+                .clicked()
+            {
+                out.push(Command::OpenSession(None));
+            }
+            ui.separator();
+            if ui.button("Quit").on_hover_text("Close volscope").clicked() {
+                out.push(Command::Quit);
+            }
+        });
+        ui.menu_button("View", |ui| {
+            for v in [
+                ViewId::Volume,
+                ViewId::Slice(Axis::Z),
+                ViewId::Slice(Axis::Y),
+                ViewId::Slice(Axis::X),
+            ] {
+                if ui
+                    .button(format!("Maximise {}", v.title()))
+                    .on_hover_text("Show this view alone")
+                    .clicked()
+                {
+                    out.push(Command::Maximise(Some(v)));
+                }
+            }
+            if ui
+                .button("2×2 layout  (Esc)")
+                .on_hover_text("Show all four views")
+                .clicked()
+            {
+                out.push(Command::Maximise(None));
+            }
+            ui.separator();
+            if ui
+                .button("Log  (Ctrl+L)")
+                .on_hover_text("Show or hide the log panel")
+                .clicked()
+            {
+                out.push(Command::ToggleLog);
+            }
+        });
+        ui.menu_button("Transfer function", |ui| {
+            for name in tf_model::PRESETS {
+                if ui
+                    .button(format!("Preset: {name}"))
+                    .on_hover_text("Replace the transfer function with this preset")
+                    .clicked()
+                {
+                    if let Some(mut tf) = tf_model::preset(name) {
+                        tf.range = p.view.tf.range;
+                        out.push(Command::SetTf(tf));
+                    }
+                }
+            }
+            ui.separator();
+            if ui
+                .button("Load…")
+                .on_hover_text("Load a transfer function (JSON)")
+                .clicked()
+            {
+                out.push(Command::LoadTf(None));
+            }
+            if ui
+                .button("Save…")
+                .on_hover_text("Save the transfer function (JSON)")
+                .clicked()
+            {
+                out.push(Command::SaveTf(None));
+            }
+        });
+        ui.menu_button("Help", |ui| {
+            if ui
+                .button("Keyboard shortcuts  (H, F1)")
+                .on_hover_text("Show the shortcut sheet")
+                .clicked()
+            {
+                out.push(Command::ToggleHelp);
+            }
+        });
+    });
+}

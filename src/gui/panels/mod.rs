@@ -1,0 +1,44 @@
+//! Panels around the views: the menu bar, the side panel sections (volume,
+//! probe, display, 3D rendering, transfer function), the status bar, the
+//! log, the shortcut sheet and the raw-layout dialog. Each reads state and
+//! returns [`Command`]s; none changes state itself.
+
+pub mod display_panel;
+pub mod help;
+pub mod log_panel;
+pub mod menu;
+pub mod probe_panel;
+pub mod raw_dialog;
+pub mod render_panel;
+pub mod status_bar;
+pub mod tf_panel;
+pub mod volume_panel;
+
+use super::command::Command;
+use super::document::Document;
+use super::probe::Probe;
+use super::state::ViewState;
+use std::path::PathBuf;
+
+/// What panels may read.
+pub struct PanelCtx<'a> {
+    /// The volume on screen.
+    pub doc: &'a Document,
+    /// How it is viewed.
+    pub view: &'a ViewState,
+    /// The probe under the pointer.
+    pub probe: Option<&'a Probe>,
+    /// Recent files, newest first.
+    pub recent: &'a [PathBuf],
+    /// The file list.
+    pub files: &'a [PathBuf],
+}
+
+/// Edit a copy of the view state with `f`; push [`Command::SetView`] when it changed.
+pub fn edit_view(view: &ViewState, out: &mut Vec<Command>, f: impl FnOnce(&mut ViewState)) {
+    let mut v = view.clone();
+    f(&mut v);
+    if v != *view {
+        out.push(Command::SetView(Box::new(v)));
+    }
+}

@@ -1,0 +1,69 @@
+//! The probe readout: voxel, texture and world coordinates, raw and decoded
+//! values, the decoded vector, and the trilinear value under the pointer.
+
+use super::PanelCtx;
+use crate::gui::probe::fmt_value;
+
+/// Draw the section.
+pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
+    let Some(pr) = p.probe else {
+        ui.weak("Hover a slice view to probe it.");
+        return;
+    };
+    let f3 = |v: [f64; 3], digits: usize| {
+        format!(
+            "{:.*}, {:.*}, {:.*}",
+            digits, v[0], digits, v[1], digits, v[2]
+        )
+    };
+    egui::Grid::new("probe").num_columns(2).show(ui, |ui| {
+        ui.label("voxel (i,j,k)")
+            .on_hover_text("Nearest voxel index");
+        ui.monospace(format!("{}, {}, {}", pr.ijk[0], pr.ijk[1], pr.ijk[2]));
+        ui.end_row();
+        ui.label("texture (s,t,r)")
+            .on_hover_text("Texture coordinate, texel centres at (i + 0.5) / n");
+        ui.monospace(f3(pr.str_, 4));
+        ui.end_row();
+        ui.label("world")
+            .on_hover_text("World position (origin + index · spacing)");
+        ui.monospace(f3(pr.world, 3));
+        ui.end_row();
+        ui.label("raw")
+            .on_hover_text("Stored values of the nearest voxel");
+        ui.monospace(pr.raw.join("  "));
+        ui.end_row();
+        ui.label("decoded")
+            .on_hover_text("Values as a shader reads them (unorm/snorm applied)");
+        ui.monospace(
+            pr.decoded
+                .iter()
+                .map(|v| fmt_value(*v))
+                .collect::<Vec<_>>()
+                .join("  "),
+        );
+        ui.end_row();
+        if let Some((v, len)) = pr.vector {
+            ui.label("vector")
+                .on_hover_text("Decoded direction and its length");
+            ui.monospace(format!(
+                "({}, {}, {})  |v| = {}",
+                fmt_value(v[0]),
+                fmt_value(v[1]),
+                fmt_value(v[2]),
+                fmt_value(len)
+            ));
+            ui.end_row();
+        }
+        ui.label("trilinear")
+            .on_hover_text("Trilinear interpolation at the sub-voxel point");
+        ui.monospace(
+            pr.trilinear
+                .iter()
+                .map(|v| fmt_value(*v))
+                .collect::<Vec<_>>()
+                .join("  "),
+        );
+        ui.end_row();
+    });
+}

@@ -1,0 +1,440 @@
+//! One orthogonal slice view (XY, XZ or YZ): the slice through the
+//! crosshair, zoom and pan, nearest-neighbour texels with their values
+//! printed when zoomed far in, the crosshair of the other two views, arrows
+//! for vector volumes, and the probe under the pointer.
+
+use crate::gui::command::Command;
+use crate::gui::document::Document;
+use crate::gui::probe::{fmt_value, probe, Probe};
+use crate::gui::slice::{self, Arrow, SliceParams};
+use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
+use egui::{
+    Align2, Color32, ColorImage, FontId, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions,
+    Vec2,
+};
+
+/// Points per texel above which texels are always drawn nearest-neighbour.
+pub const NEAREST_ABOVE: f32 = 4.0;
+/// Points per texel above which texel values are printed.
+pub const VALUES_ABOVE: f32 = 44.0;
+
+/// Colour of an axis' crosshair line and header (x red, y green, z blue).
+pub fn axis_colour(axis: usize) -> Color32 {
+    [
+        Color32::from_rgb(230, 80, 80),
+        Color32::from_rgb(90, 200, 90),
+        Color32::from_rgb(90, 140, 255),
+    ][axis.min(2)]
+}
+
+/// Maps in-plane texel coordinates to screen points.
+#[derive(Debug, Clone, Copy)]
+pub struct Geometry {
+    /// Screen position of texel coordinate (0, 0) (top-left of texel 0).
+    pub origin: Pos2,
+    /// Points per texel along u and v (spacing-corrected).
+    pub scale: Vec2,
+}
+
+impl Geometry {
+    /// Screen point of texel coordinate (x, y).
+    pub fn screen(&self, x: f32, y: f32) -> Pos2 {
+        self.origin + Vec2::new(x * self.scale.x, y * self.scale.y)
+    }
+    /// Texel coordinate of a screen point.
+    pub fn texel(&self, p: Pos2) -> (f32, f32) {
+        let d = p - self.origin;
+        (d.x / self.scale.x, d.y / self.scale.y)
+    }
+}
+
+/// Spacing aspect of the two in-plane axes, normalised so the smaller is 1.
+fn aspect(doc: &Document, axis: Axis) -> Vec2 {
+    let s = doc.volume.grid.spacing;
+    let (a, b) = axis.plane();
+    let (sa, sb) = (s[a].abs().max(1e-9), s[b].abs().max(1e-9));
+    let m = sa.min(sb);
+    Vec2::new((sa / m) as f32, (sb / m) as f32)
+}
+
+/// Zoom actually used (fit when the state says 0).
+pub fn effective_zoom(zoom: &SliceZoom, rect: Rect, tex: [u32; 2], asp: Vec2) -> (f32, [f32; 2]) {
+    let fit = ((rect.width() / (tex[0] as f32 * asp.x))
+        .min(rect.height() / (tex[1] as f32 * asp.y))
+        * 0.95)
+        .max(1e-3);
+    let ppt = if zoom.points_per_texel > 0.0 {
+        zoom.points_per_texel
+    } else {
+        fit
+    };
+    let centre = zoom
+        .centre
+        .unwrap_or([tex[0] as f32 / 2.0, tex[1] as f32 / 2.0]);
+    (ppt, centre)
+}
+
+/// A slice view and what it caches.
+pub struct SliceView {
+    /// Its normal.
+    pub axis: Axis,
+    texture: Option<TextureHandle>,
+    image: Option<ColorImage>,
+    key: Option<(usize, SliceParams, bool)>,
+    arrows: Option<((usize, u32, u32), Vec<Arrow>)>,
+    scroll_acc: f32,
+}
+
+impl SliceView {
+    /// A view with this normal.
+    pub fn new(axis: Axis) -> Self {
+        Self {
+            axis,
+            texture: None,
+            image: None,
+            key: None,
+            arrows: None,
+            scroll_acc: 0.0,
+        }
+    }
+
+    /// The slice index of the image last drawn.
+    pub fn shown_index(&self) -> Option<u32> {
+        self.key.as_ref().map(|(_, p, _)| p.index)
+    }
+
+    /// Forget cached images (after the volume changed in place).
+    pub fn invalidate(&mut self) {
+        self.key = None;
+        self.arrows = None;
+    }
+
+    /// Parameters of the slice shown for `view`.
+    pub fn params(&self, view: &ViewState) -> SliceParams {
+        SliceParams {
+            normal: self.axis,
+            index: view.crosshair[self.axis.index()],
+            channel: view.channel,
+            mapping: view.mapping,
+            tf: view.tf.clone(),
+            overlay: view.bad_value_overlay,
+            tiles: view.tiles,
+            address: view.address,
+        }
+    }
+
+    fn update_texture(&mut self, ui: &egui::Ui, doc: &Document, view: &ViewState, nearest: bool) {
+        let params = self.params(view);
+        let id = std::sync::Arc::as_ptr(&doc.volume) as usize;
+        let key = (id, params.clone(), nearest);
+        if self.key.as_ref() == Some(&key) && self.texture.is_some() {
+            return;
+        }
+        let img = slice::render_slice(&doc.volume, &params);
+        let opts = if nearest {
+            TextureOptions::NEAREST
+        } else {
+            TextureOptions::LINEAR
+        };
+        match &mut self.texture {
+            Some(t) => t.set(img.clone(), opts),
+            None => {
+                self.texture = Some(ui.ctx().load_texture(
+                    format!("volscope-slice-{}", self.axis.view_name()),
+                    img.clone(),
+                    opts,
+                ))
+            }
+        }
+        self.image = Some(img);
+        self.key = Some(key);
+    }
+
+    /// Draw the view in `rect`, push commands, and return the probe under
+    /// the pointer.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        rect: Rect,
+        doc: &Document,
+        view: &ViewState,
+        out: &mut Vec<Command>,
+    ) -> Option<Probe> {
+        let axis = self.axis;
+        let ai = axis.index();
+        let (pa, pb) = axis.plane();
+        let vol = &doc.volume;
+        let dims = vol.dims().to_array();
+        let (w, h) = slice::slice_size(vol, axis);
+        let tiles = view.tiles.clamp(1, 8);
+        let tex = [w * tiles, h * tiles];
+        let asp = aspect(doc, axis);
+        let zoom = view.zoom[ai];
+        let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
+        let geo = Geometry {
+            origin: rect.center() - Vec2::new(centre[0] * ppt * asp.x, centre[1] * ppt * asp.y),
+            scale: Vec2::new(ppt * asp.x, ppt * asp.y),
+        };
+        let texel_pts = geo.scale.x.min(geo.scale.y);
+        let nearest = view.filter == Filter::Nearest || texel_pts >= NEAREST_ABOVE;
+        self.update_texture(ui, doc, view, nearest);
+
+        let id = ui.scope_id().with(("slice-view", axis.view_name()));
+        let resp = ui.interact(rect, id, Sense::click_and_drag());
+        let label = format!("{} slice view", axis.view_name());
+        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, &label));
+
+        // Input.
+        let hover = resp.hover_pos();
+        let slice_index = view.crosshair[ai];
+        let probe_at = |p: Pos2| -> Option<Probe> {
+            let (x, y) = geo.texel(p);
+            if x < 0.0 || y < 0.0 || x >= tex[0] as f32 || y >= tex[1] as f32 {
+                return None;
+            }
+            let u = slice::fold(view.address[pa], x as f64, w);
+            let v = slice::fold(view.address[pb], y as f64, h);
+            let mut str_ = [0.0; 3];
+            str_[pa] = u / w as f64;
+            str_[pb] = v / h as f64;
+            str_[ai] = crate::volume::Grid::texel_centre(slice_index, dims[ai]);
+            probe(vol, str_.map(|s| s.clamp(0.0, 1.0)))
+        };
+        let probe_here = hover.and_then(probe_at);
+        if resp.clicked() || resp.dragged_by(egui::PointerButton::Primary) {
+            if let Some(p) = resp.interact_pointer_pos().and_then(probe_at) {
+                let mut c = view.crosshair;
+                c[pa] = p.ijk[pa];
+                c[pb] = p.ijk[pb];
+                if c != view.crosshair {
+                    out.push(Command::SetCrosshair(c));
+                }
+            }
+        }
+        if resp.dragged_by(egui::PointerButton::Secondary)
+            || resp.dragged_by(egui::PointerButton::Middle)
+        {
+            let d = resp.drag_delta();
+            out.push(Command::SetZoom(
+                axis,
+                SliceZoom {
+                    points_per_texel: ppt,
+                    centre: Some([centre[0] - d.x / geo.scale.x, centre[1] - d.y / geo.scale.y]),
+                },
+            ));
+        }
+        if resp.double_clicked() {
+            out.push(Command::SetZoom(axis, SliceZoom::default()));
+        }
+        if resp.hovered() {
+            let (zoom_delta, scroll, keys) = ui.input(|i| {
+                let up = i.key_pressed(egui::Key::ArrowUp) || i.key_pressed(egui::Key::PageUp);
+                let down =
+                    i.key_pressed(egui::Key::ArrowDown) || i.key_pressed(egui::Key::PageDown);
+                let zin = i.key_pressed(egui::Key::Plus) || i.key_pressed(egui::Key::Equals);
+                let zout = i.key_pressed(egui::Key::Minus);
+                let fit = i.key_pressed(egui::Key::Num0);
+                (
+                    i.zoom_delta(),
+                    super::wheel_lines(i),
+                    (up, down, zin, zout, fit),
+                )
+            });
+            let (up, down, zin, zout, fit) = keys;
+            let factor = zoom_delta * if zin { 1.25 } else { 1.0 } * if zout { 0.8 } else { 1.0 };
+            if (factor - 1.0).abs() > 1e-4 {
+                let at = hover.unwrap_or(rect.center());
+                let (tx, ty) = geo.texel(at);
+                let np = (ppt * factor).clamp(0.05, 2000.0);
+                let off = at - rect.center();
+                out.push(Command::SetZoom(
+                    axis,
+                    SliceZoom {
+                        points_per_texel: np,
+                        centre: Some([tx - off.x / (np * asp.x), ty - off.y / (np * asp.y)]),
+                    },
+                ));
+            } else if scroll != 0.0 {
+                // Wheel down (content moving up) goes to the next slice.
+                self.scroll_acc += scroll;
+                let steps = self.scroll_acc.trunc();
+                if steps != 0.0 {
+                    self.scroll_acc -= steps;
+                    out.push(Command::StepSlice(axis, steps as i32));
+                }
+            }
+            if up {
+                out.push(Command::StepSlice(axis, 1));
+            }
+            if down {
+                out.push(Command::StepSlice(axis, -1));
+            }
+            if fit {
+                out.push(Command::SetZoom(axis, SliceZoom::default()));
+            }
+        }
+
+        // Drawing.
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_gray(18));
+        let img_rect = Rect::from_min_max(
+            geo.screen(0.0, 0.0),
+            geo.screen(tex[0] as f32, tex[1] as f32),
+        );
+        if let Some(t) = &self.texture {
+            painter.image(
+                t.id(),
+                img_rect,
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
+        if tiles > 1 {
+            for i in 0..=tiles {
+                let x = geo.screen((i * w) as f32, 0.0).x;
+                let y = geo.screen(0.0, (i * h) as f32).y;
+                let s = Stroke::new(1.0, Color32::from_white_alpha(40));
+                painter.line_segment(
+                    [
+                        Pos2::new(x, img_rect.top()),
+                        Pos2::new(x, img_rect.bottom()),
+                    ],
+                    s,
+                );
+                painter.line_segment(
+                    [
+                        Pos2::new(img_rect.left(), y),
+                        Pos2::new(img_rect.right(), y),
+                    ],
+                    s,
+                );
+            }
+        }
+        if texel_pts >= VALUES_ABOVE {
+            self.draw_values(&painter, rect, &geo, doc, view, tex, [w, h]);
+        }
+        if view.arrows {
+            self.draw_arrows(&painter, &geo, doc, view, texel_pts);
+        }
+        // Crosshair: the other two views' slices.
+        let cx = geo.screen(view.crosshair[pa] as f32 + 0.5, 0.0).x;
+        let cy = geo.screen(0.0, view.crosshair[pb] as f32 + 0.5).y;
+        painter.line_segment(
+            [
+                Pos2::new(cx, img_rect.top()),
+                Pos2::new(cx, img_rect.bottom().min(geo.screen(0.0, h as f32).y)),
+            ],
+            Stroke::new(1.0, axis_colour(pa).gamma_multiply(0.8)),
+        );
+        painter.line_segment(
+            [
+                Pos2::new(img_rect.left(), cy),
+                Pos2::new(img_rect.right().min(geo.screen(w as f32, 0.0).x), cy),
+            ],
+            Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
+        );
+        let names = ["x", "y", "z"];
+        painter.text(
+            rect.left_bottom() + Vec2::new(6.0, -4.0),
+            Align2::LEFT_BOTTOM,
+            format!(
+                "{} = {} / {}   {:.0}%",
+                names[ai],
+                view.crosshair[ai],
+                dims[ai],
+                texel_pts * 100.0
+            ),
+            FontId::monospace(11.0),
+            axis_colour(ai),
+        );
+        probe_here
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw_values(
+        &self,
+        painter: &egui::Painter,
+        rect: Rect,
+        geo: &Geometry,
+        doc: &Document,
+        view: &ViewState,
+        tex: [u32; 2],
+        wh: [u32; 2],
+    ) {
+        let (x0, y0) = geo.texel(rect.min);
+        let (x1, y1) = geo.texel(rect.max);
+        let xs = (x0.floor().max(0.0) as u32)..(x1.ceil().min(tex[0] as f32) as u32);
+        let ys = (y0.floor().max(0.0) as u32)..(y1.ceil().min(tex[1] as f32) as u32);
+        if xs.len() * ys.len() > 2000 {
+            return;
+        }
+        let (pa, pb) = self.axis.plane();
+        let vol = &doc.volume;
+        let chans: Vec<u8> = match view.channel.single() {
+            Some(c) if c < vol.channels => vec![c],
+            _ => (0..vol.channels).collect(),
+        };
+        let size = (geo.scale.x.min(geo.scale.y) / (chans.len() as f32 + 2.5)).clamp(7.0, 14.0);
+        for y in ys {
+            for x in xs.clone() {
+                let u = view.address[pa].apply(x as i64, wh[0]);
+                let v = view.address[pb].apply(y as i64, wh[1]);
+                let ijk = slice::voxel_of(self.axis, view.crosshair[self.axis.index()], u, v);
+                let vals = slice::voxel_values(vol, ijk);
+                let bright = self
+                    .image
+                    .as_ref()
+                    .and_then(|im| im.pixels.get((y * tex[0] + x) as usize))
+                    .is_some_and(|p| {
+                        0.299 * p.r() as f32 + 0.587 * p.g() as f32 + 0.114 * p.b() as f32 > 140.0
+                    });
+                let col = if bright {
+                    Color32::BLACK
+                } else {
+                    Color32::WHITE
+                };
+                let text: Vec<String> =
+                    chans.iter().map(|&c| fmt_value(vals[c as usize])).collect();
+                painter.text(
+                    geo.screen(x as f32 + 0.5, y as f32 + 0.5),
+                    Align2::CENTER_CENTER,
+                    text.join("\n"),
+                    FontId::monospace(size),
+                    col,
+                );
+            }
+        }
+    }
+
+    fn draw_arrows(
+        &mut self,
+        painter: &egui::Painter,
+        geo: &Geometry,
+        doc: &Document,
+        view: &ViewState,
+        texel_pts: f32,
+    ) {
+        let step = (18.0 / texel_pts).ceil().max(1.0) as u32;
+        let index = view.crosshair[self.axis.index()];
+        let key = (std::sync::Arc::as_ptr(&doc.volume) as usize, index, step);
+        if self.arrows.as_ref().map(|(k, _)| *k) != Some(key) {
+            match slice::arrows(&doc.volume, self.axis, index, step) {
+                Some(a) => self.arrows = Some((key, a)),
+                None => {
+                    self.arrows = None;
+                    return;
+                }
+            }
+        }
+        let Some((_, arrows)) = &self.arrows else {
+            return;
+        };
+        let len = step as f32 * 0.45;
+        let stroke = Stroke::new(1.2, Color32::from_rgb(255, 220, 60));
+        for a in arrows {
+            let o = geo.screen(a.at[0], a.at[1]);
+            let v = Vec2::new(a.dir[0] * len * geo.scale.x, a.dir[1] * len * geo.scale.y);
+            painter.arrow(o, v, stroke);
+        }
+    }
+}

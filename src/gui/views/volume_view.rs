@@ -1,0 +1,260 @@
+//! The 3D view: orbit (left drag or arrow keys), pan (right/middle drag or
+//! Shift+arrows), zoom (scroll or +/−), reset (R), views along ±X/±Y/±Z
+//! (1–6), perspective/orthographic (P). While the camera moves the frame is
+//! rendered with fewer slices at a lower resolution; once it has been still
+//! for [`REFINE_AFTER_SECS`] it is rendered again at full quality.
+
+use crate::gui::bridge::{Bridge, FrameInfo, FrameRequest};
+use crate::gui::camera::{AxisView, OrbitCamera};
+use crate::gui::command::Command;
+use crate::gui::document::Document;
+use crate::gui::state::{ChannelView, ViewState};
+use crate::gui::tf_worker::TfTables;
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
+use glam::Vec3;
+use std::time::{Duration, Instant};
+
+/// Seconds without camera movement before the frame is refined.
+pub const REFINE_AFTER_SECS: f32 = 0.25;
+
+/// State of the 3D view between frames.
+pub struct VolumeView {
+    last_move: Option<Instant>,
+    /// The last frame drawn.
+    pub last_frame: Option<FrameInfo>,
+    /// True when the last frame was drawn at reduced quality.
+    pub reduced: bool,
+}
+
+impl Default for VolumeView {
+    fn default() -> Self {
+        Self {
+            last_move: None,
+            last_frame: None,
+            reduced: false,
+        }
+    }
+}
+
+/// The image size and slice count for a view of `rect_px` pixels.
+pub fn quality(
+    rect_px: Vec2,
+    max_res: u32,
+    slices: u32,
+    divisor: u32,
+    reduced: bool,
+) -> ([u32; 2], u32) {
+    let longest = rect_px.x.max(rect_px.y).max(1.0);
+    let scale = (max_res as f32 / longest).min(1.0);
+    let d = if reduced { divisor.max(1) as f32 } else { 1.0 };
+    let w = ((rect_px.x * scale / d).round() as u32).max(1);
+    let h = ((rect_px.y * scale / d).round() as u32).max(1);
+    let s = ((slices as f32 / d).round() as u32).max(8);
+    ([w, h], s)
+}
+
+impl VolumeView {
+    /// Draw the view, push camera commands.
+    #[allow(clippy::too_many_arguments)]
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        rect: Rect,
+        doc: &Document,
+        view: &ViewState,
+        bridge: &mut Bridge,
+        tables: &TfTables,
+        out: &mut Vec<Command>,
+    ) {
+        let id = ui.scope_id().with("volume-view");
+        let resp = ui.interact(rect, id, Sense::click_and_drag());
+        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "3D view"));
+        let mut cam = view.camera;
+        let mut moved = false;
+        if resp.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
+            let d = resp.drag_delta();
+            cam.orbit(d.x, d.y);
+            moved = true;
+        } else if resp.dragged_by(egui::PointerButton::Secondary)
+            || resp.dragged_by(egui::PointerButton::Middle)
+            || resp.dragged_by(egui::PointerButton::Primary)
+        {
+            let d = resp.drag_delta();
+            cam.pan(d.x, d.y, rect.height());
+            moved = true;
+        }
+        if resp.hovered() {
+            let (scroll, zoom, keys, shift) = ui.input(|i| {
+                let k = |key| i.key_pressed(key);
+                use egui::Key::*;
+                (
+                    super::wheel_lines(i) * 40.0,
+                    i.zoom_delta(),
+                    [
+                        k(ArrowLeft),
+                        k(ArrowRight),
+                        k(ArrowUp),
+                        k(ArrowDown),
+                        k(Plus) || k(Equals),
+                        k(Minus),
+                        k(R),
+                        k(P),
+                        k(Num1),
+                        k(Num2),
+                        k(Num3),
+                        k(Num4),
+                        k(Num5),
+                        k(Num6),
+                    ],
+                    i.modifiers.shift,
+                )
+            });
+            let step = 20.0;
+            let dirs = [(-step, 0.0), (step, 0.0), (0.0, -step), (0.0, step)];
+            for (on, (dx, dy)) in keys[..4].iter().zip(dirs) {
+                if *on {
+                    if shift {
+                        cam.pan(dx, dy, rect.height());
+                    } else {
+                        cam.orbit(dx * 0.87, dy * 0.87);
+                    }
+                    moved = true;
+                }
+            }
+            let mut factor = zoom * (1.0 + scroll * 0.002).clamp(0.5, 2.0);
+            if keys[4] {
+                factor *= 1.2;
+            }
+            if keys[5] {
+                factor /= 1.2;
+            }
+            if (factor - 1.0).abs() > 1e-4 {
+                cam.zoom(factor);
+                moved = true;
+            }
+            if keys[6] {
+                cam.reset();
+                moved = true;
+            }
+            if keys[7] {
+                cam.perspective = !cam.perspective;
+                moved = true;
+            }
+            for (i, v) in AxisView::ALL.iter().enumerate() {
+                if keys[8 + i] {
+                    cam.look_along(*v);
+                    moved = true;
+                }
+            }
+        }
+        if resp.double_clicked() {
+            cam.reset();
+            moved = true;
+        }
+        if moved && cam != view.camera {
+            out.push(Command::Camera(cam));
+            self.last_move = Some(Instant::now());
+        }
+
+        let still_for = self
+            .last_move
+            .map_or(f32::MAX, |t| t.elapsed().as_secs_f32());
+        let reduced = resp.dragged() || still_for < REFINE_AFTER_SECS;
+        if reduced && !resp.dragged() {
+            ui.ctx().request_repaint_after(Duration::from_secs_f32(
+                REFINE_AFTER_SECS - still_for + 0.01,
+            ));
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let r = view.render;
+        let (size, slices) = quality(
+            rect.size() * ppp,
+            r.resolution,
+            r.slices,
+            r.drag_divisor,
+            reduced,
+        );
+        let channel = match view.channel {
+            ChannelView::Luminance => None,
+            ChannelView::Rgba if doc.volume.channels >= 3 => None,
+            c => Some(c.single().unwrap_or(0)),
+        };
+        let req = FrameRequest {
+            volume: &doc.volume,
+            camera: cam,
+            size,
+            slices,
+            tables,
+            tf: &view.tf,
+            channel,
+            settings: r,
+        };
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
+        if let Some(info) = bridge.frame(ui.ctx(), &req) {
+            painter.image(
+                info.texture,
+                rect,
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+            self.last_frame = Some(info);
+            self.reduced = reduced;
+        }
+        if r.bounding_box {
+            draw_box(&painter, rect, &cam, doc);
+        }
+    }
+}
+
+/// Draw the volume's bounding box, each edge coloured by its axis.
+fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
+    let ext = doc.volume.grid.extent();
+    let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
+    let half = Vec3::new(ext[0] as f32, ext[1] as f32, ext[2] as f32) / (2.0 * m as f32);
+    let clip_from_world =
+        cam.clip_from_view(rect.width() / rect.height().max(1.0)) * cam.view_from_world();
+    let project = |c: [f32; 3]| -> Option<Pos2> {
+        let p = clip_from_world * (Vec3::from(c) * half).extend(1.0);
+        (p.w > 1e-4).then(|| {
+            let ndc = p.truncate() / p.w;
+            Pos2::new(
+                rect.center().x + ndc.x * rect.width() * 0.5,
+                rect.center().y - ndc.y * rect.height() * 0.5,
+            )
+        })
+    };
+    for axis in 0..3 {
+        let colour = crate::gui::views::slice_view::axis_colour(axis).gamma_multiply(0.7);
+        for a in [-1.0f32, 1.0] {
+            for b in [-1.0f32, 1.0] {
+                let (mut p, mut q) = ([0.0f32; 3], [0.0f32; 3]);
+                let (o1, o2) = ((axis + 1) % 3, (axis + 2) % 3);
+                p[axis] = -1.0;
+                q[axis] = 1.0;
+                p[o1] = a;
+                q[o1] = a;
+                p[o2] = b;
+                q[o2] = b;
+                if let (Some(p), Some(q)) = (project(p), project(q)) {
+                    painter.line_segment([p, q], Stroke::new(1.0, colour));
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reduced_quality_divides_size_and_slices() {
+        let (s, n) = quality(Vec2::new(1024.0, 512.0), 512, 128, 2, false);
+        assert_eq!((s, n), ([512, 256], 128));
+        let (s, n) = quality(Vec2::new(1024.0, 512.0), 512, 128, 2, true);
+        assert_eq!((s, n), ([256, 128], 64));
+        let (s, _) = quality(Vec2::new(300.0, 200.0), 512, 128, 2, false);
+        assert_eq!(s, [300, 200]);
+    }
+}
