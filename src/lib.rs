@@ -15,6 +15,9 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
+//! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
+//!   f64 CPU reference. Never imports a UI crate.
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
 //! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
 //!   panels, and the one bridge to the renderer.
@@ -22,4 +25,6 @@
 pub mod cli;
 pub mod formats;
 pub mod gui;
+pub mod render;
+pub mod tf;
 pub mod volume;

@@ -10,7 +10,7 @@ use volscope::gui::command::Command;
 use volscope::gui::state::{Axis, ViewId};
 use volscope::gui::tf_model;
 
-const SIZE: [f32; 2] = [1280.0, 820.0];
+const SIZE: [f32; 2] = [1440.0, 900.0];
 
 fn view_rect(h: &egui_kittest::Harness<'_, volscope::gui::VolscopeApp>, id: ViewId) -> egui::Rect {
     h.state()
@@ -119,7 +119,8 @@ fn hovering_probes_the_voxel_under_the_pointer() {
     drop_files(&mut h, &[&f]);
     settle(&mut h);
     let xy = view_rect(&h, ViewId::Slice(Axis::Z));
-    h.hover_at(xy.center() + Vec2::new(1.0, 1.0));
+    let content_centre = xy.center() + Vec2::new(0.0, volscope::gui::views::HEADER / 2.0);
+    h.hover_at(content_centre + Vec2::new(1.0, 1.0));
     h.step();
     h.step();
     let p = h.state().probe().expect("probe under the pointer").clone();
@@ -142,14 +143,15 @@ fn editing_the_transfer_function_updates_the_tables() {
     h.step();
     h.get_by_label("bone").click();
     h.step();
+    h.step();
+    h.step();
     let mut expected = tf_model::preset("bone").unwrap();
     expected.range = h.state().view().tf.range;
     assert_eq!(h.state().view().tf, expected);
-    // Double-click empty space in the opacity plot to add a point.
+    // Click empty space in the opacity plot to add a point.
     let n = h.state().view().tf.opacity.len();
     let plot = h.state().tf_editor().plot_rect.expect("plot drawn");
     let p = plot.center() + Vec2::new(plot.width() * 0.1, -plot.height() * 0.3);
-    click_at(&mut h, p);
     click_at(&mut h, p);
     h.step();
     assert_eq!(
@@ -245,6 +247,8 @@ fn a_raw_file_without_a_layout_asks_for_one() {
     let mut h = harness(dir.path(), SIZE);
     drop_files(&mut h, &[&f]);
     h.step();
+    h.step();
+    h.step();
     let d = h.state().raw_dialog().expect("dialog open");
     assert_eq!(d.dims, [4, 4, 4], "guessed a cube from the size");
     h.get_by_label("Open").click();
@@ -310,6 +314,8 @@ fn the_3d_view_renders_and_the_shortcut_sheet_opens() {
     h.step();
     assert_ne!(h.state().view().camera, cam, "key 1 looks along +X");
     h.key_press(Key::F1);
+    h.step();
+    h.step();
     h.step();
     assert!(h.query_all_by_label("Keyboard shortcuts").next().is_some());
 }

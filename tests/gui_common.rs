@@ -26,6 +26,8 @@ pub fn harness(dir: &Path, size: [f32; 2]) -> Harness<'static, VolscopeApp> {
     let dir = dir.to_path_buf();
     Harness::builder()
         .with_size(size)
+        // Real frame spacing, so two clicks in a row make a double-click.
+        .with_step_dt(1.0 / 60.0)
         .wgpu_setup(volscope::gui::gpu::setup(true))
         .build_eframe(move |cc| {
             VolscopeApp::new(

@@ -189,9 +189,14 @@ impl VolscopeApp {
         self.volume_view.last_frame
     }
 
-    /// The last 3D image (CPU copy).
-    pub fn last_3d_image(&self) -> Option<&ColorImage> {
-        self.bridge.last_image()
+    /// The last 3D image, read back from the GPU (or the CPU copy).
+    pub fn last_3d_image(&self) -> Option<ColorImage> {
+        self.bridge.read_last_image()
+    }
+
+    /// Why the GPU 3D path is off, if it is.
+    pub fn gpu_error(&self) -> Option<&str> {
+        self.bridge.gpu_error()
     }
 
     /// Smoothed CPU time per frame, milliseconds.
@@ -225,6 +230,19 @@ impl VolscopeApp {
         &self.files
     }
 
+    /// Show a toast. The icons are plain text: the bundled fonts have no emoji.
+    pub(super) fn notify(&mut self, level: Level, text: impl Into<String>) {
+        let (icon, colour, secs) = match level {
+            Level::Info => ("i", egui::Color32::from_rgb(120, 180, 255), 4),
+            Level::Warning => ("!", egui::Color32::from_rgb(230, 180, 60), 6),
+            Level::Error => ("!", egui::Color32::from_rgb(240, 90, 90), 10),
+        };
+        self.toasts
+            .custom(text.into(), icon.to_string(), colour)
+            .closable(false)
+            .duration(Some(Duration::from_secs(secs)));
+    }
+
     /// Ask the worker for tables of the current transfer function.
     pub(super) fn request_tables(&mut self) {
         let (_, now) = self.tf_worker.request(&self.view.tf);
@@ -246,12 +264,12 @@ impl VolscopeApp {
                 Ok(()) => {
                     self.log
                         .push(Level::Info, format!("screenshot saved: {}", path.display()));
-                    self.toasts.success(format!("Saved {}", path.display()));
+                    self.notify(Level::Info, format!("Saved {}", path.display()));
                     self.last_screenshot = Some(path);
                 }
                 Err(e) => {
                     let msg = format!("screenshot failed: {e:#}");
-                    self.toasts.error(msg.clone());
+                    self.notify(Level::Error, msg.clone());
                     self.log.push(Level::Error, msg);
                 }
             }
@@ -355,25 +373,36 @@ impl VolscopeApp {
         let tf_editor = &mut self.tf_editor;
         egui::Panel::left("side")
             .resizable(true)
-            .default_size(340.0)
+            .default_size(300.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    egui::CollapsingHeader::new("Volume")
-                        .default_open(true)
-                        .show(ui, |ui| panels::volume_panel::show(ui, &p, &mut out));
-                    egui::CollapsingHeader::new("Probe")
-                        .default_open(true)
-                        .show(ui, |ui| panels::probe_panel::show(ui, &p));
-                    egui::CollapsingHeader::new("Slice display")
-                        .default_open(true)
-                        .show(ui, |ui| panels::display_panel::show(ui, &p, &mut out));
-                    egui::CollapsingHeader::new("3D rendering")
-                        .default_open(false)
-                        .show(ui, |ui| panels::render_panel::show(ui, &p, &mut out));
-                    egui::CollapsingHeader::new("Transfer function")
-                        .default_open(true)
-                        .show(ui, |ui| panels::tf_panel::show(ui, &p, tf_editor, &mut out));
-                });
+                egui::ScrollArea::vertical()
+                    .id_salt("side-scroll")
+                    .show(ui, |ui| {
+                        egui::CollapsingHeader::new("Volume")
+                            .default_open(true)
+                            .show(ui, |ui| panels::volume_panel::show(ui, &p, &mut out));
+                        egui::CollapsingHeader::new("Probe")
+                            .default_open(true)
+                            .show(ui, |ui| panels::probe_panel::show(ui, &p));
+                    });
+            });
+        egui::Panel::right("controls")
+            .resizable(true)
+            .default_size(320.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .id_salt("controls-scroll")
+                    .show(ui, |ui| {
+                        egui::CollapsingHeader::new("Transfer function")
+                            .default_open(true)
+                            .show(ui, |ui| panels::tf_panel::show(ui, &p, tf_editor, &mut out));
+                        egui::CollapsingHeader::new("Slice display")
+                            .default_open(true)
+                            .show(ui, |ui| panels::display_panel::show(ui, &p, &mut out));
+                        egui::CollapsingHeader::new("3D rendering")
+                            .default_open(false)
+                            .show(ui, |ui| panels::render_panel::show(ui, &p, &mut out));
+                    });
             });
 
         let mut probe = None;

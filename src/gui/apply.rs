@@ -56,9 +56,7 @@ impl VolscopeApp {
                     raw: self.doc.raw,
                     reload: true,
                 }),
-                None => {
-                    self.toasts.info("The default volume has no file to reload");
-                }
+                None => self.notify(Level::Info, "The default volume has no file to reload"),
             },
             Command::LoadDefault => {
                 let d = Document::new(default_volume(), None, None);
@@ -198,12 +196,12 @@ impl VolscopeApp {
     }
 
     fn info(&mut self, msg: String) {
-        self.toasts.info(msg.clone());
+        self.notify(Level::Info, msg.clone());
         self.log.push(Level::Info, msg);
     }
 
     fn error(&mut self, msg: String) {
-        self.toasts.error(msg.clone());
+        self.notify(Level::Error, msg.clone());
         self.log.push(Level::Error, msg);
     }
 
@@ -265,7 +263,7 @@ impl VolscopeApp {
                     self.log.push(Level::Warning, format!("{}: {w}", doc.name));
                 }
                 self.log.push(Level::Info, msg.clone());
-                self.toasts.success(msg);
+                self.notify(Level::Info, msg);
                 self.show_document(doc, same || done.request.reload);
                 if let Some(v) = self.pending_view.take() {
                     let n = self.doc.volume.dims().to_array();
@@ -277,7 +275,7 @@ impl VolscopeApp {
             Err(e) => {
                 self.pending_view = None;
                 let msg = format!("could not open {}: {e}", done.request.path.display());
-                self.toasts.error(msg.clone());
+                self.notify(Level::Error, msg.clone());
                 self.log.push(Level::Error, msg);
             }
         }

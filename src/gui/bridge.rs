@@ -1,19 +1,28 @@
-//! The one place where the GUI reaches the 3D renderer. The 3D view hands
-//! it a [`FrameRequest`] (volume, camera, size, slice count, transfer
-//! function tables) and gets back an egui texture to draw; nothing else in
-//! `gui/` knows how the image was made.
+//! The one place where the GUI reaches the 3D renderer (`crate::render`).
+//! The 3D view hands it a [`FrameRequest`] (volume, camera, size, slice
+//! count, transfer function) and gets back an egui texture to draw; nothing
+//! else in `gui/` knows how the image was made.
+//!
+//! The renderer draws offscreen into an Rgba16Float target (linear,
+//! premultiplied) on egui's own device; the target is registered with
+//! egui-wgpu as a native texture and drawn as an image, so screenshots and
+//! tests see exactly what the user sees. When there is no wgpu device, or
+//! the GPU path fails, frames come from a small CPU ray caster instead and
+//! the failure is reported once.
 //!
 //! Frames are cached on their request: an unchanged request costs nothing,
-//! so the view can ask every frame. The image is rendered off screen and
-//! shown as an `egui::Image`, which also makes screenshots and tests see
-//! exactly what the user sees.
+//! so the view can ask every frame.
 
 use super::camera::OrbitCamera;
 use super::cpu_raycast::{self, Field};
-use super::state::RenderSettings;
+use super::state::{AddressMode, ChannelView, Filter, RenderPath, RenderSettings};
 use super::tf_model::TransferFunction;
 use super::tf_worker::TfTables;
-use crate::volume::Volume;
+use crate::render::{
+    self, GpuContext, Target, TargetFormat, TfTextures, VolumeRenderer, VolumeTexture,
+};
+use crate::volume::{ChannelSemantics, Volume};
+use eframe::egui_wgpu::RenderState;
 use egui::{ColorImage, TextureHandle, TextureId, TextureOptions};
 use std::sync::Arc;
 use std::time::Instant;
@@ -22,18 +31,22 @@ use std::time::Instant;
 pub struct FrameRequest<'a> {
     /// The volume.
     pub volume: &'a Arc<Volume>,
-    /// Camera.
+    /// Camera (its pan target is applied by the view as an image shift).
     pub camera: OrbitCamera,
     /// Image size in pixels.
     pub size: [u32; 2],
-    /// Slices (samples) across the volume.
+    /// Slices across the volume.
     pub slices: u32,
-    /// Transfer function tables.
+    /// Transfer function tables (CPU path) and their generation.
     pub tables: &'a TfTables,
-    /// The transfer function (for its data range).
+    /// The transfer function.
     pub tf: &'a TransferFunction,
-    /// Channel fed to the transfer function (None: luminance/first).
-    pub channel: Option<u8>,
+    /// Which channels the transfer function sees.
+    pub channel: ChannelView,
+    /// Sampler filter.
+    pub filter: Filter,
+    /// Address mode per axis.
+    pub address: [AddressMode; 3],
     /// Rendering settings.
     pub settings: RenderSettings,
 }
@@ -45,42 +58,141 @@ pub struct FrameInfo {
     pub texture: TextureId,
     /// Its size in pixels.
     pub size: [u32; 2],
-    /// Milliseconds the last render took.
+    /// Milliseconds the last render took (GPU work waited for).
     pub render_ms: f32,
-    /// Slices used by the last render.
+    /// Slices drawn by the last render.
     pub slices: u32,
     /// True when this call rendered (false: cached).
     pub rendered: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-struct FieldKey {
-    volume: usize,
-    channel: Option<u8>,
-    range: [u32; 2],
-}
-
-#[derive(Debug, Clone, PartialEq)]
 struct FrameKey {
-    field: FieldKey,
+    volume: usize,
+    channel: ChannelView,
     camera: OrbitCamera,
     size: [u32; 2],
     slices: u32,
     generation: u64,
+    range: [u32; 2],
+    settings: RenderSettings,
+    filter: Filter,
+    address: [AddressMode; 3],
+}
+
+struct Gpu {
+    ctx: GpuContext,
+    state: RenderState,
+    renderer: VolumeRenderer,
+    volume: Option<(usize, bool, VolumeTexture)>,
+    tables: Option<(u64, [u32; 2], TfTextures)>,
+    target: Option<(Target, TextureId)>,
 }
 
 /// The bridge to the renderer.
 pub struct Bridge {
     adapter: String,
-    field: Option<(FieldKey, Field)>,
-    texture: Option<TextureHandle>,
+    gpu: Option<Gpu>,
+    gpu_error: Option<String>,
+    field: Option<((usize, ChannelView, [u32; 2]), Field)>,
+    cpu_texture: Option<TextureHandle>,
     last: Option<(FrameKey, FrameInfo)>,
-    image: Option<ColorImage>,
+    cpu_image: Option<ColorImage>,
+}
+
+/// The renderer's view of the channel setting.
+pub fn channel_mode(v: &Volume, c: ChannelView) -> render::ChannelMode {
+    use render::ChannelMode as M;
+    match c {
+        ChannelView::R => M::R,
+        ChannelView::G if v.channels > 1 => M::G,
+        ChannelView::B if v.channels > 2 => M::B,
+        ChannelView::A if v.channels > 3 => M::A,
+        ChannelView::G | ChannelView::B | ChannelView::A => M::R,
+        ChannelView::Luminance if v.channels >= 3 => M::Luminance,
+        ChannelView::Luminance => M::R,
+        ChannelView::Rgba => match v.semantics {
+            ChannelSemantics::Bx2Vector if v.channels >= 3 => M::Bx2,
+            ChannelSemantics::SnormVector if v.channels >= 3 => M::Vector,
+            ChannelSemantics::ColourOpacity if v.channels == 4 => M::Rgba,
+            ChannelSemantics::ColourOpacity if v.channels == 3 => M::Luminance,
+            _ => M::R,
+        },
+    }
+}
+
+/// The renderer's transfer function for the editor's: opacity per voxel
+/// becomes extinction, sampled densely so the curve between points matches.
+pub fn render_tf(tf: &TransferFunction) -> crate::tf::TransferFunction {
+    const N: usize = 128;
+    let opacity = (0..=N)
+        .map(|i| {
+            let x = i as f32 / N as f32;
+            crate::tf::OpacityPoint {
+                x,
+                tau: crate::tf::tau_from_alpha(tf.eval(x)[3] as f64) as f32,
+            }
+        })
+        .collect();
+    let colour = tf
+        .colour
+        .iter()
+        .map(|c| crate::tf::ColourPoint { x: c.x, rgb: c.rgb })
+        .collect();
+    crate::tf::TransferFunction {
+        name: "editor".into(),
+        domain: tf.range,
+        colour,
+        opacity,
+    }
+}
+
+fn gpu_context(rs: &RenderState) -> GpuContext {
+    let f = rs.device.features();
+    let caps = render::Caps {
+        bc: f.contains(wgpu::Features::TEXTURE_COMPRESSION_BC),
+        bc_3d: f.contains(
+            wgpu::Features::TEXTURE_COMPRESSION_BC
+                | wgpu::Features::TEXTURE_COMPRESSION_BC_SLICED_3D,
+        ),
+        f32_filterable: f.contains(wgpu::Features::FLOAT32_FILTERABLE),
+        f32_blendable: f.contains(wgpu::Features::FLOAT32_BLENDABLE),
+        norm16: f.contains(wgpu::Features::TEXTURE_FORMAT_16BIT_NORM),
+        timestamp: false,
+    };
+    GpuContext {
+        instance: rs.instance.clone(),
+        adapter: rs.adapter.clone(),
+        device: rs.device.clone(),
+        queue: rs.queue.clone(),
+        caps,
+        limits: rs.device.limits(),
+        info: rs.adapter.get_info(),
+    }
 }
 
 impl Bridge {
-    /// A bridge for the window's wgpu state (None: no GPU, CPU rendering).
-    pub fn new(render_state: Option<&eframe::egui_wgpu::RenderState>) -> Self {
+    /// A bridge for the window's wgpu state (None: CPU rendering only).
+    pub fn new(render_state: Option<&RenderState>) -> Self {
+        let mut gpu_error = None;
+        let gpu = render_state.and_then(|rs| {
+            let ctx = gpu_context(rs);
+            match VolumeRenderer::new(&ctx) {
+                Ok(renderer) => Some(Gpu {
+                    ctx,
+                    state: rs.clone(),
+                    renderer,
+                    volume: None,
+                    tables: None,
+                    target: None,
+                }),
+                Err(e) => {
+                    log::error!("3D renderer unavailable, using the CPU: {e}");
+                    gpu_error = Some(e.to_string());
+                    None
+                }
+            }
+        });
         let adapter = render_state.map_or_else(
             || "no GPU adapter".to_string(),
             |rs| {
@@ -90,10 +202,12 @@ impl Bridge {
         );
         Self {
             adapter,
+            gpu,
+            gpu_error,
             field: None,
-            texture: None,
+            cpu_texture: None,
             last: None,
-            image: None,
+            cpu_image: None,
         }
     }
 
@@ -102,71 +216,237 @@ impl Bridge {
         &self.adapter
     }
 
-    /// Which path produced the image, for the status bar.
+    /// Which path produces the image, for the status bar.
     pub fn path_name(&self) -> &'static str {
-        "CPU ray casting"
+        if self.gpu.is_some() {
+            "the GPU renderer"
+        } else {
+            "CPU ray casting"
+        }
     }
 
-    /// The last rendered image (for tests and diagnostics).
-    pub fn last_image(&self) -> Option<&ColorImage> {
-        self.image.as_ref()
+    /// Why the GPU path is off, if it is.
+    pub fn gpu_error(&self) -> Option<&str> {
+        self.gpu_error.as_deref()
+    }
+
+    /// The last frame as an sRGB image (reads the GPU target back).
+    pub fn read_last_image(&self) -> Option<ColorImage> {
+        match &self.gpu {
+            Some(g) => {
+                let (t, _) = g.target.as_ref()?;
+                let px = render::read_target(&g.ctx, t).ok()?;
+                let bytes = render::readback::to_srgb8(&px, cpu_raycast::BACKGROUND);
+                Some(ColorImage::from_rgb(
+                    [t.width as usize, t.height as usize],
+                    &bytes,
+                ))
+            }
+            None => self.cpu_image.clone(),
+        }
     }
 
     /// Render (or reuse) the frame for `req`.
     pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
         let size = req.size.map(|x| x.clamp(1, 4096));
-        let field_key = FieldKey {
+        let mut camera = req.camera;
+        camera.target = [0.0; 3];
+        let key = FrameKey {
             volume: Arc::as_ptr(req.volume) as usize,
             channel: req.channel,
-            range: req.tf.range.map(f32::to_bits),
-        };
-        let key = FrameKey {
-            field: field_key.clone(),
-            camera: req.camera,
+            camera,
             size,
             slices: req.slices,
             generation: req.tables.generation,
+            range: req.tf.range.map(f32::to_bits),
+            settings: req.settings,
+            filter: req.filter,
+            address: req.address,
         };
         if let Some((k, info)) = &self.last {
-            if *k == key && self.texture.is_some() {
+            if *k == key {
                 return Some(FrameInfo {
                     rendered: false,
                     ..*info
                 });
             }
         }
-        if self.field.as_ref().map(|(k, _)| k) != Some(&field_key) {
-            let tf = req.tf.clone();
-            let f = Field::new(req.volume, req.channel, move |v| tf.normalise(v));
-            self.field = Some((field_key, f));
-        }
-        let (_, field) = self.field.as_ref()?;
         let t = Instant::now();
-        let img = cpu_raycast::render(
-            field,
-            &req.tables.lut,
-            &req.camera,
-            size[0],
-            size[1],
-            req.slices,
-        );
-        let render_ms = t.elapsed().as_secs_f32() * 1000.0;
-        match &mut self.texture {
-            Some(t) => t.set(img.clone(), TextureOptions::LINEAR),
-            None => {
-                self.texture =
-                    Some(ctx.load_texture("volscope-3d", img.clone(), TextureOptions::LINEAR))
+        let texture = match self.gpu.as_mut().map(|g| g.frame(req, &camera, size)) {
+            Some(Ok(id)) => Some(id),
+            Some(Err(e)) => {
+                let msg = format!("3D rendering failed, using the CPU from now on: {e}");
+                log::error!("{msg}");
+                self.gpu_error = Some(msg);
+                self.gpu = None;
+                None
             }
-        }
-        self.image = Some(img);
+            None => None,
+        };
+        let texture = match texture {
+            Some(id) => id,
+            None => self.cpu_frame(ctx, req, &camera, size)?,
+        };
         let info = FrameInfo {
-            texture: self.texture.as_ref()?.id(),
+            texture,
             size,
-            render_ms,
+            render_ms: t.elapsed().as_secs_f32() * 1000.0,
             slices: req.slices,
             rendered: true,
         };
         self.last = Some((key, info));
         Some(info)
+    }
+
+    fn cpu_frame(
+        &mut self,
+        ctx: &egui::Context,
+        req: &FrameRequest<'_>,
+        camera: &OrbitCamera,
+        size: [u32; 2],
+    ) -> Option<TextureId> {
+        let fkey = (
+            Arc::as_ptr(req.volume) as usize,
+            req.channel,
+            req.tf.range.map(f32::to_bits),
+        );
+        if self.field.as_ref().map(|(k, _)| k) != Some(&fkey) {
+            let tf = req.tf.clone();
+            let channel = match channel_mode(req.volume, req.channel) {
+                render::ChannelMode::G => Some(1),
+                render::ChannelMode::B => Some(2),
+                render::ChannelMode::A => Some(3),
+                render::ChannelMode::Luminance => None,
+                _ => Some(0),
+            };
+            let f = Field::new(req.volume, channel, move |v| tf.normalise(v));
+            self.field = Some((fkey, f));
+        }
+        let (_, field) = self.field.as_ref()?;
+        let img = cpu_raycast::render(field, &req.tables.lut, camera, size[0], size[1], req.slices);
+        match &mut self.cpu_texture {
+            Some(t) => t.set(img.clone(), TextureOptions::LINEAR),
+            None => {
+                self.cpu_texture =
+                    Some(ctx.load_texture("volscope-3d", img.clone(), TextureOptions::LINEAR))
+            }
+        }
+        self.cpu_image = Some(img);
+        Some(self.cpu_texture.as_ref()?.id())
+    }
+}
+
+impl Gpu {
+    fn frame(
+        &mut self,
+        req: &FrameRequest<'_>,
+        cam: &OrbitCamera,
+        size: [u32; 2],
+    ) -> Result<TextureId, render::RenderError> {
+        let vol = req.volume;
+        let mode = channel_mode(vol, req.channel);
+        let premultiply = mode == render::ChannelMode::Rgba;
+        let vkey = Arc::as_ptr(vol) as usize;
+        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) != Some((vkey, premultiply)) {
+            self.volume = None;
+            let opts = render::UploadOptions {
+                mips: false,
+                premultiply,
+                use_bc: true,
+            };
+            let t = VolumeTexture::new(&self.ctx, vol, opts)?;
+            for n in &t.notes {
+                log::info!("upload: {n}");
+            }
+            self.volume = Some((vkey, premultiply, t));
+        }
+        let range = req.tf.range.map(f32::to_bits);
+        let generation = req.tables.generation;
+        if self.tables.as_ref().map(|(g, r, _)| (*g, *r)) != Some((generation, range)) {
+            let t = TfTextures::new(&self.ctx, &render_tf(req.tf))?;
+            self.tables = Some((generation, range, t));
+        }
+        let [w, h] = size;
+        if self.target.as_ref().map(|(t, _)| (t.width, t.height)) != Some((w, h)) {
+            let target = Target::new(&self.ctx, w, h, TargetFormat::Rgba16f)?;
+            let mut r = self.state.renderer.write();
+            let id = match self.target.take() {
+                Some((_, id)) => {
+                    r.update_egui_texture_from_wgpu_texture(
+                        &self.ctx.device,
+                        &target.view,
+                        wgpu::FilterMode::Linear,
+                        id,
+                    );
+                    id
+                }
+                None => r.register_native_texture(
+                    &self.ctx.device,
+                    &target.view,
+                    wgpu::FilterMode::Linear,
+                ),
+            };
+            self.target = Some((target, id));
+        }
+        let (Some((_, _, volume)), Some((_, _, tables)), Some((target, id))) =
+            (&self.volume, &mut self.tables, &self.target)
+        else {
+            return Err(render::RenderError::Invalid(
+                "renderer state incomplete".into(),
+            ));
+        };
+        let radius = {
+            let ext = vol.grid.extent();
+            let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
+            ext.iter()
+                .map(|e| (e / m * 0.5).powi(2))
+                .sum::<f64>()
+                .sqrt()
+                .max(1e-9)
+        };
+        let camera = render::Camera {
+            azimuth_deg: (cam.yaw as f64).to_degrees(),
+            elevation_deg: (cam.pitch as f64).to_degrees(),
+            distance: cam.distance as f64 / radius,
+            ortho: !cam.perspective,
+            fov_y_deg: (cam.fov_y as f64).to_degrees(),
+            ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
+        };
+        let address = req.address.map(|a| match a {
+            AddressMode::Clamp => render::Address::Clamp,
+            AddressMode::Repeat => render::Address::Repeat,
+            AddressMode::Mirror => render::Address::Mirror,
+        });
+        let settings = render::RenderSettings {
+            path: match req.settings.path {
+                RenderPath::Slices => render::RenderPath::Raster,
+                RenderPath::Compute => render::RenderPath::Compute,
+            },
+            classify: if req.settings.preintegrated {
+                render::Classify::Preint
+            } else {
+                render::Classify::Post
+            },
+            filter: match req.filter {
+                Filter::Nearest => render::Filter::Nearest,
+                Filter::Linear => render::Filter::Trilinear,
+            },
+            address,
+            channel: mode,
+            slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
+            termination: 0.995,
+            ..render::RenderSettings::default()
+        };
+        self.renderer.render_to_view(
+            &self.ctx,
+            volume,
+            tables,
+            &camera,
+            &settings,
+            (&target.view, target.format, target.width, target.height),
+            None,
+        )?;
+        self.ctx.wait()?;
+        Ok(*id)
     }
 }

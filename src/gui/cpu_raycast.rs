@@ -13,15 +13,15 @@ use rayon::prelude::*;
 /// Longest edge of the field the CPU path keeps.
 pub const MAX_EDGE: u32 = 128;
 
-/// Opacity in the transfer function is per this fraction of the box.
-pub const REFERENCE_SLICES: f32 = 128.0;
-
 /// A scalar field normalised to [0, 1] (NaN marks non-finite samples).
 pub struct Field {
     n: [usize; 3],
     data: Vec<f32>,
     /// Box half-size in world units (longest side 1).
     pub half: Vec3,
+    /// Voxels of the original volume along its longest side: opacity in the
+    /// transfer function is per voxel.
+    pub voxels_across: f32,
 }
 
 impl Field {
@@ -67,7 +67,13 @@ impl Field {
             (ext[1] / m) as f32 * 0.5,
             (ext[2] / m) as f32 * 0.5,
         );
-        Self { n, data, half }
+        let voxels_across = d.iter().copied().max().unwrap_or(1) as f32;
+        Self {
+            n,
+            data,
+            half,
+            voxels_across,
+        }
     }
 
     fn sample(&self, p: Vec3) -> f32 {
@@ -106,7 +112,7 @@ pub fn render(
     let (w, h) = (w.max(1), h.max(1));
     let aspect = w as f32 / h as f32;
     let dt = 1.0 / slices.max(1) as f32;
-    let power = dt * REFERENCE_SLICES;
+    let power = dt * field.voxels_across;
     let lut_n = lut.len().max(1);
     let corrected: Vec<[f32; 4]> = lut
         .iter()

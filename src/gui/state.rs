@@ -106,7 +106,7 @@ impl ChannelView {
             ChannelView::G => "G",
             ChannelView::B => "B",
             ChannelView::A => "A",
-            ChannelView::Luminance => "Luminance",
+            ChannelView::Luminance => "Luma",
         }
     }
 

@@ -2,9 +2,9 @@
 //! with the opacity curve and its control points over it (egui_plot), and
 //! below it a colour bar with the colour stops (Painter).
 //!
-//! Opacity points: drag to move, double-click empty space to add,
-//! right-click to delete. Colour stops: drag along the bar, double-click
-//! the bar to add, right-click to delete, click to select and pick a colour.
+//! Opacity points: drag to move, click empty space to add, right-click to
+//! delete. Colour stops: drag along the bar, click the bar to add,
+//! right-click to delete, click a stop to select it and pick its colour.
 //! The editor returns an edited copy; the app applies it.
 
 use super::document::Histogram;
@@ -128,7 +128,7 @@ impl TfEditor {
             }
             let r = pui.response().clone();
             let pointer = pui.pointer_coordinate();
-            let nearest = r.hover_pos().or(r.interact_pointer_pos()).and_then(|p| {
+            let pick = |p: Pos2| {
                 curve
                     .iter()
                     .enumerate()
@@ -141,17 +141,20 @@ impl TfEditor {
                     .filter(|(_, d)| *d <= PICK_RADIUS)
                     .min_by(|a, b| a.1.total_cmp(&b.1))
                     .map(|(i, _)| i)
-            });
-            (r, pointer, nearest, drag)
+            };
+            let nearest = r.hover_pos().or(r.interact_pointer_pos()).and_then(pick);
+            // A drag picks the point where the button went down.
+            let pressed_on = pui.ctx().input(|i| i.pointer.press_origin()).and_then(pick);
+            (r, pointer, nearest, pressed_on, drag)
         });
-        let (r, pointer, nearest, _) = resp.inner;
+        let (r, pointer, nearest, pressed_on, _) = resp.inner;
         self.plot_rect = Some(r.rect);
         r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Opacity curve"));
         let r = r.on_hover_text(
-            "Opacity over the histogram. Drag a point to move it, double-click to add one, right-click a point to delete it.",
+            "Opacity over the histogram. Drag a point to move it, click empty space to add one, right-click a point to delete it.",
         );
         if r.drag_started() {
-            self.drag = nearest.map(|i| (PointKind::Opacity, i));
+            self.drag = pressed_on.map(|i| (PointKind::Opacity, i));
             if let Some(d) = self.drag {
                 self.selected = Some(d);
             }
@@ -166,9 +169,7 @@ impl TfEditor {
         }
         if r.clicked() {
             self.selected = nearest.map(|i| (PointKind::Opacity, i));
-        }
-        if r.double_clicked() && nearest.is_none() {
-            if let Some(p) = pointer {
+            if let (None, Some(p)) = (nearest, pointer) {
                 let i = edited.add(PointKind::Opacity, norm_x(p.x), p.y as f32);
                 self.selected = Some((PointKind::Opacity, i));
             }
@@ -191,7 +192,7 @@ impl TfEditor {
         self.bar_rect = Some(rect);
         r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Colour bar"));
         let r = r.on_hover_text(
-            "Colour stops. Drag a stop to move it, double-click to add one, right-click to delete, click to pick its colour.",
+            "Colour stops. Drag a stop to move it, click the bar to add one, right-click to delete, click a stop to pick its colour.",
         );
         let bar = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, rect.max.y - 8.0));
         let painter = ui.painter_at(rect);
@@ -245,7 +246,16 @@ impl TfEditor {
         });
         let x_of = |p: Pos2| ((p.x - bar.left()) / bar.width().max(1.0)).clamp(0.0, 1.0);
         if r.drag_started() {
-            self.drag = nearest.map(|i| (PointKind::Colour, i));
+            let origin = ui.input(|i| i.pointer.press_origin());
+            self.drag = origin
+                .and_then(|p| {
+                    xs.iter()
+                        .enumerate()
+                        .map(|(i, x)| (i, (x - p.x).abs()))
+                        .filter(|(_, d)| *d <= PICK_RADIUS)
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                })
+                .map(|(i, _)| (PointKind::Colour, i));
             if let Some(d) = self.drag {
                 self.selected = Some(d);
             }
@@ -260,9 +270,7 @@ impl TfEditor {
         }
         if r.clicked() {
             self.selected = nearest.map(|i| (PointKind::Colour, i));
-        }
-        if r.double_clicked() && nearest.is_none() {
-            if let Some(p) = pos {
+            if let (None, Some(p)) = (nearest, pos) {
                 let i = tf.add(PointKind::Colour, x_of(p), 0.0);
                 self.selected = Some((PointKind::Colour, i));
             }

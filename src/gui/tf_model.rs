@@ -18,7 +18,7 @@ pub struct ColourStop {
 pub struct OpacityStop {
     /// Position in [0, 1] across the data range.
     pub x: f32,
-    /// Opacity in [0, 1] per unit slab (one slice at the reference spacing).
+    /// Opacity in [0, 1] per voxel of path length (the smallest spacing).
     pub a: f32,
 }
 
@@ -75,7 +75,7 @@ pub fn preset(name: &str) -> Option<TransferFunction> {
                 c(0.7, 1.0, 0.6, 0.0),
                 c(1.0, 1.0, 1.0, 0.85),
             ],
-            vec![o(0.0, 0.0), o(0.15, 0.0), o(0.6, 0.12), o(1.0, 0.5)],
+            vec![o(0.0, 0.0), o(0.15, 0.0), o(0.6, 0.03), o(1.0, 0.12)],
         ),
         "cool-warm" => (
             vec![
@@ -83,7 +83,7 @@ pub fn preset(name: &str) -> Option<TransferFunction> {
                 c(0.5, 0.87, 0.87, 0.87),
                 c(1.0, 0.71, 0.02, 0.15),
             ],
-            vec![o(0.0, 0.0), o(0.2, 0.02), o(1.0, 0.4)],
+            vec![o(0.0, 0.0), o(0.2, 0.005), o(1.0, 0.1)],
         ),
         "bone" => (
             vec![
@@ -105,7 +105,7 @@ pub fn preset(name: &str) -> Option<TransferFunction> {
             vec![
                 o(0.0, 0.0),
                 o(0.45, 0.0),
-                o(0.5, 0.8),
+                o(0.5, 0.4),
                 o(0.55, 0.0),
                 o(1.0, 0.0),
             ],
@@ -136,7 +136,7 @@ impl TransferFunction {
             ],
             opacity: vec![
                 OpacityStop { x: 0.0, a: 0.0 },
-                OpacityStop { x: 1.0, a: 0.3 },
+                OpacityStop { x: 1.0, a: 0.1 },
             ],
         }
     }
@@ -380,9 +380,9 @@ mod tests {
     #[test]
     fn eval_interpolates_and_clamps() {
         let tf = TransferFunction::grey();
-        assert_eq!(tf.eval(0.5), [0.5, 0.5, 0.5, 0.15]);
+        assert_eq!(tf.eval(0.5), [0.5, 0.5, 0.5, 0.05]);
         assert_eq!(tf.eval(-1.0), [0.0, 0.0, 0.0, 0.0]);
-        assert_eq!(tf.eval(2.0)[3], 0.3);
+        assert_eq!(tf.eval(2.0)[3], 0.1);
         assert_eq!(tf.eval(f32::NAN)[3], 0.0);
     }
 

@@ -146,7 +146,10 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
         out.push(Command::SetSemantics(sem));
     }
     for w in &v.warnings {
-        ui.colored_label(egui::Color32::from_rgb(230, 180, 60), format!("⚠ {w}"));
+        ui.colored_label(
+            egui::Color32::from_rgb(230, 180, 60),
+            format!("warning: {w}"),
+        );
     }
     if !v.metadata.is_empty() {
         egui::CollapsingHeader::new("Metadata").show(ui, |ui| {

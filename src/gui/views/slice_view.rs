@@ -27,24 +27,48 @@ pub fn axis_colour(axis: usize) -> Color32 {
     ][axis.min(2)]
 }
 
-/// Maps in-plane texel coordinates to screen points.
+/// Maps in-plane texel coordinates to screen points. XZ and YZ views are
+/// flipped so that z points up; the XY view keeps row 0 at the top, as
+/// texture viewers show it.
 #[derive(Debug, Clone, Copy)]
 pub struct Geometry {
-    /// Screen position of texel coordinate (0, 0) (top-left of texel 0).
-    pub origin: Pos2,
+    /// Screen position of the view centre.
+    pub centre_screen: Pos2,
+    /// Texel coordinate shown at the view centre.
+    pub centre_tex: [f32; 2],
     /// Points per texel along u and v (spacing-corrected).
     pub scale: Vec2,
+    /// v grows upwards on screen.
+    pub flip: bool,
 }
 
 impl Geometry {
+    fn sign(&self) -> f32 {
+        if self.flip {
+            -1.0
+        } else {
+            1.0
+        }
+    }
     /// Screen point of texel coordinate (x, y).
     pub fn screen(&self, x: f32, y: f32) -> Pos2 {
-        self.origin + Vec2::new(x * self.scale.x, y * self.scale.y)
+        self.centre_screen
+            + Vec2::new(
+                (x - self.centre_tex[0]) * self.scale.x,
+                self.sign() * (y - self.centre_tex[1]) * self.scale.y,
+            )
     }
     /// Texel coordinate of a screen point.
     pub fn texel(&self, p: Pos2) -> (f32, f32) {
-        let d = p - self.origin;
-        (d.x / self.scale.x, d.y / self.scale.y)
+        let d = p - self.centre_screen;
+        (
+            self.centre_tex[0] + d.x / self.scale.x,
+            self.centre_tex[1] + self.sign() * d.y / self.scale.y,
+        )
+    }
+    /// The texel-space offset of a screen-space offset.
+    pub fn delta(&self, d: Vec2) -> Vec2 {
+        Vec2::new(d.x / self.scale.x, self.sign() * d.y / self.scale.y)
     }
 }
 
@@ -172,8 +196,10 @@ impl SliceView {
         let zoom = view.zoom[ai];
         let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
         let geo = Geometry {
-            origin: rect.center() - Vec2::new(centre[0] * ppt * asp.x, centre[1] * ppt * asp.y),
+            centre_screen: rect.center(),
+            centre_tex: centre,
             scale: Vec2::new(ppt * asp.x, ppt * asp.y),
+            flip: axis != Axis::Z,
         };
         let texel_pts = geo.scale.x.min(geo.scale.y);
         let nearest = view.filter == Filter::Nearest || texel_pts >= NEAREST_ABOVE;
@@ -219,7 +245,10 @@ impl SliceView {
                 axis,
                 SliceZoom {
                     points_per_texel: ppt,
-                    centre: Some([centre[0] - d.x / geo.scale.x, centre[1] - d.y / geo.scale.y]),
+                    centre: {
+                        let t = geo.delta(d);
+                        Some([centre[0] - t.x, centre[1] - t.y])
+                    },
                 },
             ));
         }
@@ -246,12 +275,16 @@ impl SliceView {
                 let at = hover.unwrap_or(rect.center());
                 let (tx, ty) = geo.texel(at);
                 let np = (ppt * factor).clamp(0.05, 2000.0);
-                let off = at - rect.center();
+                let zoomed = Geometry {
+                    scale: Vec2::new(np * asp.x, np * asp.y),
+                    ..geo
+                };
+                let off = zoomed.delta(at - rect.center());
                 out.push(Command::SetZoom(
                     axis,
                     SliceZoom {
                         points_per_texel: np,
-                        centre: Some([tx - off.x / (np * asp.x), ty - off.y / (np * asp.y)]),
+                        centre: Some([tx - off.x, ty - off.y]),
                     },
                 ));
             } else if scroll != 0.0 {
@@ -321,15 +354,15 @@ impl SliceView {
         let cy = geo.screen(0.0, view.crosshair[pb] as f32 + 0.5).y;
         painter.line_segment(
             [
-                Pos2::new(cx, img_rect.top()),
-                Pos2::new(cx, img_rect.bottom().min(geo.screen(0.0, h as f32).y)),
+                Pos2::new(cx, geo.screen(0.0, 0.0).y),
+                Pos2::new(cx, geo.screen(0.0, h as f32).y),
             ],
             Stroke::new(1.0, axis_colour(pa).gamma_multiply(0.8)),
         );
         painter.line_segment(
             [
-                Pos2::new(img_rect.left(), cy),
-                Pos2::new(img_rect.right().min(geo.screen(w as f32, 0.0).x), cy),
+                Pos2::new(geo.screen(0.0, 0.0).x, cy),
+                Pos2::new(geo.screen(w as f32, 0.0).x, cy),
             ],
             Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
         );
@@ -361,8 +394,9 @@ impl SliceView {
         tex: [u32; 2],
         wh: [u32; 2],
     ) {
-        let (x0, y0) = geo.texel(rect.min);
-        let (x1, y1) = geo.texel(rect.max);
+        let (xa, ya) = geo.texel(rect.min);
+        let (xb, yb) = geo.texel(rect.max);
+        let (x0, x1, y0, y1) = (xa.min(xb), xa.max(xb), ya.min(yb), ya.max(yb));
         let xs = (x0.floor().max(0.0) as u32)..(x1.ceil().min(tex[0] as f32) as u32);
         let ys = (y0.floor().max(0.0) as u32)..(y1.ceil().min(tex[1] as f32) as u32);
         if xs.len() * ys.len() > 2000 {
@@ -433,7 +467,10 @@ impl SliceView {
         let stroke = Stroke::new(1.2, Color32::from_rgb(255, 220, 60));
         for a in arrows {
             let o = geo.screen(a.at[0], a.at[1]);
-            let v = Vec2::new(a.dir[0] * len * geo.scale.x, a.dir[1] * len * geo.scale.y);
+            let v = Vec2::new(
+                a.dir[0] * len * geo.scale.x,
+                a.dir[1] * len * geo.scale.y * geo.sign(),
+            );
             painter.arrow(o, v, stroke);
         }
     }

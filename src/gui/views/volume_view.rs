@@ -8,7 +8,7 @@ use crate::gui::bridge::{Bridge, FrameInfo, FrameRequest};
 use crate::gui::camera::{AxisView, OrbitCamera};
 use crate::gui::command::Command;
 use crate::gui::document::Document;
-use crate::gui::state::{ChannelView, ViewState};
+use crate::gui::state::ViewState;
 use crate::gui::tf_worker::TfTables;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 use glam::Vec3;
@@ -174,11 +174,6 @@ impl VolumeView {
             r.drag_divisor,
             reduced,
         );
-        let channel = match view.channel {
-            ChannelView::Luminance => None,
-            ChannelView::Rgba if doc.volume.channels >= 3 => None,
-            c => Some(c.single().unwrap_or(0)),
-        };
         let req = FrameRequest {
             volume: &doc.volume,
             camera: cam,
@@ -186,15 +181,23 @@ impl VolumeView {
             slices,
             tables,
             tf: &view.tf,
-            channel,
+            channel: view.channel,
+            filter: view.filter,
+            address: view.address,
             settings: r,
         };
+        // Pan is a shift of the image in the view plane: exact for
+        // orthographic views and for the target plane of perspective ones.
+        let (_, right, up) = cam.basis();
+        let t = Vec3::from(cam.target);
+        let k = rect.height() / cam.view_height().max(1e-6);
+        let shift = Vec2::new(-t.dot(right) * k, t.dot(up) * k);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
         if let Some(info) = bridge.frame(ui.ctx(), &req) {
             painter.image(
                 info.texture,
-                rect,
+                rect.translate(shift),
                 Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
                 Color32::WHITE,
             );
@@ -202,13 +205,15 @@ impl VolumeView {
             self.reduced = reduced;
         }
         if r.bounding_box {
-            draw_box(&painter, rect, &cam, doc);
+            let mut centred = cam;
+            centred.target = [0.0; 3];
+            draw_box(&painter, rect, shift, &centred, doc);
         }
     }
 }
 
 /// Draw the volume's bounding box, each edge coloured by its axis.
-fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
+fn draw_box(painter: &egui::Painter, rect: Rect, shift: Vec2, cam: &OrbitCamera, doc: &Document) {
     let ext = doc.volume.grid.extent();
     let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
     let half = Vec3::new(ext[0] as f32, ext[1] as f32, ext[2] as f32) / (2.0 * m as f32);
@@ -221,7 +226,7 @@ fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docume
             Pos2::new(
                 rect.center().x + ndc.x * rect.width() * 0.5,
                 rect.center().y - ndc.y * rect.height() * 0.5,
-            )
+            ) + shift
         })
     };
     for axis in 0..3 {
