@@ -15,6 +15,7 @@
 //! - [`volume`]: the in-memory model (dims, channels, sample type, spacing,
 //!   mips, semantics, stats). No GPU, no UI, no file formats.
 //! - [`formats`]: one module per file format and the registry that picks one.
+//! - [`bake`]: the chapter's procedural volumes, CLI-free.
 //! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
 //!   f64 CPU reference. Never imports a UI crate.
@@ -22,6 +23,7 @@
 //! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
 //!   panels, and the one bridge to the renderer.
 
+pub mod bake;
 pub mod cli;
 pub mod formats;
 pub mod gui;

@@ -27,7 +27,7 @@ fn main_layout_light_vectors_with_arrows() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), [1280.0, 800.0]);
     h.state_mut()
-        .show_volume(volscope::gui::default_volume::light_vector_volume());
+        .show_volume(volscope::gui::default_volume::tube_light_volume());
     for _ in 0..4 {
         h.step();
     }

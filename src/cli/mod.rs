@@ -2,6 +2,7 @@
 //! here and are printed once, as one line naming the file and the problem.
 
 mod args;
+mod bake;
 mod convert;
 mod info;
 mod render;
@@ -37,6 +38,8 @@ enum Command {
     Convert(convert::ConvertArgs),
     /// Render a volume (or one orthogonal plane) to a PNG or EXR image.
     Render(Box<render::RenderArgs>),
+    /// Bake one of the chapter's procedural volumes (sphere, noise, marble...).
+    Bake(bake::BakeArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -47,6 +50,7 @@ pub fn main() -> ExitCode {
         Some(Command::Info(a)) => info::run(a),
         Some(Command::Convert(a)) => convert::run(a),
         Some(Command::Render(a)) => render::run(*a),
+        Some(Command::Bake(a)) => bake::run(a),
         None => crate::gui::run(cli.file),
     };
     match r {

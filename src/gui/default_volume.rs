@@ -1,11 +1,12 @@
 //! The volume shown when volscope starts without a file, behind one function
-//! so that the GUI does not care where it comes from.
+//! so that the GUI does not care where it comes from: the chapter's 64³
+//! periodic turbulence from [`crate::bake::default_volume`].
 //!
-//! Until the baked chapter volumes are available this builds a small
-//! analytic stand-in: a 64³ scalar "turbulence" made of summed octaves of a
-//! smooth periodic function. [`light_vector_volume`] builds a bx2 light
-//! vector volume (RGB = normalised direction to a point light, A =
-//! attenuation) for checking the vector arrows.
+//! [`analytic_volume`] is a small analytic stand-in with no dependency on
+//! the bake module (tests use it for known values), and
+//! [`light_vector_volume`] builds a bx2 light-vector volume (RGB = unit
+//! direction to a point light, A = attenuation) for checking the arrows;
+//! [`tube_light_volume`] is the chapter's baked tube light.
 
 use crate::volume::{ChannelSemantics, Dims, Samples, Volume};
 
@@ -14,6 +15,30 @@ pub const DEFAULT_N: u32 = 64;
 
 /// The embedded default volume (64³, one u8 channel).
 pub fn default_volume() -> Volume {
+    let mut v = crate::bake::default_volume();
+    if v.format.is_empty() {
+        v.format = "baked".into();
+    }
+    v.metadata.push((
+        "description".into(),
+        "periodic turbulence, 64³ (the chapter's)".into(),
+    ));
+    v
+}
+
+/// The chapter's tube light, baked at 32³ (RGBA8, bx2 light vectors).
+pub fn tube_light_volume() -> Volume {
+    let opts = crate::bake::BakeOptions {
+        size: Some(32),
+        ..crate::bake::BakeOptions::default()
+    };
+    crate::bake::bake(crate::bake::Kind::TubeLight, &opts, None)
+        .unwrap_or_else(|_| light_vector_volume())
+}
+
+/// An analytic 64³ scalar volume: a sphere modulated by octaves of a
+/// smooth periodic function.
+pub fn analytic_volume() -> Volume {
     let n = DEFAULT_N;
     let mut data = Vec::with_capacity((n * n * n) as usize);
     for k in 0..n {
@@ -85,8 +110,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_volume_has_structure() {
+    fn default_volume_is_the_baked_turbulence() {
         let v = default_volume();
+        assert_eq!(v.dims(), Dims::new(64, 64, 64));
+        assert_eq!(v.channels, 1);
+        let s = v.stats()[0];
+        assert!(s.max > s.min, "not constant");
+        let opts = crate::bake::BakeOptions {
+            size: Some(32),
+            ..crate::bake::BakeOptions::default()
+        };
+        if let Err(e) = crate::bake::bake(crate::bake::Kind::TubeLight, &opts, None) {
+            panic!("tube light: {e}");
+        }
+        let t = tube_light_volume();
+        assert_eq!(t.semantics, ChannelSemantics::Bx2Vector);
+        assert_eq!(t.channels, 4);
+    }
+
+    #[test]
+    fn analytic_volume_has_structure() {
+        let v = analytic_volume();
         assert_eq!(v.dims(), Dims::new(64, 64, 64));
         let s = v.stats()[0];
         assert_eq!(s.min, 0.0, "corners are outside the sphere");
