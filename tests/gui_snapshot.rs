@@ -33,3 +33,45 @@ fn main_layout_light_vectors_with_arrows() {
     }
     h.snapshot_options("main_layout_light_vectors", &options());
 }
+
+#[test]
+fn light_vectors_xz_maximised_with_probe() {
+    use volscope::gui::command::Command;
+    use volscope::gui::state::{Axis, ViewId};
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), [1280.0, 800.0]);
+    h.state_mut()
+        .show_volume(volscope::gui::default_volume::tube_light_volume());
+    h.state_mut()
+        .apply(Command::Maximise(Some(ViewId::Slice(Axis::Y))));
+    h.step();
+    h.step();
+    let r = h.state().view_rects()[0].1;
+    h.hover_at(r.center() + egui::Vec2::new(-120.0, -90.0));
+    for _ in 0..3 {
+        h.step();
+    }
+    assert!(h.state().probe().and_then(|p| p.vector).is_some());
+    h.snapshot_options("light_vectors_xz_probe", &options());
+}
+
+#[test]
+fn texel_values_are_printed_when_zoomed_in() {
+    use volscope::gui::command::Command;
+    use volscope::gui::state::{Axis, SliceZoom, ViewId};
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), [1280.0, 800.0]);
+    h.state_mut()
+        .apply(Command::Maximise(Some(ViewId::Slice(Axis::Z))));
+    h.state_mut().apply(Command::SetZoom(
+        Axis::Z,
+        SliceZoom {
+            points_per_texel: 64.0,
+            centre: Some([20.0, 20.0]),
+        },
+    ));
+    for _ in 0..3 {
+        h.step();
+    }
+    h.snapshot_options("texel_values", &options());
+}

@@ -62,6 +62,10 @@ pub struct VolscopeApp {
     persist: bool,
     last_watch: Instant,
     frame_ms: f32,
+    /// `VOLSCOPE_FRAME_LOG` set: print every frame's interval, CPU time and
+    /// 3D render time to stderr; `=continuous` also repaints every frame, to
+    /// measure what painting the window costs by itself.
+    frame_log: Option<Instant>,
     title: String,
 }
 
@@ -105,6 +109,7 @@ impl VolscopeApp {
             persist: config.persist,
             last_watch: Instant::now(),
             frame_ms: 0.0,
+            frame_log: std::env::var_os("VOLSCOPE_FRAME_LOG").map(|_| Instant::now()),
             title: String::new(),
             doc,
             view,
@@ -197,6 +202,11 @@ impl VolscopeApp {
     /// Why the GPU 3D path is off, if it is.
     pub fn gpu_error(&self) -> Option<&str> {
         self.bridge.gpu_error()
+    }
+
+    /// The GPU adapter's name and backend.
+    pub fn adapter_name(&self) -> &str {
+        self.bridge.adapter_name()
     }
 
     /// Smoothed CPU time per frame, milliseconds.
@@ -467,6 +477,19 @@ impl VolscopeApp {
         }
         self.update_title();
         let ms = t0.elapsed().as_secs_f32() * 1000.0;
+        if let Some(last) = &mut self.frame_log {
+            let f = self.volume_view.last_frame;
+            eprintln!(
+                "frame {:.1} ms ui {ms:.1} ms 3d {} slices {}",
+                last.elapsed().as_secs_f32() * 1000.0,
+                f.map_or(0.0, |f| if f.rendered { f.render_ms } else { 0.0 }),
+                f.map_or(0, |f| f.slices)
+            );
+            *last = Instant::now();
+            if std::env::var_os("VOLSCOPE_FRAME_LOG").is_some_and(|v| v == "continuous") {
+                self.ctx.request_repaint();
+            }
+        }
         self.frame_ms = if self.frame_ms == 0.0 {
             ms
         } else {

@@ -49,6 +49,10 @@ pub struct FrameRequest<'a> {
     pub address: [AddressMode; 3],
     /// Rendering settings.
     pub settings: RenderSettings,
+    /// A reduced-quality frame while the camera moves: post-classification
+    /// instead of pre-integration (whose table depends on the slab length,
+    /// which changes with every rotation).
+    pub moving: bool,
 }
 
 /// What was shown.
@@ -78,6 +82,7 @@ struct FrameKey {
     settings: RenderSettings,
     filter: Filter,
     address: [AddressMode; 3],
+    moving: bool,
 }
 
 struct Gpu {
@@ -262,6 +267,7 @@ impl Bridge {
             settings: req.settings,
             filter: req.filter,
             address: req.address,
+            moving: req.moving,
         };
         if let Some((k, info)) = &self.last {
             if *k == key {
@@ -422,7 +428,7 @@ impl Gpu {
                 RenderPath::Slices => render::RenderPath::Raster,
                 RenderPath::Compute => render::RenderPath::Compute,
             },
-            classify: if req.settings.preintegrated {
+            classify: if req.settings.preintegrated && !req.moving {
                 render::Classify::Preint
             } else {
                 render::Classify::Post

@@ -240,7 +240,7 @@ impl Default for RenderSettings {
             path: RenderPath::Slices,
             slices: 128,
             resolution: 512,
-            drag_divisor: 2,
+            drag_divisor: 3,
             preintegrated: true,
             bounding_box: true,
         }

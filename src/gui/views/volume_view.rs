@@ -185,6 +185,7 @@ impl VolumeView {
             filter: view.filter,
             address: view.address,
             settings: r,
+            moving: reduced,
         };
         // Pan is a shift of the image in the view plane: exact for
         // orthographic views and for the target plane of perspective ones.
