@@ -125,8 +125,8 @@ fn hovering_probes_the_voxel_under_the_pointer() {
     h.step();
     let p = h.state().probe().expect("probe under the pointer").clone();
     assert_eq!(p.ijk, [4, 4, 4]);
-    let expected = ((4 + 2 * 4 + 3 * 4) % 256) as f32 / 255.0;
-    assert_eq!(p.raw, vec![format!("{}", (4 + 8 + 12))]);
+    let expected = (4 + 2 * 4 + 3 * 4) as f32 / 255.0;
+    assert_eq!(p.raw, vec!["24".to_string()]);
     assert!((p.decoded[0] - expected).abs() < 1e-6);
     // The probe panel shows it.
     assert!(h.query_all_by_label_contains("4, 4, 4").next().is_some());
@@ -318,4 +318,56 @@ fn the_3d_view_renders_and_the_shortcut_sheet_opens() {
     h.step();
     h.step();
     assert!(h.query_all_by_label("Keyboard shortcuts").next().is_some());
+}
+
+#[test]
+fn a_file_changed_on_disk_is_reloaded_keeping_the_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_ramp(dir.path(), 8, 8, 8);
+    let mut h = harness(dir.path(), SIZE);
+    drop_files(&mut h, &[&f]);
+    settle(&mut h);
+    h.state_mut().apply(Command::SetCrosshair([1, 2, 3]));
+    assert_eq!(h.state().document().volume.value(0, 0, 0, 0), 0.0);
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    std::fs::write(&f, vec![255u8; 512]).unwrap();
+    // The app looks at the file about once a second.
+    let t = std::time::Instant::now();
+    while h.state().document().volume.value(0, 0, 0, 0) != 1.0 {
+        assert!(t.elapsed().as_secs() < 10, "not reloaded");
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert_eq!(h.state().view().crosshair, [1, 2, 3]);
+    assert!(h
+        .state()
+        .log()
+        .entries()
+        .iter()
+        .any(|e| e.text.contains("changed on disk")));
+}
+
+#[test]
+fn xz_and_yz_views_show_z_upwards() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_ramp(dir.path(), 8, 8, 8);
+    let mut h = harness(dir.path(), SIZE);
+    drop_files(&mut h, &[&f]);
+    settle(&mut h);
+    for axis in [Axis::Y, Axis::X] {
+        let r = view_rect(&h, ViewId::Slice(axis));
+        let content = r.center() + Vec2::new(0.0, volscope::gui::views::HEADER / 2.0);
+        h.hover_at(content + Vec2::new(0.0, -r.height() * 0.3));
+        h.step();
+        h.step();
+        let top = h.state().probe().unwrap().ijk[2];
+        h.hover_at(content + Vec2::new(0.0, r.height() * 0.3));
+        h.step();
+        h.step();
+        let bottom = h.state().probe().unwrap().ijk[2];
+        assert!(
+            top > bottom,
+            "{axis:?}: z {top} at the top, {bottom} at the bottom"
+        );
+    }
 }

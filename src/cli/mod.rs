@@ -61,3 +61,19 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_subcommand_opens_the_viewer_on_an_optional_file() {
+        let c = Cli::try_parse_from(["volscope"]).unwrap();
+        assert!(c.command.is_none() && c.file.is_none());
+        let c = Cli::try_parse_from(["volscope", "v.nrrd"]).unwrap();
+        assert!(c.command.is_none());
+        assert_eq!(c.file.as_deref(), Some(std::path::Path::new("v.nrrd")));
+        let c = Cli::try_parse_from(["volscope", "info", "v.nrrd"]).unwrap();
+        assert!(matches!(c.command, Some(Command::Info(_))));
+    }
+}

@@ -94,12 +94,15 @@ struct Gpu {
     target: Option<(Target, TextureId)>,
 }
 
+/// The CPU path's field, keyed on (volume, channel, range bits).
+type FieldCache = Option<((usize, ChannelView, [u32; 2]), Field)>;
+
 /// The bridge to the renderer.
 pub struct Bridge {
     adapter: String,
     gpu: Option<Gpu>,
     gpu_error: Option<String>,
-    field: Option<((usize, ChannelView, [u32; 2]), Field)>,
+    field: FieldCache,
     cpu_texture: Option<TextureHandle>,
     last: Option<(FrameKey, FrameInfo)>,
     cpu_image: Option<ColorImage>,

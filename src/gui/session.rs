@@ -165,6 +165,11 @@ mod tests {
         push_recent(&mut r, Path::new("/f10"));
         assert_eq!(r.len(), MAX_RECENT);
         assert_eq!(r[0], PathBuf::from("/f10"));
-        assert_eq!(r.iter().filter(|p| **p == PathBuf::from("/f10")).count(), 1);
+        assert_eq!(
+            r.iter()
+                .filter(|p| p.as_path() == Path::new("/f10"))
+                .count(),
+            1
+        );
     }
 }

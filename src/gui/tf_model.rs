@@ -55,7 +55,7 @@ pub enum TfError {
 
 impl Default for TransferFunction {
     fn default() -> Self {
-        preset("fire").unwrap_or_else(|| Self::grey())
+        preset("fire").unwrap_or_else(Self::grey)
     }
 }
 

@@ -18,22 +18,13 @@ use std::time::{Duration, Instant};
 pub const REFINE_AFTER_SECS: f32 = 0.25;
 
 /// State of the 3D view between frames.
+#[derive(Default)]
 pub struct VolumeView {
     last_move: Option<Instant>,
     /// The last frame drawn.
     pub last_frame: Option<FrameInfo>,
     /// True when the last frame was drawn at reduced quality.
     pub reduced: bool,
-}
-
-impl Default for VolumeView {
-    fn default() -> Self {
-        Self {
-            last_move: None,
-            last_frame: None,
-            reduced: false,
-        }
-    }
 }
 
 /// The image size and slice count for a view of `rect_px` pixels.
