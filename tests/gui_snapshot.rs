@@ -8,6 +8,16 @@ use gui_common::*;
 /// lavapipe JIT-compiles shaders for the host CPU and text is rasterised
 /// with feathering, so a few pixels may differ slightly between machines:
 /// allow a small colour distance and a handful of pixels.
+/// Hide the status bar: it shows frame and render times, which differ
+/// from run to run.
+fn mask_status(h: &mut egui_kittest::Harness<'_, volscope::gui::VolscopeApp>) {
+    let size = h.ctx.content_rect().size();
+    h.mask(egui::Rect::from_min_max(
+        egui::pos2(0.0, size.y - 26.0),
+        egui::pos2(size.x, size.y),
+    ));
+}
+
 fn options() -> SnapshotOptions {
     SnapshotOptions::new().threshold(1.5).max_failed_pixels(200)
 }
@@ -19,6 +29,7 @@ fn main_layout_default_volume() {
     for _ in 0..4 {
         h.step();
     }
+    mask_status(&mut h);
     h.snapshot_options("main_layout_default", &options());
 }
 
@@ -31,6 +42,7 @@ fn main_layout_light_vectors_with_arrows() {
     for _ in 0..4 {
         h.step();
     }
+    mask_status(&mut h);
     h.snapshot_options("main_layout_light_vectors", &options());
 }
 
@@ -52,6 +64,7 @@ fn light_vectors_xz_maximised_with_probe() {
         h.step();
     }
     assert!(h.state().probe().and_then(|p| p.vector).is_some());
+    mask_status(&mut h);
     h.snapshot_options("light_vectors_xz_probe", &options());
 }
 
@@ -73,5 +86,6 @@ fn texel_values_are_printed_when_zoomed_in() {
     for _ in 0..3 {
         h.step();
     }
+    mask_status(&mut h);
     h.snapshot_options("texel_values", &options());
 }
