@@ -307,6 +307,15 @@ fn the_3d_view_renders_and_the_shortcut_sheet_opens() {
     let centre = img.pixels[img.size[1] / 2 * img.size[0] + img.size[0] / 2];
     let corner = img.pixels[0];
     assert_ne!(centre, corner, "the volume shows in the middle");
+    // Pre-integration: its table is computed in the background, then the
+    // still frame is drawn again with it.
+    settle_3d(&mut h);
+    assert!(
+        h.state().gpu_error().is_none(),
+        "{:?}",
+        h.state().gpu_error()
+    );
+    assert!(h.state().last_3d_preintegrated());
     let cam = h.state().view().camera;
     let r = view_rect(&h, ViewId::Volume);
     h.hover_at(r.center());

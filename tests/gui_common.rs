@@ -79,3 +79,16 @@ pub fn write_ramp(dir: &Path, w: u32, hgt: u32, d: u32) -> PathBuf {
     std::fs::write(&p, bytes).unwrap();
     p
 }
+
+/// Step until the 3D view has its final still frame (pre-integration
+/// table computed in the background and drawn).
+pub fn settle_3d(h: &mut Harness<'_, VolscopeApp>) {
+    for _ in 0..400 {
+        h.step();
+        if !h.state().is_refining() && !h.state().is_loading() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    h.step();
+}

@@ -29,6 +29,7 @@ fn main_layout_default_volume() {
     for _ in 0..4 {
         h.step();
     }
+    settle_3d(&mut h);
     mask_status(&mut h);
     h.snapshot_options("main_layout_default", &options());
 }
@@ -42,6 +43,7 @@ fn main_layout_light_vectors_with_arrows() {
     for _ in 0..4 {
         h.step();
     }
+    settle_3d(&mut h);
     mask_status(&mut h);
     h.snapshot_options("main_layout_light_vectors", &options());
 }
@@ -64,6 +66,7 @@ fn light_vectors_xz_maximised_with_probe() {
         h.step();
     }
     assert!(h.state().probe().and_then(|p| p.vector).is_some());
+    settle_3d(&mut h);
     mask_status(&mut h);
     h.snapshot_options("light_vectors_xz_probe", &options());
 }
@@ -86,6 +89,7 @@ fn texel_values_are_printed_when_zoomed_in() {
     for _ in 0..3 {
         h.step();
     }
+    settle_3d(&mut h);
     mask_status(&mut h);
     h.snapshot_options("texel_values", &options());
 }

@@ -199,6 +199,17 @@ impl VolscopeApp {
         self.bridge.read_last_image()
     }
 
+    /// True while the 3D view is still improving its frame: moving, or
+    /// waiting for a pre-integration table computed in the background.
+    pub fn is_refining(&self) -> bool {
+        self.volume_view.reduced || self.bridge.preint_pending()
+    }
+
+    /// True when the last 3D frame was pre-integrated.
+    pub fn last_3d_preintegrated(&self) -> bool {
+        self.bridge.last_preintegrated()
+    }
+
     /// Why the GPU 3D path is off, if it is.
     pub fn gpu_error(&self) -> Option<&str> {
         self.bridge.gpu_error()

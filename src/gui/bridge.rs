@@ -92,6 +92,62 @@ struct Gpu {
     volume: Option<(usize, bool, VolumeTexture)>,
     tables: Option<(u64, [u32; 2], TfTextures)>,
     target: Option<(Target, TextureId)>,
+    /// A pre-integration table being computed on a worker thread: the
+    /// tables' generation, the slab length, and where it arrives.
+    preint_job: Option<PreintJob>,
+    last_preint: bool,
+}
+
+struct PreintJob {
+    generation: u64,
+    delta: f64,
+    rx: std::sync::mpsc::Receiver<crate::tf::PreintTable>,
+}
+
+fn same_delta(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs().max(1e-9)
+}
+
+/// Upload a pre-integration table as the Rgba32Float texture the renderer
+/// reads with `textureLoad`.
+fn upload_preint(
+    ctx: &GpuContext,
+    t: &crate::tf::PreintTable,
+) -> Result<wgpu::TextureView, render::RenderError> {
+    let n = t.size as u32;
+    ctx.scoped("uploading the pre-integration table", || {
+        let size = wgpu::Extent3d {
+            width: n,
+            height: n,
+            depth_or_array_layers: 1,
+        };
+        let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("preint (background)"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &tex,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(&t.data),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(n * 16),
+                rows_per_image: Some(n),
+            },
+            size,
+        );
+        tex.create_view(&wgpu::TextureViewDescriptor::default())
+    })
 }
 
 /// The CPU path's field, keyed on (volume, channel, range bits).
@@ -193,6 +249,8 @@ impl Bridge {
                     volume: None,
                     tables: None,
                     target: None,
+                    preint_job: None,
+                    last_preint: false,
                 }),
                 Err(e) => {
                     log::error!("3D renderer unavailable, using the CPU: {e}");
@@ -231,6 +289,17 @@ impl Bridge {
         } else {
             "CPU ray casting"
         }
+    }
+
+    /// True while a pre-integration table is being computed for the frame
+    /// on screen (it will be drawn again once the table arrives).
+    pub fn preint_pending(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.preint_job.is_some())
+    }
+
+    /// True when the last GPU frame was pre-integrated.
+    pub fn last_preintegrated(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.last_preint)
     }
 
     /// Why the GPU path is off, if it is.
@@ -272,6 +341,12 @@ impl Bridge {
             address: req.address,
             moving: req.moving,
         };
+        if let Some(g) = &mut self.gpu {
+            if g.poll_preint() {
+                // A pre-integrated table arrived: draw the still frame again with it.
+                self.last = None;
+            }
+        }
         if let Some((k, info)) = &self.last {
             if *k == key {
                 return Some(FrameInfo {
@@ -281,7 +356,7 @@ impl Bridge {
             }
         }
         let t = Instant::now();
-        let texture = match self.gpu.as_mut().map(|g| g.frame(req, &camera, size)) {
+        let texture = match self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size)) {
             Some(Ok(id)) => Some(id),
             Some(Err(e)) => {
                 let msg = format!("3D rendering failed, using the CPU from now on: {e}");
@@ -346,8 +421,80 @@ impl Bridge {
 }
 
 impl Gpu {
+    /// Install a finished pre-integration table; true when the frame should
+    /// be drawn again.
+    fn poll_preint(&mut self) -> bool {
+        let Some(job) = &self.preint_job else {
+            return false;
+        };
+        let Ok(table) = job.rx.try_recv() else {
+            return false;
+        };
+        let generation = job.generation;
+        self.preint_job = None;
+        let Some((g, _, tables)) = &mut self.tables else {
+            return false;
+        };
+        if *g != generation {
+            // The transfer function changed meanwhile: draw again, which
+            // starts a job for the new one.
+            return true;
+        }
+        match upload_preint(&self.ctx, &table) {
+            Ok(view) => {
+                tables.preint_view = view;
+                tables.preint = Some(table);
+                true
+            }
+            Err(e) => {
+                log::error!("{e}");
+                false
+            }
+        }
+    }
+
+    /// Whether the pre-integrated table for slabs of `delta` is in place;
+    /// when not, start computing it on a worker thread.
+    fn preint_ready(&mut self, ctx: &egui::Context, delta: f64) -> bool {
+        let Some((generation, _, tables)) = &self.tables else {
+            return false;
+        };
+        if tables
+            .preint
+            .as_ref()
+            .is_some_and(|t| same_delta(t.delta, delta))
+        {
+            return true;
+        }
+        let running = self
+            .preint_job
+            .as_ref()
+            .is_some_and(|j| j.generation == *generation && same_delta(j.delta, delta));
+        if !running {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let tf = tables.tf.clone();
+            let size = tables.preint_size;
+            let wake = ctx.clone();
+            let spawned = std::thread::Builder::new()
+                .name("volscope-preint".into())
+                .spawn(move || {
+                    let _ = tx.send(crate::tf::preintegrate(&tf, size, delta));
+                    wake.request_repaint();
+                });
+            if spawned.is_ok() {
+                self.preint_job = Some(PreintJob {
+                    generation: *generation,
+                    delta,
+                    rx,
+                });
+            }
+        }
+        false
+    }
+
     fn frame(
         &mut self,
+        ctx: &egui::Context,
         req: &FrameRequest<'_>,
         cam: &OrbitCamera,
         size: [u32; 2],
@@ -397,9 +544,7 @@ impl Gpu {
             };
             self.target = Some((target, id));
         }
-        let (Some((_, _, volume)), Some((_, _, tables)), Some((target, id))) =
-            (&self.volume, &mut self.tables, &self.target)
-        else {
+        let Some((_, _, volume)) = &self.volume else {
             return Err(render::RenderError::Invalid(
                 "renderer state incomplete".into(),
             ));
@@ -431,11 +576,7 @@ impl Gpu {
                 RenderPath::Slices => render::RenderPath::Raster,
                 RenderPath::Compute => render::RenderPath::Compute,
             },
-            classify: if req.settings.preintegrated && !req.moving {
-                render::Classify::Preint
-            } else {
-                render::Classify::Post
-            },
+            classify: render::Classify::Post,
             filter: match req.filter {
                 Filter::Nearest => render::Filter::Nearest,
                 Filter::Linear => render::Filter::Trilinear,
@@ -446,6 +587,24 @@ impl Gpu {
             termination: 0.995,
             ..render::RenderSettings::default()
         };
+        // Pre-integration for still frames, once its table (which depends on
+        // the slab length) has been computed in the background; until then,
+        // and while the camera moves, post-classification.
+        let mut settings = settings;
+        if req.settings.preintegrated && !req.moving && mode.is_scalar() {
+            let (_, plan) = VolumeRenderer::plan(volume, &camera, &settings, w, h)?;
+            if self.preint_ready(ctx, plan.delta) {
+                settings.classify = render::Classify::Preint;
+            }
+        }
+        let (Some((_, _, volume)), Some((_, _, tables)), Some((target, id))) =
+            (&self.volume, &mut self.tables, &self.target)
+        else {
+            return Err(render::RenderError::Invalid(
+                "renderer state incomplete".into(),
+            ));
+        };
+        self.last_preint = settings.classify == render::Classify::Preint;
         self.renderer.render_to_view(
             &self.ctx,
             volume,
