@@ -7,6 +7,7 @@
 //! file ──formats::load──▶ volume::Volume ──▶ analysis (checks, diffs)
 //!                             │
 //!                             ├──▶ cli (info, convert, ...)
+//!                             ├──▶ gui (slice views, probe, 3D view)
 //!                             └──▶ formats::save ──▶ file
 //! bake ──▶ volume::Volume (the chapter's procedural volumes)
 //! ```
@@ -19,12 +20,15 @@
 //! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
 //!   f64 CPU reference. Never imports a UI crate.
-//! - [`cli`]: the command-line edge; it alone uses `anyhow`.
+//! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
+//! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
+//!   panels, and the one bridge to the renderer.
 
 pub mod analysis;
 pub mod bake;
 pub mod cli;
 pub mod formats;
+pub mod gui;
 pub mod render;
 pub mod tf;
 pub mod volume;

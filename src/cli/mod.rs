@@ -16,11 +16,21 @@ use std::process::ExitCode;
 pub use args::InputArgs;
 
 /// Inspect, check and convert baked 3D textures and volumes.
+///
+/// Without a subcommand, opens the viewer: on FILE, or on the built-in
+/// default volume.
 #[derive(Parser, Debug)]
-#[command(name = "volscope", version, about)]
+#[command(
+    name = "volscope",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// A volume (file or folder of slices) to open in the viewer.
+    file: Option<std::path::PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -46,13 +56,14 @@ pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Convert(a) => convert::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Check(a) => check::run(a),
-        Command::Diff(a) => diff::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Samples(a) => samples::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Bake(a) => bake::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Render(a) => render::run(*a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Info(a)) => info::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Convert(a)) => convert::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Check(a)) => check::run(a),
+        Some(Command::Diff(a)) => diff::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Samples(a)) => samples::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Bake(a)) => bake::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Render(a)) => render::run(*a).map(|()| ExitCode::SUCCESS),
+        None => crate::gui::run(cli.file).map(|()| ExitCode::SUCCESS),
     };
     match r {
         Ok(code) => code,
@@ -60,5 +71,21 @@ pub fn main() -> ExitCode {
             eprintln!("volscope: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_subcommand_opens_the_viewer_on_an_optional_file() {
+        let c = Cli::try_parse_from(["volscope"]).unwrap();
+        assert!(c.command.is_none() && c.file.is_none());
+        let c = Cli::try_parse_from(["volscope", "v.nrrd"]).unwrap();
+        assert!(c.command.is_none());
+        assert_eq!(c.file.as_deref(), Some(std::path::Path::new("v.nrrd")));
+        let c = Cli::try_parse_from(["volscope", "info", "v.nrrd"]).unwrap();
+        assert!(matches!(c.command, Some(Command::Info(_))));
     }
 }

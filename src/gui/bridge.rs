@@ -1,0 +1,622 @@
+//! The one place where the GUI reaches the 3D renderer (`crate::render`).
+//! The 3D view hands it a [`FrameRequest`] (volume, camera, size, slice
+//! count, transfer function) and gets back an egui texture to draw; nothing
+//! else in `gui/` knows how the image was made.
+//!
+//! The renderer draws offscreen into an Rgba16Float target (linear,
+//! premultiplied) on egui's own device; the target is registered with
+//! egui-wgpu as a native texture and drawn as an image, so screenshots and
+//! tests see exactly what the user sees. When there is no wgpu device, or
+//! the GPU path fails, frames come from a small CPU ray caster instead and
+//! the failure is reported once.
+//!
+//! Frames are cached on their request: an unchanged request costs nothing,
+//! so the view can ask every frame.
+
+use super::camera::OrbitCamera;
+use super::cpu_raycast::{self, Field};
+use super::state::{AddressMode, ChannelView, Filter, RenderPath, RenderSettings};
+use super::tf_model::TransferFunction;
+use super::tf_worker::TfTables;
+use crate::render::{
+    self, GpuContext, Target, TargetFormat, TfTextures, VolumeRenderer, VolumeTexture,
+};
+use crate::volume::{ChannelSemantics, Volume};
+use eframe::egui_wgpu::RenderState;
+use egui::{ColorImage, TextureHandle, TextureId, TextureOptions};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What to render this frame.
+pub struct FrameRequest<'a> {
+    /// The volume.
+    pub volume: &'a Arc<Volume>,
+    /// Camera (its pan target is applied by the view as an image shift).
+    pub camera: OrbitCamera,
+    /// Image size in pixels.
+    pub size: [u32; 2],
+    /// Slices across the volume.
+    pub slices: u32,
+    /// Transfer function tables (CPU path) and their generation.
+    pub tables: &'a TfTables,
+    /// The transfer function.
+    pub tf: &'a TransferFunction,
+    /// Which channels the transfer function sees.
+    pub channel: ChannelView,
+    /// Sampler filter.
+    pub filter: Filter,
+    /// Address mode per axis.
+    pub address: [AddressMode; 3],
+    /// Rendering settings.
+    pub settings: RenderSettings,
+    /// A reduced-quality frame while the camera moves: post-classification
+    /// instead of pre-integration (whose table depends on the slab length,
+    /// which changes with every rotation).
+    pub moving: bool,
+}
+
+/// What was shown.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameInfo {
+    /// Texture to draw.
+    pub texture: TextureId,
+    /// Its size in pixels.
+    pub size: [u32; 2],
+    /// Milliseconds the last render took (GPU work waited for).
+    pub render_ms: f32,
+    /// Slices drawn by the last render.
+    pub slices: u32,
+    /// True when this call rendered (false: cached).
+    pub rendered: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct FrameKey {
+    volume: usize,
+    channel: ChannelView,
+    camera: OrbitCamera,
+    size: [u32; 2],
+    slices: u32,
+    generation: u64,
+    range: [u32; 2],
+    settings: RenderSettings,
+    filter: Filter,
+    address: [AddressMode; 3],
+    moving: bool,
+}
+
+struct Gpu {
+    ctx: GpuContext,
+    state: RenderState,
+    renderer: VolumeRenderer,
+    volume: Option<(usize, bool, VolumeTexture)>,
+    tables: Option<(u64, [u32; 2], TfTextures)>,
+    target: Option<(Target, TextureId)>,
+    /// A pre-integration table being computed on a worker thread: the
+    /// tables' generation, the slab length, and where it arrives.
+    preint_job: Option<PreintJob>,
+    last_preint: bool,
+}
+
+struct PreintJob {
+    generation: u64,
+    delta: f64,
+    rx: std::sync::mpsc::Receiver<crate::tf::PreintTable>,
+}
+
+fn same_delta(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs().max(1e-9)
+}
+
+/// Upload a pre-integration table as the Rgba32Float texture the renderer
+/// reads with `textureLoad`.
+fn upload_preint(
+    ctx: &GpuContext,
+    t: &crate::tf::PreintTable,
+) -> Result<wgpu::TextureView, render::RenderError> {
+    let n = t.size as u32;
+    ctx.scoped("uploading the pre-integration table", || {
+        let size = wgpu::Extent3d {
+            width: n,
+            height: n,
+            depth_or_array_layers: 1,
+        };
+        let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("preint (background)"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &tex,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(&t.data),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(n * 16),
+                rows_per_image: Some(n),
+            },
+            size,
+        );
+        tex.create_view(&wgpu::TextureViewDescriptor::default())
+    })
+}
+
+/// The CPU path's field, keyed on (volume, channel, range bits).
+type FieldCache = Option<((usize, ChannelView, [u32; 2]), Field)>;
+
+/// The bridge to the renderer.
+pub struct Bridge {
+    adapter: String,
+    gpu: Option<Gpu>,
+    gpu_error: Option<String>,
+    field: FieldCache,
+    cpu_texture: Option<TextureHandle>,
+    last: Option<(FrameKey, FrameInfo)>,
+    cpu_image: Option<ColorImage>,
+}
+
+/// The renderer's view of the channel setting.
+pub fn channel_mode(v: &Volume, c: ChannelView) -> render::ChannelMode {
+    use render::ChannelMode as M;
+    match c {
+        ChannelView::R => M::R,
+        ChannelView::G if v.channels > 1 => M::G,
+        ChannelView::B if v.channels > 2 => M::B,
+        ChannelView::A if v.channels > 3 => M::A,
+        ChannelView::G | ChannelView::B | ChannelView::A => M::R,
+        ChannelView::Luminance if v.channels >= 3 => M::Luminance,
+        ChannelView::Luminance => M::R,
+        ChannelView::Rgba => match v.semantics {
+            ChannelSemantics::Bx2Vector if v.channels >= 3 => M::Bx2,
+            ChannelSemantics::SnormVector if v.channels >= 3 => M::Vector,
+            ChannelSemantics::ColourOpacity if v.channels == 4 => M::Rgba,
+            ChannelSemantics::ColourOpacity if v.channels == 3 => M::Luminance,
+            _ => M::R,
+        },
+    }
+}
+
+/// The renderer's transfer function for the editor's: opacity per voxel
+/// becomes extinction, sampled densely so the curve between points matches.
+pub fn render_tf(tf: &TransferFunction) -> crate::tf::TransferFunction {
+    const N: usize = 128;
+    let opacity = (0..=N)
+        .map(|i| {
+            let x = i as f32 / N as f32;
+            crate::tf::OpacityPoint {
+                x,
+                tau: crate::tf::tau_from_alpha(tf.eval(x)[3] as f64) as f32,
+            }
+        })
+        .collect();
+    let colour = tf
+        .colour
+        .iter()
+        .map(|c| crate::tf::ColourPoint { x: c.x, rgb: c.rgb })
+        .collect();
+    crate::tf::TransferFunction {
+        name: "editor".into(),
+        domain: tf.range,
+        colour,
+        opacity,
+    }
+}
+
+fn gpu_context(rs: &RenderState) -> GpuContext {
+    let f = rs.device.features();
+    let caps = render::Caps {
+        bc: f.contains(wgpu::Features::TEXTURE_COMPRESSION_BC),
+        bc_3d: f.contains(
+            wgpu::Features::TEXTURE_COMPRESSION_BC
+                | wgpu::Features::TEXTURE_COMPRESSION_BC_SLICED_3D,
+        ),
+        f32_filterable: f.contains(wgpu::Features::FLOAT32_FILTERABLE),
+        f32_blendable: f.contains(wgpu::Features::FLOAT32_BLENDABLE),
+        norm16: f.contains(wgpu::Features::TEXTURE_FORMAT_16BIT_NORM),
+        timestamp: false,
+    };
+    GpuContext {
+        instance: rs.instance.clone(),
+        adapter: rs.adapter.clone(),
+        device: rs.device.clone(),
+        queue: rs.queue.clone(),
+        caps,
+        limits: rs.device.limits(),
+        info: rs.adapter.get_info(),
+    }
+}
+
+impl Bridge {
+    /// A bridge for the window's wgpu state (None: CPU rendering only).
+    pub fn new(render_state: Option<&RenderState>) -> Self {
+        let mut gpu_error = None;
+        let gpu = render_state.and_then(|rs| {
+            let ctx = gpu_context(rs);
+            match VolumeRenderer::new(&ctx) {
+                Ok(renderer) => Some(Gpu {
+                    ctx,
+                    state: rs.clone(),
+                    renderer,
+                    volume: None,
+                    tables: None,
+                    target: None,
+                    preint_job: None,
+                    last_preint: false,
+                }),
+                Err(e) => {
+                    log::error!("3D renderer unavailable, using the CPU: {e}");
+                    gpu_error = Some(e.to_string());
+                    None
+                }
+            }
+        });
+        let adapter = render_state.map_or_else(
+            || "no GPU adapter".to_string(),
+            |rs| {
+                let i = rs.adapter.get_info();
+                format!("{} ({:?})", i.name, i.backend)
+            },
+        );
+        Self {
+            adapter,
+            gpu,
+            gpu_error,
+            field: None,
+            cpu_texture: None,
+            last: None,
+            cpu_image: None,
+        }
+    }
+
+    /// The adapter's name and backend, for the status bar.
+    pub fn adapter_name(&self) -> &str {
+        &self.adapter
+    }
+
+    /// Which path produces the image, for the status bar.
+    pub fn path_name(&self) -> &'static str {
+        if self.gpu.is_some() {
+            "the GPU renderer"
+        } else {
+            "CPU ray casting"
+        }
+    }
+
+    /// True while a pre-integration table is being computed for the frame
+    /// on screen (it will be drawn again once the table arrives).
+    pub fn preint_pending(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.preint_job.is_some())
+    }
+
+    /// True when the last GPU frame was pre-integrated.
+    pub fn last_preintegrated(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.last_preint)
+    }
+
+    /// Why the GPU path is off, if it is.
+    pub fn gpu_error(&self) -> Option<&str> {
+        self.gpu_error.as_deref()
+    }
+
+    /// The last frame as an sRGB image (reads the GPU target back).
+    pub fn read_last_image(&self) -> Option<ColorImage> {
+        match &self.gpu {
+            Some(g) => {
+                let (t, _) = g.target.as_ref()?;
+                let px = render::read_target(&g.ctx, t).ok()?;
+                let bytes = render::readback::to_srgb8(&px, cpu_raycast::BACKGROUND);
+                Some(ColorImage::from_rgb(
+                    [t.width as usize, t.height as usize],
+                    &bytes,
+                ))
+            }
+            None => self.cpu_image.clone(),
+        }
+    }
+
+    /// Render (or reuse) the frame for `req`.
+    pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
+        let size = req.size.map(|x| x.clamp(1, 4096));
+        let mut camera = req.camera;
+        camera.target = [0.0; 3];
+        let key = FrameKey {
+            volume: Arc::as_ptr(req.volume) as usize,
+            channel: req.channel,
+            camera,
+            size,
+            slices: req.slices,
+            generation: req.tables.generation,
+            range: req.tf.range.map(f32::to_bits),
+            settings: req.settings,
+            filter: req.filter,
+            address: req.address,
+            moving: req.moving,
+        };
+        if let Some(g) = &mut self.gpu {
+            if g.poll_preint() {
+                // A pre-integrated table arrived: draw the still frame again with it.
+                self.last = None;
+            }
+        }
+        if let Some((k, info)) = &self.last {
+            if *k == key {
+                return Some(FrameInfo {
+                    rendered: false,
+                    ..*info
+                });
+            }
+        }
+        let t = Instant::now();
+        let texture = match self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size)) {
+            Some(Ok(id)) => Some(id),
+            Some(Err(e)) => {
+                let msg = format!("3D rendering failed, using the CPU from now on: {e}");
+                log::error!("{msg}");
+                self.gpu_error = Some(msg);
+                self.gpu = None;
+                None
+            }
+            None => None,
+        };
+        let texture = match texture {
+            Some(id) => id,
+            None => self.cpu_frame(ctx, req, &camera, size)?,
+        };
+        let info = FrameInfo {
+            texture,
+            size,
+            render_ms: t.elapsed().as_secs_f32() * 1000.0,
+            slices: req.slices,
+            rendered: true,
+        };
+        self.last = Some((key, info));
+        Some(info)
+    }
+
+    fn cpu_frame(
+        &mut self,
+        ctx: &egui::Context,
+        req: &FrameRequest<'_>,
+        camera: &OrbitCamera,
+        size: [u32; 2],
+    ) -> Option<TextureId> {
+        let fkey = (
+            Arc::as_ptr(req.volume) as usize,
+            req.channel,
+            req.tf.range.map(f32::to_bits),
+        );
+        if self.field.as_ref().map(|(k, _)| k) != Some(&fkey) {
+            let tf = req.tf.clone();
+            let channel = match channel_mode(req.volume, req.channel) {
+                render::ChannelMode::G => Some(1),
+                render::ChannelMode::B => Some(2),
+                render::ChannelMode::A => Some(3),
+                render::ChannelMode::Luminance => None,
+                _ => Some(0),
+            };
+            let f = Field::new(req.volume, channel, move |v| tf.normalise(v));
+            self.field = Some((fkey, f));
+        }
+        let (_, field) = self.field.as_ref()?;
+        let img = cpu_raycast::render(field, &req.tables.lut, camera, size[0], size[1], req.slices);
+        match &mut self.cpu_texture {
+            Some(t) => t.set(img.clone(), TextureOptions::LINEAR),
+            None => {
+                self.cpu_texture =
+                    Some(ctx.load_texture("volscope-3d", img.clone(), TextureOptions::LINEAR))
+            }
+        }
+        self.cpu_image = Some(img);
+        Some(self.cpu_texture.as_ref()?.id())
+    }
+}
+
+impl Gpu {
+    /// Install a finished pre-integration table; true when the frame should
+    /// be drawn again.
+    fn poll_preint(&mut self) -> bool {
+        let Some(job) = &self.preint_job else {
+            return false;
+        };
+        let Ok(table) = job.rx.try_recv() else {
+            return false;
+        };
+        let generation = job.generation;
+        self.preint_job = None;
+        let Some((g, _, tables)) = &mut self.tables else {
+            return false;
+        };
+        if *g != generation {
+            // The transfer function changed meanwhile: draw again, which
+            // starts a job for the new one.
+            return true;
+        }
+        match upload_preint(&self.ctx, &table) {
+            Ok(view) => {
+                tables.preint_view = view;
+                tables.preint = Some(table);
+                true
+            }
+            Err(e) => {
+                log::error!("{e}");
+                false
+            }
+        }
+    }
+
+    /// Whether the pre-integrated table for slabs of `delta` is in place;
+    /// when not, start computing it on a worker thread.
+    fn preint_ready(&mut self, ctx: &egui::Context, delta: f64) -> bool {
+        let Some((generation, _, tables)) = &self.tables else {
+            return false;
+        };
+        if tables
+            .preint
+            .as_ref()
+            .is_some_and(|t| same_delta(t.delta, delta))
+        {
+            return true;
+        }
+        let running = self
+            .preint_job
+            .as_ref()
+            .is_some_and(|j| j.generation == *generation && same_delta(j.delta, delta));
+        if !running {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let tf = tables.tf.clone();
+            let size = tables.preint_size;
+            let wake = ctx.clone();
+            let spawned = std::thread::Builder::new()
+                .name("volscope-preint".into())
+                .spawn(move || {
+                    let _ = tx.send(crate::tf::preintegrate(&tf, size, delta));
+                    wake.request_repaint();
+                });
+            if spawned.is_ok() {
+                self.preint_job = Some(PreintJob {
+                    generation: *generation,
+                    delta,
+                    rx,
+                });
+            }
+        }
+        false
+    }
+
+    fn frame(
+        &mut self,
+        ctx: &egui::Context,
+        req: &FrameRequest<'_>,
+        cam: &OrbitCamera,
+        size: [u32; 2],
+    ) -> Result<TextureId, render::RenderError> {
+        let vol = req.volume;
+        let mode = channel_mode(vol, req.channel);
+        let premultiply = mode == render::ChannelMode::Rgba;
+        let vkey = Arc::as_ptr(vol) as usize;
+        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) != Some((vkey, premultiply)) {
+            self.volume = None;
+            let opts = render::UploadOptions {
+                mips: false,
+                premultiply,
+                use_bc: true,
+            };
+            let t = VolumeTexture::new(&self.ctx, vol, opts)?;
+            for n in &t.notes {
+                log::info!("upload: {n}");
+            }
+            self.volume = Some((vkey, premultiply, t));
+        }
+        let range = req.tf.range.map(f32::to_bits);
+        let generation = req.tables.generation;
+        if self.tables.as_ref().map(|(g, r, _)| (*g, *r)) != Some((generation, range)) {
+            let t = TfTextures::new(&self.ctx, &render_tf(req.tf))?;
+            self.tables = Some((generation, range, t));
+        }
+        let [w, h] = size;
+        if self.target.as_ref().map(|(t, _)| (t.width, t.height)) != Some((w, h)) {
+            let target = Target::new(&self.ctx, w, h, TargetFormat::Rgba16f)?;
+            let mut r = self.state.renderer.write();
+            let id = match self.target.take() {
+                Some((_, id)) => {
+                    r.update_egui_texture_from_wgpu_texture(
+                        &self.ctx.device,
+                        &target.view,
+                        wgpu::FilterMode::Linear,
+                        id,
+                    );
+                    id
+                }
+                None => r.register_native_texture(
+                    &self.ctx.device,
+                    &target.view,
+                    wgpu::FilterMode::Linear,
+                ),
+            };
+            self.target = Some((target, id));
+        }
+        let Some((_, _, volume)) = &self.volume else {
+            return Err(render::RenderError::Invalid(
+                "renderer state incomplete".into(),
+            ));
+        };
+        let radius = {
+            let ext = vol.grid.extent();
+            let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
+            ext.iter()
+                .map(|e| (e / m * 0.5).powi(2))
+                .sum::<f64>()
+                .sqrt()
+                .max(1e-9)
+        };
+        let camera = render::Camera {
+            azimuth_deg: (cam.yaw as f64).to_degrees(),
+            elevation_deg: (cam.pitch as f64).to_degrees(),
+            distance: cam.distance as f64 / radius,
+            ortho: !cam.perspective,
+            fov_y_deg: (cam.fov_y as f64).to_degrees(),
+            ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
+        };
+        let address = req.address.map(|a| match a {
+            AddressMode::Clamp => render::Address::Clamp,
+            AddressMode::Repeat => render::Address::Repeat,
+            AddressMode::Mirror => render::Address::Mirror,
+        });
+        let settings = render::RenderSettings {
+            path: match req.settings.path {
+                RenderPath::Slices => render::RenderPath::Raster,
+                RenderPath::Compute => render::RenderPath::Compute,
+            },
+            classify: render::Classify::Post,
+            filter: match req.filter {
+                Filter::Nearest => render::Filter::Nearest,
+                Filter::Linear => render::Filter::Trilinear,
+            },
+            address,
+            channel: mode,
+            slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
+            termination: 0.995,
+            ..render::RenderSettings::default()
+        };
+        // Pre-integration for still frames, once its table (which depends on
+        // the slab length) has been computed in the background; until then,
+        // and while the camera moves, post-classification.
+        let mut settings = settings;
+        if req.settings.preintegrated && !req.moving && mode.is_scalar() {
+            let (_, plan) = VolumeRenderer::plan(volume, &camera, &settings, w, h)?;
+            if self.preint_ready(ctx, plan.delta) {
+                settings.classify = render::Classify::Preint;
+            }
+        }
+        let (Some((_, _, volume)), Some((_, _, tables)), Some((target, id))) =
+            (&self.volume, &mut self.tables, &self.target)
+        else {
+            return Err(render::RenderError::Invalid(
+                "renderer state incomplete".into(),
+            ));
+        };
+        self.last_preint = settings.classify == render::Classify::Preint;
+        self.renderer.render_to_view(
+            &self.ctx,
+            render::Scene {
+                volume,
+                camera: &camera,
+                settings: &settings,
+            },
+            tables,
+            render::TargetView::from(target),
+            None,
+        )?;
+        self.ctx.wait()?;
+        Ok(*id)
+    }
+}
