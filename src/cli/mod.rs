@@ -7,8 +7,8 @@ mod check;
 mod convert;
 mod diff;
 mod info;
-mod samples;
 mod render;
+mod samples;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

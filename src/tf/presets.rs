@@ -141,9 +141,9 @@ mod tests {
         let mut worst = 0.0f64;
         for i in 0..turb.data().len() {
             let live = tf.colour_at(tf.normalize(turb.data().get(i, false) as f64));
-            for c in 0..3 {
+            for (c, l) in live.iter().enumerate() {
                 let b = baked.data().get(i * 4 + c, true) as f64;
-                worst = worst.max((live[c] - b).abs());
+                worst = worst.max((l - b).abs());
             }
         }
         // The baked bytes round to nearest (0.5/255); the rest is the
