@@ -33,7 +33,7 @@ pub struct InputArgs {
     #[arg(long)]
     pub atlas: Option<String>,
     /// Atlas: number of slices (default rows·cols).
-    #[arg(long)]
+    #[arg(long = "atlas-slices")]
     pub slices: Option<u32>,
     /// Atlas: tiles run down columns first.
     #[arg(long)]

@@ -34,9 +34,8 @@ pub struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 512)]
     height: u32,
-    /// Number of slices over the box's depth (overrides --spacing). Named
-    /// --slice-count because --slices reads atlases.
-    #[arg(long = "slice-count")]
+    /// Number of slices over the box's depth (overrides --spacing).
+    #[arg(long = "slices", alias = "slice-count")]
     slice_count: Option<u32>,
     /// Slice spacing along the view direction, in voxels.
     #[arg(long, default_value_t = 0.5)]
