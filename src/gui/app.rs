@@ -405,6 +405,9 @@ impl VolscopeApp {
                         egui::CollapsingHeader::new("Probe")
                             .default_open(true)
                             .show(ui, |ui| panels::probe_panel::show(ui, &p));
+                        egui::CollapsingHeader::new("Checks")
+                            .default_open(false)
+                            .show(ui, |ui| panels::checks_panel::show(ui, &p, &mut out));
                     });
             });
         egui::Panel::right("controls")

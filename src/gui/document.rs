@@ -1,10 +1,11 @@
 //! The loaded volume and what is derived from it once, off the UI thread:
 //! statistics, per-channel histograms, its name and where it came from.
 
+use crate::analysis::{self, CheckOptions, Report};
 use crate::formats::RawLayout;
 use crate::volume::Volume;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::SystemTime;
 
 /// Bins per histogram.
@@ -63,6 +64,9 @@ pub struct Document {
     pub modified: Option<SystemTime>,
     /// Seconds the load took.
     pub load_secs: f64,
+    /// The checks report, filled in by a worker thread after the load so
+    /// the UI never waits for it.
+    pub checks: Arc<OnceLock<Report>>,
 }
 
 impl Document {
@@ -78,14 +82,28 @@ impl Document {
             |n| n.to_string_lossy().into_owned(),
         );
         let modified = path.and_then(modified_time);
+        let volume = Arc::new(volume);
+        let checks = Arc::new(OnceLock::new());
+        {
+            let (v, slot) = (Arc::clone(&volume), Arc::clone(&checks));
+            let spawned = std::thread::Builder::new()
+                .name("volscope-checks".into())
+                .spawn(move || {
+                    let _ = slot.set(analysis::check(&v, &CheckOptions::default()));
+                });
+            if let Err(e) = spawned {
+                log::warn!("checks not run: {e}");
+            }
+        }
         Self {
-            volume: Arc::new(volume),
+            volume,
             path: path.map(Path::to_path_buf),
             name,
             raw,
             histograms,
             modified,
             load_secs: 0.0,
+            checks,
         }
     }
 

@@ -3,6 +3,7 @@
 //! log, the shortcut sheet and the raw-layout dialog. Each reads state and
 //! returns [`Command`]s; none changes state itself.
 
+pub mod checks_panel;
 pub mod display_panel;
 pub mod help;
 pub mod log_panel;
