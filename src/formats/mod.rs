@@ -67,14 +67,26 @@ const HEAD_BYTES: usize = 1024;
 
 /// Load a volume from a file or a folder of slices.
 pub fn load(path: &Path, opts: &LoadOptions) -> std::result::Result<Volume, FileError> {
-    load_inner(path, opts).map_err(|e| e.at(path))
+    load_with_progress(path, opts, &|_, _| {})
 }
 
-fn load_inner(path: &Path, opts: &LoadOptions) -> Result<Volume> {
+/// [`load`], calling `progress(done, total)` as the files of a DICOM series
+/// folder are read (from worker threads), so a viewer can show how far a
+/// thousand-file folder has got. Single files report nothing.
+pub fn load_with_progress(
+    path: &Path,
+    opts: &LoadOptions,
+    progress: dicom::Progress<'_>,
+) -> std::result::Result<Volume, FileError> {
+    load_inner(path, opts, progress).map_err(|e| e.at(path))
+}
+
+fn load_inner(path: &Path, opts: &LoadOptions, progress: dicom::Progress<'_>) -> Result<Volume> {
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
         if dicom::dir_has_dicom(path) {
-            return finish(dicom::load_dir(path, opts)?, "dicom");
+            let v = dicom::load_series_with_progress(&[path.to_path_buf()], opts, progress)?;
+            return finish(v, "dicom");
         }
         return stack::load_dir(path, opts);
     }

@@ -377,6 +377,7 @@ impl VolscopeApp {
                     b,
                 )
             }),
+            load_progress: self.loader.progress(),
             probe: self.probe.as_ref(),
             errors: self.log.errors(),
         };

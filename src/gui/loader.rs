@@ -5,7 +5,9 @@
 use super::document::Document;
 use crate::formats::{LoadOptions, RawLayout};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What to load.
@@ -36,6 +38,8 @@ pub struct BackgroundLoader {
     running: Option<(LoadRequest, Instant, u64)>,
     queued: Option<LoadRequest>,
     repaint: Option<egui::Context>,
+    /// Files read and files in all, for loads that report it (DICOM series).
+    progress: Arc<[AtomicUsize; 2]>,
 }
 
 impl Default for BackgroundLoader {
@@ -47,6 +51,7 @@ impl Default for BackgroundLoader {
             running: None,
             queued: None,
             repaint: None,
+            progress: Arc::new([AtomicUsize::new(0), AtomicUsize::new(0)]),
         }
     }
 }
@@ -74,10 +79,18 @@ impl BackgroundLoader {
         self.running = Some((req.clone(), Instant::now(), bytes));
         let tx = self.tx.clone();
         let ctx = self.repaint.clone();
+        for p in self.progress.iter() {
+            p.store(0, Ordering::Relaxed);
+        }
+        let progress = Arc::clone(&self.progress);
         let spawned = std::thread::Builder::new()
             .name("volscope-load".into())
             .spawn(move || {
-                let result = load_document(&req);
+                let report = |done: usize, total: usize| {
+                    progress[0].store(done, Ordering::Relaxed);
+                    progress[1].store(total, Ordering::Relaxed);
+                };
+                let result = load_document_with_progress(&req, &report);
                 let _ = tx.send(Loaded {
                     request: req,
                     result,
@@ -108,6 +121,13 @@ impl BackgroundLoader {
     }
 
     /// The load in progress: its path, seconds so far and file size.
+    /// Files read and files in all of the running load, where it reports them.
+    pub fn progress(&self) -> Option<(usize, usize)> {
+        self.running.as_ref()?;
+        let total = self.progress[1].load(Ordering::Relaxed);
+        (total > 0).then(|| (self.progress[0].load(Ordering::Relaxed), total))
+    }
+
     pub fn busy(&self) -> Option<(&std::path::Path, f32, u64)> {
         self.running
             .as_ref()
@@ -117,12 +137,20 @@ impl BackgroundLoader {
 
 /// Load synchronously (the worker's body).
 pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
+    load_document_with_progress(req, &|_, _| {})
+}
+
+/// [`load_document`], reporting (files read, files in all) for DICOM series.
+pub fn load_document_with_progress(
+    req: &LoadRequest,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Document, String> {
     let t = Instant::now();
     let opts = LoadOptions {
         raw: req.raw,
         ..LoadOptions::default()
     };
-    let v = crate::formats::load(&req.path, &opts)
+    let v = crate::formats::load_with_progress(&req.path, &opts, progress)
         .map_err(|e| format!("{:#}", anyhow::Error::from(e)))?;
     let mut d = Document::new(v, Some(&req.path), req.raw);
     d.load_secs = t.elapsed().as_secs_f64();

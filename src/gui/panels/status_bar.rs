@@ -19,6 +19,8 @@ pub struct Status<'a> {
     pub path: &'a str,
     /// Load in progress: file name, seconds, bytes.
     pub loading: Option<(String, f32, u64)>,
+    /// Files read and files in all, for a DICOM folder.
+    pub load_progress: Option<(usize, usize)>,
     /// The probe.
     pub probe: Option<&'a Probe>,
     /// Errors in the log.
@@ -54,6 +56,13 @@ pub fn show(ui: &mut egui::Ui, s: &Status<'_>) -> bool {
                 "Loading {name} ({}) … {secs:.1} s",
                 crate::formats::human_bytes(*bytes)
             ));
+            if let Some((done, total)) = s.load_progress {
+                ui.add(
+                    egui::ProgressBar::new(done as f32 / total.max(1) as f32)
+                        .desired_width(120.0)
+                        .text(format!("{done} / {total} files")),
+                );
+            }
         }
         if let Some(p) = s.probe {
             ui.separator();
