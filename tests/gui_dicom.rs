@@ -50,3 +50,19 @@ fn loading_a_series_reports_files_read() {
         "it reaches the end: {seen:?}"
     );
 }
+
+#[test]
+fn the_slice_views_start_with_the_files_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), [1440.0, 900.0]);
+    drop_files(&mut h, &[&series()]);
+    settle(&mut h);
+    assert_eq!(h.state().document().file_window(), Some((40.0, 400.0)));
+    assert_eq!(
+        h.state().view().mapping,
+        volscope::gui::state::Mapping::WindowLevel {
+            window: 400.0,
+            level: 40.0
+        }
+    );
+}

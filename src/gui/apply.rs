@@ -303,6 +303,7 @@ impl VolscopeApp {
         }
         let range = doc.range(ch);
         self.view.fit_to(doc.volume.dims(), range, same_file);
+        self.view.use_file_window(doc.file_window(), same_file);
         self.doc = doc;
         self.request_tables();
     }

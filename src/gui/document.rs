@@ -108,6 +108,23 @@ impl Document {
     }
 
     /// Finite value range of channel `c` (0..1 when it has no finite value).
+    /// The window (level, width) the file asks for: DICOM's "window"
+    /// metadata, `center C width W`.
+    pub fn file_window(&self) -> Option<(f32, f32)> {
+        let (_, w) = self.volume.metadata.iter().find(|(k, _)| k == "window")?;
+        let mut it = w.split_whitespace();
+        let mut centre = None;
+        let mut width = None;
+        while let Some(word) = it.next() {
+            match word {
+                "center" => centre = it.next().and_then(|x| x.split('\\').next()?.parse().ok()),
+                "width" => width = it.next().and_then(|x| x.split('\\').next()?.parse().ok()),
+                _ => {}
+            }
+        }
+        Some((centre?, width?))
+    }
+
     pub fn range(&self, c: u8) -> (f32, f32) {
         self.histograms
             .get(c as usize)

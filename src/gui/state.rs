@@ -326,6 +326,17 @@ impl ViewState {
             self.tf.fit_range(lo, hi);
         }
     }
+
+    /// Use the window the file names (DICOM's WindowCenter/Width) as the
+    /// first window/level of a newly opened file.
+    pub fn use_file_window(&mut self, window: Option<(f32, f32)>, same_file: bool) {
+        if let (Some((level, width)), false) = (window, same_file) {
+            self.mapping = Mapping::WindowLevel {
+                window: width.max(f32::EPSILON),
+                level,
+            };
+        }
+    }
 }
 
 #[cfg(test)]
