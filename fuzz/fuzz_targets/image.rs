@@ -1,5 +1,5 @@
 #![no_main]
-//! Fuzz the image loader through the registry.
+//! Fuzz the PNG image loader through the registry.
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     volscope_fuzz::load_as("png", data);
 });

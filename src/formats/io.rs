@@ -1,6 +1,9 @@
 //! Reading helpers shared by the loaders: bounded reads, memory mapping and
 //! decompression with an output cap (the defence against bombs).
 
+#[cfg(unix)]
+mod sigbus;
+
 use super::{FormatError, Result};
 use std::io::Read;
 use std::path::Path;
@@ -17,18 +20,54 @@ pub fn read_head(path: &Path, n: usize) -> Result<Vec<u8>> {
 /// for large raw, NRRD and DDS payloads; small files are read.
 pub enum FileBytes {
     /// Mapped file.
-    Mapped(memmap2::Mmap),
+    Mapped(Mapped),
     /// Read into memory.
     Owned(Vec<u8>),
+}
+
+/// A mapped file, watched so that its shrinking under the map is caught
+/// (see [`shrink_count`]).
+pub struct Mapped {
+    // Field order is drop order: stop watching before unmapping.
+    #[cfg(unix)]
+    _watch: sigbus::Watch,
+    map: memmap2::Mmap,
 }
 
 impl std::ops::Deref for FileBytes {
     type Target = [u8];
     fn deref(&self) -> &[u8] {
         match self {
-            FileBytes::Mapped(m) => m,
+            FileBytes::Mapped(m) => &m.map,
             FileBytes::Owned(v) => v,
         }
+    }
+}
+
+/// How many times, in this process, a mapped file was found cut short
+/// while being read. Such reads see zeros past the cut instead of killing
+/// the process; a load during which this count moves must fail.
+pub fn shrink_count() -> u64 {
+    #[cfg(unix)]
+    {
+        sigbus::faults()
+    }
+    #[cfg(not(unix))]
+    {
+        0
+    }
+}
+
+/// Watch a fresh map, or give it back when it cannot be watched.
+fn watched(map: memmap2::Mmap) -> Option<Mapped> {
+    #[cfg(unix)]
+    {
+        let w = sigbus::watch(map.as_ptr(), map.len())?;
+        Some(Mapped { _watch: w, map })
+    }
+    #[cfg(not(unix))]
+    {
+        Some(Mapped { map })
     }
 }
 
@@ -47,9 +86,10 @@ pub fn map_file(path: &Path) -> Result<FileBytes> {
     let len = meta.len();
     if len >= 1 << 20 {
         // SAFETY: the map is read-only, and every read of it is bounds-checked
-        // slice access. A file truncated by another process while mapped can
-        // still raise SIGBUS; loaders copy out of the map promptly.
-        if let Ok(m) = unsafe { memmap2::Mmap::map(&f) } {
+        // slice access. A file truncated by another process while mapped
+        // raises SIGBUS, which the watch turns into zeros and a count that
+        // the registry checks (see `sigbus`); unwatched maps are not used.
+        if let Some(m) = unsafe { memmap2::Mmap::map(&f) }.ok().and_then(watched) {
             return Ok(FileBytes::Mapped(m));
         }
     }
@@ -57,6 +97,19 @@ pub fn map_file(path: &Path) -> Result<FileBytes> {
     let mut f = f;
     f.read_to_end(&mut v)?;
     Ok(FileBytes::Owned(v))
+}
+
+/// [`map_file`] for a file a header names (a detached data file): I/O
+/// errors say which file they concern, since the registry names only the
+/// header.
+pub fn map_named(path: &Path) -> Result<FileBytes> {
+    map_file(path).map_err(|e| match e {
+        FormatError::Io(e) => FormatError::Io(std::io::Error::new(
+            e.kind(),
+            format!("data file {}: {e}", path.display()),
+        )),
+        e => e,
+    })
 }
 
 /// Compression of a payload.
@@ -143,6 +196,16 @@ mod tests {
     fn devices_are_not_read() {
         let e = map_file(Path::new("/dev/zero")).err().expect("refused");
         assert!(e.to_string().contains("not a regular file"), "{e}");
+    }
+
+    #[test]
+    fn data_file_errors_name_the_file() {
+        // A regular file by its mode whose reads fail.
+        let e = map_named(Path::new("/proc/self/mem")).err().expect("refused");
+        assert!(matches!(e, FormatError::Io(_)), "{e}");
+        assert!(e.to_string().contains("/proc/self/mem"), "{e}");
+        let e = map_named(Path::new("/no/such/data.raw")).err().expect("refused");
+        assert!(e.to_string().contains("/no/such/data.raw"), "{e}");
     }
 
     #[test]

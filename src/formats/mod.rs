@@ -65,8 +65,20 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
 const HEAD_BYTES: usize = 1024;
 
 /// Load a volume from a file or a folder of slices.
+///
+/// A mapped file that another program cuts short during the load reads as
+/// zeros past the cut (see [`io::shrink_count`]); the load then fails rather
+/// than return those zeros.
 pub fn load(path: &Path, opts: &LoadOptions) -> std::result::Result<Volume, FileError> {
-    load_inner(path, opts).map_err(|e| e.at(path))
+    let cuts = io::shrink_count();
+    let r = load_inner(path, opts);
+    if io::shrink_count() != cuts {
+        return Err(FormatError::Io(std::io::Error::other(
+            "the file was cut short while it was being read (is another program writing it?); load it again",
+        ))
+        .at(path));
+    }
+    r.map_err(|e| e.at(path))
 }
 
 fn load_inner(path: &Path, opts: &LoadOptions) -> Result<Volume> {

@@ -93,7 +93,7 @@ impl Loader for MetaImageLoader {
         let region: &[u8] = match &h.data_file {
             DataFile::Local => bytes.get(h.len..).unwrap_or(&[]),
             DataFile::File(name) => {
-                detached = io::map_file(&elements::data_path(path, name))?;
+                detached = io::map_named(&elements::data_path(path, name))?;
                 if h.header_size > 0 {
                     detached.get(h.header_size as usize..).unwrap_or(&[])
                 } else {

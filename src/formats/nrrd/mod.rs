@@ -63,7 +63,7 @@ impl Loader for NrrdLoader {
         let detached;
         let region: &[u8] = match &h.data_file {
             Some(name) => {
-                detached = io::map_file(&elements::data_path(path, name))?;
+                detached = io::map_named(&elements::data_path(path, name))?;
                 &detached
             }
             None => bytes.get(h.len..).unwrap_or(&[]),

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Write seed corpora for the fuzz targets into fuzz/corpus/<target>/: small
+# valid files made by volscope's own writers (bake + convert, from the
+# release build: run `cargo build --release` in the repository first), plus
+# the small fixtures under tests/data/. The corpus folders are not committed.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+bin="$root/target/release/volscope"
+[ -x "$bin" ] || { echo "build $bin first: cargo build --release" >&2; exit 1; }
+corpus="$root/fuzz/corpus"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+
+for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name; do
+  mkdir -p "$corpus/$t"
+done
+
+# Small baked volumes in several texel formats and shapes.
+n=0
+for spec in "sphere 8 r8" "sphere 4 r16" "noise 8 r16f" "sphere 6 r32f" \
+            "marble 4 rgba8" "noise 4 rgba16f" "sphere 3 r8" "sphere 1 r8"; do
+  set -- $spec
+  n=$((n + 1))
+  "$bin" bake "$1" -o "$work/v$n.raw" --size "$2" --format "$3" >/dev/null
+  case $3 in
+    r8) ty=u8; ch=1 ;; r16) ty=u16; ch=1 ;; r16f) ty=f16; ch=1 ;;
+    r32f) ty=f32; ch=1 ;; rgba8) ty=u8; ch=4 ;; rgba16f) ty=f16; ch=4 ;;
+  esac
+  in=(--dims "$2x$2x$2" --type "$ty" --channels "$ch")
+  conv() { "$bin" convert "${in[@]}" "$work/v$n.raw" "$@" >/dev/null 2>&1 || true; }
+  conv "$corpus/nrrd/v$n.nrrd"
+  conv "$corpus/nrrd/v${n}z.nrrd" --compress
+  conv "$corpus/metaimage/v$n.mha"
+  conv "$corpus/metaimage/v${n}z.mha" --compress
+  conv "$corpus/dds/v$n.dds"
+  conv "$corpus/ktx2/v$n.ktx2"
+  conv "$corpus/ktx2/v${n}z.ktx2" --compress
+  conv "$corpus/exr/v$n.exr" --format atlas-exr
+  conv "$corpus/image/v$n.png" --format atlas-png
+  if [ "$ty" = u8 ] && [ "$ch" -le 4 ]; then
+    for bc in bc1 bc3 bc4 bc5; do conv "$corpus/dds/v${n}_$bc.dds" --bc "$bc"; done
+  fi
+done
+# Raw name-convention inputs are plain names.
+printf 'bonsai_256x256x256_uint8.raw' > "$corpus/raw_name/a"
+printf 'v_8x8x8_float32.raw' > "$corpus/raw_name/b"
+printf '64x64x32' > "$corpus/raw_name/c"
+printf '512M' > "$corpus/raw_name/d"
+
+data="$root/tests/data"
+cp "$data"/*.nii "$corpus/nifti/" 2>/dev/null || true
+cp "$data"/*.nii.gz "$corpus/nifti/" 2>/dev/null || true
+cp "$data"/*.tif "$corpus/stack_tiff/"
+cp "$data"/*.mha "$corpus/metaimage/"
+cp "$data"/nrrd_*.nrrd "$corpus/nrrd/"
+cp "$data"/*.dcm "$corpus/dicom/"
+for d in dicom_series dicom_series_b dicom_mixed; do
+  for f in "$data/$d"/*.dcm; do cp "$f" "$corpus/dicom/${d}_$(basename "$f")"; done
+done
+# Small shared DICOM files, where the shared data is present.
+for f in "$root"/../shared/data/dicom/*.dcm; do
+  [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 200000 ] && cp "$f" "$corpus/dicom/shared_$(basename "$f")"
+done
+for t in "$corpus"/*; do echo "$(basename "$t"): $(ls "$t" | wc -l) seeds"; done
