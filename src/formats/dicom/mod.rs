@@ -59,6 +59,10 @@ impl Loader for DicomLoader {
 pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
     let (obj, h) = header::open(path, opts, false)?;
     pixels::check_supported(&h)?;
+    // The layout holds a few words per frame: make sure the frames are
+    // within the cap and in the file before it is built.
+    let (_, stored) = pixels::sizes(&h, opts)?;
+    pixels::check_frames_present(&obj, &h, stored)?;
     let f = multiframe::layout(&obj, &h);
     let dims = Dims::new(h.cols, h.rows, h.frames);
     // The volume's sample size: f32 when a fractional scale applies.

@@ -90,6 +90,32 @@ pub fn sizes(h: &Header, opts: &LoadOptions) -> Result<(usize, u64)> {
     Ok((n, bytes))
 }
 
+/// Check that the file holds something for every frame, before anything is
+/// allocated per frame: native pixel data at least the `need` bytes all
+/// frames take, encapsulated data at least one fragment per frame (a frame
+/// may span fragments, but a fragment holds at most one frame).
+pub fn check_frames_present(obj: &Object, h: &Header, need: u64) -> Result<()> {
+    if let Some(have) = h.pixel_len {
+        if have < need {
+            return Err(FormatError::Truncated {
+                what: format!("pixel data of {}", h.describe()),
+                expected: need,
+                actual: have,
+            });
+        }
+    }
+    if let Some(Value::PixelSequence(seq)) = obj.get(tags::PIXEL_DATA).map(|e| e.value()) {
+        let k = seq.fragments().len();
+        if (k as u64) < h.frames as u64 {
+            return Err(FormatError::invalid(format!(
+                "compressed pixel data has {k} fragments for {} frames (every frame needs one at least)",
+                h.frames
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Decode all frames of a parsed file into stored values.
 pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
     check_supported(h)?;

@@ -84,6 +84,53 @@ fn huge_dims_hit_the_cap_before_any_allocation() {
 }
 
 #[test]
+fn frame_counts_beyond_the_file_are_refused_before_per_frame_data() {
+    // 2^32 - 1 frames of one pixel: 8 GiB of samples, which no cap stops
+    // here, but the file holds 2 bytes. Building the frame layout first
+    // would allocate tens of GiB.
+    let dir = tempfile::tempdir().unwrap();
+    let f = image(1, 1, u32::MAX, true, &[0; 2], &[]);
+    let p = write(dir.path(), "frames.dcm", &f);
+    let opts = LoadOptions {
+        max_bytes: u64::MAX,
+        ..Default::default()
+    };
+    let e = load_file(&p, &opts).unwrap_err();
+    assert!(matches!(e, FormatError::Truncated { actual: 2, .. }), "{e}");
+    // Encapsulated: fewer fragments than frames.
+    let frag = |b: &[u8]| {
+        let mut v = vec![0xFE, 0xFF, 0x00, 0xE0];
+        v.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        v.extend_from_slice(b);
+        v
+    };
+    let mut px = frag(&[]);
+    px.extend(frag(&[0; 64]));
+    px.extend_from_slice(&[0xFE, 0xFF, 0xDD, 0xE0, 0, 0, 0, 0]);
+    let mut els = vec![
+        st(0x0008, 0x0016, b"UI", testfile::CT_IMAGE),
+        st(0x0028, 0x0008, b"IS", "3000000000"),
+        us(0x0028, 0x0002, 1),
+        st(0x0028, 0x0004, b"CS", "MONOCHROME2"),
+        us(0x0028, 0x0010, 1),
+        us(0x0028, 0x0011, 1),
+        us(0x0028, 0x0100, 8),
+        us(0x0028, 0x0101, 8),
+        us(0x0028, 0x0102, 7),
+        us(0x0028, 0x0103, 0),
+    ];
+    let mut pd = vec![0xE0, 0x7F, 0x10, 0x00];
+    pd.extend_from_slice(b"OB\0\0");
+    pd.extend_from_slice(&u32::MAX.to_le_bytes());
+    pd.extend(px);
+    els.push(pd);
+    let f = file("1.2.840.10008.1.2.5", &els);
+    let p = write(dir.path(), "frags.dcm", &f);
+    let e = load_file(&p, &opts).unwrap_err();
+    assert!(e.to_string().contains("fragments"), "{e}");
+}
+
+#[test]
 fn short_pixel_data_is_truncated_with_both_sizes() {
     let dir = tempfile::tempdir().unwrap();
     // 4x4 int16 needs 32 bytes; the element holds 30.
