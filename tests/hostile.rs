@@ -610,3 +610,26 @@ fn truncated_dicom_is_refused() {
         }
     }
 }
+
+/// Inputs the fuzz targets found to crash or exhaust memory, kept under
+/// tests/hostile/ (see the README there): each must now end in an error
+/// that names the file (or a load).
+#[test]
+fn fuzz_finds_are_handled() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/hostile");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).expect("tests/hostile") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "md") {
+            continue;
+        }
+        // Copy each under a name of its own, so that the folder's other
+        // files are not taken for slices of a series or stack.
+        let d = tmp();
+        let q = d.path().join(p.file_name().expect("name"));
+        std::fs::copy(&p, &q).expect("copy");
+        assert_handled(&q, &[]);
+        n += 1;
+    }
+    assert!(n > 0, "no files in {}", dir.display());
+}

@@ -201,10 +201,14 @@ mod tests {
     #[test]
     fn data_file_errors_name_the_file() {
         // A regular file by its mode whose reads fail.
-        let e = map_named(Path::new("/proc/self/mem")).err().expect("refused");
+        let e = map_named(Path::new("/proc/self/mem"))
+            .err()
+            .expect("refused");
         assert!(matches!(e, FormatError::Io(_)), "{e}");
         assert!(e.to_string().contains("/proc/self/mem"), "{e}");
-        let e = map_named(Path::new("/no/such/data.raw")).err().expect("refused");
+        let e = map_named(Path::new("/no/such/data.raw"))
+            .err()
+            .expect("refused");
         assert!(e.to_string().contains("/no/such/data.raw"), "{e}");
     }
 

@@ -207,6 +207,29 @@ fn short_vr(vr: [u8; 2]) -> bool {
     )
 }
 
+/// Bytes per value of the binary VRs (1 for the others). dicom-parser reads
+/// `length / size` values but counts the whole length as read, so a length
+/// that is not a multiple leaves it reading the next header from the wrong
+/// byte, and allocating whatever length it finds there.
+fn value_size(vr: [u8; 2]) -> u32 {
+    match &vr {
+        b"US" | b"SS" | b"OW" => 2,
+        b"UL" | b"SL" | b"FL" | b"OL" | b"OF" | b"AT" => 4,
+        b"FD" | b"OD" | b"SV" | b"UV" | b"OV" => 8,
+        _ => 1,
+    }
+}
+
+/// The VR dicom-parser reads an implicit VR element with.
+fn implicit_vr(tag: Tag) -> [u8; 2] {
+    if tag == Tag(0x7FE0, 0x0010) || (tag.0 >> 8 == 0x60 && tag.1 == 0x3000) {
+        return *b"OW";
+    }
+    StandardDataDictionary
+        .by_tag(tag)
+        .map_or(*b"UN", |e| e.vr().relaxed().to_bytes())
+}
+
 fn dict_says_sequence(tag: Tag) -> bool {
     StandardDataDictionary
         .by_tag(tag)
@@ -355,6 +378,15 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             continue;
         }
         check_fits(tag, len as u64, remaining)?;
+        let read_as = if implicit { implicit_vr(tag) } else { vr };
+        let size = value_size(read_as);
+        if len % size != 0 {
+            return Err(FormatError::invalid(format!(
+                "{} has VR {} and a length of {len} bytes, not a multiple of {size}: the file is damaged",
+                name_of(tag),
+                String::from_utf8_lossy(&read_as)
+            )));
+        }
         if top_level && tag == Tag(0x7FE0, 0x0010) {
             found.pixels = Some(Some(len as u64));
         }
@@ -472,6 +504,30 @@ mod tests {
             scan(&f, &LoadOptions::default()),
             Err(FormatError::Truncated { .. })
         ));
+    }
+
+    #[test]
+    fn binary_values_of_a_broken_length_are_refused() {
+        // PixelRepresentation as UL of 2 bytes, then encapsulated pixel
+        // data: the parser would read 0 values, go on 2 bytes early and take
+        // the pixel data's VR and length bytes for a 4 GiB OB length.
+        let mut f = file(EXPLICIT_LE, &[el(0x0028, 0x0103, b"UL", &[0, 0])]);
+        f.extend_from_slice(&[0xE0, 0x7F, 0x10, 0x00, b'O', b'B', 0, 0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&[0xFE, 0xFF, 0xDD, 0xE0, 0, 0, 0, 0]);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, FormatError::Invalid(_)), "{e}");
+        assert!(e.to_string().contains("(0028,0103)"), "{e}");
+        assert!(e.to_string().contains("multiple of 4"), "{e}");
+        // The same in implicit VR, where the dictionary gives US: 3 bytes.
+        let mut f = file("1.2.840.10008.1.2", &[]);
+        f.extend_from_slice(&[0x28, 0x00, 0x10, 0x00, 3, 0, 0, 0, 1, 0, 0]);
+        f.extend_from_slice(&[0x28, 0x00, 0x11, 0x00, 2, 0, 0, 0, 1, 0]);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("multiple of 2"), "{e}");
+        // Whole multiples are fine.
+        let f = file(EXPLICIT_LE, &[el(0x0028, 0x0103, b"US", &[0, 0])]);
+        scan(&f, &LoadOptions::default()).unwrap();
     }
 
     #[test]
