@@ -163,7 +163,7 @@ mod tests {
 
     #[test]
     fn slots_are_reused() {
-        let buf = vec![0u8; 100];
+        let buf = [0u8; 100];
         for _ in 0..(SLOTS * 2) {
             let w = watch(buf.as_ptr(), buf.len()).expect("a free slot");
             drop(w);
