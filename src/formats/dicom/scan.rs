@@ -60,7 +60,10 @@ pub fn scan(bytes: &[u8], opts: &LoadOptions) -> Result<Scanned> {
         ))
     })?;
     let mut found = Found::default();
-    let data_start = walk(bytes, start, Mode::META, &mut found)?;
+    let data_start = match meta_by_length(bytes, start, &mut found)? {
+        Some(end) => end,
+        None => walk(bytes, start, Mode::META, &mut found)?,
+    };
     let ts = found.ts_uid.clone().ok_or_else(|| {
         FormatError::invalid("the file meta group has no transfer syntax (0002,0010)")
     })?;
@@ -85,6 +88,64 @@ pub fn scan(bytes: &[u8], opts: &LoadOptions) -> Result<Scanned> {
         pixel_len: found.pixels.flatten(),
         float_pixels: found.float_pixels,
     })
+}
+
+/// Walk the file meta group the way dicom-object reads it: (0002,0000)
+/// gives the group's length, every element within that length belongs to
+/// the group whatever its tag, and the data set starts after the element
+/// that reaches it. Returns where the data set starts, or None when the
+/// group has no length element (dicom-object then refuses the file, and
+/// the walk stops at the first element outside group 0002).
+fn meta_by_length(d: &[u8], start: usize, found: &mut Found) -> Result<Option<usize>> {
+    let le16 = |p: usize| d.get(p..p + 2).map(|b| u16::from_le_bytes([b[0], b[1]]));
+    let le32 = |p: usize| {
+        d.get(p..p + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    match d.get(start..start + 8) {
+        Some([0x02, 0, 0, 0, b'U', b'L', 4, 0]) => {}
+        _ => return Ok(None),
+    }
+    let Some(group_len) = le32(start + 8) else {
+        return Ok(None);
+    };
+    let short = || FormatError::Truncated {
+        what: format!("the file meta group of {group_len} bytes"),
+        expected: group_len as u64,
+        actual: d.len().saturating_sub(start + 12) as u64,
+    };
+    let mut pos = start + 12;
+    let mut total = 0u32;
+    while total < group_len {
+        let (Some(group), Some(elem)) = (le16(pos), le16(pos + 2)) else {
+            return Err(short());
+        };
+        let tag = Tag(group, elem);
+        let vr = [*d.get(pos + 4).unwrap_or(&0), *d.get(pos + 5).unwrap_or(&0)];
+        let (len, header) = if group == 0xFFFE {
+            (le32(pos + 4), 8)
+        } else if short_vr(vr) {
+            (le16(pos + 6).map(u32::from), 8)
+        } else {
+            (le32(pos + 8), 12)
+        };
+        let len = len.ok_or_else(short)?;
+        if len == UNDEFINED {
+            return Err(FormatError::invalid(format!(
+                "{} in the file meta group has an undefined length",
+                name_of(tag)
+            )));
+        }
+        pos += header;
+        check_fits(tag, len as u64, d.len() - pos.min(d.len()))?;
+        if tag == Tag(0x0002, 0x0010) {
+            let s = String::from_utf8_lossy(&d[pos..pos + len as usize]);
+            found.ts_uid = Some(s.trim_matches(['\0', ' ']).to_string());
+        }
+        pos += len as usize;
+        total = total.saturating_add(header as u32).saturating_add(len);
+    }
+    Ok(Some(pos))
 }
 
 fn describe_start(bytes: &[u8]) -> String {
@@ -423,7 +484,7 @@ fn check_fits(tag: Tag, len: u64, remaining: usize) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testfile::{el, file, EXPLICIT_LE};
+    use super::super::testfile::{el, file, st, EXPLICIT_LE};
     use super::*;
 
     #[test]
@@ -528,6 +589,56 @@ mod tests {
         // Whole multiples are fine.
         let f = file(EXPLICIT_LE, &[el(0x0028, 0x0103, b"US", &[0, 0])]);
         scan(&f, &LoadOptions::default()).unwrap();
+    }
+
+    /// A meta group from `elements` with a group length that covers them all.
+    fn meta(elements: &[Vec<u8>]) -> Vec<u8> {
+        let body: Vec<u8> = elements.concat();
+        let mut out = vec![0u8; 128];
+        out.extend_from_slice(b"DICM");
+        out.extend(el(
+            0x0002,
+            0x0000,
+            b"UL",
+            &(body.len() as u32).to_le_bytes(),
+        ));
+        out.extend(body);
+        out
+    }
+
+    #[test]
+    fn the_data_set_starts_where_the_group_length_says() {
+        use std::io::Write;
+        // An element of another group inside the meta group's length:
+        // dicom-object reads it as part of the group, so the deflated data
+        // set starts after it, not at it.
+        let mut f = meta(&[
+            el(0x0002, 0x0001, b"OB", &[0, 1]),
+            st(0x0002, 0x0010, b"UI", DEFLATED_LE),
+            el(0x0033, 0x0012, b"UI", b"1.2.3.4"),
+        ]);
+        let mut z = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&el(0x7FE0, 0x0010, b"OW", &[0; 32])).unwrap();
+        f.extend_from_slice(&z.finish().unwrap());
+        let s = scan(&f, &LoadOptions::default()).unwrap();
+        assert_eq!(s.ts_uid, DEFLATED_LE);
+        assert_eq!(s.pixel_len, Some(32));
+        // An element in the data set that claims more than it holds is
+        // then found (the fuzz find: the walk used to inflate from the
+        // wrong byte and never saw it).
+        let bytes = include_bytes!(
+            "../../../tests/hostile/dicom_meta_group_length_hides_deflate_start.dcm"
+        );
+        let e = scan(bytes, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(e, FormatError::Truncated { .. } | FormatError::Invalid(_)),
+            "{e}"
+        );
+        // A group length past the end of the file.
+        let mut f = meta(&[st(0x0002, 0x0010, b"UI", EXPLICIT_LE)]);
+        f[140..144].copy_from_slice(&1000u32.to_le_bytes());
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, FormatError::Truncated { .. }), "{e}");
     }
 
     #[test]
