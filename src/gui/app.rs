@@ -67,6 +67,7 @@ pub struct VolscopeApp {
     /// measure what painting the window costs by itself.
     frame_log: Option<Instant>,
     title: String,
+    frames: u64,
 }
 
 impl VolscopeApp {
@@ -111,6 +112,7 @@ impl VolscopeApp {
             frame_ms: 0.0,
             frame_log: std::env::var_os("VOLSCOPE_FRAME_LOG").map(|_| Instant::now()),
             title: String::new(),
+            frames: 0,
             doc,
             view,
         };
@@ -208,6 +210,28 @@ impl VolscopeApp {
     /// True when the last 3D frame was pre-integrated.
     pub fn last_3d_preintegrated(&self) -> bool {
         self.bridge.last_preintegrated()
+    }
+
+    /// Frames laid out so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Mark the 3D view's GPU device as lost, as a driver reset would; the
+    /// next frame rebuilds the renderer (test hook for the recovery path).
+    pub fn simulate_gpu_device_loss(&mut self) {
+        self.bridge.simulate_device_loss();
+    }
+
+    /// Times the 3D renderer was rebuilt after a device loss.
+    pub fn gpu_recoveries(&self) -> u32 {
+        self.bridge.recoveries()
+    }
+
+    /// Cap the 3D texture size below the device's (None: the device's
+    /// limit); larger volumes are downsampled on upload, with a message.
+    pub fn set_gpu_max_texture_3d(&mut self, n: Option<u32>) {
+        self.bridge.set_max_texture_3d(n);
     }
 
     /// Why the GPU 3D path is off, if it is.
@@ -512,6 +536,12 @@ impl VolscopeApp {
 impl eframe::App for VolscopeApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
+        self.frames += 1;
+        for (error, text) in self.bridge.take_messages() {
+            let level = if error { Level::Error } else { Level::Warning };
+            self.notify(level, text.clone());
+            self.log.push(level, text);
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

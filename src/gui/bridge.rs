@@ -10,6 +10,13 @@
 //! the GPU path fails, frames come from a small CPU ray caster instead and
 //! the failure is reported once.
 //!
+//! A lost device (driver reset, GPU removed) is reported as
+//! `RenderError::DeviceLost`: the GPU objects are dropped and built again on
+//! the window's device from the CPU volume, keeping the request (volume,
+//! camera, transfer function, settings); after three losses the CPU path
+//! takes over. Upload notes (downsampling over the 3D texture limit and
+//! format fallbacks) are handed to the app as messages for its log.
+//!
 //! Frames are cached on their request: an unchanged request costs nothing,
 //! so the view can ask every frame.
 
@@ -96,6 +103,8 @@ struct Gpu {
     /// tables' generation, the slab length, and where it arrives.
     preint_job: Option<PreintJob>,
     last_preint: bool,
+    /// Upload notes not yet handed to the app.
+    notes: Vec<String>,
 }
 
 struct PreintJob {
@@ -153,9 +162,19 @@ fn upload_preint(
 /// The CPU path's field, keyed on (volume, channel, range bits).
 type FieldCache = Option<((usize, ChannelView, [u32; 2]), Field)>;
 
+/// Device losses the bridge recovers from before it gives up on the GPU.
+const MAX_RECOVERIES: u32 = 3;
+
+/// A message for the app's log: true when it is an error.
+pub type BridgeMessage = (bool, String);
+
 /// The bridge to the renderer.
 pub struct Bridge {
     adapter: String,
+    render_state: Option<RenderState>,
+    messages: Vec<BridgeMessage>,
+    recoveries: u32,
+    max_3d: Option<u32>,
     gpu: Option<Gpu>,
     gpu_error: Option<String>,
     field: FieldCache,
@@ -232,6 +251,35 @@ fn gpu_context(rs: &RenderState) -> GpuContext {
         caps,
         limits: rs.device.limits(),
         info: rs.adapter.get_info(),
+        lost: render::context::watch_device_loss(&rs.device),
+    }
+}
+
+impl Gpu {
+    fn new(rs: &RenderState, max_3d: Option<u32>) -> Result<Self, render::RenderError> {
+        let mut ctx = gpu_context(rs);
+        if let Some(n) = max_3d {
+            ctx.limits.max_texture_dimension_3d = ctx.limits.max_texture_dimension_3d.min(n);
+        }
+        let renderer = VolumeRenderer::new(&ctx)?;
+        Ok(Gpu {
+            ctx,
+            state: rs.clone(),
+            renderer,
+            volume: None,
+            tables: None,
+            target: None,
+            preint_job: None,
+            last_preint: false,
+            notes: Vec::new(),
+        })
+    }
+
+    /// Give the egui texture of the target back to egui's renderer.
+    fn release(self) {
+        if let Some((_, id)) = self.target {
+            self.state.renderer.write().free_texture(&id);
+        }
     }
 }
 
@@ -239,24 +287,12 @@ impl Bridge {
     /// A bridge for the window's wgpu state (None: CPU rendering only).
     pub fn new(render_state: Option<&RenderState>) -> Self {
         let mut gpu_error = None;
-        let gpu = render_state.and_then(|rs| {
-            let ctx = gpu_context(rs);
-            match VolumeRenderer::new(&ctx) {
-                Ok(renderer) => Some(Gpu {
-                    ctx,
-                    state: rs.clone(),
-                    renderer,
-                    volume: None,
-                    tables: None,
-                    target: None,
-                    preint_job: None,
-                    last_preint: false,
-                }),
-                Err(e) => {
-                    log::error!("3D renderer unavailable, using the CPU: {e}");
-                    gpu_error = Some(e.to_string());
-                    None
-                }
+        let gpu = render_state.and_then(|rs| match Gpu::new(rs, None) {
+            Ok(g) => Some(g),
+            Err(e) => {
+                log::error!("3D renderer unavailable, using the CPU: {e}");
+                gpu_error = Some(e.to_string());
+                None
             }
         });
         let adapter = render_state.map_or_else(
@@ -268,12 +304,92 @@ impl Bridge {
         );
         Self {
             adapter,
+            render_state: render_state.cloned(),
+            messages: Vec::new(),
+            recoveries: 0,
+            max_3d: None,
             gpu,
             gpu_error,
             field: None,
             cpu_texture: None,
             last: None,
             cpu_image: None,
+        }
+    }
+
+    /// Messages for the app's log since the last call (upload notes, device
+    /// losses and recoveries).
+    pub fn take_messages(&mut self) -> Vec<BridgeMessage> {
+        std::mem::take(&mut self.messages)
+    }
+
+    /// How many times the GPU objects were rebuilt after a device loss.
+    pub fn recoveries(&self) -> u32 {
+        self.recoveries
+    }
+
+    /// Mark the device as lost, as a driver reset would: the next frame
+    /// finds the loss and rebuilds (the recovery path's test hook; the
+    /// window's device itself stays usable).
+    pub fn simulate_device_loss(&mut self) {
+        if let Some(g) = &self.gpu {
+            g.ctx.mark_lost("simulated device loss");
+        }
+        self.last = None;
+    }
+
+    /// Use a smaller 3D texture limit than the device's (None: the
+    /// device's): volumes over it are downsampled on upload, with a note.
+    pub fn set_max_texture_3d(&mut self, n: Option<u32>) {
+        self.max_3d = n;
+        if let Some(g) = &mut self.gpu {
+            let real = g.ctx.device.limits().max_texture_dimension_3d;
+            g.ctx.limits.max_texture_dimension_3d = n.map_or(real, |n| real.min(n));
+            g.volume = None;
+        }
+        self.last = None;
+    }
+
+    /// Drop the GPU objects after a loss and build them again on the
+    /// window's device; false when that is not possible (CPU from now on).
+    fn recover(&mut self, why: &str) -> bool {
+        if let Some(g) = self.gpu.take() {
+            g.release();
+        }
+        self.recoveries += 1;
+        if self.recoveries > MAX_RECOVERIES {
+            let msg = format!(
+                "the GPU device was lost again ({why}) after {MAX_RECOVERIES} recoveries: \
+                 using the CPU from now on; the volume and settings are kept"
+            );
+            self.gpu_error = Some(msg.clone());
+            self.messages.push((true, msg));
+            return false;
+        }
+        let Some(rs) = &self.render_state else {
+            return false;
+        };
+        match Gpu::new(rs, self.max_3d) {
+            Ok(g) => {
+                self.gpu = Some(g);
+                self.messages.push((
+                    true,
+                    format!(
+                        "the GPU device was lost ({why}): the renderer was recreated; \
+                         the volume and settings are kept"
+                    ),
+                ));
+                true
+            }
+            Err(e) => {
+                let msg = format!(
+                    "the GPU device was lost ({why}) and the renderer could not be \
+                     recreated ({e}): using the CPU from now on"
+                );
+                self.gpu_error = Some(msg.clone());
+                self.messages.push((true, msg));
+                false
+            }
         }
     }
 
@@ -356,13 +472,29 @@ impl Bridge {
             }
         }
         let t = Instant::now();
-        let texture = match self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size)) {
+        let mut result = self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size));
+        if let Some(Err(render::RenderError::DeviceLost(why))) = &result {
+            let why = why.clone();
+            log::error!("3D view: the GPU device was lost: {why}");
+            result = if self.recover(&why) {
+                self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size))
+            } else {
+                None
+            };
+        }
+        if let Some(g) = &mut self.gpu {
+            self.messages.extend(g.notes.drain(..).map(|n| (false, n)));
+        }
+        let texture = match result {
             Some(Ok(id)) => Some(id),
             Some(Err(e)) => {
                 let msg = format!("3D rendering failed, using the CPU from now on: {e}");
                 log::error!("{msg}");
-                self.gpu_error = Some(msg);
-                self.gpu = None;
+                self.gpu_error = Some(msg.clone());
+                self.messages.push((true, msg));
+                if let Some(g) = self.gpu.take() {
+                    g.release();
+                }
                 None
             }
             None => None,
@@ -513,6 +645,7 @@ impl Gpu {
             let t = VolumeTexture::new(&self.ctx, vol, opts)?;
             for n in &t.notes {
                 log::info!("upload: {n}");
+                self.notes.push(format!("3D view: {n}"));
             }
             self.volume = Some((vkey, premultiply, t));
         }

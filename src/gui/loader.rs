@@ -118,6 +118,7 @@ impl BackgroundLoader {
 /// Load synchronously (the worker's body).
 pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
     let t = Instant::now();
+    check_openable(&req.path)?;
     let opts = LoadOptions {
         raw: req.raw,
         ..LoadOptions::default()
@@ -127,6 +128,37 @@ pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
     let mut d = Document::new(v, Some(&req.path), req.raw);
     d.load_secs = t.elapsed().as_secs_f64();
     Ok(d)
+}
+
+/// Refuse what is neither a regular file nor a folder before opening it:
+/// opening a FIFO blocks until something writes to it, which would stall
+/// the loader (and every load after it) for good; a device or socket is no
+/// volume either.
+pub fn check_openable(p: &std::path::Path) -> Result<(), String> {
+    let m = std::fs::metadata(p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let t = m.file_type();
+    if t.is_file() || t.is_dir() {
+        return Ok(());
+    }
+    #[cfg(unix)]
+    let kind = {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            "a named pipe (FIFO)"
+        } else if t.is_socket() {
+            "a socket"
+        } else if t.is_block_device() || t.is_char_device() {
+            "a device"
+        } else {
+            "not a regular file"
+        }
+    };
+    #[cfg(not(unix))]
+    let kind = "not a regular file";
+    Err(format!(
+        "{} is {kind}, not a file: volscope opens regular files and folders",
+        p.display()
+    ))
 }
 
 /// True when a path looks like a headerless raw file that needs a layout.
@@ -178,5 +210,27 @@ mod tests {
         assert_eq!(d.name, "v_2x2x2_uint8.raw");
         assert!(l.busy().is_none());
         assert!(needs_raw_layout(&good));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_without_opening_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe_2x2x2_uint8.raw");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            panic!("mkfifo failed: {made:?}");
+        }
+        let req = LoadRequest {
+            path: fifo,
+            raw: None,
+            reload: false,
+        };
+        // Would block forever if the FIFO were opened.
+        let e = load_document(&req).unwrap_err();
+        assert!(e.contains("named pipe"), "{e}");
+        let gone = dir.path().join("gone.nii");
+        let e = check_openable(&gone).unwrap_err();
+        assert!(e.contains("gone.nii"), "{e}");
     }
 }

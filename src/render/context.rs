@@ -14,7 +14,34 @@
 //! - TIMESTAMP_QUERY missing: timings are wall-clock.
 
 use super::RenderError;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+
+/// Why the device was lost, once it has been (shared with wgpu's
+/// device-lost callback, which runs when the device is polled).
+pub type LostFlag = Arc<Mutex<Option<String>>>;
+
+/// Install a device-lost callback on `device` that fills the returned flag
+/// with wgpu's reason and message.
+pub fn watch_device_loss(device: &wgpu::Device) -> LostFlag {
+    let flag: LostFlag = Arc::default();
+    let f = flag.clone();
+    device.set_device_lost_callback(move |reason, message| {
+        let why = match reason {
+            wgpu::DeviceLostReason::Destroyed => "the device was destroyed".to_string(),
+            _ => format!("{reason:?}"),
+        };
+        let text = if message.is_empty() {
+            why
+        } else {
+            format!("{why}: {message}")
+        };
+        log::error!("GPU device lost: {text}");
+        if let Ok(mut g) = f.lock() {
+            g.get_or_insert(text);
+        }
+    });
+    flag
+}
 
 /// Optional features found on the device.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -105,6 +132,8 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// Adapter name, type and backend, for reports.
     pub info: wgpu::AdapterInfo,
+    /// Set when the device is lost (see [`watch_device_loss`]).
+    pub lost: LostFlag,
 }
 
 const NO_ADAPTER_HELP: &str = "on Debian/Ubuntu install a software Vulkan driver with \
@@ -191,7 +220,9 @@ impl GpuContext {
         device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
             log::error!("wgpu: {e}");
         }));
+        let lost = watch_device_loss(&device);
         Ok(Self {
+            lost,
             instance,
             adapter,
             device,
@@ -210,6 +241,68 @@ impl GpuContext {
         )
     }
 
+    /// Why the device was lost, if it has been.
+    pub fn lost_reason(&self) -> Option<String> {
+        self.lost.lock().ok().and_then(|g| g.clone())
+    }
+
+    /// Err([`RenderError::DeviceLost`]) once the device is lost.
+    pub fn check_lost(&self) -> Result<(), RenderError> {
+        match self.lost_reason() {
+            Some(why) => Err(RenderError::DeviceLost(why)),
+            None => Ok(()),
+        }
+    }
+
+    /// Mark the device as lost without touching it (a driver reset cannot
+    /// be provoked on demand; tests of the recovery path use this).
+    pub fn mark_lost(&self, why: &str) {
+        if let Ok(mut g) = self.lost.lock() {
+            g.get_or_insert_with(|| why.to_string());
+        }
+    }
+
+    /// A fresh device on the same adapter with the same features and
+    /// limits (after a loss); when the adapter is gone too, a new context
+    /// picked as `fallback` says.
+    pub fn reopen(&self, fallback: &ContextOptions) -> Result<Self, RenderError> {
+        let features = self.device.features();
+        let limits = self.device.limits();
+        let req = self.adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("volscope (recreated)"),
+            required_features: features,
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        });
+        match pollster::block_on(req) {
+            Ok((device, queue)) => {
+                device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
+                    log::error!("wgpu: {e}");
+                }));
+                let lost = watch_device_loss(&device);
+                Ok(Self {
+                    instance: self.instance.clone(),
+                    adapter: self.adapter.clone(),
+                    device,
+                    queue,
+                    caps: self.caps,
+                    limits: self.limits.clone(),
+                    info: self.info.clone(),
+                    lost,
+                })
+            }
+            Err(e) => {
+                log::warn!(
+                    "could not reopen {}: {e}; choosing an adapter again",
+                    self.info.name
+                );
+                Self::new(fallback)
+            }
+        }
+    }
+
     /// Run `f` inside validation and out-of-memory error scopes and turn a
     /// captured error into [`RenderError::Gpu`].
     pub fn scoped<T>(&self, what: &'static str, f: impl FnOnce() -> T) -> Result<T, RenderError> {
@@ -218,6 +311,7 @@ impl GpuContext {
         let out = f();
         let e1 = pollster::block_on(val.pop());
         let e2 = pollster::block_on(oom.pop());
+        self.check_lost()?;
         match e1.or(e2) {
             Some(e) => Err(RenderError::Gpu {
                 what,
@@ -228,13 +322,16 @@ impl GpuContext {
     }
 
     /// Wait for all submitted work (lavapipe can take seconds per frame).
+    /// A lost device (wgpu reports the loss while polling) gives
+    /// [`RenderError::DeviceLost`].
     pub fn wait(&self) -> Result<(), RenderError> {
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: Some(std::time::Duration::from_secs(120)),
-            })
-            .map(|_| ())
+        self.check_lost()?;
+        let r = self.device.poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: Some(std::time::Duration::from_secs(120)),
+        });
+        self.check_lost()?;
+        r.map(|_| ())
             .map_err(|e| RenderError::Readback(e.to_string()))
     }
 }

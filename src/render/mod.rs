@@ -23,6 +23,7 @@ pub mod context;
 pub mod cpu_slicer;
 pub mod plane;
 pub mod readback;
+pub mod recover;
 pub mod renderer;
 pub mod resample;
 pub mod slicer;
@@ -35,6 +36,7 @@ pub use camera::Camera;
 pub use context::{Caps, ContextOptions, GpuContext};
 pub use plane::{PlaneRenderer, PlaneSettings, PlaneView};
 pub use readback::{read_target, Target};
+pub use recover::Resilient;
 pub use renderer::{Scene, TargetView, VolumeRenderer};
 pub use tables::TfTextures;
 pub use upload::{PreparedVolume, UploadOptions, VolumeTexture};
@@ -67,6 +69,10 @@ pub enum RenderError {
     /// A setting is out of range.
     #[error("{0}")]
     Invalid(String),
+    /// The GPU device was lost (driver reset, device removed or destroyed):
+    /// everything on it is gone and must be created again on a new device.
+    #[error("the GPU device was lost ({0}); its resources must be created again")]
+    DeviceLost(String),
 }
 
 /// Which implementation draws the volume.

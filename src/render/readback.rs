@@ -147,9 +147,13 @@ pub fn map_read(ctx: &GpuContext, slice: &wgpu::BufferSlice<'_>) -> Result<(), R
         ctx.wait()?;
         match rx.try_recv() {
             Ok(Ok(())) => return Ok(()),
-            Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
+            Ok(Err(e)) => {
+                ctx.check_lost()?;
+                return Err(RenderError::Readback(e.to_string()));
+            }
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                return Err(RenderError::Readback("the map request was dropped".into()))
+                ctx.check_lost()?;
+                return Err(RenderError::Readback("the map request was dropped".into()));
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => {
                 if start.elapsed() > std::time::Duration::from_secs(120) {

@@ -1,0 +1,278 @@
+//! The viewer under abuse, driven through egui_kittest on lavapipe: fifty
+//! drops in a row, junk, a FIFO, a file deleted while it loads, a folder of
+//! junk, a lost GPU device and a volume over a (forced) 3D texture limit.
+//! Each test checks that the app did not panic, said what went wrong (log
+//! and toast), and kept the last good volume (title and dimensions).
+//!
+//! The tests run as root, where a mode-000 file is still readable, so
+//! "unreadable" is a FIFO (opening one blocks) and files whose content is
+//! junk.
+
+mod gui_common;
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use gui_common::*;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use volscope::gui::VolscopeApp;
+
+const SIZE: [f32; 2] = [1280.0, 800.0];
+
+fn write_junk(dir: &Path, name: &str, n: usize, seed: u32) -> PathBuf {
+    let p = dir.join(name);
+    let mut x = seed.wrapping_mul(2_654_435_761).max(1);
+    let bytes: Vec<u8> = (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as u8
+        })
+        .collect();
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+/// The volume on screen is `file` with `dims`, and the title names it.
+fn assert_shows(h: &Harness<'_, VolscopeApp>, file: &Path, dims: [u32; 3]) {
+    let app = h.state();
+    assert_eq!(app.document().path.as_deref(), Some(file));
+    assert_eq!(app.document().volume.dims().to_array(), dims);
+    let name = file.file_name().unwrap().to_string_lossy();
+    assert!(app.title().contains(&*name), "title '{}'", app.title());
+}
+
+/// The log has an error naming `what`, and a toast or the status bar says so.
+fn assert_error_shown(h: &Harness<'_, VolscopeApp>, what: &str) {
+    let app = h.state();
+    assert!(
+        app.log()
+            .entries()
+            .iter()
+            .any(|e| e.level == volscope::gui::log::Level::Error && e.text.contains(what)),
+        "no error about '{what}' in the log: {:#?}",
+        app.log()
+            .entries()
+            .iter()
+            .map(|e| &e.text)
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        h.query_all_by_label_contains("error").next().is_some(),
+        "nothing on screen mentions the error"
+    );
+}
+
+fn load_good(h: &mut Harness<'_, VolscopeApp>, f: &Path) {
+    drop_files(h, &[f]);
+    settle(h);
+}
+
+#[test]
+fn fifty_files_dropped_quickly_keep_the_frames_coming_and_end_on_the_last_good_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for i in 0..50u32 {
+        let f = match i % 5 {
+            0 => write_ramp(dir.path(), 4 + i / 5, 4, 3),
+            1 => write_junk(dir.path(), &format!("junk{i}.nii"), 600, i),
+            2 => write_junk(dir.path(), &format!("junk{i}.dds"), 200, i),
+            3 => write_junk(dir.path(), &format!("junk{i}.ktx2"), 90, i),
+            _ => write_junk(dir.path(), &format!("junk{i}.xyz"), 17, i),
+        };
+        files.push(f);
+    }
+    // The last drop is a good one.
+    let last = write_ramp(dir.path(), 9, 7, 5);
+    files.push(last.clone());
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    let frames0 = h.state().frames();
+    let mut slowest = Duration::ZERO;
+    for f in &files {
+        let t = Instant::now();
+        drop_files(&mut h, &[f]);
+        slowest = slowest.max(t.elapsed());
+    }
+    assert!(
+        h.state().frames() >= frames0 + files.len() as u64,
+        "a frame ran for every drop"
+    );
+    // lavapipe renders the 3D view on the CPU: generous, but a blocked UI
+    // thread (waiting on a load) would take far longer.
+    assert!(slowest < Duration::from_secs(5), "a frame took {slowest:?}");
+    settle(&mut h);
+    assert_shows(&h, &last, [9, 7, 5]);
+    assert!(
+        h.state().log().errors() >= 1,
+        "the junk that was read is reported"
+    );
+    // A junk drop after that keeps the last good volume.
+    let junk = write_junk(dir.path(), "after.nii", 1000, 99);
+    drop_files(&mut h, &[&junk]);
+    settle(&mut h);
+    assert_shows(&h, &last, [9, 7, 5]);
+    assert_error_shown(&h, "after.nii");
+    assert!(
+        h.state().gpu_error().is_none(),
+        "{:?}",
+        h.state().gpu_error()
+    );
+}
+
+#[test]
+fn a_fifo_and_files_of_junk_are_refused_and_the_volume_stays() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_ramp(dir.path(), 8, 6, 4);
+    let fifo = dir.path().join("pipe.nii");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo: {made:?}");
+    let mut h = harness(dir.path(), SIZE);
+    load_good(&mut h, &good);
+    drop_files(&mut h, &[&fifo]);
+    // settle() gives up after a few seconds: a load blocked on the FIFO fails here.
+    settle(&mut h);
+    assert_shows(&h, &good, [8, 6, 4]);
+    assert_error_shown(&h, "named pipe");
+    for (i, ext) in ["nii", "dds", "ktx2", "tif", "exr", "png", "vol", "mhd"]
+        .iter()
+        .enumerate()
+    {
+        let junk = write_junk(dir.path(), &format!("junk.{ext}"), 300 + i * 50, i as u32);
+        drop_files(&mut h, &[&junk]);
+        settle(&mut h);
+        assert_shows(&h, &good, [8, 6, 4]);
+        assert_error_shown(&h, &format!("junk.{ext}"));
+    }
+    // Loads still work after all that.
+    let next = write_ramp(dir.path(), 5, 5, 5);
+    load_good(&mut h, &next);
+    assert_shows(&h, &next, [5, 5, 5]);
+}
+
+#[test]
+fn a_file_deleted_while_it_loads_is_reported_or_loaded_never_a_crash() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_ramp(dir.path(), 8, 8, 8);
+    let big = write_ramp(dir.path(), 256, 256, 128);
+    let queued = write_ramp(dir.path(), 128, 128, 96);
+    let mut h = harness(dir.path(), SIZE);
+    load_good(&mut h, &good);
+    // The big file starts loading and is deleted at once; the second is
+    // queued behind it and deleted before its load starts.
+    drop_files(&mut h, &[&big]);
+    drop_files(&mut h, &[&queued]);
+    std::fs::remove_file(&big).unwrap();
+    std::fs::remove_file(&queued).unwrap();
+    settle(&mut h);
+    settle(&mut h);
+    // The queued file was gone before its load began: always an error.
+    assert_error_shown(&h, "ramp_128x128x96_uint8.raw");
+    // The big one may have been opened before it was deleted (then it
+    // loads from the open file) or not (then it is an error).
+    let app = h.state();
+    let loaded_big = app.document().path.as_deref() == Some(big.as_path());
+    if loaded_big {
+        assert_shows(&h, &big, [256, 256, 128]);
+    } else {
+        assert_shows(&h, &good, [8, 8, 8]);
+        assert_error_shown(&h, "ramp_256x256x128_uint8.raw");
+    }
+}
+
+#[test]
+fn a_folder_of_junk_is_refused_and_the_volume_stays() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_ramp(dir.path(), 6, 6, 6);
+    let junk_dir = dir.path().join("junkdir");
+    std::fs::create_dir(&junk_dir).unwrap();
+    for i in 0..12u32 {
+        let ext = ["dcm", "tif", "png", "txt"][i as usize % 4];
+        write_junk(&junk_dir, &format!("slice{i:03}.{ext}"), 500, i);
+    }
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    load_good(&mut h, &good);
+    for d in [&junk_dir, &empty] {
+        drop_files(&mut h, &[d]);
+        settle(&mut h);
+        assert_shows(&h, &good, [6, 6, 6]);
+        assert_error_shown(&h, &d.display().to_string());
+    }
+}
+
+#[test]
+fn a_lost_gpu_device_is_recreated_and_the_3d_view_comes_back_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_ramp(dir.path(), 16, 12, 8);
+    let mut h = harness(dir.path(), SIZE);
+    load_good(&mut h, &good);
+    settle_3d(&mut h);
+    let view = h.state().view().clone();
+    let before = h.state().last_3d_image().expect("a 3D frame");
+    h.state_mut().simulate_gpu_device_loss();
+    h.step();
+    settle_3d(&mut h);
+    assert_eq!(h.state().gpu_recoveries(), 1);
+    assert!(
+        h.state().gpu_error().is_none(),
+        "{:?}",
+        h.state().gpu_error()
+    );
+    assert_error_shown(&h, "GPU device was lost");
+    assert_shows(&h, &good, [16, 12, 8]);
+    assert_eq!(h.state().view().camera, view.camera, "the camera is kept");
+    assert_eq!(h.state().view().crosshair, view.crosshair);
+    let after = h
+        .state()
+        .last_3d_image()
+        .expect("a 3D frame after recovery");
+    assert_eq!(after.size, before.size);
+    let worst = before
+        .pixels
+        .iter()
+        .zip(&after.pixels)
+        .map(|(a, b)| {
+            (0..4)
+                .map(|c| (a[c] as i32 - b[c] as i32).abs())
+                .max()
+                .unwrap_or(0)
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(worst <= 1, "the recreated 3D frame differs by {worst}/255");
+}
+
+#[test]
+fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_ramp(dir.path(), 40, 24, 10);
+    let mut h = harness(dir.path(), SIZE);
+    h.state_mut().set_gpu_max_texture_3d(Some(16));
+    load_good(&mut h, &f);
+    settle_3d(&mut h);
+    let app = h.state();
+    let note = app
+        .log()
+        .entries()
+        .iter()
+        .find(|e| e.text.contains("3D texture limit of 16"))
+        .map(|e| e.text.clone())
+        .unwrap_or_else(|| panic!("no downsampling message: {:#?}", app.log().entries()));
+    assert!(note.contains("2.50x"), "{note}");
+    assert!(
+        h.query_all_by_label_contains("downsampled")
+            .next()
+            .is_some(),
+        "the message is shown"
+    );
+    // The original stays on the CPU for the slices, probe and checks.
+    assert_shows(&h, &f, [40, 24, 10]);
+    assert!(
+        h.state().gpu_error().is_none(),
+        "{:?}",
+        h.state().gpu_error()
+    );
+}
