@@ -127,7 +127,7 @@ fn a_fifo_and_files_of_junk_are_refused_and_the_volume_stays() {
     let good = write_ramp(dir.path(), 8, 6, 4);
     let fifo = dir.path().join("pipe.nii");
     let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-    assert!(made.is_ok_and(|s| s.success()), "mkfifo: {made:?}");
+    assert!(made.as_ref().is_ok_and(|s| s.success()), "mkfifo: {made:?}");
     let mut h = harness(dir.path(), SIZE);
     load_good(&mut h, &good);
     drop_files(&mut h, &[&fifo]);

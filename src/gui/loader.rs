@@ -218,7 +218,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let fifo = dir.path().join("pipe_2x2x2_uint8.raw");
         let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-        if !made.is_ok_and(|s| s.success()) {
+        if !made.as_ref().is_ok_and(|s| s.success()) {
             panic!("mkfifo failed: {made:?}");
         }
         let req = LoadRequest {
