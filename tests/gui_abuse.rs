@@ -258,7 +258,7 @@ fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
         .log()
         .entries()
         .iter()
-        .find(|e| e.text.contains("3D texture limit of 16"))
+        .find(|e| e.text.contains("40x24x10 is over") && e.text.contains("limit of 16"))
         .map(|e| e.text.clone())
         .unwrap_or_else(|| panic!("no downsampling message: {:#?}", app.log().entries()));
     assert!(note.contains("2.50x"), "{note}");

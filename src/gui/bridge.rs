@@ -631,6 +631,7 @@ impl Gpu {
         cam: &OrbitCamera,
         size: [u32; 2],
     ) -> Result<TextureId, render::RenderError> {
+        self.ctx.ensure_alive()?;
         let vol = req.volume;
         let mode = channel_mode(vol, req.channel);
         let premultiply = mode == render::ChannelMode::Rgba;

@@ -254,6 +254,15 @@ impl GpuContext {
         }
     }
 
+    /// Let wgpu notice a loss (a destroyed device reports it only when
+    /// polled) and fail with [`RenderError::DeviceLost`] before anything is
+    /// created on a dead device: some wgpu helpers panic there.
+    pub fn ensure_alive(&self) -> Result<(), RenderError> {
+        self.check_lost()?;
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        self.check_lost()
+    }
+
     /// Mark the device as lost without touching it (a driver reset cannot
     /// be provoked on demand; tests of the recovery path use this).
     pub fn mark_lost(&self, why: &str) {

@@ -135,7 +135,7 @@ impl Resilient {
         height: u32,
         format: TargetFormat,
     ) -> Result<Vec<[f32; 4]>, RenderError> {
-        self.ctx.check_lost()?;
+        self.ctx.ensure_alive()?;
         let Some(b) = &mut self.built else {
             return Err(RenderError::Invalid("renderer state incomplete".into()));
         };

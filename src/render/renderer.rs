@@ -326,6 +326,7 @@ impl VolumeRenderer {
         target: TargetView<'_>,
         timer: Option<&GpuTimer>,
     ) -> Result<FrameInfo, RenderError> {
+        ctx.ensure_alive()?;
         let Scene {
             volume,
             camera,
