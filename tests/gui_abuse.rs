@@ -262,12 +262,12 @@ fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
         .map(|e| e.text.clone())
         .unwrap_or_else(|| panic!("no downsampling message: {:#?}", app.log().entries()));
     assert!(note.contains("2.50x"), "{note}");
-    assert!(
-        h.query_all_by_label_contains("downsampled")
-            .next()
-            .is_some(),
-        "the message is shown"
-    );
+    // Logged as a warning: the log panel lists it (and a toast shows it).
+    assert!(app
+        .log()
+        .entries()
+        .iter()
+        .any(|e| e.level == volscope::gui::log::Level::Warning && e.text == note));
     // The original stays on the CPU for the slices, probe and checks.
     assert_shows(&h, &f, [40, 24, 10]);
     assert!(
