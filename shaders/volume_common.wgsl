@@ -73,6 +73,16 @@ fn alpha_of_depth(x: f32) -> f32 {
     return 1.0 - exp(-x);
 }
 
+// Optical depth of opacity a: −ln(1 − a), with a series where 1 − a would
+// round away a's digits in f32 (WGSL has no log1p). The first omitted
+// term, a^6/6, is below 5e-9 of a at the switch point a = 0.03.
+fn depth_of_alpha(a: f32) -> f32 {
+    if (a < 0.03) {
+        return a * (1.0 + a * (0.5 + a * (1.0 / 3.0 + a * (0.25 + a * 0.2))));
+    }
+    return -log(max(1.0 - a, 1e-30));
+}
+
 // The scalar the transfer function sees.
 fn scalar_of(s: vec4<f32>) -> f32 {
     let m = frame.modes.x;
@@ -143,7 +153,7 @@ fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
         if ((frame.modes.w & 1u) != 0u) {
             rgb = select(vec3<f32>(0.0), s.rgb / a, a > 0.0);
         }
-        let alpha = alpha_of_depth(-log(1.0 - a) * delta_ray);
+        let alpha = alpha_of_depth(depth_of_alpha(a) * delta_ray);
         return vec4<f32>(rgb * alpha, alpha);
     }
     let e = tf_lookup(tf_u(scalar_of(s)));
@@ -173,7 +183,7 @@ fn classify_preint(sf: vec4<f32>, sb: vec4<f32>, delta_ray: f32) -> vec4<f32> {
     if (r == 1.0) {
         return t;
     }
-    let depth = -log(max(1.0 - t.a, 1e-30));
+    let depth = depth_of_alpha(t.a);
     let alpha = alpha_of_depth(depth * r);
     let scale = select(0.0, alpha / t.a, t.a > 0.0);
     return vec4<f32>(t.rgb * scale, alpha);

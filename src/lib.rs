@@ -18,6 +18,8 @@
 //! - [`analysis`]: checks, storage advice and diffs over a Volume.
 //! - [`bake`]: the chapter's procedural volumes, CLI-free.
 //! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
+//! - [`reference`]: the ground-truth ray integrator (f64, adaptive) and
+//!   image error metrics the renderer is measured with.
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
 //!   f64 CPU reference. Never imports a UI crate.
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
@@ -29,6 +31,7 @@ pub mod bake;
 pub mod cli;
 pub mod formats;
 pub mod gui;
+pub mod reference;
 pub mod render;
 pub mod tf;
 pub mod volume;
