@@ -302,3 +302,147 @@ fn early_termination_error_is_bounded() {
         assert!(d.max_abs <= bound + 1e-5, "{thr}: {} > {bound}", d.max_abs);
     }
 }
+
+#[test]
+fn preintegration_beats_post_classification_on_a_narrow_spike() {
+    // The spike preset's shell (τ = 3 over 1% of the value range) on a
+    // smooth field: post-classification misses the shell between samples,
+    // pre-integration integrates it inside each slab. Claimed: RMSE of
+    // pre-integration at N ≤ RMSE of post-classification at 2N, and
+    // neither grows as N doubles. The f32 target and the compute path
+    // measure sampling alone; 1e-5 of slack for "never grows" is the f32
+    // compositing floor (RMSE moves by ~1e-6 between runs of equal error).
+    let v = turbulence(32);
+    let tf = preset("spike").unwrap();
+    let cam = Camera::default();
+    let want = reference_image(&v, &tf, &cam, 48);
+    assert!(mean_alpha(&want) > 0.01);
+    let mut err = std::collections::BTreeMap::new();
+    for classify in [Classify::Post, Classify::Preint] {
+        for n in [32u32, 64, 128, 256, 512] {
+            let s = RenderSettings {
+                path: RenderPath::Compute,
+                classify,
+                slices: Some(n),
+                ..RenderSettings::default()
+            };
+            let g = render_gpu(&v, &tf, &cam, &s, 48, 48, TargetFormat::Rgba32f).gpu;
+            let m = compare(&g, &want);
+            eprintln!(
+                "spike: {classify:?} N={n}: rmse {:.3e}, max {:.2} LSB",
+                m.rmse, m.max_lsb
+            );
+            assert_eq!(m.nan, 0);
+            err.insert((classify == Classify::Preint, n), m.rmse);
+        }
+    }
+    for n in [32u32, 64, 128, 256] {
+        let (pre, post2) = (err[&(true, n)], err[&(false, 2 * n)]);
+        assert!(
+            pre <= post2,
+            "preint at {n}: {pre} > post at {}: {post2}",
+            2 * n
+        );
+        for p in [false, true] {
+            let (a, b) = (err[&(p, n)], err[&(p, 2 * n)]);
+            assert!(
+                b <= a + 1e-5,
+                "preint={p}: error grew from {a} at {n} to {b} at {}",
+                2 * n
+            );
+        }
+    }
+}
+
+fn rgba_volume(n: u32, f: impl Fn(u32, u32, u32) -> [f32; 4]) -> volscope::volume::Volume {
+    let mut s = Vec::with_capacity((n * n * n * 4) as usize);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                s.extend(f(i, j, k));
+            }
+        }
+    }
+    let mut v = volscope::volume::Volume::new(
+        volscope::volume::Dims::new(n, n, n),
+        4,
+        volscope::volume::Samples::F32(s),
+    )
+    .unwrap();
+    v.semantics = volscope::volume::ChannelSemantics::ColourOpacity;
+    v
+}
+
+#[test]
+fn premultiplied_interpolation_has_no_colour_fringe() {
+    // Red texels of α = 0.9 beside transparent texels whose colour is
+    // garbage green. Interpolating straight colour would mix green into the
+    // boundary; interpolating premultiplied colour (what the upload does
+    // for colour+opacity volumes) cannot, since green·0 = 0. Threshold: no
+    // green above f32 rounding (1e-6) anywhere, and red present.
+    let v = rgba_volume(16, |i, _, _| {
+        if i < 8 {
+            [1.0, 0.0, 0.0, 0.9]
+        } else {
+            [0.0, 1.0, 0.0, 0.0]
+        }
+    });
+    for path in [RenderPath::Raster, RenderPath::Compute] {
+        let s = RenderSettings {
+            path,
+            channel: volscope::render::ChannelMode::Rgba,
+            ..RenderSettings::default()
+        };
+        let tf = preset("grey").unwrap();
+        let g = render_gpu(
+            &v,
+            &tf,
+            &Camera::default(),
+            &s,
+            48,
+            48,
+            TargetFormat::Rgba32f,
+        )
+        .gpu;
+        let green = g.iter().map(|p| p[1]).fold(0.0f32, f32::max);
+        let red = g.iter().map(|p| p[0]).fold(0.0f32, f32::max);
+        eprintln!("fringe: {path:?}: max green {green:.2e}, max red {red:.3}");
+        assert!(green <= 1e-6, "{path:?}: green fringe {green}");
+        assert!(red > 0.5);
+    }
+}
+
+#[test]
+fn tiny_per_voxel_opacity_survives_the_spacing_correction() {
+    // Colour+opacity volumes store α per voxel; a slab of Δ voxels has
+    // α' = 1 − (1 − α)^Δ. For α = 1e-6 … 1e-3 the optical depth −ln(1 − α)
+    // must not be taken through 1 − α in f32 (that rounding alone is
+    // 6e-8/α relative: 6% at 1e-6). Threshold 1e-4 relative on the
+    // 32-voxel cube: f32 compositing of 64 slabs costs at most ~64 ulps
+    // (4e-6).
+    for a in [1e-6f32, 1e-5, 1e-4, 1e-3] {
+        let v = rgba_volume(32, |_, _, _| [a, a, a, a]);
+        let want = -(32.0 * (-(a as f64)).ln_1p()).exp_m1();
+        for path in [RenderPath::Raster, RenderPath::Compute] {
+            for spacing in [0.25, 0.5, 1.0, 2.0, 4.0] {
+                let s = RenderSettings {
+                    path,
+                    spacing,
+                    channel: volscope::render::ChannelMode::Rgba,
+                    ..RenderSettings::default()
+                };
+                let tf = preset("grey").unwrap();
+                let g = render_gpu(&v, &tf, &face_on_ortho(), &s, 32, 32, TargetFormat::Rgba32f);
+                let got = g.gpu[16 * 32 + 16][3] as f64;
+                // Slabs must tile the 32 voxels exactly for the closed form.
+                let covered = g.info.plan.count as f64 * g.info.plan.delta;
+                if (covered - 32.0).abs() > 1e-6 {
+                    continue;
+                }
+                let rel = (got - want).abs() / want;
+                eprintln!("tiny α {a:e} {path:?} Δ={spacing}: relative error {rel:.2e}");
+                assert!(rel <= 1e-4, "α={a} {path:?} Δ={spacing}: {rel}");
+            }
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 mod args;
 mod bake;
+mod bench;
 mod check;
 mod convert;
 mod diff;
@@ -49,6 +50,9 @@ enum Command {
     Bake(bake::BakeArgs),
     /// Render a volume (or one orthogonal plane) to a PNG or EXR image.
     Render(Box<render::RenderArgs>),
+    /// Measure speed against accuracy (vs the reference integrator) over
+    /// slice counts, classification, targets, paths and early termination.
+    Bench(bench::BenchArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -63,6 +67,7 @@ pub fn main() -> ExitCode {
         Some(Command::Samples(a)) => samples::run(a).map(|()| ExitCode::SUCCESS),
         Some(Command::Bake(a)) => bake::run(a).map(|()| ExitCode::SUCCESS),
         Some(Command::Render(a)) => render::run(*a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Bench(a)) => bench::run(a).map(|()| ExitCode::SUCCESS),
         None => crate::gui::run(cli.file).map(|()| ExitCode::SUCCESS),
     };
     match r {

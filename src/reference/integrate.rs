@@ -13,9 +13,11 @@
 //! piece has a smooth integrand. A piece is estimated once whole and once
 //! as two halves composited with "over"; when the two differ by less than
 //! the tolerance in every channel the halves are taken, else each half is
-//! refined the same way. One estimate ("leaf") fits a quadratic through τ at
-//! the ends and middle for the optical depth (integrated exactly to each
-//! node) and applies 3-point Gauss-Legendre to E·τ·e^{−D(t)}. Depth is
+//! refined the same way. One estimate ("leaf") evaluates τ and E at the
+//! three Gauss-Legendre nodes only (a piece's ends sit on cuts, where τ and
+//! E may jump), integrates the quadratic through the three τ values exactly
+//! for the optical depth D(t) at each node, and applies the same 3-point
+//! rule to E·τ·e^{−D(t)}. Depth is
 //! carried instead of opacity, so α = −expm1(−D) keeps full precision for
 //! thin slabs and nothing cancels for opaque ones.
 
@@ -97,17 +99,26 @@ impl Ray<'_> {
 
     fn leaf(&self, a: f64, b: f64) -> Piece {
         let h = b - a;
-        let (ta, tm, tb) = (self.eval(a).1, self.eval(0.5 * (a + b)).1, self.eval(b).1);
-        // τ(a + sh) ≈ ta + s(−3ta + 4tm − tb) + s²(2ta − 4tm + 2tb), s ∈ [0, 1].
-        let (k1, k2) = (-3.0 * ta + 4.0 * tm - tb, 2.0 * ta - 4.0 * tm + 2.0 * tb);
-        let d_at = |s: f64| h * (ta * s + k1 * s * s / 2.0 + k2 * s * s * s / 3.0);
+        // Only interior nodes: a piece's ends sit on cuts, where τ and E may
+        // jump, so they are never evaluated.
+        let s = GL_X.map(|x| 0.5 * (1.0 + x));
+        let ev = s.map(|si| self.eval(a + si * h));
+        let tau = ev.map(|e| e.1);
+        // Newton form of the quadratic through the three nodes, integrated
+        // from 0 to σ in closed form.
+        let d1 = (tau[1] - tau[0]) / (s[1] - s[0]);
+        let d12 = (tau[2] - tau[1]) / (s[2] - s[1]);
+        let d2 = (d12 - d1) / (s[2] - s[0]);
+        let d_at = |x: f64| {
+            h * (tau[0] * x
+                + d1 * (x * x / 2.0 - s[0] * x)
+                + d2 * (x * x * x / 3.0 - (s[0] + s[1]) * x * x / 2.0 + s[0] * s[1] * x))
+        };
         let mut c = [0.0; 3];
-        for (x, w) in GL_X.iter().zip(GL_W) {
-            let s = 0.5 * (1.0 + x);
-            let (e, tau) = self.eval(a + s * h);
-            let f = w * 0.5 * h * tau * (-d_at(s).max(0.0)).exp();
-            for i in 0..3 {
-                c[i] += f * e[i];
+        for i in 0..3 {
+            let f = GL_W[i] * 0.5 * h * tau[i] * (-d_at(s[i]).max(0.0)).exp();
+            for (ch, e) in c.iter_mut().zip(ev[i].0) {
+                *ch += f * e;
             }
         }
         Piece {

@@ -52,7 +52,8 @@ fn homogeneous_slab_is_c_times_one_minus_exp() {
         let d = DVec3::new(0.0, 0.0, -1.0);
         let got = integrate_ray(&v, &tf, o, d, 24.0, 56.0, &RefOptions::default());
         let a = -(-(tau as f64) * 32.0).exp_m1();
-        let want = [0.9 * a, 0.5 * a, 0.2 * a, a];
+        let e = [0.9f32, 0.5, 0.2].map(|x| x as f64);
+        let want = [e[0] * a, e[1] * a, e[2] * a, a];
         for c in 0..4 {
             let rel = (got[c] - want[c]).abs() / want[c];
             assert!(rel < 1e-9, "τ={tau} channel {c}: {} vs {}", got[c], want[c]);
