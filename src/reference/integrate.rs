@@ -114,17 +114,30 @@ impl Ray<'_> {
                 + d1 * (x * x / 2.0 - s[0] * x)
                 + d2 * (x * x * x / 3.0 - (s[0] + s[1]) * x * x / 2.0 + s[0] * s[1] * x))
         };
+        let depth = d_at(1.0).max(0.0);
         let mut c = [0.0; 3];
-        for i in 0..3 {
-            let f = GL_W[i] * 0.5 * h * tau[i] * (-d_at(s[i]).max(0.0)).exp();
-            for (ch, e) in c.iter_mut().zip(ev[i].0) {
-                *ch += f * e;
+        if depth <= 1.0 {
+            for i in 0..3 {
+                let f = GL_W[i] * 0.5 * h * tau[i] * (-d_at(s[i]).max(0.0)).exp();
+                for (ch, e) in c.iter_mut().zip(ev[i].0) {
+                    *ch += f * e;
+                }
+            }
+        } else {
+            // An optically thick leaf: e^{−D} falls off faster than the
+            // nodes resolve. Product rule instead, C = Σ Eᵢ (T(σᵢ) − T(σᵢ₊₁))
+            // over the node cells: exact for constant E at any τ (so an
+            // opaque slab gives C = E), and refined like any other leaf.
+            let edges = [0.0, 0.5 * (s[0] + s[1]), 0.5 * (s[1] + s[2]), 1.0];
+            let d = edges.map(|x| d_at(x).max(0.0));
+            for i in 0..3 {
+                let w = (-d[i]).exp() * -(-(d[i + 1] - d[i]).max(0.0)).exp_m1();
+                for (ch, e) in c.iter_mut().zip(ev[i].0) {
+                    *ch += w * e;
+                }
             }
         }
-        Piece {
-            c,
-            depth: d_at(1.0).max(0.0),
-        }
+        Piece { c, depth }
     }
 
     fn adapt(&self, a: f64, b: f64, whole: Piece, level: u32) -> Piece {

@@ -162,7 +162,13 @@ fn empty_and_opaque_are_finite() {
     let tf = tf_of(vec![(0.0, [1.0; 3])], vec![(0.0, 1e4)]);
     let img = render(&v, &tf, &face_on_ortho(), 16, 16, &RefOptions::default());
     assert!(img.iter().all(|p| p.iter().all(|x| x.is_finite())));
+    // Opaque: α = 1 and C = E, however thin the layer that emits it.
     assert!((img[8 * 16 + 8][3] - 1.0).abs() < 1e-12);
+    assert!(
+        (img[8 * 16 + 8][0] - 1.0).abs() < 1e-12,
+        "{:?}",
+        img[8 * 16 + 8]
+    );
     let d = DVec3::NEG_Z;
     assert_eq!(
         integrate_ray(&v, &tf, DVec3::ZERO, d, 1.0, 1.0, &RefOptions::default()),
