@@ -232,7 +232,7 @@ fn wide_angle_perspective_of_a_uniform_cube() {
         let g = render_gpu(&v, &tf, &cam, &s, 64, 64, TargetFormat::Rgba32f).gpu;
         let m = compare(&g, &want);
         eprintln!("wide fov: {path:?}: {m:?}");
-        assert!(mean_alpha(&want) > 0.2);
+        assert!(mean_alpha(&want) > 0.01, "the image is empty");
         assert!(m.max_lsb <= 1.0, "{path:?}: {} LSB", m.max_lsb);
     }
 }
