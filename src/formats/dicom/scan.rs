@@ -352,6 +352,27 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             return Ok(pos);
         }
         let in_fragments = stack.last().is_some_and(|f| f.kind == Kind::Fragments);
+        // dicom-parser expects item headers only directly inside a sequence
+        // or pixel data. At data set level (the top, or inside an item) an
+        // item delimiter is skipped, and any other FFFE tag is read as a
+        // plain element: its value read at its length, or, when undefined,
+        // a sequence.
+        let data_set_level = stack.last().is_none_or(|f| f.kind == Kind::Item);
+        if group == 0xFFFE && elem != 0xE00D && data_set_level {
+            let len = u32_at(pos + 4, big).unwrap_or(0);
+            pos += 8;
+            if len == UNDEFINED {
+                stack.push(Frame {
+                    kind: Kind::Seq,
+                    implicit,
+                    end: None,
+                });
+            } else {
+                check_fits(tag, len as u64, d.len() - pos)?;
+                pos += len as usize;
+            }
+            continue;
+        }
         if group == 0xFFFE {
             let len = u32_at(pos + 4, big).unwrap_or(0);
             pos += 8;
@@ -429,11 +450,14 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             continue;
         }
         if len == UNDEFINED {
-            // A sequence, or an explicit UN of undefined length, whose
-            // contents are implicit VR (PS3.5 6.2.2).
+            // A sequence, or any other element of undefined length, which
+            // dicom-parser reads as a sequence in the data set's own
+            // encoding (it does not switch an explicit UN to implicit VR,
+            // as PS3.5 6.2.2 would have it; the walk must read what the
+            // parser will).
             stack.push(Frame {
                 kind: Kind::Seq,
-                implicit: implicit || &vr == b"UN",
+                implicit,
                 end: None,
             });
             continue;
@@ -639,6 +663,67 @@ mod tests {
         f[140..144].copy_from_slice(&1000u32.to_le_bytes());
         let e = scan(&f, &LoadOptions::default()).unwrap_err();
         assert!(matches!(e, FormatError::Truncated { .. }), "{e}");
+    }
+
+    #[test]
+    fn item_tags_at_data_set_level_are_read_as_the_parser_reads_them() {
+        // A sequence delimiter at the top level with a length: dicom-parser
+        // reads it as an element and allocates that length (the fuzz find).
+        let mut f = file(EXPLICIT_LE, &[el(0x0008, 0x0060, b"CS", b"OT")]);
+        f.extend_from_slice(&[0xFE, 0xFF, 0xDD, 0xE0]);
+        f.extend_from_slice(&0xAC06_0200u32.to_le_bytes());
+        f.extend_from_slice(&[0; 16]);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FormatError::Truncated {
+                    expected: 0xAC06_0200,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // The same for an item tag at the top level.
+        let n = f.len();
+        f[n - 24..n - 20].copy_from_slice(&[0xFE, 0xFF, 0x00, 0xE0]);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, FormatError::Truncated { .. }), "{e}");
+        // An item delimiter at the top level is skipped, length and all.
+        let mut f = file(EXPLICIT_LE, &[]);
+        f.extend_from_slice(&[0xFE, 0xFF, 0x0D, 0xE0]);
+        f.extend_from_slice(&0xFFFF_0000u32.to_le_bytes());
+        f.extend(el(0x7FE0, 0x0010, b"OW", &[0; 8]));
+        assert_eq!(
+            scan(&f, &LoadOptions::default()).unwrap().pixel_len,
+            Some(8)
+        );
+    }
+
+    #[test]
+    fn undefined_length_un_is_walked_in_the_data_set_encoding() {
+        // Explicit VR: a UN of undefined length holding an item with an OB
+        // that claims 4 GiB. Read as implicit VR, the OB's header would give
+        // a length of "OB\0\0" (16975 bytes), which the padding covers.
+        let mut f = file(EXPLICIT_LE, &[]);
+        f.extend_from_slice(&[0x09, 0x00, 0x10, 0x00, b'U', b'N', 0, 0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&[0xFE, 0xFF, 0x00, 0xE0]);
+        f.extend_from_slice(&UNDEFINED.to_le_bytes());
+        f.extend_from_slice(&[0x09, 0x00, 0x00, 0x10, b'O', b'B', 0, 0]);
+        f.extend_from_slice(&0xF000_0000u32.to_le_bytes());
+        f.resize(f.len() + 20_000, 0);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FormatError::Truncated {
+                    expected: 0xF000_0000,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 
     #[test]
