@@ -215,7 +215,7 @@ pub fn integrate_ray(
     t1: f64,
     opts: &RefOptions,
 ) -> [f64; 4] {
-    if !(t1 > t0) {
+    if t1.is_nan() || t0.is_nan() || t1 <= t0 {
         return [0.0; 4];
     }
     let ray = Ray {
