@@ -345,6 +345,10 @@ pub fn findings(rows: &[Row]) -> Vec<String> {
         for p in &pre {
             let eq = post.iter().find(|q| q.rmse <= p.rmse);
             out.push(match eq {
+                Some(q) if q.slices <= p.slices => format!(
+                    "{case}: post-classified at {} slices (rmse {:.2e}) already matches pre-integrated at {} (rmse {:.2e}): pre-integration does not pay here",
+                    q.slices, q.rmse, p.slices, p.rmse
+                ),
                 Some(q) => format!(
                     "{case}: pre-integrated at {} slices (rmse {:.2e}) ≈ post-classified at {} (rmse {:.2e})",
                     p.slices, p.rmse, q.slices, q.rmse
@@ -513,4 +517,46 @@ fn pareto(path: &Path, rows: &[Row]) -> Result<()> {
         .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(classify: &str, slices: u32, rmse: f64) -> Row {
+        Row {
+            case: "c".into(),
+            path: "compute".into(),
+            classify: classify.into(),
+            target: "rgba32f".into(),
+            slices,
+            termination: 1.0,
+            gpu_ms: 1.0,
+            timing: "wall".into(),
+            rmse,
+            max_lsb: 0.0,
+            alpha_max: 0.0,
+            nan: 0,
+        }
+    }
+
+    #[test]
+    fn findings_say_when_pre_integration_pays_and_when_not() {
+        let pays = [
+            row("post", 64, 0.1),
+            row("post", 256, 0.03),
+            row("preint", 64, 0.04),
+        ];
+        let f = findings(&pays);
+        assert!(
+            f[0].contains("pre-integrated at 64 slices")
+                && f[0].contains("≈ post-classified at 256"),
+            "{f:?}"
+        );
+        let not = [row("post", 64, 0.01), row("preint", 64, 0.02)];
+        let f = findings(&not);
+        assert!(f[0].contains("does not pay here"), "{f:?}");
+        let beats = [row("post", 64, 0.1), row("preint", 64, 0.01)];
+        assert!(findings(&beats)[0].contains("beats post-classified at every measured count"));
+    }
 }
