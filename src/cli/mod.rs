@@ -8,6 +8,7 @@ mod check;
 mod convert;
 mod diff;
 mod info;
+mod perf;
 mod render;
 mod samples;
 
@@ -53,6 +54,9 @@ enum Command {
     /// Measure speed against accuracy (vs the reference integrator) over
     /// slice counts, classification, targets, paths and early termination.
     Bench(bench::BenchArgs),
+    /// Speed at the sizes users render: ms per frame, samples per second
+    /// and the fraction of the device's trilinear texel rate.
+    Perf(perf::PerfArgs),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -68,6 +72,7 @@ pub fn main() -> ExitCode {
         Some(Command::Bake(a)) => bake::run(a).map(|()| ExitCode::SUCCESS),
         Some(Command::Render(a)) => render::run(*a).map(|()| ExitCode::SUCCESS),
         Some(Command::Bench(a)) => bench::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Perf(a)) => perf::run(a).map(|()| ExitCode::SUCCESS),
         None => crate::gui::run(cli.file).map(|()| ExitCode::SUCCESS),
     };
     match r {

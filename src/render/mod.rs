@@ -22,6 +22,7 @@ pub mod camera;
 pub mod context;
 pub mod cpu_slicer;
 pub mod plane;
+pub mod probe;
 pub mod readback;
 pub mod recover;
 pub mod renderer;

@@ -61,3 +61,35 @@ impl GpuTimer {
         Ok(ms)
     }
 }
+
+/// The frame time to report from a timestamp reading and the wall clock of
+/// the same frame (submit to finished), and which one it is.
+///
+/// Timestamps are right on real GPUs, where the wall clock adds submit and
+/// poll overhead. lavapipe writes compute-pass timestamps before the work
+/// has run (seen: 0.08 ms timestamps for 4 ms frames), so a timestamp far
+/// below a wall time that is itself well above the overhead is not
+/// believed.
+pub fn pick_ms(timestamp: Option<f64>, wall_ms: f64) -> (f64, &'static str) {
+    match timestamp {
+        Some(t) if t.is_finite() && t > 0.0 && (wall_ms < 1.0 || t >= 0.5 * wall_ms) => {
+            (t, "timestamp")
+        }
+        _ => (wall_ms, "wall"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pick_ms;
+
+    #[test]
+    fn implausible_timestamps_fall_back_to_the_wall_clock() {
+        assert_eq!(pick_ms(Some(3.0), 3.4), (3.0, "timestamp"));
+        assert_eq!(pick_ms(Some(0.08), 4.0), (4.0, "wall"));
+        assert_eq!(pick_ms(None, 4.0), (4.0, "wall"));
+        // Tiny frames: the wall clock is mostly overhead, trust the GPU.
+        assert_eq!(pick_ms(Some(0.05), 0.4), (0.05, "timestamp"));
+        assert_eq!(pick_ms(Some(f64::NAN), 2.0), (2.0, "wall"));
+    }
+}

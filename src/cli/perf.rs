@@ -1,0 +1,471 @@
+//! `volscope perf`: speed at the sizes users render, on whatever adapter is
+//! here. Sweeps volume size, slice count, classification and path at one
+//! image size, reports ms per frame and useful samples per second, divides
+//! that by the device's trilinear texel rate (the probe in
+//! [`crate::render::probe`]) and says what bounds each row. Error against
+//! the f64 reference is measured on a smaller image of the same scene
+//! (`--error-size`), because the reference at 1024² of a 512³ volume would
+//! take longer than the whole sweep.
+//!
+//! `--save-volumes DIR` writes the baked volumes as raw files named by the
+//! raw convention, so the peer scripts in bench/peers/ render the very same
+//! data.
+
+use crate::bake::{self, BakeOptions, Kind};
+use crate::reference::{self, compare, RefOptions, RefVolume};
+use crate::render::probe::{self, ProbeResult};
+use crate::render::renderer::Scene;
+use crate::render::timing::GpuTimer;
+use crate::render::{
+    read_target, Camera, Classify, ContextOptions, GpuContext, RenderPath, RenderSettings, Target,
+    TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
+};
+use crate::tf;
+use crate::volume::Volume;
+use anyhow::{Context, Result};
+use clap::Args;
+use glam::DVec3;
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `volscope perf`.
+#[derive(Args, Debug)]
+pub struct PerfArgs {
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 1024)]
+    pub size: u32,
+    /// Volume edge lengths (turbulence baked at each), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [256u32, 512])]
+    pub dims: Vec<u32>,
+    /// Slice counts over the box's depth, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [256u32, 512, 1024])]
+    pub slices: Vec<u32>,
+    /// Timed frames per configuration (after one warm-up frame).
+    #[arg(long, default_value_t = 10)]
+    pub frames: u32,
+    /// Transfer-function preset.
+    #[arg(long, default_value = "hot")]
+    pub tf: String,
+    /// Image side for the error measurement (0: skip it).
+    #[arg(long, default_value_t = 128)]
+    pub error_size: u32,
+    /// Folder for perf.csv, perf.json and perf.md.
+    #[arg(long, default_value = "perf")]
+    pub out: PathBuf,
+    /// Write each baked volume here as turbulence_NxNxN_u8.raw for peers.
+    #[arg(long)]
+    pub save_volumes: Option<PathBuf>,
+    /// GPU adapter name (substring); default: the first one found.
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+/// One measured configuration.
+#[derive(Debug, Clone, Serialize)]
+pub struct PerfRow {
+    /// Volume edge length.
+    pub dims: u32,
+    /// raster or compute.
+    pub path: String,
+    /// post or preint.
+    pub classify: String,
+    /// Slices over the box's depth.
+    pub slices: u32,
+    /// Early-termination threshold (1: off).
+    pub termination: f32,
+    /// Median frame time in ms.
+    pub ms: f64,
+    /// "timestamp" or "wall" (see `render::timing::pick_ms`).
+    pub timing: String,
+    /// Useful samples per frame: every slice plane crossing a ray inside
+    /// the box, whether or not the compute path skipped it.
+    pub samples: u64,
+    /// Useful samples per second.
+    pub samples_per_s: f64,
+    /// samples_per_s divided by the probe's trilinear rate.
+    pub fraction_of_texel_rate: f64,
+    /// What limits this row, from the measured fraction and the path.
+    pub bound: String,
+    /// RMSE of premultiplied RGB against the reference at error_size.
+    pub rmse: f64,
+    /// Largest error in 8-bit steps at error_size.
+    pub max_lsb: f64,
+}
+
+/// Useful samples of a frame: for each pixel, the depth the ray spends in
+/// the box divided by the plane spacing.
+fn useful_samples(view: &crate::render::camera::View, half: [f64; 3], delta: f64) -> u64 {
+    let h = DVec3::from(half);
+    let mut total = 0.0f64;
+    for y in 0..view.height {
+        for x in 0..view.width {
+            let (o, d) = view.pixel_ray(x, y);
+            let inv = DVec3::ONE / d;
+            let t0 = (-h - o) * inv;
+            let t1 = (h - o) * inv;
+            let tn = t0.min(t1).max_element().max(0.0);
+            let tf = t0.max(t1).min_element();
+            if tf > tn {
+                let depth = (tf - tn) * d.dot(view.forward);
+                total += (depth / delta).max(0.0);
+            }
+        }
+    }
+    total as u64
+}
+
+fn bound(path: RenderPath, frac: f64) -> String {
+    match (path, frac) {
+        (_, f) if f >= 0.6 => "texture units (≥ 60% of the probe)".into(),
+        (RenderPath::Raster, _) => "raster front end and blending (ROP)".into(),
+        (RenderPath::Compute, _) => "shader work per sample (TF lookup, compositing)".into(),
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+fn time_frames(
+    ctx: &GpuContext,
+    renderer: &VolumeRenderer,
+    scene: Scene<'_>,
+    tables: &mut TfTextures,
+    out: &Target,
+    timer: Option<&GpuTimer>,
+    frames: u32,
+) -> Result<(f64, &'static str, crate::render::renderer::FrameInfo)> {
+    let info = renderer.render(ctx, scene, tables, out, timer)?;
+    ctx.wait()?;
+    let mut times = Vec::new();
+    let mut kind = "timestamp";
+    for _ in 0..frames.max(1) {
+        let t = Instant::now();
+        renderer.render(ctx, scene, tables, out, timer)?;
+        ctx.wait()?;
+        let wall = t.elapsed().as_secs_f64() * 1e3;
+        let ts = match timer {
+            Some(t) => Some(t.read_ms(ctx)?),
+            None => None,
+        };
+        let (ms, k) = crate::render::timing::pick_ms(ts, wall);
+        if k == "wall" {
+            kind = "wall";
+        }
+        times.push(ms);
+    }
+    Ok((median(&mut times), kind, info))
+}
+
+fn reference_image(
+    v: &Volume,
+    tf: &tf::TransferFunction,
+    cam: &Camera,
+    size: u32,
+    dir: &Path,
+    key: &str,
+) -> Result<Vec<[f64; 4]>> {
+    let path = dir.join(format!("{key}-{size}.ref.json"));
+    if let Ok(text) = std::fs::read_to_string(&path) {
+        if let Ok(img) = serde_json::from_str::<Vec<[f64; 4]>>(&text) {
+            if img.len() == (size * size) as usize {
+                return Ok(img);
+            }
+        }
+    }
+    let img = reference::render(
+        &RefVolume::from_volume(v),
+        tf,
+        cam,
+        size,
+        size,
+        &RefOptions::default(),
+    );
+    std::fs::write(&path, serde_json::to_string(&img)?)?;
+    Ok(img)
+}
+
+/// Run the sweep.
+pub fn run(a: PerfArgs) -> Result<()> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let d = std::env::temp_dir().join("volscope-xdg");
+        let _ = std::fs::create_dir_all(&d);
+        std::env::set_var("XDG_RUNTIME_DIR", d);
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    let adapter = ctx.describe();
+    let renderer = VolumeRenderer::new(&ctx)?;
+    let timer = GpuTimer::new(&ctx);
+    let timing = if timer.is_some() { "timestamp" } else { "wall" };
+    let tf = tf::preset(&a.tf)?;
+    // What `volscope render --target auto` picks: f32 where it can blend.
+    let target_format = if ctx.caps.f32_blendable {
+        TargetFormat::Rgba32f
+    } else {
+        TargetFormat::Rgba16f
+    };
+    let camera = Camera::default();
+    let mut o = std::io::stdout();
+    let _ = writeln!(o, "adapter: {adapter}; timing: {timing}");
+    let mut rows = Vec::new();
+    let mut probes: Vec<(u32, ProbeResult)> = Vec::new();
+    let t_start = Instant::now();
+    for &n in &a.dims {
+        let t = Instant::now();
+        let v = bake::bake(
+            Kind::Turbulence,
+            &BakeOptions {
+                size: Some(n),
+                ..BakeOptions::default()
+            },
+            None,
+        )
+        .with_context(|| format!("baking turbulence at {n}³"))?;
+        let _ = writeln!(
+            o,
+            "baked turbulence {n}³ in {:.1} s",
+            t.elapsed().as_secs_f64()
+        );
+        if let Some(dir) = &a.save_volumes {
+            std::fs::create_dir_all(dir)?;
+            let p = dir.join(format!("turbulence_{n}x{n}x{n}_u8.raw"));
+            crate::formats::writers::save(&v, &p, &crate::formats::writers::SaveOptions::default())
+                .with_context(|| format!("writing {}", p.display()))?;
+        }
+        let vt = VolumeTexture::new(
+            &ctx,
+            &v,
+            UploadOptions {
+                mips: false,
+                premultiply: false,
+                use_bc: true,
+            },
+        )?;
+        if vt.dims != v.dims() {
+            let _ = writeln!(
+                o,
+                "note: {n}³ was shrunk to {:?} to fit this device",
+                vt.dims
+            );
+        }
+        let pr = probe::texel_rate(&ctx, &vt, a.size, a.size, 512, a.frames)?;
+        let _ = writeln!(
+            o,
+            "texel probe {n}³ ({:?}): {:.2} G trilinear samples/s ({:.3} ms {} for {}×{} rays × {})",
+            vt.format,
+            pr.samples_per_s * 1e-9,
+            pr.ms,
+            if pr.timestamp { "timestamp" } else { "wall" },
+            a.size,
+            a.size,
+            pr.steps
+        );
+        probes.push((n, pr));
+        let mut tables = TfTextures::new(&ctx, &tf)?;
+        let want = if a.error_size > 0 {
+            Some(reference_image(
+                &v,
+                &tf,
+                &camera,
+                a.error_size,
+                &a.out,
+                &format!("turbulence{n}-{}", a.tf),
+            )?)
+        } else {
+            None
+        };
+        let big = Target::new(&ctx, a.size, a.size, target_format)?;
+        let small = if a.error_size > 0 {
+            Some(Target::new(
+                &ctx,
+                a.error_size,
+                a.error_size,
+                target_format,
+            )?)
+        } else {
+            None
+        };
+        let mut configs = Vec::new();
+        for path in [RenderPath::Raster, RenderPath::Compute] {
+            for classify in [Classify::Post, Classify::Preint] {
+                for &s in &a.slices {
+                    configs.push((path, classify, s, 1.0f32));
+                    if path == RenderPath::Compute {
+                        configs.push((path, classify, s, 0.99));
+                    }
+                }
+            }
+        }
+        for (path, classify, s, term) in configs {
+            let settings = RenderSettings {
+                path,
+                classify,
+                slices: Some(s),
+                termination: term,
+                ..RenderSettings::default()
+            };
+            let scene = Scene {
+                volume: &vt,
+                camera: &camera,
+                settings: &settings,
+            };
+            let (ms, timing_kind, info) = time_frames(
+                &ctx,
+                &renderer,
+                scene,
+                &mut tables,
+                &big,
+                timer.as_ref(),
+                a.frames,
+            )?;
+            let samples = useful_samples(&info.view, vt.half_extent, info.plan.delta);
+            let sps = samples as f64 / (ms * 1e-3).max(1e-12);
+            let frac = sps / pr.samples_per_s;
+            let (rmse, max_lsb) = match (&small, &want) {
+                (Some(t), Some(w)) => {
+                    renderer.render(&ctx, scene, &mut tables, t, None)?;
+                    ctx.wait()?;
+                    let m = compare(&read_target(&ctx, t)?, w);
+                    (m.rmse, m.max_lsb)
+                }
+                _ => (f64::NAN, f64::NAN),
+            };
+            let row = PerfRow {
+                dims: n,
+                path: format!("{path:?}").to_lowercase(),
+                classify: format!("{classify:?}").to_lowercase(),
+                slices: s,
+                termination: term,
+                ms,
+                timing: timing_kind.into(),
+                samples,
+                samples_per_s: sps,
+                fraction_of_texel_rate: frac,
+                bound: bound(path, frac),
+                rmse,
+                max_lsb,
+            };
+            let _ = writeln!(
+                o,
+                "{n}³ {:7} {:6} N={:4} term={:.2}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                row.path, row.classify, s, term, ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
+            );
+            rows.push(row);
+        }
+    }
+    let secs = t_start.elapsed().as_secs_f64();
+    write_outputs(&a, &rows, &probes, &adapter, timing, secs)?;
+    let _ = writeln!(
+        o,
+        "wrote {} rows to {} in {secs:.0} s",
+        rows.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn write_outputs(
+    a: &PerfArgs,
+    rows: &[PerfRow],
+    probes: &[(u32, ProbeResult)],
+    adapter: &str,
+    timing: &str,
+    secs: f64,
+) -> Result<()> {
+    let mut csv = String::from(
+        "dims,path,classify,slices,termination,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb\n",
+    );
+    for r in rows {
+        csv += &format!(
+            "{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3}\n",
+            r.dims,
+            r.path,
+            r.classify,
+            r.slices,
+            r.termination,
+            r.ms,
+            r.timing,
+            r.samples,
+            r.samples_per_s,
+            r.fraction_of_texel_rate,
+            r.bound,
+            r.rmse,
+            r.max_lsb
+        );
+    }
+    std::fs::write(a.out.join("perf.csv"), csv)?;
+    std::fs::write(
+        a.out.join("perf.json"),
+        serde_json::to_string_pretty(&serde_json::json!({
+            "adapter": adapter, "timing": timing, "size": a.size, "error_size": a.error_size,
+            "tf": a.tf,
+            "probes": probes.iter().map(|(n, p)| serde_json::json!({"dims": n, "probe": p})).collect::<Vec<_>>(),
+            "rows": rows,
+        }))?,
+    )?;
+    let mut md = format!(
+        "Adapter: {adapter}. Image {0}×{0}, turbulence volumes (R8), TF `{1}`, camera azimuth 30° elevation 20°; \
+         times are medians of {2} frames (GPU timestamps where plausible, else wall clock: see the timing column of perf.csv); error at {3}×{3} against the f64 reference. {4} rows in {secs:.0} s.\n\n",
+        a.size, a.tf, a.frames, a.error_size, rows.len()
+    );
+    for (n, p) in probes {
+        md += &format!(
+            "- texel probe, {n}³: {:.2} G trilinear samples/s\n",
+            p.samples_per_s * 1e-9
+        );
+    }
+    md += "\n| volume | path | classify | slices | term | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for r in rows {
+        md += &format!(
+            "| {}³ | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
+            r.dims,
+            r.path,
+            r.classify,
+            r.slices,
+            r.termination,
+            r.ms,
+            r.samples_per_s * 1e-9,
+            r.fraction_of_texel_rate * 100.0,
+            r.bound,
+            r.rmse,
+            r.max_lsb
+        );
+    }
+    std::fs::write(a.out.join("perf.md"), md)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A face-on orthographic box of depth L gets L/Δ samples per covered
+    /// pixel; the count is checked against that closed form.
+    #[test]
+    fn useful_samples_face_on_ortho() {
+        let cam = Camera {
+            azimuth_deg: 0.0,
+            elevation_deg: 0.0,
+            ortho: true,
+            // The view is 8 units high each side: 8 / bounding radius (4√3).
+            ortho_half_height: 2.0 / 3f64.sqrt(),
+            ..Camera::default()
+        };
+        let half = [4.0, 4.0, 4.0];
+        let view = cam.view(half, 64, 64);
+        let n = useful_samples(&view, half, 0.5);
+        // The box covers the middle 32×32 pixels (8 of 16 units across the
+        // view's height); each ray crosses 8 units of depth = 16 samples.
+        let covered = 32.0 * 32.0;
+        let want = covered * 16.0;
+        let got = n as f64;
+        assert!((got - want).abs() / want < 0.01, "got {got}, want {want}");
+    }
+}

@@ -1,0 +1,230 @@
+//! The trilinear texel-rate probe: how many filtered 3D-texture samples per
+//! second this device delivers at best. `volscope perf` divides the
+//! renderer's useful samples per second by this number, so a row reads as
+//! "this fraction of what the texture units can do" rather than a bare time.
+//!
+//! The probe marches axis-aligned rays with coherent neighbours through the
+//! same texture and sampler kind the renderer uses (level 0, linear filter,
+//! clamp), with no blending, no transfer function and nothing written but one
+//! sum per ray: an upper bound for any ray marcher on that texture.
+
+use super::timing::GpuTimer;
+use super::{GpuContext, RenderError, VolumeTexture};
+use std::time::Instant;
+
+/// The probe's WGSL source.
+pub const PROBE_WGSL: &str = include_str!("../../shaders/texel_probe.wgsl");
+
+/// What one probe measured.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct ProbeResult {
+    /// Rays (one per invocation).
+    pub rays: u64,
+    /// Trilinear samples per ray.
+    pub steps: u32,
+    /// Median dispatch time in ms.
+    pub ms: f64,
+    /// Filtered samples per second.
+    pub samples_per_s: f64,
+    /// True when the time came from GPU timestamps, false for wall clock.
+    pub timestamp: bool,
+    /// The first ray's sum, read back so a test can check that the probe
+    /// really sampled the texture.
+    pub first_sum: f32,
+}
+
+/// Run the probe on `volume` with `width`×`height` rays of `steps` samples,
+/// `frames` timed dispatches after one warm-up.
+pub fn texel_rate(
+    ctx: &GpuContext,
+    volume: &VolumeTexture,
+    width: u32,
+    height: u32,
+    steps: u32,
+    frames: u32,
+) -> Result<ProbeResult, RenderError> {
+    if width == 0 || height == 0 || steps == 0 {
+        return Err(RenderError::Invalid(
+            "the texel probe needs at least one ray and one step".into(),
+        ));
+    }
+    let dev = &ctx.device;
+    let (pipeline, bind_group, sums, read) = ctx.scoped("building the texel probe", || {
+        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("texel probe"),
+            source: wgpu::ShaderSource::Wgsl(PROBE_WGSL.into()),
+        });
+        let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("texel probe"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("texel probe"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let sums = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("texel probe sums"),
+            size: u64::from(width) * u64::from(height) * 4,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let read = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("texel probe readback"),
+            size: 4,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let params: [u32; 4] = [width, height, steps, 0];
+        let uniform = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("texel probe params"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ctx.queue
+            .write_buffer(&uniform, 0, bytemuck::cast_slice(&params));
+        let bind_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("texel probe"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&volume.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: sums.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: uniform.as_entire_binding(),
+                },
+            ],
+        });
+        (pipeline, bind_group, sums, read)
+    })?;
+    let timer = GpuTimer::new(ctx);
+    let dispatch = |timed: bool| -> Result<(f64, &'static str), RenderError> {
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("texel probe"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("texel probe"),
+                timestamp_writes: timer.as_ref().filter(|_| timed).map(|t| {
+                    wgpu::ComputePassTimestampWrites {
+                        query_set: &t.query_set,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }
+                }),
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
+        }
+        if let Some(t) = timer.as_ref().filter(|_| timed) {
+            t.resolve(&mut enc);
+        }
+        let t0 = Instant::now();
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait()?;
+        let wall = t0.elapsed().as_secs_f64() * 1e3;
+        let ts = match timer.as_ref().filter(|_| timed) {
+            Some(t) => Some(t.read_ms(ctx)?),
+            None => None,
+        };
+        Ok(super::timing::pick_ms(ts, wall))
+    };
+    dispatch(false)?;
+    let mut times = Vec::with_capacity(frames.max(1) as usize);
+    let mut all_timestamps = true;
+    for _ in 0..frames.max(1) {
+        let (ms, kind) = dispatch(true)?;
+        all_timestamps &= kind == "timestamp";
+        times.push(ms);
+    }
+    times.sort_by(f64::total_cmp);
+    let ms = times[times.len() / 2];
+    let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("texel probe readback"),
+    });
+    enc.copy_buffer_to_buffer(&sums, 0, &read, 0, 4);
+    ctx.queue.submit([enc.finish()]);
+    let slice = read.slice(..);
+    super::readback::map_read(ctx, &slice)?;
+    let first_sum = {
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        bytemuck::pod_read_unaligned::<f32>(&view[..4])
+    };
+    read.unmap();
+    let rays = u64::from(width) * u64::from(height);
+    Ok(ProbeResult {
+        rays,
+        steps,
+        ms,
+        samples_per_s: rays as f64 * f64::from(steps) / (ms * 1e-3).max(1e-12),
+        timestamp: all_timestamps,
+        first_sum,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{ContextOptions, UploadOptions};
+    use crate::volume::{Dims, Samples, Volume};
+
+    /// The probe must really sample: a constant 0.5 texture gives every ray
+    /// the sum steps × 0.5 (checked by reading the sums back), and the rate
+    /// is a positive finite number.
+    #[test]
+    fn probe_samples_and_reports_a_rate() {
+        let ctx = match GpuContext::new(&ContextOptions {
+            adapter: None,
+            prefer_cpu: true,
+        }) {
+            Ok(c) => c,
+            Err(e) => {
+                panic!("no GPU adapter for the probe test (install mesa-vulkan-drivers): {e}")
+            }
+        };
+        let v = Volume::new(Dims::new(8, 8, 8), 1, Samples::U8(vec![128; 512])).unwrap();
+        let vt = VolumeTexture::new(
+            &ctx,
+            &v,
+            UploadOptions {
+                mips: false,
+                premultiply: false,
+                use_bc: false,
+            },
+        )
+        .unwrap();
+        let r = texel_rate(&ctx, &vt, 16, 16, 32, 2).unwrap();
+        assert_eq!(r.rays, 256);
+        assert!(
+            r.samples_per_s.is_finite() && r.samples_per_s > 0.0,
+            "{r:?}"
+        );
+        // 32 samples of 128/255 each; unorm filtering is exact to ~1e-6.
+        let want = 32.0 * 128.0 / 255.0;
+        assert!(
+            (r.first_sum - want).abs() < 1e-3,
+            "sum {} want {want}",
+            r.first_sum
+        );
+        assert!(texel_rate(&ctx, &vt, 0, 16, 32, 1).is_err());
+    }
+}
