@@ -79,6 +79,8 @@ pub struct PerfRow {
     pub ms: f64,
     /// "timestamp" or "wall" (see `render::timing::pick_ms`).
     pub timing: String,
+    /// Plane spacing in voxels (what a ray caster's step would be).
+    pub delta: f64,
     /// Useful samples per frame: every slice plane crossing a ray inside
     /// the box, whether or not the compute path skipped it.
     pub samples: u64,
@@ -212,6 +214,8 @@ pub fn run(a: PerfArgs) -> Result<()> {
         TargetFormat::Rgba16f
     };
     let camera = Camera::default();
+    // The TF as used, for the peer scripts (domain in normalized units).
+    std::fs::write(a.out.join("tf.json"), serde_json::to_string_pretty(&tf)?)?;
     let mut o = std::io::stdout();
     let _ = writeln!(o, "adapter: {adapter}; timing: {timing}");
     let mut rows = Vec::new();
@@ -345,6 +349,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 termination: term,
                 ms,
                 timing: timing_kind.into(),
+                delta: info.plan.delta,
                 samples,
                 samples_per_s: sps,
                 fraction_of_texel_rate: frac,

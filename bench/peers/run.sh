@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Reproduce the Performance table of the README on this machine: volscope's
+# sweep (`volscope perf`), then the peers (VTK's GPU ray caster and pygfx)
+# on the very same volumes, camera and image size, in one run.
+#
+#   pip install vtk==9.7.2 pygfx==0.17.0     # the peers, from PyPI
+#   bench/peers/run.sh [OUT]                  # default OUT: perf-out
+#
+# Environment: VOLSCOPE (the binary; default target/release/volscope),
+# SIZE (1024), DIMS (256,512), SLICES (256,512,1024), FRAMES (10),
+# ERROR_SIZE (128). A peer that does not import is skipped with a message.
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+out=${1:-perf-out}
+bin=${VOLSCOPE:-target/release/volscope}
+size=${SIZE:-1024}
+dims=${DIMS:-256,512}
+frames=${FRAMES:-10}
+mkdir -p "$out"
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
+"$bin" perf --size "$size" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
+    --frames "$frames" --error-size "${ERROR_SIZE:-128}" --out "$out" \
+    --save-volumes "$out/volumes" || exit 1
+: >"$out/peers.jsonl"
+for n in ${dims//,/ }; do
+    raw="$out/volumes/turbulence_${n}x${n}x${n}_u8.raw"
+    for peer in vtk_volume pygfx_volume; do
+        echo "== $peer $n³" >&2
+        timeout 600 python3 "$here/$peer.py" "$out" "$raw" "$n" --size "$size" --frames "$frames" \
+            >>"$out/peers.jsonl" 2>>"$out/peers.log" || echo "$peer $n³ failed (see $out/peers.log)" >&2
+    done
+done
+python3 "$here/summary.py" "$out" | tee "$out/peers.md"
