@@ -18,7 +18,7 @@ dims=${DIMS:-256,512}
 frames=${FRAMES:-10}
 mkdir -p "$out"
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
-"$bin" perf --size "$size" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
+"$bin" perf --size "$size" --workgroups "${WORKGROUPS:-8x8}" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
     --frames "$frames" --error-size "${ERROR_SIZE:-128}" --out "$out" \
     --save-volumes "$out/volumes" || exit 1
 : >"$out/peers.jsonl"

@@ -57,6 +57,11 @@ pub struct PerfArgs {
     /// Write each baked volume here as turbulence_NxNxN_u8.raw for peers.
     #[arg(long)]
     pub save_volumes: Option<PathBuf>,
+    /// Compute workgroup shapes to compare, e.g. 8x8,16x16 (the first is
+    /// used for the main sweep; the others add rows at the middle slice
+    /// count).
+    #[arg(long, value_delimiter = ',', default_value = "8x8")]
+    pub workgroups: Vec<String>,
     /// GPU adapter name (substring); default: the first one found.
     #[arg(long)]
     pub adapter: Option<String>,
@@ -75,6 +80,10 @@ pub struct PerfRow {
     pub slices: u32,
     /// Early-termination threshold (1: off).
     pub termination: f32,
+    /// Compute path: empty bricks skipped.
+    pub skip_empty: bool,
+    /// Compute path: workgroup shape.
+    pub workgroup: String,
     /// Median frame time in ms.
     pub ms: f64,
     /// "timestamp" or "wall" (see `render::timing::pick_ms`).
@@ -124,6 +133,20 @@ fn bound(path: RenderPath, frac: f64) -> String {
         (RenderPath::Raster, _) => "raster front end and blending (ROP)".into(),
         (RenderPath::Compute, _) => "shader work per sample (TF lookup, compositing)".into(),
     }
+}
+
+fn parse_wg(s: &str) -> Result<[u32; 2]> {
+    let (x, y) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("workgroup '{s}' is not WxH, e.g. 8x8"))?;
+    Ok([
+        x.trim()
+            .parse()
+            .with_context(|| format!("workgroup '{s}': bad width"))?,
+        y.trim()
+            .parse()
+            .with_context(|| format!("workgroup '{s}': bad height"))?,
+    ])
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -203,7 +226,14 @@ pub fn run(a: PerfArgs) -> Result<()> {
         prefer_cpu: false,
     })?;
     let adapter = ctx.describe();
-    let renderer = VolumeRenderer::new(&ctx)?;
+    let mut renderers = Vec::new();
+    for w in &a.workgroups {
+        let wg = parse_wg(w)?;
+        renderers.push((w.clone(), VolumeRenderer::with_workgroup(&ctx, wg)?));
+    }
+    if renderers.is_empty() {
+        renderers.push(("8x8".into(), VolumeRenderer::new(&ctx)?));
+    }
     let timer = GpuTimer::new(&ctx);
     let timing = if timer.is_some() { "timestamp" } else { "wall" };
     let tf = tf::preset(&a.tf)?;
@@ -300,19 +330,31 @@ pub fn run(a: PerfArgs) -> Result<()> {
         for path in [RenderPath::Raster, RenderPath::Compute] {
             for classify in [Classify::Post, Classify::Preint] {
                 for &s in &a.slices {
-                    configs.push((path, classify, s, 1.0f32));
+                    configs.push((path, classify, s, 1.0f32, true, 0usize));
                     if path == RenderPath::Compute {
-                        configs.push((path, classify, s, 0.99));
+                        configs.push((path, classify, s, 0.99, true, 0));
                     }
                 }
             }
         }
-        for (path, classify, s, term) in configs {
+        // Empty-space skipping off, and the other workgroup shapes, at the
+        // middle slice count.
+        let mid = a.slices.get(a.slices.len() / 2).copied().unwrap_or(512);
+        for wi in 0..renderers.len() {
+            if wi > 0 {
+                configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
+                configs.push((RenderPath::Compute, Classify::Preint, mid, 1.0, true, wi));
+            }
+            configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, false, wi));
+        }
+        for (path, classify, s, term, skip, wi) in configs {
+            let (wg_name, renderer) = &renderers[wi];
             let settings = RenderSettings {
                 path,
                 classify,
                 slices: Some(s),
                 termination: term,
+                skip_empty: skip,
                 ..RenderSettings::default()
             };
             let scene = Scene {
@@ -322,7 +364,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
             };
             let (ms, timing_kind, info) = time_frames(
                 &ctx,
-                &renderer,
+                renderer,
                 scene,
                 &mut tables,
                 &big,
@@ -347,6 +389,12 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 classify: format!("{classify:?}").to_lowercase(),
                 slices: s,
                 termination: term,
+                skip_empty: skip && path == RenderPath::Compute,
+                workgroup: if path == RenderPath::Compute {
+                    wg_name.clone()
+                } else {
+                    "-".into()
+                },
                 ms,
                 timing: timing_kind.into(),
                 delta: info.plan.delta,
@@ -359,8 +407,8 @@ pub fn run(a: PerfArgs) -> Result<()> {
             };
             let _ = writeln!(
                 o,
-                "{n}³ {:7} {:6} N={:4} term={:.2}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
-                row.path, row.classify, s, term, ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
+                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                row.path, row.classify, s, term, row.skip_empty, row.workgroup, ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
             );
             rows.push(row);
         }
@@ -385,16 +433,18 @@ fn write_outputs(
     secs: f64,
 ) -> Result<()> {
     let mut csv = String::from(
-        "dims,path,classify,slices,termination,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb\n",
+        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb\n",
     );
     for r in rows {
         csv += &format!(
-            "{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3}\n",
+            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3}\n",
             r.dims,
             r.path,
             r.classify,
             r.slices,
             r.termination,
+            r.skip_empty,
+            r.workgroup,
             r.ms,
             r.timing,
             r.samples,
@@ -426,15 +476,17 @@ fn write_outputs(
             p.samples_per_s * 1e-9
         );
     }
-    md += "\n| volume | path | classify | slices | term | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md += "\n| volume | path | classify | slices | term | skip | wg | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         md += &format!(
-            "| {}³ | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
+            "| {}³ | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
             r.dims,
             r.path,
             r.classify,
             r.slices,
             r.termination,
+            if r.skip_empty { "on" } else { "off" },
+            r.workgroup,
             r.ms,
             r.samples_per_s * 1e-9,
             r.fraction_of_texel_rate * 100.0,

@@ -26,11 +26,24 @@ pub fn raster_source() -> String {
 
 /// The full compute shader source for a target format.
 pub fn compute_source(f: TargetFormat) -> String {
+    compute_source_with(f, DEFAULT_WORKGROUP)
+}
+
+/// The compute shader with its workgroup shape set to `wg` (x, y).
+pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
     format!(
         "{COMMON_WGSL}\n{}",
-        COMPUTE_WGSL.replace("TARGET_FORMAT", f.wgsl())
+        COMPUTE_WGSL.replace("TARGET_FORMAT", f.wgsl()).replace(
+            "@workgroup_size(8, 8, 1)",
+            &format!("@workgroup_size({}, {}, 1)", wg[0], wg[1])
+        )
     )
 }
+
+/// Pixels per compute workgroup (x, y). 8×8 keeps neighbouring rays, which
+/// read neighbouring texels, in one workgroup; `volscope perf
+/// --workgroups` measures other shapes.
+pub const DEFAULT_WORKGROUP: [u32; 2] = [8, 8];
 
 fn idx(f: TargetFormat) -> usize {
     match f {
@@ -46,6 +59,7 @@ pub struct VolumeRenderer {
     layout: wgpu::BindGroupLayout,
     raster: [Option<wgpu::RenderPipeline>; 3],
     compute: Vec<(wgpu::BindGroupLayout, wgpu::ComputePipeline)>,
+    workgroup: [u32; 2],
 }
 
 /// What to draw: the volume, from where, how.
@@ -142,6 +156,24 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
 impl VolumeRenderer {
     /// Build every pipeline this device supports.
     pub fn new(ctx: &GpuContext) -> Result<Self, RenderError> {
+        Self::with_workgroup(ctx, DEFAULT_WORKGROUP)
+    }
+
+    /// Pipelines whose compute path runs `wg` = (x, y) pixels per
+    /// workgroup (each at least 1, product at most the device's limit).
+    pub fn with_workgroup(ctx: &GpuContext, wg: [u32; 2]) -> Result<Self, RenderError> {
+        let lim = &ctx.limits;
+        if wg[0] == 0
+            || wg[1] == 0
+            || wg[0] > lim.max_compute_workgroup_size_x
+            || wg[1] > lim.max_compute_workgroup_size_y
+            || wg[0] * wg[1] > lim.max_compute_invocations_per_workgroup
+        {
+            return Err(RenderError::Invalid(format!(
+                "workgroup {}x{} is outside this device's limits",
+                wg[0], wg[1]
+            )));
+        }
         let dev = &ctx.device;
         ctx.scoped("building the volume pipelines", || {
             let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -263,7 +295,7 @@ impl VolumeRenderer {
                 });
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("slice_compute.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(compute_source(f).into()),
+                    source: wgpu::ShaderSource::Wgsl(compute_source_with(f, wg).into()),
                 });
                 let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("compute"),
@@ -284,6 +316,7 @@ impl VolumeRenderer {
                 layout,
                 raster,
                 compute,
+                workgroup: wg,
             }
         })
     }
@@ -477,7 +510,11 @@ impl VolumeRenderer {
                     pass.set_pipeline(pipe);
                     pass.set_bind_group(0, &bg0, &[]);
                     pass.set_bind_group(1, &bg1, &[]);
-                    pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
+                    pass.dispatch_workgroups(
+                        width.div_ceil(self.workgroup[0]),
+                        height.div_ceil(self.workgroup[1]),
+                        1,
+                    );
                 }
             }
             if let Some(t) = timer {
