@@ -83,6 +83,14 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let k_hi = i32(clamp(kf_hi, -1.0, f32(count) - 1.0));
         let skip = (frame.modes.w & 16u) != 0u;
         let thr = frame.view.w;
+        // Pre-integration reads a front and a back sample per slab; the
+        // back sample of slab k is the front sample of slab k + 1 on the
+        // same ray, so it is carried over instead of fetched again (half
+        // the texture reads). A skipped brick breaks the chain.
+        let preint = frame.modes.y == 1u && frame.modes.x <= 4u;
+        let delta_ray = delta / cosv;
+        var carried = false;
+        var s_carry = vec4<f32>(0.0);
         var k = k_lo;
         loop {
             if (i32(k) > k_hi) {
@@ -96,10 +104,26 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if (t_exit >= 0.0) {
                     let k_next = ceil((d_origin + t_exit * cosv - first) / delta);
                     k = max(k + 1u, u32(max(k_next, 0.0)));
+                    carried = false;
                     continue;
                 }
             }
-            let c = shade(p, dir);
+            var c: vec4<f32>;
+            if (preint) {
+                let pd = dot(p - frame.eye.xyz, fwd);
+                var sf: vec4<f32>;
+                if (carried) {
+                    sf = s_carry;
+                } else {
+                    sf = sample_volume(p, lod_at(pd));
+                }
+                let sb = sample_volume(p + dir * delta_ray, lod_at(pd + delta));
+                c = classify_preint(sf, sb, delta_ray);
+                s_carry = sb;
+                carried = true;
+            } else {
+                c = shade(p, dir);
+            }
             acc = acc + (1.0 - acc.a) * c;
             if (acc.a >= thr) {
                 break;
