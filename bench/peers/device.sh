@@ -14,4 +14,11 @@ python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upg
 mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf - && cp .vtk/*.so /tmp/vtk/vtkmodules/
 export PYTHONPATH=/tmp/vtk:/tmp/site PYTHONFAULTHANDLER=1 VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow
 export XDG_RUNTIME_DIR=/tmp/xdg; mkdir -p $XDG_RUNTIME_DIR
+# VTK smoke test first, so a failing OpenGL set-up shows up on its own.
+timeout 60 python3 -X faulthandler -c "
+from vtkmodules import vtkRenderingCore, vtkRenderingOpenGL2
+rw = vtkRenderingCore.vtkRenderWindow(); rw.SetOffScreenRendering(1); rw.SetSize(64, 64)
+rw.AddRenderer(vtkRenderingCore.vtkRenderer()); rw.Render()
+print(rw.GetClassName()); print(rw.ReportCapabilities()[:400])
+" 2>&1 | tail -30 || true
 VOLSCOPE=/tmp/volscope bench/peers/run.sh "${1:-$OUT/perf}"
