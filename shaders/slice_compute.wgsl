@@ -24,18 +24,16 @@ fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
 }
 
-// When the brick holding p is empty, the ray parameter where the ray leaves
-// it; otherwise -1.
-fn empty_brick_exit(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> f32 {
+// The brick holding p: x is the ray parameter where the ray leaves it,
+// y is 1 when the brick is busy (something to draw) and 0 when empty.
+fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     let dims = vec3<f32>(textureDimensions(volume_tex, 0));
     let t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * dims;
     let b = frame.bricks.w;
     let nb = frame.bricks.xyz;
     let bi = min(vec3<u32>(max(floor(t / f32(b)), vec3<f32>(0.0))), nb - vec3<u32>(1u));
     let idx = (bi.z * nb.y + bi.y) * nb.x + bi.x;
-    if (brick_busy[idx] != 0u) {
-        return -1.0;
-    }
+    let busy = select(0.0, 1.0, brick_busy[idx] != 0u);
     // Brick box in world space.
     let lo_t = vec3<f32>(bi * b) / dims;
     let hi_t = min(vec3<f32>((bi + vec3<u32>(1u)) * b) / dims, vec3<f32>(1.0));
@@ -45,7 +43,7 @@ fn empty_brick_exit(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> f32 {
     let ta = (lo - o) * inv;
     let tb = (hi - o) * inv;
     let far = max(ta, tb);
-    return min(min(far.x, far.y), far.z);
+    return vec2<f32>(min(min(far.x, far.y), far.z), busy);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -90,6 +88,7 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let preint = frame.modes.y == 1u && frame.modes.x <= 4u;
         let delta_ray = delta / cosv;
         var carried = false;
+        var busy_until = -1.0;
         var s_carry = vec4<f32>(0.0);
         var k = k_lo;
         loop {
@@ -99,14 +98,17 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let depth = first + f32(k) * delta;
             let t = (depth - d_origin) / cosv;
             let p = origin + dir * t;
-            if (skip) {
-                let t_exit = empty_brick_exit(p, origin, dir);
-                if (t_exit >= 0.0) {
-                    let k_next = ceil((d_origin + t_exit * cosv - first) / delta);
+            // Bricks are tested once each, where the ray enters them, not
+            // at every sample: inside a busy brick nothing is looked up.
+            if (skip && t >= busy_until) {
+                let b = brick_at(p, origin, dir);
+                if (b.y == 0.0) {
+                    let k_next = ceil((d_origin + b.x * cosv - first) / delta);
                     k = max(k + 1u, u32(max(k_next, 0.0)));
                     carried = false;
                     continue;
                 }
+                busy_until = b.x;
             }
             var c: vec4<f32>;
             if (preint) {

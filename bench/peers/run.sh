@@ -8,7 +8,7 @@
 #
 # Environment: VOLSCOPE (the binary; default target/release/volscope),
 # SIZE (1024), DIMS (256,512), SLICES (256,512,1024), FRAMES (10),
-# ERROR_SIZE (128). A peer that does not import is skipped with a message.
+# ERROR_SIZE (128), WORKGROUPS (8x8), PEERS ("vtk_volume pygfx_volume"). A peer that does not import is skipped with a message.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-perf-out}
@@ -24,7 +24,7 @@ export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 : >"$out/peers.jsonl"
 for n in ${dims//,/ }; do
     raw="$out/volumes/turbulence_${n}x${n}x${n}_u8.raw"
-    for peer in vtk_volume pygfx_volume; do
+    for peer in ${PEERS:-vtk_volume pygfx_volume}; do
         echo "== $peer $n³" >&2
         timeout 600 python3 "$here/$peer.py" "$out" "$raw" "$n" --size "$size" --frames "$frames" \
             >>"$out/peers.jsonl" 2>>"$out/peers.log" || echo "$peer $n³ failed (see $out/peers.log)" >&2
