@@ -88,6 +88,9 @@ pub struct PerfRow {
     pub ms: f64,
     /// "timestamp" or "wall" (see `render::timing::pick_ms`).
     pub timing: String,
+    /// Median wall clock per frame, CPU work (planning, brick flags) and
+    /// submission included.
+    pub wall_ms: f64,
     /// Plane spacing in voxels (what a ray caster's step would be).
     pub delta: f64,
     /// Useful samples per frame: every slice plane crossing a ray inside
@@ -162,10 +165,11 @@ fn time_frames(
     out: &Target,
     timer: Option<&GpuTimer>,
     frames: u32,
-) -> Result<(f64, &'static str, crate::render::renderer::FrameInfo)> {
+) -> Result<(f64, &'static str, f64, crate::render::renderer::FrameInfo)> {
     let info = renderer.render(ctx, scene, tables, out, timer)?;
     ctx.wait()?;
     let mut times = Vec::new();
+    let mut walls = Vec::new();
     let mut kind = "timestamp";
     for _ in 0..frames.max(1) {
         let t = Instant::now();
@@ -176,13 +180,14 @@ fn time_frames(
             Some(t) => Some(t.read_ms(ctx)?),
             None => None,
         };
+        walls.push(wall);
         let (ms, k) = crate::render::timing::pick_ms(ts, wall);
         if k == "wall" {
             kind = "wall";
         }
         times.push(ms);
     }
-    Ok((median(&mut times), kind, info))
+    Ok((median(&mut times), kind, median(&mut walls), info))
 }
 
 fn reference_image(
@@ -362,7 +367,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 camera: &camera,
                 settings: &settings,
             };
-            let (ms, timing_kind, info) = time_frames(
+            let (ms, timing_kind, wall_ms, info) = time_frames(
                 &ctx,
                 renderer,
                 scene,
@@ -397,6 +402,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 },
                 ms,
                 timing: timing_kind.into(),
+                wall_ms,
                 delta: info.plan.delta,
                 samples,
                 samples_per_s: sps,

@@ -12,6 +12,8 @@
 use super::ChannelMode;
 use crate::tf::TransferFunction;
 use crate::volume::Dims;
+use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
 
 /// Brick edge in texels.
 pub const BRICK: u32 = 8;
@@ -29,6 +31,19 @@ pub struct BrickGrid {
     ranges: Vec<[(f32, f32); SCALARS]>,
     nan: Vec<bool>,
     channels: u8,
+    /// The last occupancy computed and what it was computed for: the flags
+    /// only change with the transfer function, the channel and the ring,
+    /// and computing them for a 512³ volume (262 144 bricks) took ~30 ms of
+    /// CPU per frame when it was redone every frame.
+    memo: Arc<Mutex<Option<Memo>>>,
+}
+
+#[derive(Debug)]
+struct Memo {
+    tf: TransferFunction,
+    mode: ChannelMode,
+    ring: u32,
+    flags: Arc<Vec<u32>>,
 }
 
 fn scalars(t: &[f32], ch: usize) -> [f32; SCALARS] {
@@ -80,6 +95,7 @@ impl BrickGrid {
             ranges,
             nan,
             channels,
+            memo: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -110,53 +126,70 @@ impl BrickGrid {
 
     /// One flag per brick (1 = may contribute, 0 = skip) for this transfer
     /// function and mode, consulting `ring` bricks around each.
-    pub fn occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Vec<u32> {
+    pub fn occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Arc<Vec<u32>> {
+        let mut memo = self.memo.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(m) = memo.as_ref() {
+            if m.mode == mode && m.ring == ring && m.tf == *tf {
+                return Arc::clone(&m.flags);
+            }
+        }
+        let flags = Arc::new(self.compute_occupancy(tf, mode, ring));
+        *memo = Some(Memo {
+            tf: tf.clone(),
+            mode,
+            ring,
+            flags: Arc::clone(&flags),
+        });
+        flags
+    }
+
+    fn compute_occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Vec<u32> {
         let s = self.scalar_for(mode);
         let vector_len = matches!(s, 5 | 6);
         let [bx, by, bz] = self.dims;
         let idx = |i: u32, j: u32, k: u32| ((k * by + j) * bx + i) as usize;
-        let mut out = vec![0u32; self.len()];
         let r = ring as i64;
-        for k in 0..bz {
-            for j in 0..by {
-                for i in 0..bx {
-                    let (mut lo, mut hi, mut nan) = (f32::INFINITY, f32::NEG_INFINITY, false);
-                    for dk in -r..=r {
-                        for dj in -r..=r {
-                            for di in -r..=r {
-                                let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                                if ii < 0
-                                    || jj < 0
-                                    || kk < 0
-                                    || ii >= bx as i64
-                                    || jj >= by as i64
-                                    || kk >= bz as i64
-                                {
-                                    continue;
-                                }
-                                let b = idx(ii as u32, jj as u32, kk as u32);
-                                nan |= self.nan[b];
-                                lo = lo.min(self.ranges[b][s].0);
-                                hi = hi.max(self.ranges[b][s].1);
-                            }
+        let brick = |i: u32, j: u32, k: u32| -> u32 {
+            let (mut lo, mut hi, mut nan) = (f32::INFINITY, f32::NEG_INFINITY, false);
+            for dk in -r..=r {
+                for dj in -r..=r {
+                    for di in -r..=r {
+                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                        if ii < 0
+                            || jj < 0
+                            || kk < 0
+                            || ii >= bx as i64
+                            || jj >= by as i64
+                            || kk >= bz as i64
+                        {
+                            continue;
                         }
+                        let b = idx(ii as u32, jj as u32, kk as u32);
+                        nan |= self.nan[b];
+                        lo = lo.min(self.ranges[b][s].0);
+                        hi = hi.max(self.ranges[b][s].1);
                     }
-                    let busy = if nan {
-                        true
-                    } else if lo > hi {
-                        false
-                    } else if mode == ChannelMode::Rgba {
-                        hi > 0.0
-                    } else {
-                        // Interpolated vectors can be shorter than any texel.
-                        let lo = if vector_len { 0.0 } else { lo };
-                        tf.max_tau_over(tf.normalize(lo as f64), tf.normalize(hi as f64)) > 0.0
-                    };
-                    out[idx(i, j, k)] = busy as u32;
                 }
             }
-        }
-        out
+            let busy = if nan {
+                true
+            } else if lo > hi {
+                false
+            } else if mode == ChannelMode::Rgba {
+                hi > 0.0
+            } else {
+                // Interpolated vectors can be shorter than any texel.
+                let lo = if vector_len { 0.0 } else { lo };
+                tf.max_tau_over(tf.normalize(lo as f64), tf.normalize(hi as f64)) > 0.0
+            };
+            busy as u32
+        };
+        // Brick-major order (x fastest), one z layer of bricks per task.
+        (0..bz)
+            .into_par_iter()
+            .flat_map_iter(|k| (0..by).flat_map(move |j| (0..bx).map(move |i| (i, j, k))))
+            .map(|(i, j, k)| brick(i, j, k))
+            .collect()
     }
 }
 
@@ -178,13 +211,13 @@ mod tests {
         let g = BrickGrid::build(&t, d, 1);
         assert_eq!(g.dims, [2, 1, 1]);
         let tf = preset("grey").unwrap(); // τ(0) = 0
-        assert_eq!(g.occupancy(&tf, ChannelMode::R, 0), vec![0, 1]);
+        assert_eq!(*g.occupancy(&tf, ChannelMode::R, 0), vec![0, 1]);
         // With one ring the left brick sees its neighbour's range.
-        assert_eq!(g.occupancy(&tf, ChannelMode::R, 1), vec![1, 1]);
+        assert_eq!(*g.occupancy(&tf, ChannelMode::R, 1), vec![1, 1]);
         // A spike at 0.5 lies inside [0, 1]: never empty with pre-integration's range.
         let spike = preset("spike").unwrap();
-        assert_eq!(g.occupancy(&spike, ChannelMode::R, 1), vec![1, 1]);
-        assert_eq!(g.occupancy(&spike, ChannelMode::R, 0), vec![0, 1]);
+        assert_eq!(*g.occupancy(&spike, ChannelMode::R, 1), vec![1, 1]);
+        assert_eq!(*g.occupancy(&spike, ChannelMode::R, 0), vec![0, 1]);
     }
 
     #[test]
@@ -194,7 +227,7 @@ mod tests {
         t[3] = f32::NAN;
         let g = BrickGrid::build(&t, d, 1);
         assert_eq!(
-            g.occupancy(&preset("grey").unwrap(), ChannelMode::R, 0),
+            *g.occupancy(&preset("grey").unwrap(), ChannelMode::R, 0),
             vec![1]
         );
     }

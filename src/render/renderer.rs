@@ -479,10 +479,11 @@ impl VolumeRenderer {
                 }
                 RenderPath::Compute => {
                     let (l1, pipe) = &self.compute[idx(format)];
-                    let flags = occupancy.clone().unwrap_or_else(|| vec![1u32]);
+                    let one = [1u32];
+                    let flags: &[u32] = occupancy.as_deref().map_or(&one[..], |v| v.as_slice());
                     let bbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("bricks"),
-                        contents: bytemuck::cast_slice(&flags),
+                        contents: bytemuck::cast_slice(flags),
                         usage: wgpu::BufferUsages::STORAGE,
                     });
                     let bg1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -539,7 +540,7 @@ impl VolumeRenderer {
         s: &RenderSettings,
         view: &View,
         plan: &SlicePlan,
-    ) -> (Option<Vec<u32>>, Option<(usize, usize)>) {
+    ) -> (Option<std::sync::Arc<Vec<u32>>>, Option<(usize, usize)>) {
         let Some(bricks) = volume.bricks.as_ref() else {
             return (None, None);
         };
