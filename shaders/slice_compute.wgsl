@@ -7,23 +7,6 @@
 @group(1) @binding(0) var out_image: texture_storage_2d<TARGET_FORMAT, write>;
 @group(1) @binding(1) var<storage, read> brick_busy: array<u32>;
 
-// 1 / d without infinities for axis-parallel rays.
-fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
-    let tiny = vec3<f32>(1e-20);
-    return 1.0 / select(d, tiny, abs(d) < tiny);
-}
-
-// Ray parameter interval inside the box, or (1, 0) when it misses.
-fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
-    let h = frame.box_half.xyz;
-    let inv = safe_inverse(d);
-    let t0 = (-h - o) * inv;
-    let t1 = (h - o) * inv;
-    let lo = min(t0, t1);
-    let hi = max(t0, t1);
-    return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
-}
-
 // When the brick holding p is empty, the ray parameter where the ray leaves
 // it; otherwise -1.
 fn empty_brick_exit(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> f32 {

@@ -189,21 +189,66 @@ fn classify_preint(sf: vec4<f32>, sb: vec4<f32>, delta_ray: f32) -> vec4<f32> {
     return vec4<f32>(t.rgb * scale, alpha);
 }
 
+// 1 / d without infinities for axis-parallel rays.
+fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
+    let tiny = vec3<f32>(1e-20);
+    return 1.0 / select(d, tiny, abs(d) < tiny);
+}
+
+// Ray parameter interval inside the box, or (1, 0) when it misses.
+fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    let h = frame.box_half.xyz;
+    let inv = safe_inverse(d);
+    let t0 = (-h - o) * inv;
+    let t1 = (h - o) * inv;
+    let lo = min(t0, t1);
+    let hi = max(t0, t1);
+    return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
+}
+
+// Where the ray through p (along unit dir, cosv = dir · forward) is inside
+// the box and past the near plane (where the reference starts its rays,
+// orthographic or perspective), as ray parameters relative to p: x <= 0 <= y
+// when p is inside.
+fn ray_span_at(p: vec3<f32>, dir: vec3<f32>, cosv: f32) -> vec2<f32> {
+    let s = box_interval(p, dir);
+    let t_near = (frame.forward.w - dot(p - frame.eye.xyz, frame.forward.xyz)) / cosv;
+    return vec2<f32>(max(s.x, t_near), s.y);
+}
+
+// The ray segment from p over `len` along unit `dir`, classified: sampled
+// at its front (post) or at both ends (pre-integrated).
+fn segment(p: vec3<f32>, dir: vec3<f32>, len: f32) -> vec4<f32> {
+    let depth = dot(p - frame.eye.xyz, frame.forward.xyz);
+    let sf = sample_volume(p, lod_at(depth));
+    if (frame.modes.y == 1u && frame.modes.x <= 4u) {
+        let pb = p + dir * len;
+        let sb = sample_volume(pb, lod_at(dot(pb - frame.eye.xyz, frame.forward.xyz)));
+        return classify_preint(sf, sb, len);
+    }
+    return classify_post(sf, len);
+}
+
 // The slab that starts at world point p on a slice plane, for a ray along
-// unit `dir`.
+// unit `dir`. Slabs are clipped to the box: the last one ends where the ray
+// leaves it (not up to a whole slab beyond, sampled from clamped texels),
+// and the first plane inside the box also carries the piece of ray between
+// the box entry and itself, which no plane starts. Without the clipping
+// each ray's optical depth is off by up to a slab at either face, an error
+// that only halves as the slice count doubles (and so caps what
+// pre-integration can gain).
 fn shade(p: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
     var cosv = 1.0;
     if (is_perspective()) {
         cosv = max(dot(dir, frame.forward.xyz), 1e-4);
     }
     let delta_ray = frame.slices.y / cosv;
-    let depth = dot(p - frame.eye.xyz, frame.forward.xyz);
-    let lod = lod_at(depth);
-    let sf = sample_volume(p, lod);
-    if (frame.modes.y == 1u && frame.modes.x <= 4u) {
-        let pb = p + dir * delta_ray;
-        let sb = sample_volume(pb, lod_at(depth + frame.slices.y));
-        return classify_preint(sf, sb, delta_ray);
+    let span = ray_span_at(p, dir, cosv);
+    var c = segment(p, dir, clamp(span.y, 0.0, delta_ray));
+    let front = -span.x;
+    if (front > 0.0 && front < delta_ray) {
+        let f = segment(p + dir * span.x, dir, front);
+        c = f + (1.0 - f.a) * c;
     }
-    return classify_post(sf, delta_ray);
+    return c;
 }

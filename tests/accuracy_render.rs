@@ -7,6 +7,7 @@
 mod gpu_common;
 use gpu_common::*;
 use volscope::reference::{self, compare, RefOptions, RefVolume};
+use volscope::render::promote::blend_capacity;
 use volscope::render::{Camera, Classify, RenderPath, RenderSettings, TargetFormat};
 use volscope::tf::{preset, ColourPoint, OpacityPoint, TransferFunction};
 
@@ -60,7 +61,6 @@ fn centre_error(got: &[[f32; 4]], want: [f64; 4], w: usize, r: usize) -> f64 {
 }
 
 #[test]
-#[ignore = "fails on lavapipe: raster RGBA16F is 1.57 LSB off already at N = 64 (half-float blend stores round toward zero); the renderer is not fixed yet"]
 fn thin_slices_per_target() {
     // A 32-voxel cube of total optical depth 1 seen face-on, cut into N
     // slices: each slab has α = 1 − e^{−1/N}, down to 4.9e-4 at N = 2048,
@@ -76,48 +76,65 @@ fn thin_slices_per_target() {
         .map(|c| (r[16 * 32 + 16][c] - want[c]).abs())
         .fold(0.0, f64::max);
     assert!(er < 1e-9, "reference vs closed form: {er}");
-    let mut rgba8_collapse = None;
+    let settings = |path, n| RenderSettings {
+        path,
+        slices: Some(n),
+        ..RenderSettings::default()
+    };
+    // Blending straight into the narrow targets, to find where each breaks:
+    // RGBA8 rounds every slab to 8 bits (a slab under half a step vanishes),
+    // lavapipe's half-float blend rounds toward zero. The renderer's
+    // capacity for each format must lie below the first failing N.
+    for fmt in [TargetFormat::Rgba8, TargetFormat::Rgba16f] {
+        let mut first_bad = None;
+        for n in [2u32, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048] {
+            let s = settings(RenderPath::Raster, n);
+            let g = render_gpu_in_target(&v, &tf, &face_on_ortho(), &s, 32, 32, fmt);
+            let err = centre_error(&g.gpu, want, 32, 8);
+            eprintln!(
+                "thin: raster {fmt:?} blending in target, N={n}: {:.2} LSB",
+                err / LSB
+            );
+            if err > LSB && first_bad.is_none() {
+                first_bad = Some(n);
+            }
+        }
+        let cap = blend_capacity(fmt);
+        eprintln!("thin: raster {fmt:?} first exceeds 1 LSB at N = {first_bad:?}; capacity {cap}");
+        let bad =
+            first_bad.unwrap_or_else(|| panic!("{fmt:?} was expected to break for thin slabs"));
+        assert!(
+            cap < bad,
+            "{fmt:?}: capacity {cap} but already {bad} slices exceed 1 LSB"
+        );
+    }
+    // What a caller gets: every path and format within one 8-bit step of
+    // the analytic value at every N (the issue's contract), the narrow
+    // raster targets through promotion to an f32 scratch target.
     let mut failures = Vec::new();
     for path in [RenderPath::Raster, RenderPath::Compute] {
         for fmt in TargetFormat::ALL {
             for n in [64u32, 128, 256, 512, 1024, 2048] {
-                let s = RenderSettings {
-                    path,
-                    slices: Some(n),
-                    ..RenderSettings::default()
-                };
-                let g = render_gpu(&v, &tf, &face_on_ortho(), &s, 32, 32, fmt);
+                let g = render_gpu(&v, &tf, &face_on_ortho(), &settings(path, n), 32, 32, fmt);
                 let err = centre_error(&g.gpu, want, 32, 8);
                 eprintln!(
                     "thin: {path:?} {fmt:?} N={n}: max error {:.2} LSB",
                     err / LSB
                 );
-                match (path, fmt) {
-                    // RGBA8 blending rounds every slab to 8 bits: once a
-                    // slab's contribution is under half a step it vanishes.
-                    // Not asserted per N: recorded, and it must collapse.
-                    (RenderPath::Raster, TargetFormat::Rgba8) => {
-                        if err > LSB && rgba8_collapse.is_none() {
-                            rgba8_collapse = Some(n);
-                        }
-                    }
-                    // The default and the f32 target: within one 8-bit step
-                    // of the analytic value at every N (the issue's contract).
-                    _ => {
-                        if err > LSB {
-                            failures.push(format!("{path:?} {fmt:?} N={n}: {:.2} LSB", err / LSB));
-                        }
-                    }
+                if err > LSB {
+                    failures.push(format!("{path:?} {fmt:?} N={n}: {:.2} LSB", err / LSB));
                 }
+                let promoted = g.info.note.is_some();
+                let expect = path == RenderPath::Raster && n > blend_capacity(fmt);
+                assert_eq!(
+                    promoted, expect,
+                    "{path:?} {fmt:?} N={n}: note {:?}",
+                    g.info.note
+                );
             }
         }
     }
-    eprintln!("thin: raster RGBA8 first exceeds 1 LSB at N = {rgba8_collapse:?}");
     assert!(failures.is_empty(), "over 1 LSB: {failures:?}");
-    assert!(
-        rgba8_collapse.is_some(),
-        "RGBA8 was expected to collapse for thin slabs"
-    );
 }
 
 #[test]
@@ -307,7 +324,6 @@ fn early_termination_error_is_bounded() {
 }
 
 #[test]
-#[ignore = "fails: pre-integrated RMSE at 256 slices is 1.25e-2, post-classified at 512 is 1.05e-2 (lavapipe); not fixed yet"]
 fn preintegration_beats_post_classification_on_a_narrow_spike() {
     // The spike preset's shell (τ = 3 over 1% of the value range) on a
     // smooth field: post-classification misses the shell between samples,
@@ -447,6 +463,208 @@ fn tiny_per_voxel_opacity_survives_the_spacing_correction() {
                 eprintln!("tiny α {a:e} {path:?} Δ={spacing}: relative error {rel:.2e}");
                 assert!(rel <= 1e-4, "α={a} {path:?} Δ={spacing}: {rel}");
             }
+        }
+    }
+}
+
+#[test]
+fn orthogonal_planes_at_texel_centres_are_exact() {
+    // Case 16: with nearest filtering and one pixel per voxel, every pixel
+    // centre lands on a texel centre, so each plane must reproduce the
+    // voxel values bit for bit (window 0..1 is the identity on [0, 1]; an
+    // f32 volume and target leave no rounding anywhere). A non-cubic
+    // volume and every index on every axis catch swapped or flipped axes
+    // and half-texel offsets. Also at 3× magnification (3×3 pixels per
+    // voxel, none of whose centres sits on a texel edge).
+    use volscope::render::{
+        read_target, Address, ChannelMode, Filter, PlaneRenderer, PlaneSettings, PlaneView, Target,
+        TfTextures, UploadOptions, VolumeTexture,
+    };
+    let dims = [12u32, 10, 7];
+    let value = |i: u32, j: u32, k: u32| {
+        // Distinct, irregular f32 values in [0, 1).
+        let h =
+            (i.wrapping_mul(73_856_093) ^ j.wrapping_mul(19_349_663) ^ k.wrapping_mul(83_492_791))
+                % 65_521;
+        h as f32 / 65_521.0
+    };
+    let mut s = Vec::new();
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                s.push(value(i, j, k));
+            }
+        }
+    }
+    let v = volscope::volume::Volume::new(
+        volscope::volume::Dims::new(dims[0], dims[1], dims[2]),
+        1,
+        volscope::volume::Samples::F32(s),
+    )
+    .unwrap();
+    let c = ctx();
+    let vt = VolumeTexture::new(c, &v, UploadOptions::default()).unwrap();
+    let tables = TfTextures::new(c, &preset("grey").unwrap()).unwrap();
+    let pr = PlaneRenderer::new(c).unwrap();
+    let settings = PlaneSettings {
+        filter: Filter::Nearest,
+        address: [Address::Clamp; 3],
+        tile: 0,
+        channel: ChannelMode::R,
+        window: Some([0.0, 1.0]),
+    };
+    let mut checked = 0usize;
+    for axis in 0..3usize {
+        // In-plane axes: a z slice shows x right, y up; x: y right, z up;
+        // y: x right, z up (src/render/plane.rs).
+        let (ua, va) = match axis {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        for zoom in [1u32, 3] {
+            let (w, h) = (dims[ua] * zoom, dims[va] * zoom);
+            let target = Target::new(c, w, h, TargetFormat::Rgba32f).unwrap();
+            for index in 0..dims[axis] {
+                pr.render(
+                    c,
+                    &vt,
+                    &tables,
+                    PlaneView { axis, index },
+                    &settings,
+                    &target,
+                )
+                .unwrap();
+                let px = read_target(c, &target).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let (a, b) = (x / zoom, dims[va] - 1 - y / zoom);
+                        let mut ijk = [0u32; 3];
+                        ijk[axis] = index;
+                        ijk[ua] = a;
+                        ijk[va] = b;
+                        let want = value(ijk[0], ijk[1], ijk[2]);
+                        let got = px[(y * w + x) as usize];
+                        assert!(
+                            got[0] == want && got[3] == 1.0,
+                            "plane axis {axis} index {index} zoom {zoom} pixel ({x},{y}): \
+                             got {got:?}, voxel {ijk:?} is {want}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("planes: {checked} pixels equal their voxels exactly");
+}
+
+#[test]
+fn quality_plan_meets_its_target() {
+    // The GUI's quality setting: an error target turned into a slice count,
+    // table size and termination threshold by probing the scene
+    // (src/render/quality.rs). Held here to what it promises: render with
+    // the plan on the GPU at twice the probe's resolution, into the GUI's
+    // RGBA16F target, and the largest error against the f64 reference must
+    // be within the target (and within the prediction).
+    use volscope::reference::compare;
+    use volscope::render::quality::Probe;
+    use volscope::render::renderer::Scene;
+    use volscope::render::{read_target, Target, TfTextures, UploadOptions, VolumeTexture};
+    let mut hot = preset("hot").unwrap();
+    for p in &mut hot.opacity {
+        p.tau *= 4.0;
+    }
+    // The spike on turbulence cannot reach 1 LSB within the ladder (the
+    // f64 slicer itself is still ~3 LSB off at 4096 slices): the plan must
+    // say so rather than claim it.
+    let spike = || preset("spike").unwrap();
+    let scenes = [
+        (
+            "sphere/grey",
+            sphere(32),
+            preset("grey").unwrap(),
+            Classify::Post,
+            RenderPath::Raster,
+            vec![1.0, 2.0, 4.0],
+        ),
+        (
+            "sphere/hot",
+            sphere(32),
+            hot,
+            Classify::Post,
+            RenderPath::Compute,
+            vec![1.0, 2.0, 4.0],
+        ),
+        (
+            "turbulence/spike",
+            turbulence(32),
+            spike(),
+            Classify::Preint,
+            RenderPath::Compute,
+            vec![1.0, 8.0],
+        ),
+        (
+            "turbulence/spike",
+            turbulence(32),
+            spike(),
+            Classify::Preint,
+            RenderPath::Raster,
+            vec![8.0],
+        ),
+    ];
+    let cam = Camera::default();
+    let c = ctx();
+    for (name, v, tf, classify, path, targets) in scenes {
+        let probe = Probe::new(&v, &tf, &cam);
+        let want = reference_image(&v, &tf, &cam, 64);
+        assert!(mean_alpha(&want) > 0.01, "{name}: empty image");
+        let vt = VolumeTexture::new(c, &v, UploadOptions::default()).unwrap();
+        for target in targets {
+            let plan = probe.plan(target, path, classify);
+            let s = RenderSettings {
+                path,
+                classify,
+                slices: Some(plan.slices),
+                termination: plan.termination,
+                ..RenderSettings::default()
+            };
+            let mut tables = TfTextures::new(c, &tf).unwrap();
+            tables.preint_size = plan.preint_size;
+            let out = Target::new(c, 64, 64, TargetFormat::Rgba16f).unwrap();
+            let scene = Scene {
+                volume: &vt,
+                camera: &cam,
+                settings: &s,
+            };
+            renderer()
+                .render(c, scene, &mut tables, &out, None)
+                .unwrap();
+            let m = compare(&read_target(c, &out).unwrap(), &want);
+            eprintln!(
+                "quality: {name} {path:?} {classify:?} ≤{target} LSB: {} slices, table {}, \
+                 termination {}, predicted {:.2}, measured {:.2} LSB (met {})",
+                plan.slices,
+                plan.preint_size,
+                plan.termination,
+                plan.predicted_lsb,
+                m.max_lsb,
+                plan.met
+            );
+            if !plan.met {
+                // An honest miss: the prediction is over the target.
+                assert!(plan.predicted_lsb > target, "{name}: {plan:?}");
+                assert!(
+                    !(name == "sphere/grey" || name == "sphere/hot"),
+                    "{name}: {plan:?}"
+                );
+                continue;
+            }
+            assert!(
+                m.max_lsb <= target && m.max_lsb <= plan.predicted_lsb,
+                "{name} {path:?}: target {target} LSB, measured {} with {plan:?}",
+                m.max_lsb
+            );
         }
     }
 }

@@ -234,12 +234,18 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 camera: &c.camera,
                 settings: &s,
             };
-            renderer.render(&ctx, scene, &mut tables, &out, timer.as_ref())?;
+            renderer.render_blending_in_target(&ctx, scene, &mut tables, &out, timer.as_ref())?;
             ctx.wait()?;
             let mut times = Vec::new();
             for _ in 0..a.frames.max(1) {
                 let t = Instant::now();
-                renderer.render(&ctx, scene, &mut tables, &out, timer.as_ref())?;
+                renderer.render_blending_in_target(
+                    &ctx,
+                    scene,
+                    &mut tables,
+                    &out,
+                    timer.as_ref(),
+                )?;
                 ctx.wait()?;
                 let wall = t.elapsed().as_secs_f64() * 1e3;
                 times.push(match &timer {
@@ -394,6 +400,9 @@ fn summary(
         if timing == "wall" { " clock: this adapter has no timestamp queries" } else { " queries" },
         rows.len()
     );
+    s += "Raster rows blend straight into the named target, to show what each format holds; \
+          the renderer itself composites in RGBA32F past a format's capacity \
+          (src/render/promote.rs), which the raster rgba32f rows measure.\n\n";
     s += "## Findings\n\n";
     for f in findings {
         s += &format!("- {f}\n");

@@ -718,7 +718,14 @@ impl Gpu {
             address,
             channel: mode,
             slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
-            termination: 0.995,
+            termination: if req.settings.quality_lsb > 0.0 {
+                render::quality::termination_for(
+                    req.settings.quality_lsb as f64,
+                    &render_tf(req.tf),
+                )
+            } else {
+                0.995
+            },
             ..render::RenderSettings::default()
         };
         // Pre-integration for still frames, once its table (which depends on
@@ -753,4 +760,29 @@ impl Gpu {
         self.ctx.wait()?;
         Ok(*id)
     }
+}
+
+/// The quality model (src/render/quality.rs) for the render panel: a probe
+/// of the volume and transfer function against the f64 reference, and
+/// what a target error turns into.
+pub use crate::render::quality::{Probe as QualityProbe, QualityPlan, TARGETS_LSB};
+
+/// The renderer's path and classification for the panel's settings.
+pub fn quality_modes(s: &RenderSettings) -> (render::RenderPath, render::Classify) {
+    (
+        match s.path {
+            RenderPath::Slices => render::RenderPath::Raster,
+            RenderPath::Compute => render::RenderPath::Compute,
+        },
+        if s.preintegrated {
+            render::Classify::Preint
+        } else {
+            render::Classify::Post
+        },
+    )
+}
+
+/// A probe of `volume` through `tf` from the default view.
+pub fn quality_probe(volume: &Volume, tf: &TransferFunction) -> QualityProbe {
+    QualityProbe::new(volume, &render_tf(tf), &render::Camera::default())
 }

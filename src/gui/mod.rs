@@ -25,6 +25,7 @@ pub mod loader;
 pub mod log;
 pub mod panels;
 pub mod probe;
+pub mod quality;
 pub mod screenshot;
 pub mod session;
 pub mod slice;

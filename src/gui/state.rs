@@ -232,6 +232,9 @@ pub struct RenderSettings {
     pub preintegrated: bool,
     /// Draw the volume's bounding box.
     pub bounding_box: bool,
+    /// Quality as an error target in 8-bit steps, which picks `slices`
+    /// (src/render/quality.rs); 0: `slices` as set by hand.
+    pub quality_lsb: f32,
 }
 
 impl Default for RenderSettings {
@@ -243,6 +246,7 @@ impl Default for RenderSettings {
             drag_divisor: 3,
             preintegrated: true,
             bounding_box: true,
+            quality_lsb: 0.0,
         }
     }
 }

@@ -222,21 +222,37 @@ impl Ctx<'_> {
         [v[0] * scale, v[1] * scale, v[2] * scale, alpha]
     }
 
-    fn shade(&self, p: DVec3, dir: DVec3) -> [f64; 4] {
+    /// The segment from `p` over `len` along `dir`, classified (the
+    /// shader's `segment`).
+    fn segment(&self, p: DVec3, dir: DVec3, len: f64) -> [f64; 4] {
+        let sf = self.sample(p);
+        if self.s.classify == Classify::Preint && self.s.channel.is_scalar() {
+            if let Some(t) = self.tables.preint {
+                let sb = self.sample(p + dir * len);
+                return self.preint(t, sf, sb, len);
+            }
+        }
+        self.post(sf, len)
+    }
+
+    /// The slab at plane point `p` (the shader's `shade`): clipped to the
+    /// ray's span `[entry, exit]` (ray parameters relative to `p`), and on
+    /// the first plane inside the box, with the piece from the entry to
+    /// `p` in front of it.
+    fn shade(&self, p: DVec3, dir: DVec3, entry: f64, exit: f64) -> [f64; 4] {
         let cosv = if self.view.ortho {
             1.0
         } else {
             dir.dot(self.view.forward).max(1e-4)
         };
         let delta_ray = self.plan.delta / cosv;
-        let sf = self.sample(p);
-        if self.s.classify == Classify::Preint && self.s.channel.is_scalar() {
-            if let Some(t) = self.tables.preint {
-                let sb = self.sample(p + dir * delta_ray);
-                return self.preint(t, sf, sb, delta_ray);
-            }
+        let mut c = self.segment(p, dir, exit.clamp(0.0, delta_ray));
+        let front = -entry;
+        if front > 0.0 && front < delta_ray {
+            let f = self.segment(p + dir * entry, dir, front);
+            c = [0, 1, 2, 3].map(|i| f[i] + (1.0 - f[3]) * c[i]);
         }
-        self.post(sf, delta_ray)
+        c
     }
 
     fn pixel(&self, x: u32, y: u32) -> [f64; 4] {
@@ -261,6 +277,12 @@ impl Ctx<'_> {
         if hi < lo || self.plan.count == 0 {
             return acc;
         }
+        // Rays start at the near plane, as the reference's do.
+        let start = if self.view.ortho {
+            lo.max(0.0)
+        } else {
+            lo.max(self.view.near / cosv)
+        };
         let p = self.plan;
         let k_lo = ((d_origin + lo.max(0.0) * cosv - p.first) / p.delta)
             .ceil()
@@ -270,7 +292,7 @@ impl Ctx<'_> {
             .min(p.count as f64 - 1.0) as i64;
         for k in k_lo..=k_hi {
             let t = (p.depth(k as u32) - d_origin) / cosv;
-            let c = self.shade(origin + dir * t, dir);
+            let c = self.shade(origin + dir * t, dir, start - t, hi - t);
             let tr = 1.0 - acc[3];
             for i in 0..4 {
                 acc[i] += tr * c[i];

@@ -22,6 +22,8 @@ pub mod camera;
 pub mod context;
 pub mod cpu_slicer;
 pub mod plane;
+pub mod promote;
+pub mod quality;
 pub mod readback;
 pub mod recover;
 pub mod renderer;

@@ -3,6 +3,7 @@
 
 use super::bricks::BRICK;
 use super::camera::{Camera, View};
+use super::promote::{plan_blend, Blend, Resolve};
 use super::slicer::{raster_margin, slice_triangles, SlicePlan};
 use super::timing::GpuTimer;
 use super::uniforms::{FrameInputs, FrameUniforms};
@@ -46,6 +47,7 @@ pub struct VolumeRenderer {
     layout: wgpu::BindGroupLayout,
     raster: [Option<wgpu::RenderPipeline>; 3],
     compute: Vec<(wgpu::BindGroupLayout, wgpu::ComputePipeline)>,
+    resolve: Resolve,
 }
 
 /// What to draw: the volume, from where, how.
@@ -92,6 +94,9 @@ pub struct FrameInfo {
     pub plan: SlicePlan,
     /// Bricks skipped as empty / total, when skipping was on.
     pub empty_bricks: Option<(usize, usize)>,
+    /// Said when the raster target could not hold the slices: promoted to
+    /// an f32 scratch target, or (no f32 blending) how far off it may be.
+    pub note: Option<String>,
 }
 
 fn tex_entry(
@@ -280,11 +285,15 @@ impl VolumeRenderer {
                 });
                 compute.push((l1, p));
             }
-            Self {
+            (layout, raster, compute)
+        })
+        .and_then(|(layout, raster, compute)| {
+            Ok(Self {
                 layout,
                 raster,
                 compute,
-            }
+                resolve: Resolve::new(ctx)?,
+            })
         })
     }
 
@@ -315,9 +324,25 @@ impl VolumeRenderer {
         self.render_to_view(ctx, scene, tables, target.into(), timer)
     }
 
+    /// Like [`Self::render`], but a raster frame blends straight into the
+    /// target even past [`blend_capacity`](super::promote::blend_capacity):
+    /// for measuring what a narrow target costs (tests, `volscope bench`).
+    pub fn render_blending_in_target(
+        &self,
+        ctx: &GpuContext,
+        scene: Scene<'_>,
+        tables: &mut TfTextures,
+        target: &Target,
+        timer: Option<&GpuTimer>,
+    ) -> Result<FrameInfo, RenderError> {
+        self.render_impl(ctx, scene, tables, target.into(), timer, false)
+    }
+
     /// Render into any view of a `format` texture of `width`×`height`
     /// (storage binding is needed for the compute path, render attachment
-    /// for the raster path).
+    /// for the raster path). A raster frame with more slices than the
+    /// format blends within 1/255 is composited in f32 and copied (see
+    /// [`super::promote`]); [`FrameInfo::note`] says so.
     pub fn render_to_view(
         &self,
         ctx: &GpuContext,
@@ -325,6 +350,18 @@ impl VolumeRenderer {
         tables: &mut TfTextures,
         target: TargetView<'_>,
         timer: Option<&GpuTimer>,
+    ) -> Result<FrameInfo, RenderError> {
+        self.render_impl(ctx, scene, tables, target, timer, true)
+    }
+
+    fn render_impl(
+        &self,
+        ctx: &GpuContext,
+        scene: Scene<'_>,
+        tables: &mut TfTextures,
+        target: TargetView<'_>,
+        timer: Option<&GpuTimer>,
+        promote: bool,
     ) -> Result<FrameInfo, RenderError> {
         ctx.ensure_alive()?;
         let Scene {
@@ -362,6 +399,26 @@ impl VolumeRenderer {
                 .as_ref()
                 .and(volume.bricks.as_ref().map(|b| b.dims)),
         });
+        let blend = if settings.path == RenderPath::Raster && promote {
+            plan_blend(format, plan.count, ctx.caps.f32_blendable)
+        } else {
+            Blend::InTarget
+        };
+        let scratch = match &blend {
+            Blend::Promote(_) => Some(Target::new(ctx, width, height, TargetFormat::Rgba32f)?),
+            _ => None,
+        };
+        let note = match blend {
+            Blend::InTarget => None,
+            Blend::Promote(m) => {
+                log::debug!("{m}");
+                Some(m)
+            }
+            Blend::Overflow(m) => {
+                log::warn!("{m}");
+                Some(m)
+            }
+        };
         let dev = &ctx.device;
         ctx.scoped("drawing the volume", || -> Result<(), RenderError> {
             let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -401,7 +458,11 @@ impl VolumeRenderer {
             });
             match settings.path {
                 RenderPath::Raster => {
-                    let pipe = self.raster[idx(format)].as_ref().ok_or_else(|| {
+                    let (blend_view, blend_format) = match &scratch {
+                        Some(s) => (&s.view, TargetFormat::Rgba32f),
+                        None => (target, format),
+                    };
+                    let pipe = self.raster[idx(blend_format)].as_ref().ok_or_else(|| {
                         RenderError::Unsupported(
                             "this device cannot blend into an Rgba32Float target (no FLOAT32_BLENDABLE); use rgba16f".into(),
                         )
@@ -420,7 +481,7 @@ impl VolumeRenderer {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: Some("slices"),
                         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view: target,
+                            view: blend_view,
                             depth_slice: None,
                             resolve_target: None,
                             ops: wgpu::Operations {
@@ -442,6 +503,10 @@ impl VolumeRenderer {
                         pass.set_bind_group(0, &bg0, &[]);
                         pass.set_vertex_buffer(0, vbuf.slice(..));
                         pass.draw(0..verts.len() as u32, 0..1);
+                    }
+                    drop(pass);
+                    if let Some(s) = &scratch {
+                        self.resolve.record(dev, &mut enc, &s.view, target, format);
                     }
                 }
                 RenderPath::Compute => {
@@ -490,6 +555,7 @@ impl VolumeRenderer {
             view,
             plan,
             empty_bricks: empty,
+            note,
         })
     }
 

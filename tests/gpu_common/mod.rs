@@ -121,6 +121,35 @@ pub fn render_gpu(
     }
 }
 
+/// [`render_gpu`], but a raster frame blends straight into `fmt` however
+/// many slices it has (no promotion to an f32 scratch target).
+pub fn render_gpu_in_target(
+    v: &Volume,
+    tf: &TransferFunction,
+    cam: &Camera,
+    s: &RenderSettings,
+    w: u32,
+    h: u32,
+    fmt: TargetFormat,
+) -> Rendered {
+    let c = ctx();
+    let vt = VolumeTexture::new(c, v, upload_options(s)).expect("upload");
+    let mut tables = TfTextures::new(c, tf).expect("tables");
+    let target = Target::new(c, w, h, fmt).expect("target");
+    let scene = Scene {
+        volume: &vt,
+        camera: cam,
+        settings: s,
+    };
+    let info = renderer()
+        .render_blending_in_target(c, scene, &mut tables, &target, None)
+        .expect("render");
+    Rendered {
+        gpu: read_target(c, &target).expect("readback"),
+        info,
+    }
+}
+
 pub fn upload_options(s: &RenderSettings) -> UploadOptions {
     UploadOptions {
         mips: s.filter == volscope::render::Filter::Quadrilinear,

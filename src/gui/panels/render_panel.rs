@@ -1,9 +1,11 @@
 //! 3D rendering settings and camera controls.
 
 use super::{edit_view, PanelCtx};
+use crate::gui::bridge::TARGETS_LSB;
 use crate::gui::camera::AxisView;
 use crate::gui::command::Command;
-use crate::gui::state::RenderPath;
+use crate::gui::quality::estimate;
+use crate::gui::state::{RenderPath, RenderSettings};
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
@@ -16,12 +18,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             ui.radio_value(&mut r.path, RenderPath::Compute, "compute")
                 .on_hover_text("Ray marching in a compute shader");
         });
-        ui.add(
-            egui::Slider::new(&mut r.slices, 8..=1024)
-                .text("Slices")
-                .logarithmic(true),
-        )
-        .on_hover_text("Slices (samples) across the volume when still");
+        quality(ui, p, r);
         ui.add(
             egui::Slider::new(&mut r.resolution, 64..=2048)
                 .text("Resolution")
@@ -59,4 +56,56 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             }
         });
     });
+}
+
+/// Quality as an error target (or slices by hand), with the predicted
+/// largest error of the still image next to it.
+fn quality(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
+    let name = |q: f32| {
+        if q > 0.0 {
+            format!("≤ {q} LSB")
+        } else {
+            "custom slices".to_owned()
+        }
+    };
+    egui::ComboBox::from_label("Quality")
+        .selected_text(name(r.quality_lsb))
+        .show_ui(ui, |ui| {
+            for q in TARGETS_LSB.iter().map(|&t| t as f32).chain([0.0]) {
+                ui.selectable_value(&mut r.quality_lsb, q, name(q));
+            }
+        })
+        .response
+        .on_hover_text(
+            "Largest error of the still image in 8-bit steps (1 LSB = 1/255 of \
+             full colour), measured against an exact integration of a small view; \
+             the slice count follows from it. \"custom slices\" sets the count by hand.",
+        );
+    let idle = !ui.input(|i| i.pointer.any_down());
+    let est = estimate(ui.ctx(), &p.doc.volume, &p.view.tf, r, idle);
+    if r.quality_lsb > 0.0 {
+        if let Some(e) = est {
+            r.slices = e.slices;
+        }
+    }
+    ui.add_enabled(
+        r.quality_lsb <= 0.0,
+        egui::Slider::new(&mut r.slices, 8..=4096)
+            .text("Slices")
+            .logarithmic(true),
+    )
+    .on_hover_text("Slices (samples) across the volume when still");
+    let text = match est {
+        Some(e) if e.met => format!("predicted error ≤ {:.2} LSB", e.predicted_lsb),
+        Some(e) => format!(
+            "target not reached: {:.2} LSB at {} slices",
+            e.predicted_lsb, e.slices
+        ),
+        None if p.doc.volume.channels != 1 => "predicted error: scalar volumes only".into(),
+        None => "predicted error: measuring…".into(),
+    };
+    ui.label(text).on_hover_text(
+        "Predicted largest error of the still 3D image for this setting, from \
+         the f64 slicer against the f64 reference on a 32×32 view, times 1.5",
+    );
 }

@@ -1,0 +1,204 @@
+//! Quality as an error target: from "at most 1 LSB" (one 8-bit step of
+//! premultiplied colour, 1/255) to a slice count, a pre-integration table
+//! size and an early-termination threshold, with the error predicted for
+//! them.
+//!
+//! The error model is the one `volscope bench` and tests/accuracy_render.rs
+//! measure, split into the three sources they separate:
+//!
+//! - **Slab discretization** falls as the slice count grows, at a rate that
+//!   depends entirely on the scene: on the bench's volumes, spike TF on
+//!   turbulence needs ~4× more slices than the sphere for the same error,
+//!   and pre-integration changes the rate (bench: "pre-integrated at 64 ≈
+//!   post-classified at 256" on turbulence, no gain on the sphere). No
+//!   closed formula covers that, so it is *measured* per scene: a
+//!   [`Probe`] renders a small image (32², the default view) with the f64
+//!   slicer ([`super::cpu_slicer`], the same algorithm as the GPU paths)
+//!   at a ladder of slice counts and compares each with the f64 reference
+//!   integrator ([`crate::reference`]). The first count of the ladder under
+//!   budget is chosen. The probe's maximum is multiplied by
+//!   [`PROBE_MARGIN`]: a larger image holds more pixels and so a larger
+//!   maximum (the margin was measured by `quality_plan_meets_its_target`
+//!   on 64² GPU renders of the probed scenes).
+//! - **Early termination** (compute path) drops at most
+//!   (1 − threshold)·E_max of colour (accuracy case 15, measured equal to
+//!   the bound): it gets a quarter of the budget.
+//! - **Target rounding**: the GPU composites in f32 (compute, or raster
+//!   promoted past [`super::promote::blend_capacity`]), so one final
+//!   rounding of at most 0.5 LSB into an 8-bit display, which is not
+//!   counted against the target (the target is for the linear image).
+//!
+//! The pre-integration table has 513² entries (error floor 8.6e-4 in α per
+//! slab on the spike preset at Δ = 0.5, `bilinear_lookup_error_is_small`),
+//! and 1025² for targets under 1 LSB; the probe uses the table it picks,
+//! so its floor is part of the measured error.
+
+use super::camera::Camera;
+use super::cpu_slicer::{self, CpuTables, CpuVolume};
+use super::slicer::SlicePlan;
+use super::upload::world_half_extent;
+use super::{Classify, RenderPath, RenderSettings};
+use crate::reference::{self, compare, RefOptions, RefVolume};
+use crate::tf::{self, TransferFunction};
+use crate::volume::Volume;
+
+/// Error targets offered to users, in 8-bit steps.
+pub const TARGETS_LSB: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+
+/// Slice counts tried, in order.
+pub const LADDER: [u32; 8] = [32, 64, 128, 256, 512, 1024, 2048, 4096];
+
+/// Side of the probe image.
+pub const PROBE_SIZE: u32 = 32;
+
+/// Factor from the probe's largest error to the predicted largest error of
+/// a full-size image of the same scene (see the module notes).
+pub const PROBE_MARGIN: f64 = 1.5;
+
+/// What a quality target turns into.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QualityPlan {
+    /// The target, in 8-bit steps.
+    pub target_lsb: f64,
+    /// Slices over the box's depth.
+    pub slices: u32,
+    /// Side of the pre-integration table.
+    pub preint_size: usize,
+    /// Early-termination threshold (1: off; raster never terminates).
+    pub termination: f32,
+    /// Predicted largest error, in 8-bit steps: probe × margin plus the
+    /// termination bound.
+    pub predicted_lsb: f64,
+    /// False when even the most slices of the ladder miss the target.
+    pub met: bool,
+}
+
+/// A scene measured once: the reference image of a small view.
+#[derive(Debug, Clone)]
+pub struct Probe {
+    vol: CpuVolume,
+    tf: TransferFunction,
+    camera: Camera,
+    table: Vec<[f32; 4]>,
+    reference: Vec<[f64; 4]>,
+}
+
+impl Probe {
+    /// Measure channel 0 of `volume` through `tf` from `camera` (the
+    /// reference renders scalars only). Costs one f64 reference render of
+    /// [`PROBE_SIZE`]² pixels.
+    pub fn new(volume: &Volume, tf: &TransferFunction, camera: &Camera) -> Self {
+        let rv = RefVolume::from_volume(volume);
+        let reference = reference::render(
+            &rv,
+            tf,
+            camera,
+            PROBE_SIZE,
+            PROBE_SIZE,
+            &RefOptions::default(),
+        );
+        let vol = CpuVolume {
+            dims: volume.dims(),
+            channels: 1,
+            texels: rv.values.iter().map(|&x| x as f32).collect(),
+            premultiplied: false,
+            half_extent: world_half_extent(volume),
+        };
+        Self {
+            vol,
+            tf: tf.clone(),
+            camera: *camera,
+            table: tf::bake_1d(tf, tf::DEFAULT_TABLE_SIZE),
+            reference,
+        }
+    }
+
+    /// Largest error of the f64 slicer against the reference on the probe
+    /// image, in 8-bit steps, at `slices` with `classify`.
+    pub fn error_lsb(&self, slices: u32, classify: Classify, preint_size: usize) -> f64 {
+        let s = RenderSettings {
+            classify,
+            slices: Some(slices),
+            ..RenderSettings::default()
+        };
+        let view = self
+            .camera
+            .view(self.vol.half_extent, PROBE_SIZE, PROBE_SIZE);
+        let Ok(plan) = SlicePlan::new(&view, s.spacing, s.slices) else {
+            return f64::INFINITY;
+        };
+        let preint = (classify == Classify::Preint)
+            .then(|| tf::preintegrate(&self.tf, preint_size, plan.delta));
+        let tables = CpuTables {
+            domain: self.tf.domain,
+            table: &self.table,
+            preint: preint.as_ref(),
+        };
+        match cpu_slicer::render(&self.vol, tables, &self.camera, &s, PROBE_SIZE, PROBE_SIZE) {
+            Ok(img) => compare(&img, &self.reference).max_lsb,
+            Err(_) => f64::INFINITY,
+        }
+    }
+
+    /// Predicted largest error of a full-size image at `slices` (the
+    /// probe's times [`PROBE_MARGIN`]), with the default table.
+    pub fn predict_lsb(&self, slices: u32, classify: Classify) -> f64 {
+        self.error_lsb(slices, classify, tf::DEFAULT_PREINT_SIZE) * PROBE_MARGIN
+    }
+
+    /// The plan for `target_lsb` on `path` with `classify`.
+    pub fn plan(&self, target_lsb: f64, path: RenderPath, classify: Classify) -> QualityPlan {
+        let target_lsb = if target_lsb.is_finite() && target_lsb > 0.0 {
+            target_lsb
+        } else {
+            1.0
+        };
+        let preint_size = if target_lsb < 1.0 {
+            1025
+        } else {
+            tf::DEFAULT_PREINT_SIZE
+        };
+        // A quarter of the budget to early termination on the compute path.
+        let (termination, term_lsb) = match path {
+            RenderPath::Raster => (1.0f32, 0.0),
+            RenderPath::Compute => {
+                let thr = termination_for(target_lsb, &self.tf);
+                (thr, (1.0 - thr as f64) * max_emission(&self.tf) * 255.0)
+            }
+        };
+        let budget = target_lsb - term_lsb;
+        let mut best = None;
+        for &n in &LADDER {
+            let e = self.error_lsb(n, classify, preint_size) * PROBE_MARGIN;
+            best = Some((n, e));
+            if e <= budget {
+                break;
+            }
+        }
+        let (slices, e) = best.unwrap_or((LADDER[LADDER.len() - 1], f64::INFINITY));
+        QualityPlan {
+            target_lsb,
+            slices,
+            preint_size,
+            termination,
+            predicted_lsb: e + term_lsb,
+            met: e <= budget,
+        }
+    }
+}
+
+/// Brightest emission of `tf` (at least 1e-3).
+fn max_emission(tf: &TransferFunction) -> f64 {
+    tf.colour
+        .iter()
+        .flat_map(|p| p.rgb)
+        .fold(0.0f32, f32::max)
+        .max(1e-3) as f64
+}
+
+/// Early-termination threshold that spends a quarter of `target_lsb` on
+/// what stopping drops, (1 − threshold)·E_max (accuracy case 15), kept in
+/// [0.9, 1].
+pub fn termination_for(target_lsb: f64, tf: &TransferFunction) -> f32 {
+    (1.0 - 0.25 * target_lsb / (255.0 * max_emission(tf))).clamp(0.9, 1.0) as f32
+}
