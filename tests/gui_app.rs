@@ -380,3 +380,52 @@ fn xz_and_yz_views_show_z_upwards() {
         );
     }
 }
+
+#[test]
+fn quality_target_sets_the_slices_and_shows_the_predicted_error() {
+    // Picking "≤ 1 LSB" in the 3D panel measures the default volume in the
+    // background, then sets the slice count from the plan and shows the
+    // predicted error beside the setting.
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    h.get_by_label("3D rendering").click();
+    h.step();
+    h.step();
+    h.get_by_label("Quality").scroll_to_me();
+    h.step();
+    h.step();
+    h.get_by_label("Quality").click();
+    h.step();
+    h.step();
+    h.get_by_label("≤ 1 LSB").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().view().render.quality_lsb, 1.0);
+    let mut shown = false;
+    for _ in 0..1200 {
+        h.step();
+        if h.query_all_by_label_contains("predicted error ≤")
+            .next()
+            .is_some()
+            || h.query_all_by_label_contains("target not reached")
+                .next()
+                .is_some()
+        {
+            shown = true;
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(shown, "no predicted error after 60 s");
+    h.step();
+    let slices = h.state().view().render.slices;
+    eprintln!("quality ≤ 1 LSB on the default volume: {slices} slices");
+    assert!(
+        volscope::render::quality::LADDER.contains(&slices),
+        "{slices}"
+    );
+    if let Ok(img) = h.render() {
+        let _ = img.save(std::env::temp_dir().join("volscope-quality-panel.png"));
+    }
+}
