@@ -27,6 +27,10 @@ pub struct BenchArgs {
     /// A short sweep (64 and 256 slices) that finishes in about a minute.
     #[arg(long)]
     pub quick: bool,
+    /// A middle sweep (32, 128 and 512 slices): the full one takes the
+    /// better part of an hour on a busy 2-core lavapipe machine.
+    #[arg(long, conflicts_with = "quick")]
+    pub medium: bool,
     /// Benchmark this volume (through the spike preset) instead of the
     /// built-in cases.
     #[arg(long)]
@@ -171,6 +175,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let timing = if timer.is_some() { "timestamp" } else { "wall" };
     let slices: Vec<u32> = if a.quick {
         vec![64, 256]
+    } else if a.medium {
+        vec![32, 128, 512]
     } else {
         vec![32, 64, 128, 256, 384, 512, 1024, 2048]
     };
