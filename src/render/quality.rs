@@ -7,19 +7,20 @@
 //! measure, split into the three sources they separate:
 //!
 //! - **Slab discretization** falls as the slice count grows, at a rate that
-//!   depends entirely on the scene: on the bench's volumes, spike TF on
-//!   turbulence needs ~4× more slices than the sphere for the same error,
-//!   and pre-integration changes the rate (bench: "pre-integrated at 64 ≈
-//!   post-classified at 256" on turbulence, no gain on the sphere). No
-//!   closed formula covers that, so it is *measured* per scene: a
+//!   depends entirely on the scene: in `volscope bench --medium` (README,
+//!   lavapipe) 128 post-classified slices leave 0.6 LSB on the sphere and
+//!   236 LSB on the spike TF over turbulence, and pre-integration pays on
+//!   the spike (128 pre-integrated ≈ 512 post-classified) but not on the
+//!   sphere at 32 slices. No closed formula covers that, so it is *measured* per scene: a
 //!   [`Probe`] renders a small image (32², the default view) with the f64
 //!   slicer ([`super::cpu_slicer`], the same algorithm as the GPU paths)
 //!   at a ladder of slice counts and compares each with the f64 reference
 //!   integrator ([`crate::reference`]). The first count of the ladder under
 //!   budget is chosen. The probe's maximum is multiplied by
-//!   [`PROBE_MARGIN`]: a larger image holds more pixels and so a larger
-//!   maximum (the margin was measured by `quality_plan_meets_its_target`
-//!   on 64² GPU renders of the probed scenes).
+//!   [`PROBE_MARGIN`]: a larger image holds more pixels and so may have a
+//!   larger maximum. In `quality_plan_meets_its_target` the 64² GPU
+//!   maximum was 0.6–0.85 of the probe's, so 1.5 is a safety factor for
+//!   larger images and other views, not a fitted value.
 //! - **Early termination** (compute path) drops at most
 //!   (1 − threshold)·E_max of colour (accuracy case 15, measured equal to
 //!   the bound): it gets a quarter of the budget.
