@@ -7,23 +7,6 @@
 @group(1) @binding(0) var out_image: texture_storage_2d<TARGET_FORMAT, write>;
 @group(1) @binding(1) var<storage, read> brick_busy: array<u32>;
 
-// 1 / d without infinities for axis-parallel rays.
-fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
-    let tiny = vec3<f32>(1e-20);
-    return 1.0 / select(d, tiny, abs(d) < tiny);
-}
-
-// Ray parameter interval inside the box, or (1, 0) when it misses.
-fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
-    let h = frame.box_half.xyz;
-    let inv = safe_inverse(d);
-    let t0 = (-h - o) * inv;
-    let t1 = (h - o) * inv;
-    let lo = min(t0, t1);
-    let hi = max(t0, t1);
-    return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
-}
-
 // The brick holding p: x is the ray parameter where the ray leaves it,
 // y is 1 when the brick is busy (something to draw) and 0 when empty.
 fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
@@ -89,6 +72,8 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let delta_ray = delta / cosv;
         var carried = false;
         var busy_until = -1.0;
+        let t_in = max(span.x, (frame.forward.w - d_origin) / cosv);
+        let t_out = span.y;
         var s_carry = vec4<f32>(0.0);
         var k = k_lo;
         loop {
@@ -110,21 +95,33 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
                 busy_until = b.x;
             }
+            // The slab from this plane, clipped where the ray leaves the
+            // box, as shade() does for the raster path, but with the ray's
+            // box interval computed once per ray rather than per sample.
+            let len = clamp(t_out - t, 0.0, delta_ray);
+            let pd = dot(p - frame.eye.xyz, fwd);
+            var sf: vec4<f32>;
+            if (carried) {
+                sf = s_carry;
+            } else {
+                sf = sample_volume(p, lod_at(pd));
+            }
             var c: vec4<f32>;
             if (preint) {
-                let pd = dot(p - frame.eye.xyz, fwd);
-                var sf: vec4<f32>;
-                if (carried) {
-                    sf = s_carry;
-                } else {
-                    sf = sample_volume(p, lod_at(pd));
-                }
-                let sb = sample_volume(p + dir * delta_ray, lod_at(pd + delta));
-                c = classify_preint(sf, sb, delta_ray);
+                let pb = p + dir * len;
+                let sb = sample_volume(pb, lod_at(pd + len * cosv));
+                c = classify_preint(sf, sb, len);
                 s_carry = sb;
-                carried = true;
+                carried = len == delta_ray;
             } else {
-                c = shade(p, dir);
+                c = classify_post(sf, len);
+            }
+            // The first plane inside the box also carries the piece of ray
+            // between the box entry and itself.
+            let front = t - t_in;
+            if (front > 0.0 && front < delta_ray) {
+                let f = segment(origin + dir * t_in, dir, front);
+                c = f + (1.0 - f.a) * c;
             }
             acc = acc + (1.0 - acc.a) * c;
             if (acc.a >= thr) {

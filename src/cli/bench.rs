@@ -27,6 +27,10 @@ pub struct BenchArgs {
     /// A short sweep (64 and 256 slices) that finishes in about a minute.
     #[arg(long)]
     pub quick: bool,
+    /// A middle sweep (32, 128 and 512 slices): the full one takes the
+    /// better part of an hour on a busy 2-core lavapipe machine.
+    #[arg(long, conflicts_with = "quick")]
+    pub medium: bool,
     /// Benchmark this volume (through the spike preset) instead of the
     /// built-in cases.
     #[arg(long)]
@@ -171,6 +175,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let timing = if timer.is_some() { "timestamp" } else { "wall" };
     let slices: Vec<u32> = if a.quick {
         vec![64, 256]
+    } else if a.medium {
+        vec![32, 128, 512]
     } else {
         vec![32, 64, 128, 256, 384, 512, 1024, 2048]
     };
@@ -234,12 +240,18 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 camera: &c.camera,
                 settings: &s,
             };
-            renderer.render(&ctx, scene, &mut tables, &out, timer.as_ref())?;
+            renderer.render_blending_in_target(&ctx, scene, &mut tables, &out, timer.as_ref())?;
             ctx.wait()?;
             let mut times = Vec::new();
             for _ in 0..a.frames.max(1) {
                 let t = Instant::now();
-                renderer.render(&ctx, scene, &mut tables, &out, timer.as_ref())?;
+                renderer.render_blending_in_target(
+                    &ctx,
+                    scene,
+                    &mut tables,
+                    &out,
+                    timer.as_ref(),
+                )?;
                 ctx.wait()?;
                 let wall = t.elapsed().as_secs_f64() * 1e3;
                 times.push(match &timer {
@@ -394,6 +406,9 @@ fn summary(
         if timing == "wall" { " clock: this adapter has no timestamp queries" } else { " queries" },
         rows.len()
     );
+    s += "Raster rows blend straight into the named target, to show what each format holds; \
+          the renderer itself composites in RGBA32F past a format's capacity \
+          (src/render/promote.rs), which the raster rgba32f rows measure.\n\n";
     s += "## Findings\n\n";
     for f in findings {
         s += &format!("- {f}\n");

@@ -23,6 +23,8 @@ pub mod context;
 pub mod cpu_slicer;
 pub mod plane;
 pub mod probe;
+pub mod promote;
+pub mod quality;
 pub mod readback;
 pub mod recover;
 pub mod renderer;
