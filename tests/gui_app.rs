@@ -188,11 +188,11 @@ fn editing_the_transfer_function_updates_the_tables() {
 }
 
 #[test]
-fn f12_exports_a_png_of_the_window() {
+fn a_window_screenshot_is_a_png_of_the_window() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), [900.0, 600.0]);
     h.step();
-    h.key_press(Key::F12);
+    h.state_mut().apply(Command::Screenshot(None));
     for _ in 0..5 {
         h.step();
     }

@@ -28,6 +28,19 @@ pub struct RenderArgs {
     /// Output image: .png (8-bit sRGB) or .exr (linear f32).
     #[arg(short, long)]
     output: PathBuf,
+    /// FILE is a `.volscope.ron` session (implied by that extension): render
+    /// it as the viewer shows it (its volume, transfer function, camera,
+    /// classification, slice count, channel, filter and address modes).
+    /// Only -o, --size/--width/--height, --views and --adapter then apply.
+    #[arg(long)]
+    session: bool,
+    /// Image size as WIDTHxHEIGHT (overrides --width and --height).
+    #[arg(long)]
+    size: Option<String>,
+    /// With a session: 3d (the 3D view) or all (the four views arranged by
+    /// the session's layout, slices fitted to their cells).
+    #[arg(long, default_value = "3d")]
+    views: String,
     /// Image width in pixels.
     #[arg(long, default_value_t = 512)]
     width: u32,
@@ -209,60 +222,12 @@ fn default_domain(v: &Volume, mode: ChannelMode) -> [f32; 2] {
     }
 }
 
-/// ASCII-only text (JSON escapes), safe for tEXt and EXR attributes.
-fn ascii(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        if c.is_ascii() {
-            out.push(c);
-        } else {
-            let mut b = [0u16; 2];
-            for u in c.encode_utf16(&mut b) {
-                out.push_str(&format!("\\u{u:04x}"));
-            }
-        }
-    }
-    out
-}
-
 fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32, text: &str) -> Result<()> {
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        enc.add_text_chunk("volscope-render".into(), ascii(text))?;
-        let mut wr = enc.write_header()?;
-        wr.write_image_data(rgb)?;
-        wr.finish()?;
-    }
-    crate::formats::write_atomic(path, &bytes)?;
-    Ok(())
+    Ok(crate::formats::image_out::write_png(path, rgb, w, h, text)?)
 }
 
 fn write_exr(path: &Path, px: &[[f32; 4]], w: u32, h: u32, text: &str) -> Result<()> {
-    use exr::meta::attribute::{AttributeValue, Text};
-    use exr::prelude::*;
-    let (wu, hu) = (w as usize, h as usize);
-    let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
-        let v = px.get(p.y() * wu + p.x()).copied().unwrap_or([0.0; 4]);
-        (v[0], v[1], v[2], v[3])
-    });
-    let mut image = Image::from_channels((wu, hu), channels);
-    if let Some(t) = Text::new_or_none(ascii(text)) {
-        image.attributes.other.insert(
-            Text::new_or_none("volscope-render").unwrap_or_default(),
-            AttributeValue::Text(t),
-        );
-    }
-    let mut buf = std::io::Cursor::new(Vec::new());
-    image
-        .write()
-        .to_buffered(&mut buf)
-        .map_err(|e| anyhow!("encoding the EXR: {e}"))?;
-    crate::formats::write_atomic(path, buf.get_ref())?;
-    Ok(())
+    Ok(crate::formats::image_out::write_exr(path, px, w, h, text)?)
 }
 
 /// Images are for sharing: give them the usual rw-r--r-- rather than the
@@ -277,8 +242,74 @@ fn publish(path: &Path) {
     let _ = path;
 }
 
+/// Render a session as the viewer's export would: same volume, view and
+/// renderer code path ([`crate::gui::scene`], [`crate::gui::export`]).
+fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
+    use crate::gui::export::{self, ExportFormat, ExportViews};
+    use crate::gui::session::{self, Session};
+    let format = ExportFormat::of_path(&a.output)
+        .ok_or_else(|| anyhow!("-o {}: the image must be .png or .exr", a.output.display()))?;
+    let views = match a.views.to_ascii_lowercase().as_str() {
+        "3d" | "volume" => ExportViews::Volume3d,
+        "all" => ExportViews::All,
+        o => bail!("--views {o}: expected 3d or all"),
+    };
+    let spath = &a.input.file;
+    let s = Session::load(spath)?;
+    let vol = match &s.file {
+        Some(f) => {
+            let f = session::resolve_file(f, spath);
+            let mut opts = a.input.load_options()?;
+            opts.raw = s.raw.map(Into::into).or(opts.raw);
+            crate::formats::load(&f, &opts)
+                .map_err(anyhow::Error::from)
+                .with_context(|| format!("session {}", spath.display()))?
+        }
+        None => crate::gui::default_volume::default_volume(),
+    };
+    let mut view = s.view.clone();
+    let n = vol.dims().to_array();
+    view.crosshair = [0, 1, 2].map(|i| view.crosshair[i].min(n[i] - 1));
+    let ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    log::info!("rendering on {}", ctx.describe());
+    let mut hr = crate::gui::scene::Headless::new(ctx, &vol, &view)?;
+    for n in hr.notes() {
+        eprintln!("volscope: {n}");
+    }
+    let pic = export::compose(&vol, &view, views, size, &mut |sz| {
+        Ok(hr.render(&vol, &view, sz)?)
+    })?;
+    let text = export::settings_text(&pic, &s, &vol, &hr.ctx.describe(), views);
+    export::write(&a.output, format, &pic, &text)?;
+    let what = pic.render.as_ref().map_or_else(String::new, |r| {
+        format!(
+            ", {} slices, {:?}, {:?}",
+            r.slices, r.settings.classify, r.settings.path
+        )
+    });
+    let _ = writeln!(
+        std::io::stdout(),
+        "wrote {} ({}x{}, session {}, {} view{what})",
+        a.output.display(),
+        pic.width,
+        pic.height,
+        spath.display(),
+        views.name()
+    );
+    Ok(())
+}
+
 /// Run `render`.
-pub fn run(a: RenderArgs) -> Result<()> {
+pub fn run(mut a: RenderArgs) -> Result<()> {
+    if let Some(s) = &a.size {
+        [a.width, a.height] = crate::gui::export::parse_size(s).context("--size")?;
+    }
+    if a.session || crate::gui::session::is_session_file(&a.input.file) {
+        return run_session(&a, [a.width, a.height]);
+    }
     let ext = a
         .output
         .extension()

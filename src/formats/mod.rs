@@ -13,6 +13,7 @@ pub mod bc;
 pub mod dds;
 pub mod dicom;
 pub mod error;
+pub mod image_out;
 pub mod io;
 pub mod ktx2;
 pub mod metaimage;

@@ -8,7 +8,8 @@ use super::default_volume::default_volume;
 use super::document::Document;
 use super::loader::BackgroundLoader;
 use super::log::{Level, Log};
-use super::panels::{self, raw_dialog::RawDialog, PanelCtx};
+use super::export::ExportSettings;
+use super::panels::{self, export_dialog::ExportDialog, raw_dialog::RawDialog, PanelCtx};
 use super::probe::Probe;
 use super::session::{Session, STORAGE_KEY};
 use super::state::{Axis, ViewId, ViewState};
@@ -49,6 +50,12 @@ pub struct VolscopeApp {
     pub(super) recent: Vec<PathBuf>,
     pub(super) files: Vec<PathBuf>,
     pub(super) raw_dialog: Option<RawDialog>,
+    pub(super) export_dialog: Option<ExportDialog>,
+    /// The settings of the last export, repeated by F12.
+    pub(super) last_export: Option<ExportSettings>,
+    /// Pixel sizes of the 3D view's content and of the whole view area in
+    /// the last frame: what "window size" means for an export.
+    pub(super) window_px: ([u32; 2], [u32; 2]),
     pub(super) show_help: bool,
     pub(super) show_log: bool,
     pub(super) screenshot_dir: PathBuf,
@@ -94,6 +101,9 @@ impl VolscopeApp {
             recent: Vec::new(),
             files: Vec::new(),
             raw_dialog: None,
+            export_dialog: None,
+            last_export: None,
+            window_px: ([512, 512], [1024, 768]),
             show_help: false,
             show_log: false,
             screenshot_dir: config
@@ -166,9 +176,24 @@ impl VolscopeApp {
         &self.log
     }
 
-    /// The last screenshot written.
+    /// The last screenshot or exported image written.
     pub fn last_screenshot(&self) -> Option<&Path> {
         self.last_screenshot.as_deref()
+    }
+
+    /// The export dialog, if open.
+    pub fn export_dialog(&self) -> Option<&ExportDialog> {
+        self.export_dialog.as_ref()
+    }
+
+    /// The export dialog's fields, if open (tests fill them in).
+    pub fn export_dialog_mut(&mut self) -> Option<&mut ExportDialog> {
+        self.export_dialog.as_mut()
+    }
+
+    /// The settings of the last export.
+    pub fn last_export(&self) -> Option<&ExportSettings> {
+        self.last_export.as_ref()
     }
 
     /// The raw-layout dialog, if open.
@@ -457,8 +482,16 @@ impl VolscopeApp {
         let mut probe = None;
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let area = ui.max_rect();
-            let rects = views::layout(area, self.view.maximised);
+            let rects = views::layout(area, self.view.layout, self.view.maximised);
+            let ppp = ui.ctx().pixels_per_point();
+            let px = |r: egui::Rect| (r.size() * ppp).round().max(egui::Vec2::splat(1.0));
+            let all = px(area);
+            self.window_px.1 = [all.x as u32, all.y as u32];
             for (id, rect) in &rects {
+                if *id == ViewId::Volume {
+                    let c = px(rect.with_min_y(rect.min.y + views::HEADER));
+                    self.window_px.0 = [c.x as u32, c.y as u32];
+                }
                 let maxed = self.view.maximised.is_some();
                 let subtitle = match id {
                     ViewId::Volume => String::new(),
@@ -506,6 +539,11 @@ impl VolscopeApp {
         panels::help::show(ui.ctx(), &mut self.show_help);
         if let Some(d) = &mut self.raw_dialog {
             if let Some(c) = d.show(ui.ctx()) {
+                out.push(c);
+            }
+        }
+        if let Some(d) = &mut self.export_dialog {
+            if let Some(c) = d.show(ui.ctx(), self.window_px) {
                 out.push(c);
             }
         }

@@ -5,6 +5,8 @@ use super::app::VolscopeApp;
 use super::command::Command;
 use super::default_volume::default_volume;
 use super::document::Document;
+use super::export::{self, ExportFormat, ExportSettings, ExportSize, ExportViews};
+use super::panels::export_dialog::ExportDialog;
 use super::loader::{needs_raw_layout, LoadRequest, Loaded};
 use super::log::Level;
 use super::panels::raw_dialog::RawDialog;
@@ -89,6 +91,14 @@ impl VolscopeApp {
             }
             Command::SetZoom(axis, z) => self.view.zoom[axis.index()] = z,
             Command::Maximise(v) => self.view.maximised = v,
+            Command::SetLayout(l) => {
+                self.view.layout = l;
+                self.view.maximised = None;
+            }
+            Command::NextLayout => {
+                self.view.layout = self.view.layout.next();
+                self.view.maximised = None;
+            }
             Command::SetView(v) => {
                 let tf_changed = v.tf != self.view.tf;
                 self.view = *v;
@@ -161,6 +171,34 @@ impl VolscopeApp {
                     self.apply(Command::Screenshot(Some(p)));
                 }
             }
+            Command::ExportDialog => {
+                let s = self.last_export.clone().unwrap_or_default();
+                let window = match s.views {
+                    ExportViews::Volume3d => self.window_px.0,
+                    ExportViews::All => self.window_px.1,
+                };
+                self.export_dialog = Some(ExportDialog::new(&s, window));
+            }
+            Command::CloseExportDialog => self.export_dialog = None,
+            Command::Export(s) => {
+                self.export_dialog = None;
+                self.export_image(s);
+            }
+            Command::ExportAgain => match self.last_export.clone() {
+                Some(mut s) => {
+                    // Same settings, fresh name: in the folder of the last
+                    // chosen file, or the screenshot folder.
+                    if let Some(dir) = s.path.take().and_then(|p| {
+                        p.parent()
+                            .filter(|d| !d.as_os_str().is_empty())
+                            .map(Path::to_path_buf)
+                    }) {
+                        self.screenshot_dir = dir;
+                    }
+                    self.export_image(s);
+                }
+                None => self.apply(Command::ExportDialog),
+            },
             Command::SaveSession(p) => {
                 let p = p.or_else(|| {
                     rfd::FileDialog::new()
@@ -183,7 +221,10 @@ impl VolscopeApp {
                 });
                 if let Some(p) = p {
                     match Session::load(&p) {
-                        Ok(s) => self.restore_session(s, true),
+                        Ok(mut s) => {
+                            s.file = s.file.take().map(|f| session::resolve_file(&f, &p));
+                            self.restore_session(s, true)
+                        }
                         Err(e) => self.error(format!("{e:#}")),
                     }
                 }
@@ -193,6 +234,44 @@ impl VolscopeApp {
             Command::ClearRecent => self.recent.clear(),
             Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
         }
+    }
+
+    /// Render and write an image as `s` says; report the result once
+    /// (toast and log).
+    fn export_image(&mut self, s: ExportSettings) {
+        match self.try_export(&s) {
+            Ok((path, [w, h])) => {
+                self.info(format!("exported {} ({w}×{h})", path.display()));
+                self.last_screenshot = Some(path);
+                self.last_export = Some(s);
+            }
+            Err(e) => self.error(format!("export failed: {e:#}")),
+        }
+    }
+
+    fn try_export(&mut self, s: &ExportSettings) -> anyhow::Result<(PathBuf, [u32; 2])> {
+        let size = match s.size {
+            ExportSize::Custom(sz) => sz,
+            ExportSize::Window => match s.views {
+                ExportViews::Volume3d => self.window_px.0,
+                ExportViews::All => self.window_px.1,
+            },
+        };
+        let ext = s.format.extension();
+        let path = match &s.path {
+            Some(p) if ExportFormat::of_path(p) == Some(s.format) => p.clone(),
+            Some(p) => p.with_extension(ext),
+            None => super::screenshot::next_name_ext(&self.screenshot_dir, &self.doc.name, ext),
+        };
+        let session = self.session();
+        let (vol, view, tables) = (&self.doc.volume, &self.view, &self.tables);
+        let bridge = &mut self.bridge;
+        let pic = export::compose(vol, view, s.views, size, &mut |sz| {
+            bridge.export_3d(vol, view, tables, sz)
+        })?;
+        let text = export::settings_text(&pic, &session, vol, &bridge.export_adapter(), s.views);
+        export::write(&path, s.format, &pic, &text)?;
+        Ok((path, [pic.width, pic.height]))
     }
 
     fn info(&mut self, msg: String) {

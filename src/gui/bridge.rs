@@ -22,13 +22,14 @@
 
 use super::camera::OrbitCamera;
 use super::cpu_raycast::{self, Field};
-use super::state::{AddressMode, ChannelView, Filter, RenderPath, RenderSettings};
+use super::scene;
+use super::state::{AddressMode, ChannelView, Filter, RenderSettings, ViewState};
 use super::tf_model::TransferFunction;
 use super::tf_worker::TfTables;
 use crate::render::{
     self, GpuContext, Target, TargetFormat, TfTextures, VolumeRenderer, VolumeTexture,
 };
-use crate::volume::{ChannelSemantics, Volume};
+use crate::volume::Volume;
 use eframe::egui_wgpu::RenderState;
 use egui::{ColorImage, TextureHandle, TextureId, TextureOptions};
 use std::sync::Arc;
@@ -183,52 +184,7 @@ pub struct Bridge {
     cpu_image: Option<ColorImage>,
 }
 
-/// The renderer's view of the channel setting.
-pub fn channel_mode(v: &Volume, c: ChannelView) -> render::ChannelMode {
-    use render::ChannelMode as M;
-    match c {
-        ChannelView::R => M::R,
-        ChannelView::G if v.channels > 1 => M::G,
-        ChannelView::B if v.channels > 2 => M::B,
-        ChannelView::A if v.channels > 3 => M::A,
-        ChannelView::G | ChannelView::B | ChannelView::A => M::R,
-        ChannelView::Luminance if v.channels >= 3 => M::Luminance,
-        ChannelView::Luminance => M::R,
-        ChannelView::Rgba => match v.semantics {
-            ChannelSemantics::Bx2Vector if v.channels >= 3 => M::Bx2,
-            ChannelSemantics::SnormVector if v.channels >= 3 => M::Vector,
-            ChannelSemantics::ColourOpacity if v.channels == 4 => M::Rgba,
-            ChannelSemantics::ColourOpacity if v.channels == 3 => M::Luminance,
-            _ => M::R,
-        },
-    }
-}
-
-/// The renderer's transfer function for the editor's: opacity per voxel
-/// becomes extinction, sampled densely so the curve between points matches.
-pub fn render_tf(tf: &TransferFunction) -> crate::tf::TransferFunction {
-    const N: usize = 128;
-    let opacity = (0..=N)
-        .map(|i| {
-            let x = i as f32 / N as f32;
-            crate::tf::OpacityPoint {
-                x,
-                tau: crate::tf::tau_from_alpha(tf.eval(x)[3] as f64) as f32,
-            }
-        })
-        .collect();
-    let colour = tf
-        .colour
-        .iter()
-        .map(|c| crate::tf::ColourPoint { x: c.x, rgb: c.rgb })
-        .collect();
-    crate::tf::TransferFunction {
-        name: "editor".into(),
-        domain: tf.range,
-        colour,
-        opacity,
-    }
-}
+pub use super::scene::{channel_mode, render_tf};
 
 fn gpu_context(rs: &RenderState) -> GpuContext {
     let f = rs.device.features();
@@ -439,6 +395,74 @@ impl Bridge {
         }
     }
 
+    /// The name of the device exports are drawn on.
+    pub fn export_adapter(&self) -> String {
+        match &self.gpu {
+            Some(g) => g.ctx.describe(),
+            None => "CPU ray casting".to_string(),
+        }
+    }
+
+    /// Render the 3D view of `view` offscreen at `size` pixels, at full
+    /// quality, for an exported image: on the GPU when it is there (see
+    /// [`scene::render_3d`]), else with the CPU ray caster.
+    pub fn export_3d(
+        &mut self,
+        vol: &Arc<Volume>,
+        view: &ViewState,
+        tables: &TfTables,
+        size: [u32; 2],
+    ) -> anyhow::Result<scene::Rendered> {
+        if size[0] == 0 || size[1] == 0 || size[0] > 8192 || size[1] > 8192 {
+            anyhow::bail!(
+                "an image of {}x{} pixels: each side must be 1 to 8192",
+                size[0],
+                size[1]
+            );
+        }
+        if let Some(g) = &mut self.gpu {
+            return g.export(vol, view, size).map_err(anyhow::Error::from);
+        }
+        let channel = match channel_mode(vol, view.channel) {
+            render::ChannelMode::G => Some(1),
+            render::ChannelMode::B => Some(2),
+            render::ChannelMode::A => Some(3),
+            render::ChannelMode::Luminance => None,
+            _ => Some(0),
+        };
+        let tf = view.tf.clone();
+        let field = Field::new(vol, channel, move |v| tf.normalise(v));
+        let mut centred = view.camera;
+        centred.target = [0.0; 3];
+        let img = cpu_raycast::render(
+            &field,
+            &tables.lut,
+            &centred,
+            size[0],
+            size[1],
+            view.render.slices,
+        );
+        let px: Vec<[f32; 4]> = img
+            .pixels
+            .iter()
+            .map(|c| {
+                let l = |v: u8| egui::ecolor::linear_f32_from_gamma_u8(v);
+                [l(c.r()), l(c.g()), l(c.b()), 1.0]
+            })
+            .collect();
+        let [sx, sy] = scene::pan_shift_px(&view.camera, size[1] as f32).map(|s| s.round() as i64);
+        Ok(scene::Rendered {
+            width: size[0],
+            height: size[1],
+            px: scene::shift(&px, size[0], size[1], sx, sy),
+            camera: scene::camera(&view.camera, vol),
+            settings: scene::settings(view, vol, view.render.slices),
+            target: TargetFormat::Rgba8,
+            slices: view.render.slices,
+            delta: 0.0,
+        })
+    }
+
     /// Render (or reuse) the frame for `req`.
     pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
         let size = req.size.map(|x| x.clamp(1, 4096));
@@ -553,6 +577,57 @@ impl Bridge {
 }
 
 impl Gpu {
+    /// Upload `vol` unless it is the one on the GPU already.
+    fn ensure_volume(
+        &mut self,
+        vol: &Arc<Volume>,
+        premultiply: bool,
+    ) -> Result<(), render::RenderError> {
+        let vkey = Arc::as_ptr(vol) as usize;
+        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) != Some((vkey, premultiply)) {
+            self.volume = None;
+            let opts = render::UploadOptions {
+                mips: false,
+                premultiply,
+                use_bc: true,
+            };
+            let t = VolumeTexture::new(&self.ctx, vol, opts)?;
+            for n in &t.notes {
+                log::info!("upload: {n}");
+                self.notes.push(format!("3D view: {n}"));
+            }
+            self.volume = Some((vkey, premultiply, t));
+        }
+        Ok(())
+    }
+
+    /// An offscreen still of `view` at `size` (see [`scene::render_3d`]),
+    /// on the window's device with the volume already uploaded.
+    fn export(
+        &mut self,
+        vol: &Arc<Volume>,
+        view: &ViewState,
+        size: [u32; 2],
+    ) -> Result<scene::Rendered, render::RenderError> {
+        self.ctx.ensure_alive()?;
+        self.ensure_volume(vol, scene::upload_options(vol, view).premultiply)?;
+        let mut tables = TfTextures::new(&self.ctx, &render_tf(&view.tf))?;
+        let Some((_, _, vt)) = &self.volume else {
+            return Err(render::RenderError::Invalid(
+                "renderer state incomplete".into(),
+            ));
+        };
+        scene::render_3d(
+            &self.ctx,
+            &self.renderer,
+            vt,
+            &mut tables,
+            vol,
+            view,
+            size,
+        )
+    }
+
     /// Install a finished pre-integration table; true when the frame should
     /// be drawn again.
     fn poll_preint(&mut self) -> bool {
@@ -635,21 +710,7 @@ impl Gpu {
         let vol = req.volume;
         let mode = channel_mode(vol, req.channel);
         let premultiply = mode == render::ChannelMode::Rgba;
-        let vkey = Arc::as_ptr(vol) as usize;
-        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) != Some((vkey, premultiply)) {
-            self.volume = None;
-            let opts = render::UploadOptions {
-                mips: false,
-                premultiply,
-                use_bc: true,
-            };
-            let t = VolumeTexture::new(&self.ctx, vol, opts)?;
-            for n in &t.notes {
-                log::info!("upload: {n}");
-                self.notes.push(format!("3D view: {n}"));
-            }
-            self.volume = Some((vkey, premultiply, t));
-        }
+        self.ensure_volume(vol, premultiply)?;
         let range = req.tf.range.map(f32::to_bits);
         let generation = req.tables.generation;
         if self.tables.as_ref().map(|(g, r, _)| (*g, *r)) != Some((generation, range)) {
@@ -683,49 +744,21 @@ impl Gpu {
                 "renderer state incomplete".into(),
             ));
         };
-        let radius = {
-            let ext = vol.grid.extent();
-            let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
-            ext.iter()
-                .map(|e| (e / m * 0.5).powi(2))
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-9)
+        let view = ViewState {
+            camera: *cam,
+            channel: req.channel,
+            filter: req.filter,
+            address: req.address,
+            render: req.settings,
+            ..ViewState::default()
         };
-        let camera = render::Camera {
-            azimuth_deg: (cam.yaw as f64).to_degrees(),
-            elevation_deg: (cam.pitch as f64).to_degrees(),
-            distance: cam.distance as f64 / radius,
-            ortho: !cam.perspective,
-            fov_y_deg: (cam.fov_y as f64).to_degrees(),
-            ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
-        };
-        let address = req.address.map(|a| match a {
-            AddressMode::Clamp => render::Address::Clamp,
-            AddressMode::Repeat => render::Address::Repeat,
-            AddressMode::Mirror => render::Address::Mirror,
-        });
-        let settings = render::RenderSettings {
-            path: match req.settings.path {
-                RenderPath::Slices => render::RenderPath::Raster,
-                RenderPath::Compute => render::RenderPath::Compute,
-            },
-            classify: render::Classify::Post,
-            filter: match req.filter {
-                Filter::Nearest => render::Filter::Nearest,
-                Filter::Linear => render::Filter::Trilinear,
-            },
-            address,
-            channel: mode,
-            slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
-            termination: 0.995,
-            ..render::RenderSettings::default()
-        };
+        let camera = scene::camera(cam, vol);
+        let settings = scene::settings(&view, vol, req.slices);
         // Pre-integration for still frames, once its table (which depends on
         // the slab length) has been computed in the background; until then,
         // and while the camera moves, post-classification.
         let mut settings = settings;
-        if req.settings.preintegrated && !req.moving && mode.is_scalar() {
+        if !req.moving && scene::wants_preint(&view, vol) {
             let (_, plan) = VolumeRenderer::plan(volume, &camera, &settings, w, h)?;
             if self.preint_ready(ctx, plan.delta) {
                 settings.classify = render::Classify::Preint;

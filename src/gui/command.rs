@@ -3,7 +3,8 @@
 //! into another's state.
 
 use super::camera::OrbitCamera;
-use super::state::{Axis, SliceZoom, ViewId, ViewState};
+use super::export::ExportSettings;
+use super::state::{Axis, Layout, SliceZoom, ViewId, ViewState};
 use super::tf_model::TransferFunction;
 use crate::formats::RawLayout;
 use crate::volume::ChannelSemantics;
@@ -34,8 +35,12 @@ pub enum Command {
     StepSlice(Axis, i32),
     /// Set a slice view's zoom and pan.
     SetZoom(Axis, SliceZoom),
-    /// Maximise a view, or restore the 2×2 layout with None.
+    /// Maximise a view, or show all views again with None.
     Maximise(Option<ViewId>),
+    /// Arrange the views this way (and show them all).
+    SetLayout(Layout),
+    /// Step to the next layout.
+    NextLayout,
     /// Replace the whole view state (panels edit a copy).
     SetView(Box<ViewState>),
     /// Set the 3D camera.
@@ -48,10 +53,20 @@ pub enum Command {
     LoadTf(Option<PathBuf>),
     /// Save the transfer function as JSON (None: ask with a dialog).
     SaveTf(Option<PathBuf>),
-    /// Export a PNG screenshot (None: next free name in the screenshot folder).
+    /// Save a PNG of the whole window as it is on screen (None: next free
+    /// name in the screenshot folder).
     Screenshot(Option<PathBuf>),
-    /// Ask where to save a screenshot.
+    /// Ask where to save a window screenshot.
     ScreenshotDialog,
+    /// Open the export dialog.
+    ExportDialog,
+    /// Close the export dialog.
+    CloseExportDialog,
+    /// Render and write an image (3D view or all views, PNG or EXR).
+    Export(ExportSettings),
+    /// Export again with the last settings, under a fresh name (the dialog
+    /// when nothing was exported yet).
+    ExportAgain,
     /// Save the session (None: ask with a dialog).
     SaveSession(Option<PathBuf>),
     /// Open a session file (None: ask with a dialog).

@@ -28,8 +28,14 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
     if key(Modifiers::COMMAND, Key::O) {
         out.push(Command::OpenDialog);
     }
+    if key(Modifiers::COMMAND | Modifiers::SHIFT, Key::S) {
+        out.push(Command::ExportDialog);
+    }
     if key(Modifiers::COMMAND, Key::S) || key(Modifiers::NONE, Key::F12) {
-        out.push(Command::Screenshot(None));
+        out.push(Command::ExportAgain);
+    }
+    if key(Modifiers::NONE, Key::L) {
+        out.push(Command::NextLayout);
     }
     if key(Modifiers::COMMAND, Key::L) {
         out.push(Command::ToggleLog);
@@ -43,6 +49,8 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
     if key(Modifiers::NONE, Key::Escape) {
         if app.raw_dialog.is_some() {
             out.push(Command::CloseRawDialog);
+        } else if app.export_dialog.is_some() {
+            out.push(Command::CloseExportDialog);
         } else if app.show_help {
             out.push(Command::ToggleHelp);
         } else {

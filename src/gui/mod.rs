@@ -1,12 +1,14 @@
 //! The desktop GUI: an eframe 0.37 (wgpu) app with a 3D view and three
-//! orthogonal slice views in a 2×2 layout, a side panel (volume, probe,
+//! orthogonal slice views (2×2, 3D + 3 slices, or a row), a side panel (volume, probe,
 //! slice display, 3D rendering, transfer function), a status bar and a log.
 //!
 //! How it is built (egui's `wrap_app.rs` pattern): views and panels read
 //! state and return [`command::Command`]s, which [`app::VolscopeApp`]
 //! applies after layout (`apply.rs`). Loads and transfer-function tables are
 //! computed on worker threads. [`bridge`] is the only module that reaches
-//! the 3D renderer; the renderer never imports egui.
+//! the 3D renderer; the renderer never imports egui. [`scene`] turns a view
+//! state into the renderer's camera and settings, and [`export`] composes
+//! offscreen images from it, shared with `volscope render --session`.
 //!
 //! Errors are `anyhow` at this edge and are shown once: as a toast and in
 //! the log panel. A failed load keeps the current volume on screen.
@@ -19,12 +21,14 @@ pub mod command;
 pub mod cpu_raycast;
 pub mod default_volume;
 pub mod document;
+pub mod export;
 pub mod gpu;
 mod input;
 pub mod loader;
 pub mod log;
 pub mod panels;
 pub mod probe;
+pub mod scene;
 pub mod screenshot;
 pub mod session;
 pub mod slice;

@@ -1,4 +1,5 @@
-//! PNG export of what the window shows, written atomically: encoded into a
+//! PNG screenshots of the whole window as it is on screen (the export
+//! dialog's offscreen images are `export.rs`), written atomically: encoded into a
 //! temporary file beside the target and renamed over it, so a crash or a
 //! full disk never leaves a half-written PNG under the final name.
 
@@ -38,6 +39,11 @@ pub fn save_png_atomic(img: &ColorImage, path: &Path) -> Result<()> {
 /// A free file name in `dir` for a screenshot of `name`:
 /// `volscope-<stem>-<n>.png` with the first unused n.
 pub fn next_name(dir: &Path, name: &str) -> PathBuf {
+    next_name_ext(dir, name, "png")
+}
+
+/// [`next_name`] with another extension.
+pub fn next_name_ext(dir: &Path, name: &str, ext: &str) -> PathBuf {
     let stem: String = Path::new(name)
         .file_stem()
         .map_or("volume".into(), |s| s.to_string_lossy().into_owned())
@@ -51,9 +57,9 @@ pub fn next_name(dir: &Path, name: &str) -> PathBuf {
         })
         .collect();
     (1..10_000)
-        .map(|n| dir.join(format!("volscope-{stem}-{n:03}.png")))
+        .map(|n| dir.join(format!("volscope-{stem}-{n:03}.{ext}")))
         .find(|p| !p.exists())
-        .unwrap_or_else(|| dir.join(format!("volscope-{stem}.png")))
+        .unwrap_or_else(|| dir.join(format!("volscope-{stem}.{ext}")))
 }
 
 #[cfg(test)]

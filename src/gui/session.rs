@@ -109,6 +109,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// Where a session's volume `file` is: as written when it exists (absolute,
+/// or relative to the current folder), else relative to the session file's
+/// folder, so a session kept beside its volume opens from anywhere.
+pub fn resolve_file(file: &Path, session: &Path) -> PathBuf {
+    if file.is_absolute() || file.exists() {
+        return file.to_path_buf();
+    }
+    match session.parent() {
+        Some(dir) if dir.join(file).exists() => dir.join(file),
+        _ => file.to_path_buf(),
+    }
+}
+
 /// True for `*.volscope.ron`.
 pub fn is_session_file(p: &Path) -> bool {
     p.file_name()

@@ -38,6 +38,22 @@ pub struct SliceParams {
     pub address: [AddressMode; 3],
 }
 
+impl SliceParams {
+    /// The slice the view with normal `normal` shows for `view`.
+    pub fn of(view: &super::state::ViewState, normal: Axis) -> Self {
+        Self {
+            normal,
+            index: view.crosshair[normal.index()],
+            channel: view.channel,
+            mapping: view.mapping,
+            tf: view.tf.clone(),
+            overlay: view.bad_value_overlay,
+            tiles: view.tiles,
+            address: view.address,
+        }
+    }
+}
+
 /// In-plane size (width, height) in texels of one tile of the slice.
 pub fn slice_size(vol: &Volume, normal: Axis) -> (u32, u32) {
     let n = vol.dims().to_array();

@@ -70,6 +70,39 @@ impl ViewId {
     }
 }
 
+/// How the four views share the space between the panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Layout {
+    /// 2×2: 3D and XY above, XZ and YZ below.
+    #[default]
+    Grid,
+    /// A large 3D view with the three slice views stacked beside it, as in
+    /// 3D Slicer's "3D + 3 slices" layouts.
+    OneAndThree,
+    /// All four side by side, for wide screens.
+    Row,
+}
+
+impl Layout {
+    /// All, in menu order (the L key steps through them).
+    pub const ALL: [Layout; 3] = [Layout::Grid, Layout::OneAndThree, Layout::Row];
+
+    /// Menu label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Layout::Grid => "2×2 grid",
+            Layout::OneAndThree => "3D + 3 slices",
+            Layout::Row => "Row of four",
+        }
+    }
+
+    /// The next layout (wrapping).
+    pub fn next(self) -> Self {
+        let i = Self::ALL.iter().position(|l| *l == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
+}
+
 /// Which channels a slice view shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ChannelView {
@@ -257,6 +290,8 @@ pub struct ViewState {
     pub zoom: [SliceZoom; 3],
     /// The maximised view, if any.
     pub maximised: Option<ViewId>,
+    /// How the views are arranged when none is maximised.
+    pub layout: Layout,
     /// Channel isolation.
     pub channel: ChannelView,
     /// Grey/colour mapping.
@@ -287,6 +322,7 @@ impl Default for ViewState {
             crosshair: [0; 3],
             zoom: [SliceZoom::default(); 3],
             maximised: None,
+            layout: Layout::Grid,
             channel: ChannelView::Rgba,
             mapping: Mapping::WindowLevel {
                 window: 1.0,

@@ -2,7 +2,7 @@
 
 use super::PanelCtx;
 use crate::gui::command::Command;
-use crate::gui::state::{Axis, ViewId};
+use crate::gui::state::{Axis, Layout, ViewId};
 use crate::gui::tf_model;
 
 /// Draw the menu bar.
@@ -55,15 +55,32 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             }
             ui.separator();
             if ui
-                .button("Export screenshot  (F12, Ctrl+S)")
-                .on_hover_text("Save the window as a PNG in the screenshot folder")
+                .button("Export image…  (Ctrl+Shift+S)")
+                .on_hover_text(
+                    "Render the 3D view or all views offscreen as PNG or EXR, at the window's \
+                     size or a chosen one, with the settings embedded",
+                )
+                .clicked()
+            {
+                out.push(Command::ExportDialog);
+            }
+            if ui
+                .button("Export again  (F12, Ctrl+S)")
+                .on_hover_text("Export with the last settings under a fresh name")
+                .clicked()
+            {
+                out.push(Command::ExportAgain);
+            }
+            if ui
+                .button("Window screenshot (PNG)")
+                .on_hover_text("Save the whole window, panels included, as it is on screen")
                 .clicked()
             {
                 out.push(Command::Screenshot(None));
             }
             if ui
-                .button("Export screenshot as…")
-                .on_hover_text("Choose where to save the PNG")
+                .button("Window screenshot as…")
+                .on_hover_text("Choose where to save the window screenshot")
                 .clicked()
             {
                 out.push(Command::ScreenshotDialog);
@@ -104,11 +121,22 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 }
             }
             if ui
-                .button("2×2 layout  (Esc)")
-                .on_hover_text("Show all four views")
+                .button("All views  (Esc)")
+                .on_hover_text("Show all four views in the layout")
                 .clicked()
             {
                 out.push(Command::Maximise(None));
+            }
+            ui.separator();
+            for l in Layout::ALL {
+                let on = p.view.layout == l && p.view.maximised.is_none();
+                if ui
+                    .radio(on, format!("Layout: {}", l.label()))
+                    .on_hover_text("Arrange the four views this way (L steps through the layouts)")
+                    .clicked()
+                {
+                    out.push(Command::SetLayout(l));
+                }
             }
             ui.separator();
             if ui

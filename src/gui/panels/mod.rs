@@ -5,6 +5,7 @@
 
 pub mod checks_panel;
 pub mod display_panel;
+pub mod export_dialog;
 pub mod help;
 pub mod log_panel;
 pub mod menu;

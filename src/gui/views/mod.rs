@@ -1,37 +1,75 @@
-//! The four views (3D, XY, XZ, YZ) and their 2×2 layout, any of which can
-//! be maximised.
+//! The four views (3D, XY, XZ, YZ) and their layouts (2×2 grid, 3D + 3
+//! slices, a row), any of which can be maximised.
 
 pub mod slice_view;
 pub mod volume_view;
 
 use super::command::Command;
-use super::state::ViewId;
+use super::state::{Layout, ViewId};
 use egui::{Align2, Color32, FontId, Rect, Vec2};
 
 /// Height of a view's header strip.
 pub const HEADER: f32 = 20.0;
 
-/// The rects of the visible views in `area`: all four in a 2×2 grid, or
-/// the maximised one alone.
-pub fn layout(area: Rect, maximised: Option<ViewId>) -> Vec<(ViewId, Rect)> {
+/// Gap between views, in points.
+pub const GAP: f32 = 2.0;
+
+/// The rects of the visible views in `area`: all four arranged by
+/// `layout`, or the maximised one alone.
+pub fn layout(area: Rect, layout: Layout, maximised: Option<ViewId>) -> Vec<(ViewId, Rect)> {
     use super::state::Axis;
     if let Some(v) = maximised {
         return vec![(v, area)];
     }
-    let gap = 2.0;
-    let half = (area.size() - Vec2::splat(gap)) / 2.0;
-    let cell = |c: f32, r: f32| {
-        Rect::from_min_size(
-            area.min + Vec2::new(c * (half.x + gap), r * (half.y + gap)),
-            half,
-        )
+    let slices = [
+        ViewId::Slice(Axis::Z),
+        ViewId::Slice(Axis::Y),
+        ViewId::Slice(Axis::X),
+    ];
+    let at = |x: f32, y: f32, w: f32, h: f32| {
+        Rect::from_min_size(area.min + Vec2::new(x, y), Vec2::new(w, h))
     };
-    vec![
-        (ViewId::Volume, cell(0.0, 0.0)),
-        (ViewId::Slice(Axis::Z), cell(1.0, 0.0)),
-        (ViewId::Slice(Axis::Y), cell(0.0, 1.0)),
-        (ViewId::Slice(Axis::X), cell(1.0, 1.0)),
-    ]
+    let (w, h) = (area.width(), area.height());
+    match layout {
+        Layout::Grid => {
+            let half = (area.size() - Vec2::splat(GAP)) / 2.0;
+            let cell = |c: f32, r: f32| {
+                at(
+                    c * (half.x + GAP),
+                    r * (half.y + GAP),
+                    half.x,
+                    half.y,
+                )
+            };
+            vec![
+                (ViewId::Volume, cell(0.0, 0.0)),
+                (slices[0], cell(1.0, 0.0)),
+                (slices[1], cell(0.0, 1.0)),
+                (slices[2], cell(1.0, 1.0)),
+            ]
+        }
+        Layout::OneAndThree => {
+            // The 3D view takes two thirds of the width; the slices share
+            // the last third, one above the other.
+            let big = ((w - GAP) * 2.0 / 3.0).round();
+            let small_w = w - GAP - big;
+            let small_h = (h - 2.0 * GAP) / 3.0;
+            let mut v = vec![(ViewId::Volume, at(0.0, 0.0, big, h))];
+            for (i, s) in slices.iter().enumerate() {
+                let y = i as f32 * (small_h + GAP);
+                v.push((*s, at(big + GAP, y, small_w, small_h)));
+            }
+            v
+        }
+        Layout::Row => {
+            let cw = (w - 3.0 * GAP) / 4.0;
+            std::iter::once(ViewId::Volume)
+                .chain(slices)
+                .enumerate()
+                .map(|(i, id)| (id, at(i as f32 * (cw + GAP), 0.0, cw, h)))
+                .collect()
+        }
+    }
 }
 
 /// Mouse-wheel movement this frame in lines (points count 1/40 line,
@@ -78,7 +116,7 @@ pub fn header(
     let (text, tip) = if maximised {
         (
             format!("Restore {}", view.title()),
-            "Back to the 2×2 layout (Esc)",
+            "Back to all four views (Esc)",
         )
     } else {
         (

@@ -135,16 +135,7 @@ impl SliceView {
 
     /// Parameters of the slice shown for `view`.
     pub fn params(&self, view: &ViewState) -> SliceParams {
-        SliceParams {
-            normal: self.axis,
-            index: view.crosshair[self.axis.index()],
-            channel: view.channel,
-            mapping: view.mapping,
-            tf: view.tf.clone(),
-            overlay: view.bad_value_overlay,
-            tiles: view.tiles,
-            address: view.address,
-        }
+        SliceParams::of(view, self.axis)
     }
 
     fn update_texture(&mut self, ui: &egui::Ui, doc: &Document, view: &ViewState, nearest: bool) {
