@@ -78,6 +78,9 @@ fn the_export_dialog_writes_exr_and_png_at_a_chosen_size_with_the_settings() {
     settle_3d(&mut h);
     // F12 before any export opens the dialog.
     h.key_press(egui::Key::F12);
+    // A new window is measured in its first frame and drawn in the next.
+    h.step();
+    h.step();
     h.step();
     assert!(h.state().export_dialog().is_some(), "F12 opens the dialog");
     h.get_by_label("EXR (linear float)").click();
@@ -162,13 +165,13 @@ fn a_saved_session_renders_the_same_headless_as_in_the_viewer() {
     drop_files(&mut h, &[&vol]);
     settle(&mut h);
     // A view unlike the defaults: camera turned, zoomed and panned, the
-    // hot preset, 96 slices, pre-integrated (the default).
+    // fire preset, 96 slices, pre-integrated (the default).
     let mut cam = h.state().view().camera;
     cam.orbit(80.0, -30.0);
     cam.zoom(1.3);
     cam.target = [0.05, -0.03, 0.0];
     h.state_mut().apply(Command::Camera(cam));
-    let mut tf = tf_model::preset("hot").unwrap();
+    let mut tf = tf_model::preset("fire").unwrap();
     tf.range = h.state().view().tf.range;
     h.state_mut().apply(Command::SetTf(tf));
     let mut v = h.state().view().clone();
@@ -358,6 +361,8 @@ fn switching_layout_moves_the_views() {
 
     // The menu's radio: a row of four equal columns, in view order.
     h.get_by_label("View").click();
+    h.step();
+    h.step();
     h.step();
     h.get_by_label("Layout: Row of four").click();
     h.step();
