@@ -68,7 +68,12 @@ fn export(h: &mut Harness<'_, VolscopeApp>, s: ExportSettings) {
     h.state_mut().apply(Command::Export(s));
     h.step();
     let log = h.state().log();
-    assert_eq!(log.errors(), 0, "{:?}", log.entries().last().map(|e| &e.text));
+    assert_eq!(
+        log.errors(),
+        0,
+        "{:?}",
+        log.entries().last().map(|e| &e.text)
+    );
 }
 
 #[test]
@@ -204,7 +209,9 @@ fn a_saved_session_renders_the_same_headless_as_in_the_viewer() {
     );
     // The same session through the CLI, on the same adapter.
     let adapter = h.state().adapter_name().to_string();
-    let adapter = adapter.rsplit_once(" (").map_or(adapter.as_str(), |(n, _)| n);
+    let adapter = adapter
+        .rsplit_once(" (")
+        .map_or(adapter.as_str(), |(n, _)| n);
     let cli = |out: &Path, size: &str, views: &str| {
         let o = Process::new(env!("CARGO_BIN_EXE_volscope"))
             .args(["render", "--session"])
@@ -236,26 +243,30 @@ fn a_saved_session_renders_the_same_headless_as_in_the_viewer() {
     let (a, b) = (exr_pixels(&gui_exr), exr_pixels(&cli_exr));
     assert_eq!((a.0, a.1), (96, 80));
     assert_eq!((b.0, b.1), (96, 80));
-    let max = a
-        .2
-        .iter()
-        .zip(&b.2)
-        .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
-        .fold(0.0f32, f32::max);
+    let max =
+        a.2.iter()
+            .zip(&b.2)
+            .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
+            .fold(0.0f32, f32::max);
     eprintln!("session render, viewer vs CLI: max |Δ| = {max:e} (linear)");
     assert!(max <= 1e-4, "viewer and CLI differ by {max}");
     let covered = a.2.iter().filter(|p| p[3] > 0.05).count();
-    assert!(covered > 300, "the image is not blank: {covered} pixels covered");
+    assert!(
+        covered > 300,
+        "the image is not blank: {covered} pixels covered"
+    );
     // The pan moved the image: its coverage is not centred.
-    let centroid_x = a
-        .2
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p[3] > 0.05)
-        .map(|(i, _)| (i % 96) as f64)
-        .sum::<f64>()
-        / covered as f64;
-    assert!((centroid_x - 47.5).abs() > 1.0, "pan not applied: x̄ = {centroid_x}");
+    let centroid_x =
+        a.2.iter()
+            .enumerate()
+            .filter(|(_, p)| p[3] > 0.05)
+            .map(|(i, _)| (i % 96) as f64)
+            .sum::<f64>()
+            / covered as f64;
+    assert!(
+        (centroid_x - 47.5).abs() > 1.0,
+        "pan not applied: x̄ = {centroid_x}"
+    );
 
     let (pa, pb) = (
         image::open(&gui_png).unwrap().to_rgb8(),
@@ -338,7 +349,10 @@ fn switching_layout_moves_the_views() {
     // 2×2: four equal quarters.
     assert_eq!(h.state().view().layout, Layout::Grid);
     let q = rect_of(&h, ViewId::Volume);
-    assert!(near(q.width(), (area.width() - gap) / 2.0), "{q:?} in {area:?}");
+    assert!(
+        near(q.width(), (area.width() - gap) / 2.0),
+        "{q:?} in {area:?}"
+    );
     assert!(near(rect_of(&h, ids[3]).min.x, q.max.x + gap));
 
     // L: 3D + 3 slices. The 3D view is two thirds wide and full height;
@@ -349,14 +363,20 @@ fn switching_layout_moves_the_views() {
     assert_eq!(h.state().view().layout, Layout::OneAndThree);
     let big = rect_of(&h, ViewId::Volume);
     assert!(near(big.height(), area.height()), "{big:?}");
-    assert!((big.width() - (area.width() - gap) * 2.0 / 3.0).abs() <= 1.0, "{big:?}");
+    assert!(
+        (big.width() - (area.width() - gap) * 2.0 / 3.0).abs() <= 1.0,
+        "{big:?}"
+    );
     let small: Vec<egui::Rect> = ids[1..].iter().map(|i| rect_of(&h, *i)).collect();
     let small_h = (area.height() - 2.0 * gap) / 3.0;
     for (k, r) in small.iter().enumerate() {
         assert!(near(r.min.x, big.max.x + gap), "{r:?}");
         assert!(near(r.max.x, area.max.x), "{r:?}");
         assert!(near(r.height(), small_h), "{r:?}");
-        assert!(near(r.min.y, area.min.y + k as f32 * (small_h + gap)), "{r:?}");
+        assert!(
+            near(r.min.y, area.min.y + k as f32 * (small_h + gap)),
+            "{r:?}"
+        );
     }
 
     // The menu's radio: a row of four equal columns, in view order.
@@ -371,8 +391,14 @@ fn switching_layout_moves_the_views() {
     let cw = (area.width() - 3.0 * gap) / 4.0;
     for (k, id) in ids.iter().enumerate() {
         let r = rect_of(&h, *id);
-        assert!(near(r.width(), cw) && near(r.height(), area.height()), "{r:?}");
-        assert!(near(r.min.x, area.min.x + k as f32 * (cw + gap)), "{id:?} {r:?}");
+        assert!(
+            near(r.width(), cw) && near(r.height(), area.height()),
+            "{r:?}"
+        );
+        assert!(
+            near(r.min.x, area.min.x + k as f32 * (cw + gap)),
+            "{id:?} {r:?}"
+        );
     }
     // Maximising still works from any layout, and Esc comes back to it.
     h.state_mut()
@@ -387,5 +413,8 @@ fn switching_layout_moves_the_views() {
     assert_eq!(h.state().view().layout, Layout::Row);
     // The layout is part of the session.
     let s = h.state().session();
-    assert_eq!(Session::from_ron(&s.to_ron().unwrap()).unwrap().view.layout, Layout::Row);
+    assert_eq!(
+        Session::from_ron(&s.to_ron().unwrap()).unwrap().view.layout,
+        Layout::Row
+    );
 }

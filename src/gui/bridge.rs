@@ -617,15 +617,7 @@ impl Gpu {
                 "renderer state incomplete".into(),
             ));
         };
-        scene::render_3d(
-            &self.ctx,
-            &self.renderer,
-            vt,
-            &mut tables,
-            vol,
-            view,
-            size,
-        )
+        scene::render_3d(&self.ctx, &self.renderer, vt, &mut tables, vol, view, size)
     }
 
     /// Install a finished pre-integration table; true when the frame should

@@ -63,12 +63,7 @@ impl ExportFormat {
 
     /// The format a path's extension names.
     pub fn of_path(p: &Path) -> Option<Self> {
-        match p
-            .extension()?
-            .to_str()?
-            .to_ascii_lowercase()
-            .as_str()
-        {
+        match p.extension()?.to_str()?.to_ascii_lowercase().as_str() {
             "png" => Some(ExportFormat::Png),
             "exr" => Some(ExportFormat::Exr),
             _ => None,
@@ -260,8 +255,12 @@ pub fn slice_cell(vol: &Volume, view: &ViewState, axis: Axis, size: [u32; 2]) ->
                 let (fx, fy) = (tx - 0.5, ty - 0.5);
                 let (ix, iy) = (fx.floor() as i64, fy.floor() as i64);
                 let (ax, ay) = (fx - fx.floor(), fy - fy.floor());
-                let (p00, p10, p01, p11) =
-                    (at(ix, iy), at(ix + 1, iy), at(ix, iy + 1), at(ix + 1, iy + 1));
+                let (p00, p10, p01, p11) = (
+                    at(ix, iy),
+                    at(ix + 1, iy),
+                    at(ix, iy + 1),
+                    at(ix + 1, iy + 1),
+                );
                 std::array::from_fn(|c| {
                     (p00[c] * (1.0 - ax) + p10[c] * ax) * (1.0 - ay)
                         + (p01[c] * (1.0 - ax) + p11[c] * ax) * ay

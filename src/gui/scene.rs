@@ -8,8 +8,8 @@ use super::camera::OrbitCamera;
 use super::state::{AddressMode, ChannelView, Filter, RenderPath, ViewState};
 use super::tf_model::TransferFunction;
 use crate::render::{
-    self, GpuContext, RenderError, Target, TargetFormat, TfTextures, UploadOptions,
-    VolumeRenderer, VolumeTexture,
+    self, GpuContext, RenderError, Target, TargetFormat, TfTextures, UploadOptions, VolumeRenderer,
+    VolumeTexture,
 };
 use crate::volume::{ChannelSemantics, Volume};
 use glam::Vec3;

@@ -5,8 +5,14 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl+O", "open a file"),
     ("drop files", "open them (several: step with [ and ])"),
     ("F5", "reload the file"),
-    ("Ctrl+Shift+S", "export an image (3D or all views, PNG or EXR, any size)"),
-    ("F12, Ctrl+S", "export again with the last settings (first time: the dialog)"),
+    (
+        "Ctrl+Shift+S",
+        "export an image (3D or all views, PNG or EXR, any size)",
+    ),
+    (
+        "F12, Ctrl+S",
+        "export again with the last settings (first time: the dialog)",
+    ),
     ("H, F1", "this sheet"),
     ("Ctrl+L", "log panel"),
     ("M (over a view)", "maximise / restore that view"),

@@ -33,14 +33,7 @@ pub fn layout(area: Rect, layout: Layout, maximised: Option<ViewId>) -> Vec<(Vie
     match layout {
         Layout::Grid => {
             let half = (area.size() - Vec2::splat(GAP)) / 2.0;
-            let cell = |c: f32, r: f32| {
-                at(
-                    c * (half.x + GAP),
-                    r * (half.y + GAP),
-                    half.x,
-                    half.y,
-                )
-            };
+            let cell = |c: f32, r: f32| at(c * (half.x + GAP), r * (half.y + GAP), half.x, half.y);
             vec![
                 (ViewId::Volume, cell(0.0, 0.0)),
                 (slices[0], cell(1.0, 0.0)),
