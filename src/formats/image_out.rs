@@ -95,7 +95,7 @@ pub fn read_exr_settings(path: &Path) -> Option<String> {
             .other
             .iter()
             .chain(h.shared_attributes.other.iter())
-            .find(|(k, _)| k.to_string() == SETTINGS_KEY)
+            .find(|(k, _)| *k == SETTINGS_KEY)
             .and_then(|(_, v)| match v {
                 AttributeValue::Text(t) => Some(t.to_string()),
                 _ => None,
