@@ -5,11 +5,19 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl+O", "open a file"),
     ("drop files", "open them (several: step with [ and ])"),
     ("F5", "reload the file"),
-    ("F12, Ctrl+S", "export a PNG screenshot"),
+    (
+        "Ctrl+Shift+S",
+        "export an image (3D or all views, PNG or EXR, any size)",
+    ),
+    (
+        "F12, Ctrl+S",
+        "export again with the last settings (first time: the dialog)",
+    ),
     ("H, F1", "this sheet"),
     ("Ctrl+L", "log panel"),
     ("M (over a view)", "maximise / restore that view"),
-    ("Esc", "back to the 2×2 layout"),
+    ("Esc", "all views again (closes a dialog first)"),
+    ("L", "next layout: 2×2, 3D + 3 slices, row"),
     (
         "Slice: R G B A Y C",
         "channel: red, green, blue, alpha, luminance, colour",
