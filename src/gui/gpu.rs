@@ -79,3 +79,15 @@ pub fn explain_start_failure(e: &str) -> String {
         format!("cannot open the window: {e}")
     }
 }
+
+/// The window's present mode: `VOLSCOPE_PRESENT_MODE` = `fifo`, `mailbox`,
+/// `immediate`, `auto-vsync` or `auto-no-vsync` (the default).
+pub fn present_mode() -> wgpu::PresentMode {
+    match std::env::var("VOLSCOPE_PRESENT_MODE").as_deref() {
+        Ok("fifo") => wgpu::PresentMode::Fifo,
+        Ok("mailbox") => wgpu::PresentMode::Mailbox,
+        Ok("immediate") => wgpu::PresentMode::Immediate,
+        Ok("auto-vsync") => wgpu::PresentMode::AutoVsync,
+        _ => wgpu::PresentMode::AutoNoVsync,
+    }
+}

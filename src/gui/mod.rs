@@ -50,8 +50,13 @@ pub fn native_options() -> eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         wgpu_options: eframe::egui_wgpu::WgpuConfiguration {
             wgpu_setup: gpu::setup(false),
+            surface: eframe::egui_wgpu::SurfaceConfig {
+                present_mode: gpu::present_mode(),
+                desired_maximum_frame_latency: Some(2),
+            },
             ..Default::default()
         },
+        dithering: std::env::var_os("VOLSCOPE_DITHER").is_none_or(|v| v != "0"),
         persist_window: true,
         ..Default::default()
     }
