@@ -518,11 +518,18 @@ impl VolscopeApp {
         let ms = t0.elapsed().as_secs_f32() * 1000.0;
         if let Some(last) = &mut self.frame_log {
             let f = self.volume_view.last_frame;
+            let now = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0.0, |d| d.as_secs_f64());
+            // One line per frame, parsed by scripts/measure-fps.
             eprintln!(
-                "frame {:.1} ms ui {ms:.1} ms 3d {} slices {}",
+                "frame t={now:.6} dt={:.2} ui={ms:.2} 3d={:.2} slices={} size={}x{} reduced={}",
                 last.elapsed().as_secs_f32() * 1000.0,
                 f.map_or(0.0, |f| if f.rendered { f.render_ms } else { 0.0 }),
-                f.map_or(0, |f| f.slices)
+                f.map_or(0, |f| f.slices),
+                f.map_or(0, |f| f.size[0]),
+                f.map_or(0, |f| f.size[1]),
+                u8::from(self.volume_view.reduced),
             );
             *last = Instant::now();
             if std::env::var_os("VOLSCOPE_FRAME_LOG").is_some_and(|v| v == "continuous") {
