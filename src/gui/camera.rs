@@ -215,6 +215,49 @@ mod tests {
         assert!(c.pitch <= MAX_PITCH);
     }
 
+    /// Screen position in points (y down) of world point `p` in a view of
+    /// `w × h` points, through the same matrices the bounding box uses.
+    fn project(c: &OrbitCamera, p: Vec3, w: f32, h: f32) -> (f32, f32) {
+        let clip = c.clip_from_view(w / h) * c.view_from_world() * p.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        ((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h)
+    }
+
+    #[test]
+    fn pan_keeps_the_grabbed_point_under_the_cursor() {
+        // A point at the orbit target's depth, under the cursor at (sx, sy),
+        // follows a drag of (dx, dy) points exactly; the same holds after an
+        // orbit that leaves the target off the view axis through the origin.
+        let (w, h) = (640.0f32, 400.0f32);
+        for persp in [true, false] {
+            let mut c = OrbitCamera {
+                perspective: persp,
+                target: [0.2, -0.1, 0.15],
+                ..OrbitCamera::default()
+            };
+            c.orbit(37.0, -12.0);
+            let (sx, sy) = (500.0f32, 90.0f32);
+            let (o, d) = c.ray(sx / w * 2.0 - 1.0, 1.0 - sy / h * 2.0, w / h);
+            let (fwd, _, _) = c.basis();
+            let t = (Vec3::from(c.target) - o).dot(fwd) / d.dot(fwd);
+            let grabbed = o + d * t;
+            let (px, py) = project(&c, grabbed, w, h);
+            assert!(
+                (px - sx).abs() < 1e-2 && (py - sy).abs() < 1e-2,
+                "{px} {py}"
+            );
+            let (dx, dy) = (-73.0f32, 41.0f32);
+            c.pan(dx, dy, h);
+            let (qx, qy) = project(&c, grabbed, w, h);
+            assert!(
+                (qx - (sx + dx)).abs() < 1e-2 && (qy - (sy + dy)).abs() < 1e-2,
+                "perspective {persp}: ({qx}, {qy}), want ({}, {})",
+                sx + dx,
+                sy + dy
+            );
+        }
+    }
+
     #[test]
     fn pan_moves_the_target_in_the_view_plane() {
         let mut c = OrbitCamera::default();

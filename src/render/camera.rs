@@ -8,7 +8,8 @@
 use glam::{DMat4, DVec3, DVec4};
 use serde::{Deserialize, Serialize};
 
-/// An orbit camera around the volume's centre.
+/// An orbit camera around a target point (the volume's centre unless
+/// panned).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Camera {
     /// Rotation about +y in degrees; 0 looks down −z.
@@ -24,6 +25,11 @@ pub struct Camera {
     pub fov_y_deg: f64,
     /// Orthographic: half the view height in bounding-sphere radii.
     pub ortho_half_height: f64,
+    /// The point looked at and orbited, in world units (the box is centred
+    /// on the origin). Panning moves it: the viewer pans by moving the
+    /// camera, so perspective parallax stays right.
+    #[serde(default)]
+    pub target: [f64; 3],
 }
 
 impl Default for Camera {
@@ -35,6 +41,7 @@ impl Default for Camera {
             ortho: false,
             fov_y_deg: 40.0,
             ortho_half_height: 1.05,
+            target: [0.0; 3],
         }
     }
 }
@@ -86,7 +93,13 @@ impl Camera {
         } else {
             3.0
         };
-        let eye = dir_to_eye * dist * radius;
+        let target = DVec3::from(self.target);
+        let target = if target.is_finite() {
+            target
+        } else {
+            DVec3::ZERO
+        };
+        let eye = target + dir_to_eye * dist * radius;
         let forward = -dir_to_eye;
         // d(dir_to_eye)/d(elevation): never parallel to the view direction.
         let up = DVec3::new(-el.sin() * az.sin(), el.cos(), -el.sin() * az.cos());
@@ -218,6 +231,28 @@ mod tests {
         }
         .view([1.0; 3], 10, 10);
         assert!(top.right.is_finite() && top.up.is_finite());
+    }
+
+    #[test]
+    fn a_target_moves_the_eye_and_stays_at_the_image_centre() {
+        for ortho in [false, true] {
+            let target = [3.0, -2.0, 1.5];
+            let v = Camera {
+                ortho,
+                target,
+                ..Camera::default()
+            }
+            .view([16.0; 3], 64, 48);
+            let c = v.clip_from_world * DVec3::from(target).extend(1.0);
+            assert!((c.x / c.w).abs() < 1e-12 && (c.y / c.w).abs() < 1e-12);
+            let centred = Camera {
+                ortho,
+                ..Camera::default()
+            }
+            .view([16.0; 3], 64, 48);
+            assert!((v.eye - centred.eye - DVec3::from(target)).length() < 1e-12);
+            assert!((v.forward - centred.forward).length() < 1e-12);
+        }
     }
 
     #[test]

@@ -241,12 +241,12 @@ impl Ctx<'_> {
 
     fn pixel(&self, x: u32, y: u32) -> [f64; 4] {
         let (origin, dir) = self.view.pixel_ray(x, y);
-        let cosv = if self.view.ortho {
-            1.0
-        } else {
-            dir.dot(self.view.forward).max(1e-4)
-        };
-        let d_origin = self.view.origin_depth(origin);
+        self.march(origin, dir, None).1
+    }
+
+    /// Where the ray `origin + t·dir` is inside the box: (entry, exit) with
+    /// the entry clamped to the ray's start.
+    fn box_interval(&self, origin: DVec3, dir: DVec3) -> Option<(f64, f64)> {
         let h = DVec3::from(self.vol.half_extent);
         let inv = DVec3::new(
             1.0 / if dir.x.abs() < 1e-20 { 1e-20 } else { dir.x },
@@ -257,30 +257,139 @@ impl Ctx<'_> {
         let t1 = (h - origin) * inv;
         let lo = t0.min(t1).max_element();
         let hi = t0.max(t1).min_element();
+        (hi >= lo && hi > 0.0).then_some((lo.max(0.0), hi))
+    }
+
+    /// Composite the ray front to back through the planes, handing every
+    /// sample to `visit` when there is one; returns the box interval and the composited colour.
+    fn march(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        mut visit: Option<&mut dyn FnMut(RaySample)>,
+    ) -> (Option<(f64, f64)>, [f64; 4]) {
+        let cosv = if self.view.ortho {
+            1.0
+        } else {
+            dir.dot(self.view.forward).max(1e-4)
+        };
+        let d_origin = self.view.origin_depth(origin);
         let mut acc = [0.0f64; 4];
-        if hi < lo || self.plan.count == 0 {
-            return acc;
+        let Some((lo, hi)) = self.box_interval(origin, dir) else {
+            return (None, acc);
+        };
+        if self.plan.count == 0 {
+            return (Some((lo, hi)), acc);
         }
         let p = self.plan;
-        let k_lo = ((d_origin + lo.max(0.0) * cosv - p.first) / p.delta)
-            .ceil()
-            .max(0.0) as i64;
+        let k_lo = ((d_origin + lo * cosv - p.first) / p.delta).ceil().max(0.0) as i64;
         let k_hi = ((d_origin + hi * cosv - p.first) / p.delta)
             .floor()
             .min(p.count as f64 - 1.0) as i64;
         for k in k_lo..=k_hi {
             let t = (p.depth(k as u32) - d_origin) / cosv;
-            let c = self.shade(origin + dir * t, dir);
+            let at = origin + dir * t;
+            let c = self.shade(at, dir);
             let tr = 1.0 - acc[3];
             for i in 0..4 {
                 acc[i] += tr * c[i];
+            }
+            if let Some(visit) = visit.as_mut() {
+                visit(RaySample {
+                    t,
+                    value: self.scalar_of(self.sample(at)),
+                    alpha: c[3],
+                    colour: c,
+                    accumulated: acc,
+                });
             }
             if acc[3] >= self.s.termination as f64 {
                 break;
             }
         }
-        acc
+        (Some((lo, hi)), acc)
     }
+}
+
+/// One sample along a traced ray, as the renderer composites it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RaySample {
+    /// Distance from the ray's origin (world units, reference voxels).
+    pub t: f64,
+    /// The value the transfer function sees (shader units).
+    pub value: f64,
+    /// Opacity of this sample's slab.
+    pub alpha: f64,
+    /// Premultiplied linear colour and opacity of the slab.
+    pub colour: [f64; 4],
+    /// Premultiplied colour and opacity composited up to and including it.
+    pub accumulated: [f64; 4],
+}
+
+/// Every sample the renderer takes along one pixel's ray.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RayTrace {
+    /// Ray origin (the eye, or the near plane for orthographic views).
+    pub origin: DVec3,
+    /// Unit direction.
+    pub dir: DVec3,
+    /// Where the ray enters and leaves the box (distances along it), or
+    /// None when it misses.
+    pub box_interval: Option<(f64, f64)>,
+    /// Slab length along the view direction.
+    pub delta: f64,
+    /// The samples, front to back, up to early termination.
+    pub samples: Vec<RaySample>,
+    /// The composited premultiplied linear colour (over a transparent
+    /// background), as the pixel gets it.
+    pub colour: [f64; 4],
+}
+
+/// Trace pixel (x, y) of a `width`×`height` frame exactly as [`render`]
+/// composites it, keeping every sample: what the GUI's ray debugger plots.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_pixel(
+    vol: &CpuVolume,
+    tables: CpuTables<'_>,
+    camera: &Camera,
+    s: &RenderSettings,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+) -> Result<RayTrace, RenderError> {
+    let view = camera.view(vol.half_extent, width, height);
+    let plan = SlicePlan::new(&view, s.spacing, s.slices)?;
+    let preint_ok = tables
+        .preint
+        .is_some_and(|t| (t.delta - plan.delta).abs() <= 1e-9 * plan.delta);
+    let mut s = s.clone();
+    if s.classify == Classify::Preint && !preint_ok {
+        // No table for this slab length: trace what the renderer draws
+        // until it has one.
+        s.classify = Classify::Post;
+    }
+    let (tex_scale, tex_offset) = tex_transform(s.tile);
+    let c = Ctx {
+        vol,
+        tables,
+        s: &s,
+        view: &view,
+        plan: &plan,
+        tex_scale,
+        tex_offset,
+    };
+    let (origin, dir) = view.pixel_ray(x.min(view.width - 1), y.min(view.height - 1));
+    let mut samples = Vec::new();
+    let (box_interval, colour) = c.march(origin, dir, Some(&mut |smp| samples.push(smp)));
+    Ok(RayTrace {
+        origin,
+        dir,
+        box_interval,
+        delta: plan.delta,
+        samples,
+        colour,
+    })
 }
 
 /// Render `width`×`height` premultiplied linear RGBA, row 0 at the top.
@@ -327,4 +436,78 @@ pub fn render(
         .flat_map_iter(|y| (0..width).map(move |x| (x, y)).collect::<Vec<_>>())
         .map(|(x, y)| c.pixel(x, y))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tf::{ColourPoint, OpacityPoint, TransferFunction};
+
+    /// A constant field through a constant extinction, seen face on: every
+    /// slab of Δ has α = 1 − e^{−τΔ}, and after the whole depth D the ray
+    /// has 1 − e^{−τD}.
+    #[test]
+    fn trace_of_a_uniform_slab_follows_beer_lambert() {
+        let tau = 0.05f32;
+        let n = 16u32;
+        let vol = CpuVolume {
+            dims: Dims { w: n, h: n, d: n },
+            channels: 1,
+            texels: vec![0.5; (n * n * n) as usize],
+            premultiplied: false,
+            half_extent: [8.0; 3],
+        };
+        let tf = TransferFunction {
+            name: "flat".into(),
+            domain: [0.0, 1.0],
+            colour: vec![
+                ColourPoint {
+                    x: 0.0,
+                    rgb: [1.0, 0.5, 0.25],
+                },
+                ColourPoint {
+                    x: 1.0,
+                    rgb: [1.0, 0.5, 0.25],
+                },
+            ],
+            opacity: vec![OpacityPoint { x: 0.0, tau }, OpacityPoint { x: 1.0, tau }],
+        };
+        let table = crate::tf::bake_1d(&tf, 257);
+        let tables = CpuTables {
+            domain: [0.0, 1.0],
+            table: &table,
+            preint: None,
+        };
+        let cam = Camera {
+            azimuth_deg: 0.0,
+            elevation_deg: 0.0,
+            ortho: true,
+            ..Camera::default()
+        };
+        let s = RenderSettings::default();
+        let tr = trace_pixel(&vol, tables, &cam, &s, 32, 32, 16, 16).unwrap();
+        let (t0, t1) = tr.box_interval.unwrap();
+        assert!((t1 - t0 - 16.0).abs() < 1e-9, "depth {t0}..{t1}");
+        assert_eq!(tr.samples.len(), 32, "16 voxels deep at Δ = 0.5");
+        let a = 1.0 - (-(tau as f64) * 0.5).exp();
+        for (k, smp) in tr.samples.iter().enumerate() {
+            assert!((smp.alpha - a).abs() < 1e-6, "sample {k}: {}", smp.alpha);
+            assert!((smp.value - 0.5).abs() < 1e-12);
+            let want = 1.0 - (1.0 - a).powi(k as i32 + 1);
+            assert!((smp.accumulated[3] - want).abs() < 1e-6);
+        }
+        let want = 1.0 - (-(tau as f64) * 16.0).exp();
+        assert!((tr.colour[3] - want).abs() < 1e-6, "{}", tr.colour[3]);
+        assert!((tr.colour[1] - 0.5 * want).abs() < 1e-6);
+        // The image has the same pixel.
+        let img = render(&vol, tables, &cam, &s, 32, 32).unwrap();
+        assert_eq!(img[16 * 32 + 16], tr.colour);
+        // A pixel beyond the box misses it.
+        let wide = Camera {
+            ortho_half_height: 3.0,
+            ..cam
+        };
+        let miss = trace_pixel(&vol, tables, &wide, &s, 32, 32, 0, 0).unwrap();
+        assert!(miss.box_interval.is_none() && miss.samples.is_empty());
+    }
 }
