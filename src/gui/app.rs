@@ -196,6 +196,11 @@ impl VolscopeApp {
         self.volume_view.last_frame
     }
 
+    /// The ray debugger's trace of the 3D view's pixel under the pointer.
+    pub fn ray_debug(&self) -> Option<&super::views::ray_debugger::RayDebug> {
+        self.volume_view.ray.as_ref()
+    }
+
     /// The last 3D image, read back from the GPU (or the CPU copy).
     pub fn last_3d_image(&self) -> Option<ColorImage> {
         self.bridge.read_last_image()

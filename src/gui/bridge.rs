@@ -38,7 +38,7 @@ use std::time::Instant;
 pub struct FrameRequest<'a> {
     /// The volume.
     pub volume: &'a Arc<Volume>,
-    /// Camera (its pan target is applied by the view as an image shift).
+    /// Camera, its pan target included.
     pub camera: OrbitCamera,
     /// Image size in pixels.
     pub size: [u32; 2],
@@ -181,7 +181,15 @@ pub struct Bridge {
     cpu_texture: Option<TextureHandle>,
     last: Option<(FrameKey, FrameInfo)>,
     cpu_image: Option<ColorImage>,
+    /// The ray debugger's CPU copy of the volume as uploaded, keyed on
+    /// (volume, premultiplied).
+    ray_volume: Option<((usize, bool), Arc<render::cpu_slicer::CpuVolume>)>,
+    /// The ray debugger's 1D table, keyed on (generation, range bits).
+    ray_table: Option<((u64, [u32; 2]), Vec<[f32; 4]>)>,
 }
+
+/// Most texel values the ray debugger copies to the CPU (256 MiB of f32).
+const RAY_DEBUG_MAX_VALUES: u64 = 1 << 26;
 
 /// The renderer's view of the channel setting.
 pub fn channel_mode(v: &Volume, c: ChannelView) -> render::ChannelMode {
@@ -227,6 +235,51 @@ pub fn render_tf(tf: &TransferFunction) -> crate::tf::TransferFunction {
         domain: tf.range,
         colour,
         opacity,
+    }
+}
+
+/// The renderer's camera for the view's: the GUI measures in boxes whose
+/// longest side is 1, the renderer in reference voxels (its box spans
+/// `dims · spacing / min(spacing)`), and the distance in bounding-sphere
+/// radii. The target moves the eye with it, so a pan is a camera move.
+pub fn render_camera(vol: &Volume, cam: &OrbitCamera) -> render::Camera {
+    let half = render::upload::world_half_extent(vol);
+    let longest = 2.0 * half[0].max(half[1]).max(half[2]).max(1e-9);
+    let radius = half.iter().map(|h| h * h).sum::<f64>().sqrt().max(1e-9) / longest;
+    render::Camera {
+        azimuth_deg: (cam.yaw as f64).to_degrees(),
+        elevation_deg: (cam.pitch as f64).to_degrees(),
+        distance: cam.distance as f64 / radius,
+        ortho: !cam.perspective,
+        fov_y_deg: (cam.fov_y as f64).to_degrees(),
+        ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
+        target: cam.target.map(|t| t as f64 * longest),
+    }
+}
+
+/// The renderer's settings for a request, post-classified (the frame
+/// switches to pre-integration once its table is ready).
+fn render_settings(req: &FrameRequest<'_>, mode: render::ChannelMode) -> render::RenderSettings {
+    let address = req.address.map(|a| match a {
+        AddressMode::Clamp => render::Address::Clamp,
+        AddressMode::Repeat => render::Address::Repeat,
+        AddressMode::Mirror => render::Address::Mirror,
+    });
+    render::RenderSettings {
+        path: match req.settings.path {
+            RenderPath::Slices => render::RenderPath::Raster,
+            RenderPath::Compute => render::RenderPath::Compute,
+        },
+        classify: render::Classify::Post,
+        filter: match req.filter {
+            Filter::Nearest => render::Filter::Nearest,
+            Filter::Linear => render::Filter::Trilinear,
+        },
+        address,
+        channel: mode,
+        slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
+        termination: 0.995,
+        ..render::RenderSettings::default()
     }
 }
 
@@ -314,7 +367,76 @@ impl Bridge {
             cpu_texture: None,
             last: None,
             cpu_image: None,
+            ray_volume: None,
+            ray_table: None,
         }
+    }
+
+    /// Every sample along the ray of `pixel` (in the frame of `req`'s size)
+    /// as the GPU renderer composites it: the same texels, table, camera,
+    /// planes and classification, traced on the CPU by
+    /// `render::cpu_slicer::trace_pixel`. Err says why there is no trace.
+    pub fn trace_ray(
+        &mut self,
+        req: &FrameRequest<'_>,
+        pixel: [u32; 2],
+    ) -> Result<render::cpu_slicer::RayTrace, String> {
+        use render::cpu_slicer::{trace_pixel, CpuTables, CpuVolume};
+        let vol = req.volume;
+        let mode = channel_mode(vol, req.channel);
+        let premultiply = mode == render::ChannelMode::Rgba;
+        let vkey = (Arc::as_ptr(vol) as usize, premultiply);
+        if self.ray_volume.as_ref().map(|(k, _)| *k) != Some(vkey) {
+            self.ray_volume = None;
+            let d = vol.dims();
+            let values = d.w as u64 * d.h as u64 * d.d as u64 * vol.channels.max(1) as u64;
+            if values > RAY_DEBUG_MAX_VALUES {
+                return Err(format!(
+                    "the volume is too large for the ray debugger ({values} values)"
+                ));
+            }
+            let (caps, max_3d) = match &self.gpu {
+                Some(g) => (g.ctx.caps, g.ctx.limits.max_texture_dimension_3d),
+                None => (render::Caps::default(), 2048),
+            };
+            let opts = render::UploadOptions {
+                mips: false,
+                premultiply,
+                use_bc: false,
+            };
+            let prepared = render::PreparedVolume::new(vol, caps, max_3d, &|_| true, opts)
+                .map_err(|e| e.to_string())?;
+            let cv = CpuVolume::new(&prepared, render::upload::world_half_extent(vol))
+                .ok_or("the volume's texels cannot be read on the CPU")?;
+            self.ray_volume = Some((vkey, Arc::new(cv)));
+        }
+        let tkey = (req.tables.generation, req.tf.range.map(f32::to_bits));
+        if self.ray_table.as_ref().map(|(k, _)| *k) != Some(tkey) {
+            let t = crate::tf::bake_1d(&render_tf(req.tf), crate::tf::DEFAULT_TABLE_SIZE);
+            self.ray_table = Some((tkey, t));
+        }
+        let (Some((_, cv)), Some((_, table))) = (&self.ray_volume, &self.ray_table) else {
+            return Err("no volume".into());
+        };
+        let preint = self
+            .gpu
+            .as_ref()
+            .filter(|g| g.last_preint)
+            .and_then(|g| g.tables.as_ref())
+            .and_then(|(_, _, t)| t.preint.as_ref());
+        let mut settings = render_settings(req, mode);
+        if preint.is_some() && !req.moving {
+            settings.classify = render::Classify::Preint;
+        }
+        let tables = CpuTables {
+            domain: req.tf.range,
+            table,
+            preint,
+        };
+        let camera = render_camera(vol, &req.camera);
+        let [w, h] = req.size.map(|x| x.clamp(1, 4096));
+        trace_pixel(cv, tables, &camera, &settings, w, h, pixel[0], pixel[1])
+            .map_err(|e| e.to_string())
     }
 
     /// Messages for the app's log since the last call (upload notes, device
@@ -442,8 +564,7 @@ impl Bridge {
     /// Render (or reuse) the frame for `req`.
     pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
         let size = req.size.map(|x| x.clamp(1, 4096));
-        let mut camera = req.camera;
-        camera.target = [0.0; 3];
+        let camera = req.camera;
         let key = FrameKey {
             volume: Arc::as_ptr(req.volume) as usize,
             channel: req.channel,
@@ -683,44 +804,8 @@ impl Gpu {
                 "renderer state incomplete".into(),
             ));
         };
-        let radius = {
-            let ext = vol.grid.extent();
-            let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
-            ext.iter()
-                .map(|e| (e / m * 0.5).powi(2))
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-9)
-        };
-        let camera = render::Camera {
-            azimuth_deg: (cam.yaw as f64).to_degrees(),
-            elevation_deg: (cam.pitch as f64).to_degrees(),
-            distance: cam.distance as f64 / radius,
-            ortho: !cam.perspective,
-            fov_y_deg: (cam.fov_y as f64).to_degrees(),
-            ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
-        };
-        let address = req.address.map(|a| match a {
-            AddressMode::Clamp => render::Address::Clamp,
-            AddressMode::Repeat => render::Address::Repeat,
-            AddressMode::Mirror => render::Address::Mirror,
-        });
-        let settings = render::RenderSettings {
-            path: match req.settings.path {
-                RenderPath::Slices => render::RenderPath::Raster,
-                RenderPath::Compute => render::RenderPath::Compute,
-            },
-            classify: render::Classify::Post,
-            filter: match req.filter {
-                Filter::Nearest => render::Filter::Nearest,
-                Filter::Linear => render::Filter::Trilinear,
-            },
-            address,
-            channel: mode,
-            slices: Some(req.slices.clamp(1, render::MAX_SLICES)),
-            termination: 0.995,
-            ..render::RenderSettings::default()
-        };
+        let camera = render_camera(vol, cam);
+        let settings = render_settings(req, mode);
         // Pre-integration for still frames, once its table (which depends on
         // the slab length) has been computed in the background; until then,
         // and while the camera moves, post-classification.

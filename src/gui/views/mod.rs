@@ -1,6 +1,7 @@
 //! The four views (3D, XY, XZ, YZ) and their 2×2 layout, any of which can
 //! be maximised.
 
+pub mod ray_debugger;
 pub mod slice_view;
 pub mod volume_view;
 

@@ -25,6 +25,9 @@ pub struct VolumeView {
     pub last_frame: Option<FrameInfo>,
     /// True when the last frame was drawn at reduced quality.
     pub reduced: bool,
+    /// The ray debugger's trace of the pixel under the pointer, while the
+    /// pointer rests over the view.
+    pub ray: Option<super::ray_debugger::RayDebug>,
 }
 
 /// The image size and slice count for a view of `rect_px` pixels.
@@ -178,18 +181,12 @@ impl VolumeView {
             settings: r,
             moving: reduced,
         };
-        // Pan is a shift of the image in the view plane: exact for
-        // orthographic views and for the target plane of perspective ones.
-        let (_, right, up) = cam.basis();
-        let t = Vec3::from(cam.target);
-        let k = rect.height() / cam.view_height().max(1e-6);
-        let shift = Vec2::new(-t.dot(right) * k, t.dot(up) * k);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
         if let Some(info) = bridge.frame(ui.ctx(), &req) {
             painter.image(
                 info.texture,
-                rect.translate(shift),
+                rect,
                 Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
                 Color32::WHITE,
             );
@@ -197,15 +194,32 @@ impl VolumeView {
             self.reduced = reduced;
         }
         if r.bounding_box {
-            let mut centred = cam;
-            centred.target = [0.0; 3];
-            draw_box(&painter, rect, shift, &centred, doc);
+            draw_box(&painter, rect, &cam, doc);
+        }
+        self.ray = None;
+        let pointer = resp.hover_pos().filter(|p| rect.contains(*p));
+        if let (Some(pos), false) = (
+            pointer,
+            resp.dragged() || ui.input(|i| i.pointer.any_down()),
+        ) {
+            let rel = (pos - rect.min) / rect.size();
+            let pixel = [
+                ((rel.x * size[0] as f32) as u32).min(size[0].saturating_sub(1)),
+                ((rel.y * size[1] as f32) as u32).min(size[1].saturating_sub(1)),
+            ];
+            let d = super::ray_debugger::RayDebug {
+                pixel,
+                trace: bridge.trace_ray(&req, pixel),
+                domain: view.tf.range,
+            };
+            super::ray_debugger::show(ui.ctx(), rect, pos, &d);
+            self.ray = Some(d);
         }
     }
 }
 
 /// Draw the volume's bounding box, each edge coloured by its axis.
-fn draw_box(painter: &egui::Painter, rect: Rect, shift: Vec2, cam: &OrbitCamera, doc: &Document) {
+fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
     let ext = doc.volume.grid.extent();
     let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
     let half = Vec3::new(ext[0] as f32, ext[1] as f32, ext[2] as f32) / (2.0 * m as f32);
@@ -218,7 +232,7 @@ fn draw_box(painter: &egui::Painter, rect: Rect, shift: Vec2, cam: &OrbitCamera,
             Pos2::new(
                 rect.center().x + ndc.x * rect.width() * 0.5,
                 rect.center().y - ndc.y * rect.height() * 0.5,
-            ) + shift
+            )
         })
     };
     for axis in 0..3 {
