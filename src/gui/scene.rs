@@ -79,15 +79,13 @@ pub fn upload_options(vol: &Volume, view: &ViewState) -> UploadOptions {
 /// it: see [`pan_shift_px`]). The GUI measures distances in units of the
 /// box's longest side, the renderer in bounding-sphere radii.
 pub fn camera(cam: &OrbitCamera, vol: &Volume) -> render::Camera {
-    let radius = {
-        let ext = vol.grid.extent();
-        let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
-        ext.iter()
-            .map(|e| (e / m * 0.5).powi(2))
-            .sum::<f64>()
-            .sqrt()
-            .max(1e-9)
-    };
+    // The GUI measures in boxes whose longest side is 1, the renderer in
+    // reference voxels (its box spans `dims · spacing / min(spacing)`), and
+    // the distance in bounding-sphere radii. The target moves the eye with
+    // it, so a pan is a camera move (exact in perspective too).
+    let half = render::upload::world_half_extent(vol);
+    let longest = 2.0 * half[0].max(half[1]).max(half[2]).max(1e-9);
+    let radius = half.iter().map(|h| h * h).sum::<f64>().sqrt().max(1e-9) / longest;
     render::Camera {
         azimuth_deg: (cam.yaw as f64).to_degrees(),
         elevation_deg: (cam.pitch as f64).to_degrees(),
@@ -95,6 +93,7 @@ pub fn camera(cam: &OrbitCamera, vol: &Volume) -> render::Camera {
         ortho: !cam.perspective,
         fov_y_deg: (cam.fov_y as f64).to_degrees(),
         ortho_half_height: cam.view_height() as f64 * 0.5 / radius,
+        target: cam.target.map(|t| t as f64 * longest),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The four views (3D, XY, XZ, YZ) and their layouts (2×2 grid, 3D + 3
 //! slices, a row), any of which can be maximised.
 
+pub mod ray_debugger;
 pub mod slice_view;
 pub mod volume_view;
 
