@@ -5,6 +5,7 @@
 //! the worst voxel, and a sentence a user can act on. No GPU, no UI.
 
 mod basics;
+mod bptc;
 mod diff;
 mod falloff;
 mod field;

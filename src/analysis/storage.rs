@@ -2,7 +2,7 @@
 //! keeps the error under a tolerance (found by encoding and measuring, not by
 //! guessing), mirror savings, and memory now against memory suggested.
 
-use super::{symmetry::Symmetry, Field};
+use super::{bptc, symmetry::Symmetry, Field};
 use crate::volume::Volume;
 use half::f16;
 use rayon::prelude::*;
@@ -107,11 +107,27 @@ fn measure_half(ch: &Channels) -> (f64, f64) {
     (max, (sq / n.max(1) as f64).sqrt())
 }
 
-/// Encode with texpresso slice by slice, decode, and measure. The channels
-/// are remapped to [0,1] over their range, as the BC formats require.
-fn measure_bc(ch: &Channels, fmt: texpresso::Format) -> (f64, f64) {
-    let (w, h) = (ch.w, ch.h);
-    let per = w * h;
+/// Put slice `k` of the channels into RGBA8 texels, each channel remapped to
+/// [0, 255] over `ranges` (A is 255 where no channel goes).
+fn slice_rgba8(ch: &Channels, ranges: &[(f64, f64)], k: usize) -> Vec<u8> {
+    let per = ch.w * ch.h;
+    let mut rgba = vec![255u8; per * 4];
+    for (c, &(lo, hi)) in ranges.iter().enumerate() {
+        let span = (hi - lo).max(1e-300);
+        for p in 0..per {
+            let v = ch.data[c][k * per + p];
+            rgba[p * 4 + c] = ((v - lo) / span * 255.0).round().clamp(0.0, 255.0) as u8;
+        }
+    }
+    rgba
+}
+
+/// Run `roundtrip` (encode then decode one RGBA8 slice) over every slice
+/// and measure the decoded values against the originals, in value units.
+/// The channels are remapped to [0,1] over their range, as the 8-bit block
+/// formats require.
+fn measure_rgba8(ch: &Channels, roundtrip: impl Fn(&[u8]) -> Vec<u8> + Sync) -> (f64, f64) {
+    let per = ch.w * ch.h;
     let nc = ch.data.len();
     let ranges: Vec<(f64, f64)> = (0..nc)
         .map(|c| remap_range(ch.lo[c], ch.hi[c], false))
@@ -119,32 +135,9 @@ fn measure_bc(ch: &Channels, fmt: texpresso::Format) -> (f64, f64) {
     let slices: Vec<(f64, f64, u64)> = (0..ch.d)
         .into_par_iter()
         .map(|k| {
-            let mut rgba = vec![255u8; per * 4];
-            for c in 0..nc {
-                let (lo, hi) = ranges[c];
-                let span = (hi - lo).max(1e-300);
-                for p in 0..per {
-                    let v = ch.data[c][k * per + p];
-                    rgba[p * 4 + c] = ((v - lo) / span * 255.0).round().clamp(0.0, 255.0) as u8;
-                }
-            }
-            // BC1 has no alpha: a 3-channel set puts nothing in A.
-            let mut blocks = vec![0u8; fmt.compressed_size(w, h)];
-            fmt.compress(
-                &rgba,
-                w,
-                h,
-                texpresso::Params {
-                    weights: texpresso::COLOUR_WEIGHTS_UNIFORM,
-                    ..Default::default()
-                },
-                &mut blocks,
-            );
-            let mut out = vec![0u8; per * 4];
-            fmt.decompress(&blocks, w, h, &mut out);
+            let out = roundtrip(&slice_rgba8(ch, &ranges, k));
             let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
-            for c in 0..nc {
-                let (lo, hi) = ranges[c];
+            for (c, &(lo, hi)) in ranges.iter().enumerate() {
                 let span = hi - lo;
                 for p in 0..per {
                     let v = ch.data[c][k * per + p];
@@ -163,6 +156,71 @@ fn measure_bc(ch: &Channels, fmt: texpresso::Format) -> (f64, f64) {
     let n: u64 = slices.iter().map(|s| s.2).sum();
     (max, (sq / n.max(1) as f64).sqrt())
 }
+
+/// Encode with texpresso (BC1–BC5) slice by slice, decode, and measure.
+fn measure_bc(ch: &Channels, fmt: texpresso::Format) -> (f64, f64) {
+    let (w, h) = (ch.w, ch.h);
+    measure_rgba8(ch, |rgba| {
+        // BC1 has no alpha: a 3-channel set puts nothing in A.
+        let mut blocks = vec![0u8; fmt.compressed_size(w, h)];
+        fmt.compress(
+            rgba,
+            w,
+            h,
+            texpresso::Params {
+                weights: texpresso::COLOUR_WEIGHTS_UNIFORM,
+                ..Default::default()
+            },
+            &mut blocks,
+        );
+        let mut out = vec![0u8; w * h * 4];
+        fmt.decompress(&blocks, w, h, &mut out);
+        out
+    })
+}
+
+/// Encode as BC7 slice by slice (see [`bptc::bc7_roundtrip`]), decode, and
+/// measure. Alpha-aware settings only when four channels are used.
+fn measure_bc7(ch: &Channels) -> (f64, f64) {
+    let alpha = ch.data.len() == 4;
+    measure_rgba8(ch, |rgba| bptc::bc7_roundtrip(rgba, ch.w, ch.h, alpha))
+}
+
+/// Encode as BC6H (unsigned half float, values stored as they are: no
+/// remapping) slice by slice, decode, and measure. Up to three channels.
+fn measure_bc6h(ch: &Channels) -> (f64, f64) {
+    let per = ch.w * ch.h;
+    let nc = ch.data.len();
+    let slices: Vec<(f64, f64, u64)> = (0..ch.d)
+        .into_par_iter()
+        .map(|k| {
+            let mut rgb = vec![0f32; per * 3];
+            for c in 0..nc {
+                for p in 0..per {
+                    rgb[p * 3 + c] = ch.data[c][k * per + p] as f32;
+                }
+            }
+            let out = bptc::bc6h_roundtrip(&rgb, ch.w, ch.h);
+            let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
+            for c in 0..nc {
+                for p in 0..per {
+                    let e = (out[p * 3 + c] as f64 - ch.data[c][k * per + p]).abs();
+                    max = max.max(e);
+                    sq += e * e;
+                    n += 1;
+                }
+            }
+            (max, sq, n)
+        })
+        .collect();
+    let max = slices.iter().map(|s| s.0).fold(0.0, f64::max);
+    let sq: f64 = slices.iter().map(|s| s.1).sum();
+    let n: u64 = slices.iter().map(|s| s.2).sum();
+    (max, (sq / n.max(1) as f64).sqrt())
+}
+
+/// Largest finite half float: BC6H holds nothing larger.
+const HALF_MAX: f64 = 65504.0;
 
 /// Advise on storage. `tolerance` is a fraction of the value range.
 pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
@@ -242,6 +300,20 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
     if let Some((name, f, bpv)) = bc {
         opts.push((format!("{name}{}", scale(false)), bpv, measure_bc(&ch, f)));
     }
+    // BC7 holds up to four 8-bit channels at 1 byte per voxel with far less
+    // error than BC3/BC1 on colour; for one channel BC4 is half its size.
+    if n >= 2 {
+        opts.push((format!("BC7{}", scale(false)), 1.0, measure_bc7(&ch)));
+    }
+    // BC6H: floating-point data of up to three non-negative channels, 1 byte
+    // per voxel, no remapping needed.
+    let float = matches!(
+        v.sample_type(),
+        crate::volume::SampleType::F16 | crate::volume::SampleType::F32
+    );
+    if float && n <= 3 && ch.lo.iter().all(|&l| l >= 0.0) && ch.hi.iter().all(|&h| h <= HALF_MAX) {
+        opts.push(("BC6H".into(), 1.0, measure_bc6h(&ch)));
+    }
     let (s8, s16) = if signed && !needs_scale(&ch, true) {
         ("_SNORM", "_SNORM")
     } else {
@@ -262,7 +334,9 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
     ));
     opts.push((format!("{prefix}16F"), padded * 2.0, measure_half(&ch)));
     opts.push((format!("{prefix}32F"), padded * 4.0, (0.0, 0.0)));
-    opts.sort_by(|x, y| x.1.total_cmp(&y.1));
+    // Smallest first; of equal size (BC5/BC7, BC3/BC7, R16/R16F) the more
+    // accurate first, so the advice picks it.
+    opts.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.2 .0.total_cmp(&y.2 .0)));
     a.options = opts
         .into_iter()
         .map(|(format, bpv, (max, rms))| StorageOption {
