@@ -4,6 +4,7 @@
 
 use super::bridge::Bridge;
 use super::command::Command;
+use super::compare::{CompareMode, CompareWorker, Comparison};
 use super::default_volume::default_volume;
 use super::document::Document;
 use super::loader::BackgroundLoader;
@@ -37,6 +38,11 @@ pub struct VolscopeApp {
     pub(super) doc: Document,
     pub(super) view: ViewState,
     pub(super) loader: BackgroundLoader,
+    /// The A/B comparison, if one is loaded.
+    pub(super) compare: Option<Comparison>,
+    pub(super) compare_worker: CompareWorker,
+    /// Open the comparison section on the next frame (a B just arrived).
+    pub(super) reveal_compare: bool,
     pub(super) toasts: egui_notify::Toasts,
     pub(super) log: Log,
     /// Slice views indexed by [`Axis::index`].
@@ -83,6 +89,9 @@ impl VolscopeApp {
         let tables = tf_worker::compute(g, &view.tf);
         let mut app = Self {
             loader: BackgroundLoader::new(ctx.clone()),
+            compare: None,
+            compare_worker: CompareWorker::new(ctx.clone()),
+            reveal_compare: false,
             toasts: egui_notify::Toasts::default(),
             log: Log::default(),
             slices: [Axis::X, Axis::Y, Axis::Z].map(SliceView::new),
@@ -156,9 +165,28 @@ impl VolscopeApp {
         &self.view
     }
 
-    /// True while a load runs.
+    /// True while a load runs (a comparison volume's included).
     pub fn is_loading(&self) -> bool {
-        self.loader.busy().is_some()
+        self.loader.busy().is_some() || self.compare_worker.busy()
+    }
+
+    /// The A/B comparison, if one is loaded.
+    pub fn comparison(&self) -> Option<&Comparison> {
+        self.compare.as_ref()
+    }
+
+    /// The document the slice and 3D views show: B while comparing in B
+    /// mode, else A.
+    pub fn shown_document(&self) -> &Document {
+        match &self.compare {
+            Some(c) if c.mode == CompareMode::B => &c.b,
+            _ => &self.doc,
+        }
+    }
+
+    /// The image a slice view last drew (one texel per pixel, all tiles).
+    pub fn slice_image(&self, axis: Axis) -> Option<&ColorImage> {
+        self.slices[axis.index()].image()
     }
 
     /// The log.
@@ -301,6 +329,9 @@ impl VolscopeApp {
         if let Some(done) = self.loader.poll() {
             self.finish_load(done);
         }
+        if let Some(done) = self.compare_worker.poll() {
+            self.finish_compare(done);
+        }
         if let Some(t) = self.tf_worker.poll() {
             self.tables = t;
         }
@@ -382,6 +413,7 @@ impl VolscopeApp {
             probe: self.probe.as_ref(),
             recent: &self.recent,
             files: &self.files,
+            compare: self.compare.as_ref(),
         };
         egui::Panel::top("menu").show(ui, |ui| panels::menu::show(ui, &p, &mut out));
         let status = panels::status_bar::Status {
@@ -417,6 +449,7 @@ impl VolscopeApp {
                 .show(ui, |ui| panels::log_panel::show(ui, &self.log));
         }
         let tf_editor = &mut self.tf_editor;
+        let reveal = std::mem::take(&mut self.reveal_compare);
         egui::Panel::left("side")
             .resizable(true)
             .default_size(300.0)
@@ -433,6 +466,11 @@ impl VolscopeApp {
                         egui::CollapsingHeader::new("Checks")
                             .default_open(false)
                             .show(ui, |ui| panels::checks_panel::show(ui, &p, &mut out));
+                        // Closed until a B arrives, then opened once.
+                        egui::CollapsingHeader::new("Compare A/B")
+                            .default_open(false)
+                            .open(reveal.then_some(true))
+                            .show(ui, |ui| panels::compare_panel::show(ui, &p, &mut out));
                     });
             });
         egui::Panel::right("controls")
@@ -455,16 +493,34 @@ impl VolscopeApp {
             });
 
         let mut probe = None;
+        // While comparing, the views show A, B or (slices) |A-B|.
+        let (shown, layer) = match &self.compare {
+            Some(c) if c.mode == CompareMode::B => (&c.b, Some((&self.doc, c))),
+            Some(c) => (&self.doc, Some((&self.doc, c))),
+            None => (&self.doc, None),
+        };
+        let mode_tag = match &self.compare {
+            Some(c) => match c.mode {
+                CompareMode::A => format!("   [A: {}]", self.doc.name),
+                CompareMode::B => format!("   [B: {}]", c.b.name),
+                CompareMode::Difference => "   [|A-B|]".to_string(),
+            },
+            None => String::new(),
+        };
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let area = ui.max_rect();
             let rects = views::layout(area, self.view.maximised);
             for (id, rect) in &rects {
                 let maxed = self.view.maximised.is_some();
                 let subtitle = match id {
-                    ViewId::Volume => String::new(),
+                    ViewId::Volume => match &self.compare {
+                        Some(c) if c.mode == CompareMode::B => format!("[B: {}]", c.b.name),
+                        Some(_) => format!("[A: {}]", self.doc.name),
+                        None => String::new(),
+                    },
                     ViewId::Slice(a) => {
-                        let n = self.doc.volume.dims().to_array()[a.index()];
-                        format!("slice {} / {}", self.view.crosshair[a.index()], n)
+                        let n = shown.volume.dims().to_array()[a.index()];
+                        format!("slice {} / {}{mode_tag}", self.view.crosshair[a.index()], n)
                     }
                 };
                 let content = views::header(ui, *rect, *id, maxed, &subtitle, &mut out);
@@ -472,7 +528,7 @@ impl VolscopeApp {
                     ViewId::Volume => self.volume_view.show(
                         ui,
                         content,
-                        &self.doc,
+                        shown,
                         &self.view,
                         &mut self.bridge,
                         &self.tables,
@@ -480,7 +536,7 @@ impl VolscopeApp {
                     ),
                     ViewId::Slice(a) => {
                         if let Some(pr) = self.slices[a.index()]
-                            .show(ui, content, &self.doc, &self.view, &mut out)
+                            .show(ui, content, shown, &self.view, layer, &mut out)
                         {
                             probe = Some(pr);
                         }
@@ -495,7 +551,7 @@ impl VolscopeApp {
                 ui.painter().text(
                     area.center(),
                     egui::Align2::CENTER_CENTER,
-                    "Drop to open",
+                    "Drop to open (Shift: compare with it)",
                     egui::FontId::proportional(28.0),
                     egui::Color32::WHITE,
                 );

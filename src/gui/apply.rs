@@ -3,6 +3,7 @@
 
 use super::app::VolscopeApp;
 use super::command::Command;
+use super::compare::{self, CompareDone, CompareMode, Comparison};
 use super::default_volume::default_volume;
 use super::document::Document;
 use super::loader::{needs_raw_layout, LoadRequest, Loaded};
@@ -191,6 +192,41 @@ impl VolscopeApp {
             Command::ToggleHelp => self.show_help = !self.show_help,
             Command::ToggleLog => self.show_log = !self.show_log,
             Command::ClearRecent => self.recent.clear(),
+            Command::Compare(p) => self.start_compare(p),
+            Command::CompareDialog => {
+                if let Some(p) = rfd::FileDialog::new()
+                    .set_title("Compare with a volume (B)")
+                    .pick_file()
+                {
+                    self.start_compare(p);
+                }
+            }
+            Command::SetCompareMode(m) => {
+                if let Some(c) = &mut self.compare {
+                    c.mode = m;
+                }
+            }
+            Command::ToggleAB => {
+                if let Some(c) = &mut self.compare {
+                    c.mode = match c.mode {
+                        CompareMode::B => CompareMode::A,
+                        _ => CompareMode::B,
+                    };
+                }
+            }
+            Command::ToggleDifference => {
+                if let Some(c) = &mut self.compare {
+                    c.mode = match c.mode {
+                        CompareMode::Difference => CompareMode::A,
+                        _ => CompareMode::Difference,
+                    };
+                }
+            }
+            Command::CloseCompare => {
+                if let Some(c) = self.compare.take() {
+                    self.info(format!("comparison with {} closed", c.b.name));
+                }
+            }
             Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
         }
     }
@@ -217,6 +253,54 @@ impl VolscopeApp {
             }
             Err(e) => self.error(format!("{}: {e}", p.display())),
         }
+    }
+
+    /// Load `p` as B in the background and compare it with A.
+    fn start_compare(&mut self, p: PathBuf) {
+        let fits = name_layout_fits(&p);
+        let req = compare::request_for(p, &self.doc, fits);
+        self.log.push(
+            Level::Info,
+            format!("loading {} to compare", req.path.display()),
+        );
+        self.compare_worker
+            .request(req, std::sync::Arc::clone(&self.doc.volume));
+    }
+
+    /// Take a finished comparison, or report why not and keep what was
+    /// there (A, and any comparison already loaded).
+    pub(super) fn finish_compare(&mut self, done: CompareDone) {
+        let path = done.request.path.display().to_string();
+        let (b, report) = match done.result {
+            Ok(r) => r,
+            Err(e) => {
+                self.error(format!("could not compare with {path}: {e}"));
+                return;
+            }
+        };
+        // A was replaced while B loaded: compare with the A on screen now.
+        let report = if std::sync::Arc::ptr_eq(&done.a, &self.doc.volume) {
+            report
+        } else {
+            match compare::compare(&self.doc.volume, &b) {
+                Ok(r) => r,
+                Err(e) => {
+                    self.error(format!("could not compare with {path}: {e}"));
+                    return;
+                }
+            }
+        };
+        let mode = self.compare.as_ref().map_or(CompareMode::A, |c| c.mode);
+        let mut c = Comparison::new(&self.doc.volume, b, report);
+        c.mode = mode;
+        self.info(format!(
+            "comparing {} (A) with {} (B): max |A-B| {}; B swaps, D shows the difference",
+            self.doc.name,
+            c.b.name,
+            c.scale_text()
+        ));
+        self.compare = Some(c);
+        self.reveal_compare = true;
     }
 
     fn open(&mut self, p: PathBuf) {
@@ -306,6 +390,22 @@ impl VolscopeApp {
         self.view.use_file_window(doc.file_window(), same_file);
         self.doc = doc;
         self.request_tables();
+        // A new A: compare it with the same B when the grids still match.
+        if let Some(c) = self.compare.take() {
+            match compare::compare(&self.doc.volume, &c.b) {
+                Ok(r) => {
+                    let mode = c.mode;
+                    let mut n = Comparison::new(&self.doc.volume, c.b, r);
+                    n.mode = mode;
+                    self.compare = Some(n);
+                }
+                Err(e) => {
+                    let msg = format!("comparison closed: {e}");
+                    self.notify(Level::Warning, msg.clone());
+                    self.log.push(Level::Warning, msg);
+                }
+            }
+        }
     }
 
     /// Take over a saved session; `open_file` also loads its file.

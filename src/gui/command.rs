@@ -3,6 +3,7 @@
 //! into another's state.
 
 use super::camera::OrbitCamera;
+use super::compare::CompareMode;
 use super::state::{Axis, SliceZoom, ViewId, ViewState};
 use super::tf_model::TransferFunction;
 use crate::formats::RawLayout;
@@ -62,6 +63,18 @@ pub enum Command {
     ToggleLog,
     /// Forget the recent files.
     ClearRecent,
+    /// Load a second volume (B) to compare the one on screen (A) against.
+    Compare(PathBuf),
+    /// Ask for B with a dialog.
+    CompareDialog,
+    /// Show A, B or their difference.
+    SetCompareMode(CompareMode),
+    /// Swap between A and B (the `B` key while comparing).
+    ToggleAB,
+    /// The difference view on or off (the `D` key while comparing).
+    ToggleDifference,
+    /// Close the comparison.
+    CloseCompare,
     /// Quit.
     Quit,
 }

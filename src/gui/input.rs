@@ -16,8 +16,11 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
             .map(|f| f.path().to_path_buf())
             .collect()
     });
+    // Shift held while dropping one file: compare with it instead of opening it.
+    let shift = ctx.input(|i| i.modifiers.shift);
     match dropped.len() {
         0 => {}
+        1 if shift => out.extend(dropped.into_iter().map(Command::Compare)),
         1 => out.extend(dropped.into_iter().map(Command::Open)),
         _ => out.push(Command::OpenMany(dropped)),
     }
@@ -67,6 +70,20 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
             .iter()
             .any(|(id, r)| matches!(id, ViewId::Slice(_)) && r.contains(p))
     });
+    // While comparing, B swaps A and B and D shows the difference; the blue
+    // channel moves to Shift+B (over a slice view). Shift+B is tested first
+    // because a plain-key match also accepts Shift.
+    if app.compare.is_some() {
+        if over_slice && key(Modifiers::SHIFT, Key::B) {
+            edit_view(&app.view, out, |v| v.channel = ChannelView::B);
+        }
+        if key(Modifiers::NONE, Key::B) {
+            out.push(Command::ToggleAB);
+        }
+        if key(Modifiers::NONE, Key::D) {
+            out.push(Command::ToggleDifference);
+        }
+    }
     if over_slice {
         let keys = [
             (Key::R, ChannelView::R),

@@ -16,6 +16,7 @@ mod apply;
 pub mod bridge;
 pub mod camera;
 pub mod command;
+pub mod compare;
 pub mod cpu_raycast;
 pub mod default_volume;
 pub mod document;

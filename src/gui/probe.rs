@@ -22,6 +22,8 @@ pub struct Probe {
     pub vector: Option<([f32; 3], f32)>,
     /// Trilinear interpolation of each channel at the point (clamp to edge).
     pub trilinear: Vec<f32>,
+    /// A, B and A − B at the voxel while a comparison is loaded.
+    pub compare: Option<super::compare::CompareProbe>,
 }
 
 /// Probe at texture coordinate `str_`; None when the point is outside the
@@ -61,6 +63,7 @@ pub fn probe(vol: &Volume, str_: [f64; 3]) -> Option<Probe> {
         decoded,
         vector,
         trilinear,
+        compare: None,
     })
 }
 

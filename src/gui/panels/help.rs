@@ -15,6 +15,12 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "channel: red, green, blue, alpha, luminance, colour",
     ),
     ("O", "NaN/Inf/negative overlay"),
+    (
+        "Shift+drop, File: Compare with…",
+        "load B to compare with the volume on screen (A)",
+    ),
+    ("B (comparing)", "show A / B (Shift+B: blue channel)"),
+    ("D (comparing)", "difference heat map |A-B|"),
     ("Slice: scroll, ↑ ↓, PgUp PgDn", "next / previous slice"),
     (
         "Slice: click, drag",

@@ -40,6 +40,23 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 }
             });
             if ui
+                .button("Compare with…")
+                .on_hover_text(
+                    "Load a second volume (B) of the same grid; B swaps A and B, D shows |A-B|",
+                )
+                .clicked()
+            {
+                out.push(Command::CompareDialog);
+            }
+            if p.compare.is_some()
+                && ui
+                    .button("Close comparison")
+                    .on_hover_text("Forget B and show A alone")
+                    .clicked()
+            {
+                out.push(Command::CloseCompare);
+            }
+            if ui
                 .button("Reload  (F5)")
                 .on_hover_text("Read the file on screen again")
                 .clicked()

@@ -4,6 +4,7 @@
 //! returns [`Command`]s; none changes state itself.
 
 pub mod checks_panel;
+pub mod compare_panel;
 pub mod display_panel;
 pub mod help;
 pub mod log_panel;
@@ -16,6 +17,7 @@ pub mod tf_panel;
 pub mod volume_panel;
 
 use super::command::Command;
+use super::compare::Comparison;
 use super::document::Document;
 use super::probe::Probe;
 use super::state::ViewState;
@@ -33,6 +35,8 @@ pub struct PanelCtx<'a> {
     pub recent: &'a [PathBuf],
     /// The file list.
     pub files: &'a [PathBuf],
+    /// The A/B comparison, if one is loaded (`doc` is A).
+    pub compare: Option<&'a Comparison>,
 }
 
 /// Edit a copy of the view state with `f`; push [`Command::SetView`] when it changed.

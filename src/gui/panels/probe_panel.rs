@@ -55,6 +55,21 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
             ));
             ui.end_row();
         }
+        if let Some(cp) = &pr.compare {
+            let row = |ui: &mut egui::Ui, name: &str, tip: &str, v: &[f32]| {
+                ui.label(name).on_hover_text(tip);
+                ui.monospace(
+                    v.iter()
+                        .map(|x| fmt_value(*x))
+                        .collect::<Vec<_>>()
+                        .join("  "),
+                );
+                ui.end_row();
+            };
+            row(ui, "A", "The volume that was open, at this voxel", &cp.a);
+            row(ui, "B", "The comparison volume, at this voxel", &cp.b);
+            row(ui, "A-B", "A minus B per channel", &cp.diff);
+        }
         ui.label("trilinear")
             .on_hover_text("Trilinear interpolation at the sub-voxel point");
         ui.monospace(

@@ -1,9 +1,12 @@
 //! One orthogonal slice view (XY, XZ or YZ): the slice through the
 //! crosshair, zoom and pan, nearest-neighbour texels with their values
 //! printed when zoomed far in, the crosshair of the other two views, arrows
-//! for vector volumes, and the probe under the pointer.
+//! for vector volumes, and the probe under the pointer. While comparing, the
+//! probe also reads A, B and A − B, and the difference mode draws |A − B| as
+//! a heat map with its scale.
 
 use crate::gui::command::Command;
+use crate::gui::compare::{heat_colour, heat_slice, CompareMode, CompareProbe, Comparison};
 use crate::gui::document::Document;
 use crate::gui::probe::{fmt_value, probe, Probe};
 use crate::gui::slice::{self, Arrow, SliceParams};
@@ -104,7 +107,8 @@ pub struct SliceView {
     pub axis: Axis,
     texture: Option<TextureHandle>,
     image: Option<ColorImage>,
-    key: Option<(usize, SliceParams, bool)>,
+    /// (volume or difference-magnitude address, params, nearest, difference).
+    key: Option<(usize, SliceParams, bool, bool)>,
     arrows: Option<((usize, u32, u32), Vec<Arrow>)>,
     scroll_acc: f32,
 }
@@ -124,7 +128,12 @@ impl SliceView {
 
     /// The slice index of the image last drawn.
     pub fn shown_index(&self) -> Option<u32> {
-        self.key.as_ref().map(|(_, p, _)| p.index)
+        self.key.as_ref().map(|(_, p, _, _)| p.index)
+    }
+
+    /// The image last drawn (one texel per pixel, all tiles).
+    pub fn image(&self) -> Option<&ColorImage> {
+        self.image.as_ref()
     }
 
     /// Forget cached images (after the volume changed in place).
@@ -147,14 +156,36 @@ impl SliceView {
         }
     }
 
-    fn update_texture(&mut self, ui: &egui::Ui, doc: &Document, view: &ViewState, nearest: bool) {
+    fn update_texture(
+        &mut self,
+        ui: &egui::Ui,
+        doc: &Document,
+        view: &ViewState,
+        nearest: bool,
+        diff: Option<&Comparison>,
+    ) {
         let params = self.params(view);
-        let id = std::sync::Arc::as_ptr(&doc.volume) as usize;
-        let key = (id, params.clone(), nearest);
+        let id = match diff {
+            Some(c) => std::sync::Arc::as_ptr(&c.magnitude) as usize,
+            None => std::sync::Arc::as_ptr(&doc.volume) as usize,
+        };
+        let key = (id, params.clone(), nearest, diff.is_some());
         if self.key.as_ref() == Some(&key) && self.texture.is_some() {
             return;
         }
-        let img = slice::render_slice(&doc.volume, &params);
+        let img = match diff {
+            Some(c) => tile_image(
+                heat_slice(
+                    &c.magnitude,
+                    doc.volume.dims().to_array(),
+                    self.axis,
+                    params.index,
+                    c.max,
+                ),
+                &params,
+            ),
+            None => slice::render_slice(&doc.volume, &params),
+        };
         let opts = if nearest {
             TextureOptions::NEAREST
         } else {
@@ -175,15 +206,20 @@ impl SliceView {
     }
 
     /// Draw the view in `rect`, push commands, and return the probe under
-    /// the pointer.
+    /// the pointer. `doc` is the volume shown; `compare` is A and the
+    /// comparison while one is loaded.
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         rect: Rect,
         doc: &Document,
         view: &ViewState,
+        compare: Option<(&Document, &Comparison)>,
         out: &mut Vec<Command>,
     ) -> Option<Probe> {
+        let diff = compare
+            .map(|(_, c)| c)
+            .filter(|c| c.mode == CompareMode::Difference);
         let axis = self.axis;
         let ai = axis.index();
         let (pa, pb) = axis.plane();
@@ -203,7 +239,7 @@ impl SliceView {
         };
         let texel_pts = geo.scale.x.min(geo.scale.y);
         let nearest = view.filter == Filter::Nearest || texel_pts >= NEAREST_ABOVE;
-        self.update_texture(ui, doc, view, nearest);
+        self.update_texture(ui, doc, view, nearest, diff);
 
         let id = ui.scope_id().with(("slice-view", axis.view_name()));
         let resp = ui.interact(rect, id, Sense::click_and_drag());
@@ -224,7 +260,11 @@ impl SliceView {
             str_[pa] = u / w as f64;
             str_[pb] = v / h as f64;
             str_[ai] = crate::volume::Grid::texel_centre(slice_index, dims[ai]);
-            probe(vol, str_.map(|s| s.clamp(0.0, 1.0)))
+            let mut p = probe(vol, str_.map(|s| s.clamp(0.0, 1.0)))?;
+            if let Some((a, c)) = compare {
+                p.compare = Some(CompareProbe::at(&a.volume, &c.b.volume, p.ijk));
+            }
+            Some(p)
         };
         let probe_here = hover.and_then(probe_at);
         if resp.clicked() || resp.dragged_by(egui::PointerButton::Primary) {
@@ -343,7 +383,10 @@ impl SliceView {
                 );
             }
         }
-        if texel_pts >= VALUES_ABOVE {
+        if let Some(c) = diff {
+            draw_heat_legend(&painter, rect, c);
+        }
+        if texel_pts >= VALUES_ABOVE && diff.is_none() {
             self.draw_values(&painter, rect, &geo, doc, view, tex, [w, h]);
         }
         if view.arrows {
@@ -474,4 +517,77 @@ impl SliceView {
             painter.arrow(o, v, stroke);
         }
     }
+}
+
+/// Repeat one tile of a slice image as the view's tiling asks (the same
+/// lookup through the address modes as [`slice::render_slice`]).
+fn tile_image(tile: ColorImage, p: &SliceParams) -> ColorImage {
+    let tiles = p.tiles.clamp(1, 8);
+    if tiles == 1 {
+        return tile;
+    }
+    let (w, h) = (tile.size[0] as u32, tile.size[1] as u32);
+    let (au, av) = p.normal.plane();
+    let (tw, th) = (w * tiles, h * tiles);
+    let mut pixels = Vec::with_capacity((tw * th) as usize);
+    for y in 0..th {
+        let v = p.address[av].apply(y as i64, h);
+        for x in 0..tw {
+            let u = p.address[au].apply(x as i64, w);
+            pixels.push(tile.pixels[(v * w + u) as usize]);
+        }
+    }
+    ColorImage::new([tw as usize, th as usize], pixels)
+}
+
+/// The heat map's colour bar in the view's top-right corner: black (A = B)
+/// to white (the largest |A − B|), with the scale in value units and file
+/// steps.
+fn draw_heat_legend(painter: &egui::Painter, rect: Rect, c: &Comparison) {
+    let (bar_w, bar_h) = (210.0, 10.0);
+    let top_right = rect.right_top() + Vec2::new(-10.0, 8.0);
+    let bar = Rect::from_min_size(top_right - Vec2::new(bar_w, 0.0), Vec2::new(bar_w, bar_h));
+    let back = bar
+        .expand2(Vec2::new(6.0, 4.0))
+        .with_max_y(bar.bottom() + 34.0);
+    painter.rect_filled(back, 3.0, Color32::from_black_alpha(190));
+    let steps = 56;
+    for s in 0..steps {
+        let t0 = s as f32 / steps as f32;
+        let x0 = bar.left() + t0 * bar_w;
+        let seg = Rect::from_min_max(
+            Pos2::new(x0, bar.top()),
+            Pos2::new(x0 + bar_w / steps as f32 + 0.5, bar.bottom()),
+        );
+        painter.rect_filled(seg, 0.0, heat_colour((s as f32 + 0.5) / steps as f32));
+    }
+    painter.rect_stroke(
+        bar,
+        0.0,
+        Stroke::new(1.0, Color32::from_gray(160)),
+        egui::StrokeKind::Outside,
+    );
+    let font = FontId::monospace(10.0);
+    let col = Color32::from_gray(230);
+    painter.text(
+        bar.left_bottom() + Vec2::new(0.0, 2.0),
+        Align2::LEFT_TOP,
+        "0",
+        font.clone(),
+        col,
+    );
+    painter.text(
+        bar.right_bottom() + Vec2::new(0.0, 2.0),
+        Align2::RIGHT_TOP,
+        crate::gui::probe::fmt_value(c.max),
+        font.clone(),
+        col,
+    );
+    painter.text(
+        bar.center_bottom() + Vec2::new(0.0, 14.0),
+        Align2::CENTER_TOP,
+        format!("|A-B| max {}", c.scale_text()),
+        font,
+        col,
+    );
 }
