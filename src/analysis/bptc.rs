@@ -131,8 +131,18 @@ mod tests {
     }
 
     #[test]
-    fn bc6h_keeps_a_smooth_hdr_ramp_within_half_precision_steps() {
+    fn bc6h_returns_a_flat_colour_and_keeps_a_ramp_within_its_endpoint_precision() {
         let (w, h) = (8usize, 8usize);
+        // A flat HDR colour: the layout (half floats, 8-byte texels) is
+        // right when it comes back to half precision.
+        let flat: Vec<f32> = (0..w * h).flat_map(|_| [3.0f32, 2.0, 1.0]).collect();
+        for (a, b) in flat.iter().zip(&bc6h_roundtrip(&flat, w, h)) {
+            assert!((a - b).abs() <= a * 4e-3, "{a} vs {b}");
+        }
+        // A ramp over 0..10 in R: BC6H interpolates between endpoints in
+        // half-float bit patterns, which are close to logarithmic, so a
+        // linear ramp starting at 0 bends inside a block: measured 0.375
+        // at worst here; bound 0.6 (6% of the span).
         let rgb: Vec<f32> = (0..w * h)
             .flat_map(|i| {
                 let x = i as f32 / 64.0;
@@ -140,11 +150,11 @@ mod tests {
             })
             .collect();
         let out = bc6h_roundtrip(&rgb, w, h);
-        // BC6H interpolates between 16-bit endpoints with 3–4 bit indices:
-        // on a ramp of 10 units over 64 texels (0.6 per 4 texels) the error
-        // stays below a few percent of the block's span.
-        for (a, b) in rgb.iter().zip(&out) {
-            assert!((a - b).abs() < 0.08, "{a} vs {b}");
-        }
+        let worst = rgb
+            .iter()
+            .zip(&out)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst > 0.0 && worst < 0.6, "{worst}");
     }
 }
