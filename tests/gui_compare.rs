@@ -213,7 +213,9 @@ fn a_b_toggle_and_the_difference_view_find_the_changed_voxel() {
         h.get_by_label("Difference |A-B|").click();
         h.step();
         h.hover_at(at);
-        for _ in 0..4 {
+        // Let the toasts time out (a few seconds at the harness' 60 steps
+        // per second) so they do not cover the colour bar.
+        for _ in 0..700 {
             h.step();
         }
         let img = h.render().expect("render the window");
