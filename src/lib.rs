@@ -25,13 +25,21 @@
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
 //! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
 //!   panels, and the one bridge to the renderer.
+//!
+//! The default feature `app` builds [`cli`], [`render`], [`reference`] and
+//! the window; without it (the fuzz crate) the library is the formats, the
+//! volume model, analysis, bakes, transfer functions and the GUI's
+//! serialisable session model.
 
 pub mod analysis;
 pub mod bake;
+#[cfg(feature = "app")]
 pub mod cli;
 pub mod formats;
 pub mod gui;
+#[cfg(feature = "app")]
 pub mod reference;
+#[cfg(feature = "app")]
 pub mod render;
 pub mod tf;
 pub mod volume;

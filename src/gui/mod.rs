@@ -10,35 +10,63 @@
 //!
 //! Errors are `anyhow` at this edge and are shown once: as a toast and in
 //! the log panel. A failed load keeps the current volume on screen.
+//!
+//! Without the `app` feature only the serialisable model is built (view
+//! state, camera, transfer function, sessions and their limits), so the
+//! session and transfer-function parsers can be fuzzed without egui.
 
+#[cfg(feature = "app")]
 pub mod app;
+#[cfg(feature = "app")]
+pub mod autosave;
+#[cfg(feature = "app")]
 mod apply;
+#[cfg(feature = "app")]
 pub mod bridge;
 pub mod camera;
+#[cfg(feature = "app")]
 pub mod command;
+#[cfg(feature = "app")]
 pub mod cpu_raycast;
+#[cfg(feature = "app")]
 pub mod default_volume;
+#[cfg(feature = "app")]
 pub mod document;
+#[cfg(feature = "app")]
 pub mod gpu;
+#[cfg(feature = "app")]
 mod input;
+#[cfg(feature = "app")]
 pub mod loader;
+#[cfg(feature = "app")]
 pub mod log;
+#[cfg(feature = "app")]
 pub mod panels;
+#[cfg(feature = "app")]
 pub mod probe;
+#[cfg(feature = "app")]
 pub mod screenshot;
 pub mod session;
+#[cfg(feature = "app")]
 pub mod slice;
 pub mod state;
+pub mod state_limits;
+#[cfg(feature = "app")]
 pub mod tf_editor;
 pub mod tf_model;
+#[cfg(feature = "app")]
 pub mod tf_worker;
+#[cfg(feature = "app")]
 pub mod views;
 
+#[cfg(feature = "app")]
 pub use app::{AppConfig, VolscopeApp};
 
+#[cfg(feature = "app")]
 use std::path::PathBuf;
 
 /// Native options for the window.
+#[cfg(feature = "app")]
 pub fn native_options() -> eframe::NativeOptions {
     eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -59,11 +87,14 @@ pub fn native_options() -> eframe::NativeOptions {
 
 /// Open the window on `file` (None: the default volume or the last
 /// session's file). Returns when the window closes.
+#[cfg(feature = "app")]
 pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+    let persist = std::env::var_os("VOLSCOPE_NO_SESSION").is_none();
     let config = AppConfig {
         file,
-        persist: std::env::var_os("VOLSCOPE_NO_SESSION").is_none(),
+        persist,
         screenshot_dir: None,
+        autosave: persist.then(autosave::default_path).flatten(),
     };
     eframe::run_native(
         "volscope",
@@ -71,4 +102,25 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
         Box::new(move |cc| Ok(Box::new(VolscopeApp::new(cc, config)))),
     )
     .map_err(|e| anyhow::anyhow!(gpu::explain_start_failure(&e.to_string())))
+}
+
+#[cfg(all(test, feature = "app"))]
+mod tests {
+    use eframe::egui_wgpu::SurfaceErrorAction as Action;
+    use wgpu::CurrentSurfaceTexture as Status;
+
+    /// A resized window's surface goes stale (Outdated) and a compositor
+    /// restart loses it (Lost); egui-wgpu's painter acts on what
+    /// `on_surface_status` answers. Our window options must keep the
+    /// handler that reconfigures or recreates the surface rather than one
+    /// that skips frames forever (scripts/gui-resize checks it for real).
+    #[test]
+    fn outdated_and_lost_surfaces_are_reconfigured_and_recreated() {
+        let opts = super::native_options();
+        let on = &opts.wgpu_options.on_surface_status;
+        assert!(matches!(on(&Status::Outdated), Action::Reconfigure));
+        assert!(matches!(on(&Status::Lost), Action::RecreateSurface));
+        assert!(matches!(on(&Status::Occluded), Action::SkipFrame));
+        assert!(matches!(on(&Status::Timeout), Action::SkipFrame));
+    }
 }
