@@ -309,7 +309,13 @@ impl VolscopeApp {
     }
 
     /// Take over a saved session; `open_file` also loads its file.
-    pub fn restore_session(&mut self, s: Session, open_file: bool) {
+    pub fn restore_session(&mut self, mut s: Session, open_file: bool) {
+        if s.view.sanitise() {
+            self.log.push(
+                Level::Warning,
+                "the session held view settings out of range; they were reset".into(),
+            );
+        }
         self.view = s.view;
         self.recent = s.recent;
         self.files = s.files;

@@ -76,7 +76,8 @@ impl Default for OrbitCamera {
     }
 }
 
-const MAX_PITCH: f32 = 1.553; // 89°
+/// Largest elevation, within ±89° so the up vector never flips.
+pub const MAX_PITCH: f32 = 1.553; // 89°
 
 impl OrbitCamera {
     /// Orbit by screen-space drag (radians per point given by `speed`).

@@ -76,9 +76,13 @@ impl Session {
             .context("cannot serialise the session")
     }
 
-    /// Parse RON written by [`Session::to_ron`].
+    /// Parse RON written by [`Session::to_ron`]. Values out of range (a
+    /// hand-edited or damaged file) are repaired, see
+    /// [`ViewState::sanitise`].
     pub fn from_ron(s: &str) -> Result<Self> {
-        ron::from_str(s).context("not a volscope session file")
+        let mut session: Self = ron::from_str(s).context("not a volscope session file")?;
+        session.view.sanitise();
+        Ok(session)
     }
 
     /// Save to a file (atomically: temporary file, then rename).

@@ -287,7 +287,9 @@ impl TransferFunction {
         Ok(tf)
     }
 
-    fn validate(&self) -> Result<(), TfError> {
+    /// Check ranges and point counts (what [`TransferFunction::from_json`]
+    /// refuses); sessions use it on the function they carry.
+    pub fn validate(&self) -> Result<(), TfError> {
         if self.colour.is_empty() || self.opacity.is_empty() {
             return Err(TfError::Invalid(
                 "needs at least one colour and one opacity point".into(),

@@ -5,6 +5,7 @@
 use super::{edit_view, PanelCtx};
 use crate::gui::command::Command;
 use crate::gui::state::{AddressMode, ChannelView, Filter, Mapping};
+use crate::gui::state_limits as limits;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
@@ -93,7 +94,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                     "How coordinates outside the volume wrap along this axis, seen when tiling",
                 );
         }
-        ui.add(egui::Slider::new(&mut v.tiles, 1..=4).text("Tiles"))
+        ui.add(egui::Slider::new(&mut v.tiles, limits::TILES).text("Tiles"))
             .on_hover_text("Repeat the slice to see the address modes and seams");
     });
 }

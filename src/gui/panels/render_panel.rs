@@ -4,6 +4,7 @@ use super::{edit_view, PanelCtx};
 use crate::gui::camera::AxisView;
 use crate::gui::command::Command;
 use crate::gui::state::RenderPath;
+use crate::gui::state_limits as limits;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
@@ -17,18 +18,18 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 .on_hover_text("Ray marching in a compute shader");
         });
         ui.add(
-            egui::Slider::new(&mut r.slices, 8..=1024)
+            egui::Slider::new(&mut r.slices, limits::SLICES)
                 .text("Slices")
                 .logarithmic(true),
         )
         .on_hover_text("Slices (samples) across the volume when still");
         ui.add(
-            egui::Slider::new(&mut r.resolution, 64..=2048)
+            egui::Slider::new(&mut r.resolution, limits::RESOLUTION)
                 .text("Resolution")
                 .logarithmic(true),
         )
         .on_hover_text("Longest side of the 3D image in pixels when still");
-        ui.add(egui::Slider::new(&mut r.drag_divisor, 1..=8).text("Drag divisor"))
+        ui.add(egui::Slider::new(&mut r.drag_divisor, limits::DRAG_DIVISOR).text("Drag divisor"))
             .on_hover_text("While dragging, divide slices and resolution by this");
         ui.checkbox(&mut r.preintegrated, "Pre-integrated")
             .on_hover_text("Use the pre-integrated transfer function table");
