@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Write seed corpora for the fuzz targets into fuzz/corpus/<target>/: small
 # valid files made by volscope's own writers (bake + convert, from the
-# release build: run `cargo build --release` in the repository first), plus
+# release build: run `cargo build --release` in the repository first; the
+# tf_json and session_ron seeds come from examples/fuzz_seeds.rs), plus
 # the small fixtures under tests/data/. The corpus folders are not committed.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -11,7 +12,7 @@ corpus="$root/fuzz/corpus"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name; do
+for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name tf_json session_ron; do
   mkdir -p "$corpus/$t"
 done
 
@@ -46,6 +47,10 @@ printf 'bonsai_256x256x256_uint8.raw' > "$corpus/raw_name/a"
 printf 'v_8x8x8_float32.raw' > "$corpus/raw_name/b"
 printf '64x64x32' > "$corpus/raw_name/c"
 printf '512M' > "$corpus/raw_name/d"
+
+# Transfer functions (every preset, GUI and CLI) and sessions, written by
+# volscope's own savers.
+(cd "$root" && cargo run --release --quiet --example fuzz_seeds -- "$corpus")
 
 data="$root/tests/data"
 cp "$data"/*.nii "$corpus/nifti/" 2>/dev/null || true

@@ -51,3 +51,41 @@ pub fn load_as(ext: &str, data: &[u8]) {
     };
     let _ = formats::load(&p, &opts);
 }
+
+/// Parse `data` as transfer-function JSON with both loaders (the GUI's
+/// `Load TF` and the CLI's `--tf`). A function that loads must be usable:
+/// its tables are built and must hold finite values in range.
+pub fn parse_tf_json(data: &[u8]) {
+    let _ = work_dir();
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(tf) = volscope::gui::tf_model::TransferFunction::from_json(text) {
+        for c in tf.lut(16) {
+            assert!(c.iter().all(|v| (0.0..=1.0).contains(v)), "{c:?}");
+        }
+        let _ = tf.normalise(0.5);
+    }
+    if let Ok(tf) = volscope::tf::TransferFunction::from_json(text) {
+        for c in volscope::tf::bake_1d(&tf, 16) {
+            assert!(c.iter().all(|v| v.is_finite() && *v >= 0.0), "{c:?}");
+        }
+        assert!(tf.max_tau().is_finite());
+    }
+}
+
+/// Parse `data` as a `.volscope.ron` session. A session that loads must
+/// hold a view the GUI can use as it is (checked by
+/// `ViewState::is_usable`).
+pub fn parse_session(data: &[u8]) {
+    let _ = work_dir();
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(s) = volscope::gui::session::Session::from_ron(text) {
+        if let Err(e) = s.view.check_usable() {
+            panic!("session loaded with an unusable view: {e}");
+        }
+        let _ = s.to_ron();
+    }
+}
