@@ -36,6 +36,7 @@ pub fn harness(dir: &Path, size: [f32; 2]) -> Harness<'static, VolscopeApp> {
                     file: None,
                     persist: false,
                     screenshot_dir: Some(dir),
+                    autosave: None,
                 },
             )
         })

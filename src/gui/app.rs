@@ -2,6 +2,7 @@
 //! out the panels and views each frame, collects their [`Command`]s and
 //! applies them after layout (see `apply.rs`).
 
+use super::autosave::{self, Autosave, Tick};
 use super::bridge::Bridge;
 use super::command::Command;
 use super::default_volume::default_volume;
@@ -30,6 +31,9 @@ pub struct AppConfig {
     pub persist: bool,
     /// Where F12 screenshots go (None: the current folder).
     pub screenshot_dir: Option<PathBuf>,
+    /// The crash-safe autosave file (None: no autosave). Restored on start
+    /// when newer than eframe's storage beside it; see [`super::autosave`].
+    pub autosave: Option<PathBuf>,
 }
 
 /// The application.
@@ -60,6 +64,8 @@ pub struct VolscopeApp {
     pub(super) pending_view: Option<ViewState>,
     pub(super) ctx: egui::Context,
     persist: bool,
+    autosave: Option<Autosave>,
+    autosave_failed: bool,
     last_watch: Instant,
     frame_ms: f32,
     /// `VOLSCOPE_FRAME_LOG` set: print every frame's interval, CPU time and
@@ -108,6 +114,8 @@ impl VolscopeApp {
             pending_view: None,
             ctx,
             persist: config.persist,
+            autosave: None,
+            autosave_failed: false,
             last_watch: Instant::now(),
             frame_ms: 0.0,
             frame_log: std::env::var_os("VOLSCOPE_FRAME_LOG").map(|_| Instant::now()),
@@ -128,18 +136,41 @@ impl VolscopeApp {
             ),
         );
         let mut restored_file = None;
-        if config.persist {
-            if let Some(s) = cc
-                .storage
-                .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY))
-            {
-                restored_file = s.file.clone().filter(|p| p.exists());
-                app.restore_session(s, false);
-                if restored_file.is_some() && config.file.is_none() {
-                    app.pending_view = Some(app.view.clone());
+        let stored = cc
+            .storage
+            .filter(|_| config.persist)
+            .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY));
+        let autosaved = config.autosave.as_deref().and_then(|p| {
+            match autosave::newer_session(p) {
+                Ok(s) => s.inspect(|_| {
+                    app.log.push(
+                        Level::Info,
+                        format!(
+                            "restored the autosaved session {} (the last run did not exit cleanly)",
+                            p.display()
+                        ),
+                    )
+                }),
+                Err(e) => {
+                    app.log.push(
+                        Level::Warning,
+                        format!("the autosaved session could not be read: {e:#}"),
+                    );
+                    None
                 }
             }
+        });
+        if let Some(s) = autosaved.or(stored) {
+            restored_file = s.file.clone().filter(|p| p.exists());
+            app.restore_session(s, false);
+            if restored_file.is_some() && config.file.is_none() {
+                app.pending_view = Some(app.view.clone());
+            }
         }
+        app.autosave = config
+            .autosave
+            .clone()
+            .map(|p| Autosave::new(p, Some(app.session())));
         if let Some(f) = config.file.or(restored_file) {
             app.apply(Command::Open(f));
         }
@@ -369,6 +400,29 @@ impl VolscopeApp {
         }
     }
 
+    /// Write the autosave when the session changed (at most once a second);
+    /// a failure is reported once, not every frame.
+    fn autosave_tick(&mut self, ctx: &egui::Context) {
+        if self.autosave.is_none() {
+            return;
+        }
+        let now = ctx.input(|i| i.time);
+        let session = self.session();
+        let Some(a) = &mut self.autosave else {
+            return;
+        };
+        match a.tick(now, &session) {
+            Ok(Tick::Later(wait)) => ctx.request_repaint_after(Duration::from_secs_f64(wait)),
+            Ok(_) => self.autosave_failed = false,
+            Err(e) if !self.autosave_failed => {
+                self.autosave_failed = true;
+                let msg = format!("cannot autosave the session to {}: {e:#}", a.path().display());
+                self.log.push(Level::Warning, msg);
+            }
+            Err(_) => {}
+        }
+    }
+
     /// Lay out one frame and apply its commands.
     fn frame_ui(&mut self, ui: &mut egui::Ui) {
         let t0 = Instant::now();
@@ -541,6 +595,7 @@ impl eframe::App for VolscopeApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
         self.frames += 1;
+        self.autosave_tick(ui.ctx());
         for (error, text) in self.bridge.take_messages() {
             let level = if error { Level::Error } else { Level::Warning };
             self.notify(level, text.clone());
