@@ -138,10 +138,11 @@ impl TransferFunction {
         Self::from_json(&std::fs::read_to_string(path)?)
     }
 
-    /// Save as JSON.
+    /// Save as JSON, atomically (temporary file, then rename), so a crash
+    /// never leaves half a file.
     pub fn save(&self, path: &Path) -> Result<(), TfError> {
-        std::fs::write(path, self.to_json())?;
-        Ok(())
+        crate::formats::write_atomic(path, self.to_json().as_bytes())
+            .map_err(|e| TfError::Io(std::io::Error::other(e.to_string())))
     }
 
     /// The same function over another value domain.
