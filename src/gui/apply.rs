@@ -313,7 +313,7 @@ impl VolscopeApp {
         if s.view.sanitise() {
             self.log.push(
                 Level::Warning,
-                "the session held view settings out of range; they were reset".into(),
+                "the session held view settings out of range; they were reset",
             );
         }
         self.view = s.view;

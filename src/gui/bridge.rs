@@ -17,6 +17,16 @@
 //! takes over. Upload notes (downsampling over the 3D texture limit and
 //! format fallbacks) are handed to the app as messages for its log.
 //!
+//! When egui's own device is lost, nothing of the window can be drawn any
+//! more, whatever the bridge does: eframe 0.37 and egui-wgpu 0.37 register
+//! no device-lost callback and never rebuild their `RenderState`, so egui's
+//! painter keeps submitting to the dead device (wgpu drops those errors
+//! silently). Rendering on a fresh device and uploading the read-back image
+//! as an egui texture would still go through egui's dead device, so the
+//! bridge does not try; it rebuilds on the window's device, which is what
+//! helps when only the renderer's objects were lost (and the CPU path
+//! after that fails).
+//!
 //! Frames are cached on their request: an unchanged request costs nothing,
 //! so the view can ask every frame.
 
