@@ -6,6 +6,7 @@ use crate::gui::camera::AxisView;
 use crate::gui::command::Command;
 use crate::gui::quality::estimate;
 use crate::gui::state::{RenderPath, RenderSettings};
+use crate::gui::state_limits as limits;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
@@ -20,12 +21,12 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
         });
         quality(ui, p, r);
         ui.add(
-            egui::Slider::new(&mut r.resolution, 64..=2048)
+            egui::Slider::new(&mut r.resolution, limits::RESOLUTION)
                 .text("Resolution")
                 .logarithmic(true),
         )
         .on_hover_text("Longest side of the 3D image in pixels when still");
-        ui.add(egui::Slider::new(&mut r.drag_divisor, 1..=8).text("Drag divisor"))
+        ui.add(egui::Slider::new(&mut r.drag_divisor, limits::DRAG_DIVISOR).text("Drag divisor"))
             .on_hover_text("While dragging, divide slices and resolution by this");
         ui.checkbox(&mut r.preintegrated, "Pre-integrated")
             .on_hover_text("Use the pre-integrated transfer function table");
@@ -90,7 +91,7 @@ fn quality(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
     }
     ui.add_enabled(
         r.quality_lsb <= 0.0,
-        egui::Slider::new(&mut r.slices, 8..=4096)
+        egui::Slider::new(&mut r.slices, limits::SLICES)
             .text("Slices")
             .logarithmic(true),
     )
