@@ -345,7 +345,17 @@ impl Bridge {
             .filter(|g| g.last_preint)
             .and_then(|g| g.tables.as_ref())
             .and_then(|(_, _, t)| t.preint.as_ref());
-        let mut settings = render_settings(req, mode);
+        let view = ViewState {
+            camera: req.camera,
+            channel: req.channel,
+            filter: req.filter,
+            address: req.address,
+            render: req.settings,
+            tf: req.tf.clone(),
+            ..ViewState::default()
+        };
+        let mut settings = scene::settings(&view, vol, req.slices);
+        settings.channel = mode;
         if preint.is_some() && !req.moving {
             settings.classify = render::Classify::Preint;
         }
@@ -354,7 +364,7 @@ impl Bridge {
             table,
             preint,
         };
-        let camera = render_camera(vol, &req.camera);
+        let camera = scene::camera(&req.camera, vol);
         let [w, h] = req.size.map(|x| x.clamp(1, 4096));
         trace_pixel(cv, tables, &camera, &settings, w, h, pixel[0], pixel[1])
             .map_err(|e| e.to_string())
@@ -876,8 +886,8 @@ pub use crate::render::quality::{Probe as QualityProbe, QualityPlan, TARGETS_LSB
 pub fn quality_modes(s: &RenderSettings) -> (render::RenderPath, render::Classify) {
     (
         match s.path {
-            RenderPath::Slices => render::RenderPath::Raster,
-            RenderPath::Compute => render::RenderPath::Compute,
+            crate::gui::state::RenderPath::Slices => render::RenderPath::Raster,
+            crate::gui::state::RenderPath::Compute => render::RenderPath::Compute,
         },
         if s.preintegrated {
             render::Classify::Preint
