@@ -511,14 +511,27 @@ mod tests {
         let (t0, t1) = tr.box_interval.unwrap();
         assert!((t1 - t0 - 16.0).abs() < 1e-9, "depth {t0}..{t1}");
         assert_eq!(tr.samples.len(), 32, "16 voxels deep at Δ = 0.5");
-        let a = 1.0 - (-(tau as f64) * 0.5).exp();
+        // Slabs are clipped to the box: the first plane also carries the
+        // piece between the box entry and itself, the last ends at the exit.
+        // So the opacity accumulated up to sample k is Beer–Lambert over the
+        // depth from the entry to the end of slab k, and interior slabs all
+        // have the opacity of one full slab.
+        let tau = tau as f64;
+        let a = 1.0 - (-tau * 0.5).exp();
         for (k, smp) in tr.samples.iter().enumerate() {
-            assert!((smp.alpha - a).abs() < 1e-6, "sample {k}: {}", smp.alpha);
             assert!((smp.value - 0.5).abs() < 1e-12);
-            let want = 1.0 - (1.0 - a).powi(k as i32 + 1);
-            assert!((smp.accumulated[3] - want).abs() < 1e-6);
+            let end = (smp.t + 0.5).min(t1);
+            let want = 1.0 - (-tau * (end - t0)).exp();
+            assert!(
+                (smp.accumulated[3] - want).abs() < 1e-6,
+                "sample {k}: accumulated {} want {want}",
+                smp.accumulated[3]
+            );
+            if k > 0 && smp.t + 0.5 <= t1 {
+                assert!((smp.alpha - a).abs() < 1e-6, "sample {k}: {}", smp.alpha);
+            }
         }
-        let want = 1.0 - (-(tau as f64) * 16.0).exp();
+        let want = 1.0 - (-tau * 16.0).exp();
         assert!((tr.colour[3] - want).abs() < 1e-6, "{}", tr.colour[3]);
         assert!((tr.colour[1] - 0.5 * want).abs() < 1e-6);
         // The image has the same pixel.
