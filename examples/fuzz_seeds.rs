@@ -57,10 +57,7 @@ fn main() -> anyhow::Result<()> {
     s.view.camera.perspective = false;
     sessions.push(s);
     for (i, s) in sessions.iter().enumerate() {
-        std::fs::write(
-            session_dir.join(format!("s{i}.volscope.ron")),
-            s.to_ron()?,
-        )?;
+        std::fs::write(session_dir.join(format!("s{i}.volscope.ron")), s.to_ron()?)?;
     }
     Ok(())
 }

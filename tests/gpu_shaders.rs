@@ -1,7 +1,8 @@
 //! Every shader under shaders/ parsed and validated with naga, as the
 //! pipelines compose them; no GPU needed.
 
-use volscope::render::renderer::{compute_source, raster_source, COMMON_WGSL};
+use volscope::render::probe::PROBE_WGSL;
+use volscope::render::renderer::{compute_source, compute_source_with, raster_source, COMMON_WGSL};
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
 
 fn validate(name: &str, src: &str) {
@@ -31,6 +32,7 @@ fn every_wgsl_file_validates_as_composed() {
             "plane.wgsl",
             "slice_compute.wgsl",
             "slice_raster.wgsl",
+            "texel_probe.wgsl",
             "volume_common.wgsl"
         ],
         "a shader file was added or removed: validate it here"
@@ -44,6 +46,14 @@ fn every_wgsl_file_validates_as_composed() {
         );
     }
     validate("plane.wgsl", PLANE_WGSL);
+    validate("texel_probe.wgsl", PROBE_WGSL);
+    // Other workgroup shapes, as `volscope perf --workgroups` builds them.
+    for wg in [[16, 16], [32, 8]] {
+        validate(
+            &format!("slice_compute.wgsl ({wg:?})"),
+            &compute_source_with(TargetFormat::Rgba32f, wg),
+        );
+    }
 }
 
 #[test]

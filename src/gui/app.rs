@@ -159,8 +159,10 @@ impl VolscopeApp {
             .storage
             .filter(|_| config.persist)
             .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY));
-        let autosaved = config.autosave.as_deref().and_then(|p| {
-            match autosave::newer_session(p) {
+        let autosaved = config
+            .autosave
+            .as_deref()
+            .and_then(|p| match autosave::newer_session(p) {
                 Ok(s) => s.inspect(|_| {
                     app.log.push(
                         Level::Info,
@@ -177,8 +179,7 @@ impl VolscopeApp {
                     );
                     None
                 }
-            }
-        });
+            });
         if let Some(s) = autosaved.or(stored) {
             restored_file = s.file.clone().filter(|p| p.exists());
             app.restore_session(s, false);
@@ -477,7 +478,10 @@ impl VolscopeApp {
             Ok(_) => self.autosave_failed = false,
             Err(e) if !self.autosave_failed => {
                 self.autosave_failed = true;
-                let msg = format!("cannot autosave the session to {}: {e:#}", a.path().display());
+                let msg = format!(
+                    "cannot autosave the session to {}: {e:#}",
+                    a.path().display()
+                );
                 self.log.push(Level::Warning, msg);
             }
             Err(_) => {}

@@ -20,9 +20,9 @@
 #[cfg(feature = "app")]
 pub mod app;
 #[cfg(feature = "app")]
-pub mod autosave;
-#[cfg(feature = "app")]
 mod apply;
+#[cfg(feature = "app")]
+pub mod autosave;
 #[cfg(feature = "app")]
 pub mod bridge;
 pub mod camera;
