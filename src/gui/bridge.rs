@@ -196,10 +196,13 @@ pub struct Bridge {
     /// (volume, premultiplied).
     ray_volume: Option<((usize, bool), Arc<render::cpu_slicer::CpuVolume>)>,
     /// The ray debugger's 1D table, keyed on (generation, range bits).
-    ray_table: Option<((u64, [u32; 2]), Vec<[f32; 4]>)>,
+    ray_table: Option<(RayTableKey, Vec<[f32; 4]>)>,
 }
 
 pub use super::scene::{channel_mode, render_tf};
+
+/// What the ray debugger's 1D table was built for: (generation, range bits).
+type RayTableKey = (u64, [u32; 2]);
 
 /// Most texel values the ray debugger copies to the CPU (256 MiB of f32).
 const RAY_DEBUG_MAX_VALUES: u64 = 1 << 26;
