@@ -14,7 +14,11 @@ python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upg
 mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf - && cp .vtk/*.so /tmp/vtk/vtkmodules/
 export PYTHONPATH=/tmp/vtk:/tmp/site PYTHONFAULTHANDLER=1 VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow
 export XDG_RUNTIME_DIR=/tmp/xdg; mkdir -p $XDG_RUNTIME_DIR
-# VTK smoke test first, so a failing OpenGL set-up shows up on its own.
+# VTK smoke test first, so a failing OpenGL set-up shows up on its own:
+# each module imported on its own, to name the one that fails.
+for m in vtkCommonCore vtkCommonDataModel vtkCommonExecutionModel vtkRenderingCore vtkRenderingVolume vtkRenderingOpenGL2 vtkRenderingVolumeOpenGL2; do
+    timeout 60 python3 -X faulthandler -c "import vtkmodules.$m" >/dev/null 2>&1 && echo "vtk import $m: ok" || echo "vtk import $m: FAILED"
+done
 timeout 60 python3 -X faulthandler -c "
 from vtkmodules import vtkRenderingCore, vtkRenderingOpenGL2
 rw = vtkRenderingCore.vtkRenderWindow(); rw.SetOffScreenRendering(1); rw.SetSize(64, 64)
