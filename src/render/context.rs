@@ -136,6 +136,12 @@ pub struct GpuContext {
     pub lost: LostFlag,
 }
 
+/// How long to wait for one frame before calling the GPU stuck. Generous:
+/// a 1024² frame of 1024 pre-integrated slices through a 512³ volume takes
+/// minutes on a 2-core software rasterizer (lavapipe), and was cut off at
+/// the former 120 s.
+pub const FRAME_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(900);
+
 const NO_ADAPTER_HELP: &str = "on Debian/Ubuntu install a software Vulkan driver with \
      `apt-get install mesa-vulkan-drivers libvulkan1`, or set WGPU_BACKEND=gl to try OpenGL";
 
@@ -337,7 +343,7 @@ impl GpuContext {
         self.check_lost()?;
         let r = self.device.poll(wgpu::PollType::Wait {
             submission_index: None,
-            timeout: Some(std::time::Duration::from_secs(120)),
+            timeout: Some(FRAME_TIMEOUT),
         });
         self.check_lost()?;
         r.map(|_| ())

@@ -156,10 +156,11 @@ pub fn map_read(ctx: &GpuContext, slice: &wgpu::BufferSlice<'_>) -> Result<(), R
                 return Err(RenderError::Readback("the map request was dropped".into()));
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => {
-                if start.elapsed() > std::time::Duration::from_secs(120) {
-                    return Err(RenderError::Readback(
-                        "the GPU did not finish the frame within 120 s".into(),
-                    ));
+                if start.elapsed() > super::context::FRAME_TIMEOUT {
+                    return Err(RenderError::Readback(format!(
+                        "the GPU did not finish the frame within {} s",
+                        super::context::FRAME_TIMEOUT.as_secs()
+                    )));
                 }
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
