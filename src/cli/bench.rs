@@ -152,23 +152,30 @@ fn reference_image(c: &Case, size: u32, dir: &Path) -> Result<Vec<[f64; 4]>> {
     Ok(img)
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The median (NaN for none), for frame times.
+pub(super) fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// Run the sweep.
-pub fn run(a: BenchArgs) -> Result<()> {
+/// The output folder made and the GPU opened, for the benchmark commands.
+/// Vulkan loaders warn without XDG_RUNTIME_DIR, so one is provided.
+pub(super) fn open_for_bench(out: &Path, adapter: &Option<String>) -> Result<GpuContext> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         let d = std::env::temp_dir().join("volscope-xdg");
         let _ = std::fs::create_dir_all(&d);
         std::env::set_var("XDG_RUNTIME_DIR", d);
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let ctx = GpuContext::new(&ContextOptions {
-        adapter: a.adapter.clone(),
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    Ok(GpuContext::new(&ContextOptions {
+        adapter: adapter.clone(),
         prefer_cpu: false,
-    })?;
+    })?)
+}
+
+/// Run the sweep.
+pub fn run(a: BenchArgs) -> Result<()> {
+    let ctx = open_for_bench(&a.out, &a.adapter)?;
     let adapter = ctx.describe();
     let renderer = VolumeRenderer::new(&ctx)?;
     let timer = GpuTimer::new(&ctx);

@@ -17,8 +17,8 @@ use crate::render::probe::{self, ProbeResult};
 use crate::render::renderer::Scene;
 use crate::render::timing::GpuTimer;
 use crate::render::{
-    read_target, Camera, Classify, ContextOptions, GpuContext, RenderPath, RenderSettings, Target,
-    TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
+    read_target, Camera, Classify, GpuContext, RenderPath, RenderSettings, Target, TargetFormat,
+    TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
 };
 use crate::tf;
 use crate::volume::Volume;
@@ -152,11 +152,6 @@ fn parse_wg(s: &str) -> Result<[u32; 2]> {
     ])
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-}
-
 fn time_frames(
     ctx: &GpuContext,
     renderer: &VolumeRenderer,
@@ -187,7 +182,12 @@ fn time_frames(
         }
         times.push(ms);
     }
-    Ok((median(&mut times), kind, median(&mut walls), info))
+    Ok((
+        super::bench::median(&mut times),
+        kind,
+        super::bench::median(&mut walls),
+        info,
+    ))
 }
 
 fn reference_image(
@@ -220,16 +220,7 @@ fn reference_image(
 
 /// Run the sweep.
 pub fn run(a: PerfArgs) -> Result<()> {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        let d = std::env::temp_dir().join("volscope-xdg");
-        let _ = std::fs::create_dir_all(&d);
-        std::env::set_var("XDG_RUNTIME_DIR", d);
-    }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let ctx = GpuContext::new(&ContextOptions {
-        adapter: a.adapter.clone(),
-        prefer_cpu: false,
-    })?;
+    let ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
     let adapter = ctx.describe();
     let mut renderers = Vec::new();
     for w in &a.workgroups {
