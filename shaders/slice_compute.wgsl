@@ -68,7 +68,7 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         // back sample of slab k is the front sample of slab k + 1 on the
         // same ray, so it is carried over instead of fetched again (half
         // the texture reads). A skipped brick breaks the chain.
-        let preint = frame.modes.y == 1u && frame.modes.x <= 4u;
+        let preint = classify_mode() == 1u && channel_mode() <= 4u;
         let delta_ray = delta / cosv;
         var carried = false;
         var busy_until = -1.0;

@@ -24,6 +24,28 @@ struct Frame {
 @group(0) @binding(3) var tf_table: texture_1d<f32>;
 @group(0) @binding(4) var preint_table: texture_2d<f32>;
 
+// Pipeline-overridable copies of the frame block's channel mode (modes.x)
+// and classification (modes.y). The compute path builds a pipeline per
+// pair so the driver drops the branches a frame never takes: software
+// rasterizers (lavapipe) run both sides of a uniform branch. 255 = read the
+// frame block (the raster path and the generic pipeline).
+override CHANNEL_MODE: u32 = 255u;
+override CLASSIFY_MODE: u32 = 255u;
+
+fn channel_mode() -> u32 {
+    if (CHANNEL_MODE != 255u) {
+        return CHANNEL_MODE;
+    }
+    return frame.modes.x;
+}
+
+fn classify_mode() -> u32 {
+    if (CLASSIFY_MODE != 255u) {
+        return CLASSIFY_MODE;
+    }
+    return frame.modes.y;
+}
+
 const LUMA: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
 fn is_perspective() -> bool {
@@ -85,7 +107,7 @@ fn depth_of_alpha(a: f32) -> f32 {
 
 // The scalar the transfer function sees.
 fn scalar_of(s: vec4<f32>) -> f32 {
-    let m = frame.modes.x;
+    let m = channel_mode();
     if (m == 4u) {
         return dot(s.rgb, LUMA);
     }
@@ -100,7 +122,7 @@ fn scalar_of(s: vec4<f32>) -> f32 {
 }
 
 fn vector_of(s: vec4<f32>) -> vec3<f32> {
-    if (frame.modes.x == 6u) {
+    if (channel_mode() == 6u) {
         return 2.0 * s.rgb - vec3<f32>(1.0);
     }
     return s.rgb;
@@ -145,7 +167,7 @@ fn preint_lookup(uf: f32, ub: f32) -> vec4<f32> {
 
 // Premultiplied colour and opacity of the slab at a sample, post-classified.
 fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
-    let m = frame.modes.x;
+    let m = channel_mode();
     if (m == 5u) {
         // Colour + opacity per voxel: alpha over Δ voxels is 1 - (1 - a)^Δ.
         let a = clamp(s.a, 0.0, 0.9999999);
@@ -221,7 +243,7 @@ fn ray_span_at(p: vec3<f32>, dir: vec3<f32>, cosv: f32) -> vec2<f32> {
 fn segment(p: vec3<f32>, dir: vec3<f32>, len: f32) -> vec4<f32> {
     let depth = dot(p - frame.eye.xyz, frame.forward.xyz);
     let sf = sample_volume(p, lod_at(depth));
-    if (frame.modes.y == 1u && frame.modes.x <= 4u) {
+    if (classify_mode() == 1u && channel_mode() <= 4u) {
         let pb = p + dir * len;
         let sb = sample_volume(pb, lod_at(dot(pb - frame.eye.xyz, frame.forward.xyz)));
         return classify_preint(sf, sb, len);

@@ -54,12 +54,25 @@ fn idx(f: TargetFormat) -> usize {
     }
 }
 
+/// One target format's compute pipeline, with what it takes to build
+/// specialised variants of it.
+#[derive(Debug)]
+struct ComputeKit {
+    output_layout: wgpu::BindGroupLayout,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+}
+
 /// Long-lived pipelines and layouts.
 #[derive(Debug)]
 pub struct VolumeRenderer {
     layout: wgpu::BindGroupLayout,
     raster: [Option<wgpu::RenderPipeline>; 3],
-    compute: Vec<(wgpu::BindGroupLayout, wgpu::ComputePipeline)>,
+    compute: Vec<ComputeKit>,
+    /// Compute pipelines specialised on (format, channel mode,
+    /// classification), built on first use.
+    specialised:
+        std::sync::Mutex<std::collections::HashMap<(usize, u32, u32), wgpu::ComputePipeline>>,
     workgroup: [u32; 2],
     resolve: Resolve,
 }
@@ -315,7 +328,14 @@ impl VolumeRenderer {
                     compilation_options: Default::default(),
                     cache: None,
                 });
-                compute.push((l1, p));
+                // Built once here, unspecialised, so that a shader error
+                // surfaces when the renderer is made rather than mid-frame.
+                drop(p);
+                compute.push(ComputeKit {
+                    output_layout: l1,
+                    module,
+                    layout: pl,
+                });
             }
             (layout, raster, compute)
         })
@@ -324,10 +344,51 @@ impl VolumeRenderer {
                 layout,
                 raster,
                 compute,
+                specialised: Default::default(),
                 workgroup: wg,
                 resolve: Resolve::new(ctx)?,
             })
         })
+    }
+
+    /// The compute pipeline for `format` with the channel mode and
+    /// classification of `s` baked in (see CHANNEL_MODE in
+    /// volume_common.wgsl), built once per combination.
+    fn specialised_compute(
+        &self,
+        ctx: &GpuContext,
+        kit: &ComputeKit,
+        format: usize,
+        s: &RenderSettings,
+    ) -> wgpu::ComputePipeline {
+        let chan = s.channel.code();
+        let classify = match s.classify {
+            Classify::Post => 0u32,
+            Classify::Preint => 1,
+        };
+        let mut map = self.specialised.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = map.get(&(format, chan, classify)) {
+            return p.clone();
+        }
+        let constants = [
+            ("CHANNEL_MODE", f64::from(chan)),
+            ("CLASSIFY_MODE", f64::from(classify)),
+        ];
+        let p = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("slice compute (specialised)"),
+                layout: Some(&kit.layout),
+                module: &kit.module,
+                entry_point: Some("cs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    zero_initialize_workgroup_memory: true,
+                },
+                cache: None,
+            });
+        map.insert((format, chan, classify), p.clone());
+        p
     }
 
     /// Place the camera and plan the slices for a frame.
@@ -543,7 +604,9 @@ impl VolumeRenderer {
                     }
                 }
                 RenderPath::Compute => {
-                    let (l1, pipe) = &self.compute[idx(format)];
+                    let kit = &self.compute[idx(format)];
+                    let l1 = &kit.output_layout;
+                    let pipe = &self.specialised_compute(ctx, kit, idx(format), settings);
                     let one = [1u32];
                     let flags: &[u32] = occupancy.as_deref().map_or(&one[..], |v| v.as_slice());
                     let bbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
