@@ -54,6 +54,78 @@ fn idx(f: TargetFormat) -> usize {
     }
 }
 
+/// The raster pipeline for target format `f`, with `constants` for the
+/// fragment stage's overrides (see CHANNEL_MODE in volume_common.wgsl).
+fn build_raster(
+    dev: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    f: TargetFormat,
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
+    let blend = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    };
+    let attrs = [wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32x3,
+        offset: 0,
+        shader_location: 0,
+    }];
+    dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("slice raster"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 12,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attrs,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: module,
+            entry_point: Some("fs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                zero_initialize_workgroup_memory: true,
+            },
+            targets: &[Some(wgpu::ColorTargetState {
+                format: f.wgpu(),
+                blend: Some(wgpu::BlendState {
+                    color: blend,
+                    alpha: blend,
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The override values for a frame's settings: channel mode and
+/// classification codes as the frame block holds them.
+fn mode_codes(s: &RenderSettings) -> (u32, u32) {
+    (
+        s.channel.code(),
+        match s.classify {
+            Classify::Post => 0,
+            Classify::Preint => 1,
+        },
+    )
+}
+
 /// One target format's compute pipeline, with what it takes to build
 /// specialised variants of it.
 #[derive(Debug)]
@@ -68,6 +140,12 @@ struct ComputeKit {
 pub struct VolumeRenderer {
     layout: wgpu::BindGroupLayout,
     raster: [Option<wgpu::RenderPipeline>; 3],
+    raster_module: wgpu::ShaderModule,
+    raster_layout: wgpu::PipelineLayout,
+    /// Raster pipelines specialised on (format, channel mode,
+    /// classification), built on first use.
+    raster_specialised:
+        std::sync::Mutex<std::collections::HashMap<(usize, u32, u32), wgpu::RenderPipeline>>,
     compute: Vec<ComputeKit>,
     /// Compute pipelines specialised on (format, channel mode,
     /// classification), built on first use.
@@ -231,58 +309,12 @@ impl VolumeRenderer {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-            let blend = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            };
-            let attrs = [wgpu::VertexAttribute {
-                format: wgpu::VertexFormat::Float32x3,
-                offset: 0,
-                shader_location: 0,
-            }];
             let mut raster: [Option<wgpu::RenderPipeline>; 3] = [None, None, None];
             for f in TargetFormat::ALL {
                 if f == TargetFormat::Rgba32f && !ctx.caps.f32_blendable {
                     continue;
                 }
-                raster[idx(f)] =
-                    Some(dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some("slice raster"),
-                        layout: Some(&raster_layout),
-                        vertex: wgpu::VertexState {
-                            module: &raster_module,
-                            entry_point: Some("vs_main"),
-                            compilation_options: Default::default(),
-                            buffers: &[Some(wgpu::VertexBufferLayout {
-                                array_stride: 12,
-                                step_mode: wgpu::VertexStepMode::Vertex,
-                                attributes: &attrs,
-                            })],
-                        },
-                        primitive: wgpu::PrimitiveState {
-                            topology: wgpu::PrimitiveTopology::TriangleList,
-                            cull_mode: None,
-                            ..Default::default()
-                        },
-                        depth_stencil: None,
-                        multisample: wgpu::MultisampleState::default(),
-                        fragment: Some(wgpu::FragmentState {
-                            module: &raster_module,
-                            entry_point: Some("fs_main"),
-                            compilation_options: Default::default(),
-                            targets: &[Some(wgpu::ColorTargetState {
-                                format: f.wgpu(),
-                                blend: Some(wgpu::BlendState {
-                                    color: blend,
-                                    alpha: blend,
-                                }),
-                                write_mask: wgpu::ColorWrites::ALL,
-                            })],
-                        }),
-                        multiview_mask: None,
-                        cache: None,
-                    }));
+                raster[idx(f)] = Some(build_raster(dev, &raster_module, &raster_layout, f, &[]));
             }
             let mut compute = Vec::new();
             for f in TargetFormat::ALL {
@@ -337,12 +369,15 @@ impl VolumeRenderer {
                     layout: pl,
                 });
             }
-            (layout, raster, compute)
+            (layout, raster, raster_module, raster_layout, compute)
         })
-        .and_then(|(layout, raster, compute)| {
+        .and_then(|(layout, raster, raster_module, raster_layout, compute)| {
             Ok(Self {
                 layout,
                 raster,
+                raster_module,
+                raster_layout,
+                raster_specialised: Default::default(),
                 compute,
                 specialised: Default::default(),
                 workgroup: wg,
@@ -361,11 +396,7 @@ impl VolumeRenderer {
         format: usize,
         s: &RenderSettings,
     ) -> wgpu::ComputePipeline {
-        let chan = s.channel.code();
-        let classify = match s.classify {
-            Classify::Post => 0u32,
-            Classify::Preint => 1,
-        };
+        let (chan, classify) = mode_codes(s);
         let mut map = self.specialised.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(p) = map.get(&(format, chan, classify)) {
             return p.clone();
@@ -388,6 +419,38 @@ impl VolumeRenderer {
                 cache: None,
             });
         map.insert((format, chan, classify), p.clone());
+        p
+    }
+
+    /// The raster pipeline for `format` with the channel mode and
+    /// classification of `s` baked in, built once per combination.
+    fn specialised_raster(
+        &self,
+        ctx: &GpuContext,
+        format: TargetFormat,
+        s: &RenderSettings,
+    ) -> wgpu::RenderPipeline {
+        let (chan, classify) = mode_codes(s);
+        let key = (idx(format), chan, classify);
+        let mut map = self
+            .raster_specialised
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = map.get(&key) {
+            return p.clone();
+        }
+        let constants = [
+            ("CHANNEL_MODE", f64::from(chan)),
+            ("CLASSIFY_MODE", f64::from(classify)),
+        ];
+        let p = build_raster(
+            &ctx.device,
+            &self.raster_module,
+            &self.raster_layout,
+            format,
+            &constants,
+        );
+        map.insert(key, p.clone());
         p
     }
 
@@ -556,11 +619,12 @@ impl VolumeRenderer {
                         Some(s) => (&s.view, TargetFormat::Rgba32f),
                         None => (target, format),
                     };
-                    let pipe = self.raster[idx(blend_format)].as_ref().ok_or_else(|| {
+                    self.raster[idx(blend_format)].as_ref().ok_or_else(|| {
                         RenderError::Unsupported(
                             "this device cannot blend into an Rgba32Float target (no FLOAT32_BLENDABLE); use rgba16f".into(),
                         )
                     })?;
+                    let pipe = &self.specialised_raster(ctx, blend_format, settings);
                     let verts =
                         slice_triangles(&view, volume.half_extent, &plan, raster_margin(&view));
                     let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
