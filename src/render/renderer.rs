@@ -77,7 +77,7 @@ fn build_raster(
         label: Some("slice raster"),
         layout: Some(layout),
         vertex: wgpu::VertexState {
-            module: module,
+            module,
             entry_point: Some("vs_main"),
             compilation_options: Default::default(),
             buffers: &[Some(wgpu::VertexBufferLayout {
@@ -94,7 +94,7 @@ fn build_raster(
         depth_stencil: None,
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
-            module: module,
+            module,
             entry_point: Some("fs_main"),
             compilation_options: wgpu::PipelineCompilationOptions {
                 constants,
