@@ -132,8 +132,19 @@ fn reference_image(c: &Case, size: u32, dir: &Path) -> Result<Vec<[f64; 4]>> {
         "{}-{:.3}-{:.3}-{:.3}-{}.ref.json",
         c.name, c.camera.azimuth_deg, c.camera.elevation_deg, c.camera.distance, size
     );
-    let path = dir.join(key);
-    if let Ok(text) = std::fs::read_to_string(&path) {
+    cached_reference(&c.volume, &c.tf, &c.camera, size, &dir.join(key))
+}
+
+/// The f64 reference image of a scene at size², read from `path` when a
+/// previous run left it there, else rendered and written there.
+pub(super) fn cached_reference(
+    v: &Volume,
+    tf: &TransferFunction,
+    cam: &Camera,
+    size: u32,
+    path: &Path,
+) -> Result<Vec<[f64; 4]>> {
+    if let Ok(text) = std::fs::read_to_string(path) {
         if let Ok(img) = serde_json::from_str::<Vec<[f64; 4]>>(&text) {
             if img.len() == (size * size) as usize {
                 return Ok(img);
@@ -141,14 +152,14 @@ fn reference_image(c: &Case, size: u32, dir: &Path) -> Result<Vec<[f64; 4]>> {
         }
     }
     let img = reference::render(
-        &RefVolume::from_volume(&c.volume),
-        &c.tf,
-        &c.camera,
+        &RefVolume::from_volume(v),
+        tf,
+        cam,
         size,
         size,
         &RefOptions::default(),
     );
-    std::fs::write(&path, serde_json::to_string(&img)?)?;
+    std::fs::write(path, serde_json::to_string(&img)?)?;
     Ok(img)
 }
 

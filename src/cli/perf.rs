@@ -12,7 +12,7 @@
 //! data.
 
 use crate::bake::{self, BakeOptions, Kind};
-use crate::reference::{self, compare, RefOptions, RefVolume};
+use crate::reference::compare;
 use crate::render::probe::{self, ProbeResult};
 use crate::render::renderer::Scene;
 use crate::render::timing::GpuTimer;
@@ -198,24 +198,13 @@ fn reference_image(
     dir: &Path,
     key: &str,
 ) -> Result<Vec<[f64; 4]>> {
-    let path = dir.join(format!("{key}-{size}.ref.json"));
-    if let Ok(text) = std::fs::read_to_string(&path) {
-        if let Ok(img) = serde_json::from_str::<Vec<[f64; 4]>>(&text) {
-            if img.len() == (size * size) as usize {
-                return Ok(img);
-            }
-        }
-    }
-    let img = reference::render(
-        &RefVolume::from_volume(v),
+    super::bench::cached_reference(
+        v,
         tf,
         cam,
         size,
-        size,
-        &RefOptions::default(),
-    );
-    std::fs::write(&path, serde_json::to_string(&img)?)?;
-    Ok(img)
+        &dir.join(format!("{key}-{size}.ref.json")),
+    )
 }
 
 /// Run the sweep.
