@@ -62,7 +62,7 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let kf_hi = floor((d_origin + span.y * cosv - first) / delta);
         let k_lo = u32(clamp(kf_lo, 0.0, f32(count)));
         let k_hi = i32(clamp(kf_hi, -1.0, f32(count) - 1.0));
-        let skip = (frame.modes.w & 16u) != 0u;
+        let skip = (flags() & 16u) != 0u;
         let thr = frame.view.w;
         // Pre-integration reads a front and a back sample per slab; the
         // back sample of slab k is the front sample of slab k + 1 on the
@@ -76,6 +76,14 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let t_out = span.y;
         var s_carry = vec4<f32>(0.0);
         var k = k_lo;
+        // The piece of ray between the box entry and the first plane inside
+        // it, which no plane starts, goes first.
+        if (i32(k_lo) <= k_hi) {
+            let front = (first + f32(k_lo) * delta - d_origin) / cosv - t_in;
+            if (front > 0.0 && front < delta_ray) {
+                acc = segment(origin + dir * t_in, dir, front);
+            }
+        }
         loop {
             if (i32(k) > k_hi) {
                 break;
@@ -115,13 +123,6 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 carried = len == delta_ray;
             } else {
                 c = classify_post(sf, len);
-            }
-            // The first plane inside the box also carries the piece of ray
-            // between the box entry and itself.
-            let front = t - t_in;
-            if (front > 0.0 && front < delta_ray) {
-                let f = segment(origin + dir * t_in, dir, front);
-                c = f + (1.0 - f.a) * c;
             }
             acc = acc + (1.0 - acc.a) * c;
             if (acc.a >= thr) {

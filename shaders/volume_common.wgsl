@@ -24,13 +24,17 @@ struct Frame {
 @group(0) @binding(3) var tf_table: texture_1d<f32>;
 @group(0) @binding(4) var preint_table: texture_2d<f32>;
 
-// Pipeline-overridable copies of the frame block's channel mode (modes.x)
-// and classification (modes.y). The compute path builds a pipeline per
-// pair so the driver drops the branches a frame never takes: software
-// rasterizers (lavapipe) run both sides of a uniform branch. 255 = read the
-// frame block (the raster path and the generic pipeline).
+// Pipeline-overridable copies of the frame block's channel mode (modes.x),
+// classification (modes.y), filter (modes.z), flags (modes.w) and
+// projection (eye.w). Both paths build a pipeline per combination so the
+// driver drops the branches a frame never takes: software rasterizers
+// (lavapipe) run both sides of a uniform branch, per sample. 255 (all ones
+// for FLAGS) = read the frame block (the generic pipeline).
 override CHANNEL_MODE: u32 = 255u;
 override CLASSIFY_MODE: u32 = 255u;
+override FILTER_MODE: u32 = 255u;
+override FLAGS: u32 = 4294967295u;
+override PROJECTION: u32 = 255u;
 
 fn channel_mode() -> u32 {
     if (CHANNEL_MODE != 255u) {
@@ -48,7 +52,26 @@ fn classify_mode() -> u32 {
 
 const LUMA: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
+fn filter_mode() -> u32 {
+    if (FILTER_MODE != 255u) {
+        return FILTER_MODE;
+    }
+    return frame.modes.z;
+}
+
+// Bit 0 premultiplied texels, bits 1-3 mirror-once per axis, bit 4 brick
+// skipping, bits 8-10 the volume's channel count.
+fn flags() -> u32 {
+    if (FLAGS != 4294967295u) {
+        return FLAGS;
+    }
+    return frame.modes.w;
+}
+
 fn is_perspective() -> bool {
+    if (PROJECTION != 255u) {
+        return PROJECTION == 1u;
+    }
     return frame.eye.w > 0.5;
 }
 
@@ -62,7 +85,7 @@ fn is_nan(x: f32) -> bool {
 fn tex_coord(p: vec3<f32>) -> vec3<f32> {
     var t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * frame.tex_scale.xyz
         + frame.tex_offset.xyz;
-    let f = frame.modes.w;
+    let f = flags();
     if ((f & 2u) != 0u) { t.x = abs(t.x); }
     if ((f & 4u) != 0u) { t.y = abs(t.y); }
     if ((f & 8u) != 0u) { t.z = abs(t.z); }
@@ -71,7 +94,7 @@ fn tex_coord(p: vec3<f32>) -> vec3<f32> {
 
 // Mip level from the pixel footprint at `depth` (quadrilinear only).
 fn lod_at(depth: f32) -> f32 {
-    if (frame.modes.z != 2u) {
+    if (filter_mode() != 2u) {
         return 0.0;
     }
     var px = frame.view.z;
@@ -113,7 +136,7 @@ fn scalar_of(s: vec4<f32>) -> f32 {
     }
     if (m >= 6u) {
         // Vectors: opacity from A when there are four channels, else |v|.
-        if (((frame.modes.w >> 8u) & 7u) == 4u) {
+        if (((flags() >> 8u) & 7u) == 4u) {
             return s.a;
         }
         return length(vector_of(s));
@@ -172,7 +195,7 @@ fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
         // Colour + opacity per voxel: alpha over Δ voxels is 1 - (1 - a)^Δ.
         let a = clamp(s.a, 0.0, 0.9999999);
         var rgb = s.rgb;
-        if ((frame.modes.w & 1u) != 0u) {
+        if ((flags() & 1u) != 0u) {
             rgb = select(vec3<f32>(0.0), s.rgb / a, a > 0.0);
         }
         let alpha = alpha_of_depth(depth_of_alpha(a) * delta_ray);

@@ -116,14 +116,25 @@ fn build_raster(
 
 /// The override values for a frame's settings: channel mode and
 /// classification codes as the frame block holds them.
-fn mode_codes(s: &RenderSettings) -> (u32, u32) {
-    (
-        s.channel.code(),
-        match s.classify {
-            Classify::Post => 0,
-            Classify::Preint => 1,
-        },
-    )
+/// What a specialised pipeline bakes in: the frame block's channel mode,
+/// classification, filter and flags (`modes`) and its projection (see
+/// CHANNEL_MODE in volume_common.wgsl). All are fixed for a frame, and few
+/// combinations occur in a session.
+type SpecKey = [u32; 5];
+
+fn spec_key(u: &FrameUniforms) -> SpecKey {
+    let [chan, classify, filter, flags] = u.modes;
+    [chan, classify, filter, flags, u32::from(u.eye[3] > 0.5)]
+}
+
+fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 5] {
+    [
+        ("CHANNEL_MODE", f64::from(k[0])),
+        ("CLASSIFY_MODE", f64::from(k[1])),
+        ("FILTER_MODE", f64::from(k[2])),
+        ("FLAGS", f64::from(k[3])),
+        ("PROJECTION", f64::from(k[4])),
+    ]
 }
 
 /// One target format's compute pipeline, with what it takes to build
@@ -145,12 +156,12 @@ pub struct VolumeRenderer {
     /// Raster pipelines specialised on (format, channel mode,
     /// classification), built on first use.
     raster_specialised:
-        std::sync::Mutex<std::collections::HashMap<(usize, u32, u32), wgpu::RenderPipeline>>,
+        std::sync::Mutex<std::collections::HashMap<(usize, SpecKey), wgpu::RenderPipeline>>,
     compute: Vec<ComputeKit>,
     /// Compute pipelines specialised on (format, channel mode,
     /// classification), built on first use.
     specialised:
-        std::sync::Mutex<std::collections::HashMap<(usize, u32, u32), wgpu::ComputePipeline>>,
+        std::sync::Mutex<std::collections::HashMap<(usize, SpecKey), wgpu::ComputePipeline>>,
     workgroup: [u32; 2],
     resolve: Resolve,
 }
@@ -386,25 +397,21 @@ impl VolumeRenderer {
         })
     }
 
-    /// The compute pipeline for `format` with the channel mode and
-    /// classification of `s` baked in (see CHANNEL_MODE in
-    /// volume_common.wgsl), built once per combination.
+    /// The compute pipeline for `format` with the frame's modes and
+    /// projection baked in (see [`SpecKey`]), built once per combination.
     fn specialised_compute(
         &self,
         ctx: &GpuContext,
         kit: &ComputeKit,
         format: usize,
-        s: &RenderSettings,
+        u: &FrameUniforms,
     ) -> wgpu::ComputePipeline {
-        let (chan, classify) = mode_codes(s);
+        let key = (format, spec_key(u));
         let mut map = self.specialised.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(p) = map.get(&(format, chan, classify)) {
+        if let Some(p) = map.get(&key) {
             return p.clone();
         }
-        let constants = [
-            ("CHANNEL_MODE", f64::from(chan)),
-            ("CLASSIFY_MODE", f64::from(classify)),
-        ];
+        let constants = spec_constants(&key.1);
         let p = ctx
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -418,20 +425,19 @@ impl VolumeRenderer {
                 },
                 cache: None,
             });
-        map.insert((format, chan, classify), p.clone());
+        map.insert(key, p.clone());
         p
     }
 
-    /// The raster pipeline for `format` with the channel mode and
-    /// classification of `s` baked in, built once per combination.
+    /// The raster pipeline for `format` with the frame's modes and
+    /// projection baked in (see [`SpecKey`]), built once per combination.
     fn specialised_raster(
         &self,
         ctx: &GpuContext,
         format: TargetFormat,
-        s: &RenderSettings,
+        u: &FrameUniforms,
     ) -> wgpu::RenderPipeline {
-        let (chan, classify) = mode_codes(s);
-        let key = (idx(format), chan, classify);
+        let key = (idx(format), spec_key(u));
         let mut map = self
             .raster_specialised
             .lock()
@@ -439,10 +445,7 @@ impl VolumeRenderer {
         if let Some(p) = map.get(&key) {
             return p.clone();
         }
-        let constants = [
-            ("CHANNEL_MODE", f64::from(chan)),
-            ("CLASSIFY_MODE", f64::from(classify)),
-        ];
+        let constants = spec_constants(&key.1);
         let p = build_raster(
             &ctx.device,
             &self.raster_module,
@@ -624,7 +627,7 @@ impl VolumeRenderer {
                             "this device cannot blend into an Rgba32Float target (no FLOAT32_BLENDABLE); use rgba16f".into(),
                         )
                     })?;
-                    let pipe = &self.specialised_raster(ctx, blend_format, settings);
+                    let pipe = &self.specialised_raster(ctx, blend_format, &uniforms);
                     let verts =
                         slice_triangles(&view, volume.half_extent, &plan, raster_margin(&view));
                     let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -670,7 +673,7 @@ impl VolumeRenderer {
                 RenderPath::Compute => {
                     let kit = &self.compute[idx(format)];
                     let l1 = &kit.output_layout;
-                    let pipe = &self.specialised_compute(ctx, kit, idx(format), settings);
+                    let pipe = &self.specialised_compute(ctx, kit, idx(format), &uniforms);
                     let one = [1u32];
                     let flags: &[u32] = occupancy.as_deref().map_or(&one[..], |v| v.as_slice());
                     let bbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
