@@ -276,3 +276,78 @@ fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
         h.state().gpu_error()
     );
 }
+
+#[test]
+fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_settings() {
+    use volscope::gui::camera::OrbitCamera;
+    use volscope::gui::command::Command;
+    use volscope::gui::state::Layout;
+    use volscope::gui::AppConfig;
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_ramp(dir.path(), 16, 12, 8);
+    let mut h = harness(dir.path(), SIZE);
+    h.state_mut().record_restarts();
+    load_good(&mut h, &good);
+    // Settings a restart must keep: crosshair, layout, camera, slices.
+    h.state_mut().apply(Command::SetCrosshair([3, 4, 5]));
+    h.state_mut().apply(Command::SetLayout(Layout::Row));
+    let mut cam = OrbitCamera::default();
+    cam.yaw += 0.7;
+    cam.pitch -= 0.2;
+    h.state_mut().apply(Command::Camera(cam));
+    let mut view = h.state().view().clone();
+    view.render.slices += 17;
+    h.state_mut().apply(Command::SetView(Box::new(view)));
+    settle_3d(&mut h);
+    let before = h.state().session();
+
+    h.state_mut()
+        .simulate_window_device_loss("the device was destroyed");
+    h.step();
+    h.step();
+    let restarts = h.state().recorded_restarts().to_vec();
+    assert_eq!(restarts.len(), 1, "one restart, not one per frame");
+    let saved = volscope::gui::session::Session::load(&restarts[0]).expect("the restart session");
+    assert_eq!(saved.file.as_deref(), Some(good.as_path()));
+    assert_eq!(
+        saved.view, before.view,
+        "the restart session holds the view"
+    );
+    assert!(
+        h.state()
+            .log()
+            .entries()
+            .iter()
+            .any(|e| e.text.contains("restarting on the session")),
+        "the log says a restart is under way"
+    );
+
+    // The restarted process: a new app on that session file.
+    let session_file = restarts[0].clone();
+    let shots = dir.path().to_path_buf();
+    let mut h2 = egui_kittest::Harness::builder()
+        .with_size(SIZE)
+        .with_step_dt(1.0 / 60.0)
+        .wgpu_setup(volscope::gui::gpu::setup(true))
+        .build_eframe(move |cc| {
+            VolscopeApp::new(
+                cc,
+                AppConfig {
+                    file: Some(session_file),
+                    persist: false,
+                    screenshot_dir: Some(shots),
+                    autosave: None,
+                },
+            )
+        });
+    settle(&mut h2);
+    settle_3d(&mut h2);
+    assert_shows(&h2, &good, [16, 12, 8]);
+    let after = h2.state().view();
+    assert_eq!(after.crosshair, [3, 4, 5]);
+    assert_eq!(after.layout, Layout::Row);
+    assert_eq!(after.camera, before.view.camera);
+    assert_eq!(after.render, before.view.render);
+    assert_eq!(after.tf, before.view.tf);
+    let _ = std::fs::remove_file(&restarts[0]);
+}

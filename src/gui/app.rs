@@ -13,6 +13,7 @@ use super::loader::BackgroundLoader;
 use super::log::{Level, Log};
 use super::panels::{self, export_dialog::ExportDialog, raw_dialog::RawDialog, PanelCtx};
 use super::probe::Probe;
+use super::restart::{self, Restarter};
 use super::session::{Session, STORAGE_KEY};
 use super::state::{Axis, ViewId, ViewState};
 use super::tf_editor::TfEditor;
@@ -87,6 +88,11 @@ pub struct VolscopeApp {
     frame_log: Option<Instant>,
     title: String,
     frames: u64,
+    /// What happens when the window's own GPU device is lost.
+    pub(super) restarter: Restarter,
+    /// Set once the window's device was lost and a restart was tried.
+    restart_tried: bool,
+    destroy_after: Option<u64>,
 }
 
 impl VolscopeApp {
@@ -140,6 +146,9 @@ impl VolscopeApp {
             frame_log: std::env::var_os("VOLSCOPE_FRAME_LOG").map(|_| Instant::now()),
             title: String::new(),
             frames: 0,
+            restarter: Restarter::default(),
+            restart_tried: false,
+            destroy_after: restart::destroy_after(),
             doc,
             view,
         };
@@ -194,7 +203,65 @@ impl VolscopeApp {
         if let Some(f) = config.file.or(restored_file) {
             app.apply(Command::Open(f));
         }
+        app.note_restart();
         app
+    }
+
+    /// Say so when this process was started again after a device loss,
+    /// and delete the session file it was started on (read by now).
+    fn note_restart(&mut self) {
+        let Ok(why) = std::env::var(restart::ENV_REASON) else {
+            return;
+        };
+        if let Some(p) = std::env::var_os(restart::ENV_SESSION) {
+            let _ = std::fs::remove_file(p);
+        }
+        let msg = format!(
+            "restarted after the window's GPU device was lost ({why}); \
+             the volume and settings were kept (restart {} of at most {})",
+            restart::restarts_so_far(),
+            restart::MAX_RESTARTS
+        );
+        log::warn!("{msg}");
+        self.warn(msg);
+    }
+
+    /// The window's device is lost: save the session and start again on
+    /// it (see [`restart`]); after [`restart::MAX_RESTARTS`] say so instead.
+    fn restart_after_device_loss(&mut self, why: &str) {
+        if self.restart_tried {
+            return;
+        }
+        self.restart_tried = true;
+        log::error!("the window's GPU device was lost: {why}");
+        if restart::restarts_so_far() >= restart::MAX_RESTARTS {
+            self.error(format!(
+                "the window's GPU device was lost ({why}) after {} restarts; \
+                 not restarting again: save the session (Ctrl+S) and restart volscope",
+                restart::MAX_RESTARTS
+            ));
+            return;
+        }
+        let path = restart::session_path();
+        let session = self.session();
+        if let Err(e) = restart::save(&session, &path) {
+            self.error(format!(
+                "the window's GPU device was lost ({why}) and the session could not be saved \
+                 for a restart: {e:#}"
+            ));
+            return;
+        }
+        self.warn(format!(
+            "the window's GPU device was lost ({why}): restarting on the session {}",
+            path.display()
+        ));
+        match &mut self.restarter {
+            Restarter::Exec => {
+                let e = restart::exec(&path, why);
+                self.error(format!("{e:#}"));
+            }
+            Restarter::Record(paths) => paths.push(path),
+        }
     }
 
     /// The document on screen.
@@ -311,6 +378,26 @@ impl VolscopeApp {
     /// next frame rebuilds the renderer (test hook for the recovery path).
     pub fn simulate_gpu_device_loss(&mut self) {
         self.bridge.simulate_device_loss();
+    }
+
+    /// Report the window's own GPU device as lost (test hook): the next
+    /// frame saves the session and restarts as [`Restarter`] says.
+    pub fn simulate_window_device_loss(&mut self, why: &str) {
+        self.bridge.simulate_window_device_loss(why);
+    }
+
+    /// Record restarts instead of replacing the process (tests).
+    pub fn record_restarts(&mut self) {
+        self.restarter = Restarter::Record(Vec::new());
+    }
+
+    /// The session files restarts were recorded on (see
+    /// [`Self::record_restarts`]).
+    pub fn recorded_restarts(&self) -> &[PathBuf] {
+        match &self.restarter {
+            Restarter::Record(p) => p,
+            Restarter::Exec => &[],
+        }
     }
 
     /// Times the 3D renderer was rebuilt after a device loss.
@@ -705,6 +792,12 @@ impl eframe::App for VolscopeApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
         self.frames += 1;
+        if self.destroy_after == Some(self.frames) {
+            self.bridge.destroy_window_device();
+        }
+        if let Some(why) = self.bridge.window_device_lost() {
+            self.restart_after_device_loss(&why);
+        }
         self.autosave_tick(ui.ctx());
         for (error, text) in self.bridge.take_messages() {
             let level = if error { Level::Error } else { Level::Warning };

@@ -310,14 +310,19 @@ impl VolscopeApp {
         Ok((path, [pic.width, pic.height]))
     }
 
-    fn info(&mut self, msg: String) {
+    pub(super) fn info(&mut self, msg: String) {
         self.notify(Level::Info, msg.clone());
         self.log.push(Level::Info, msg);
     }
 
-    fn error(&mut self, msg: String) {
+    pub(super) fn error(&mut self, msg: String) {
         self.notify(Level::Error, msg.clone());
         self.log.push(Level::Error, msg);
+    }
+
+    pub(super) fn warn(&mut self, msg: String) {
+        self.notify(Level::Warning, msg.clone());
+        self.log.push(Level::Warning, msg);
     }
 
     fn load_tf(&mut self, p: &Path) {

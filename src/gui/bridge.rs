@@ -18,14 +18,10 @@
 //! format fallbacks) are handed to the app as messages for its log.
 //!
 //! When egui's own device is lost, nothing of the window can be drawn any
-//! more, whatever the bridge does: eframe 0.37 and egui-wgpu 0.37 register
-//! no device-lost callback and never rebuild their `RenderState`, so egui's
-//! painter keeps submitting to the dead device (wgpu drops those errors
-//! silently). Rendering on a fresh device and uploading the read-back image
-//! as an egui texture would still go through egui's dead device, so the
-//! bridge does not try; it rebuilds on the window's device, which is what
-//! helps when only the renderer's objects were lost (and the CPU path
-//! after that fails).
+//! more, whatever the bridge does (eframe 0.37 never rebuilds its
+//! `RenderState`): the bridge watches that device and reports the loss
+//! ([`Bridge::window_device_lost`]), and the app starts again on its
+//! session (see [`super::restart`]).
 //!
 //! Frames are cached on their request: an unchanged request costs nothing,
 //! so the view can ask every frame.
@@ -183,6 +179,9 @@ pub type BridgeMessage = (bool, String);
 pub struct Bridge {
     adapter: String,
     render_state: Option<RenderState>,
+    /// Filled when the window's own device is lost (its one device-lost
+    /// callback; the renderer's contexts get flags of their own).
+    window_lost: render::context::LostFlag,
     messages: Vec<BridgeMessage>,
     recoveries: u32,
     max_3d: Option<u32>,
@@ -228,7 +227,7 @@ fn gpu_context(rs: &RenderState) -> GpuContext {
         caps,
         limits: rs.device.limits(),
         info: rs.adapter.get_info(),
-        lost: render::context::watch_device_loss(&rs.device),
+        lost: Default::default(),
     }
 }
 
@@ -281,6 +280,9 @@ impl Bridge {
         );
         Self {
             adapter,
+            window_lost: render_state
+                .map(|rs| render::context::watch_device_loss(&rs.device))
+                .unwrap_or_default(),
             render_state: render_state.cloned(),
             messages: Vec::new(),
             recoveries: 0,
@@ -392,6 +394,33 @@ impl Bridge {
             g.ctx.mark_lost("simulated device loss");
         }
         self.last = None;
+    }
+
+    /// Why the window's own device was lost, once it has been: then
+    /// nothing more can be drawn in this window (see [`super::restart`]).
+    pub fn window_device_lost(&self) -> Option<String> {
+        if let Some(rs) = &self.render_state {
+            // The callback runs when the device is polled.
+            let _ = rs.device.poll(wgpu::PollType::Poll);
+        }
+        self.window_lost.lock().ok()?.clone()
+    }
+
+    /// Destroy the window's own device, as a driver reset would (the test
+    /// hook behind [`super::restart::ENV_DESTROY_AFTER`]).
+    pub fn destroy_window_device(&self) {
+        if let Some(rs) = &self.render_state {
+            log::warn!("destroying the window's GPU device (test hook)");
+            rs.device.destroy();
+        }
+    }
+
+    /// Report the window's device as lost without touching it (kittest's
+    /// harness keeps drawing with it).
+    pub fn simulate_window_device_loss(&self, why: &str) {
+        if let Ok(mut g) = self.window_lost.lock() {
+            g.get_or_insert_with(|| why.to_string());
+        }
     }
 
     /// Use a smaller 3D texture limit than the device's (None: the

@@ -53,6 +53,8 @@ pub mod probe;
 #[cfg(feature = "app")]
 pub mod quality;
 #[cfg(feature = "app")]
+pub mod restart;
+#[cfg(feature = "app")]
 pub mod scene;
 #[cfg(feature = "app")]
 pub mod screenshot;
