@@ -130,8 +130,14 @@ fn useful_samples(view: &crate::render::camera::View, half: [f64; 3], delta: f64
     total as u64
 }
 
-fn bound(path: RenderPath, frac: f64) -> String {
+/// What limits a row. `frac` counts every plane a ray crosses inside the
+/// box; with early termination (`term` < 1) rays stop before many of them,
+/// so a high fraction there says little about the texture units.
+fn bound(path: RenderPath, frac: f64, term: f32) -> String {
     match (path, frac) {
+        (_, f) if f >= 0.6 && term < 1.0 => {
+            "early termination: rays stop before many of the samples counted".into()
+        }
         (_, f) if f >= 0.6 => "texture units (≥ 60% of the probe)".into(),
         (RenderPath::Raster, _) => "raster front end and blending (ROP)".into(),
         (RenderPath::Compute, _) => "shader work per sample (TF lookup, compositing)".into(),
@@ -387,7 +393,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 samples,
                 samples_per_s: sps,
                 fraction_of_texel_rate: frac,
-                bound: bound(path, frac),
+                bound: bound(path, frac, term),
                 rmse,
                 max_lsb,
             };
