@@ -323,23 +323,15 @@ fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_set
     );
 
     // The restarted process: a new app on that session file.
-    let session_file = restarts[0].clone();
-    let shots = dir.path().to_path_buf();
-    let mut h2 = egui_kittest::Harness::builder()
-        .with_size(SIZE)
-        .with_step_dt(1.0 / 60.0)
-        .wgpu_setup(volscope::gui::gpu::setup(true))
-        .build_eframe(move |cc| {
-            VolscopeApp::new(
-                cc,
-                AppConfig {
-                    file: Some(session_file),
-                    persist: false,
-                    screenshot_dir: Some(shots),
-                    autosave: None,
-                },
-            )
-        });
+    let mut h2 = harness_with(
+        SIZE,
+        AppConfig {
+            file: Some(restarts[0].clone()),
+            persist: false,
+            screenshot_dir: Some(dir.path().to_path_buf()),
+            autosave: None,
+        },
+    );
     settle(&mut h2);
     settle_3d(&mut h2);
     assert_shows(&h2, &good, [16, 12, 8]);

@@ -14,22 +14,15 @@ use volscope::gui::command::Command;
 use volscope::gui::{AppConfig, VolscopeApp};
 
 fn harness_autosaving(dir: &Path, autosave: &Path) -> Harness<'static, VolscopeApp> {
-    let (dir, autosave) = (dir.to_path_buf(), autosave.to_path_buf());
-    Harness::builder()
-        .with_size([1100.0, 700.0])
-        .with_step_dt(1.0 / 60.0)
-        .wgpu_setup(volscope::gui::gpu::setup(true))
-        .build_eframe(move |cc| {
-            VolscopeApp::new(
-                cc,
-                AppConfig {
-                    file: None,
-                    persist: false,
-                    screenshot_dir: Some(dir),
-                    autosave: Some(autosave),
-                },
-            )
-        })
+    harness_with(
+        [1100.0, 700.0],
+        AppConfig {
+            file: None,
+            persist: false,
+            screenshot_dir: Some(dir.to_path_buf()),
+            autosave: Some(autosave.to_path_buf()),
+        },
+    )
 }
 
 /// Step through more than one autosave interval of egui time.

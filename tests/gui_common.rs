@@ -23,23 +23,25 @@ impl egui::DroppedFile for PathDrop {
 
 /// The app in a harness of `size` points, screenshots going to `dir`.
 pub fn harness(dir: &Path, size: [f32; 2]) -> Harness<'static, VolscopeApp> {
-    let dir = dir.to_path_buf();
+    harness_with(
+        size,
+        AppConfig {
+            file: None,
+            persist: false,
+            screenshot_dir: Some(dir.to_path_buf()),
+            autosave: None,
+        },
+    )
+}
+
+/// The app started with `config` in a harness of `size` points.
+pub fn harness_with(size: [f32; 2], config: AppConfig) -> Harness<'static, VolscopeApp> {
     Harness::builder()
         .with_size(size)
         // Real frame spacing, so two clicks in a row make a double-click.
         .with_step_dt(1.0 / 60.0)
         .wgpu_setup(volscope::gui::gpu::setup(true))
-        .build_eframe(move |cc| {
-            VolscopeApp::new(
-                cc,
-                AppConfig {
-                    file: None,
-                    persist: false,
-                    screenshot_dir: Some(dir),
-                    autosave: None,
-                },
-            )
-        })
+        .build_eframe(move |cc| VolscopeApp::new(cc, config))
 }
 
 /// Simulate dropping files on the window.
