@@ -122,6 +122,9 @@ fn build_raster(
 /// combinations occur in a session.
 type SpecKey = [u32; 5];
 
+/// Per-brick flags (1: something to draw), memoised in `bricks.rs`.
+type BrickFlags = std::sync::Arc<Vec<u32>>;
+
 fn spec_key(u: &FrameUniforms) -> SpecKey {
     let [chan, classify, filter, flags] = u.modes;
     [chan, classify, filter, flags, u32::from(u.eye[3] > 0.5)]
@@ -164,6 +167,11 @@ pub struct VolumeRenderer {
         std::sync::Mutex<std::collections::HashMap<(usize, SpecKey), wgpu::ComputePipeline>>,
     workgroup: [u32; 2],
     resolve: Resolve,
+    /// The brick flags last uploaded, with their buffer: the flags are
+    /// memoised per transfer function (`bricks.rs`), so while they stay the
+    /// same Arc the buffer is reused instead of uploaded every frame (1 MiB
+    /// for a 512³ volume).
+    brick_buffer: std::sync::Mutex<Option<(BrickFlags, wgpu::Buffer)>>,
 }
 
 /// What to draw: the volume, from where, how.
@@ -393,6 +401,7 @@ impl VolumeRenderer {
                 specialised: Default::default(),
                 workgroup: wg,
                 resolve: Resolve::new(ctx)?,
+                brick_buffer: Default::default(),
             })
         })
     }
@@ -674,13 +683,7 @@ impl VolumeRenderer {
                     let kit = &self.compute[idx(format)];
                     let l1 = &kit.output_layout;
                     let pipe = &self.specialised_compute(ctx, kit, idx(format), &uniforms);
-                    let one = [1u32];
-                    let flags: &[u32] = occupancy.as_deref().map_or(&one[..], |v| v.as_slice());
-                    let bbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("bricks"),
-                        contents: bytemuck::cast_slice(flags),
-                        usage: wgpu::BufferUsages::STORAGE,
-                    });
+                    let bbuf = self.brick_buffer(dev, occupancy.as_ref());
                     let bg1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("compute output"),
                         layout: l1,
@@ -729,6 +732,27 @@ impl VolumeRenderer {
 
     /// Brick flags for empty-space skipping, when it applies to this frame.
     #[allow(clippy::type_complexity)]
+    /// The storage buffer of brick flags for a frame: the cached one while
+    /// the flags are the same memoised Arc, else a fresh upload (one flag
+    /// when skipping is off; the shader then never reads it).
+    fn brick_buffer(&self, dev: &wgpu::Device, occupancy: Option<&BrickFlags>) -> wgpu::Buffer {
+        let mut cache = self.brick_buffer.lock().unwrap_or_else(|p| p.into_inner());
+        let one = std::sync::Arc::new(vec![1u32]);
+        let flags = occupancy.unwrap_or(&one);
+        if let Some((f, b)) = cache.as_ref() {
+            if std::sync::Arc::ptr_eq(f, flags) || (occupancy.is_none() && f.as_slice() == [1]) {
+                return b.clone();
+            }
+        }
+        let b = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("bricks"),
+            contents: bytemuck::cast_slice(flags.as_slice()),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        *cache = Some((flags.clone(), b.clone()));
+        b
+    }
+
     fn occupancy(
         &self,
         volume: &VolumeTexture,
@@ -736,7 +760,7 @@ impl VolumeRenderer {
         s: &RenderSettings,
         view: &View,
         plan: &SlicePlan,
-    ) -> (Option<std::sync::Arc<Vec<u32>>>, Option<(usize, usize)>) {
+    ) -> (Option<BrickFlags>, Option<(usize, usize)>) {
         let Some(bricks) = volume.bricks.as_ref() else {
             return (None, None);
         };
