@@ -91,7 +91,8 @@ pub struct VolscopeApp {
     /// What happens when the window's own GPU device is lost.
     pub(super) restarter: Restarter,
     /// Set once the window's device was lost and a restart was tried.
-    restart_tried: bool,
+    pub(super) restart_tried: bool,
+    /// Frames after which the test hook destroys the window's device.
     destroy_after: Option<u64>,
 }
 
@@ -205,63 +206,6 @@ impl VolscopeApp {
         }
         app.note_restart();
         app
-    }
-
-    /// Say so when this process was started again after a device loss,
-    /// and delete the session file it was started on (read by now).
-    fn note_restart(&mut self) {
-        let Ok(why) = std::env::var(restart::ENV_REASON) else {
-            return;
-        };
-        if let Some(p) = std::env::var_os(restart::ENV_SESSION) {
-            let _ = std::fs::remove_file(p);
-        }
-        let msg = format!(
-            "restarted after the window's GPU device was lost ({why}); \
-             the volume and settings were kept (restart {} of at most {})",
-            restart::restarts_so_far(),
-            restart::MAX_RESTARTS
-        );
-        log::warn!("{msg}");
-        self.warn(msg);
-    }
-
-    /// The window's device is lost: save the session and start again on
-    /// it (see [`restart`]); after [`restart::MAX_RESTARTS`] say so instead.
-    fn restart_after_device_loss(&mut self, why: &str) {
-        if self.restart_tried {
-            return;
-        }
-        self.restart_tried = true;
-        log::error!("the window's GPU device was lost: {why}");
-        if restart::restarts_so_far() >= restart::MAX_RESTARTS {
-            self.error(format!(
-                "the window's GPU device was lost ({why}) after {} restarts; \
-                 not restarting again: save the session (Ctrl+S) and restart volscope",
-                restart::MAX_RESTARTS
-            ));
-            return;
-        }
-        let path = restart::session_path();
-        let session = self.session();
-        if let Err(e) = restart::save(&session, &path) {
-            self.error(format!(
-                "the window's GPU device was lost ({why}) and the session could not be saved \
-                 for a restart: {e:#}"
-            ));
-            return;
-        }
-        self.warn(format!(
-            "the window's GPU device was lost ({why}): restarting on the session {}",
-            path.display()
-        ));
-        match &mut self.restarter {
-            Restarter::Exec => {
-                let e = restart::exec(&path, why);
-                self.error(format!("{e:#}"));
-            }
-            Restarter::Record(paths) => paths.push(path),
-        }
     }
 
     /// The document on screen.

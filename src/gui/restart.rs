@@ -10,6 +10,7 @@
 //! a new device, the same volume and settings. A count in the environment
 //! stops a device that is lost at every start from restarting forever.
 
+use super::app::VolscopeApp;
 use super::session::Session;
 use anyhow::{Context as _, Result};
 use std::path::{Path, PathBuf};
@@ -91,4 +92,63 @@ pub fn exec(session: &Path, why: &str) -> anyhow::Error {
         Err(e) => e,
     };
     anyhow::anyhow!("cannot start {} again: {err}", exe.display())
+}
+
+impl VolscopeApp {
+    /// Say so when this process was started again after a device loss,
+    /// and delete the session file it was started on (read by now).
+    pub(super) fn note_restart(&mut self) {
+        let Ok(why) = std::env::var(ENV_REASON) else {
+            return;
+        };
+        if let Some(p) = std::env::var_os(ENV_SESSION) {
+            let _ = std::fs::remove_file(p);
+        }
+        let msg = format!(
+            "restarted after the window's GPU device was lost ({why}); \
+             the volume and settings were kept (restart {} of at most {})",
+            restarts_so_far(),
+            MAX_RESTARTS
+        );
+        log::warn!("{msg}");
+        self.warn(msg);
+    }
+
+    /// The window's device is lost: save the session and start again on
+    /// it (see the module docs); after [`MAX_RESTARTS`] say so instead.
+    pub(super) fn restart_after_device_loss(&mut self, why: &str) {
+        if self.restart_tried {
+            return;
+        }
+        self.restart_tried = true;
+        log::error!("the window's GPU device was lost: {why}");
+        if restarts_so_far() >= MAX_RESTARTS {
+            self.error(format!(
+                "the window's GPU device was lost ({why}) after {} restarts; \
+                 not restarting again: save the session (Ctrl+S) and restart volscope",
+                MAX_RESTARTS
+            ));
+            return;
+        }
+        let path = session_path();
+        let session = self.session();
+        if let Err(e) = save(&session, &path) {
+            self.error(format!(
+                "the window's GPU device was lost ({why}) and the session could not be saved \
+                 for a restart: {e:#}"
+            ));
+            return;
+        }
+        self.warn(format!(
+            "the window's GPU device was lost ({why}): restarting on the session {}",
+            path.display()
+        ));
+        match &mut self.restarter {
+            Restarter::Exec => {
+                let e = exec(&path, why);
+                self.error(format!("{e:#}"));
+            }
+            Restarter::Record(paths) => paths.push(path),
+        }
+    }
 }
