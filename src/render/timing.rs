@@ -62,6 +62,10 @@ impl GpuTimer {
     }
 }
 
+/// The most the wall clock adds to a frame for submitting it and waiting
+/// for it (seen: about 0.5 ms on an H100, less on lavapipe).
+pub const WALL_OVERHEAD_MS: f64 = 1.0;
+
 /// The frame time to report from a timestamp reading and the wall clock of
 /// the same frame (submit to finished), and which one it is.
 ///
@@ -69,10 +73,16 @@ impl GpuTimer {
 /// poll overhead. lavapipe writes compute-pass timestamps before the work
 /// has run (seen: 0.08 ms timestamps for 4 ms frames), so a timestamp far
 /// below a wall time that is itself well above the overhead is not
-/// believed.
+/// believed. "Far below" means under half the wall time and more than
+/// [`WALL_OVERHEAD_MS`] short of it: on an H100 a 0.5 ms frame takes about
+/// 1.1 ms by the wall clock, and that timestamp is right.
 pub fn pick_ms(timestamp: Option<f64>, wall_ms: f64) -> (f64, &'static str) {
     match timestamp {
-        Some(t) if t.is_finite() && t > 0.0 && (wall_ms < 1.0 || t >= 0.5 * wall_ms) => {
+        Some(t)
+            if t.is_finite()
+                && t > 0.0
+                && (t >= 0.5 * wall_ms || wall_ms - t <= WALL_OVERHEAD_MS) =>
+        {
             (t, "timestamp")
         }
         _ => (wall_ms, "wall"),
@@ -90,6 +100,9 @@ mod tests {
         assert_eq!(pick_ms(None, 4.0), (4.0, "wall"));
         // Tiny frames: the wall clock is mostly overhead, trust the GPU.
         assert_eq!(pick_ms(Some(0.05), 0.4), (0.05, "timestamp"));
+        // A fast GPU frame beside the fixed submit-and-wait overhead.
+        assert_eq!(pick_ms(Some(0.5), 1.1), (0.5, "timestamp"));
+        assert_eq!(pick_ms(Some(0.3), 1.5), (1.5, "wall"));
         assert_eq!(pick_ms(Some(f64::NAN), 2.0), (2.0, "wall"));
     }
 }
