@@ -273,7 +273,10 @@ pub struct RenderSettings {
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
-            path: RenderPath::Slices,
+            // The compute path: with the pipelines specialised it is 2× the
+            // slicing path on lavapipe and 100× on an H100, where blending
+            // is bound by the ROPs (README, Performance).
+            path: RenderPath::Compute,
             slices: 128,
             resolution: 512,
             drag_divisor: 3,
