@@ -7,7 +7,7 @@
 use crate::bake::{self, BakeOptions, Kind};
 use crate::reference::{self, compare, RefOptions, RefVolume};
 use crate::render::renderer::Scene;
-use crate::render::timing::GpuTimer;
+use crate::render::timing::{pick_ms, GpuTimer};
 use crate::render::{
     read_target, Camera, Classify, ContextOptions, GpuContext, RenderPath, RenderSettings, Target,
     TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
@@ -66,7 +66,8 @@ pub struct Row {
     pub termination: f32,
     /// Median frame time in ms.
     pub gpu_ms: f64,
-    /// "timestamp" (GPU timestamp queries) or "wall" (submit to finish).
+    /// "timestamp" (GPU timestamp queries) or "wall" (submit to finish;
+    /// also when a timestamp was not plausible for some frame).
     pub timing: String,
     /// RMSE of premultiplied RGB against the reference.
     pub rmse: f64,
@@ -261,6 +262,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             renderer.render_blending_in_target(&ctx, scene, &mut tables, &out, timer.as_ref())?;
             ctx.wait()?;
             let mut times = Vec::new();
+            let mut row_timing = timing;
             for _ in 0..a.frames.max(1) {
                 let t = Instant::now();
                 renderer.render_blending_in_target(
@@ -272,10 +274,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 )?;
                 ctx.wait()?;
                 let wall = t.elapsed().as_secs_f64() * 1e3;
-                times.push(match &timer {
-                    Some(t) => t.read_ms(&ctx)?,
-                    None => wall,
-                });
+                // Timestamps lavapipe writes before a compute pass has run
+                // are not believed (see timing::pick_ms).
+                let stamp = timer.as_ref().map(|t| t.read_ms(&ctx)).transpose()?;
+                let (ms, kind) = pick_ms(stamp, wall);
+                if kind == "wall" {
+                    row_timing = "wall";
+                }
+                times.push(ms);
             }
             let px = read_target(&ctx, &out)?;
             let m = compare(&px, &want);
@@ -287,7 +293,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 slices: n,
                 termination: term,
                 gpu_ms: median(&mut times),
-                timing: timing.into(),
+                timing: row_timing.into(),
                 rmse: m.rmse,
                 max_lsb: m.max_lsb,
                 alpha_max: m.alpha_max_abs,
@@ -421,7 +427,11 @@ fn summary(
 ) -> String {
     let mut s = format!(
         "# volscope bench\n\nAdapter: {adapter}. Images {size}×{size}; times are medians of the timed frames ({timing}{}). {} configurations in {secs:.0} s.\n\n",
-        if timing == "wall" { " clock: this adapter has no timestamp queries" } else { " queries" },
+        if timing == "wall" {
+            " clock: this adapter has no timestamp queries"
+        } else {
+            " queries; the wall clock where a timestamp was not plausible, see the timing column of bench.csv"
+        },
         rows.len()
     );
     s += "Raster rows blend straight into the named target, to show what each format holds; \
