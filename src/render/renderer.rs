@@ -730,8 +730,6 @@ impl VolumeRenderer {
         })
     }
 
-    /// Brick flags for empty-space skipping, when it applies to this frame.
-    #[allow(clippy::type_complexity)]
     /// The storage buffer of brick flags for a frame: the cached one while
     /// the flags are the same memoised Arc, else a fresh upload (one flag
     /// when skipping is off; the shader then never reads it).
@@ -753,6 +751,7 @@ impl VolumeRenderer {
         b
     }
 
+    /// Brick flags for empty-space skipping, when it applies to this frame.
     fn occupancy(
         &self,
         volume: &VolumeTexture,
