@@ -57,22 +57,49 @@ struct Channels {
     hi: Vec<f64>,
 }
 
+/// Largest and summed squared error over a count of values.
+#[derive(Debug, Clone, Copy, Default)]
+struct ErrorStats {
+    max: f64,
+    sq: f64,
+    n: u64,
+}
+
+impl ErrorStats {
+    fn add(&mut self, e: f64) {
+        self.max = self.max.max(e);
+        self.sq += e * e;
+        self.n += 1;
+    }
+
+    /// Per-slice statistics combined, in slice order.
+    fn combine(parts: &[ErrorStats]) -> Self {
+        Self {
+            max: parts.iter().map(|s| s.max).fold(0.0, f64::max),
+            sq: parts.iter().map(|s| s.sq).sum(),
+            n: parts.iter().map(|s| s.n).sum(),
+        }
+    }
+
+    /// (max, RMS).
+    fn finish(self) -> (f64, f64) {
+        (self.max, (self.sq / self.n.max(1) as f64).sqrt())
+    }
+}
+
 /// Quantize every channel to `levels` steps over [lo, hi] (or [0,1] when the
 /// data already lies there) and measure.
 fn measure_uniform(ch: &Channels, levels: f64, signed: bool) -> (f64, f64) {
-    let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
+    let mut st = ErrorStats::default();
     for (c, x) in ch.data.iter().enumerate() {
         let (lo, hi) = remap_range(ch.lo[c], ch.hi[c], signed);
         let span = (hi - lo).max(1e-300);
         for &v in x {
             let q = ((v - lo) / span * levels).round().clamp(0.0, levels) / levels * span + lo;
-            let e = (q - v).abs();
-            max = max.max(e);
-            sq += e * e;
-            n += 1;
+            st.add((q - v).abs());
         }
     }
-    (max, (sq / n.max(1) as f64).sqrt())
+    st.finish()
 }
 
 /// The range a normalized format covers: [0,1] or [-1,1] when the data fits
@@ -95,16 +122,13 @@ fn needs_scale(ch: &Channels, signed: bool) -> bool {
 }
 
 fn measure_half(ch: &Channels) -> (f64, f64) {
-    let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
+    let mut st = ErrorStats::default();
     for x in &ch.data {
         for &v in x {
-            let e = (f16::from_f64(v).to_f64() - v).abs();
-            max = max.max(e);
-            sq += e * e;
-            n += 1;
+            st.add((f16::from_f64(v).to_f64() - v).abs());
         }
     }
-    (max, (sq / n.max(1) as f64).sqrt())
+    st.finish()
 }
 
 /// Put slice `k` of the channels into RGBA8 texels, each channel remapped to
@@ -132,29 +156,23 @@ fn measure_rgba8(ch: &Channels, roundtrip: impl Fn(&[u8]) -> Vec<u8> + Sync) -> 
     let ranges: Vec<(f64, f64)> = (0..nc)
         .map(|c| remap_range(ch.lo[c], ch.hi[c], false))
         .collect();
-    let slices: Vec<(f64, f64, u64)> = (0..ch.d)
+    let slices: Vec<ErrorStats> = (0..ch.d)
         .into_par_iter()
         .map(|k| {
             let out = roundtrip(&slice_rgba8(ch, &ranges, k));
-            let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
+            let mut st = ErrorStats::default();
             for (c, &(lo, hi)) in ranges.iter().enumerate() {
                 let span = hi - lo;
                 for p in 0..per {
                     let v = ch.data[c][k * per + p];
                     let q = out[p * 4 + c] as f64 / 255.0 * span + lo;
-                    let e = (q - v).abs();
-                    max = max.max(e);
-                    sq += e * e;
-                    n += 1;
+                    st.add((q - v).abs());
                 }
             }
-            (max, sq, n)
+            st
         })
         .collect();
-    let max = slices.iter().map(|s| s.0).fold(0.0, f64::max);
-    let sq: f64 = slices.iter().map(|s| s.1).sum();
-    let n: u64 = slices.iter().map(|s| s.2).sum();
-    (max, (sq / n.max(1) as f64).sqrt())
+    ErrorStats::combine(&slices).finish()
 }
 
 /// Encode with texpresso (BC1–BC5) slice by slice, decode, and measure.
@@ -191,7 +209,7 @@ fn measure_bc7(ch: &Channels) -> (f64, f64) {
 fn measure_bc6h(ch: &Channels) -> (f64, f64) {
     let per = ch.w * ch.h;
     let nc = ch.data.len();
-    let slices: Vec<(f64, f64, u64)> = (0..ch.d)
+    let slices: Vec<ErrorStats> = (0..ch.d)
         .into_par_iter()
         .map(|k| {
             let mut rgb = vec![0f32; per * 3];
@@ -201,22 +219,16 @@ fn measure_bc6h(ch: &Channels) -> (f64, f64) {
                 }
             }
             let out = bptc::bc6h_roundtrip(&rgb, ch.w, ch.h);
-            let (mut max, mut sq, mut n) = (0.0f64, 0.0, 0u64);
+            let mut st = ErrorStats::default();
             for c in 0..nc {
                 for p in 0..per {
-                    let e = (out[p * 3 + c] as f64 - ch.data[c][k * per + p]).abs();
-                    max = max.max(e);
-                    sq += e * e;
-                    n += 1;
+                    st.add((out[p * 3 + c] as f64 - ch.data[c][k * per + p]).abs());
                 }
             }
-            (max, sq, n)
+            st
         })
         .collect();
-    let max = slices.iter().map(|s| s.0).fold(0.0, f64::max);
-    let sq: f64 = slices.iter().map(|s| s.1).sum();
-    let n: u64 = slices.iter().map(|s| s.2).sum();
-    (max, (sq / n.max(1) as f64).sqrt())
+    ErrorStats::combine(&slices).finish()
 }
 
 /// Largest finite half float: BC6H holds nothing larger.
