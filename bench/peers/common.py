@@ -3,9 +3,11 @@ transfer function exactly as `volscope perf` uses them, and the error
 measure against volscope's f64 reference images (written by `volscope perf`
 into its --out folder)."""
 
+import argparse
 import json
 import math
 import pathlib
+import time
 
 import numpy as np
 
@@ -55,3 +57,27 @@ def error(rgb, ref):
 def perf_rows(perf_dir):
     """The rows of volscope's perf.json in that folder."""
     return json.loads((pathlib.Path(perf_dir) / "perf.json").read_text())["rows"]
+
+
+def args():
+    """The command line both peers take: PERF_DIR VOLUME_RAW N [--size]
+    [--frames]."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("perf_dir")
+    ap.add_argument("raw")
+    ap.add_argument("n", type=int)
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--frames", type=int, default=10)
+    return ap.parse_args()
+
+
+def median_ms(draw, frames):
+    """The median wall time of `frames` calls of `draw` (which must wait for
+    the frame to finish), in ms."""
+    times = []
+    for _ in range(frames):
+        t = time.perf_counter()
+        draw()
+        times.append((time.perf_counter() - t) * 1e3)
+    times.sort()
+    return times[len(times) // 2]

@@ -16,12 +16,10 @@ scene the same way is measured and subtracted, and both are printed.
 Usage: python3 pygfx_volume.py PERF_DIR VOLUME_RAW N [--size 1024] [--frames 10]
 """
 
-import argparse
 import json
 import math
 import os
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 import common  # noqa: E402
@@ -33,23 +31,11 @@ from rendercanvas.offscreen import RenderCanvas  # noqa: E402
 
 def timed_draw(canvas, frames):
     canvas.draw()
-    times = []
-    for _ in range(frames):
-        t = time.perf_counter()
-        canvas.draw()
-        times.append((time.perf_counter() - t) * 1e3)
-    times.sort()
-    return times[len(times) // 2]
+    return common.median_ms(canvas.draw, frames)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("perf_dir")
-    ap.add_argument("raw")
-    ap.add_argument("n", type=int)
-    ap.add_argument("--size", type=int, default=1024)
-    ap.add_argument("--frames", type=int, default=10)
-    a = ap.parse_args()
+    a = common.args()
     n = a.n
     vol = common.load_raw(a.raw, n).astype(np.float32) / 255.0
     canvas = RenderCanvas(size=(a.size, a.size), pixel_ratio=1)

@@ -17,12 +17,10 @@ Usage: python3 vtk_volume.py PERF_DIR VOLUME_RAW N [--size 1024] [--frames 10]
 Prints one JSON object per line.
 """
 
-import argparse
 import json
 import math
 import os
 import sys
-import time
 
 import numpy as np
 
@@ -122,13 +120,7 @@ def grab(rw, size):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("perf_dir")
-    ap.add_argument("raw")
-    ap.add_argument("n", type=int)
-    ap.add_argument("--size", type=int, default=1024)
-    ap.add_argument("--frames", type=int, default=10)
-    a = ap.parse_args()
+    a = common.args()
     vol = common.load_raw(a.raw, a.n)
     tf = common.load_tf(os.path.join(a.perf_dir, "tf.json"))
     meta = json.load(open(os.path.join(a.perf_dir, "perf.json")))
@@ -151,15 +143,12 @@ def main():
         if info is None:
             info = rw.ReportCapabilities().splitlines()
             info = [l.strip() for l in info if "renderer" in l.lower() or "vendor" in l.lower()][:2]
-        times = []
-        for _ in range(a.frames):
-            t = time.perf_counter()
+        def draw():
             volume.Modified()
             rw.Render()
             rw.WaitForCompletion()
-            times.append((time.perf_counter() - t) * 1e3)
-        times.sort()
-        ms = times[len(times) // 2]
+
+        ms = common.median_ms(draw, a.frames)
         rmse = max_lsb = float("nan")
         if rw_small is not None:
             rw_small.Render()
