@@ -69,6 +69,21 @@ pub struct FrameRequest<'a> {
     pub moving: bool,
 }
 
+impl FrameRequest<'_> {
+    /// The view state this request draws, as `scene::settings` reads it.
+    fn view_state(&self) -> ViewState {
+        ViewState {
+            camera: self.camera,
+            channel: self.channel,
+            filter: self.filter,
+            address: self.address,
+            render: self.settings,
+            tf: self.tf.clone(),
+            ..ViewState::default()
+        }
+    }
+}
+
 /// What was shown.
 #[derive(Debug, Clone, Copy)]
 pub struct FrameInfo {
@@ -350,15 +365,7 @@ impl Bridge {
             .filter(|g| g.last_preint)
             .and_then(|g| g.tables.as_ref())
             .and_then(|(_, _, t)| t.preint.as_ref());
-        let view = ViewState {
-            camera: req.camera,
-            channel: req.channel,
-            filter: req.filter,
-            address: req.address,
-            render: req.settings,
-            tf: req.tf.clone(),
-            ..ViewState::default()
-        };
+        let view = req.view_state();
         let mut settings = scene::settings(&view, vol, req.slices);
         settings.channel = mode;
         if preint.is_some() && !req.moving {
@@ -864,15 +871,7 @@ impl Gpu {
                 "renderer state incomplete".into(),
             ));
         };
-        let view = ViewState {
-            camera: *cam,
-            channel: req.channel,
-            filter: req.filter,
-            address: req.address,
-            render: req.settings,
-            tf: req.tf.clone(),
-            ..ViewState::default()
-        };
+        let view = req.view_state();
         let camera = scene::camera(cam, vol);
         let settings = scene::settings(&view, vol, req.slices);
         // Pre-integration for still frames, once its table (which depends on
