@@ -735,19 +735,24 @@ impl VolumeRenderer {
     /// when skipping is off; the shader then never reads it).
     fn brick_buffer(&self, dev: &wgpu::Device, occupancy: Option<&BrickFlags>) -> wgpu::Buffer {
         let mut cache = self.brick_buffer.lock().unwrap_or_else(|p| p.into_inner());
-        let one = std::sync::Arc::new(vec![1u32]);
-        let flags = occupancy.unwrap_or(&one);
         if let Some((f, b)) = cache.as_ref() {
-            if std::sync::Arc::ptr_eq(f, flags) || (occupancy.is_none() && f.as_slice() == [1]) {
+            let same = match occupancy {
+                Some(o) => std::sync::Arc::ptr_eq(f, o),
+                None => f.as_slice() == [1],
+            };
+            if same {
                 return b.clone();
             }
         }
+        let flags = occupancy
+            .cloned()
+            .unwrap_or_else(|| std::sync::Arc::new(vec![1u32]));
         let b = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("bricks"),
             contents: bytemuck::cast_slice(flags.as_slice()),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        *cache = Some((flags.clone(), b.clone()));
+        *cache = Some((flags, b.clone()));
         b
     }
 
