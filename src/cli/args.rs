@@ -17,9 +17,9 @@ pub struct InputArgs {
     /// Raw: sample type (u8, i8, u16, i16, f16, f32; uint8, float32... too).
     #[arg(long = "type")]
     pub sample_type: Option<String>,
-    /// Raw: interleaved channels per voxel.
-    #[arg(long, default_value_t = 1)]
-    pub channels: u8,
+    /// Raw: interleaved channels per voxel (default: from the name, else 1).
+    #[arg(long)]
+    pub channels: Option<u8>,
     /// Raw: byte order (little or big).
     #[arg(long, default_value = "little")]
     pub endian: String,
@@ -29,6 +29,10 @@ pub struct InputArgs {
     /// 4D files: which volume of the series to load (0-based).
     #[arg(long, default_value_t = 0)]
     pub frame: usize,
+    /// Files with more than 4 components per voxel (DTI tensors, DWI
+    /// lists): which component to load (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub component: usize,
     /// Read a PNG/EXR as a slice atlas of ROWSxCOLS tiles.
     #[arg(long)]
     pub atlas: Option<String>,
@@ -56,18 +60,28 @@ impl InputArgs {
                 options::parse_size(m).ok_or_else(|| anyhow!("--max-memory {m}: not a size"))?;
         }
         o.frame = self.frame;
+        o.component = self.component;
         o.series = self.series.clone();
         o.show_phi = self.show_phi;
-        if self.dims.is_some() || self.sample_type.is_some() {
-            let dims = self
-                .dims
-                .as_deref()
-                .ok_or_else(|| anyhow!("--type needs --dims too"))?;
-            let dims = options::parse_dims(dims)
-                .ok_or_else(|| anyhow!("--dims {dims}: expected WxHxD"))?;
-            let t = self.sample_type.as_deref().unwrap_or("u8");
-            let sample_type = SampleType::parse(t)
-                .ok_or_else(|| anyhow!("--type {t}: expected u8, i8, u16, i16, f16 or f32"))?;
+        if self.dims.is_some() || self.sample_type.is_some() || self.channels.is_some() {
+            // Flags override what the name says, each on its own.
+            let named = crate::formats::raw::layout_from_name(&self.file);
+            let dims = match self.dims.as_deref() {
+                Some(d) => {
+                    options::parse_dims(d).ok_or_else(|| anyhow!("--dims {d}: expected WxHxD"))?
+                }
+                None => named.map(|l| l.dims).ok_or_else(|| {
+                    anyhow!("--type and --channels need --dims too (the file name gives none)")
+                })?,
+            };
+            let sample_type = match self.sample_type.as_deref() {
+                Some(t) => SampleType::parse(t)
+                    .ok_or_else(|| anyhow!("--type {t}: expected u8, i8, u16, i16, f16 or f32"))?,
+                None => named.map_or(SampleType::U8, |l| l.sample_type),
+            };
+            let channels = self
+                .channels
+                .unwrap_or_else(|| named.map_or(1, |l| l.channels));
             let big_endian = match self.endian.to_ascii_lowercase().as_str() {
                 "little" | "le" => false,
                 "big" | "be" => true,
@@ -76,7 +90,7 @@ impl InputArgs {
             o.raw = Some(RawLayout {
                 dims,
                 sample_type,
-                channels: self.channels,
+                channels,
                 big_endian,
             });
         }

@@ -160,7 +160,10 @@ pub fn run(a: BakeArgs) -> Result<()> {
         pb.finish_and_clear();
     }
     let t1 = Instant::now();
-    formats::save(&v, &a.output, &SaveOptions::default())?;
+    let output = super::convert::reopenable(&a.output, None, &v);
+    for w in formats::save_with_warnings(&v, &output, &SaveOptions::default())? {
+        eprintln!("warning: {w}");
+    }
     let write_secs = t1.elapsed().as_secs_f64();
     let d = v.dims();
     let voxels = d.voxel_count().unwrap_or(0) as f64;
@@ -226,7 +229,9 @@ mod tests {
         assert_eq!(t.a.a, [-0.9, -0.1, 0.0]);
         assert_eq!(t.a.b, [0.9, 0.1, 0.0]);
         run(t.a).unwrap();
-        let bytes = std::fs::read(&out).unwrap();
+        // A bare .raw name keeps no layout: the file goes where its name says it.
+        assert!(!out.exists());
+        let bytes = std::fs::read(dir.path().join("light_8x8x8_uint8x4.raw")).unwrap();
         assert_eq!(bytes.len(), 8 * 8 * 8 * 4);
         let opts = BakeOptions {
             size: Some(8),

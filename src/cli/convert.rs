@@ -2,7 +2,7 @@
 
 use super::InputArgs;
 use crate::formats::{self, SaveOptions};
-use crate::volume::BcFormat;
+use crate::volume::{BcFormat, Volume};
 use anyhow::{anyhow, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -59,13 +59,38 @@ pub fn run(a: ConvertArgs) -> Result<()> {
         bc,
         atlas,
     };
-    formats::save(&v, &a.output, &o)?;
+    let output = reopenable(&a.output, o.format.as_deref(), &v);
+    for w in formats::save_with_warnings(&v, &output, &o)? {
+        eprintln!("warning: {w}");
+    }
     println!(
         "wrote {} ({} {} {}ch)",
-        a.output.display(),
+        output.display(),
         v.dims(),
         v.sample_type(),
         v.channels
     );
     Ok(())
+}
+
+/// The path a write goes to: for raw output, a name that carries the layout
+/// (see [`crate::formats::raw::reopenable_path`]); said when it differs.
+pub fn reopenable(path: &std::path::Path, format: Option<&str>, v: &Volume) -> std::path::PathBuf {
+    let is_raw = match format {
+        Some(f) => f.eq_ignore_ascii_case("raw"),
+        None => path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("raw")),
+    };
+    if !is_raw {
+        return path.to_path_buf();
+    }
+    let p = crate::formats::raw::reopenable_path(path, v);
+    if p != path {
+        eprintln!(
+            "note: raw files keep no header; writing {} so that the name says the layout",
+            p.display()
+        );
+    }
+    p
 }

@@ -18,6 +18,59 @@ pub struct InfoArgs {
     /// Print how long the load and the statistics took.
     #[arg(long)]
     timing: bool,
+    /// Print the values at voxel I,J,K (repeatable): the CLI's probe.
+    #[arg(long = "probe", value_name = "I,J,K")]
+    probes: Vec<String>,
+}
+
+/// One `--probe` voxel, checked against the dimensions.
+fn parse_probe(text: &str, v: &Volume) -> Result<[u32; 3]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [i, j, k] = parts.as_slice() else {
+        anyhow::bail!("--probe {text}: expected I,J,K");
+    };
+    let d = v.dims().to_array();
+    let mut ijk = [0u32; 3];
+    for (a, t) in [i, j, k].into_iter().enumerate() {
+        let n: u32 = t
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--probe {text}: '{t}' is not a voxel index"))?;
+        if n >= d[a] {
+            anyhow::bail!(
+                "--probe {text}: index {n} is outside the volume ({} voxels along {})",
+                d[a],
+                ["i", "j", "k"][a]
+            );
+        }
+        ijk[a] = n;
+    }
+    Ok(ijk)
+}
+
+/// A number for JSON, with NaN and infinities as the strings "nan", "inf"
+/// and "-inf" (JSON has no such numbers).
+fn number(x: f32) -> serde_json::Value {
+    if x.is_nan() {
+        json!("nan")
+    } else if x.is_infinite() {
+        json!(if x > 0.0 { "inf" } else { "-inf" })
+    } else {
+        json!(x as f64)
+    }
+}
+
+/// The probe's JSON: the value a shader reads, the value as stored (the
+/// integer for integer data) and the world position in the file's frame.
+fn probe_json(v: &Volume, ijk: [u32; 3]) -> serde_json::Value {
+    let [i, j, k] = ijk;
+    let value: Vec<_> = (0..v.channels)
+        .map(|c| number(v.value(i, j, k, c)))
+        .collect();
+    let stored: Vec<_> = (0..v.channels)
+        .map(|c| number(v.data().get(v.index(i, j, k, c), false)))
+        .collect();
+    let world = v.grid.world_from_voxel(ijk.map(f64::from));
+    json!({"ijk": ijk, "value": value, "stored": stored, "world": world})
 }
 
 /// Run `info`.
@@ -28,8 +81,16 @@ pub fn run(a: InfoArgs) -> Result<()> {
     let t1 = std::time::Instant::now();
     v.stats();
     let stats_secs = t1.elapsed().as_secs_f64();
+    let probes = a
+        .probes
+        .iter()
+        .map(|p| parse_probe(p, &v))
+        .collect::<Result<Vec<_>>>()?;
     if a.json {
         let mut j = to_json(&v);
+        if !probes.is_empty() {
+            j["probes"] = probes.iter().map(|&p| probe_json(&v, p)).collect();
+        }
         if a.timing {
             j["timing"] = json!({"load_secs": load_secs, "stats_secs": stats_secs,
                 "load_gb_per_sec": v.bytes_in_memory() as f64 / load_secs / 1e9});
@@ -37,6 +98,25 @@ pub fn run(a: InfoArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
         print!("{}", describe(&v));
+        for &p in &probes {
+            let j = probe_json(&v, p);
+            let w = v.grid.world_from_voxel(p.map(f64::from));
+            let names = v.grid.frame.axis_names();
+            println!(
+                "probe {},{},{}: {} (stored {}) at {} {:.4}, {} {:.4}, {} {:.4}",
+                p[0],
+                p[1],
+                p[2],
+                j["value"],
+                j["stored"],
+                names[0],
+                w[0],
+                names[1],
+                w[1],
+                names[2],
+                w[2]
+            );
+        }
         if a.timing {
             println!(
                 "load:      {:.3} ms ({:.2} GB/s)\nstats:     {:.3} ms",
@@ -71,6 +151,10 @@ pub fn to_json(v: &Volume) -> serde_json::Value {
         "compressed": v.compressed.as_ref().map(|c| c.format.name()),
         "spacing": v.grid.spacing,
         "origin": v.grid.origin,
+        "world_from_voxel": v.grid.world_from_voxel_matrix(),
+        "frame": v.grid.frame.name(),
+        "axis_codes": v.grid.axis_codes().map(|c| c.map(|c| c.to_string())),
+        "oblique_degrees": v.grid.oblique_degrees(),
         "mip_levels": v.mip_levels(),
         "bytes": v.bytes_in_memory(),
         "channels_stats": v.stats().iter().map(|s| json!({
@@ -124,6 +208,27 @@ pub fn describe(v: &Volume) -> String {
     let o = v.grid.origin;
     let _ = writeln!(s, "spacing:   {} x {} x {}", sp[0], sp[1], sp[2]);
     let _ = writeln!(s, "origin:    {}, {}, {}", o[0], o[1], o[2]);
+    let g = &v.grid;
+    let codes = g
+        .axis_codes()
+        .map_or("none".to_string(), |c| c.iter().collect::<String>());
+    let _ = writeln!(
+        s,
+        "frame:     {} (axis codes {codes}, oblique {:.2}°)",
+        g.frame.name(),
+        g.oblique_degrees()
+    );
+    for (r, row) in g.world_from_voxel_matrix().iter().enumerate().take(3) {
+        let _ = writeln!(
+            s,
+            "{}[{:>10.4} {:>10.4} {:>10.4} {:>10.4}]",
+            if r == 0 { "affine:    " } else { "           " },
+            row[0],
+            row[1],
+            row[2],
+            row[3]
+        );
+    }
     let _ = writeln!(s, "mips:      {}", v.mip_levels());
     let _ = writeln!(
         s,

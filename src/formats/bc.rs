@@ -85,7 +85,16 @@ pub fn decode(f: BcFormat, blocks: &[u8], dims: Dims) -> Result<Samples> {
             bcdec_rs::bc2(b, t, 16)
         })),
         BcFormat::Bc3 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
-            bcdec_rs::bc3(b, t, 16)
+            bcdec_rs::bc3(b, t, 16);
+            // bcdec_rs rounds BC3's alpha palette differently from its own
+            // BC4 (and from bcdec in C, DirectXTex and the D3D spec's
+            // reference), off by one on about 9 % of texels; the alpha half
+            // of a BC3 block is a BC4 block, so it is decoded as one.
+            let mut a = [0u8; 16];
+            bcdec_rs::bc4(&b[..8], &mut a, 4, false);
+            for (i, &x) in a.iter().enumerate() {
+                t[i * 4 + 3] = x;
+            }
         })),
         BcFormat::Bc7 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
             bcdec_rs::bc7(b, t, 16)

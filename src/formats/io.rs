@@ -125,6 +125,8 @@ pub enum Codec {
     Zlib,
     /// Zstandard.
     Zstd,
+    /// bzip2.
+    Bzip2,
 }
 
 /// Decompress `data`, refusing to produce more than `cap` bytes. When
@@ -134,6 +136,7 @@ pub fn decompress(codec: Codec, data: &[u8], cap: u64, expected: Option<u64>) ->
     let reader: Box<dyn Read + '_> = match codec {
         Codec::Gzip => Box::new(flate2::read::MultiGzDecoder::new(data)),
         Codec::Zlib => Box::new(flate2::read::ZlibDecoder::new(data)),
+        Codec::Bzip2 => Box::new(bzip2::read::MultiBzDecoder::new(data)),
         Codec::Zstd => Box::new(
             ruzstd::decoding::StreamingDecoder::new(data)
                 .map_err(|e| FormatError::invalid(format!("zstd stream: {e}")))?,

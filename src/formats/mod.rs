@@ -27,7 +27,7 @@ pub mod writers;
 
 pub use error::{human_bytes, FileError, FormatError, Result};
 pub use options::{AtlasLayout, LoadOptions, RawLayout};
-pub use writers::{save, write_atomic, writer_names, SaveOptions};
+pub use writers::{save, save_with_warnings, write_atomic, writer_names, SaveOptions};
 
 use crate::volume::Volume;
 use std::path::Path;

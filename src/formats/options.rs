@@ -39,6 +39,9 @@ pub struct LoadOptions {
     pub raw: Option<RawLayout>,
     /// Which volume of a 4D file (time series) to take.
     pub frame: usize,
+    /// Which component of a file with more than 4 per voxel (a DTI tensor,
+    /// a DWI list) to take as the one channel.
+    pub component: usize,
     /// Treat a PNG/EXR as a slice atlas with this layout.
     pub atlas: Option<AtlasLayout>,
     /// DICOM: the SeriesInstanceUID (or a unique prefix) to load where a
@@ -55,6 +58,7 @@ impl Default for LoadOptions {
             max_bytes: default_memory_cap(),
             raw: None,
             frame: 0,
+            component: 0,
             atlas: None,
             series: None,
             show_phi: false,

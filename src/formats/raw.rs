@@ -73,8 +73,11 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
     Ok(v)
 }
 
-/// Parse `name_WxHxD_type.raw`; the type token may be any name
-/// [`SampleType::parse`] takes (`uint8`, `uint16`, `int16`, `float32`...).
+/// Parse `name_WxHxD_type.raw`. The type token may be any name
+/// [`SampleType::parse`] takes (`uint8`, `uint16`, `int16`, `float32`...),
+/// with channels as `uint8x4` or `4xuint8`, or a texture format name
+/// (`r8`, `rg16`, `rgba8`, `rgba16f`, `rgba32f`). A further `_4ch` token
+/// also gives the channels.
 pub fn layout_from_name(path: &Path) -> Option<RawLayout> {
     let stem = path.file_stem()?.to_str()?;
     let parts: Vec<&str> = stem.split('_').collect();
@@ -82,16 +85,85 @@ pub fn layout_from_name(path: &Path) -> Option<RawLayout> {
         parse_dims(p).is_some_and(|d| p.matches(['x', 'X']).count() == 2 && d.d > 0)
     })?;
     let dims = parse_dims(parts[pos])?;
-    let sample_type = parts.get(pos + 1).and_then(|t| SampleType::parse(t))?;
+    let (sample_type, mut channels) = parts.get(pos + 1).and_then(|t| type_token(t))?;
+    if let Some(c) = parts
+        .get(pos + 2)
+        .and_then(|t| t.strip_suffix("ch"))
+        .and_then(|n| n.parse::<u8>().ok())
+        .filter(|c| (1..=4).contains(c))
+    {
+        channels = c;
+    }
     Some(RawLayout {
         dims,
         sample_type,
-        channels: 1,
+        channels,
         big_endian: false,
     })
 }
 
-/// The conventional file name for a volume: `stem_WxHxD_type.raw`.
+/// A type token of the name convention: the sample type and channels.
+fn type_token(t: &str) -> Option<(SampleType, u8)> {
+    if let Some(ty) = SampleType::parse(t) {
+        return Some((ty, 1));
+    }
+    let t = t.to_ascii_lowercase();
+    let count = |n: &str| n.parse::<u8>().ok().filter(|c| (1..=4).contains(c));
+    if let Some((a, b)) = t.split_once('x') {
+        if let (Some(c), Some(ty)) = (count(a), SampleType::parse(b)) {
+            return Some((ty, c));
+        }
+        if let (Some(ty), Some(c)) = (SampleType::parse(a), count(b)) {
+            return Some((ty, c));
+        }
+    }
+    let letters = t.chars().take_while(|c| "rgba".contains(*c)).count();
+    let channels = match &t[..letters] {
+        "r" => 1,
+        "rg" => 2,
+        "rgb" => 3,
+        "rgba" => 4,
+        _ => return None,
+    };
+    let ty = match &t[letters..] {
+        "8" => SampleType::U8,
+        "8s" | "8snorm" => SampleType::I8,
+        "16" => SampleType::U16,
+        "16s" | "16snorm" => SampleType::I16,
+        "16f" => SampleType::F16,
+        "32f" => SampleType::F32,
+        _ => return None,
+    };
+    Some((ty, channels))
+}
+
+/// The conventional file name for a volume, one that reopens as written:
+/// `stem_WxHxD_type.raw`, or `stem_WxHxD_typexC.raw` for C channels.
+pub fn convention_name_channels(stem: &str, dims: Dims, ty: SampleType, channels: u8) -> String {
+    let one = convention_name(stem, dims, ty);
+    if channels <= 1 {
+        return one;
+    }
+    format!("{}x{channels}.raw", one.trim_end_matches(".raw"))
+}
+
+/// Where a raw write of `v` asked for at `path` goes so that it reopens as
+/// written: `path` itself when its name already says `v`'s layout, else the
+/// conventional name beside it (`light.raw` → `light_8x8x8_uint8x4.raw`). A
+/// bare `.raw` keeps no layout, so a name without one could not be read back.
+pub fn reopenable_path(path: &Path, v: &Volume) -> std::path::PathBuf {
+    let want = (v.dims(), v.sample_type(), v.channels);
+    if layout_from_name(path).is_some_and(|l| (l.dims, l.sample_type, l.channels) == want) {
+        return path.to_path_buf();
+    }
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("volume");
+    path.with_file_name(convention_name_channels(stem, want.0, want.1, want.2))
+}
+
+/// The conventional file name for one channel: `stem_WxHxD_type.raw`.
 pub fn convention_name(stem: &str, dims: Dims, ty: SampleType) -> String {
     let t = match ty {
         SampleType::U8 => "uint8",
@@ -112,6 +184,28 @@ pub fn encode(v: &Volume) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_carry_channels() {
+        for (name, ty, c) in [
+            ("tube_32x32x32_rgba8.raw", SampleType::U8, 4),
+            ("tube_32x32x32_4xuint8.raw", SampleType::U8, 4),
+            ("tube_32x32x32_uint8x4.raw", SampleType::U8, 4),
+            ("fog_16x8x4_rgba16f.raw", SampleType::F16, 4),
+            ("v_16x8x4_rg32f.raw", SampleType::F32, 2),
+            ("v_16x8x4_float32_3ch.raw", SampleType::F32, 3),
+            ("v_16x8x4_int16.raw", SampleType::I16, 1),
+        ] {
+            let l = layout_from_name(Path::new(name)).unwrap_or_else(|| panic!("{name}"));
+            assert_eq!((l.sample_type, l.channels), (ty, c), "{name}");
+        }
+        assert!(layout_from_name(Path::new("v_16x8x4_rgba9.raw")).is_none());
+        assert!(layout_from_name(Path::new("v_16x8x4_uint8x5.raw")).is_none());
+        let n = convention_name_channels("tube", Dims::new(32, 16, 8), SampleType::U8, 4);
+        assert_eq!(n, "tube_32x16x8_uint8x4.raw");
+        let back = layout_from_name(Path::new(&n)).unwrap();
+        assert_eq!((back.dims, back.channels), (Dims::new(32, 16, 8), 4));
+    }
 
     #[test]
     fn name_convention() {

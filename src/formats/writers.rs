@@ -28,6 +28,8 @@ pub fn writer_names() -> &'static [&'static str] {
         "raw",
         "nrrd",
         "mha",
+        "nifti",
+        "nifti-gz",
         "dds",
         "ktx2",
         "png",
@@ -37,9 +39,41 @@ pub fn writer_names() -> &'static [&'static str] {
     ]
 }
 
-/// Write `v` to `path`.
+/// Write `v` to `path`; what the format could not keep is logged.
 pub fn save(v: &Volume, path: &Path, o: &SaveOptions) -> std::result::Result<(), FileError> {
-    save_inner(v, path, o).map_err(|e| e.at(path))
+    for w in save_with_warnings(v, path, o)? {
+        log::warn!("{}: {w}", path.display());
+    }
+    Ok(())
+}
+
+/// Write `v` to `path`, returning what the format could not keep (a
+/// rotation, a frame, the spacing): never lost in silence.
+pub fn save_with_warnings(
+    v: &Volume,
+    path: &Path,
+    o: &SaveOptions,
+) -> std::result::Result<Vec<String>, FileError> {
+    let mut warnings = Vec::new();
+    save_inner(v, path, o, &mut warnings).map_err(|e| e.at(path))?;
+    Ok(warnings)
+}
+
+/// What a writer of no geometry at all drops, said once.
+fn geometry_loss(v: &Volume, fmt: &str, warnings: &mut Vec<String>) {
+    let g = &v.grid;
+    let unit = g.spacing == [1.0; 3] && g.origin == [0.0; 3] && g.is_axis_aligned_positive();
+    if !unit || g.frame != crate::volume::Frame::None {
+        warnings.push(format!(
+            "{fmt} keeps no geometry: the spacing, origin{} and frame {} are not written",
+            if g.is_axis_aligned_positive() {
+                ""
+            } else {
+                ", rotation"
+            },
+            g.frame.name()
+        ));
+    }
 }
 
 fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
@@ -53,23 +87,44 @@ fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
         .unwrap_or_default();
     Ok(match ext.as_str() {
         "raw" | "nrrd" | "dds" | "ktx2" | "mha" => ext,
+        "nii" => "nifti".into(),
+        "gz" if path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.to_ascii_lowercase().ends_with(".nii.gz")) =>
+        {
+            "nifti-gz".into()
+        }
         "png" | "exr" if o.atlas.is_some() => format!("atlas-{ext}"),
         "png" | "exr" => ext,
         "" => {
             return Err(FormatError::invalid(
-                "no extension to pick a writer by: give --format (raw, nrrd, mha, dds, ktx2, png, exr, atlas-png, atlas-exr)",
+                "no extension to pick a writer by: give --format (raw, nrrd, mha, nifti, nifti-gz, dds, ktx2, png, exr, atlas-png, atlas-exr)",
             ))
         }
         _ => return Err(FormatError::Unsupported(format!("writing .{ext} files"))),
     })
 }
 
-fn save_inner(v: &Volume, path: &Path, o: &SaveOptions) -> Result<()> {
+fn save_inner(v: &Volume, path: &Path, o: &SaveOptions, warnings: &mut Vec<String>) -> Result<()> {
     let fmt = pick(path, o)?;
+    if matches!(
+        fmt.as_str(),
+        "raw" | "dds" | "ktx2" | "png" | "exr" | "atlas-png" | "atlas-exr"
+    ) {
+        geometry_loss(v, &fmt, warnings);
+    }
     let bytes = match fmt.as_str() {
+        "nifti" | "nii" => super::nifti::encode(v, warnings)?,
+        "nifti-gz" | "nii.gz" => {
+            let raw = super::nifti::encode(v, warnings)?;
+            let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+            gz.write_all(&raw)?;
+            gz.finish()?
+        }
         "raw" => raw::encode(v),
         "nrrd" => nrrd::encode(v, o.compress)?,
-        "mha" => metaimage::encode(v, o.compress)?,
+        "mha" => metaimage::encode_with(v, o.compress, warnings)?,
         "dds" => dds::encode(v, o.bc)?,
         "ktx2" => ktx2::encode(v, o.compress)?,
         "atlas-png" | "atlas-exr" => {

@@ -10,7 +10,7 @@ mod samples;
 mod semantics;
 mod stats;
 
-pub use coords::{Dims, Grid};
+pub use coords::{nearest_rotation, Dims, Frame, Grid};
 pub use samples::{SampleType, Samples};
 pub use semantics::{BcFormat, ChannelSemantics, Compressed};
 pub use stats::ChannelStats;

@@ -63,6 +63,7 @@ const TABLE: &[(u32, &str, Kind)] = &[
     (63, "R8_SNORM", p(I8, 1, true)),
     (64, "R8_SINT", p(I8, 1, false)),
     (65, "A8_UNORM", p(U8, 1, true)),
+    (67, "R9G9B9E5_SHAREDEXP", Kind::T(Texel::Rgb9E5, false, false)),
     (71, "BC1_UNORM", bc(BcFormat::Bc1 { srgb: false })),
     (72, "BC1_UNORM_SRGB", bc(BcFormat::Bc1 { srgb: true })),
     (74, "BC2_UNORM", bc(BcFormat::Bc2 { srgb: false })),

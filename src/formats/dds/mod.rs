@@ -247,16 +247,19 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             .collect();
         (sh.dims, parts)
     } else {
-        if n_levels > 1 {
-            warnings.push(format!(
-                "{} of {} surfaces read as {} depth slices; its {} mip levels were dropped",
-                sh.kind, sh.layers, sh.layers, n_levels
-            ));
+        let what = if sh.kind == "cube map" {
+            format!(
+                "cube map: the {} faces are shown as slices (+X, −X, +Y, −Y, +Z, −Z{})",
+                sh.layers,
+                if sh.layers > 6 { " per cube" } else { "" }
+            )
         } else {
-            warnings.push(format!(
-                "{} of {} surfaces read as {} depth slices",
-                sh.kind, sh.layers, sh.layers
-            ));
+            format!("{}: the {} layers are shown as slices", sh.kind, sh.layers)
+        };
+        if n_levels > 1 {
+            warnings.push(format!("{what}; its {n_levels} mip levels were dropped"));
+        } else {
+            warnings.push(what);
         }
         let parts = (0..sh.layers as u64)
             .map(|l| (l * layer_bytes, level_sizes[0]))

@@ -63,6 +63,18 @@ pub enum Texel {
     /// R11G11B10 unsigned float, R in the low bits (DXGI R11G11B10_FLOAT,
     /// Vulkan B10G11R11_UFLOAT_PACK32).
     Rg11B10F,
+    /// Shared-exponent floats (Vulkan E5B9G9R9_UFLOAT_PACK32, DXGI
+    /// R9G9B9E5_SHAREDEXP): three 9-bit mantissas, R in the low bits, and a
+    /// 5-bit exponent; decoded to f32, which holds every value exactly.
+    Rgb9E5,
+    /// 16-bit words holding a `bits`-wide unorm value in their high bits
+    /// (Vulkan R10X6…, R12X4… formats); decoded to u16 unorm.
+    HighBits {
+        /// Significant bits, 10 or 12.
+        bits: u8,
+        /// Words per texel, 1 to 4.
+        channels: u8,
+    },
     /// Block-compressed.
     Block(BcFormat),
 }
@@ -146,7 +158,8 @@ impl Texel {
             }
             Texel::Masked(m) => m.channels,
             Texel::Rgb10A2 => 4,
-            Texel::Rg11B10F => 3,
+            Texel::Rg11B10F | Texel::Rgb9E5 => 3,
+            Texel::HighBits { channels, .. } => channels,
             Texel::Block(f) => f.channels(),
         }
     }
@@ -159,6 +172,8 @@ impl Texel {
             Texel::Masked(m) => m.decoded_type(),
             Texel::Rgb10A2 => SampleType::U16,
             Texel::Rg11B10F => SampleType::F16,
+            Texel::Rgb9E5 => SampleType::F32,
+            Texel::HighBits { .. } => SampleType::U16,
             Texel::Block(f) => bc::decoded_type(f),
         }
     }
@@ -169,7 +184,8 @@ impl Texel {
             Texel::Plain { ty, channels } => dims.byte_count(channels, ty.size()),
             Texel::Bgr8 { bytes, .. } => dims.byte_count(1, bytes as usize),
             Texel::Masked(m) => dims.byte_count(1, m.bytes as usize),
-            Texel::Rgb10A2 | Texel::Rg11B10F => dims.byte_count(1, 4),
+            Texel::Rgb10A2 | Texel::Rg11B10F | Texel::Rgb9E5 => dims.byte_count(1, 4),
+            Texel::HighBits { channels, .. } => dims.byte_count(channels, 2),
             Texel::Block(f) => bc::level_bytes(f, dims),
         }
     }
@@ -230,6 +246,26 @@ impl Texel {
                             f16::from_bits((((v >> 11) & 0x7FF) << 4) as u16),
                             f16::from_bits((((v >> 22) & 0x3FF) << 5) as u16),
                         ]
+                    })
+                    .collect(),
+            ),
+            Texel::Rgb9E5 => Samples::F32(
+                bytes
+                    .chunks_exact(4)
+                    .flat_map(|p| {
+                        let v = u32::from_le_bytes([p[0], p[1], p[2], p[3]]);
+                        // Khronos Data Format 1.3 §10.3: m × 2^(e − 15 − 9).
+                        let scale = 2f32.powi((v >> 27) as i32 - 24);
+                        [v & 0x1FF, (v >> 9) & 0x1FF, (v >> 18) & 0x1FF].map(|m| m as f32 * scale)
+                    })
+                    .collect(),
+            ),
+            Texel::HighBits { bits, .. } => Samples::U16(
+                bytes
+                    .chunks_exact(2)
+                    .map(|p| {
+                        let x = u16::from_le_bytes([p[0], p[1]]) as u32 >> (16 - bits as u32);
+                        rescale(x, bits as u32, 16) as u16
                     })
                     .collect(),
             ),

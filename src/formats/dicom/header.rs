@@ -107,6 +107,18 @@ pub fn open_bytes(
     opts: &LoadOptions,
     until_pixels: bool,
 ) -> Result<(Object, Header)> {
+    let wrapped;
+    let bytes = if scan::meta_start(bytes).is_none() {
+        match super::bare::wrap(bytes) {
+            Some(w) => {
+                wrapped = w;
+                &wrapped[..]
+            }
+            None => bytes,
+        }
+    } else {
+        bytes
+    };
     let scanned = scan::scan(bytes, opts)?;
     let mut o = OpenFileOptions::new();
     if until_pixels {

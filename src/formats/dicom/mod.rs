@@ -13,6 +13,7 @@
 //! [`series`] groups and sorts files, [`geometry`] and [`metadata`] hold
 //! what both share.
 
+mod bare;
 pub mod geometry;
 pub mod header;
 pub mod metadata;
@@ -28,7 +29,7 @@ pub mod values;
 pub use series::{collect_files, dir_has_dicom, is_dicom_file, list_series, SeriesInfo};
 
 use super::{FormatError, LoadOptions, Loader, Result};
-use crate::volume::{Dims, Grid, Volume};
+use crate::volume::{Dims, Frame, Grid, Volume};
 use std::path::{Path, PathBuf};
 use values::{Raw, Rescale};
 
@@ -44,7 +45,7 @@ impl Loader for DicomLoader {
         "dicom"
     }
     fn sniff(&self, head: &[u8]) -> bool {
-        head.get(128..132) == Some(b"DICM")
+        head.get(128..132) == Some(b"DICM") || bare::sniff(head)
     }
     fn claims_name(&self, path: &Path) -> bool {
         path.extension()
@@ -94,6 +95,7 @@ pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
             rescale: f.rescale,
             z_spacing: f.z_spacing,
             origin: f.origin,
+            step: f.step,
             orientation: f.orientation,
             pixel_spacing: f.pixel_spacing,
             window: f.window,
@@ -130,14 +132,47 @@ struct Placement {
     rescale: Vec<Rescale>,
     z_spacing: f64,
     origin: [f64; 3],
+    /// World step between slices from their positions (None: the normal
+    /// times `z_spacing`).
+    step: Option<[f64; 3]>,
     orientation: Option<[f64; 6]>,
     pixel_spacing: Option<[f64; 2]>,
     window: Option<(f64, f64)>,
     warnings: Vec<String>,
 }
 
+/// The placement in LPS: column i is the row direction (ImageOrientation
+/// Patient[0..3]) times the column spacing, column j the column direction
+/// times the row spacing, column k the step between slice positions (the
+/// normal times the slice spacing where positions do not give it). Without
+/// ImageOrientationPatient there is no patient frame.
+fn grid_of(p: &Placement, ps: [f64; 2]) -> Grid {
+    let Some(iop) = p.orientation.filter(|o| geometry::normal(o).is_some()) else {
+        return Grid::axis_aligned(p.dims, [ps[0], ps[1], p.z_spacing], p.origin);
+    };
+    let nrm = geometry::normal(&iop).unwrap_or([0.0, 0.0, 1.0]);
+    let unit = |v: [f64; 3]| {
+        let n = geometry::dot(v, v).sqrt();
+        v.map(|x| x / n)
+    };
+    let (r, c) = (
+        unit([iop[0], iop[1], iop[2]]),
+        unit([iop[3], iop[4], iop[5]]),
+    );
+    let k = p
+        .step
+        .filter(|s| s.iter().all(|x| x.is_finite()) && geometry::dot(*s, *s) > 0.0)
+        .unwrap_or(nrm.map(|x| x * p.z_spacing));
+    Grid::from_columns(
+        p.dims,
+        [r.map(|x| x * ps[0]), c.map(|x| x * ps[1]), k],
+        p.origin,
+        Frame::Lps,
+    )
+}
+
 /// Assemble the volume from stored values of all slices and their placement.
-fn build(h: &header::Header, raw: Raw, p: Placement, opts: &LoadOptions) -> Result<Volume> {
+fn build(h: &header::Header, raw: Raw, mut p: Placement, opts: &LoadOptions) -> Result<Volume> {
     let channels = h.samples as u8;
     let frame_len = h.frame_samples().unwrap_or(0) as usize;
     let samples = if channels == 1 {
@@ -145,7 +180,7 @@ fn build(h: &header::Header, raw: Raw, p: Placement, opts: &LoadOptions) -> Resu
     } else {
         values::finish(raw, &[], frame_len)
     };
-    let mut warnings = p.warnings;
+    let mut warnings = std::mem::take(&mut p.warnings);
     let ps = match p.pixel_spacing {
         Some([r, c]) if r > 0.0 && c > 0.0 => [c, r],
         _ => {
@@ -153,11 +188,7 @@ fn build(h: &header::Header, raw: Raw, p: Placement, opts: &LoadOptions) -> Resu
             [1.0, 1.0]
         }
     };
-    let grid = Grid {
-        dims: p.dims,
-        spacing: [ps[0], ps[1], p.z_spacing],
-        origin: p.origin,
-    };
+    let grid = grid_of(&p, ps);
     let mut v = Volume::with_levels(grid, channels, vec![samples])?;
     // Grey values are physical (HU, Gy, MR intensity); colour is unorm.
     v.normalized = channels > 1;

@@ -19,6 +19,8 @@ pub struct Frames {
     pub origin: [f64; 3],
     /// Row and column direction cosines.
     pub orientation: Option<[f64; 6]>,
+    /// World step from one output slice to the next, where positions give it.
+    pub step: Option<[f64; 3]>,
     /// [between rows (y), between columns (x)].
     pub pixel_spacing: Option<[f64; 2]>,
     /// Rescale per output slice.
@@ -61,6 +63,7 @@ pub fn layout(obj: &Object, h: &Header) -> Frames {
             .unwrap_or(1.0),
         origin: h.position.unwrap_or([0.0; 3]),
         orientation: h.orientation,
+        step: None,
         pixel_spacing: h.pixel_spacing,
         rescale: vec![base; n],
         window: h.window,
@@ -211,6 +214,13 @@ fn place(f: &mut Frames, p: &[[f64; 3]]) {
         f.warnings.extend(w);
     }
     f.origin = p[order[0]];
+    f.step = step_between(p[order[0]], p[order[order.len() - 1]], order.len());
     f.rescale = order.iter().map(|&i| f.rescale[i]).collect();
     f.order = order;
+}
+
+/// The mean step between `n` slices from the first position to the last
+/// (the affine's k column); None for a single slice.
+pub fn step_between(first: [f64; 3], last: [f64; 3], n: usize) -> Option<[f64; 3]> {
+    (n >= 2).then(|| [0, 1, 2].map(|a| (last[a] - first[a]) / (n - 1) as f64))
 }

@@ -41,11 +41,16 @@ pub fn check_supported(h: &Header) -> Result<()> {
             h.cols, h.rows
         )));
     }
-    if !matches!(h.bits_allocated, 8 | 16 | 32) {
+    if !matches!(h.bits_allocated, 1 | 8 | 16 | 32) {
         return Err(FormatError::Unsupported(format!(
-            "BitsAllocated {} (volscope reads 8, 16 and 32)",
+            "BitsAllocated {} (volscope reads 1, 8, 16 and 32)",
             h.bits_allocated
         )));
+    }
+    if h.bits_allocated == 1 && (h.samples != 1 || h.ts_uid == RLE_LOSSLESS) {
+        return Err(FormatError::Unsupported(
+            "1-bit pixel data with more than one sample per pixel, or compressed".into(),
+        ));
     }
     let ts = TransferSyntaxRegistry.get(&h.ts_uid).ok_or_else(|| {
         FormatError::Unsupported(format!("transfer syntax {} (not a known one)", h.ts_uid))
@@ -83,7 +88,12 @@ pub fn sizes(h: &Header, opts: &LoadOptions) -> Result<(usize, u64)> {
         .ok_or_else(|| FormatError::invalid(format!("{} overflows", h.describe())))?;
     let bytes = opts.check_size(
         || format!("pixel data of {}", h.describe()),
-        n.checked_mul((h.bits_allocated / 8) as u64),
+        if h.bits_allocated == 1 {
+            // Bits are packed across frames, eight pixels to a byte.
+            Some(n.div_ceil(8))
+        } else {
+            n.checked_mul((h.bits_allocated / 8) as u64)
+        },
     )?;
     let n =
         usize::try_from(n).map_err(|_| FormatError::invalid("image too large for this machine"))?;
@@ -114,6 +124,12 @@ pub fn check_frames_present(obj: &Object, h: &Header, need: u64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// 1-bit samples (segmentations) as 0/1 labels: PS3.5 8.1.1 packs them
+/// least significant bit first, without padding between frames.
+fn unpack_bits(b: &[u8], n: usize) -> Vec<u8> {
+    (0..n).map(|i| (b[i / 8] >> (i % 8)) & 1).collect()
 }
 
 /// Decode all frames of a parsed file into stored values.
@@ -178,6 +194,19 @@ pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
                     ..layout
                 },
             )
+        }
+        Value::Primitive(PrimitiveValue::U8(b)) if h.bits_allocated == 1 => {
+            if (b.len() as u64) < need {
+                return Err(truncated(b.len() as u64));
+            }
+            Raw::U8(unpack_bits(b, n))
+        }
+        Value::Primitive(PrimitiveValue::U16(w)) if h.bits_allocated == 1 => {
+            let b: Vec<u8> = w.iter().flat_map(|x| x.to_le_bytes()).collect();
+            if (b.len() as u64) < need {
+                return Err(truncated(b.len() as u64));
+            }
+            Raw::U8(unpack_bits(&b, n))
         }
         Value::Primitive(PrimitiveValue::U8(b)) => {
             if (b.len() as u64) < need {

@@ -82,8 +82,8 @@ pub fn is_dicom_file(path: &Path) -> bool {
     {
         return false;
     }
-    super::super::io::read_head(path, 132)
-        .map(|h| h.get(128..132) == Some(b"DICM"))
+    super::super::io::read_head(path, 4096)
+        .map(|h| h.get(128..132) == Some(b"DICM") || super::bare::sniff(&h))
         .unwrap_or(false)
 }
 
@@ -525,6 +525,10 @@ fn stack(
             rescale,
             z_spacing,
             origin: s[0].h.position.unwrap_or([0.0; 3]),
+            step: match (&placed, s[0].h.position, s[s.len() - 1].h.position) {
+                (Some(_), Some(a), Some(b)) => super::multiframe::step_between(a, b, s.len()),
+                _ => None,
+            },
             orientation: iop,
             pixel_spacing: first.pixel_spacing,
             window,

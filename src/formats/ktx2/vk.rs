@@ -2,7 +2,7 @@
 //! one table used both ways, like the DXGI table of the DDS module.
 //! Vulkan has 3-channel 8- and 16-bit formats, so nothing is padded here.
 
-use crate::formats::dds::texel::{PixelFormat, Texel};
+use crate::formats::dds::texel::{Masked, PixelFormat, Texel};
 use crate::volume::{BcFormat, SampleType};
 
 use SampleType::{F16, F32, I16, I8, U16, U8};
@@ -13,6 +13,8 @@ enum Kind {
     P(SampleType, u8, bool, bool),
     /// Other layouts: texel, normalized, sRGB.
     T(Texel, bool, bool),
+    /// Packed 16-bit unorm fields: the masks of R, G, B, A (0 where absent).
+    M([u32; 4]),
 }
 
 const fn p(ty: SampleType, ch: u8, norm: bool) -> Kind {
@@ -51,6 +53,13 @@ const TABLE: &[(u32, &str, Kind)] = &[
     (43, "R8G8B8A8_SRGB", srgb(4)),
     (44, "B8G8R8A8_UNORM", Kind::T(Texel::Bgr8 { bytes: 4, alpha: true }, true, false)),
     (50, "B8G8R8A8_SRGB", Kind::T(Texel::Bgr8 { bytes: 4, alpha: true }, true, true)),
+    (2, "R4G4B4A4_UNORM_PACK16", Kind::M([0xF000, 0x0F00, 0x00F0, 0x000F])),
+    (3, "B4G4R4A4_UNORM_PACK16", Kind::M([0x00F0, 0x0F00, 0xF000, 0x000F])),
+    (4, "R5G6B5_UNORM_PACK16", Kind::M([0xF800, 0x07E0, 0x001F, 0])),
+    (5, "B5G6R5_UNORM_PACK16", Kind::M([0x001F, 0x07E0, 0xF800, 0])),
+    (6, "R5G5B5A1_UNORM_PACK16", Kind::M([0xF800, 0x07C0, 0x003E, 0x0001])),
+    (7, "B5G5R5A1_UNORM_PACK16", Kind::M([0x003E, 0x07C0, 0xF800, 0x0001])),
+    (8, "A1R5G5B5_UNORM_PACK16", Kind::M([0x7C00, 0x03E0, 0x001F, 0x8000])),
     (64, "A2B10G10R10_UNORM_PACK32", Kind::T(Texel::Rgb10A2, true, false)),
     (70, "R16_UNORM", p(U16, 1, true)),
     (71, "R16_SNORM", p(I16, 1, true)),
@@ -77,6 +86,7 @@ const TABLE: &[(u32, &str, Kind)] = &[
     (106, "R32G32B32_SFLOAT", p(F32, 3, false)),
     (109, "R32G32B32A32_SFLOAT", p(F32, 4, false)),
     (122, "B10G11R11_UFLOAT_PACK32", Kind::T(Texel::Rg11B10F, false, false)),
+    (123, "E5B9G9R9_UFLOAT_PACK32", Kind::T(Texel::Rgb9E5, false, false)),
     (131, "BC1_RGB_UNORM_BLOCK", bc(BcFormat::Bc1 { srgb: false }, false)),
     (132, "BC1_RGB_SRGB_BLOCK", bc(BcFormat::Bc1 { srgb: true }, true)),
     (133, "BC1_RGBA_UNORM_BLOCK", bc(BcFormat::Bc1 { srgb: false }, false)),
@@ -93,6 +103,16 @@ const TABLE: &[(u32, &str, Kind)] = &[
     (144, "BC6H_SFLOAT_BLOCK", Kind::T(Texel::Block(BcFormat::Bc6h { signed: true }), false, false)),
     (145, "BC7_UNORM_BLOCK", bc(BcFormat::Bc7 { srgb: false }, false)),
     (146, "BC7_SRGB_BLOCK", bc(BcFormat::Bc7 { srgb: true }, true)),
+    (1000156007, "R10X6_UNORM_PACK16", Kind::T(Texel::HighBits { bits: 10, channels: 1 }, true, false)),
+    (1000156008, "R10X6G10X6_UNORM_2PACK16", Kind::T(Texel::HighBits { bits: 10, channels: 2 }, true, false)),
+    (1000156009, "R10X6G10X6B10X6A10X6_UNORM_4PACK16", Kind::T(Texel::HighBits { bits: 10, channels: 4 }, true, false)),
+    (1000156017, "R12X4_UNORM_PACK16", Kind::T(Texel::HighBits { bits: 12, channels: 1 }, true, false)),
+    (1000156018, "R12X4G12X4_UNORM_2PACK16", Kind::T(Texel::HighBits { bits: 12, channels: 2 }, true, false)),
+    (1000156019, "R12X4G12X4B12X4A12X4_UNORM_4PACK16", Kind::T(Texel::HighBits { bits: 12, channels: 4 }, true, false)),
+    (1000340000, "A4R4G4B4_UNORM_PACK16", Kind::M([0x0F00, 0x00F0, 0x000F, 0xF000])),
+    (1000340001, "A4B4G4R4_UNORM_PACK16", Kind::M([0x000F, 0x00F0, 0x0F00, 0xF000])),
+    (1000470000, "A1B5G5R5_UNORM_PACK16", Kind::M([0x001F, 0x03E0, 0x7C00, 0x8000])),
+    (1000470001, "A8_UNORM", p(U8, 1, true)),
 ];
 
 /// The pixel format of a vkFormat number, or None when volscope does not
@@ -106,6 +126,12 @@ pub fn format(n: u32) -> Option<PixelFormat> {
                 PixelFormat::new(Texel::Plain { ty, channels }, norm, srgb, *name)
             }
             Kind::T(t, norm, srgb) => PixelFormat::new(t, norm, srgb, *name),
+            Kind::M(masks) => {
+                let n = masks.iter().take_while(|&&m| m != 0).count();
+                let m = Masked::new(2, &masks[..n], false)
+                    .unwrap_or_else(|| unreachable!("the table's masks are valid"));
+                PixelFormat::new(Texel::Masked(m), true, false, *name)
+            }
         })
 }
 
@@ -158,7 +184,8 @@ mod tests {
             assert_eq!(format!("{f:?}"), *name);
             let pf = format(*n).unwrap();
             match pf.texel {
-                Texel::Plain { ty, channels } => {
+                // A8_UNORM shares R8_UNORM's layout; the writer picks R8.
+                Texel::Plain { ty, channels } if *n != 1000470001 => {
                     assert_eq!(
                         for_plain(ty, channels, pf.normalized, pf.srgb),
                         Some(*n),

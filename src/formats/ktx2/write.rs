@@ -85,10 +85,10 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
         None => 0,
         Some(Codec::Zstd) => 2,
         Some(Codec::Zlib) => 3,
-        Some(Codec::Gzip) => {
-            return Err(FormatError::Unsupported(
-                "gzip supercompression in KTX2".into(),
-            ))
+        Some(c @ (Codec::Gzip | Codec::Bzip2)) => {
+            return Err(FormatError::Unsupported(format!(
+                "{c:?} supercompression in KTX2"
+            )))
         }
     };
     let dims = v.dims();

@@ -35,6 +35,10 @@ pub struct Header {
     pub big_endian: bool,
     /// Binary (true) or ASCII (false) data.
     pub binary: bool,
+    /// `TransformMatrix` (or `Rotation`, `Orientation`), as written.
+    pub transform: Option<Vec<f64>>,
+    /// `AnatomicalOrientation`, as written.
+    pub orientation: Option<String>,
     /// zlib-compressed data.
     pub compressed: bool,
     /// Bytes of compressed data, when given.
@@ -62,6 +66,8 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
     let mut big_endian = false;
     let mut binary = true;
     let mut compressed = false;
+    let mut transform = None;
+    let mut orientation = None;
     let mut compressed_size = None;
     let mut header_size = 0i64;
     let mut extra = Vec::new();
@@ -129,6 +135,13 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
             "elementspacing" => spacing = Some(nums()?),
             "elementsize" => size = Some(nums()?),
             "offset" | "position" | "origin" => origin = Some(nums()?),
+            "transformmatrix" | "rotation" | "orientation" => transform = Some(nums()?),
+            "anatomicalorientation" => {
+                orientation = Some(value.to_string());
+                if extra.len() < 64 {
+                    extra.push((key.to_string(), value.to_string()));
+                }
+            }
             "binarydatabyteordermsb" | "elementbyteordermsb" | "byteordermsb" => {
                 big_endian = parse_bool(value).ok_or_else(|| bad("expected True or False"))?
             }
@@ -164,6 +177,8 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
         big_endian,
         binary,
         compressed,
+        transform,
+        orientation,
         compressed_size,
         header_size,
         data_file,
@@ -182,6 +197,8 @@ struct Parts {
     big_endian: bool,
     binary: bool,
     compressed: bool,
+    transform: Option<Vec<f64>>,
+    orientation: Option<String>,
     compressed_size: Option<u64>,
     header_size: i64,
     data_file: DataFile,
@@ -236,6 +253,8 @@ fn finish(p: Parts) -> Result<Header> {
         big_endian: p.big_endian,
         binary: p.binary,
         compressed: p.compressed,
+        transform: p.transform,
+        orientation: p.orientation,
         compressed_size: p.compressed_size,
         header_size: p.header_size,
         data_file: p.data_file,

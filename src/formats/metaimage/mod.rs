@@ -8,7 +8,8 @@
 //! `normalized = false`; the exception is 3- or 4-channel MET_UCHAR, which
 //! is how ITK writes RGB(A) colour, and loads normalized. Spacing is
 //! `ElementSpacing` (else `ElementSize`), the origin `Offset` (or `Position`,
-//! `Origin`). A `TransformMatrix` is shown as metadata, not applied.
+//! `Origin`), the rotation `TransformMatrix` and the frame
+//! `AnatomicalOrientation`.
 //!
 //! The writer produces `.mha` (`ElementDataFile = LOCAL`), raw or zlib.
 
@@ -18,7 +19,7 @@ mod tests;
 
 use super::nrrd::elements::{self, pick_frame, Elem};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Grid, SampleType, Samples, Volume};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, SampleType, Samples, Volume};
 use header::DataFile;
 use std::io::Write;
 use std::path::Path;
@@ -101,29 +102,13 @@ impl Loader for MetaImageLoader {
                 }
             }
         };
-        let data = payload(&h, region, total, what, opts)?;
+        let data = payload(&h, region, total, what, opts, &mut warnings)?;
         let frame_bytes = total / frames;
         let start = (frame * frame_bytes) as usize;
         let one = &data[start..start + frame_bytes as usize];
         let big_endian = h.big_endian && h.binary;
         let samples = h.elem.decode(one, big_endian);
-        let mut spacing = [1.0; 3];
-        let mut origin = [0.0; 3];
-        for a in 0..nd.min(3) {
-            if let Some(s) = h.spacing.as_ref().and_then(|s| s.get(a)) {
-                if *s != 0.0 {
-                    spacing[a] = s.abs();
-                }
-            }
-            if let Some(o) = h.origin.as_ref().and_then(|o| o.get(a)) {
-                origin[a] = *o;
-            }
-        }
-        let grid = Grid {
-            dims,
-            spacing,
-            origin,
-        };
+        let grid = grid_of(&h, dims, &mut warnings);
         let mut v = Volume::with_levels(grid, channels, vec![samples])?;
         v.normalized = channels >= 3 && h.elem == Elem::U8;
         v.semantics = ChannelSemantics::default_for(channels);
@@ -150,6 +135,7 @@ fn payload<'a>(
     need: u64,
     what: impl Fn() -> String,
     opts: &LoadOptions,
+    warnings: &mut Vec<String>,
 ) -> Result<std::borrow::Cow<'a, [u8]>> {
     let have = region.len() as u64;
     if !h.binary {
@@ -157,18 +143,28 @@ fn payload<'a>(
         return Ok(elements::parse_text(h.elem, region, count)?.into());
     }
     if h.compressed {
-        let comp = match h.compressed_size {
-            Some(n) if n > have => {
-                return Err(FormatError::Truncated {
-                    what: format!("compressed data of {}", what()),
-                    expected: n,
-                    actual: have,
-                })
-            }
-            Some(n) => &region[..n as usize],
-            None => region,
-        };
-        return Ok(io::decompress(io::Codec::Zlib, comp, opts.max_bytes, Some(need))?.into());
+        // The zlib stream says where it ends; ITK's readers trust it over
+        // `CompressedDataSize`, which some writers get wrong, so volscope
+        // reads the stream and warns when the two disagree.
+        if let Some(n) = h.compressed_size.filter(|&n| n != have) {
+            warnings.push(format!(
+                "CompressedDataSize = {n} disagrees with the {have} bytes of compressed data; the zlib stream is read to its end"
+            ));
+        }
+        return Ok(
+            io::decompress(io::Codec::Zlib, region, opts.max_bytes, Some(need))
+                .map_err(|e| match e {
+                    FormatError::Truncated {
+                        expected, actual, ..
+                    } => FormatError::Truncated {
+                        what: format!("zlib data of {}", what()),
+                        expected,
+                        actual,
+                    },
+                    e => e,
+                })?
+                .into(),
+        );
     }
     let start = if h.header_size == -1 {
         have.checked_sub(need)
@@ -183,10 +179,96 @@ fn payload<'a>(
     Ok(region[start..start + need as usize].into())
 }
 
+/// The placement: `TransformMatrix` (each group of three numbers is the
+/// unit direction of one axis, as ITK's MetaImageIO reads it), scaled by
+/// `ElementSpacing`, with `Offset` as the origin. `AnatomicalOrientation`
+/// names the frame (`RAI` is LPS, ITK's); without it the frame is none,
+/// though ITK would take LPS.
+fn grid_of(h: &header::Header, dims: Dims, warnings: &mut Vec<String>) -> Grid {
+    let nd = h.dim_size.len().min(3);
+    let mut spacing = [1.0; 3];
+    let mut origin = [0.0; 3];
+    for a in 0..nd {
+        if let Some(s) = h.spacing.as_ref().and_then(|s| s.get(a)) {
+            if *s != 0.0 {
+                spacing[a] = s.abs();
+            }
+        }
+        if let Some(o) = h.origin.as_ref().and_then(|o| o.get(a)) {
+            origin[a] = *o;
+        }
+    }
+    let mut cols = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    if let Some(m) = &h.transform {
+        let n = h.dim_size.len();
+        if m.len() == n * n && n >= 2 {
+            for a in 0..nd {
+                for r in 0..nd {
+                    cols[a][r] = m[a * n + r];
+                }
+                if n == 2 {
+                    cols[a][2] = 0.0;
+                }
+            }
+        } else {
+            warnings.push(format!(
+                "TransformMatrix has {} numbers where {n} axes need {}: it is ignored",
+                m.len(),
+                n * n
+            ));
+        }
+    }
+    let cols = [0, 1, 2].map(|a| cols[a].map(|x| x * spacing[a]));
+    let frame = h
+        .orientation
+        .as_deref()
+        .and_then(Frame::from_metaimage_orientation)
+        .unwrap_or(Frame::None);
+    Grid::from_columns(dims, cols, origin, frame)
+}
+
+/// The grid in LPS for an anatomical frame; as it is otherwise, with the
+/// frame dropped (and said) when MetaImage has no way to name it.
+fn lps_grid(g: &Grid, warnings: &mut Vec<String>) -> Grid {
+    let Some(s) = g.frame.ras_signs() else {
+        if g.frame != Frame::None {
+            warnings.push(format!(
+                "MetaImage cannot name the frame {}: written without AnatomicalOrientation",
+                g.frame.name()
+            ));
+        }
+        return Grid {
+            frame: Frame::None,
+            ..*g
+        };
+    };
+    // To RAS, then to LPS: x and y change sign.
+    let f = [s[0] * -1.0, s[1] * -1.0, s[2]];
+    let cols = [0, 1, 2].map(|a| {
+        let c = g.column(a);
+        [c[0] * f[0], c[1] * f[1], c[2] * f[2]]
+    });
+    let o = g.origin;
+    Grid::from_columns(
+        g.dims,
+        cols,
+        [o[0] * f[0], o[1] * f[1], o[2] * f[2]],
+        Frame::Lps,
+    )
+}
+
 /// Write `v` (level 0) as a `.mha` file with the data after the header,
 /// zlib-compressed when `compress`. f16 samples are written as MET_FLOAT,
 /// which holds them exactly; the data is little-endian.
 pub fn encode(v: &Volume, compress: bool) -> Result<Vec<u8>> {
+    encode_with(v, compress, &mut Vec::new())
+}
+
+/// [`encode`], saying what MetaImage could not keep. Its world is ITK's
+/// LPS: a RAS or LAS volume is turned into LPS (the same placement) and
+/// written with `AnatomicalOrientation`; a frame with no anatomy (scanner
+/// axes, a handed 3D space) is written without one, with a warning.
+pub fn encode_with(v: &Volume, compress: bool, warnings: &mut Vec<String>) -> Result<Vec<u8>> {
     let (ty, data): (&str, std::borrow::Cow<[u8]>) = match v.data() {
         Samples::U8(_) => ("MET_UCHAR", v.data().as_bytes().into()),
         Samples::I8(_) => ("MET_CHAR", v.data().as_bytes().into()),
@@ -202,14 +284,15 @@ pub fn encode(v: &Volume, compress: bool) -> Result<Vec<u8>> {
                 .into(),
         ),
     };
-    if v.grid
-        .spacing
+    let g = lps_grid(&v.grid, warnings);
+    if [g.column(0), g.column(1), g.column(2)]
         .iter()
-        .chain(&v.grid.origin)
+        .flatten()
+        .chain(&g.origin)
         .any(|x| !x.is_finite())
     {
         return Err(FormatError::invalid(
-            "spacing and origin must be finite to write MetaImage",
+            "spacing, directions and origin must be finite to write MetaImage",
         ));
     }
     let data: std::borrow::Cow<[u8]> = if compress {
@@ -220,8 +303,8 @@ pub fn encode(v: &Volume, compress: bool) -> Result<Vec<u8>> {
         data
     };
     let d = v.dims();
-    let [sx, sy, sz] = v.grid.spacing;
-    let [ox, oy, oz] = v.grid.origin;
+    let [sx, sy, sz] = g.spacing;
+    let [ox, oy, oz] = g.origin;
     let mut h = String::from(
         "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n",
     );
@@ -233,9 +316,31 @@ pub fn encode(v: &Volume, compress: bool) -> Result<Vec<u8>> {
     } else {
         h += "CompressedData = False\n";
     }
-    h += "TransformMatrix = 1 0 0 0 1 0 0 0 1\n";
+    let m: Vec<String> = g
+        .directions
+        .iter()
+        .flatten()
+        .map(|x| x.to_string())
+        .collect();
+    h += &format!("TransformMatrix = {}\n", m.join(" "));
     h += &format!("Offset = {ox} {oy} {oz}\n");
     h += "CenterOfRotation = 0 0 0\n";
+    if let Some(codes) = g.axis_codes() {
+        // ITK names the side each axis comes from: the opposite of the
+        // direction it runs toward.
+        let from: String = codes
+            .iter()
+            .map(|c| match c {
+                'L' => 'R',
+                'R' => 'L',
+                'A' => 'P',
+                'P' => 'A',
+                'S' => 'I',
+                _ => 'S',
+            })
+            .collect();
+        h += &format!("AnatomicalOrientation = {from}\n");
+    }
     h += &format!("ElementSpacing = {sx} {sy} {sz}\n");
     h += &format!("DimSize = {} {} {}\n", d.w, d.h, d.d);
     if v.channels > 1 {

@@ -1,4 +1,5 @@
 use super::*;
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Says whether an error is the one a hostile case expects.
@@ -177,7 +178,7 @@ fn hostile_headers_get_specific_errors() {
             matches!(e, FormatError::Truncated { expected: 1024, actual: 4, .. })
         }),
         ("NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nCompressedData = True\nCompressedDataSize = 999\nElementDataFile = LOCAL\n", |e| {
-            matches!(e, FormatError::Truncated { expected: 999, actual: 4, .. })
+            matches!(e, FormatError::Invalid(m) if m.contains("Zlib"))
         }),
         ("NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nthis line has no equals sign\nElementDataFile = LOCAL\n", |e| {
             matches!(e, FormatError::Invalid(m) if m.contains("Key = Value"))
@@ -281,4 +282,52 @@ fn byte_order_ascii_header_size_and_frames() {
     let v = load(&p).unwrap();
     assert_eq!(v.data(), &Samples::F32(vec![-123456.0]));
     assert!(v.warnings.iter().any(|w| w.contains("int32")));
+}
+
+#[test]
+fn the_zlib_stream_is_trusted_over_a_wrong_compressed_data_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = (0..=255u8).cycle().take(4096).collect();
+    let mut e = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+    e.write_all(&data).unwrap();
+    let z = e.finish().unwrap();
+    for size in [z.len() / 2, z.len() + 100] {
+        let h = format!(
+            "NDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nCompressedData = True\nCompressedDataSize = {size}\nElementDataFile = LOCAL\n"
+        );
+        let p = write(dir.path(), "z.mha", &h, &z);
+        let v = load(&p).unwrap();
+        assert_eq!(v.data(), &Samples::U8(data.clone()));
+        assert!(
+            v.warnings.iter().any(|w| w.contains("CompressedDataSize")),
+            "{:?}",
+            v.warnings
+        );
+    }
+    // A stream that really is short is still an error.
+    let h = "NDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n";
+    let p = write(dir.path(), "short.mha", h, &z[..z.len() / 2]);
+    assert!(load(&p).is_err());
+}
+
+#[test]
+fn transform_matrix_and_orientation_place_the_volume_in_lps() {
+    let dir = tempfile::tempdir().unwrap();
+    // Axis i runs toward -y (anterior in LPS), j toward +x (left).
+    let h = "NDims = 3\nDimSize = 2 3 4\nElementType = MET_UCHAR\nTransformMatrix = 0 -1 0 1 0 0 0 0 1\n\
+Offset = 10 20 30\nElementSpacing = 0.5 2 3\nAnatomicalOrientation = PRI\nElementDataFile = LOCAL\n";
+    let p = write(dir.path(), "t.mha", h, &[7u8; 24]);
+    let v = load(&p).unwrap();
+    assert_eq!(v.grid.frame, crate::volume::Frame::Lps);
+    assert_eq!(v.grid.world_from_voxel([1.0, 1.0, 1.0]), [12.0, 19.5, 33.0]);
+    assert_eq!(v.grid.axis_codes(), Some(['A', 'L', 'S']));
+    // The writer keeps both, and reads back the same affine.
+    let b = encode(&v, false).unwrap();
+    let p2 = write(dir.path(), "back.mha", "", &b);
+    let back = load(&p2).unwrap();
+    assert_eq!(back.grid.frame, crate::volume::Frame::Lps);
+    assert_eq!(
+        back.grid.world_from_voxel_matrix(),
+        v.grid.world_from_voxel_matrix()
+    );
 }

@@ -35,6 +35,8 @@ pub struct Header {
     pub qform_code: i32,
     /// `sform_code`.
     pub sform_code: i32,
+    /// `quatern_b/c/d`: the qform rotation (a is implied).
+    pub quatern: [f64; 3],
     /// `qoffset_x/y/z`.
     pub qoffset: [f64; 3],
     /// `srow_x/y/z`.
@@ -181,6 +183,7 @@ fn parse1(b: &[u8], be: bool) -> Result<Header> {
         inter: h.scl_inter as f64,
         qform_code: h.qform_code as i32,
         sform_code: h.sform_code as i32,
+        quatern: [h.quatern_b, h.quatern_c, h.quatern_d].map(f64::from),
         qoffset: [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from),
         srow: [row(h.srow_x), row(h.srow_y), row(h.srow_z)],
         descrip: text(&h.descrip),
@@ -225,6 +228,7 @@ fn parse2(b: &[u8], be: bool) -> Result<Header> {
         inter: f.f64(184),
         qform_code: f.i32(344),
         sform_code: f.i32(348),
+        quatern: [f.f64(352), f.f64(360), f.f64(368)],
         qoffset: [f.f64(376), f.f64(384), f.f64(392)],
         srow: [row(400), row(432), row(464)],
         descrip: text(&b[240..320]),

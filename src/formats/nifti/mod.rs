@@ -4,22 +4,27 @@
 //! uint32, int64, uint64 and float64 as f32 (with a warning); RGB24/RGBA32
 //! as 3/4 normalized u8 channels. A `scl_slope` other than 0 (unset) or
 //! 1-with-intercept-0 turns the data into f32 physical values
-//! `slope · x + inter`. Spacing is `pixdim[1..3]`; the origin is the
-//! translation of the sform (when `sform_code` > 0), else of the qform, else
-//! 0. Rotations and axis flips are not applied. Files of 4 or more
+//! `slope · x + inter`. The placement follows nibabel's rule: the sform when
+//! `sform_code` > 0, else the qform (quaternion, qfac and pixdim) when
+//! `qform_code` > 0, both in RAS; else the pixdim diagonal at 0 with no
+//! frame (NIfTI's method 1). Rotations and flips are kept. Files of 4 or more
 //! dimensions are time series: one volume is taken (`--frame`), with a
 //! warning.
 //!
 //! Integers are physical values here (scanner units), so volumes load with
-//! `normalized = false`. Header/image pairs (`.hdr` + `.img`) are not read.
+//! `normalized = false`. Header/image pairs (`.hdr` + `.img`) are not read. The writer is in
+//! [`write`].
 
 mod header;
 #[cfg(test)]
 mod tests;
+mod write;
+
+pub use write::encode;
 
 use super::nrrd::elements::{pick_frame, Elem};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Grid, Volume};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Volume};
 use header::Header;
 use std::io::Read;
 use std::path::Path;
@@ -71,6 +76,68 @@ impl Loader for NiftiLoader {
         let h = header::parse(&head, version, be)?;
         load_with(&h, &bytes, gz, opts)
     }
+}
+
+/// The qform's columns and offset: nifti1.h's quaternion-to-matrix rule,
+/// with `qfac = pixdim[0]` (−1 flips k; 0 is read as 1, as nibabel does).
+fn qform_columns(h: &Header) -> [[f64; 3]; 3] {
+    let [b, c, d] = h.quatern;
+    let a = (1.0 - (b * b + c * c + d * d)).max(0.0).sqrt();
+    let r = [
+        [
+            a * a + b * b - c * c - d * d,
+            2.0 * (b * c - a * d),
+            2.0 * (b * d + a * c),
+        ],
+        [
+            2.0 * (b * c + a * d),
+            a * a + c * c - b * b - d * d,
+            2.0 * (c * d - a * b),
+        ],
+        [
+            2.0 * (b * d - a * c),
+            2.0 * (c * d + a * b),
+            a * a + d * d - c * c - b * b,
+        ],
+    ];
+    let qfac = if h.pixdim[0] < 0.0 { -1.0 } else { 1.0 };
+    let zoom = [h.pixdim[1], h.pixdim[2], h.pixdim[3] * qfac].map(|p| {
+        if p.is_finite() && p != 0.0 {
+            p
+        } else {
+            1.0
+        }
+    });
+    // Column a of R·diag(zoom).
+    [0, 1, 2].map(|col| [0, 1, 2].map(|row| r[row][col] * zoom[col]))
+}
+
+/// World placement of a NIfTI volume (see the module doc for the rule).
+fn grid_of(h: &Header, dims: Dims, warnings: &mut Vec<String>) -> Grid {
+    let finite = |m: &[[f64; 4]; 3]| m.iter().flatten().all(|x| x.is_finite());
+    if h.sform_code > 0
+        && finite(&h.srow)
+        && h.srow.iter().any(|r| r[..3].iter().any(|&x| x != 0.0))
+    {
+        let cols = [0, 1, 2].map(|a| [h.srow[0][a], h.srow[1][a], h.srow[2][a]]);
+        let origin = [h.srow[0][3], h.srow[1][3], h.srow[2][3]];
+        return Grid::from_columns(dims, cols, origin, Frame::Ras);
+    }
+    if h.sform_code > 0 {
+        warnings.push("the sform is not finite or is all zero: the qform or pixdim is used".into());
+    }
+    if h.qform_code > 0 && h.quatern.iter().chain(&h.qoffset).all(|x| x.is_finite()) {
+        return Grid::from_columns(dims, qform_columns(h), h.qoffset, Frame::Ras);
+    }
+    let spacing = [1, 2, 3].map(|a| {
+        let p = h.pixdim[a].abs();
+        if a <= h.dims.len() && p.is_finite() && p > 0.0 {
+            p
+        } else {
+            1.0
+        }
+    });
+    Grid::axis_aligned(dims, spacing, [0.0; 3])
 }
 
 /// The first `n` bytes of a gzip stream (fewer if it is shorter).
@@ -193,27 +260,7 @@ fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<V
     } else {
         elem.decode(one, h.big_endian)
     };
-    let spacing = [1, 2, 3].map(|a| {
-        let p = h.pixdim[a].abs();
-        if a <= h.dims.len() && p.is_finite() && p > 0.0 {
-            p
-        } else {
-            1.0
-        }
-    });
-    let origin = if h.sform_code > 0 {
-        [h.srow[0][3], h.srow[1][3], h.srow[2][3]]
-    } else if h.qform_code > 0 {
-        h.qoffset
-    } else {
-        [0.0; 3]
-    };
-    let origin = origin.map(|o| if o.is_finite() { o } else { 0.0 });
-    let grid = Grid {
-        dims,
-        spacing,
-        origin,
-    };
+    let grid = grid_of(h, dims, &mut warnings);
     let mut v = Volume::with_levels(grid, channels, vec![samples])?;
     v.normalized = channels > 1;
     v.semantics = ChannelSemantics::default_for(channels);

@@ -1,5 +1,5 @@
 use super::*;
-use crate::volume::{SampleType, Samples};
+use crate::volume::{Frame, SampleType, Samples};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -365,4 +365,141 @@ fn gzip_bomb_and_foreign_gz() {
     let p = write(dir.path(), "notes.txt.gz", &[&e.finish().unwrap()]);
     assert!(NiftiLoader.claims_name(&p));
     assert!(matches!(load(&p), Err(FormatError::Incompatible(_))));
+}
+
+/// A 6×5×4 int16 volume `i + 10j + 100k` placed by `grid`.
+fn placed(grid: Grid) -> Volume {
+    let d = grid.dims;
+    let mut s = Vec::new();
+    for k in 0..d.d {
+        for j in 0..d.h {
+            for i in 0..d.w {
+                s.push((i + 10 * j + 100 * k) as i16);
+            }
+        }
+    }
+    let mut v = Volume::with_levels(grid, 1, vec![Samples::I16(s)]).unwrap();
+    v.normalized = false;
+    v
+}
+
+fn nifti_round_trip(v: &Volume, gz: bool) -> Volume {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join(if gz { "rt.nii.gz" } else { "rt.nii" });
+    let w = crate::formats::save_with_warnings(v, &p, &Default::default()).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    load(&p).unwrap()
+}
+
+fn corners_agree(a: &Grid, b: &Grid, tol: f64) {
+    let d = a.dims.to_array().map(|n| n as f64 - 1.0);
+    for c in 0..8 {
+        let ijk = [0, 1, 2].map(|a| if c >> a & 1 == 1 { d[a] } else { 0.0 });
+        let (p, q) = (a.world_from_voxel(ijk), b.world_from_voxel(ijk));
+        for r in 0..3 {
+            assert!((p[r] - q[r]).abs() <= tol, "corner {ijk:?}: {p:?} vs {q:?}");
+        }
+    }
+}
+
+#[test]
+fn flipped_and_oblique_affines_survive_a_nifti_round_trip() {
+    let d = Dims::new(6, 5, 4);
+    // SPM/FSL's LAS layout.
+    let las = Grid::from_columns(
+        d,
+        [[-2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.5]],
+        [32.0, -40.0, -16.0],
+        Frame::Ras,
+    );
+    // A 3.7° tilt about x and 1.2° about z, like a tilted MRA.
+    let (t, u) = (3.7f64.to_radians(), 1.2f64.to_radians());
+    let oblique = Grid::from_columns(
+        d,
+        [
+            [0.9 * u.cos(), 0.9 * u.sin(), 0.0],
+            [
+                -0.9 * u.sin() * t.cos(),
+                0.9 * u.cos() * t.cos(),
+                0.9 * t.sin(),
+            ],
+            [0.0, -1.2 * t.sin(), 1.2 * t.cos()],
+        ],
+        [-90.5, 12.25, 40.0],
+        Frame::Ras,
+    );
+    // The same anatomy in LPS comes back as RAS, at the same place.
+    let lps = Grid::from_columns(
+        d,
+        [[1.0, 0.0, 0.0], [0.0, 0.0, -3.0], [0.0, 2.0, 0.0]],
+        [10.0, 20.0, 30.0],
+        Frame::Lps,
+    );
+    for (name, g) in [("las", las), ("oblique", oblique), ("lps", lps)] {
+        for gz in [false, true] {
+            let v = placed(g);
+            let back = nifti_round_trip(&v, gz);
+            assert_eq!(back.data(), v.data(), "{name}");
+            assert_eq!(back.grid.frame, Frame::Ras, "{name}");
+            assert_eq!(back.grid.axis_codes(), g.axis_codes(), "{name}");
+            // The sform is f32: 1e-4 mm over these extents.
+            let mut ras = g;
+            if g.frame == Frame::Lps {
+                ras = Grid::from_columns(
+                    d,
+                    [0, 1, 2].map(|a| {
+                        let c = g.column(a);
+                        [-c[0], -c[1], c[2]]
+                    }),
+                    [-g.origin[0], -g.origin[1], g.origin[2]],
+                    Frame::Ras,
+                );
+            }
+            corners_agree(&back.grid, &ras, 1e-4);
+        }
+    }
+}
+
+#[test]
+fn the_qform_alone_places_a_volume_as_nibabel_does() {
+    // Write a file, then clear its sform code: the reader falls back to the
+    // qform (quaternion, qfac, pixdim), which must give the same affine.
+    let d = Dims::new(6, 5, 4);
+    let t = 20f64.to_radians();
+    let g = Grid::from_columns(
+        d,
+        [
+            [-1.5 * t.cos(), -1.5 * t.sin(), 0.0],
+            [-2.0 * t.sin(), 2.0 * t.cos(), 0.0],
+            [0.0, 0.0, -3.0],
+        ],
+        [5.0, -6.0, 7.0],
+        Frame::Ras,
+    );
+    let v = placed(g);
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("q.nii");
+    crate::formats::save(&v, &p, &Default::default()).unwrap();
+    let mut b = std::fs::read(&p).unwrap();
+    b[254..256].copy_from_slice(&0i16.to_le_bytes());
+    std::fs::write(&p, &b).unwrap();
+    let back = load(&p).unwrap();
+    assert_eq!(back.grid.frame, Frame::Ras);
+    corners_agree(&back.grid, &g, 1e-4);
+    // Both codes 0: NIfTI's method 1, the pixdim diagonal with no frame.
+    b[252..254].copy_from_slice(&0i16.to_le_bytes());
+    std::fs::write(&p, &b).unwrap();
+    let plain = load(&p).unwrap();
+    assert_eq!(plain.grid.frame, Frame::None);
+    assert_eq!(plain.grid.spacing, [1.5, 2.0, 3.0]);
+    assert_eq!(plain.grid.origin, [0.0; 3]);
+    assert!(plain.grid.is_axis_aligned_positive());
+}
+
+#[test]
+fn the_writer_refuses_what_nifti_cannot_hold() {
+    let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::U8(vec![0; 16])).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let e = crate::formats::save(&v, &dir.path().join("x.nii"), &Default::default()).unwrap_err();
+    assert!(e.to_string().contains("2 channels"), "{e}");
 }

@@ -19,6 +19,8 @@ pub enum Encoding {
     Raw,
     /// gzip stream.
     Gzip,
+    /// bzip2 stream.
+    Bzip2,
     /// Decimal text.
     Ascii,
     /// Hex digit pairs.
@@ -50,6 +52,9 @@ pub struct Header {
     pub kinds: Option<Vec<String>>,
     /// `data file` of a detached header.
     pub data_file: Option<String>,
+    /// The files of `data file: LIST` or of a `%d` pattern, in order; each
+    /// holds an equal share of the data along the slowest axes.
+    pub data_files: Vec<String>,
     /// `line skip`.
     pub line_skip: u64,
     /// `byte skip` (-1: data ends the file).
@@ -110,6 +115,25 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
             .unwrap_or(rest)
             .trim();
         f.set(key.trim(), value)?;
+        if f.list {
+            // `data file: LIST` ends the header; each line after it names one file.
+            while let Some(name) = lines.next_line()? {
+                let name = name.trim();
+                if name.is_empty() {
+                    continue;
+                }
+                if f.data_files.len() >= MAX_DATA_FILES {
+                    return Err(FormatError::invalid(format!(
+                        "NRRD 'data file: LIST' names more than {MAX_DATA_FILES} files"
+                    )));
+                }
+                f.data_files.push(name.to_string());
+            }
+            if f.data_files.is_empty() {
+                return Err(FormatError::invalid("NRRD 'data file: LIST' names no file"));
+            }
+            break;
+        }
     }
     f.finish(lines.pos)
 }
@@ -151,6 +175,55 @@ impl<'a> Lines<'a> {
     }
 }
 
+/// Most files a detached header may name (one per slice of a large stack).
+const MAX_DATA_FILES: usize = 1 << 16;
+
+/// The names of `data file: FORMAT MIN MAX STEP [SUBDIM]`, FORMAT holding
+/// one printf integer (`%d`, `%03d`, `%5d`).
+fn expand_pattern(v: &str) -> std::result::Result<Vec<String>, String> {
+    let parts: Vec<&str> = v.split_whitespace().collect();
+    let [fmt, min, max, step, ..] = parts.as_slice() else {
+        return Err("a pattern needs 'FORMAT MIN MAX STEP'".into());
+    };
+    let num = |s: &str| {
+        s.parse::<i64>()
+            .map_err(|_| format!("'{s}' is not a whole number"))
+    };
+    let (min, max, step) = (num(min)?, num(max)?, num(step)?);
+    if step == 0 || (max - min).signum() * step.signum() < 0 {
+        return Err(format!("MIN {min} MAX {max} STEP {step} never ends"));
+    }
+    let count = (max - min) / step + 1;
+    if count as usize > MAX_DATA_FILES {
+        return Err(format!(
+            "a pattern of {count} files (at most {MAX_DATA_FILES})"
+        ));
+    }
+    let at = fmt.find('%').ok_or("no %d in the pattern")?;
+    let spec_end = fmt[at + 1..]
+        .find(|c: char| !c.is_ascii_digit())
+        .map(|e| at + 1 + e)
+        .ok_or("the pattern's % has no conversion")?;
+    if !matches!(&fmt[spec_end..spec_end + 1], "d" | "i" | "u") || fmt[spec_end + 1..].contains('%')
+    {
+        return Err("the pattern must hold exactly one %d".into());
+    }
+    let width = &fmt[at + 1..spec_end];
+    let zero = width.starts_with('0');
+    let w: usize = width.parse().unwrap_or(0).min(32);
+    Ok((0..count)
+        .map(|n| {
+            let i = min + n * step;
+            let digits = if zero {
+                format!("{i:0w$}")
+            } else {
+                format!("{i:w$}")
+            };
+            format!("{}{digits}{}", &fmt[..at], &fmt[spec_end + 1..])
+        })
+        .collect())
+}
+
 fn clip(s: &str) -> String {
     s.chars().take(60).collect()
 }
@@ -170,6 +243,9 @@ struct Fields {
     space: Option<String>,
     kinds: Option<Vec<String>>,
     data_file: Option<String>,
+    data_files: Vec<String>,
+    /// `data file: LIST` was read: the rest of the header names the files.
+    list: bool,
     line_skip: u64,
     byte_skip: i64,
     content: Option<String>,
@@ -244,9 +320,7 @@ impl Fields {
                     "gz" | "gzip" => Encoding::Gzip,
                     "txt" | "text" | "ascii" => Encoding::Ascii,
                     "hex" => Encoding::Hex,
-                    "bz2" | "bzip2" => {
-                        return Err(FormatError::Unsupported("NRRD bzip2 encoding".into()))
-                    }
+                    "bz2" | "bzip2" => Encoding::Bzip2,
                     "zrl" => return Err(FormatError::Unsupported("NRRD zrl encoding".into())),
                     _ => return Err(bad("unknown encoding")),
                 });
@@ -310,15 +384,14 @@ impl Fields {
                 self.once("data file")?;
                 let first = v.split_whitespace().next().unwrap_or("");
                 if first.eq_ignore_ascii_case("list") {
-                    return Err(FormatError::Unsupported(
-                        "NRRD 'data file: LIST' (a list of data files)".into(),
-                    ));
+                    self.list = true;
+                    self.data_file = Some("LIST".into());
+                    return Ok(());
                 }
                 if v.contains('%') {
-                    return Err(FormatError::Unsupported(format!(
-                        "NRRD data file patterns ('{}'); join the files into one",
-                        clip(v)
-                    )));
+                    self.data_files = expand_pattern(v).map_err(|e| bad(&e))?;
+                    self.data_file = Some(v.to_string());
+                    return Ok(());
                 }
                 if v.is_empty() {
                     return Err(bad("no file name"));
@@ -414,16 +487,21 @@ impl Fields {
         }
         if elem.size() > 1
             && self.big_endian.is_none()
-            && matches!(encoding, Encoding::Raw | Encoding::Gzip | Encoding::Hex)
+            && matches!(
+                encoding,
+                Encoding::Raw | Encoding::Gzip | Encoding::Bzip2 | Encoding::Hex
+            )
         {
             return Err(FormatError::invalid(format!(
                 "NRRD header has no 'endian' field, which {} data needs",
                 elem.name()
             )));
         }
-        if self.byte_skip == -1 && !matches!(encoding, Encoding::Raw | Encoding::Gzip) {
+        if self.byte_skip == -1
+            && !matches!(encoding, Encoding::Raw | Encoding::Gzip | Encoding::Bzip2)
+        {
             return Err(FormatError::invalid(
-                "NRRD 'byte skip: -1' is only meaningful for raw or gzip data",
+                "NRRD 'byte skip: -1' is only meaningful for raw, gzip or bzip2 data",
             ));
         }
         Ok(Header {
@@ -438,6 +516,7 @@ impl Fields {
             space: self.space,
             kinds: self.kinds,
             data_file: self.data_file,
+            data_files: self.data_files,
             line_skip: self.line_skip,
             byte_skip: self.byte_skip,
             content: self.content,

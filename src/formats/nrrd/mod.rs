@@ -2,11 +2,14 @@
 //!
 //! Reads attached headers (`.nrrd`) and detached ones (`.nhdr` with a
 //! `data file:`), raw, gzip, ASCII and hex encodings, every NRRD scalar type,
-//! 1 to 4 axes. A first axis of 1 to 4 non-spatial samples (by `kinds`, or of
-//! a 4-axis file without `kinds`) becomes the channels; otherwise a fourth
-//! axis is a time series, of which one volume is taken (`--frame`).
-//! Spacing is the length of each `space directions` vector, else `spacings`;
-//! the origin is `space origin`. Rotations are not kept.
+//! 1 to 5 axes. `kinds` decide which axes are spatial (without them, a
+//! `none` in `space directions`). A leading non-spatial axis of 1 to 4
+//! samples becomes the channels; one of more (DTI tensors, DWI lists) gives
+//! one component (`--component`, with a warning). A trailing non-spatial
+//! axis is a series, of which one volume is taken (`--frame`). The affine is
+//! `space directions` (rotations, flips and permutations kept) in the
+//! frame `space` names, else the `spacings` diagonal; the origin is
+//! `space origin`.
 //!
 //! NRRD integers are data (CT units, labels, counts), so volumes load with
 //! `normalized = false`, except integer colour axes (`RGB-color`,
@@ -19,7 +22,7 @@ mod header;
 mod tests;
 
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Grid, SampleType, Samples, Volume};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, SampleType, Samples, Volume};
 use elements::{pick_frame, Elem};
 use header::{Encoding, Header};
 use std::io::Write;
@@ -50,7 +53,7 @@ impl Loader for NrrdLoader {
             return Err(FormatError::Incompatible("NRRD"));
         }
         let h = header::parse(&bytes)?;
-        let layout = Layout::of(&h)?;
+        let layout = Layout::of(&h, opts.component)?;
         let mut warnings = Vec::new();
         let frame = pick_frame(h.dimension, layout.frames, opts.frame, &mut warnings)?;
         let what = || {
@@ -66,24 +69,37 @@ impl Loader for NrrdLoader {
                 .byte_count(layout.channels, h.elem.stored_as().size()),
         )?;
         let detached;
-        let region: &[u8] = match &h.data_file {
-            Some(name) => {
-                detached = io::map_named(&elements::data_path(path, name))?;
-                &detached
-            }
-            None => bytes.get(h.len..).unwrap_or(&[]),
+        let (data, big_endian) = if !h.data_files.is_empty() {
+            many_files(&h, path, total, &what, opts)?
+        } else {
+            let region: &[u8] = match &h.data_file {
+                Some(name) => {
+                    detached = io::map_named(&elements::data_path(path, name))?;
+                    &detached
+                }
+                None => bytes.get(h.len..).unwrap_or(&[]),
+            };
+            let region = elements::skip_lines(region, h.line_skip)?;
+            payload(&h, region, total, what, opts)?
         };
-        let region = elements::skip_lines(region, h.line_skip)?;
-        let (data, big_endian) = payload(&h, region, total, what, opts)?;
         let start = (frame * frame_bytes) as usize;
         let one = &data[start..start + frame_bytes as usize];
-        let samples = h.elem.decode(one, big_endian);
-        drop(data);
-        let grid = Grid {
-            dims: layout.dims,
-            spacing: layout.spacing(&h),
-            origin: layout.origin(&h),
+        let samples = match layout.component {
+            Some(c) => {
+                warnings.push(format!(
+                    "{} components per voxel (kind {}); showing component {c} (choose with --component)",
+                    layout.per_voxel,
+                    h.kinds.as_ref().and_then(|k| k.first()).map_or("none", String::as_str)
+                ));
+                h.elem.decode(
+                    &take_component(one, layout.per_voxel, c, h.elem.size()),
+                    big_endian,
+                )
+            }
+            None => h.elem.decode(one, big_endian),
         };
+        drop(data);
+        let grid = layout.grid(&h);
         let mut v = Volume::with_levels(grid, layout.channels, vec![samples])?;
         v.normalized = layout.colour && !h.elem.is_float();
         v.semantics = ChannelSemantics::default_for(layout.channels);
@@ -120,6 +136,35 @@ impl Loader for NrrdLoader {
     }
 }
 
+/// The data of `data file: LIST` or a pattern: each file holds an equal
+/// share, read with the header's encoding and skips, in the order named.
+fn many_files<'a>(
+    h: &Header,
+    path: &Path,
+    total: u64,
+    what: &dyn Fn() -> String,
+    opts: &LoadOptions,
+) -> Result<(std::borrow::Cow<'a, [u8]>, bool)> {
+    let n = h.data_files.len() as u64;
+    if total % n != 0 {
+        return Err(FormatError::invalid(format!(
+            "NRRD data of {total} bytes does not split evenly over {n} data files"
+        )));
+    }
+    let share = total / n;
+    let mut out = Vec::with_capacity(total as usize);
+    let mut big_endian = false;
+    for name in &h.data_files {
+        let file = elements::data_path(path, name);
+        let bytes = io::map_named(&file)?;
+        let region = elements::skip_lines(&bytes, h.line_skip)?;
+        let (part, be) = payload(h, region, share, || format!("{} in {name}", what()), opts)?;
+        big_endian = be;
+        out.extend_from_slice(&part);
+    }
+    Ok((out.into(), big_endian))
+}
+
 /// The data bytes in the file's element type, and their byte order.
 fn payload<'a>(
     h: &Header,
@@ -145,9 +190,14 @@ fn payload<'a>(
             })? as usize;
             (region[start..start + need as usize].into(), be)
         }
-        Encoding::Gzip => {
+        Encoding::Gzip | Encoding::Bzip2 => {
+            let codec = if h.encoding == Encoding::Gzip {
+                io::Codec::Gzip
+            } else {
+                io::Codec::Bzip2
+            };
             let out = if h.byte_skip == -1 {
-                let all = io::decompress(io::Codec::Gzip, region, opts.max_bytes, None)?;
+                let all = io::decompress(codec, region, opts.max_bytes, None)?;
                 let n = all.len() as u64;
                 let start = n.checked_sub(need).ok_or_else(|| FormatError::Truncated {
                     what: format!("decompressed {}", what()),
@@ -160,7 +210,7 @@ fn payload<'a>(
                     FormatError::invalid("NRRD byte skip plus data size overflows")
                 })?;
                 let mut all = io::decompress(
-                    io::Codec::Gzip,
+                    codec,
                     region,
                     opts.max_bytes.saturating_add(skip),
                     Some(full),
@@ -188,17 +238,58 @@ struct Layout {
     /// File axes of x, y, z (None where the file has fewer).
     spatial: [Option<usize>; 3],
     dims: Dims,
+    /// Channels of the loaded volume.
     channels: u8,
+    /// Samples per voxel in the file: `channels`, or the size of a leading
+    /// axis of more than 4 components, of which one is taken.
+    per_voxel: u64,
+    /// The component taken when `per_voxel` > 4.
+    component: Option<u64>,
     frames: u64,
     colour: bool,
 }
 
-fn is_domain(kind: &str) -> bool {
-    matches!(kind, "domain" | "space" | "time")
-}
-
 impl Layout {
-    fn of(h: &Header) -> Result<Layout> {
+    /// Which axes are spatial. `kinds` decide where they say domain or not;
+    /// without `kinds`, a `none` in `space directions` marks the non-spatial
+    /// axis; with neither, a small first axis of a 4-axis file is channels
+    /// and a fourth axis otherwise time.
+    fn spatial_axes(h: &Header) -> Vec<bool> {
+        let n = h.dimension;
+        let kinds: Option<Vec<String>> = h
+            .kinds
+            .as_ref()
+            .map(|k| k.iter().map(|k| k.to_ascii_lowercase()).collect());
+        let decided_by_kinds = kinds
+            .as_ref()
+            .is_some_and(|k| k.iter().any(|k| k != "???" && k != "none"));
+        if let (true, Some(k)) = (decided_by_kinds, &kinds) {
+            // `time` is a domain but not space: it is the frame axis.
+            return k
+                .iter()
+                .enumerate()
+                .map(|(ax, k)| match k.as_str() {
+                    "domain" | "space" => true,
+                    "???" | "none" => h
+                        .directions
+                        .as_ref()
+                        .map_or(ax < 3, |d| d.get(ax).is_some_and(Option::is_some)),
+                    _ => false,
+                })
+                .collect();
+        }
+        if let Some(d) = &h.directions {
+            return (0..n)
+                .map(|ax| d.get(ax).is_some_and(Option::is_some))
+                .collect();
+        }
+        let first_is_channels = n == 4 && h.sizes[0] <= 4;
+        (0..n)
+            .map(|ax| if first_is_channels { ax > 0 } else { ax < 3 })
+            .collect()
+    }
+
+    fn of(h: &Header, component: usize) -> Result<Layout> {
         let s = &h.sizes;
         if s.contains(&0) {
             return Err(FormatError::invalid(format!(
@@ -206,38 +297,61 @@ impl Layout {
                 s.iter().map(u64::to_string).collect::<Vec<_>>().join(" ")
             )));
         }
-        if h.dimension > 4 {
+        if h.dimension > 5 {
             return Err(FormatError::Unsupported(format!(
-                "NRRD files of {} axes (volscope reads 1 to 4)",
+                "NRRD files of {} axes (volscope reads 1 to 5: components, three of space, time)",
                 h.dimension
             )));
         }
-        let kind0 = h
-            .kinds
-            .as_ref()
-            .and_then(|k| k.first())
-            .map(|k| k.to_ascii_lowercase());
-        let kind0 = kind0.as_deref();
-        // An explicit non-spatial kind on the first axis makes it channels;
-        // so does a small first axis of a 4-axis file that does not call it
-        // spatial. Otherwise a fourth axis is time.
-        let explicit = kind0.is_some_and(|k| !is_domain(k) && k != "???" && k != "none");
-        let implicit = h.dimension == 4 && !kind0.is_some_and(is_domain) && s[0] <= 4;
-        let channel_axis = h.dimension >= 2 && (explicit || implicit);
-        if channel_axis && s[0] > 4 {
-            return Err(FormatError::Unsupported(format!(
-                "a first axis of {} samples (kind '{}'): a volume has 1 to 4 channels",
-                s[0],
-                kind0.unwrap_or("none")
-            )));
+        let kind_of = |ax: usize| {
+            h.kinds
+                .as_ref()
+                .and_then(|k| k.get(ax))
+                .map(|k| k.to_ascii_lowercase())
+        };
+        let is_space = Self::spatial_axes(h);
+        let mut space: Vec<usize> = (0..h.dimension).filter(|&ax| is_space[ax]).collect();
+        let mut rest: Vec<usize> = (0..h.dimension).filter(|&ax| !is_space[ax]).collect();
+        if space.len() > 3 {
+            // A fourth domain axis without a kind is time.
+            rest.extend(space.drain(3..));
+            rest.sort_unstable();
         }
-        let first = usize::from(channel_axis);
-        let mut space: Vec<usize> = (first..h.dimension).collect();
-        let mut frames = 1;
-        if space.len() == 4 {
-            frames = s[3];
-            space.truncate(3);
-        }
+        // The non-spatial axes: at most a leading one (channels or
+        // components) and a trailing one (frames).
+        let lead = (h.dimension >= 2 && rest.first() == Some(&0)).then_some(0);
+        let trail: Vec<usize> = rest
+            .iter()
+            .copied()
+            .filter(|&ax| Some(ax) != lead)
+            .collect();
+        let trail = match trail.as_slice() {
+            [] => None,
+            [t] if *t == h.dimension - 1 => Some(*t),
+            _ => {
+                return Err(FormatError::Unsupported(format!(
+                    "NRRD non-spatial axes {} (kinds {}): volscope reads a leading component axis and a trailing time axis",
+                    rest.iter().map(usize::to_string).collect::<Vec<_>>().join(", "),
+                    h.kinds.as_ref().map_or("none".into(), |k| k.join(" "))
+                )))
+            }
+        };
+        let kind0 = kind_of(0);
+        let (channels, per_voxel, comp) = match lead {
+            None => (1u8, 1u64, None),
+            Some(_) if s[0] <= 4 => (s[0] as u8, s[0], None),
+            Some(_) => {
+                let c = component as u64;
+                if c >= s[0] {
+                    return Err(FormatError::invalid(format!(
+                        "--component {component} is out of range: the file has {} components (0 to {})",
+                        s[0],
+                        s[0] - 1
+                    )));
+                }
+                (1, s[0], Some(c))
+            }
+        };
         let mut spatial = [None; 3];
         let mut d = [1u32; 3];
         for (a, &ax) in space.iter().enumerate() {
@@ -250,15 +364,18 @@ impl Layout {
                 ))
             })?;
         }
-        let channels = if channel_axis { s[0] as u8 } else { 1 };
-        let colour = channel_axis
+        let colour = lead.is_some()
+            && comp.is_none()
             && kind0
+                .as_deref()
                 .is_some_and(|k| matches!(k, "rgb-color" | "rgba-color" | "3-color" | "4-color"));
         Ok(Layout {
             spatial,
             dims: Dims::new(d[0], d[1], d[2]),
             channels,
-            frames,
+            per_voxel,
+            component: comp,
+            frames: trail.map_or(1, |t| s[t]),
             colour,
         })
     }
@@ -266,42 +383,75 @@ impl Layout {
     /// Bytes of the whole payload in the file's element type.
     fn file_bytes(&self, elem: Elem) -> Option<u64> {
         self.dims
-            .byte_count(self.channels, elem.size())?
+            .byte_count(1, elem.size())?
+            .checked_mul(self.per_voxel)?
             .checked_mul(self.frames)
     }
 
-    fn spacing(&self, h: &Header) -> [f64; 3] {
-        self.spatial.map(|ax| {
-            let Some(ax) = ax else { return 1.0 };
-            let s = if let Some(d) = &h.directions {
-                d[ax]
-                    .as_ref()
-                    .map_or(f64::NAN, |v| v.iter().map(|x| x * x).sum::<f64>().sqrt())
-            } else if let Some(sp) = &h.spacings {
-                sp[ax].abs()
+    /// The world placement: `space directions` as the affine's columns in
+    /// the file's `space` (rotations, flips and permutations kept), else a
+    /// `spacings` diagonal; `space origin` as the translation.
+    fn grid(&self, h: &Header) -> Grid {
+        let frame = h
+            .space
+            .as_deref()
+            .and_then(Frame::from_nrrd_space)
+            .unwrap_or(Frame::None);
+        let cols = self.spatial.map(|ax| {
+            let Some(ax) = ax else { return [0.0; 3] };
+            if let Some(Some(v)) = h.directions.as_ref().and_then(|d| d.get(ax)) {
+                [0, 1, 2].map(|r| v.get(r).copied().unwrap_or(0.0))
             } else {
-                f64::NAN
-            };
-            if s.is_finite() && s > 0.0 {
-                s
-            } else {
-                1.0
+                [0.0; 3]
             }
-        })
-    }
-
-    fn origin(&self, h: &Header) -> [f64; 3] {
+        });
+        let mut cols = cols;
+        for (a, col) in cols.iter_mut().enumerate() {
+            if col.iter().all(|&x| x == 0.0) {
+                let sp = self.spatial[a]
+                    .and_then(|ax| h.spacings.as_ref().and_then(|s| s.get(ax).copied()))
+                    .filter(|s| s.is_finite() && *s != 0.0)
+                    .map_or(1.0, f64::abs);
+                col[a] = sp;
+            }
+        }
         let o = h.origin.as_deref().unwrap_or(&[]);
-        [0, 1, 2].map(|a| o.get(a).copied().unwrap_or(0.0))
+        let origin = [0, 1, 2].map(|a| o.get(a).copied().unwrap_or(0.0));
+        Grid::from_columns(self.dims, cols, origin, frame)
     }
+}
+
+/// The NRRD `space` value of a frame (None: no frame, written as a bare
+/// `space dimension`).
+fn nrrd_space(f: Frame) -> Option<&'static str> {
+    Some(match f {
+        Frame::None => return None,
+        Frame::Ras => "right-anterior-superior",
+        Frame::Las => "left-anterior-superior",
+        Frame::Lps => "left-posterior-superior",
+        Frame::ScannerXyz => "scanner-xyz",
+        Frame::RightHanded => "3D-right-handed",
+        Frame::LeftHanded => "3D-left-handed",
+    })
+}
+
+/// One component of interleaved `per`-sample voxels, as raw bytes.
+fn take_component(data: &[u8], per: u64, comp: u64, size: usize) -> Vec<u8> {
+    let stride = per as usize * size;
+    let at = comp as usize * size;
+    data.chunks_exact(stride)
+        .flat_map(|v| &v[at..at + size])
+        .copied()
+        .collect()
 }
 
 /// Write `v` (level 0) as an attached-header NRRD, raw or gzip.
 ///
 /// Channels become a first axis (`kinds: RGB-color` / `RGBA-color` for
-/// normalized integer colour, `vector` otherwise); spacing and origin are
-/// written as axis-aligned `space directions` and `space origin` in a plain
-/// 3D space (`space dimension: 3`), which claims no patient orientation. f16
+/// normalized integer colour, `vector` otherwise); the affine's columns are
+/// the `space directions`, its translation the `space origin`, in the
+/// volume's frame (`space: left-posterior-superior`...), or in a plain 3D
+/// space (`space dimension: 3`) for a volume with no frame. f16
 /// samples are written as float, which holds them exactly; the data is
 /// little-endian.
 pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
@@ -320,17 +470,22 @@ pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
                 .into(),
         ),
     };
-    for a in 0..3 {
-        if !v.grid.spacing[a].is_finite() || !v.grid.origin[a].is_finite() {
-            return Err(FormatError::invalid(
-                "spacing and origin must be finite to write NRRD",
-            ));
-        }
+    let g = &v.grid;
+    let cols = [g.column(0), g.column(1), g.column(2)];
+    if !cols
+        .iter()
+        .flatten()
+        .chain(&g.origin)
+        .all(|x| x.is_finite())
+    {
+        return Err(FormatError::invalid(
+            "spacing, directions and origin must be finite to write NRRD",
+        ));
     }
     let d = v.dims();
     let c = v.channels;
-    let [sx, sy, sz] = v.grid.spacing;
-    let [ox, oy, oz] = v.grid.origin;
+    let [ox, oy, oz] = g.origin;
+    let vec3 = |c: [f64; 3]| format!("({},{},{})", c[0], c[1], c[2]);
     let mut h = String::from("NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n");
     h += &format!("type: {ty}\n");
     let (dim, sizes, dirs, kinds) = if c > 1 {
@@ -343,9 +498,20 @@ pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
     } else {
         (3, String::new(), "", String::new())
     };
-    h += &format!("dimension: {dim}\nspace dimension: 3\n");
+    h += &format!("dimension: {dim}\n");
+    // The frame by its NRRD name, so that readers place the volume in it;
+    // a volume with no frame says only that its space has three axes.
+    h += &match nrrd_space(g.frame) {
+        Some(s) => format!("space: {s}\n"),
+        None => "space dimension: 3\n".into(),
+    };
     h += &format!("sizes: {sizes}{} {} {}\n", d.w, d.h, d.d);
-    h += &format!("space directions: {dirs}({sx},0,0) (0,{sy},0) (0,0,{sz})\n");
+    h += &format!(
+        "space directions: {dirs}{} {} {}\n",
+        vec3(cols[0]),
+        vec3(cols[1]),
+        vec3(cols[2])
+    );
     h += &format!("kinds: {kinds}domain domain domain\n");
     h += "endian: little\n";
     h += if gzip {

@@ -306,23 +306,29 @@ fn malformed_headers_say_what_is_wrong() {
             matches!(e, FormatError::Invalid(m) if m.contains("twice"))
         }),
         ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n\n", |e| {
-            matches!(e, FormatError::Unsupported(m) if m.contains("bzip2"))
+            matches!(e, FormatError::Invalid(m) if m.contains("Bzip2"))
         }),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: LIST\na.raw\n", |e| {
-            matches!(e, FormatError::Unsupported(m) if m.contains("LIST"))
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: LIST\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("names no file"))
         }),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 2 1\n", |e| {
-            matches!(e, FormatError::Unsupported(m) if m.contains("pattern"))
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 2 0\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("never ends"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d%d.raw 1 2 1\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("exactly one"))
+        }),
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%d.raw 1 3 1\n", |e| {
+            matches!(e, FormatError::Invalid(m) if m.contains("split evenly"))
         }),
         ("NRRD0009\ntype: uchar\n\n", |e| matches!(e, FormatError::Unsupported(_))),
-        ("NRRD0004\ntype: uchar\ndimension: 5\nsizes: 2 2 2 2 2\nencoding: raw\n\n", |e| {
-            matches!(e, FormatError::Unsupported(m) if m.contains("5 axes"))
+        ("NRRD0004\ntype: uchar\ndimension: 6\nsizes: 2 2 2 2 2 2\nencoding: raw\n\n", |e| {
+            matches!(e, FormatError::Unsupported(m) if m.contains("6 axes"))
         }),
         ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nspace directions: (1,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n", |e| {
             matches!(e, FormatError::Invalid(m) if m.contains("needs 'space'"))
         }),
         ("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 9 2 2 2\nkinds: vector domain domain domain\nencoding: raw\n\n", |e| {
-            matches!(e, FormatError::Unsupported(m) if m.contains("1 to 4 channels"))
+            matches!(e, FormatError::Truncated { .. })
         }),
     ];
     for (i, (h, ok)) in cases.iter().enumerate() {
@@ -473,4 +479,165 @@ fn writer_keeps_scalar_normalization_and_semantics_in_pairs() {
     t.semantics = crate::volume::ChannelSemantics::Bx2Vector;
     let back = round_trip(&t, true);
     assert_eq!(back.semantics, crate::volume::ChannelSemantics::Bx2Vector);
+}
+
+/// u16 samples `i + 10j + 100k (+ 1000c)`, `comps` per voxel, little-endian.
+fn pattern_bytes(d: Dims, comps: u32) -> Vec<u8> {
+    let mut b = Vec::new();
+    for k in 0..d.d {
+        for j in 0..d.h {
+            for i in 0..d.w {
+                for c in 0..comps {
+                    b.extend_from_slice(
+                        &((pattern(i, j, k) as u32 + 1000 * c) as u16).to_le_bytes(),
+                    );
+                }
+            }
+        }
+    }
+    b
+}
+
+#[test]
+fn a_coronal_permuted_affine_is_kept_in_lps() {
+    let dir = tempfile::tempdir().unwrap();
+    let h = "NRRD0004\ntype: ushort\ndimension: 3\nspace: left-posterior-superior\nsizes: 5 4 3\n\
+space directions: (5.2,0,0) (0,0,-3.75) (0,3.75,0)\nkinds: domain domain domain\nendian: little\n\
+encoding: raw\nspace origin: (-80.6,-120,120)\n\n";
+    let p = write_nrrd(
+        dir.path(),
+        "coronal.nrrd",
+        h,
+        &pattern_bytes(Dims::new(5, 4, 3), 1),
+    );
+    let v = load(&p).unwrap();
+    check_pattern(&v, 0.0);
+    assert_eq!(v.grid.frame, Frame::Lps);
+    // Voxel (0, 1, 2): 3.75 mm down for j, 7.5 mm back for k.
+    let w = v.grid.world_from_voxel([0.0, 1.0, 2.0]);
+    assert!(
+        (w[0] + 80.6).abs() < 1e-12
+            && (w[1] + 112.5).abs() < 1e-12
+            && (w[2] - 116.25).abs() < 1e-12,
+        "{w:?}"
+    );
+    assert_eq!(v.grid.axis_codes(), Some(['L', 'I', 'P']));
+    // The writer keeps it: the same affine and frame come back.
+    let back = round_trip(&v, false);
+    assert_eq!(back.grid.frame, Frame::Lps);
+    assert_eq!(
+        back.grid.world_from_voxel_matrix(),
+        v.grid.world_from_voxel_matrix()
+    );
+}
+
+#[test]
+fn kinds_or_none_directions_decide_the_non_spatial_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    // No kinds: 'none' on the last axis makes it the series, not channels,
+    // even though the first axis is small.
+    let h =
+        "NRRD0005\ntype: ushort\ndimension: 4\nspace: right-anterior-superior\nsizes: 2 4 3 2\n\
+space directions: (1.5,0,0) (0,1.5,0) (0,0,1) none\nendian: little\nencoding: raw\n\n";
+    let mut data = pattern_bytes(Dims::new(2, 4, 3), 1);
+    data.extend(
+        pattern_bytes(Dims::new(2, 4, 3), 1)
+            .iter()
+            .map(|b| b.wrapping_add(0)),
+    );
+    let p = write_nrrd(dir.path(), "series.nrrd", h, &data);
+    let v = load(&p).unwrap();
+    assert_eq!((v.dims(), v.channels), (Dims::new(2, 4, 3), 1));
+    assert_eq!(v.grid.spacing, [1.5, 1.5, 1.0]);
+    assert_eq!(v.grid.frame, Frame::Ras);
+    assert!(
+        v.warnings.iter().any(|w| w.contains("--frame")),
+        "{:?}",
+        v.warnings
+    );
+}
+
+#[test]
+fn more_than_four_components_load_one_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let h = "NRRD0005\ntype: ushort\ndimension: 4\nspace: right-anterior-superior\nsizes: 7 5 4 3\n\
+space directions: none (0.5,0,0) (0,0.5,0) (0,0,0.5)\nkinds: 3D-masked-symmetric-matrix space space space\n\
+endian: little\nencoding: raw\n\n";
+    let p = write_nrrd(
+        dir.path(),
+        "dti.nrrd",
+        h,
+        &pattern_bytes(Dims::new(5, 4, 3), 7),
+    );
+    for c in [0usize, 3, 6] {
+        let opts = LoadOptions {
+            component: c,
+            ..Default::default()
+        };
+        let v = NrrdLoader.load(&p, &opts).unwrap();
+        assert_eq!(v.channels, 1);
+        check_pattern(&v, 1000.0 * c as f32);
+        assert!(v.warnings[0].contains("7 components"), "{:?}", v.warnings);
+    }
+    let opts = LoadOptions {
+        component: 7,
+        ..Default::default()
+    };
+    let e = NrrdLoader.load(&p, &opts).unwrap_err();
+    assert!(e.to_string().contains("--component 7"), "{e}");
+}
+
+#[test]
+fn bzip2_lists_and_patterns_of_data_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = Dims::new(5, 4, 3);
+    let data = pattern_bytes(d, 1);
+    let mut bz = bzip2::write::BzEncoder::new(Vec::new(), bzip2::Compression::fast());
+    bz.write_all(&data).unwrap();
+    let bz = bz.finish().unwrap();
+    let head = "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 5 4 3\nendian: little\n";
+    let p = write_nrrd(
+        dir.path(),
+        "b.nrrd",
+        &format!("{head}encoding: bzip2\n\n"),
+        &bz,
+    );
+    check_pattern(&load(&p).unwrap(), 0.0);
+    // One slice a file, numbered from 1 (as VTK's quarter.%d).
+    let slice = (d.w * d.h * 2) as usize;
+    for k in 0..3 {
+        std::fs::write(
+            dir.path().join(format!("s{:03}.raw", k + 1)),
+            &data[k * slice..(k + 1) * slice],
+        )
+        .unwrap();
+    }
+    let p = write_nrrd(
+        dir.path(),
+        "pat.nhdr",
+        &format!("{head}encoding: raw\ndata file: s%03d.raw 1 3 1 2\n"),
+        &[],
+    );
+    check_pattern(&load(&p).unwrap(), 0.0);
+    // The same files named one per line, in reverse: the order is the list's.
+    let p = write_nrrd(
+        dir.path(),
+        "list.nhdr",
+        &format!("{head}encoding: raw\ndata file: LIST\ns001.raw\ns002.raw\ns003.raw\n"),
+        &[],
+    );
+    check_pattern(&load(&p).unwrap(), 0.0);
+    let p = write_nrrd(
+        dir.path(),
+        "rev.nhdr",
+        &format!("{head}encoding: raw\ndata file: LIST\ns003.raw\ns002.raw\ns001.raw\n"),
+        &[],
+    );
+    let v = load(&p).unwrap();
+    assert_eq!(v.data().get(v.index(1, 2, 0, 0), false), pattern(1, 2, 2));
+    // A missing file of the pattern is an error naming it.
+    std::fs::remove_file(dir.path().join("s002.raw")).unwrap();
+    let p = dir.path().join("pat.nhdr");
+    let e = load(&p).unwrap_err().to_string();
+    assert!(e.contains("s002.raw"), "{e}");
 }

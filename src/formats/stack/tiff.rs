@@ -33,6 +33,8 @@ pub(super) struct TiffProbe {
     pub spacing: Option<[f64; 3]>,
     /// Unit of the spacing, when given.
     pub unit: Option<String>,
+    /// The pages hold 64-bit floats, loaded as f32.
+    pub f64: bool,
 }
 
 fn limits(opts: &LoadOptions) -> Limits {
@@ -61,6 +63,7 @@ fn probe_inner(bytes: &[u8], opts: &LoadOptions) -> Result<TiffProbe> {
     let mut pages = Vec::new();
     let mut spacing = None;
     let mut unit = None;
+    let mut f64 = false;
     let mut index = 0usize;
     loop {
         let reduced = dec
@@ -73,6 +76,7 @@ fn probe_inner(bytes: &[u8], opts: &LoadOptions) -> Result<TiffProbe> {
                 None => {
                     shape = Some(s);
                     (spacing, unit) = imagej_spacing(&mut dec)?;
+                    f64 = file_is_f64(&mut dec)?;
                 }
                 Some(first) if first != s => {
                     return Err(FormatError::invalid(format!(
@@ -97,6 +101,7 @@ fn probe_inner(bytes: &[u8], opts: &LoadOptions) -> Result<TiffProbe> {
     Ok(TiffProbe {
         shape,
         pages,
+        f64,
         spacing,
         unit,
     })
@@ -138,6 +143,8 @@ fn page_shape(dec: &mut Dec<'_>) -> Result<Shape> {
         (2, 16) => SampleType::I16,
         (3, 16) => SampleType::F16,
         (3, 32) => SampleType::F32,
+        // float64 is held as f32 (see `decode_page`), with a warning.
+        (3, 64) => SampleType::F32,
         (f, b) => {
             let kind = match f {
                 1 => "unsigned integer",
@@ -146,7 +153,7 @@ fn page_shape(dec: &mut Dec<'_>) -> Result<Shape> {
                 _ => "unknown-format",
             };
             return Err(FormatError::Unsupported(format!(
-                "{b}-bit {kind} TIFF samples (volscope reads 8/16-bit integers and 16/32-bit floats)"
+                "{b}-bit {kind} TIFF samples (volscope reads 8/16-bit integers and 16/32/64-bit floats)"
             )));
         }
     };
@@ -240,8 +247,38 @@ fn decode_page(dec: &mut Dec<'_>, shape: &Shape, out: &mut [u8]) -> Result<()> {
             "TIFF page is {got}, not the {shape} expected"
         )));
     }
+    if file_is_f64(dec)? {
+        // Decode the page as stored (8 bytes a sample), then round to f32.
+        let mut wide = vec![0u8; out.len() * 2];
+        decode_raw(dec, shape, &mut wide, 8)?;
+        for (dst, src) in out.chunks_exact_mut(4).zip(wide.chunks_exact(8)) {
+            let x = f64::from_ne_bytes(src.try_into().unwrap_or([0; 8]));
+            dst.copy_from_slice(&(x as f32).to_ne_bytes());
+        }
+        return Ok(());
+    }
+    decode_raw(dec, shape, out, shape.ty.size())
+}
+
+/// True when the current page holds 64-bit floats.
+fn file_is_f64(dec: &mut Dec<'_>) -> Result<bool> {
+    let bits = match dec.colortype().map_err(map_err)? {
+        ColorType::Gray(b) | ColorType::GrayA(b) | ColorType::RGB(b) | ColorType::RGBA(b) => b,
+        ColorType::Multiband { bit_depth, .. } => bit_depth,
+        _ => 0,
+    };
+    let format = dec
+        .find_tag_unsigned_vec::<u16>(Tag::SampleFormat)
+        .map_err(map_err)?
+        .and_then(|v| v.first().copied())
+        .unwrap_or(1);
+    Ok(bits == 64 && format == 3)
+}
+
+/// Read the page's bytes into `out` (`size` bytes a sample, as stored),
+/// interleaving planar pages.
+fn decode_raw(dec: &mut Dec<'_>, shape: &Shape, out: &mut [u8], size: usize) -> Result<()> {
     let layout = dec.image_buffer_layout().map_err(map_err)?;
-    let size = shape.ty.size();
     let row = shape.w as usize * shape.channels as usize * size;
     if layout.complete_len != out.len() {
         return Err(FormatError::invalid(format!(
@@ -341,6 +378,10 @@ pub(super) fn load_pages(bytes: &[u8], probe: &TiffProbe, opts: &LoadOptions) ->
     }
     let mut v = Volume::with_levels(grid, shape.channels, vec![samples])?;
     Kind::Tiff.finish(&mut v);
+    if probe.f64 {
+        v.warnings
+            .push("64-bit float samples are held as 32-bit floats (rounded to f32)".into());
+    }
     v.metadata.push(("pages".into(), depth.to_string()));
     if let Some(u) = &probe.unit {
         v.metadata.push(("unit".into(), u.clone()));
