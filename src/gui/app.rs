@@ -50,6 +50,10 @@ pub struct VolscopeApp {
     /// Open the comparison section on the next frame (a B just arrived).
     pub(super) reveal_compare: bool,
     pub(super) toasts: egui_notify::Toasts,
+    /// Recent failures, to fold a burst of them into one toast.
+    pub(super) burst: super::toast_burst::Burst,
+    /// Window width in points when last drawn, to wrap toasts inside it.
+    pub(super) window_width: f32,
     pub(super) log: Log,
     /// Slice views indexed by [`Axis::index`].
     pub(super) slices: [SliceView; 3],
@@ -113,6 +117,8 @@ impl VolscopeApp {
             compare_worker: CompareWorker::new(ctx.clone()),
             reveal_compare: false,
             toasts: egui_notify::Toasts::default(),
+            burst: Default::default(),
+            window_width: 1280.0,
             log: Log::default(),
             slices: [Axis::X, Axis::Y, Axis::Z].map(SliceView::new),
             volume_view: VolumeView::default(),
@@ -397,7 +403,25 @@ impl VolscopeApp {
     }
 
     /// Show a toast. The icons are plain text: the bundled fonts have no emoji.
+    /// Long text is wrapped inside the window and cut to a few lines (the
+    /// log keeps it whole); a burst of errors becomes one counting toast.
     pub(super) fn notify(&mut self, level: Level, text: impl Into<String>) {
+        use super::toast_burst::{wrap, Show};
+        let text = text.into();
+        // About 7 points a character at the toast font; toasts take at most
+        // 60 % of the window.
+        let chars = ((self.window_width * 0.6) / 7.0) as usize;
+        let text = if level == Level::Error {
+            match self.burst.failure(std::time::Instant::now(), &text, chars) {
+                Show::One(t) => t,
+                Show::Summary(t) => {
+                    self.toasts.dismiss_all_toasts();
+                    t
+                }
+            }
+        } else {
+            wrap(&text, chars, 4)
+        };
         let (icon, colour, secs) = match level {
             Level::Info => ("i", egui::Color32::from_rgb(120, 180, 255), 4),
             Level::Warning => ("!", egui::Color32::from_rgb(230, 180, 60), 6),
@@ -697,6 +721,7 @@ impl VolscopeApp {
                 out.push(c);
             }
         }
+        self.window_width = ui.ctx().content_rect().width();
         self.toasts.show(ui.ctx());
 
         for c in out {

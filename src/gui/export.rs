@@ -217,12 +217,12 @@ pub fn slice_cell(vol: &Volume, view: &ViewState, axis: Axis, size: [u32; 2]) ->
     let asp = Vec2::new((sa / m) as f32, (sb / m) as f32);
     let rect = Rect::from_min_size(Pos2::ZERO, Vec2::new(w as f32, h as f32));
     let (ppt, centre) = slice_view::effective_zoom(&SliceZoom::default(), rect, tex, asp);
-    let geo = slice_view::Geometry {
-        centre_screen: rect.center(),
-        centre_tex: centre,
-        scale: Vec2::new(ppt * asp.x, ppt * asp.y),
-        flip: axis != Axis::Z,
-    };
+    let geo = slice_view::Geometry::oriented(
+        rect.center(),
+        centre,
+        Vec2::new(ppt * asp.x, ppt * asp.y),
+        &crate::gui::orientation::of(&vol.grid, axis, view.convention),
+    );
     let nearest =
         view.filter == Filter::Nearest || geo.scale.x.min(geo.scale.y) >= slice_view::NEAREST_ABOVE;
     let [iw, ih] = img.size;

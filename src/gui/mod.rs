@@ -46,6 +46,7 @@ mod input;
 pub mod loader;
 #[cfg(feature = "app")]
 pub mod log;
+pub mod orientation;
 #[cfg(feature = "app")]
 pub mod panels;
 #[cfg(feature = "app")]
@@ -65,6 +66,7 @@ pub mod state;
 pub mod state_limits;
 #[cfg(feature = "app")]
 pub mod tf_editor;
+pub mod toast_burst;
 pub mod tf_model;
 #[cfg(feature = "app")]
 pub mod tf_worker;

@@ -321,6 +321,8 @@ pub struct ViewState {
     pub render: RenderSettings,
     /// Show the histogram on a log scale.
     pub log_histogram: bool,
+    /// How slice views of medical volumes put the patient's sides on screen.
+    pub convention: crate::gui::orientation::Convention,
 }
 
 impl Default for ViewState {
@@ -344,6 +346,7 @@ impl Default for ViewState {
             tf: TransferFunction::default(),
             render: RenderSettings::default(),
             log_histogram: true,
+            convention: Default::default(),
         }
     }
 }

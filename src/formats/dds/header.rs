@@ -153,14 +153,16 @@ impl Header {
                 actual: b.len() as u64,
             });
         }
+        // Some writers leave the size fields 0 (Magnum's zero-fields
+        // fixtures, which Magnum and D3DX read); any other value is damage.
         let size = u32_at(b, 4);
-        if size != 124 {
+        if size != 124 && size != 0 {
             return Err(FormatError::invalid(format!(
                 "DDS header size is {size}, not 124: the file is damaged"
             )));
         }
         let pf_size = u32_at(b, 76);
-        if pf_size != 32 {
+        if pf_size != 32 && pf_size != 0 {
             return Err(FormatError::invalid(format!(
                 "DDS pixel format size is {pf_size}, not 32: the file is damaged"
             )));

@@ -71,6 +71,14 @@ pub fn layout(obj: &Object, h: &Header) -> Frames {
     };
     let mut points: Option<Vec<[f64; 3]>> = None;
     if let Some(pf) = per_frame(obj) {
+        if pf.len() > n {
+            f.warnings.push(format!(
+                "the per-frame functional groups have {} items for {n} frame{}: the first {n} are used",
+                pf.len(),
+                if n == 1 { "" } else { "s" }
+            ));
+        }
+        let pf = &pf[..pf.len().min(n)];
         if pf.len() == n {
             let fg = |i: usize, seq, tag| functional(obj, pf.get(i), seq, tag);
             f.orientation = arr(fg(

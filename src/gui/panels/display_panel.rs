@@ -4,6 +4,7 @@
 
 use super::{edit_view, PanelCtx};
 use crate::gui::command::Command;
+use crate::gui::orientation::Convention;
 use crate::gui::state::{AddressMode, ChannelView, Filter, Mapping};
 use crate::gui::state_limits as limits;
 
@@ -71,6 +72,15 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
         }
         ui.checkbox(&mut v.bad_value_overlay, "NaN / Inf / negative overlay")
             .on_hover_text("NaN magenta, +Inf yellow, −Inf cyan, negative tinted blue (key O)");
+        if doc.volume.grid.frame.is_anatomical() {
+            ui.horizontal(|ui| {
+                ui.label("Display:");
+                for c in [Convention::Radiological, Convention::Neurological] {
+                    ui.radio_value(&mut v.convention, c, c.label())
+                        .on_hover_text("Which side of the patient the slice views put on screen left");
+                }
+            });
+        }
         ui.checkbox(&mut v.arrows, "Vector arrows")
             .on_hover_text("Draw direction arrows for vector semantics");
         ui.horizontal(|ui| {

@@ -8,6 +8,7 @@
 use crate::gui::command::Command;
 use crate::gui::compare::{heat_colour, heat_slice, CompareMode, CompareProbe, Comparison};
 use crate::gui::document::Document;
+use crate::gui::orientation::{self, Orientation};
 use crate::gui::probe::{fmt_value, probe, Probe};
 use crate::gui::slice::{self, Arrow, SliceParams};
 use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
@@ -30,9 +31,10 @@ pub fn axis_colour(axis: usize) -> Color32 {
     ][axis.min(2)]
 }
 
-/// Maps in-plane texel coordinates to screen points. XZ and YZ views are
-/// flipped so that z points up; the XY view keeps row 0 at the top, as
-/// texture viewers show it.
+/// Maps in-plane texel coordinates to screen points. For textures the XZ
+/// and YZ views are flipped so that z points up and the XY view keeps row 0
+/// at the top, as texture viewers show it; medical volumes are laid out by
+/// their anatomy (see [`crate::gui::orientation`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Geometry {
     /// Screen position of the view centre.
@@ -43,6 +45,8 @@ pub struct Geometry {
     pub scale: Vec2,
     /// v grows upwards on screen.
     pub flip: bool,
+    /// u grows to the left on screen.
+    pub flip_u: bool,
 }
 
 impl Geometry {
@@ -53,11 +57,28 @@ impl Geometry {
             1.0
         }
     }
+    fn sign_u(&self) -> f32 {
+        if self.flip_u {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+    /// The geometry of a view laid out as `o` says.
+    pub fn oriented(centre_screen: Pos2, centre_tex: [f32; 2], scale: Vec2, o: &Orientation) -> Self {
+        Self {
+            centre_screen,
+            centre_tex,
+            scale,
+            flip: o.v_up,
+            flip_u: o.flip_u,
+        }
+    }
     /// Screen point of texel coordinate (x, y).
     pub fn screen(&self, x: f32, y: f32) -> Pos2 {
         self.centre_screen
             + Vec2::new(
-                (x - self.centre_tex[0]) * self.scale.x,
+                self.sign_u() * (x - self.centre_tex[0]) * self.scale.x,
                 self.sign() * (y - self.centre_tex[1]) * self.scale.y,
             )
     }
@@ -65,13 +86,13 @@ impl Geometry {
     pub fn texel(&self, p: Pos2) -> (f32, f32) {
         let d = p - self.centre_screen;
         (
-            self.centre_tex[0] + d.x / self.scale.x,
+            self.centre_tex[0] + self.sign_u() * d.x / self.scale.x,
             self.centre_tex[1] + self.sign() * d.y / self.scale.y,
         )
     }
     /// The texel-space offset of a screen-space offset.
     pub fn delta(&self, d: Vec2) -> Vec2 {
-        Vec2::new(d.x / self.scale.x, self.sign() * d.y / self.scale.y)
+        Vec2::new(self.sign_u() * d.x / self.scale.x, self.sign() * d.y / self.scale.y)
     }
 }
 
@@ -222,12 +243,13 @@ impl SliceView {
         let asp = aspect(doc, axis);
         let zoom = view.zoom[ai];
         let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
-        let geo = Geometry {
-            centre_screen: rect.center(),
-            centre_tex: centre,
-            scale: Vec2::new(ppt * asp.x, ppt * asp.y),
-            flip: axis != Axis::Z,
-        };
+        let orient = orientation::of(&vol.grid, axis, view.convention);
+        let geo = Geometry::oriented(
+            rect.center(),
+            centre,
+            Vec2::new(ppt * asp.x, ppt * asp.y),
+            &orient,
+        );
         let texel_pts = geo.scale.x.min(geo.scale.y);
         let nearest = view.filter == Filter::Nearest || texel_pts >= NEAREST_ABOVE;
         self.update_texture(ui, doc, view, nearest, diff);
@@ -400,6 +422,7 @@ impl SliceView {
             ],
             Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
         );
+        draw_letters(&painter, rect, &orient);
         let names = ["x", "y", "z"];
         painter.text(
             rect.left_bottom() + Vec2::new(6.0, -4.0),
@@ -581,4 +604,33 @@ fn draw_heat_legend(painter: &egui::Painter, rect: Rect, c: &Comparison) {
         font,
         col,
     );
+}
+
+/// The anatomical letters at the view's edges, and the obliquity of a
+/// volume whose axes are not the patient's (the letters are then the
+/// nearest ones).
+fn draw_letters(painter: &egui::Painter, rect: Rect, o: &Orientation) {
+    let Some([l, r, t, b]) = o.letters else {
+        return;
+    };
+    let font = FontId::proportional(15.0);
+    let col = Color32::from_rgb(250, 210, 90);
+    let m = 6.0;
+    for (c, pos, align) in [
+        (l, rect.left_center() + Vec2::new(m, 0.0), Align2::LEFT_CENTER),
+        (r, rect.right_center() - Vec2::new(m, 0.0), Align2::RIGHT_CENTER),
+        (t, rect.center_top() + Vec2::new(0.0, m), Align2::CENTER_TOP),
+        (b, rect.center_bottom() - Vec2::new(0.0, m + 14.0), Align2::CENTER_BOTTOM),
+    ] {
+        painter.text(pos, align, c.to_string(), font.clone(), col);
+    }
+    if let Some(deg) = o.oblique_degrees {
+        painter.text(
+            rect.right_top() + Vec2::new(-m, m),
+            Align2::RIGHT_TOP,
+            format!("oblique {deg:.1}°"),
+            FontId::proportional(12.0),
+            col,
+        );
+    }
 }
