@@ -18,6 +18,9 @@
 //! - [`analysis`]: checks, storage advice and diffs over a Volume.
 //! - [`bake`]: the chapter's procedural volumes, CLI-free.
 //! - [`tf`]: transfer functions, presets, 1D and pre-integration tables (CPU).
+//! - [`view`]: the camera and the volume's world box, shared by
+//!   [`render`] and [`reference`] so that the reference imports nothing
+//!   of the renderer.
 //! - [`reference`]: the ground-truth ray integrator (f64, adaptive) and
 //!   image error metrics the renderer is measured with.
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
@@ -42,4 +45,5 @@ pub mod reference;
 #[cfg(feature = "app")]
 pub mod render;
 pub mod tf;
+pub mod view;
 pub mod volume;

@@ -428,7 +428,7 @@ impl VolscopeApp {
             Level::Error => ("!", egui::Color32::from_rgb(240, 90, 90), 10),
         };
         self.toasts
-            .custom(text.into(), icon.to_string(), colour)
+            .custom(text, icon.to_string(), colour)
             .closable(false)
             .duration(Some(Duration::from_secs(secs)));
     }

@@ -66,10 +66,10 @@ pub mod state;
 pub mod state_limits;
 #[cfg(feature = "app")]
 pub mod tf_editor;
-pub mod toast_burst;
 pub mod tf_model;
 #[cfg(feature = "app")]
 pub mod tf_worker;
+pub mod toast_burst;
 #[cfg(feature = "app")]
 pub mod views;
 

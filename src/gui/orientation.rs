@@ -33,7 +33,7 @@ impl Convention {
 }
 
 /// The screen layout of one slice view.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Orientation {
     /// The horizontal voxel axis grows to the screen's left.
     pub flip_u: bool,
@@ -86,7 +86,11 @@ pub fn of(g: &Grid, axis: Axis, conv: Convention) -> Orientation {
     };
     let flip_u = u_pos != wanted(anatomical_axis(u_pos), true, conv);
     let v_up = v_pos == wanted(anatomical_axis(v_pos), false, conv);
-    let (left, right) = if flip_u { (u_pos, u_neg) } else { (u_neg, u_pos) };
+    let (left, right) = if flip_u {
+        (u_pos, u_neg)
+    } else {
+        (u_neg, u_pos)
+    };
     let (top, bottom) = if v_up { (v_pos, v_neg) } else { (v_neg, v_pos) };
     let ob = g.oblique_degrees();
     Orientation {
@@ -120,8 +124,14 @@ mod tests {
         assert_eq!(n.letters, Some(['L', 'R', 'A', 'P']));
         assert!(n.flip_u);
         // Coronal: R/L across, superior up; sagittal: anterior on the left.
-        assert_eq!(of(&g, Axis::Y, Convention::Radiological).letters, Some(['R', 'L', 'S', 'I']));
-        assert_eq!(of(&g, Axis::X, Convention::Radiological).letters, Some(['A', 'P', 'S', 'I']));
+        assert_eq!(
+            of(&g, Axis::Y, Convention::Radiological).letters,
+            Some(['R', 'L', 'S', 'I'])
+        );
+        assert_eq!(
+            of(&g, Axis::X, Convention::Radiological).letters,
+            Some(['A', 'P', 'S', 'I'])
+        );
         assert_eq!(o.oblique_degrees, None);
     }
 
@@ -131,7 +141,10 @@ mod tests {
         // view flips and the letters stay where anatomy says.
         let ras = of(&grid(ID, Frame::Ras), Axis::Z, Convention::Radiological);
         let las = of(
-            &grid([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], Frame::Ras),
+            &grid(
+                [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                Frame::Ras,
+            ),
             Axis::Z,
             Convention::Radiological,
         );
@@ -148,7 +161,11 @@ mod tests {
         assert!(of(&grid(ID, Frame::None), Axis::Y, Convention::Radiological).v_up);
         let a = 4.3f64.to_radians();
         let tilted = grid(
-            [[1.0, 0.0, 0.0], [0.0, a.cos(), a.sin()], [0.0, -a.sin(), a.cos()]],
+            [
+                [1.0, 0.0, 0.0],
+                [0.0, a.cos(), a.sin()],
+                [0.0, -a.sin(), a.cos()],
+            ],
             Frame::Ras,
         );
         let o = of(&tilted, Axis::Z, Convention::Radiological);

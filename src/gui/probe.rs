@@ -131,11 +131,7 @@ mod tests {
         let d = Dims::new(4, 4, 4);
         let data = (0..64).map(|n| (n % 4) as u8 * 10).collect();
         let mut v = Volume::with_levels(
-            Grid {
-                dims: d,
-                spacing: [2.0, 1.0, 0.5],
-                origin: [10.0, 0.0, 0.0],
-            },
+            Grid::axis_aligned(d, [2.0, 1.0, 0.5], [10.0, 0.0, 0.0]),
             1,
             vec![Samples::U8(data)],
         )

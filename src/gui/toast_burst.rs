@@ -57,7 +57,11 @@ pub fn wrap(text: &str, chars: usize, lines: usize) -> String {
         let mut word: Vec<char> = word.chars().collect();
         loop {
             let used = line.chars().count();
-            let room = if used == 0 { chars } else { chars.saturating_sub(used + 1) };
+            let room = if used == 0 {
+                chars
+            } else {
+                chars.saturating_sub(used + 1)
+            };
             if word.len() <= room {
                 if used > 0 {
                     line.push(' ');
@@ -94,7 +98,8 @@ mod tests {
     #[test]
     fn long_messages_wrap_and_are_cut() {
         let path = "/data/".to_string() + &"x".repeat(100) + ".nii";
-        let msg = format!("could not open {path}: NIfTI vox_offset 1e20 is not a valid byte offset");
+        let msg =
+            format!("could not open {path}: NIfTI vox_offset 1e20 is not a valid byte offset");
         let w = wrap(&msg, 40, 4);
         assert!(w.lines().all(|l| l.chars().count() <= 40 + 28), "{w}");
         assert!(w.lines().count() <= 4);
@@ -107,7 +112,10 @@ mod tests {
         let mut b = Burst::default();
         let t = Instant::now();
         assert!(matches!(b.failure(t, "bad 1", 60), Show::One(_)));
-        assert!(matches!(b.failure(t + Duration::from_secs(1), "bad 2", 60), Show::One(_)));
+        assert!(matches!(
+            b.failure(t + Duration::from_secs(1), "bad 2", 60),
+            Show::One(_)
+        ));
         let mut last = Show::One(String::new());
         for i in 3..=44 {
             last = b.failure(t + Duration::from_millis(400 * i), &format!("bad {i}"), 60);

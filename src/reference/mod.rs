@@ -19,9 +19,8 @@
 pub mod integrate;
 pub mod metrics;
 
-use crate::render::camera::{Camera, View};
-use crate::render::upload::world_half_extent;
 use crate::tf::TransferFunction;
+use crate::view::{world_half_extent, Camera, View};
 use crate::volume::Volume;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -175,3 +175,27 @@ fn empty_and_opaque_are_finite() {
         [0.0; 4]
     );
 }
+
+/// The reference must share no code with the renderer it checks: nothing
+/// under `src/reference/` may name `render` (the camera and box it shares
+/// with the renderer live in `crate::view`).
+#[test]
+fn the_reference_imports_nothing_from_the_renderer() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/reference");
+    // Built here so that this file's own text does not hold them.
+    let path = format!("{}::{}", "crate", "render");
+    let short = format!("{}::", "render");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            assert!(
+                !code.contains(&path) && !code.trim_start().starts_with(&format!("use {short}")),
+                "{}:{}: {line}",
+                p.display(),
+                n + 1
+            );
+        }
+    }
+}

@@ -18,7 +18,10 @@
 //! elevation 0 looks down −z with +y up and +x to the right.
 
 pub mod bricks;
-pub mod camera;
+/// The camera, shared with the reference (it lives in [`crate::view`]).
+pub mod camera {
+    pub use crate::view::camera::*;
+}
 pub mod context;
 pub mod cpu_slicer;
 pub mod plane;

@@ -127,17 +127,7 @@ pub struct PreparedVolume {
     enc: Option<Enc>,
 }
 
-fn sanitize_spacing(s: [f64; 3]) -> [f64; 3] {
-    s.map(|x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
-}
-
-/// Half extent of the volume's box in world units (reference voxels).
-pub fn world_half_extent(v: &Volume) -> [f64; 3] {
-    let s = sanitize_spacing(v.grid.spacing);
-    let min = s[0].min(s[1]).min(s[2]);
-    let d = v.dims().to_array();
-    [0, 1, 2].map(|a| 0.5 * d[a] as f64 * s[a] / min)
-}
+pub use crate::view::world_half_extent;
 
 fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
     use wgpu::TextureFormat as F;

@@ -81,8 +81,17 @@ impl Loader for NiftiLoader {
 /// The qform's columns and offset: nifti1.h's quaternion-to-matrix rule,
 /// with `qfac = pixdim[0]` (−1 flips k; 0 is read as 1, as nibabel does).
 fn qform_columns(h: &Header) -> [[f64; 3]; 3] {
-    let [b, c, d] = h.quatern;
-    let a = (1.0 - (b * b + c * c + d * d)).max(0.0).sqrt();
+    let [mut b, mut c, mut d] = h.quatern;
+    // nifti1_io: when a is lost to rounding (a rotation by 180°), the
+    // stored (b, c, d) is renormalised and a is 0, not sqrt(rounding noise).
+    let n2 = b * b + c * c + d * d;
+    let a = if 1.0 - n2 < 1e-7 {
+        let k = 1.0 / n2.sqrt();
+        (b, c, d) = (b * k, c * k, d * k);
+        0.0
+    } else {
+        (1.0 - n2).sqrt()
+    };
     let r = [
         [
             a * a + b * b - c * c - d * d,

@@ -122,6 +122,12 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
                 if name.is_empty() {
                     continue;
                 }
+                if name.chars().any(char::is_control) {
+                    return Err(FormatError::invalid(format!(
+                        "NRRD 'data file: LIST' entry {} is not a file name",
+                        f.data_files.len() + 1
+                    )));
+                }
                 if f.data_files.len() >= MAX_DATA_FILES {
                     return Err(FormatError::invalid(format!(
                         "NRRD 'data file: LIST' names more than {MAX_DATA_FILES} files"

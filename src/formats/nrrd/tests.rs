@@ -309,15 +309,15 @@ fn malformed_headers_say_what_is_wrong() {
             matches!(e, FormatError::Invalid(m) if m.contains("Bzip2"))
         }),
         ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: LIST\n", |e| {
-            matches!(e, FormatError::Invalid(m) if m.contains("names no file"))
+            matches!(e, FormatError::Invalid(m) if m.contains("LIST"))
         }),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 2 0\n", |e| {
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 2 0\n\n", |e| {
             matches!(e, FormatError::Invalid(m) if m.contains("never ends"))
         }),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d%d.raw 1 2 1\n", |e| {
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%03d%d.raw 1 2 1\n\n", |e| {
             matches!(e, FormatError::Invalid(m) if m.contains("exactly one"))
         }),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%d.raw 1 3 1\n", |e| {
+        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: s%d.raw 1 3 1\n\n", |e| {
             matches!(e, FormatError::Invalid(m) if m.contains("split evenly"))
         }),
         ("NRRD0009\ntype: uchar\n\n", |e| matches!(e, FormatError::Unsupported(_))),

@@ -77,7 +77,9 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 ui.label("Display:");
                 for c in [Convention::Radiological, Convention::Neurological] {
                     ui.radio_value(&mut v.convention, c, c.label())
-                        .on_hover_text("Which side of the patient the slice views put on screen left");
+                        .on_hover_text(
+                            "Which side of the patient the slice views put on screen left",
+                        );
                 }
             });
         }

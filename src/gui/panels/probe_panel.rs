@@ -27,8 +27,9 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
         ui.end_row();
         let frame = p.doc.volume.grid.frame;
         let names = frame.axis_names();
-        ui.label(format!("world ({})", frame.name()))
-            .on_hover_text("World position in the file's frame: the affine applied to the voxel index");
+        ui.label(format!("world ({})", frame.name())).on_hover_text(
+            "World position in the file's frame: the affine applied to the voxel index",
+        );
         ui.monospace(format!(
             "{} {:.3}  {} {:.3}  {} {:.3}",
             names[0], pr.world[0], names[1], pr.world[1], names[2], pr.world[2]

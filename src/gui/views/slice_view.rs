@@ -65,7 +65,12 @@ impl Geometry {
         }
     }
     /// The geometry of a view laid out as `o` says.
-    pub fn oriented(centre_screen: Pos2, centre_tex: [f32; 2], scale: Vec2, o: &Orientation) -> Self {
+    pub fn oriented(
+        centre_screen: Pos2,
+        centre_tex: [f32; 2],
+        scale: Vec2,
+        o: &Orientation,
+    ) -> Self {
         Self {
             centre_screen,
             centre_tex,
@@ -92,7 +97,10 @@ impl Geometry {
     }
     /// The texel-space offset of a screen-space offset.
     pub fn delta(&self, d: Vec2) -> Vec2 {
-        Vec2::new(self.sign_u() * d.x / self.scale.x, self.sign() * d.y / self.scale.y)
+        Vec2::new(
+            self.sign_u() * d.x / self.scale.x,
+            self.sign() * d.y / self.scale.y,
+        )
     }
 }
 
@@ -617,10 +625,22 @@ fn draw_letters(painter: &egui::Painter, rect: Rect, o: &Orientation) {
     let col = Color32::from_rgb(250, 210, 90);
     let m = 6.0;
     for (c, pos, align) in [
-        (l, rect.left_center() + Vec2::new(m, 0.0), Align2::LEFT_CENTER),
-        (r, rect.right_center() - Vec2::new(m, 0.0), Align2::RIGHT_CENTER),
+        (
+            l,
+            rect.left_center() + Vec2::new(m, 0.0),
+            Align2::LEFT_CENTER,
+        ),
+        (
+            r,
+            rect.right_center() - Vec2::new(m, 0.0),
+            Align2::RIGHT_CENTER,
+        ),
         (t, rect.center_top() + Vec2::new(0.0, m), Align2::CENTER_TOP),
-        (b, rect.center_bottom() - Vec2::new(0.0, m + 14.0), Align2::CENTER_BOTTOM),
+        (
+            b,
+            rect.center_bottom() - Vec2::new(0.0, m + 14.0),
+            Align2::CENTER_BOTTOM,
+        ),
     ] {
         painter.text(pos, align, c.to_string(), font.clone(), col);
     }
