@@ -348,6 +348,10 @@ impl Bridge {
             let prepared = render::PreparedVolume::new(vol, caps, max_3d, &|_| true, opts)
                 .map_err(|e| e.to_string())?;
             let cv = CpuVolume::new(&prepared, render::upload::world_half_extent(vol))
+                .map(|mut c| {
+                    c.box_axes = crate::view::box_axes(vol);
+                    c
+                })
                 .ok_or("the volume's texels cannot be read on the CPU")?;
             self.ray_volume = Some((vkey, Arc::new(cv)));
         }

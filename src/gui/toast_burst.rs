@@ -37,7 +37,7 @@ impl Burst {
         if n >= BURST_FROM {
             let last = wrap(text, chars, 2);
             Show::Summary(format!(
-                "{n} files could not be opened or read in the last {} s: see the log (View → Log)\nlast: {last}",
+                "{n} files could not be opened or read in the last {} s: see the log (View menu, Log)\nlast: {last}",
                 BURST_WINDOW.as_secs()
             ))
         } else {

@@ -37,6 +37,8 @@ pub struct RefVolume {
     pub values: Vec<f64>,
     /// Box half extent in world units (reference voxels).
     pub half_extent: [f64; 3],
+    /// World directions of the box axes ([`crate::view::box_axes`]).
+    pub box_axes: [[f64; 3]; 3],
 }
 
 impl RefVolume {
@@ -51,6 +53,7 @@ impl RefVolume {
             dims: d,
             values,
             half_extent: world_half_extent(v),
+            box_axes: crate::view::box_axes(v),
         }
     }
 
@@ -61,6 +64,7 @@ impl RefVolume {
             dims,
             values,
             half_extent,
+            box_axes: crate::view::IDENTITY_AXES,
         })
     }
 
@@ -143,7 +147,7 @@ pub fn render(
     height: u32,
     opts: &RefOptions,
 ) -> Vec<[f64; 4]> {
-    let view = camera.view(vol.half_extent, width, height);
+    let view = camera.view_placed(vol.half_extent, vol.box_axes, width, height);
     let w = width.max(1);
     (0..w * height.max(1))
         .into_par_iter()

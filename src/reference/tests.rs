@@ -199,3 +199,99 @@ fn the_reference_imports_nothing_from_the_renderer() {
         }
     }
 }
+
+/// An asymmetric 10×8×6 volume placed by `grid`, with its value at voxel
+/// (i, j, k) taken from `f` of the anatomical position it stands for.
+fn anatomy(
+    dims: crate::volume::Dims,
+    cols: [[f64; 3]; 3],
+    origin: [f64; 3],
+    f: impl Fn([f64; 3]) -> f32,
+) -> crate::volume::Volume {
+    use crate::volume::{Frame, Grid, Samples, Volume};
+    let g = Grid::from_columns(dims, cols, origin, Frame::Ras);
+    let mut s = Vec::new();
+    for k in 0..dims.d {
+        for j in 0..dims.h {
+            for i in 0..dims.w {
+                s.push(f(g.world_from_voxel([i as f64, j as f64, k as f64])));
+            }
+        }
+    }
+    Volume::with_levels(g, 1, vec![Samples::F32(s)]).unwrap()
+}
+
+/// A flipped and a permuted file of the same anatomy must render the same
+/// image: the renderers see the box through the affine, not through the
+/// order the voxels are stored in. A copy whose data is flipped but whose
+/// affine is not (the silent left/right swap) must not.
+#[test]
+fn flipped_and_permuted_files_of_one_anatomy_render_alike() {
+    use crate::volume::Dims;
+    // Lopsided in every axis: a blob to the right, anterior and up.
+    let f = |p: [f64; 3]| {
+        let d = [(p[0] - 2.5) / 3.0, (p[1] - 1.0) / 2.5, (p[2] - 1.5) / 2.0];
+        (1.0 - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])).max(0.0) as f32 + 0.02 * p[0] as f32
+    };
+    let ras = anatomy(
+        Dims::new(10, 8, 6),
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [-4.5, -3.5, -2.5],
+        f,
+    );
+    // x stored right to left (LAS), origin at the right end.
+    let las = anatomy(
+        Dims::new(10, 8, 6),
+        [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [4.5, -3.5, -2.5],
+        f,
+    );
+    // i along y and j along x (a permutation), same box.
+    let perm = anatomy(
+        Dims::new(8, 10, 6),
+        [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+        [-4.5, -3.5, -2.5],
+        f,
+    );
+    let tf = tf_of(
+        vec![(0.0, [1.0, 0.6, 0.2]), (1.0, [0.2, 0.6, 1.0])],
+        vec![(0.0, 0.0), (1.0, 0.6)],
+    );
+    let cam = Camera {
+        azimuth_deg: 35.0,
+        elevation_deg: 25.0,
+        ..Camera::default()
+    };
+    let opts = RefOptions {
+        tol: 1e-7,
+        ..RefOptions::default()
+    };
+    let img =
+        |v: &crate::volume::Volume| render(&RefVolume::from_volume(v), &tf, &cam, 20, 16, &opts);
+    let (a, b, c) = (img(&ras), img(&las), img(&perm));
+    let worst = |x: &[[f64; 4]], y: &[[f64; 4]]| {
+        x.iter()
+            .zip(y)
+            .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+            .fold(0.0, f64::max)
+    };
+    // Both integrate the same field to 1e-7: agreement to 1e-5 is the
+    // integrator's tolerance with room, far below one 8-bit step.
+    assert!(a.iter().any(|p| p[3] > 0.05), "the image shows the blob");
+    assert!(worst(&a, &b) < 1e-5, "flipped: {}", worst(&a, &b));
+    assert!(worst(&a, &c) < 1e-5, "permuted: {}", worst(&a, &c));
+    // The same flipped voxels with the identity affine: the blob moves.
+    let mut swapped = anatomy(
+        Dims::new(10, 8, 6),
+        [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [4.5, -3.5, -2.5],
+        f,
+    );
+    swapped.grid = ras.grid;
+    let d = img(&swapped);
+    assert!(
+        worst(&a, &d) > 0.05,
+        "a left/right swap must show: {}",
+        worst(&a, &d)
+    );
+}

@@ -31,6 +31,8 @@ pub struct CpuVolume {
     pub premultiplied: bool,
     /// Box half extent (world).
     pub half_extent: [f64; 3],
+    /// World directions of the box axes ([`crate::view::box_axes`]).
+    pub box_axes: [[f64; 3]; 3],
 }
 
 impl CpuVolume {
@@ -42,6 +44,7 @@ impl CpuVolume {
             texels: p.texels_f32(0)?,
             premultiplied: p.premultiplied,
             half_extent,
+            box_axes: crate::view::IDENTITY_AXES,
         })
     }
 
@@ -380,7 +383,7 @@ pub fn trace_pixel(
     x: u32,
     y: u32,
 ) -> Result<RayTrace, RenderError> {
-    let view = camera.view(vol.half_extent, width, height);
+    let view = camera.view_placed(vol.half_extent, vol.box_axes, width, height);
     let plan = SlicePlan::new(&view, s.spacing, s.slices)?;
     let preint_ok = tables
         .preint
@@ -433,7 +436,7 @@ pub fn render(
             "pre-integration needs the table".into(),
         ));
     }
-    let view = camera.view(vol.half_extent, width, height);
+    let view = camera.view_placed(vol.half_extent, vol.box_axes, width, height);
     let plan = SlicePlan::new(&view, s.spacing, s.slices)?;
     if let Some(t) = tables.preint {
         if s.classify == Classify::Preint && (t.delta - plan.delta).abs() > 1e-9 * plan.delta {
@@ -478,6 +481,7 @@ mod tests {
             texels: vec![0.5; (n * n * n) as usize],
             premultiplied: false,
             half_extent: [8.0; 3],
+            box_axes: crate::view::IDENTITY_AXES,
         };
         let tf = TransferFunction {
             name: "flat".into(),

@@ -104,6 +104,7 @@ impl Probe {
             texels: rv.values.iter().map(|&x| x as f32).collect(),
             premultiplied: false,
             half_extent: world_half_extent(volume),
+            box_axes: crate::view::box_axes(volume),
         };
         Self {
             vol,
@@ -122,9 +123,12 @@ impl Probe {
             slices: Some(slices),
             ..RenderSettings::default()
         };
-        let view = self
-            .camera
-            .view(self.vol.half_extent, PROBE_SIZE, PROBE_SIZE);
+        let view = self.camera.view_placed(
+            self.vol.half_extent,
+            self.vol.box_axes,
+            PROBE_SIZE,
+            PROBE_SIZE,
+        );
         let Ok(plan) = SlicePlan::new(&view, s.spacing, s.slices) else {
             return f64::INFINITY;
         };

@@ -474,7 +474,7 @@ impl VolumeRenderer {
         width: u32,
         height: u32,
     ) -> Result<(View, SlicePlan), RenderError> {
-        let view = camera.view(volume.half_extent, width, height);
+        let view = camera.view_placed(volume.half_extent, volume.box_axes, width, height);
         let plan = SlicePlan::new(&view, settings.spacing, settings.slices)?;
         Ok((view, plan))
     }

@@ -555,6 +555,8 @@ pub struct VolumeTexture {
     pub premultiplied: bool,
     /// Half extent of the box in world units (reference voxels).
     pub half_extent: [f64; 3],
+    /// World directions of the box axes ([`crate::view::box_axes`]).
+    pub box_axes: [[f64; 3]; 3],
     /// Per-brick value ranges for empty-space skipping (None for BC data).
     pub bricks: Option<BrickGrid>,
     /// Conversions made during upload.
@@ -565,7 +567,9 @@ impl VolumeTexture {
     /// Prepare and upload `v`.
     pub fn new(ctx: &GpuContext, v: &Volume, opts: UploadOptions) -> Result<Self, RenderError> {
         let p = PreparedVolume::for_context(v, ctx, opts)?;
-        Self::from_prepared(ctx, &p, world_half_extent(v))
+        let mut t = Self::from_prepared(ctx, &p, world_half_extent(v))?;
+        t.box_axes = crate::view::box_axes(v);
+        Ok(t)
     }
 
     /// Upload a prepared volume whose box has `half_extent` (world units).
@@ -590,6 +594,7 @@ impl VolumeTexture {
             source_channels: p.source_channels,
             premultiplied: p.premultiplied,
             half_extent,
+            box_axes: crate::view::IDENTITY_AXES,
             bricks,
             notes: p.notes.clone(),
         })

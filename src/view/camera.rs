@@ -46,6 +46,9 @@ impl Default for Camera {
     }
 }
 
+/// Box axes along the world axes: textures, and volumes with no rotation.
+pub const IDENTITY_AXES: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
 /// A camera placed for one box and image size.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View {
@@ -81,6 +84,22 @@ impl Camera {
     /// Place the camera for a box of half extent `half` (world units, centred
     /// on the origin) and an image of `width`×`height`.
     pub fn view(&self, half: [f64; 3], width: u32, height: u32) -> View {
+        self.view_placed(half, IDENTITY_AXES, width, height)
+    }
+
+    /// [`Camera::view`] for a box whose axes point along `axes` in the world
+    /// (`axes[a]`: the unit world direction of box axis a, an orthonormal
+    /// set, a reflection allowed). The camera orbits in the world; the view
+    /// returned is expressed in box space (the box axis-aligned and centred
+    /// on the origin), so the renderers march the box as they always do and
+    /// a flipped or rotated volume lands where its affine puts it.
+    pub fn view_placed(
+        &self,
+        half: [f64; 3],
+        axes: [[f64; 3]; 3],
+        width: u32,
+        height: u32,
+    ) -> View {
         let half = DVec3::from(half);
         let radius = half.length().max(1e-9);
         let (az, el) = (
@@ -105,6 +124,9 @@ impl Camera {
         let up = DVec3::new(-el.sin() * az.sin(), el.cos(), -el.sin() * az.cos());
         let right = forward.cross(up).normalize();
         let up = right.cross(forward).normalize();
+        // World to box: the transpose of the orthonormal box-to-world axes.
+        let m = glam::DMat3::from_cols_array_2d(&axes).transpose();
+        let (eye, forward, right, up) = (m * eye, m * forward, m * right, m * up);
         let corners = (0..8).map(|i| {
             DVec3::new(
                 if i & 1 == 0 { -half.x } else { half.x },

@@ -10,7 +10,7 @@ pub mod camera;
 
 use crate::volume::Volume;
 
-pub use camera::{Camera, View};
+pub use camera::{Camera, View, IDENTITY_AXES};
 
 fn sanitize_spacing(s: [f64; 3]) -> [f64; 3] {
     s.map(|x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
@@ -23,4 +23,23 @@ pub fn world_half_extent(v: &Volume) -> [f64; 3] {
     let min = s[0].min(s[1]).min(s[2]);
     let d = v.dims().to_array();
     [0, 1, 2].map(|a| 0.5 * d[a] as f64 * s[a] / min)
+}
+
+/// The world directions of the volume's box axes, as the renderers show
+/// the box: the nearest rotation (or reflection) of the affine's unit
+/// columns, shear dropped, then turned so that an anatomical volume is seen
+/// as a person stands before the patient (superior up, anterior toward the
+/// default camera, the patient's left on the right). Textures (frame
+/// `none`) keep the box axes as they are.
+pub fn box_axes(v: &Volume) -> [[f64; 3]; 3] {
+    let g = &v.grid;
+    let Some(s) = g.frame.ras_signs() else {
+        return IDENTITY_AXES;
+    };
+    let r = crate::volume::nearest_rotation(g.directions);
+    // RAS (x R, y A, z S) to display (x L, y S, z A).
+    r.map(|c| {
+        let ras = [c[0] * s[0], c[1] * s[1], c[2] * s[2]];
+        [-ras[0], ras[2], ras[1]]
+    })
 }

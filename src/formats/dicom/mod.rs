@@ -159,10 +159,18 @@ fn grid_of(p: &Placement, ps: [f64; 2]) -> Grid {
         unit([iop[0], iop[1], iop[2]]),
         unit([iop[3], iop[4], iop[5]]),
     );
+    // The slices' own direction (a gantry tilt shears it off the normal),
+    // scaled so that one step along the normal is the slice spacing: a
+    // missing slice (reported) does not stretch the others.
     let k = p
         .step
-        .filter(|s| s.iter().all(|x| x.is_finite()) && geometry::dot(*s, *s) > 0.0)
-        .unwrap_or(nrm.map(|x| x * p.z_spacing));
+        .filter(|s| s.iter().all(|x| x.is_finite()))
+        .map(unit)
+        .filter(|d| geometry::dot(*d, nrm) > 0.1)
+        .map_or(nrm.map(|x| x * p.z_spacing), |d| {
+            let along = geometry::dot(d, nrm);
+            d.map(|x| x * p.z_spacing / along)
+        });
     Grid::from_columns(
         p.dims,
         [r.map(|x| x * ps[0]), c.map(|x| x * ps[1]), k],

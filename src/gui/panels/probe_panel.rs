@@ -26,14 +26,20 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
         ui.monospace(f3(pr.str_, 4));
         ui.end_row();
         let frame = p.doc.volume.grid.frame;
-        let names = frame.axis_names();
-        ui.label(format!("world ({})", frame.name())).on_hover_text(
-            "World position in the file's frame: the affine applied to the voxel index",
-        );
-        ui.monospace(format!(
-            "{} {:.3}  {} {:.3}  {} {:.3}",
-            names[0], pr.world[0], names[1], pr.world[1], names[2], pr.world[2]
-        ));
+        if frame == crate::volume::Frame::None {
+            ui.label("world")
+                .on_hover_text("World position: the affine applied to the voxel index");
+            ui.monospace(f3(pr.world, 3));
+        } else {
+            let names = frame.axis_names();
+            ui.label(format!("world ({})", frame.name())).on_hover_text(
+                "World position in the file's frame: the affine applied to the voxel index",
+            );
+            ui.monospace(format!(
+                "{} {:.3}  {} {:.3}  {} {:.3}",
+                names[0], pr.world[0], names[1], pr.world[1], names[2], pr.world[2]
+            ));
+        }
         ui.end_row();
         ui.label("raw")
             .on_hover_text("Stored values of the nearest voxel");
