@@ -69,15 +69,9 @@ fn shape(h: &Header) -> Result<Shape> {
             "DDS header says {w}x{ht}: a zero axis"
         )));
     }
-    let volume_depth = |d: u32| {
-        if d == 0 {
-            Err(FormatError::invalid(format!(
-                "DDS volume texture {w}x{ht} with depth 0"
-            )))
-        } else {
-            Ok(d)
-        }
-    };
+    // Writers that leave every optional field 0 (Magnum's zero-fields
+    // fixtures) mean one slice, as Direct3D and Magnum read them.
+    let volume_depth = |d: u32| -> Result<u32> { Ok(d.max(1)) };
     match h.dx10 {
         Some(mut x) => {
             // Pillow writes 0 for a single texture; Direct3D means 1.
@@ -170,6 +164,9 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     let mut warnings = Vec::new();
     let fmt = pixel_format(&h, &mut warnings)?;
     let sh = shape(&h)?;
+    if sh.volume && h.depth == 0 {
+        warnings.push("the header says depth 0: read as one slice".into());
+    }
 
     let full = sh.dims.full_mip_count();
     let claimed = h.mip_count.max(1);

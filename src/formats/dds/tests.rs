@@ -441,17 +441,13 @@ fn hostile_headers_give_the_right_errors() {
         "{e}"
     );
 
-    let e = load(&file(dx10(4, 4, 0, 1, 61, dim::TEXTURE3D), &[0; 64])).unwrap_err();
-    assert!(
-        matches!(&e, FormatError::Invalid(s) if s.contains("depth 0")),
-        "{e}"
-    );
+    // Depth 0 means one slice (Magnum's zero-fields fixtures), with a warning.
+    let v = load(&file(dx10(4, 4, 0, 1, 61, dim::TEXTURE3D), &[0; 16])).unwrap();
+    assert_eq!(v.dims(), Dims::new(4, 4, 1));
+    assert!(v.warnings.iter().any(|w| w.contains("depth 0")), "{:?}", v.warnings);
     let mut h = legacy(4, 4, 0, 1, masks(pf::LUMINANCE, 8, [0xFF, 0, 0, 0]));
     h.caps2 = caps2::VOLUME;
-    assert!(matches!(
-        load(&file(h, &[0; 16])),
-        Err(FormatError::Invalid(_))
-    ));
+    assert_eq!(load(&file(h, &[0; 16])).unwrap().dims(), Dims::new(4, 4, 1));
 
     let e = load(&file(dx10(1 << 31, 1, 1, 1, 61, dim::TEXTURE3D), &[0; 64])).unwrap_err();
     assert!(

@@ -243,7 +243,7 @@ fn lps_grid(g: &Grid, warnings: &mut Vec<String>) -> Grid {
         };
     };
     // To RAS, then to LPS: x and y change sign.
-    let f = [s[0] * -1.0, s[1] * -1.0, s[2]];
+    let f = [-s[0], -s[1], s[2]];
     let cols = [0, 1, 2].map(|a| {
         let c = g.column(a);
         [c[0] * f[0], c[1] * f[1], c[2] * f[2]]

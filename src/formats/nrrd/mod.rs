@@ -146,7 +146,7 @@ fn many_files<'a>(
     opts: &LoadOptions,
 ) -> Result<(std::borrow::Cow<'a, [u8]>, bool)> {
     let n = h.data_files.len() as u64;
-    if total % n != 0 {
+    if !total.is_multiple_of(n) {
         return Err(FormatError::invalid(format!(
             "NRRD data of {total} bytes does not split evenly over {n} data files"
         )));
