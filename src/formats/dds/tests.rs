@@ -444,7 +444,11 @@ fn hostile_headers_give_the_right_errors() {
     // Depth 0 means one slice (Magnum's zero-fields fixtures), with a warning.
     let v = load(&file(dx10(4, 4, 0, 1, 61, dim::TEXTURE3D), &[0; 16])).unwrap();
     assert_eq!(v.dims(), Dims::new(4, 4, 1));
-    assert!(v.warnings.iter().any(|w| w.contains("depth 0")), "{:?}", v.warnings);
+    assert!(
+        v.warnings.iter().any(|w| w.contains("depth 0")),
+        "{:?}",
+        v.warnings
+    );
     let mut h = legacy(4, 4, 0, 1, masks(pf::LUMINANCE, 8, [0xFF, 0, 0, 0]));
     h.caps2 = caps2::VOLUME;
     assert_eq!(load(&file(h, &[0; 16])).unwrap().dims(), Dims::new(4, 4, 1));
