@@ -8,6 +8,7 @@
 //!
 //! This module never imports the GPU or the UI.
 
+pub mod astc;
 pub mod atlas;
 pub mod bc;
 pub mod dds;

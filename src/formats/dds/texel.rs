@@ -77,6 +77,8 @@ pub enum Texel {
     },
     /// Block-compressed.
     Block(BcFormat),
+    /// ASTC blocks (2D or 3D footprints), decoded on the CPU.
+    Astc(crate::formats::astc::Footprint),
 }
 
 /// A legacy masked layout: up to four channels, each a contiguous bit mask.
@@ -161,6 +163,7 @@ impl Texel {
             Texel::Rg11B10F | Texel::Rgb9E5 => 3,
             Texel::HighBits { channels, .. } => channels,
             Texel::Block(f) => f.channels(),
+            Texel::Astc(_) => 4,
         }
     }
 
@@ -175,6 +178,8 @@ impl Texel {
             Texel::Rgb9E5 => SampleType::F32,
             Texel::HighBits { .. } => SampleType::U16,
             Texel::Block(f) => bc::decoded_type(f),
+            Texel::Astc(f) if f.hdr => SampleType::F16,
+            Texel::Astc(_) => SampleType::U8,
         }
     }
 
@@ -187,6 +192,7 @@ impl Texel {
             Texel::Rgb10A2 | Texel::Rg11B10F | Texel::Rgb9E5 => dims.byte_count(1, 4),
             Texel::HighBits { channels, .. } => dims.byte_count(channels, 2),
             Texel::Block(f) => bc::level_bytes(f, dims),
+            Texel::Astc(f) => f.level_bytes(dims),
         }
     }
 
@@ -270,6 +276,7 @@ impl Texel {
                     .collect(),
             ),
             Texel::Block(f) => bc::decode(f, bytes, dims)?,
+            Texel::Astc(f) => crate::formats::astc::decode(f, bytes, dims),
         })
     }
 }

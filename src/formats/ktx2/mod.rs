@@ -179,7 +179,7 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     ktx2::Reader::new(b).map_err(|e| FormatError::invalid(format!("KTX2 structure: {e}")))?;
     let fmt = vk::format(vk_number).ok_or_else(|| {
         FormatError::Unsupported(format!(
-            "KTX2 vkFormat {vk_number} (volscope reads R/RG/RGB/RGBA of 8, 16 and 32 bits, A2B10G10R10, B10G11R11_UFLOAT and BC1-BC7)"
+            "KTX2 vkFormat {vk_number} (volscope reads R/RG/RGB/RGBA of 8, 16 and 32 bits, the packed 16- and 32-bit formats, BC1-BC7 and ASTC)"
         ))
     })?;
     let codec = match scheme {
@@ -200,6 +200,14 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
         )));
     }
     let volume = h.pixel_depth > 0;
+    if let crate::formats::dds::texel::Texel::Astc(f) = fmt.texel {
+        if f.block[2] > 1 && !volume {
+            return Err(FormatError::invalid(format!(
+                "KTX2 pixelDepth is 0, but {} has 3D blocks: only a 3D texture can use them",
+                fmt.name
+            )));
+        }
+    }
     let faces = h.face_count;
     if faces != 1 && faces != 6 {
         return Err(FormatError::invalid(format!(
