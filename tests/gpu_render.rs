@@ -411,3 +411,104 @@ fn quadrilinear_uses_cpu_built_mips() {
     let (d, _) = max_diff(&q.gpu, &t.gpu);
     assert!(d > 1e-4, "quadrilinear made no difference");
 }
+
+/// A volume of `dims` placed by `cols`/`origin` in RAS whose voxels sample
+/// `f` at the world position they stand for.
+fn placed(
+    dims: Dims,
+    cols: [[f64; 3]; 3],
+    origin: [f64; 3],
+    f: impl Fn([f64; 3]) -> f32,
+) -> Volume {
+    use volscope::volume::{Frame, Grid};
+    let g = Grid::from_columns(dims, cols, origin, Frame::Ras);
+    let mut s = Vec::new();
+    for k in 0..dims.d {
+        for j in 0..dims.h {
+            for i in 0..dims.w {
+                s.push(f(g.world_from_voxel([i as f64, j as f64, k as f64])));
+            }
+        }
+    }
+    Volume::with_levels(g, 1, vec![Samples::F32(s)]).unwrap()
+}
+
+#[test]
+fn flipped_and_oblique_volumes_render_where_their_affine_puts_them() {
+    // A lopsided blob: right, anterior and up of the centre.
+    let f = |p: [f64; 3]| {
+        let d = [(p[0] - 4.0) / 6.0, (p[1] - 2.0) / 5.0, (p[2] - 3.0) / 4.0];
+        (1.0 - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])).max(0.0) as f32
+    };
+    let dims = Dims::new(24, 20, 16);
+    let o = [-11.5, -9.5, -7.5];
+    let ras = placed(
+        dims,
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        o,
+        f,
+    );
+    let las = placed(
+        dims,
+        [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [11.5, -9.5, -7.5],
+        f,
+    );
+    let t = 20f64.to_radians();
+    let oblique = placed(
+        dims,
+        [
+            [t.cos(), t.sin(), 0.0],
+            [-t.sin(), t.cos(), 0.0],
+            [0.0, 0.0, 1.0],
+        ],
+        [
+            -11.5 * t.cos() + 9.5 * t.sin(),
+            -11.5 * t.sin() - 9.5 * t.cos(),
+            -7.5,
+        ],
+        f,
+    );
+    let tf = preset("hot").unwrap();
+    let cam = Camera {
+        azimuth_deg: 25.0,
+        elevation_deg: 15.0,
+        ..Camera::default()
+    };
+    let s = RenderSettings {
+        path: RenderPath::Compute,
+        ..RenderSettings::default()
+    };
+    let (w, h) = (64, 64);
+    let g_ras = render_gpu(&ras, &tf, &cam, &s, w, h, TargetFormat::Rgba32f);
+    let g_las = render_gpu(&las, &tf, &cam, &s, w, h, TargetFormat::Rgba32f);
+    assert!(mean_alpha(&g_ras.gpu) > 0.01, "the image is empty");
+    // The flipped file holds the same anatomy: the same picture. The view-
+    // aligned slices sample the same world points, so only f32 arithmetic
+    // separates the two (measured 2e-7).
+    check(
+        "placed_las_vs_ras",
+        &g_las.gpu,
+        &g_ras.gpu,
+        w,
+        h,
+        F32_TARGET,
+    );
+    // Each placed volume against the f64 slicer seeing the same placement.
+    for (name, v) in [("placed_las", &las), ("placed_oblique", &oblique)] {
+        let g = render_gpu(v, &tf, &cam, &s, w, h, TargetFormat::Rgba32f);
+        let c = render_cpu(v, &tf, &cam, &s, w, h);
+        check(name, &g.gpu, &c, w, h, F32_TARGET);
+    }
+    // Without the affine (the silent left/right swap) the picture changes.
+    let mut swapped = placed(
+        dims,
+        [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [11.5, -9.5, -7.5],
+        f,
+    );
+    swapped.grid = ras.grid;
+    let g_sw = render_gpu(&swapped, &tf, &cam, &s, w, h, TargetFormat::Rgba32f);
+    let (d, _) = max_diff(&g_sw.gpu, &g_ras.gpu);
+    assert!(d > 0.05, "a left/right swap must show ({d})");
+}

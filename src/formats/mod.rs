@@ -24,6 +24,7 @@ pub mod options;
 pub mod raw;
 pub mod samples;
 pub mod stack;
+pub mod uastc;
 pub mod writers;
 
 pub use error::{human_bytes, FileError, FormatError, Result};

@@ -171,9 +171,10 @@ pub fn render_cpu(
     let mut opts = upload_options(s);
     opts.use_bc = false;
     let p = PreparedVolume::for_context(v, c, opts).expect("prepare");
-    let cv = CpuVolume::new(&p, world_half_extent(v)).expect("cpu texels");
+    let mut cv = CpuVolume::new(&p, world_half_extent(v)).expect("cpu texels");
+    cv.box_axes = volscope::view::box_axes(v);
     let mut tables = TfTextures::new(c, tf).expect("tables");
-    let view = cam.view(cv.half_extent, w, h);
+    let view = cam.view_placed(cv.half_extent, cv.box_axes, w, h);
     let plan = volscope::render::slicer::SlicePlan::new(&view, s.spacing, s.slices).unwrap();
     if s.classify == volscope::render::Classify::Preint {
         tables.ensure_preint(c, plan.delta).unwrap();

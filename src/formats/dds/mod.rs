@@ -108,6 +108,11 @@ fn shape(h: &Header) -> Result<Shape> {
             }
         }
         None => {
+            if h.caps2 & caps2::VOLUME != 0 && h.caps2 & caps2::CUBEMAP != 0 {
+                return Err(FormatError::invalid(
+                    "DDS caps2 says both volume texture and cube map",
+                ));
+            }
             if h.caps2 & caps2::VOLUME != 0 || (h.flags & flags::DEPTH != 0 && h.depth > 1) {
                 Ok(Shape {
                     dims: Dims::new(w, ht, volume_depth(h.depth)?),

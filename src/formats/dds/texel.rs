@@ -79,6 +79,8 @@ pub enum Texel {
     Block(BcFormat),
     /// ASTC blocks (2D or 3D footprints), decoded on the CPU.
     Astc(crate::formats::astc::Footprint),
+    /// UASTC 4×4 blocks (KTX2 colour model 166), transcoded to RGBA8.
+    Uastc,
 }
 
 /// A legacy masked layout: up to four channels, each a contiguous bit mask.
@@ -163,7 +165,7 @@ impl Texel {
             Texel::Rg11B10F | Texel::Rgb9E5 => 3,
             Texel::HighBits { channels, .. } => channels,
             Texel::Block(f) => f.channels(),
-            Texel::Astc(_) => 4,
+            Texel::Astc(_) | Texel::Uastc => 4,
         }
     }
 
@@ -179,7 +181,7 @@ impl Texel {
             Texel::HighBits { .. } => SampleType::U16,
             Texel::Block(f) => bc::decoded_type(f),
             Texel::Astc(f) if f.hdr => SampleType::F16,
-            Texel::Astc(_) => SampleType::U8,
+            Texel::Astc(_) | Texel::Uastc => SampleType::U8,
         }
     }
 
@@ -193,6 +195,7 @@ impl Texel {
             Texel::HighBits { channels, .. } => dims.byte_count(channels, 2),
             Texel::Block(f) => bc::level_bytes(f, dims),
             Texel::Astc(f) => f.level_bytes(dims),
+            Texel::Uastc => crate::formats::uastc::level_bytes(dims),
         }
     }
 
@@ -277,6 +280,7 @@ impl Texel {
             ),
             Texel::Block(f) => bc::decode(f, bytes, dims)?,
             Texel::Astc(f) => crate::formats::astc::decode(f, bytes, dims),
+            Texel::Uastc => crate::formats::uastc::decode(bytes, dims)?,
         })
     }
 }

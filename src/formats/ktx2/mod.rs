@@ -158,7 +158,7 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     let vk_number = h.format.map_or(0, |f| f.value());
     let basis = || {
         FormatError::Unsupported(
-            "KTX2 BasisLZ/UASTC supercompression (transcode the file to a BC or plain format first, e.g. with `ktx transcode`)"
+            "KTX2 BasisLZ (ETC1S) supercompression (transcode the file to UASTC, BC or a plain format first, e.g. with `ktx transcode`)"
                 .into(),
         )
     };
@@ -167,9 +167,9 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     }
     let entries = level_index(b, h.level_count.max(1))?;
     let model = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
-    if vk_number == 0 {
+    if vk_number == 0 && model != Some(MODEL_UASTC) {
         return Err(match model {
-            Some(MODEL_UASTC | MODEL_ETC1S) => basis(),
+            Some(MODEL_ETC1S) => basis(),
             _ => FormatError::Unsupported(
                 "KTX2 with VK_FORMAT_UNDEFINED and no universal format".into(),
             ),
@@ -177,7 +177,16 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     }
     // The crate re-checks the whole structure; its errors are structural.
     ktx2::Reader::new(b).map_err(|e| FormatError::invalid(format!("KTX2 structure: {e}")))?;
-    let fmt = vk::format(vk_number).ok_or_else(|| {
+    // UASTC has no vkFormat: the DFD's colour model names it.
+    let uastc = (vk_number == 0).then(|| {
+        crate::formats::dds::texel::PixelFormat::new(
+            crate::formats::dds::texel::Texel::Uastc,
+            true,
+            false,
+            "UASTC 4x4",
+        )
+    });
+    let fmt = uastc.or_else(|| vk::format(vk_number)).ok_or_else(|| {
         FormatError::Unsupported(format!(
             "KTX2 vkFormat {vk_number} (volscope reads R/RG/RGB/RGBA of 8, 16 and 32 bits, the packed 16- and 32-bit formats, BC1-BC7 and ASTC)"
         ))

@@ -201,19 +201,17 @@ fn truncated_or_lying_zstd_levels_are_errors() {
 }
 
 #[test]
-fn uastc_basislz_and_unknown_formats_are_unsupported() {
+fn mislabelled_uastc_basislz_and_unknown_formats_are_refused() {
     let v = volume(Dims::new(4, 4, 4), SampleType::U8, 4, true);
     let good = encode(&v, false).unwrap();
     let dfd = u32::from_le_bytes(good[48..52].try_into().unwrap()) as usize;
-    // vkFormat 0 with a UASTC colour model.
+    // vkFormat 0 with a UASTC colour model: read as UASTC, whose 4×4×4
+    // level is 64 bytes, not the 256 this file holds.
     let mut b = good.clone();
     set_u32(&mut b, 12, 0);
     b[dfd + 4 + 8] = 166;
     let e = load(&b).unwrap_err();
-    assert!(
-        matches!(&e, FormatError::Unsupported(s) if s.contains("UASTC")),
-        "{e}"
-    );
+    assert!(e.to_string().contains("UASTC"), "{e}");
     // Supercompression scheme 1.
     let mut b = good.clone();
     set_u32(&mut b, 44, 1);

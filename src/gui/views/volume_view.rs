@@ -196,6 +196,7 @@ impl VolumeView {
         if r.bounding_box {
             draw_box(&painter, rect, &cam, doc);
         }
+        draw_triad(&painter, rect, &cam, doc);
         self.ray = None;
         let pointer = resp.hover_pos().filter(|p| rect.contains(*p));
         if let (Some(pos), false) = (
@@ -218,6 +219,45 @@ impl VolumeView {
     }
 }
 
+/// A small axes triad in the view's lower-left corner: the patient's R, A
+/// and S directions for an anatomical volume (letters at the arrow tips),
+/// the texture's s, t, r otherwise. Only the camera's rotation applies.
+fn draw_triad(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
+    let view = cam.view_from_world();
+    let g = &doc.volume.grid;
+    // Display axes (see `crate::view::box_axes`): x toward the patient's
+    // left, y superior, z anterior.
+    let (dirs, names): ([Vec3; 3], [&str; 3]) = if g.frame.is_anatomical() {
+        (
+            [
+                Vec3::new(-1.0, 0.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            ["R", "A", "S"],
+        )
+    } else {
+        let a = crate::view::box_axes(&doc.volume)
+            .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32));
+        (a, ["s", "t", "r"])
+    };
+    let origin = Pos2::new(rect.left() + 34.0, rect.bottom() - 34.0);
+    let len = 24.0;
+    for (axis, (d, name)) in dirs.iter().zip(names).enumerate() {
+        let v = view.transform_vector3(*d);
+        let tip = origin + egui::vec2(v.x, -v.y) * len;
+        let colour = crate::gui::views::slice_view::axis_colour(axis);
+        painter.line_segment([origin, tip], Stroke::new(2.0, colour));
+        painter.text(
+            origin + egui::vec2(v.x, -v.y) * (len + 8.0),
+            egui::Align2::CENTER_CENTER,
+            name,
+            egui::FontId::proportional(12.0),
+            colour,
+        );
+    }
+}
+
 /// Draw the volume's bounding box, each edge coloured by its axis.
 fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
     let ext = doc.volume.grid.extent();
@@ -225,8 +265,12 @@ fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docume
     let half = Vec3::new(ext[0] as f32, ext[1] as f32, ext[2] as f32) / (2.0 * m as f32);
     let clip_from_world =
         cam.clip_from_view(rect.width() / rect.height().max(1.0)) * cam.view_from_world();
+    // The box turned as the renderer shows it (its axes in the world).
+    let axes = crate::view::box_axes(&doc.volume)
+        .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32));
+    let world_from_box = glam::Mat3::from_cols(axes[0], axes[1], axes[2]);
     let project = |c: [f32; 3]| -> Option<Pos2> {
-        let p = clip_from_world * (Vec3::from(c) * half).extend(1.0);
+        let p = clip_from_world * (world_from_box * (Vec3::from(c) * half)).extend(1.0);
         (p.w > 1e-4).then(|| {
             let ndc = p.truncate() / p.w;
             Pos2::new(
