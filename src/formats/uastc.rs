@@ -95,8 +95,25 @@ mod tests {
             panic!("RGBA8 expected")
         };
         assert!(px.iter().any(|&x| x != px[0]), "the volume is not flat");
-        // Garbage blocks are refused or decode; never a crash.
-        let junk: Vec<u8> = (0..64u32).map(|i| (i * 37 % 251) as u8).collect();
-        let _ = decode(&junk, Dims::new(8, 8, 1));
+    }
+
+    /// Random bytes as UASTC: the C++ transcoder must refuse or decode
+    /// them, never crash (a hostile file reaches it with any bytes).
+    #[test]
+    fn random_blocks_never_crash_the_transcoder() {
+        let mut x = 0x9E37_79B9u32;
+        for n in 0..300 {
+            let junk: Vec<u8> = (0..32 * (1 + n % 3))
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 17;
+                    x ^= x << 5;
+                    x as u8
+                })
+                .collect();
+            let d = Dims::new(8, 4 * (1 + n % 3), 1);
+            assert_eq!(level_bytes(d), Some(junk.len() as u64));
+            let _ = decode(&junk, d);
+        }
     }
 }
