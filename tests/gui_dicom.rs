@@ -34,6 +34,7 @@ fn loading_a_series_reports_files_read() {
         path: series(),
         raw: None,
         reload: false,
+        component: 0,
     };
     let d = load_document_with_progress(&req, &|done, total| {
         seen.lock().unwrap().push((done, total))

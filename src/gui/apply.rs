@@ -43,6 +43,7 @@ impl VolscopeApp {
                     path: p,
                     raw: Some(layout),
                     reload: false,
+                    component: 0,
                 });
             }
             Command::OpenDialog => {
@@ -53,11 +54,15 @@ impl VolscopeApp {
                     self.open(p);
                 }
             }
-            Command::Reload => match &self.doc.path {
+            Command::Reload | Command::LoadComponent(_) => match &self.doc.path {
                 Some(p) => self.loader.request(LoadRequest {
                     path: p.clone(),
                     raw: self.doc.raw,
                     reload: true,
+                    component: match c {
+                        Command::LoadComponent(k) => k,
+                        _ => self.doc.component(),
+                    },
                 }),
                 None => self.notify(Level::Info, "The default volume has no file to reload"),
             },
@@ -405,6 +410,7 @@ impl VolscopeApp {
             path: p,
             raw: None,
             reload: false,
+            component: 0,
         });
     }
 

@@ -24,6 +24,9 @@ pub enum Command {
     OpenDialog,
     /// Reload the file on screen.
     Reload,
+    /// Reload the file on screen with another of its components (files
+    /// with more than 4 per voxel).
+    LoadComponent(usize),
     /// Show the built-in default volume.
     LoadDefault,
     /// Step through the file list (±1).

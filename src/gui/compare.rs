@@ -298,6 +298,7 @@ pub fn request_for(path: PathBuf, a: &Document, name_fits: bool) -> LoadRequest 
         path,
         raw,
         reload: false,
+        component: 0,
     }
 }
 

@@ -70,6 +70,24 @@ pub struct Document {
 }
 
 impl Document {
+    /// The component shown of a file with more than 4 per voxel, and how
+    /// many it has (from the loader's metadata); None for other files.
+    pub fn components(&self) -> Option<(usize, usize)> {
+        let get = |k: &str| {
+            self.volume
+                .metadata
+                .iter()
+                .find(|(key, _)| key == k)
+                .and_then(|(_, v)| v.parse::<usize>().ok())
+        };
+        Some((get("component")?, get("components")?))
+    }
+
+    /// The component to load again on a reload (0 for most files).
+    pub fn component(&self) -> usize {
+        self.components().map_or(0, |(c, _)| c)
+    }
+
     /// Wrap a volume, computing its statistics and histograms (slow for big
     /// volumes: call it off the UI thread).
     pub fn new(volume: Volume, path: Option<&Path>, raw: Option<RawLayout>) -> Self {

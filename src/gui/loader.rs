@@ -19,6 +19,8 @@ pub struct LoadRequest {
     pub raw: Option<RawLayout>,
     /// A reload of the file on screen (keeps the view).
     pub reload: bool,
+    /// Which component of a file with more than 4 per voxel.
+    pub component: usize,
 }
 
 /// A finished load.
@@ -149,6 +151,7 @@ pub fn load_document_with_progress(
     check_openable(&req.path)?;
     let opts = LoadOptions {
         raw: req.raw,
+        component: req.component,
         ..LoadOptions::default()
     };
     let v = crate::formats::load_with_progress(&req.path, &opts, progress)
@@ -223,11 +226,13 @@ mod tests {
             path: bad.clone(),
             raw: None,
             reload: false,
+            component: 0,
         });
         l.request(LoadRequest {
             path: good.clone(),
             raw: None,
             reload: false,
+            component: 0,
         });
         assert!(l.busy().is_some());
         let first = wait(&mut l);
@@ -253,6 +258,7 @@ mod tests {
             path: fifo,
             raw: None,
             reload: false,
+            component: 0,
         };
         // Would block forever if the FIFO were opened.
         let e = load_document(&req).unwrap_err();

@@ -474,3 +474,48 @@ fn element_lengths_past_the_end_never_reach_the_parser() {
     let e = load_file(&p, &LoadOptions::default()).unwrap_err();
     assert!(matches!(e, FormatError::Truncated { .. }), "{e}");
 }
+
+#[test]
+fn one_bit_segmentations_unpack_to_labels() {
+    // 2 frames of 4×4 bits, LSB first, packed across the frame boundary.
+    let bits: Vec<u8> = (0..32)
+        .map(|i| u8::from((i * 7 + i / 3) % 5 == 0))
+        .collect();
+    let mut px = vec![0u8; 4];
+    for (i, &b) in bits.iter().enumerate() {
+        px[i / 8] |= b << (i % 8);
+    }
+    let extra = [
+        us(0x0028, 0x0100, 1),
+        us(0x0028, 0x0101, 1),
+        us(0x0028, 0x0102, 0),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "seg.dcm", &image(4, 4, 2, false, &px, &extra));
+    let v = load_file(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(v.dims(), Dims::new(4, 4, 2));
+    assert_eq!(v.data(), &Samples::U8(bits));
+}
+
+#[test]
+fn a_data_set_without_preamble_or_file_meta_is_read() {
+    let px: Vec<u8> = (0..16u16).flat_map(|i| (i * 100).to_le_bytes()).collect();
+    let full = image(4, 4, 1, false, &px, &[]);
+    // Drop the preamble, "DICM" and the meta group (its length is the
+    // value of (0002,0000), right after "DICM").
+    let meta_len = u32::from_le_bytes(full[140..144].try_into().unwrap()) as usize;
+    let bare = full[144 + meta_len..].to_vec();
+    let dir = tempfile::tempdir().unwrap();
+    // No extension: the content says what it is, as for VTK's mr.001.
+    let p = write(dir.path(), "mr.001", &bare);
+    let v = crate::formats::load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(v.format, "dicom");
+    assert_eq!(v.dims(), Dims::new(4, 4, 1));
+    let want = Volume::new(
+        Dims::new(4, 4, 1),
+        1,
+        Samples::U16((0..16u16).map(|i| i * 100).collect()),
+    )
+    .unwrap();
+    assert_eq!(v.data().to_f32(false), want.data().to_f32(false));
+}

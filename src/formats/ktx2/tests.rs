@@ -284,3 +284,61 @@ fn registry_sniffs_ktx2_despite_the_extension() {
     }
     assert!(Ktx2Loader.claims_name(Path::new("x.KTX2")));
 }
+
+/// A file of `ty` × `ch` texels relabelled as vkFormat `vk`: the same bytes,
+/// read as the other layout.
+fn relabelled(ty: SampleType, ch: u8, vk: u32) -> (Volume, Volume) {
+    let mut v = volume(Dims::new(4, 4, 2), ty, ch, true);
+    v.levels.truncate(1);
+    let mut b = encode(&v, false).unwrap();
+    set_u32(&mut b, 12, vk);
+    (v, load(&b).unwrap())
+}
+
+#[test]
+fn shared_exponent_and_packed_formats_decode_by_their_spec() {
+    // E5B9G9R9: channel = mantissa · 2^(exponent − 24) (Khronos Data Format §10.3).
+    let (src, v) = relabelled(SampleType::U8, 4, 123);
+    let raw = src.data().as_bytes();
+    assert_eq!((v.channels, v.sample_type()), (3, SampleType::F32));
+    for (t, px) in raw.chunks_exact(4).enumerate() {
+        let w = u32::from_le_bytes(px.try_into().unwrap());
+        let e = (w >> 27) as i32;
+        for c in 0..3 {
+            let m = (w >> (9 * c)) & 0x1FF;
+            let want = m as f64 * 2f64.powi(e - 24);
+            assert_eq!(
+                v.data().get(t * 3 + c as usize, false) as f64,
+                want,
+                "texel {t} channel {c}"
+            );
+        }
+    }
+    // A1B5G5R5: R in bits 0–4, G 5–9, B 10–14, A 15; 5-bit fields to 8 bits.
+    let (src, v) = relabelled(SampleType::U8, 2, 1000470000);
+    assert_eq!((v.channels, v.sample_type()), (4, SampleType::U8));
+    for (t, px) in src.data().as_bytes().chunks_exact(2).enumerate() {
+        let w = u16::from_le_bytes([px[0], px[1]]) as u32;
+        let five = |x: u32| ((x * 255 + 15) / 31) as f32;
+        let want = [
+            five(w & 31),
+            five((w >> 5) & 31),
+            five((w >> 10) & 31),
+            255.0 * (w >> 15) as f32,
+        ];
+        for (c, &wv) in want.iter().enumerate() {
+            assert_eq!(v.data().get(t * 4 + c, false), wv, "texel {t} channel {c}");
+        }
+    }
+    // R10X6: ten significant bits at the top of each word, to u16 unorm.
+    let (src, v) = relabelled(SampleType::U16, 1, 1000156007);
+    assert_eq!((v.channels, v.sample_type()), (1, SampleType::U16));
+    for (t, px) in src.data().as_bytes().chunks_exact(2).enumerate() {
+        let x = (u16::from_le_bytes([px[0], px[1]]) >> 6) as u32;
+        let want = ((x * 65535 + 511) / 1023) as f32;
+        assert_eq!(v.data().get(t, false), want, "texel {t}");
+    }
+    // A8_UNORM: the bytes as they are, one channel.
+    let (src, v) = relabelled(SampleType::U8, 1, 1000470001);
+    assert_eq!(v.data(), src.data());
+}

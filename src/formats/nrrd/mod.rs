@@ -111,6 +111,11 @@ impl Loader for NrrdLoader {
         warnings.extend(h.elem.widening_warning());
         v.warnings = warnings;
         v.metadata.push(("type".into(), h.elem.name().into()));
+        if let Some(c) = layout.component {
+            v.metadata.push(("component".into(), c.to_string()));
+            v.metadata
+                .push(("components".into(), layout.per_voxel.to_string()));
+        }
         if let Some(c) = &h.content {
             v.metadata.push(("content".into(), c.clone()));
         }

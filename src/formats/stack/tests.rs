@@ -757,3 +757,44 @@ fn exr_header_claiming_a_huge_image_hits_the_cap() {
         "{e}"
     );
 }
+
+#[test]
+fn float64_tiff_pages_load_as_f32_with_a_warning() {
+    use ::tiff::encoder::colortype::{Gray64Float, RGB64Float};
+    let pages: Vec<(u32, u32, Vec<f64>)> = (0..3)
+        .map(|k| {
+            (
+                5,
+                3,
+                (0..15)
+                    .map(|i| 0.1 * i as f64 - 1.0 / 3.0 + k as f64 * 1e-9)
+                    .collect(),
+            )
+        })
+        .collect();
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("f64.tif");
+    std::fs::write(&p, tiff_pages::<Gray64Float>(&pages)).unwrap();
+    let v = load_path(&p).unwrap();
+    assert_eq!(
+        (v.dims(), v.sample_type()),
+        (Dims::new(5, 3, 3), SampleType::F32)
+    );
+    let want: Vec<f32> = pages
+        .iter()
+        .flat_map(|p| p.2.iter().map(|&x| x as f32))
+        .collect();
+    assert_eq!(v.data(), &Samples::F32(want));
+    assert!(
+        v.warnings.iter().any(|w| w.contains("64-bit")),
+        "{:?}",
+        v.warnings
+    );
+    // RGB float64, chunky.
+    let rgb: Vec<(u32, u32, Vec<f64>)> = vec![(2, 2, (0..12).map(|i| i as f64 * 0.25).collect())];
+    let p = tmp.path().join("rgb64.tif");
+    std::fs::write(&p, tiff_pages::<RGB64Float>(&rgb)).unwrap();
+    let v = load_path(&p).unwrap();
+    assert_eq!(v.channels, 3);
+    assert_eq!(v.value(1, 1, 0, 2), 11.0 * 0.25);
+}

@@ -23,6 +23,28 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
     let doc = p.doc;
     let v = &doc.volume;
     let d = v.dims();
+    if let Some((c, n)) = doc.components() {
+        ui.horizontal(|ui| {
+            ui.label("Component").on_hover_text(
+                "The file has more than 4 values per voxel (a tensor, a gradient list); one is shown",
+            );
+            if ui
+                .add_enabled(c > 0, egui::Button::new("<"))
+                .on_hover_text("Previous component")
+                .clicked()
+            {
+                out.push(Command::LoadComponent(c - 1));
+            }
+            ui.label(format!("{} of {n}", c + 1));
+            if ui
+                .add_enabled(c + 1 < n, egui::Button::new(">"))
+                .on_hover_text("Next component")
+                .clicked()
+            {
+                out.push(Command::LoadComponent(c + 1));
+            }
+        });
+    }
     egui::Grid::new("volume-info")
         .num_columns(2)
         .striped(true)
