@@ -292,22 +292,22 @@ mod tests {
         // Every colour mode maps its values onto 0..=255, the ends included,
         // and every weight mode onto 0..=64.
         // Colours use 6 levels or more.
-        for q in 4..21 {
-            let mut vals: Vec<u32> = (0..LEVELS[q]).map(|v| unquantize_colour(v, q)).collect();
+        for (q, &levels) in LEVELS.iter().enumerate().skip(4) {
+            let mut vals: Vec<u32> = (0..levels).map(|v| unquantize_colour(v, q)).collect();
             vals.sort_unstable();
             vals.dedup();
-            assert_eq!(vals.len() as u32, LEVELS[q], "colour mode {q}");
+            assert_eq!(vals.len() as u32, levels, "colour mode {q}");
             assert_eq!(
                 (vals[0], *vals.last().unwrap()),
                 (0, 255),
                 "colour mode {q}"
             );
         }
-        for q in 0..12 {
-            let mut vals: Vec<u32> = (0..LEVELS[q]).map(|v| unquantize_weight(v, q)).collect();
+        for (q, &levels) in LEVELS.iter().enumerate().take(12) {
+            let mut vals: Vec<u32> = (0..levels).map(|v| unquantize_weight(v, q)).collect();
             vals.sort_unstable();
             vals.dedup();
-            assert_eq!(vals.len() as u32, LEVELS[q], "weight mode {q}");
+            assert_eq!(vals.len() as u32, levels, "weight mode {q}");
             assert_eq!((vals[0], *vals.last().unwrap()), (0, 64), "weight mode {q}");
         }
     }

@@ -234,7 +234,7 @@ fn partition(seed: u32, x: u32, y: u32, z: u32, count: u32, small: bool) -> usiz
         (r >> 18) & 0xF,
         (r >> 22) & 0xF,
         (r >> 26) & 0xF,
-        ((r >> 30) | (r << 2)) & 0xF,
+        r.rotate_left(2) & 0xF,
     ];
     for v in s.iter_mut() {
         *v *= *v;
