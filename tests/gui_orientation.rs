@@ -84,3 +84,50 @@ fn a_tensor_file_steps_through_its_components() {
     settle(&mut h);
     assert_eq!(h.state().document().components(), Some((0, 7)));
 }
+
+#[test]
+fn ct_window_presets_by_key_and_the_overlay_starts_off_for_physical_data() {
+    use volscope::gui::state::{Mapping, ViewId};
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_nrrd(dir.path(), "ct.nrrd", 1);
+    let mut h = harness(dir.path(), SIZE);
+    drop_files(&mut h, &[&f]);
+    settle(&mut h);
+    // Integers taken at their value in a patient frame: negative values are
+    // data, so the negative/NaN overlay starts off.
+    assert!(!h.state().view().bad_value_overlay);
+    let rect = h
+        .state()
+        .view_rects()
+        .iter()
+        .find(|(v, _)| *v == ViewId::Slice(Axis::Z))
+        .map(|(_, r)| *r)
+        .expect("XY view laid out");
+    h.hover_at(rect.center());
+    h.step();
+    h.key_press(egui::Key::Num4);
+    settle(&mut h);
+    assert_eq!(
+        h.state().view().mapping,
+        Mapping::WindowLevel {
+            window: 2800.0,
+            level: 600.0
+        },
+        "key 4 is the bone window"
+    );
+    h.key_press(egui::Key::Num5);
+    settle(&mut h);
+    assert_eq!(
+        h.state().view().mapping,
+        Mapping::WindowLevel {
+            window: 1500.0,
+            level: -600.0
+        },
+        "key 5 is the lung window"
+    );
+    // A texture (normalized raw) keeps the overlay on.
+    let ramp = write_ramp(dir.path(), 8, 8, 8);
+    drop_files(&mut h, &[&ramp]);
+    settle(&mut h);
+    assert!(h.state().view().bad_value_overlay);
+}

@@ -80,6 +80,9 @@ pub struct VolscopeApp {
     pub(super) probe: Option<Probe>,
     pub(super) view_rects: Vec<(ViewId, egui::Rect)>,
     pub(super) pending_view: Option<ViewState>,
+    /// Fit the 3D camera to the box once the 3D view has a size (a new
+    /// file, before the layout knows the view's aspect).
+    pub(super) fit_camera: bool,
     pub(super) ctx: egui::Context,
     persist: bool,
     autosave: Option<Autosave>,
@@ -144,6 +147,7 @@ impl VolscopeApp {
             probe: None,
             view_rects: Vec::new(),
             pending_view: None,
+            fit_camera: true,
             ctx,
             persist: config.persist,
             autosave: None,
@@ -695,6 +699,13 @@ impl VolscopeApp {
                 }
             }
             self.view_rects = rects;
+            if self.fit_camera {
+                if let Some((_, r)) = self.view_rects.iter().find(|(v, _)| *v == ViewId::Volume) {
+                    let aspect = r.width() / r.height().max(1.0);
+                    self.view.camera.reset_fitted(self.doc.box_half(), aspect);
+                    self.fit_camera = false;
+                }
+            }
             let hovering_files = ui.input(|i| !i.raw.hovered_files.is_empty());
             if hovering_files {
                 ui.painter()

@@ -25,6 +25,13 @@ fn name_layout_fits(p: &Path) -> bool {
     l.dims.byte_count(l.channels, l.sample_type.size()) == Some(m.len())
 }
 
+/// Physical data (an anatomical frame, or integers taken at their value):
+/// signed values there are data, not mistakes.
+fn physical(v: &crate::volume::Volume) -> bool {
+    v.grid.frame.is_anatomical()
+        || (!v.normalized && !v.sample_type().is_float() && v.format != "raw")
+}
+
 impl VolscopeApp {
     /// Apply one command.
     pub fn apply(&mut self, c: Command) {
@@ -442,6 +449,7 @@ impl VolscopeApp {
                 if let Some(v) = self.pending_view.take() {
                     let n = self.doc.volume.dims().to_array();
                     self.view = v;
+                    self.fit_camera = false;
                     self.view.crosshair = [0, 1, 2].map(|a| self.view.crosshair[a].min(n[a] - 1));
                     self.request_tables();
                 }
@@ -477,6 +485,20 @@ impl VolscopeApp {
         }
         let range = doc.range(ch);
         self.view.fit_to(doc.volume.dims(), range, same_file);
+        if !same_file {
+            // Negative values are a warning sign in a texture (a bx2 vector
+            // baked wrong) but normal in physical data (air in HU, MR phase).
+            self.view.bad_value_overlay = !physical(&doc.volume);
+            // The whole box in view, whatever its shape.
+            let aspect = self
+                .view_rects
+                .iter()
+                .find(|(v, _)| *v == super::state::ViewId::Volume)
+                .map_or(1.0, |(_, r)| r.width() / r.height().max(1.0));
+            self.view.camera.reset_fitted(doc.box_half(), aspect);
+            // Again with the 3D view's real aspect once it is laid out.
+            self.fit_camera = true;
+        }
         self.view.use_file_window(doc.file_window(), same_file);
         self.doc = doc;
         self.request_tables();
@@ -507,6 +529,7 @@ impl VolscopeApp {
             );
         }
         self.view = s.view;
+        self.fit_camera = false;
         self.recent = s.recent;
         self.files = s.files;
         self.request_tables();

@@ -126,6 +126,24 @@ impl OrbitCamera {
         };
     }
 
+    /// The distance at which a box of half extents `half` (world units:
+    /// the longest side is 1) fits, whole, a view of `aspect` =
+    /// width/height, whatever its turn: its bounding sphere inside the
+    /// narrower of the two fields of view, with 4 % to spare.
+    pub fn fit_distance(&self, half: [f32; 3], aspect: f32) -> f32 {
+        let r = Vec3::from(half).length().max(1e-3);
+        let half_v = self.fov_y.clamp(0.05, 3.0) * 0.5;
+        let half_h = (half_v.tan() * aspect.clamp(0.05, 20.0)).atan();
+        // Within the session limits (state_limits::DISTANCE).
+        (r / half_v.min(half_h).sin() * 1.04).clamp(0.2, 50.0)
+    }
+
+    /// [`OrbitCamera::reset`], then back off until the box fits.
+    pub fn reset_fitted(&mut self, half: [f32; 3], aspect: f32) {
+        self.reset();
+        self.distance = self.fit_distance(half, aspect);
+    }
+
     /// Eye position in world space.
     pub fn eye(&self) -> Vec3 {
         let dir = Vec3::new(
@@ -185,6 +203,36 @@ impl OrbitCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fitted_camera_sees_every_corner_of_any_box() {
+        for (half, aspect) in [
+            ([0.5, 0.5, 0.5], 1.0),
+            ([0.5, 0.47, 0.3], 0.72),
+            ([0.5, 0.05, 0.05], 1.8),
+            ([0.06, 0.5, 0.5], 0.5),
+        ] {
+            let mut c = OrbitCamera::default();
+            c.reset_fitted(half, aspect);
+            let m = c.clip_from_view(aspect) * c.view_from_world();
+            for i in 0..8 {
+                let p = Vec3::new(
+                    if i & 1 == 0 { -half[0] } else { half[0] },
+                    if i & 2 == 0 { -half[1] } else { half[1] },
+                    if i & 4 == 0 { -half[2] } else { half[2] },
+                );
+                let q = m * p.extend(1.0);
+                let ndc = q.truncate() / q.w;
+                assert!(
+                    ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0,
+                    "{half:?} {aspect}: {ndc}"
+                );
+            }
+        }
+        // The old default clipped a cube's corners.
+        let c = OrbitCamera::default();
+        assert!(c.distance < c.fit_distance([0.5; 3], 1.0));
+    }
 
     #[test]
     fn axis_views_look_along_their_axis() {

@@ -83,6 +83,14 @@ impl Document {
         Some((get("component")?, get("components")?))
     }
 
+    /// Half extents of the volume's box in the 3D view's units (the
+    /// longest side is 1), as the view draws it.
+    pub fn box_half(&self) -> [f32; 3] {
+        let ext = self.volume.grid.extent();
+        let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
+        ext.map(|e| (e / (2.0 * m)) as f32)
+    }
+
     /// The component to load again on a reload (0 for most files).
     pub fn component(&self) -> usize {
         self.components().map_or(0, |(c, _)| c)

@@ -106,5 +106,21 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
                 edit_view(&app.view, out, |v| v.channel = c);
             }
         }
+        // 1–8: the CT window/level presets.
+        let digits = [
+            Key::Num1,
+            Key::Num2,
+            Key::Num3,
+            Key::Num4,
+            Key::Num5,
+            Key::Num6,
+            Key::Num7,
+            Key::Num8,
+        ];
+        for (k, p) in digits.iter().zip(crate::gui::wl_presets::PRESETS.iter()) {
+            if key(Modifiers::NONE, *k) {
+                edit_view(&app.view, out, |v| v.mapping = p.mapping());
+            }
+        }
     }
 }

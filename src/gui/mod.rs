@@ -72,6 +72,7 @@ pub mod tf_worker;
 pub mod toast_burst;
 #[cfg(feature = "app")]
 pub mod views;
+pub mod wl_presets;
 
 #[cfg(feature = "app")]
 pub use app::{AppConfig, VolscopeApp};

@@ -50,16 +50,49 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 Mapping::Tf => (hi - lo, (lo + hi) / 2.0),
             };
             let span = (hi - lo).abs().max(f32::EPSILON);
+            // The sliders span the data's range but do not clamp: a CT
+            // preset (bone, W 2800) may lie outside it and must stay.
             ui.add(
                 egui::Slider::new(&mut window, span * 1e-3..=span * 2.0)
                     .text("Window")
-                    .logarithmic(true),
+                    .logarithmic(true)
+                    .clamping(egui::SliderClamping::Never),
             )
             .on_hover_text("Width of the grey ramp");
             ui.add(
-                egui::Slider::new(&mut level, (lo - span * 0.5)..=(hi + span * 0.5)).text("Level"),
+                egui::Slider::new(&mut level, (lo - span * 0.5)..=(hi + span * 0.5))
+                    .text("Level")
+                    .clamping(egui::SliderClamping::Never),
             )
             .on_hover_text("Centre of the grey ramp");
+            ui.horizontal(|ui| {
+                let current = crate::gui::wl_presets::Preset::matching(&Mapping::WindowLevel {
+                    window,
+                    level,
+                })
+                .map_or("choose…", |p| p.name);
+                egui::ComboBox::from_label("CT preset")
+                    .selected_text(current)
+                    .show_ui(ui, |ui| {
+                        for (i, p) in crate::gui::wl_presets::PRESETS.iter().enumerate() {
+                            let text = format!(
+                                "{}  W {} L {}  (key {})",
+                                p.name,
+                                p.window,
+                                p.level,
+                                i + 1
+                            );
+                            if ui.selectable_label(current == p.name, text).clicked() {
+                                window = p.window;
+                                level = p.level;
+                            }
+                        }
+                    })
+                    .response
+                    .on_hover_text(
+                        "Radiology's windows in Hounsfield units (keys 1–8 over a slice view)",
+                    );
+            });
             if ui
                 .button("Auto window")
                 .on_hover_text("Fit the ramp to the channel's finite range")
@@ -68,6 +101,12 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 window = span;
                 level = (lo + hi) / 2.0;
             }
+            // Typed values are not clamped: keep the window a width.
+            let window = if window.is_finite() && window > 0.0 {
+                window
+            } else {
+                span
+            };
             v.mapping = Mapping::WindowLevel { window, level };
         }
         ui.checkbox(&mut v.bad_value_overlay, "NaN / Inf / negative overlay")

@@ -53,7 +53,9 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 .on_hover_text("Reset the camera (R)")
                 .clicked()
             {
-                v.camera.reset();
+                // The 3D view's own aspect is not known here; a square view
+                // errs on the side of showing the whole box.
+                v.camera.reset_fitted(p.doc.box_half(), 1.0);
             }
         });
     });

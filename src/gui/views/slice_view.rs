@@ -431,6 +431,17 @@ impl SliceView {
             Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
         );
         draw_letters(&painter, rect, &orient);
+        if diff.is_none() {
+            if let Some(wl) = crate::gui::wl_presets::label(&view.mapping) {
+                painter.text(
+                    rect.right_bottom() + Vec2::new(-6.0, -4.0),
+                    Align2::RIGHT_BOTTOM,
+                    wl,
+                    FontId::monospace(11.0),
+                    Color32::from_gray(200),
+                );
+            }
+        }
         let names = ["x", "y", "z"];
         painter.text(
             rect.left_bottom() + Vec2::new(6.0, -4.0),

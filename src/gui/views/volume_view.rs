@@ -127,7 +127,7 @@ impl VolumeView {
                 moved = true;
             }
             if keys[6] {
-                cam.reset();
+                cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
                 moved = true;
             }
             if keys[7] {
@@ -142,7 +142,7 @@ impl VolumeView {
             }
         }
         if resp.double_clicked() {
-            cam.reset();
+            cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
             moved = true;
         }
         if moved && cam != view.camera {
