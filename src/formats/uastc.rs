@@ -101,19 +101,16 @@ mod tests {
     /// them, never crash (a hostile file reaches it with any bytes).
     #[test]
     fn random_blocks_never_crash_the_transcoder() {
-        let mut x = 0x9E37_79B9u32;
-        for n in 0..300 {
-            let junk: Vec<u8> = (0..32 * (1 + n % 3))
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 17;
-                    x ^= x << 5;
-                    x as u8
-                })
-                .collect();
+        for n in 0..300u32 {
+            let junk = crate::formats::dds::tests::samples(
+                crate::volume::SampleType::U8,
+                32 * (1 + n as usize % 3),
+                n,
+            );
+            let junk = junk.as_bytes();
             let d = Dims::new(8, 4 * (1 + n % 3), 1);
             assert_eq!(level_bytes(d), Some(junk.len() as u64));
-            let _ = decode(&junk, d);
+            let _ = decode(junk, d);
         }
     }
 }

@@ -700,11 +700,8 @@ impl VolscopeApp {
             }
             self.view_rects = rects;
             if self.fit_camera {
-                if let Some((_, r)) = self.view_rects.iter().find(|(v, _)| *v == ViewId::Volume) {
-                    let aspect = r.width() / r.height().max(1.0);
-                    self.view.camera.reset_fitted(self.doc.box_half(), aspect);
-                    self.fit_camera = false;
-                }
+                self.fit_camera =
+                    !fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
             }
             let hovering_files = ui.input(|i| !i.raw.hovered_files.is_empty());
             if hovering_files {
@@ -791,4 +788,18 @@ impl eframe::App for VolscopeApp {
             eframe::set_value(storage, STORAGE_KEY, &self.session());
         }
     }
+}
+
+/// Fit `camera` to `doc`'s box at the 3D view's aspect; false (nothing
+/// done) while that view has not been laid out yet.
+pub(super) fn fit_camera_to_view(
+    camera: &mut super::camera::OrbitCamera,
+    doc: &Document,
+    view_rects: &[(ViewId, egui::Rect)],
+) -> bool {
+    let Some((_, r)) = view_rects.iter().find(|(v, _)| *v == ViewId::Volume) else {
+        return false;
+    };
+    camera.reset_fitted(doc.box_half(), r.width() / r.height().max(1.0));
+    true
 }

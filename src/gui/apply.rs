@@ -489,18 +489,16 @@ impl VolscopeApp {
             // Negative values are a warning sign in a texture (a bx2 vector
             // baked wrong) but normal in physical data (air in HU, MR phase).
             self.view.bad_value_overlay = !physical(&doc.volume);
-            // The whole box in view, whatever its shape.
-            let aspect = self
-                .view_rects
-                .iter()
-                .find(|(v, _)| *v == super::state::ViewId::Volume)
-                .map_or(1.0, |(_, r)| r.width() / r.height().max(1.0));
-            self.view.camera.reset_fitted(doc.box_half(), aspect);
-            // Again with the 3D view's real aspect once it is laid out.
+            // The whole box in view, whatever its shape: now if the 3D view
+            // has a size, else once it is laid out.
             self.fit_camera = true;
         }
         self.view.use_file_window(doc.file_window(), same_file);
         self.doc = doc;
+        if self.fit_camera {
+            self.fit_camera =
+                !super::app::fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
+        }
         self.request_tables();
         // A new A: compare it with the same B when the grids still match.
         if let Some(c) = self.compare.take() {

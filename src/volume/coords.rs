@@ -175,6 +175,9 @@ impl Frame {
     }
 }
 
+/// The letters of the RAS axes' negative and positive ends.
+const LABELS: [[char; 2]; 3] = [['L', 'R'], ['P', 'A'], ['I', 'S']];
+
 fn identity3() -> [[f64; 3]; 3] {
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 }
@@ -320,6 +323,17 @@ impl Grid {
         [0, 1, 2].map(|a| n[a] as f64 * self.spacing[a])
     }
 
+    /// The same placement in another anatomical frame (RAS ↔ LAS ↔ LPS:
+    /// world axes change sign); None when either frame has no anatomy.
+    pub fn in_frame(&self, to: Frame) -> Option<Grid> {
+        let (from, to_ras) = (self.frame.ras_signs()?, to.ras_signs()?);
+        // from → RAS → `to`; the signs are ±1, so each is its own inverse.
+        let s = [0, 1, 2].map(|a| from[a] * to_ras[a]);
+        let flip = |v: [f64; 3]| [v[0] * s[0], v[1] * s[1], v[2] * s[2]];
+        let cols = [0, 1, 2].map(|a| flip(self.column(a)));
+        Some(Grid::from_columns(self.dims, cols, flip(self.origin), to))
+    }
+
     /// The unit voxel-axis directions expressed in RAS, for anatomical frames.
     fn ras_directions(&self) -> Option<[[f64; 3]; 3]> {
         let s = self.frame.ras_signs()?;
@@ -337,7 +351,6 @@ impl Grid {
     pub fn axis_codes(&self) -> Option<[char; 3]> {
         let dirs = self.ras_directions()?;
         let mut r = nearest_rotation(dirs);
-        const LABELS: [[char; 2]; 3] = [['L', 'R'], ['P', 'A'], ['I', 'S']];
         let mut codes = ['?'; 3];
         for (a, code) in codes.iter_mut().enumerate() {
             let col = r[a];
@@ -375,7 +388,6 @@ impl Grid {
         let s = self.frame.ras_signs()?;
         let ras = [v[0] * s[0], v[1] * s[1], v[2] * s[2]];
         let out = (0..3).max_by(|&x, &y| ras[x].abs().total_cmp(&ras[y].abs()))?;
-        const LABELS: [[char; 2]; 3] = [['L', 'R'], ['P', 'A'], ['I', 'S']];
         let pos = usize::from(ras[out] > 0.0);
         Some((LABELS[out][pos], LABELS[out][1 - pos]))
     }

@@ -20,6 +20,38 @@ use half::f16;
 use ise::Bits;
 use rayon::prelude::*;
 
+/// The 2D block footprints ASTC defines, in Vulkan's (and the spec's) order.
+pub const FOOTPRINTS_2D: [[u32; 3]; 14] = [
+    [4, 4, 1],
+    [5, 4, 1],
+    [5, 5, 1],
+    [6, 5, 1],
+    [6, 6, 1],
+    [8, 5, 1],
+    [8, 6, 1],
+    [8, 8, 1],
+    [10, 5, 1],
+    [10, 6, 1],
+    [10, 8, 1],
+    [10, 10, 1],
+    [12, 10, 1],
+    [12, 12, 1],
+];
+
+/// The 3D block footprints, in the same order.
+pub const FOOTPRINTS_3D: [[u32; 3]; 10] = [
+    [3, 3, 3],
+    [4, 3, 3],
+    [4, 4, 3],
+    [4, 4, 4],
+    [5, 4, 4],
+    [5, 5, 4],
+    [5, 5, 5],
+    [6, 5, 5],
+    [6, 6, 5],
+    [6, 6, 6],
+];
+
 /// An ASTC block footprint and profile.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Footprint {

@@ -4,6 +4,8 @@
 //! blocks. astcenc made every expected byte.
 
 use super::*;
+use crate::formats::dds::tests::samples;
+use crate::volume::SampleType;
 use std::path::PathBuf;
 
 fn dir() -> PathBuf {
@@ -104,56 +106,18 @@ fn every_vector_decodes_as_astcenc_does() {
 /// blocks on every axis: the decoder never panics and fills every texel.
 #[test]
 fn random_blocks_of_every_footprint_decode_without_panic() {
-    let sizes: Vec<[u32; 3]> = [
-        (4, 4),
-        (5, 4),
-        (5, 5),
-        (6, 5),
-        (6, 6),
-        (8, 5),
-        (8, 6),
-        (8, 8),
-        (10, 5),
-        (10, 6),
-        (10, 8),
-        (10, 10),
-        (12, 10),
-        (12, 12),
-    ]
-    .iter()
-    .map(|&(x, y)| [x, y, 1])
-    .chain(
-        [
-            (3, 3, 3),
-            (4, 3, 3),
-            (4, 4, 3),
-            (4, 4, 4),
-            (5, 4, 4),
-            (5, 5, 4),
-            (5, 5, 5),
-            (6, 5, 5),
-            (6, 6, 5),
-            (6, 6, 6),
-        ]
-        .iter()
-        .map(|&(x, y, z)| [x, y, z]),
-    )
-    .collect();
-    let mut x = 0x2545_F491u32;
-    for block in sizes {
+    let sizes = FOOTPRINTS_2D.iter().chain(&FOOTPRINTS_3D).copied();
+    for (seed, block) in sizes.enumerate() {
         for (srgb, hdr) in [(false, false), (true, false), (false, true)] {
             let f = Footprint { block, srgb, hdr };
             let dims = Dims::new(2 * block[0] + 1, block[1] + 2, 2 * block[2] - 1);
             let n = f.level_bytes(dims).unwrap() as usize;
-            let bytes: Vec<u8> = (0..n)
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 17;
-                    x ^= x << 5;
-                    x as u8
-                })
-                .collect();
-            let out = decode(f, &bytes, dims);
+            let random = samples(
+                SampleType::U8,
+                n,
+                seed as u32 * 3 + u32::from(srgb) + 2 * u32::from(hdr),
+            );
+            let out = decode(f, random.as_bytes(), dims);
             assert_eq!(out.len(), dims.voxel_count().unwrap() * 4, "{}", f.name());
         }
     }

@@ -71,14 +71,14 @@ fn shape(h: &Header) -> Result<Shape> {
     }
     // Writers that leave every optional field 0 (Magnum's zero-fields
     // fixtures) mean one slice, as Direct3D and Magnum read them.
-    let volume_depth = |d: u32| -> Result<u32> { Ok(d.max(1)) };
+    let volume_depth = h.depth.max(1);
     match h.dx10 {
         Some(mut x) => {
             // Pillow writes 0 for a single texture; Direct3D means 1.
             x.array_size = x.array_size.max(1);
             match x.dimension {
                 dim::TEXTURE3D => Ok(Shape {
-                    dims: Dims::new(w, ht, volume_depth(h.depth)?),
+                    dims: Dims::new(w, ht, volume_depth),
                     layers: x.array_size,
                     volume: true,
                     kind: "3D texture",
@@ -115,7 +115,7 @@ fn shape(h: &Header) -> Result<Shape> {
             }
             if h.caps2 & caps2::VOLUME != 0 || (h.flags & flags::DEPTH != 0 && h.depth > 1) {
                 Ok(Shape {
-                    dims: Dims::new(w, ht, volume_depth(h.depth)?),
+                    dims: Dims::new(w, ht, volume_depth),
                     layers: 1,
                     volume: true,
                     kind: "3D texture",

@@ -2,7 +2,7 @@
 //! one table used both ways, like the DXGI table of the DDS module.
 //! Vulkan has 3-channel 8- and 16-bit formats, so nothing is padded here.
 
-use crate::formats::astc::Footprint;
+use crate::formats::astc::{Footprint, FOOTPRINTS_2D, FOOTPRINTS_3D};
 use crate::formats::dds::texel::{Masked, PixelFormat, Texel};
 use crate::volume::{BcFormat, SampleType};
 
@@ -116,53 +116,25 @@ const TABLE: &[(u32, &str, Kind)] = &[
     (1000470001, "A8_UNORM", p(U8, 1, true)),
 ];
 
-/// ASTC 2D footprints in vkFormat order (UNORM 157 + 2i, SRGB 158 + 2i,
-/// SFLOAT 1000066000 + i).
-const ASTC_2D: [(u32, u32); 14] = [
-    (4, 4),
-    (5, 4),
-    (5, 5),
-    (6, 5),
-    (6, 6),
-    (8, 5),
-    (8, 6),
-    (8, 8),
-    (10, 5),
-    (10, 6),
-    (10, 8),
-    (10, 10),
-    (12, 10),
-    (12, 12),
-];
-/// ASTC 3D footprints in vkFormat order (1000288000 + 3i: UNORM, SRGB, SFLOAT).
-const ASTC_3D: [(u32, u32, u32); 10] = [
-    (3, 3, 3),
-    (4, 3, 3),
-    (4, 4, 3),
-    (4, 4, 4),
-    (5, 4, 4),
-    (5, 5, 4),
-    (5, 5, 5),
-    (6, 5, 5),
-    (6, 6, 5),
-    (6, 6, 6),
-];
-
 /// The ASTC footprint of a vkFormat number.
 pub fn astc(n: u32) -> Option<Footprint> {
     let fp = |block, srgb, hdr| Some(Footprint { block, srgb, hdr });
     if (157..=184).contains(&n) {
-        let (x, y) = ASTC_2D[((n - 157) / 2) as usize];
-        return fp([x, y, 1], (n - 157) % 2 == 1, false);
+        // UNORM 157 + 2i, SRGB 158 + 2i.
+        return fp(
+            FOOTPRINTS_2D[((n - 157) / 2) as usize],
+            (n - 157) % 2 == 1,
+            false,
+        );
     }
     if (1000066000..1000066014).contains(&n) {
-        let (x, y) = ASTC_2D[(n - 1000066000) as usize];
-        return fp([x, y, 1], false, true);
+        // SFLOAT 1000066000 + i.
+        return fp(FOOTPRINTS_2D[(n - 1000066000) as usize], false, true);
     }
     if (1000288000..1000288030).contains(&n) {
+        // 1000288000 + 3i: UNORM, SRGB, SFLOAT.
         let i = n - 1000288000;
-        let (x, y, z) = ASTC_3D[(i / 3) as usize];
-        return fp([x, y, z], i % 3 == 1, i % 3 == 2);
+        return fp(FOOTPRINTS_3D[(i / 3) as usize], i % 3 == 1, i % 3 == 2);
     }
     None
 }

@@ -230,31 +230,18 @@ fn grid_of(h: &header::Header, dims: Dims, warnings: &mut Vec<String>) -> Grid {
 /// The grid in LPS for an anatomical frame; as it is otherwise, with the
 /// frame dropped (and said) when MetaImage has no way to name it.
 fn lps_grid(g: &Grid, warnings: &mut Vec<String>) -> Grid {
-    let Some(s) = g.frame.ras_signs() else {
+    g.in_frame(Frame::Lps).unwrap_or_else(|| {
         if g.frame != Frame::None {
             warnings.push(format!(
                 "MetaImage cannot name the frame {}: written without AnatomicalOrientation",
                 g.frame.name()
             ));
         }
-        return Grid {
+        Grid {
             frame: Frame::None,
             ..*g
-        };
-    };
-    // To RAS, then to LPS: x and y change sign.
-    let f = [-s[0], -s[1], s[2]];
-    let cols = [0, 1, 2].map(|a| {
-        let c = g.column(a);
-        [c[0] * f[0], c[1] * f[1], c[2] * f[2]]
-    });
-    let o = g.origin;
-    Grid::from_columns(
-        g.dims,
-        cols,
-        [o[0] * f[0], o[1] * f[1], o[2] * f[2]],
-        Frame::Lps,
-    )
+        }
+    })
 }
 
 /// Write `v` (level 0) as a `.mha` file with the data after the header,

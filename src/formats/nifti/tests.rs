@@ -443,9 +443,9 @@ fn flipped_and_oblique_affines_survive_a_nifti_round_trip() {
             assert_eq!(back.grid.frame, Frame::Ras, "{name}");
             assert_eq!(back.grid.axis_codes(), g.axis_codes(), "{name}");
             // The sform is f32: 1e-4 mm over these extents.
-            let mut ras = g;
-            if g.frame == Frame::Lps {
-                ras = Grid::from_columns(
+            // The LPS volume's expected RAS placement, by hand: x and y negated.
+            let ras = if g.frame == Frame::Lps {
+                Grid::from_columns(
                     d,
                     [0, 1, 2].map(|a| {
                         let c = g.column(a);
@@ -453,8 +453,11 @@ fn flipped_and_oblique_affines_survive_a_nifti_round_trip() {
                     }),
                     [-g.origin[0], -g.origin[1], g.origin[2]],
                     Frame::Ras,
-                );
-            }
+                )
+            } else {
+                g
+            };
+            assert_eq!(g.in_frame(Frame::Ras), Some(ras), "{name}");
             corners_agree(&back.grid, &ras, 1e-4);
         }
     }

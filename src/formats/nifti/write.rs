@@ -113,7 +113,7 @@ pub fn encode(v: &Volume, warnings: &mut Vec<String>) -> Result<Vec<u8>> {
 /// The grid in RAS, or None for a volume with no anatomical frame (written
 /// with codes 0: its spacing, no rotation).
 fn ras_grid(g: &Grid, warnings: &mut Vec<String>) -> Option<Grid> {
-    let Some(s) = g.frame.ras_signs() else {
+    let Some(ras) = g.in_frame(Frame::Ras) else {
         if g.frame != Frame::None {
             warnings.push(format!(
                 "the frame {} has no NIfTI code: written without orientation (spacing only)",
@@ -127,17 +127,7 @@ fn ras_grid(g: &Grid, warnings: &mut Vec<String>) -> Option<Grid> {
         }
         return None;
     };
-    let cols = [0, 1, 2].map(|a| {
-        let c = g.column(a);
-        [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
-    });
-    let o = g.origin;
-    Some(Grid::from_columns(
-        g.dims,
-        cols,
-        [o[0] * s[0], o[1] * s[1], o[2] * s[2]],
-        Frame::Ras,
-    ))
+    Some(ras)
 }
 
 /// quatern_b/c/d and qfac of the grid's rotation (nifti1_io's
