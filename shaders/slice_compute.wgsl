@@ -2,7 +2,8 @@
 // view-aligned planes as the raster path (same sample points, same
 // classification), front to back in f32, with early ray termination and
 // empty-space skipping over min/max bricks. Prepended with
-// volume_common.wgsl; TARGET_FORMAT is replaced by the storage format.
+// volume_common.wgsl and volume_modes.wgsl; TARGET_FORMAT is replaced by
+// the storage format.
 
 @group(1) @binding(0) var out_image: texture_storage_2d<TARGET_FORMAT, write>;
 @group(1) @binding(1) var<storage, read> brick_busy: array<u32>;
@@ -74,6 +75,18 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         var busy_until = -1.0;
         let t_in = max(span.x, (frame.forward.w - d_origin) / cosv);
         let t_out = span.y;
+        let mode = render_mode();
+        if (mode == MODE_ISO) {
+            acc = march_iso(origin, dir, cosv, d_origin, k_lo, k_hi, t_in, t_out);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
+        }
+        if (mode != MODE_COMPOSITE && mode != MODE_SHADED) {
+            acc = march_projection(origin, dir, cosv, d_origin, k_lo, k_hi, t_in);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
+        }
+        let lit = mode == MODE_SHADED;
         var s_carry = vec4<f32>(0.0);
         var k = k_lo;
         // The piece of ray between the box entry and the first plane inside
@@ -82,6 +95,9 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let front = (first + f32(k_lo) * delta - d_origin) / cosv - t_in;
             if (front > 0.0 && front < delta_ray) {
                 acc = segment(origin + dir * t_in, dir, front);
+                if (lit) {
+                    acc = light_slab(acc, origin + dir * t_in, dir);
+                }
             }
         }
         loop {
@@ -123,6 +139,9 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 carried = len == delta_ray;
             } else {
                 c = classify_post(sf, len);
+            }
+            if (lit) {
+                c = light_slab(c, p, dir);
             }
             acc = acc + (1.0 - acc.a) * c;
             if (acc.a >= thr) {

@@ -2,7 +2,7 @@
 // the frame block, the volume and table bindings, sampling and
 // classification. One classification for both paths, so they agree.
 
-// Keep in sync with FrameUniforms in src/render/uniforms.rs (288 bytes).
+// Keep in sync with FrameUniforms in src/render/uniforms.rs (368 bytes).
 struct Frame {
     clip_from_world: mat4x4<f32>,
     world_from_clip: mat4x4<f32>,
@@ -16,6 +16,11 @@ struct Frame {
     view: vec4<f32>,       // width, height, lod scale, termination
     modes: vec4<u32>,      // channel mode, classify, filter, flags
     bricks: vec4<u32>,     // bricks per axis, brick edge
+    mode: vec4<u32>,       // render mode, light kind, mode flags
+    mode_params: vec4<f32>, // iso, depth cue k, Levoy gradient, box diagonal
+    light: vec4<f32>,      // fixed light direction (box frame), shininess
+    material: vec4<f32>,   // ambient, diffuse, specular
+    surface: vec4<f32>,    // fixed iso-surface colour
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;

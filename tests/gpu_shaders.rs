@@ -2,7 +2,9 @@
 //! pipelines compose them; no GPU needed.
 
 use volscope::render::probe::PROBE_WGSL;
-use volscope::render::renderer::{compute_source, compute_source_with, raster_source, COMMON_WGSL};
+use volscope::render::renderer::{
+    compute_source, compute_source_with, raster_source, COMMON_WGSL, MODES_WGSL,
+};
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
 
 fn validate(name: &str, src: &str) {
@@ -33,12 +35,14 @@ fn every_wgsl_file_validates_as_composed() {
             "slice_compute.wgsl",
             "slice_raster.wgsl",
             "texel_probe.wgsl",
-            "volume_common.wgsl"
+            "volume_common.wgsl",
+            "volume_modes.wgsl"
         ],
         "a shader file was added or removed: validate it here"
     );
     validate("volume_common.wgsl", COMMON_WGSL);
     validate("slice_raster.wgsl", &raster_source());
+    validate("volume_modes.wgsl", &format!("{COMMON_WGSL}\n{MODES_WGSL}"));
     for f in TargetFormat::ALL {
         validate(
             &format!("slice_compute.wgsl ({})", f.wgsl()),
@@ -59,9 +63,9 @@ fn every_wgsl_file_validates_as_composed() {
 #[test]
 fn uniform_blocks_match_their_rust_mirrors() {
     // naga's layout of `struct Frame` / `struct Plane` must equal the Rust
-    // structs' sizes (the Rust side asserts 288 and 144 at compile time).
+    // structs' sizes (the Rust side asserts 368 and 144 at compile time).
     for (src, name, size) in [
-        (raster_source(), "Frame", 288u32),
+        (raster_source(), "Frame", 368u32),
         (PLANE_WGSL.to_string(), "Plane", 144),
     ] {
         let module = naga::front::wgsl::parse_str(&src).unwrap();

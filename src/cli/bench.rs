@@ -64,6 +64,8 @@ pub struct Row {
     pub slices: u32,
     /// Early-termination threshold (1: off).
     pub termination: f32,
+    /// composite, or the mode (mip, minip, average, iso, shaded).
+    pub mode: String,
     /// Median frame time in ms.
     pub gpu_ms: f64,
     /// "timestamp" (GPU timestamp queries) or "wall" (submit to finish;
@@ -164,6 +166,37 @@ pub(super) fn cached_reference(
     Ok(img)
 }
 
+/// Render one warm-up frame, then `frames` timed ones; the median time
+/// and how it was measured ("timestamp", or "wall" when any frame's
+/// timestamp was not believed, see [`pick_ms`]).
+pub(super) fn time_frames(
+    ctx: &GpuContext,
+    renderer: &VolumeRenderer,
+    scene: Scene<'_>,
+    tables: &mut TfTextures,
+    out: &Target,
+    timer: Option<&GpuTimer>,
+    frames: u32,
+) -> Result<(f64, &'static str)> {
+    renderer.render_blending_in_target(ctx, scene, tables, out, timer)?;
+    ctx.wait()?;
+    let mut times = Vec::new();
+    let mut row_timing = if timer.is_some() { "timestamp" } else { "wall" };
+    for _ in 0..frames.max(1) {
+        let t = Instant::now();
+        renderer.render_blending_in_target(ctx, scene, tables, out, timer)?;
+        ctx.wait()?;
+        let wall = t.elapsed().as_secs_f64() * 1e3;
+        let stamp = timer.map(|t| t.read_ms(ctx)).transpose()?;
+        let (ms, kind) = pick_ms(stamp, wall);
+        if kind == "wall" {
+            row_timing = "wall";
+        }
+        times.push(ms);
+    }
+    Ok((median(&mut times), row_timing))
+}
+
 /// The median (NaN for none), for frame times.
 pub(super) fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -259,30 +292,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 camera: &c.camera,
                 settings: &s,
             };
-            renderer.render_blending_in_target(&ctx, scene, &mut tables, &out, timer.as_ref())?;
-            ctx.wait()?;
-            let mut times = Vec::new();
-            let mut row_timing = timing;
-            for _ in 0..a.frames.max(1) {
-                let t = Instant::now();
-                renderer.render_blending_in_target(
-                    &ctx,
-                    scene,
-                    &mut tables,
-                    &out,
-                    timer.as_ref(),
-                )?;
-                ctx.wait()?;
-                let wall = t.elapsed().as_secs_f64() * 1e3;
-                // Timestamps lavapipe writes before a compute pass has run
-                // are not believed (see timing::pick_ms).
-                let stamp = timer.as_ref().map(|t| t.read_ms(&ctx)).transpose()?;
-                let (ms, kind) = pick_ms(stamp, wall);
-                if kind == "wall" {
-                    row_timing = "wall";
-                }
-                times.push(ms);
-            }
+            let (ms, row_timing) = time_frames(
+                &ctx,
+                &renderer,
+                scene,
+                &mut tables,
+                &out,
+                timer.as_ref(),
+                a.frames,
+            )?;
             let px = read_target(&ctx, &out)?;
             let m = compare(&px, &want);
             rows.push(Row {
@@ -292,7 +310,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 target: format!("{target:?}").to_lowercase(),
                 slices: n,
                 termination: term,
-                gpu_ms: median(&mut times),
+                mode: "composite".into(),
+                gpu_ms: ms,
                 timing: row_timing.into(),
                 rmse: m.rmse,
                 max_lsb: m.max_lsb,
@@ -301,6 +320,23 @@ pub fn run(a: BenchArgs) -> Result<()> {
             });
             bar.inc(1);
         }
+        bar.set_message(format!("{}: modes", c.name));
+        rows.extend(super::bench_modes::mode_rows(
+            &super::bench_modes::ModeBench {
+                ctx: &ctx,
+                renderer: &renderer,
+                timer: timer.as_ref(),
+                size: a.size,
+                frames: a.frames,
+                slices: &slices,
+            },
+            &c.name,
+            &c.volume,
+            &c.tf,
+            &c.camera,
+            &vt,
+            &mut tables,
+        )?);
     }
     bar.finish_and_clear();
     let secs = t_start.elapsed().as_secs_f64();
@@ -330,12 +366,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut s = String::from(
-        "case,path,classify,target,slices,termination,gpu_ms,timing,rmse,max_lsb,alpha_max,nan\n",
+        "case,mode,path,classify,target,slices,termination,gpu_ms,timing,rmse,max_lsb,alpha_max,nan\n",
     );
     for r in rows {
         s += &format!(
-            "{},{},{},{},{},{},{:.4},{},{:.6e},{:.3},{:.6e},{}\n",
+            "{},{},{},{},{},{},{},{:.4},{},{:.6e},{:.3},{:.6e},{}\n",
             r.case,
+            r.mode,
             r.path,
             r.classify,
             r.target,
@@ -362,6 +399,7 @@ fn find<'a>(rows: &'a [Row], case: &str, path: &str, classify: &str, target: &st
                 && r.classify == classify
                 && r.target == target
                 && r.termination >= 1.0
+                && r.mode == "composite"
         })
         .collect();
     v.sort_by_key(|r| r.slices);
@@ -441,11 +479,14 @@ fn summary(
     for f in findings {
         s += &format!("- {f}\n");
     }
-    s += "\n| case | path | classify | target | slices | term | ms | rmse | max LSB | NaN |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "\nMode rows (mip, minip, average, iso, shaded) are measured against the f64 reference of the same mode \
+          (src/reference/modes.rs), densely sampled.\n";
+    s += "\n| case | mode | path | classify | target | slices | term | ms | rmse | max LSB | NaN |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2e} | {:.2} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2e} | {:.2} | {} |\n",
             r.case,
+            r.mode,
             r.path,
             r.classify,
             r.target,
@@ -515,6 +556,7 @@ fn pareto(path: &Path, rows: &[Row]) -> Result<()> {
                 .iter()
                 .filter(|r| {
                     r.classify == classify
+                        && r.mode == "composite"
                         && r.path == "compute"
                         && r.target == "rgba32f"
                         && r.termination >= 1.0
@@ -574,6 +616,7 @@ mod tests {
             target: "rgba32f".into(),
             slices,
             termination: 1.0,
+            mode: "composite".into(),
             gpu_ms: 1.0,
             timing: "wall".into(),
             rmse,

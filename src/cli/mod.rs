@@ -4,6 +4,7 @@
 mod args;
 mod bake;
 mod bench;
+mod bench_modes;
 mod check;
 mod convert;
 mod diff;

@@ -8,9 +8,9 @@ use super::InputArgs;
 use crate::render::renderer::Scene;
 use crate::render::timing::GpuTimer;
 use crate::render::{
-    self, Address, Camera, ChannelMode, Classify, ContextOptions, Filter, GpuContext,
-    PlaneRenderer, PlaneSettings, PlaneView, RenderPath, RenderSettings, Target, TargetFormat,
-    TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
+    self, Address, Camera, ChannelMode, Classify, ContextOptions, Filter, GpuContext, Light,
+    ModeParams, PlaneRenderer, PlaneSettings, PlaneView, RenderMode, RenderPath, RenderSettings,
+    Target, TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
 };
 use crate::tf::{self, TransferFunction};
 use crate::volume::Volume;
@@ -64,7 +64,9 @@ pub struct RenderArgs {
     /// ~1e-2 over hundreds of thin slices on drivers that round toward zero).
     #[arg(long, default_value = "auto")]
     target: String,
-    /// Transfer function: a preset (grey, marble, hot, spike, ct) or a JSON file.
+    /// Transfer function: a preset (grey, marble, hot, spike, ct, ct-bone,
+    /// ct-soft-tissue, ct-lung, ct-angio, ct-skin, mr-default, mr-angio) or
+    /// a JSON file. The ct presets are in HU.
     #[arg(long, default_value = "grey")]
     tf: String,
     /// Transfer-function value domain LO,HI (default: the channel's range;
@@ -123,6 +125,116 @@ pub struct RenderArgs {
     /// Render this many timed frames after a warm-up one and print ms/frame.
     #[arg(long, default_value_t = 0)]
     frames: u32,
+    #[command(flatten)]
+    modes: ModeArgs,
+}
+
+/// The ray's mode and lighting (shared by `render` and `bench`).
+#[derive(Args, Debug, Clone)]
+pub struct ModeArgs {
+    /// What each ray computes: composite, mip, minip, average, iso or
+    /// shaded (the last two lit with Blinn-Phong). Default: mip for an
+    /// angiogram, else composite.
+    #[arg(long)]
+    pub mode: Option<String>,
+    /// Iso-value for --mode iso, in the units of --range (default: the
+    /// middle of the transfer function's domain).
+    #[arg(long, allow_hyphen_values = true)]
+    pub iso: Option<f64>,
+    /// Depth cueing of --mode mip: the maximum of u·exp(-K·d), d the depth
+    /// from the box entry over the box diagonal.
+    #[arg(long, default_value_t = 0.0)]
+    pub depth_cue: f64,
+    /// Light for iso and shaded: headlight, or DX,DY,DZ towards the light
+    /// in the volume's world frame.
+    #[arg(long, default_value = "headlight", allow_hyphen_values = true)]
+    pub light: String,
+    /// Iso-surface colour R,G,B (linear); default the TF colour at --iso.
+    #[arg(long)]
+    pub surface: Option<String>,
+    /// Blinn-Phong weights AMBIENT,DIFFUSE,SPECULAR,SHININESS.
+    #[arg(long, default_value = "0.2,0.7,0.3,32")]
+    pub material: String,
+    /// Shaded: scale opacity by min(1, |grad u| / G) (Levoy's surface
+    /// enhancement; u is the TF coordinate, per voxel).
+    #[arg(long)]
+    pub gradient_opacity: Option<f32>,
+}
+
+impl ModeArgs {
+    /// The mode and its parameters for a volume drawn through `tf`.
+    pub fn resolve(
+        &self,
+        v: &Volume,
+        file: &Path,
+        tf: &TransferFunction,
+    ) -> Result<(RenderMode, ModeParams)> {
+        let mode = match &self.mode {
+            Some(m) => RenderMode::parse(m).ok_or_else(|| {
+                anyhow!("--mode {m}: expected composite, mip, minip, average, iso or shaded")
+            })?,
+            None => RenderMode::default_for(v, file.file_name().and_then(|n| n.to_str())),
+        };
+        let light = Light::parse(&self.light)
+            .ok_or_else(|| anyhow!("--light {}: expected headlight or DX,DY,DZ", self.light))?;
+        let m: Vec<f32> = self
+            .material
+            .split(',')
+            .map(|x| x.trim().parse::<f32>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| anyhow!("--material {}: expected four numbers", self.material))?;
+        let [ambient, diffuse, specular, shininess] = m[..] else {
+            bail!("--material {}: expected A,D,S,SHININESS", self.material);
+        };
+        if m.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            bail!(
+                "--material {}: weights must be finite and >= 0",
+                self.material
+            );
+        }
+        let surface = match &self.surface {
+            Some(s) => {
+                let c: Vec<f32> = s
+                    .split(',')
+                    .map(|x| x.trim().parse::<f32>())
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|_| anyhow!("--surface {s}: expected R,G,B"))?;
+                let [r, g, b] = c[..] else {
+                    bail!("--surface {s}: expected R,G,B");
+                };
+                Some([r, g, b])
+            }
+            None => None,
+        };
+        if !(self.depth_cue.is_finite() && self.depth_cue >= 0.0) {
+            bail!("--depth-cue {}: expected a number >= 0", self.depth_cue);
+        }
+        if let Some(g) = self.gradient_opacity {
+            if !(g.is_finite() && g > 0.0) {
+                bail!("--gradient-opacity {g}: expected a positive number");
+            }
+        }
+        let iso = match self.iso {
+            Some(x) if x.is_finite() => x,
+            Some(x) => bail!("--iso {x}: expected a finite number"),
+            None => 0.5 * (tf.domain[0] as f64 + tf.domain[1] as f64),
+        };
+        Ok((
+            mode,
+            ModeParams {
+                iso,
+                depth_cue: self.depth_cue,
+                light,
+                ambient,
+                diffuse,
+                specular,
+                shininess,
+                surface,
+                gradient_opacity: self.gradient_opacity,
+                depth_out: false,
+            },
+        ))
+    }
 }
 
 fn parse_pair(s: &str, what: &str) -> Result<[f32; 2]> {
@@ -183,7 +295,7 @@ fn load_tf(a: &RenderArgs, v: &Volume, mode: ChannelMode) -> Result<TransferFunc
             bail!("--range {r}: LO must be below HI");
         }
         tf.domain = [lo, hi];
-    } else if !is_file && tf.name != "ct" {
+    } else if !is_file && !tf::preset_is_hu(&tf.name) {
         tf.domain = default_domain(v, mode);
     }
     Ok(tf)
@@ -342,6 +454,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         );
     }
     let tf = load_tf(&a, &v, mode)?;
+    let (render_mode, mode_params) = a.modes.resolve(&v, &a.input.file, &tf)?;
     if let Some(p) = &a.save_tf {
         tf.save(p).with_context(|| p.display().to_string())?;
     }
@@ -391,7 +504,16 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         slices: a.slice_count,
         termination: a.termination,
         skip_empty: !a.no_skip,
+        mode: render_mode,
+        params: mode_params,
     };
+    if let Some(why) = settings.mode.unavailable_for(settings.channel) {
+        bail!(
+            "--mode {} with --channel {:?}: {why}",
+            settings.mode.name(),
+            mode
+        );
+    }
     let camera = Camera {
         azimuth_deg: a.azimuth,
         elevation_deg: a.elevation,
@@ -481,9 +603,19 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         if let Some((e, n)) = info.empty_bricks {
             log::info!("{e} of {n} bricks empty");
         }
+        if let Some(n) = &info.note {
+            eprintln!("volscope: {n}");
+        }
         what = format!(
-            "{} slices, Δ = {:.3} voxels, {:?}",
-            info.plan.count, info.plan.delta, path
+            "{}, {} slices, Δ = {:.3} voxels, {:?}",
+            settings.mode.name(),
+            info.plan.count,
+            info.plan.delta,
+            if settings.mode.needs_compute() {
+                RenderPath::Compute
+            } else {
+                path
+            }
         );
         summary["slices"] = serde_json::json!(info.plan.count);
         summary["delta"] = serde_json::json!(info.plan.delta);

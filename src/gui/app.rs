@@ -719,6 +719,7 @@ impl VolscopeApp {
         self.probe = probe;
 
         panels::help::show(ui.ctx(), &mut self.show_help);
+        super::views::ruler_overlay::profile_window(ui.ctx(), &self.doc, &self.view, &mut out);
         if let Some(d) = &mut self.raw_dialog {
             if let Some(c) = d.show(ui.ctx()) {
                 out.push(c);

@@ -489,6 +489,8 @@ impl VolscopeApp {
             // Negative values are a warning sign in a texture (a bx2 vector
             // baked wrong) but normal in physical data (air in HU, MR phase).
             self.view.bad_value_overlay = !physical(&doc.volume);
+            super::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
+            self.view.ruler = None;
             // The whole box in view, whatever its shape: now if the 3D view
             // has a size, else once it is laid out.
             self.fit_camera = true;

@@ -32,6 +32,7 @@ pub mod command;
 pub mod compare;
 #[cfg(feature = "app")]
 pub mod cpu_raycast;
+pub mod data_defaults;
 #[cfg(feature = "app")]
 pub mod default_volume;
 #[cfg(feature = "app")]
@@ -55,6 +56,7 @@ pub mod probe;
 pub mod quality;
 #[cfg(feature = "app")]
 pub mod restart;
+pub mod ruler;
 #[cfg(feature = "app")]
 pub mod scene;
 #[cfg(feature = "app")]

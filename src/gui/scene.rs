@@ -124,6 +124,17 @@ pub fn settings(view: &ViewState, vol: &Volume, slices: u32) -> render::RenderSe
         } else {
             TERMINATION
         },
+        // A mode that does not apply to the channel (greyed in the panel,
+        // but a session may carry it) composites instead.
+        mode: match view
+            .render
+            .mode
+            .unavailable_for(channel_mode(vol, view.channel))
+        {
+            None => view.render.mode,
+            Some(_) => render::RenderMode::Composite,
+        },
+        params: view.render.mode_params,
         ..render::RenderSettings::default()
     }
 }

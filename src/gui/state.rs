@@ -268,6 +268,10 @@ pub struct RenderSettings {
     /// Quality as an error target in 8-bit steps, which picks `slices`
     /// (src/render/quality.rs); 0: `slices` as set by hand.
     pub quality_lsb: f32,
+    /// What each ray computes (composite, MIP, iso-surface, ...).
+    pub mode: crate::render::RenderMode,
+    /// Iso-value, depth cue and lighting of the other modes.
+    pub mode_params: crate::render::ModeParams,
 }
 
 impl Default for RenderSettings {
@@ -283,6 +287,8 @@ impl Default for RenderSettings {
             preintegrated: true,
             bounding_box: true,
             quality_lsb: 0.0,
+            mode: crate::render::RenderMode::Composite,
+            mode_params: crate::render::ModeParams::default(),
         }
     }
 }
@@ -321,6 +327,8 @@ pub struct ViewState {
     pub render: RenderSettings,
     /// Show the histogram on a log scale.
     pub log_histogram: bool,
+    /// The distance ruler on a slice view, with its line profile.
+    pub ruler: Option<crate::gui::ruler::Ruler>,
     /// How slice views of medical volumes put the patient's sides on screen.
     pub convention: crate::gui::orientation::Convention,
 }
@@ -346,6 +354,7 @@ impl Default for ViewState {
             tf: TransferFunction::default(),
             render: RenderSettings::default(),
             log_histogram: true,
+            ruler: None,
             convention: Default::default(),
         }
     }

@@ -25,6 +25,12 @@ pub const POINTS_PER_TEXEL: RangeInclusive<f32> = 0.05..=2000.0;
 pub const DISTANCE: RangeInclusive<f32> = 0.2..=50.0;
 /// Vertical field of view, radians (1° to 170°).
 pub const FOV_Y: RangeInclusive<f32> = 0.017..=2.97;
+/// Depth-cue strength of MIP (per box diagonal).
+pub const DEPTH_CUE_MAX: f64 = 20.0;
+/// Specular exponent.
+pub const SHININESS: RangeInclusive<f32> = 1.0..=256.0;
+/// Levoy's gradient magnitude of full opacity (TF units per voxel).
+pub const GRADIENT_OPACITY: RangeInclusive<f32> = 0.001..=1.0;
 /// Largest |coordinate| of a camera target or slice centre kept.
 const MAX_COORD: f32 = 1e6;
 
@@ -155,6 +161,39 @@ fn sanitise_render(r: &mut RenderSettings) {
     clamp_u32(&mut r.slices, &SLICES);
     clamp_u32(&mut r.resolution, &RESOLUTION);
     clamp_u32(&mut r.drag_divisor, &DRAG_DIVISOR);
+    let d = crate::render::ModeParams::default();
+    let m = &mut r.mode_params;
+    if !(m.iso.is_finite() && m.iso.abs() <= 1e30) {
+        m.iso = d.iso;
+    }
+    if !(m.depth_cue.is_finite() && (0.0..=DEPTH_CUE_MAX).contains(&m.depth_cue)) {
+        m.depth_cue = 0.0;
+    }
+    for (w, fallback) in [
+        (&mut m.ambient, d.ambient),
+        (&mut m.diffuse, d.diffuse),
+        (&mut m.specular, d.specular),
+    ] {
+        clamp_f32(w, &(0.0..=2.0), fallback);
+    }
+    clamp_f32(&mut m.shininess, &SHININESS, d.shininess);
+    if let crate::render::Light::Fixed(l) = m.light {
+        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        m.light = if n.is_finite() && n > 0.0 {
+            crate::render::Light::Fixed(l.map(|x| x / n))
+        } else {
+            crate::render::Light::Headlight
+        };
+    }
+    if let Some(s) = &mut m.surface {
+        for c in s.iter_mut() {
+            clamp_f32(c, &(0.0..=1.0), 1.0);
+        }
+    }
+    if let Some(g) = &mut m.gradient_opacity {
+        clamp_f32(g, &GRADIENT_OPACITY, 0.1);
+    }
+    m.depth_out = false;
 }
 
 #[cfg(test)]

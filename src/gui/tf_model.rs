@@ -60,7 +60,33 @@ impl Default for TransferFunction {
 }
 
 /// Names of the built-in presets.
-pub const PRESETS: [&str; 5] = ["grey", "fire", "cool-warm", "bone", "iso-band"];
+pub const PRESETS: [&str; 12] = [
+    "grey",
+    "fire",
+    "cool-warm",
+    "bone",
+    "iso-band",
+    "ct-bone",
+    "ct-soft-tissue",
+    "ct-lung",
+    "ct-angio",
+    "ct-skin",
+    "mr-default",
+    "mr-angio",
+];
+
+/// A preset to replace a transfer function over `range`: the CT tables
+/// keep their Hounsfield domain (so they mean the same on any CT), the
+/// others take `range`.
+pub fn preset_over(name: &str, range: [f32; 2]) -> Option<TransferFunction> {
+    let mut t = preset(name)?;
+    let hu = crate::tf::medical::medical(name)
+        .is_some_and(|m| m.scale == crate::tf::medical::Scale::Hounsfield);
+    if !hu {
+        t.range = range;
+    }
+    Some(t)
+}
 
 /// A built-in preset by name (range [0, 1]; fit it to the data afterwards).
 pub fn preset(name: &str) -> Option<TransferFunction> {
@@ -110,7 +136,26 @@ pub fn preset(name: &str) -> Option<TransferFunction> {
                 o(1.0, 0.0),
             ],
         ),
-        _ => return None,
+        other => {
+            let m = crate::tf::medical::medical(other)?;
+            let range = match m.scale {
+                crate::tf::medical::Scale::Hounsfield => crate::tf::medical::HU_DOMAIN,
+                crate::tf::medical::Scale::Relative => [0.0, 1.0],
+            };
+            return Some(TransferFunction {
+                range,
+                colour: m
+                    .colour
+                    .iter()
+                    .map(|&(x, rgb)| c(m.normalized(x), rgb[0], rgb[1], rgb[2]))
+                    .collect(),
+                opacity: m
+                    .opacity
+                    .iter()
+                    .map(|&(x, a)| o(m.normalized(x), a))
+                    .collect(),
+            });
+        }
     };
     Some(TransferFunction {
         range: [0.0, 1.0],

@@ -18,6 +18,7 @@
 
 pub mod integrate;
 pub mod metrics;
+pub mod modes;
 
 use crate::tf::TransferFunction;
 use crate::view::{world_half_extent, Camera, View};

@@ -24,6 +24,7 @@ pub mod camera {
 }
 pub mod context;
 pub mod cpu_slicer;
+pub mod mode;
 pub mod plane;
 pub mod probe;
 pub mod promote;
@@ -40,6 +41,7 @@ pub mod upload;
 
 pub use camera::Camera;
 pub use context::{Caps, ContextOptions, GpuContext};
+pub use mode::{Light, ModeParams, RenderMode};
 pub use plane::{PlaneRenderer, PlaneSettings, PlaneView};
 pub use readback::{read_target, Target};
 pub use recover::Resilient;
@@ -254,6 +256,12 @@ pub struct RenderSettings {
     pub termination: f32,
     /// Compute path: skip bricks that the transfer function makes empty.
     pub skip_empty: bool,
+    /// What each ray computes (composite, a projection, an iso-surface).
+    #[serde(default)]
+    pub mode: RenderMode,
+    /// The iso-value, depth cue and lighting of the other modes.
+    #[serde(default)]
+    pub params: ModeParams,
 }
 
 impl Default for RenderSettings {
@@ -269,6 +277,8 @@ impl Default for RenderSettings {
             slices: None,
             termination: 1.0,
             skip_empty: true,
+            mode: RenderMode::Composite,
+            params: ModeParams::default(),
         }
     }
 }

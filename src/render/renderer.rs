@@ -8,8 +8,8 @@ use super::slicer::{raster_margin, slice_triangles, SlicePlan};
 use super::timing::GpuTimer;
 use super::uniforms::{FrameInputs, FrameUniforms};
 use super::{
-    Address, Classify, Filter, GpuContext, RenderError, RenderPath, RenderSettings, Target,
-    TargetFormat, TfTextures, VolumeTexture,
+    Address, Classify, Filter, GpuContext, RenderError, RenderMode, RenderPath, RenderSettings,
+    Target, TargetFormat, TfTextures, VolumeTexture,
 };
 use wgpu::util::DeviceExt;
 
@@ -17,7 +17,9 @@ use wgpu::util::DeviceExt;
 pub const COMMON_WGSL: &str = include_str!("../../shaders/volume_common.wgsl");
 /// Raster pipeline WGSL (after [`COMMON_WGSL`]).
 pub const RASTER_WGSL: &str = include_str!("../../shaders/slice_raster.wgsl");
-/// Compute pipeline WGSL (after [`COMMON_WGSL`]; `TARGET_FORMAT` replaced).
+/// The compute path's non-composite modes (after [`COMMON_WGSL`]).
+pub const MODES_WGSL: &str = include_str!("../../shaders/volume_modes.wgsl");
+/// Compute pipeline WGSL (after [`MODES_WGSL`]; `TARGET_FORMAT` replaced).
 pub const COMPUTE_WGSL: &str = include_str!("../../shaders/slice_compute.wgsl");
 
 /// The full raster shader source.
@@ -33,7 +35,7 @@ pub fn compute_source(f: TargetFormat) -> String {
 /// The compute shader with its workgroup shape set to `wg` (x, y).
 pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
     format!(
-        "{COMMON_WGSL}\n{}",
+        "{COMMON_WGSL}\n{MODES_WGSL}\n{}",
         COMPUTE_WGSL.replace("TARGET_FORMAT", f.wgsl()).replace(
             "@workgroup_size(8, 8, 1)",
             &format!("@workgroup_size({}, {}, 1)", wg[0], wg[1])
@@ -120,23 +122,33 @@ fn build_raster(
 /// classification, filter and flags (`modes`) and its projection (see
 /// CHANNEL_MODE in volume_common.wgsl). All are fixed for a frame, and few
 /// combinations occur in a session.
-type SpecKey = [u32; 5];
+type SpecKey = [u32; 6];
 
 /// Per-brick flags (1: something to draw), memoised in `bricks.rs`.
 type BrickFlags = std::sync::Arc<Vec<u32>>;
 
 fn spec_key(u: &FrameUniforms) -> SpecKey {
     let [chan, classify, filter, flags] = u.modes;
-    [chan, classify, filter, flags, u32::from(u.eye[3] > 0.5)]
+    [
+        chan,
+        classify,
+        filter,
+        flags,
+        u32::from(u.eye[3] > 0.5),
+        u.mode[0],
+    ]
 }
 
-fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 5] {
+/// The override constants of a key. The raster shader has no RENDER_MODE
+/// (it only composites), so it takes the first five.
+fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 6] {
     [
         ("CHANNEL_MODE", f64::from(k[0])),
         ("CLASSIFY_MODE", f64::from(k[1])),
         ("FILTER_MODE", f64::from(k[2])),
         ("FLAGS", f64::from(k[3])),
         ("PROJECTION", f64::from(k[4])),
+        ("RENDER_MODE", f64::from(k[5])),
     ]
 }
 
@@ -460,7 +472,7 @@ impl VolumeRenderer {
             &self.raster_module,
             &self.raster_layout,
             format,
-            &constants,
+            &constants[..5],
         );
         map.insert(key, p.clone());
         p
@@ -538,6 +550,30 @@ impl VolumeRenderer {
             camera,
             settings,
         } = scene;
+        if let Some(why) = settings.mode.unavailable_for(settings.channel) {
+            return Err(RenderError::Invalid(format!(
+                "mode {} with channel {:?}: {why}",
+                settings.mode.name(),
+                settings.channel
+            )));
+        }
+        // Projections and iso-surfaces need the whole ray in one
+        // invocation: they run on the compute path whatever was asked.
+        let rerouted;
+        let mut mode_note = None;
+        let settings = if settings.mode.needs_compute() && settings.path == RenderPath::Raster {
+            rerouted = RenderSettings {
+                path: RenderPath::Compute,
+                ..settings.clone()
+            };
+            mode_note = Some(format!(
+                "{} renders on the compute path (the slice path only composites)",
+                settings.mode.name()
+            ));
+            &rerouted
+        } else {
+            settings
+        };
         let TargetView {
             view: target,
             format,
@@ -578,7 +614,7 @@ impl VolumeRenderer {
             _ => None,
         };
         let note = match blend {
-            Blend::InTarget => None,
+            Blend::InTarget => mode_note,
             Blend::Promote(m) => {
                 log::debug!("{m}");
                 Some(m)
@@ -768,8 +804,11 @@ impl VolumeRenderer {
         let Some(bricks) = volume.bricks.as_ref() else {
             return (None, None);
         };
+        // A projection or an iso-surface sees values the transfer function
+        // makes transparent, so only the composites may skip.
         let applies = s.skip_empty
             && s.path == RenderPath::Compute
+            && matches!(s.mode, RenderMode::Composite | RenderMode::Shaded)
             && s.filter != Filter::Quadrilinear
             && s.tile == 0
             && s.address.iter().all(|a| *a == Address::Clamp);

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::DMat4;
 
 /// Frame constants. Keep in sync with `struct Frame` in
-/// shaders/volume_common.wgsl (field order, types and the 288-byte size).
+/// shaders/volume_common.wgsl (field order, types and the 368-byte size).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct FrameUniforms {
@@ -41,9 +41,23 @@ pub struct FrameUniforms {
     pub modes: [u32; 4],
     /// xyz = bricks per axis, w = brick edge in texels.
     pub bricks: [u32; 4],
+    /// x = render mode, y = light (0 headlight, 1 fixed), z = bit 0 fixed
+    /// surface colour, bit 1 gradient-modulated opacity, bit 2 iso writes its
+    /// depth; w unused.
+    pub mode: [u32; 4],
+    /// x = iso-value, y = depth-cue k, z = gradient magnitude of full
+    /// opacity (Levoy), w = box diagonal (world).
+    pub mode_params: [f32; 4],
+    /// xyz = unit direction towards a fixed light in the box's frame,
+    /// w = specular exponent.
+    pub light: [f32; 4],
+    /// x = ambient, y = diffuse, z = specular weight; w unused.
+    pub material: [f32; 4],
+    /// rgb = fixed iso-surface colour; w unused.
+    pub surface: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 288);
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 368);
 
 fn mat(m: &DMat4) -> [[f32; 4]; 4] {
     m.to_cols_array_2d().map(|c| c.map(|x| x as f32))
@@ -101,6 +115,29 @@ impl FrameUniforms {
         flags |= (f.volume.channels as u32 & 7) << 8;
         let h = f.volume.half_extent;
         let b = f.bricks.unwrap_or([0; 3]);
+        let p = &s.params;
+        // A fixed light is given in the scene's world; the shaders work in
+        // the box's frame, whose axes are `box_axes` in the world.
+        let (light_kind, light_dir) = match p.light {
+            super::Light::Headlight => (0, [0.0; 3]),
+            super::Light::Fixed(d) => {
+                let ax = f.volume.box_axes;
+                let dot = |a: [f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+                (1, [dot(ax[0]), dot(ax[1]), dot(ax[2])])
+            }
+        };
+        let mut mode_flags = 0u32;
+        if p.surface.is_some() {
+            mode_flags |= 1;
+        }
+        if p.gradient_opacity.is_some() {
+            mode_flags |= 2;
+        }
+        if p.depth_out {
+            mode_flags |= 4;
+        }
+        let surface = p.surface.unwrap_or([1.0; 3]);
+        let diag = 2.0 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
         Self {
             clip_from_world: mat(&v.clip_from_world),
             world_from_clip: mat(&v.world_from_clip),
@@ -151,6 +188,21 @@ impl FrameUniforms {
                 flags,
             ],
             bricks: [b[0], b[1], b[2], super::bricks::BRICK],
+            mode: [s.mode.code(), light_kind, mode_flags, 0],
+            mode_params: [
+                p.iso as f32,
+                p.depth_cue as f32,
+                p.gradient_opacity.unwrap_or(1.0).max(1e-12),
+                diag as f32,
+            ],
+            light: [
+                light_dir[0] as f32,
+                light_dir[1] as f32,
+                light_dir[2] as f32,
+                p.shininess,
+            ],
+            material: [p.ambient, p.diffuse, p.specular, 0.0],
+            surface: [surface[0], surface[1], surface[2], 0.0],
         }
     }
 }

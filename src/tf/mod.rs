@@ -13,12 +13,13 @@
 //! anisotropic). A slab of Δ voxels therefore has opacity
 //! α = 1 − exp(−τΔ) = −expm1(−τΔ) and premultiplied colour E·α.
 
+pub mod medical;
 mod preint;
 mod presets;
 mod table;
 
 pub use preint::{preintegrate, preintegrate_brute_force, PreintTable, DEFAULT_PREINT_SIZE};
-pub use presets::{preset, preset_names};
+pub use presets::{preset, preset_is_hu, preset_names};
 pub use table::{bake_1d, lookup_1d, DEFAULT_TABLE_SIZE};
 
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,55 @@ use super::{ColourPoint, OpacityPoint, TfError, TransferFunction};
 
 /// Names accepted by [`preset`].
 pub fn preset_names() -> &'static [&'static str] {
-    &["grey", "marble", "hot", "spike", "ct"]
+    &[
+        "grey",
+        "marble",
+        "hot",
+        "spike",
+        "ct",
+        "ct-bone",
+        "ct-soft-tissue",
+        "ct-lung",
+        "ct-angio",
+        "ct-skin",
+        "mr-default",
+        "mr-angio",
+    ]
+}
+
+/// True when the preset's domain is in Hounsfield units (keep it rather
+/// than fitting it to the data's range).
+pub fn preset_is_hu(name: &str) -> bool {
+    name.eq_ignore_ascii_case("ct")
+        || super::medical::medical(name)
+            .is_some_and(|m| m.scale == super::medical::Scale::Hounsfield)
+}
+
+fn from_medical(m: &super::medical::MedicalPreset) -> TransferFunction {
+    let domain = match m.scale {
+        super::medical::Scale::Hounsfield => super::medical::HU_DOMAIN,
+        super::medical::Scale::Relative => [0.0, 1.0],
+    };
+    TransferFunction {
+        name: m.name.to_string(),
+        domain,
+        colour: m
+            .colour
+            .iter()
+            .map(|&(x, rgb)| ColourPoint {
+                x: m.normalized(x),
+                rgb,
+            })
+            .collect(),
+        opacity: m
+            .opacity
+            .iter()
+            .map(|&(x, a)| OpacityPoint {
+                x: m.normalized(x),
+                tau: super::tau_from_alpha(a as f64) as f32,
+            })
+            .collect(),
+    }
 }
 
 /// A preset by name, over the domain [0, 1] except "ct" ([−1024, 3071] HU).
@@ -71,7 +119,10 @@ pub fn preset(name: &str) -> Result<TransferFunction, TfError> {
                 [-1024.0, 3071.0],
             )
         }
-        other => return Err(TfError::UnknownPreset(other.to_string())),
+        other => match super::medical::medical(other) {
+            Some(m) => return Ok(from_medical(m)),
+            None => return Err(TfError::UnknownPreset(other.to_string())),
+        },
     };
     Ok(TransferFunction {
         name: name.to_ascii_lowercase(),

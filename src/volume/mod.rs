@@ -6,6 +6,7 @@
 //! they are not part of it.
 
 mod coords;
+pub mod kind;
 mod samples;
 mod semantics;
 mod stats;

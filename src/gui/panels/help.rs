@@ -34,6 +34,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "Slice: click, drag",
         "move the crosshair (the other views follow)",
     ),
+    (
+        "Slice: Shift+drag",
+        "ruler (mm, or voxels for textures) and line profile",
+    ),
     ("Slice: Ctrl+scroll, + −", "zoom at the pointer"),
     ("Slice: right/middle drag", "pan"),
     ("Slice: double-click, 0", "fit"),

@@ -171,8 +171,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                     .on_hover_text("Replace the transfer function with this preset")
                     .clicked()
                 {
-                    if let Some(mut tf) = tf_model::preset(name) {
-                        tf.range = p.view.tf.range;
+                    if let Some(tf) = tf_model::preset_over(name, p.view.tf.range) {
                         out.push(Command::SetTf(tf));
                     }
                 }

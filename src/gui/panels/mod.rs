@@ -10,6 +10,7 @@ pub mod export_dialog;
 pub mod help;
 pub mod log_panel;
 pub mod menu;
+pub mod mode_panel;
 pub mod probe_panel;
 pub mod raw_dialog;
 pub mod render_panel;

@@ -19,6 +19,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             ui.radio_value(&mut r.path, RenderPath::Compute, "compute")
                 .on_hover_text("Ray marching in a compute shader");
         });
+        super::mode_panel::show(ui, p, r);
         quality(ui, p, r);
         ui.add(
             egui::Slider::new(&mut r.resolution, limits::RESOLUTION)

@@ -22,8 +22,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, editor: &mut TfEditor, out: &mu
             })
             .response
             .on_hover_text("Replace the transfer function with a preset");
-        if let Some(mut t) = choice.and_then(tf_model::preset) {
-            t.range = tf.range;
+        if let Some(t) = choice.and_then(|n| tf_model::preset_over(n, tf.range)) {
             out.push(Command::SetTf(t));
         }
         if ui

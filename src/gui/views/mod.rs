@@ -2,6 +2,7 @@
 //! slices, a row), any of which can be maximised.
 
 pub mod ray_debugger;
+pub mod ruler_overlay;
 pub mod slice_view;
 pub mod volume_view;
 

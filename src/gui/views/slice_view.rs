@@ -288,7 +288,17 @@ impl SliceView {
             Some(p)
         };
         let probe_here = hover.and_then(probe_at);
-        if resp.clicked() || resp.dragged_by(egui::PointerButton::Primary) {
+        let ruling = super::ruler_overlay::drag(
+            ui,
+            &resp,
+            |p| geo.texel(p),
+            [w, h],
+            axis,
+            slice_index,
+            view,
+            out,
+        );
+        if !ruling && (resp.clicked() || resp.dragged_by(egui::PointerButton::Primary)) {
             if let Some(p) = resp.interact_pointer_pos().and_then(probe_at) {
                 let mut c = view.crosshair;
                 c[pa] = p.ijk[pa];
@@ -429,6 +439,14 @@ impl SliceView {
                 Pos2::new(geo.screen(w as f32, 0.0).x, cy),
             ],
             Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
+        );
+        super::ruler_overlay::draw(
+            &painter,
+            |x, y| geo.screen(x, y),
+            axis,
+            view.crosshair[ai],
+            view,
+            doc,
         );
         draw_letters(&painter, rect, &orient);
         if diff.is_none() {

@@ -1,0 +1,217 @@
+// The compute path's non-composite modes (prepended after
+// volume_common.wgsl): projections of the value along the ray, the first
+// iso-value crossing, and Blinn-Phong lighting from on-the-fly central
+// differences (also used by the shaded composite). Sample points are the
+// same view-aligned planes the composite uses, so a mode's sampling error
+// shrinks with the slice spacing exactly as the composite's does.
+
+// Keep in sync with RenderMode::code in src/render/mode.rs.
+const MODE_COMPOSITE: u32 = 0u;
+const MODE_MIP: u32 = 1u;
+const MODE_MINIP: u32 = 2u;
+const MODE_AVERAGE: u32 = 3u;
+const MODE_ISO: u32 = 4u;
+const MODE_SHADED: u32 = 5u;
+
+// Bisection steps refining an iso crossing: a slab of at most a few voxels
+// halved 14 times is below 1e-3 voxel (0.5-voxel slabs: 3e-5).
+const ISO_BISECTIONS: u32 = 14u;
+
+// Pipeline-overridable copy of mode.x (255: read the frame block).
+override RENDER_MODE: u32 = 255u;
+
+fn render_mode() -> u32 {
+    if (RENDER_MODE != 255u) {
+        return RENDER_MODE;
+    }
+    return frame.mode.x;
+}
+
+fn scalar_at(p: vec3<f32>, lod: f32) -> f32 {
+    return scalar_of(sample_volume(p, lod));
+}
+
+// One texel in world units per axis (tiling shrinks texels on screen).
+fn texel_world() -> vec3<f32> {
+    let dims = vec3<f32>(textureDimensions(volume_tex, 0));
+    return 2.0 * frame.box_half.xyz / (dims * frame.tex_scale.xyz);
+}
+
+// Gradient of the scalar in world units, by central differences one texel
+// either side on each axis (six extra fetches, no gradient volume).
+fn gradient_at(p: vec3<f32>) -> vec3<f32> {
+    let tw = texel_world();
+    let ex = vec3<f32>(tw.x, 0.0, 0.0);
+    let ey = vec3<f32>(0.0, tw.y, 0.0);
+    let ez = vec3<f32>(0.0, 0.0, tw.z);
+    let gx = scalar_at(p + ex, 0.0) - scalar_at(p - ex, 0.0);
+    let gy = scalar_at(p + ey, 0.0) - scalar_at(p - ey, 0.0);
+    let gz = scalar_at(p + ez, 0.0) - scalar_at(p - ez, 0.0);
+    let g = vec3<f32>(gx, gy, gz) / (2.0 * tw);
+    return select(g, vec3<f32>(0.0), vec3<bool>(is_nan(g.x), is_nan(g.y), is_nan(g.z)));
+}
+
+// Blinn-Phong factors for the (unnormalized) gradient g seen along the
+// unit ray `dir`: x = ambient + diffuse·(n·l) (multiplies the colour),
+// y = specular·(n·h)^shininess (white, added). The normal faces the viewer
+// (two-sided), so a surface lit from the eye is lit from either side. A
+// zero gradient has no normal and is lit as if it faced the light.
+fn lighting(g: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
+    let v = -dir;
+    var l = v;
+    if (frame.mode.y == 1u) {
+        l = frame.light.xyz;
+    }
+    let len = length(g);
+    var n = l;
+    if (len > 1e-20) {
+        n = g / len;
+        if (dot(n, v) < 0.0) {
+            n = -n;
+        }
+    }
+    let diff = max(dot(n, l), 0.0);
+    let h = normalize(l + v);
+    var spec = 0.0;
+    if (diff > 0.0) {
+        spec = pow(max(dot(n, h), 0.0), frame.light.w);
+    }
+    return vec2<f32>(frame.material.x + frame.material.y * diff, frame.material.z * spec);
+}
+
+// Light a premultiplied slab colour (shaded composite), with Levoy's
+// gradient-magnitude opacity when asked: opacity scaled by min(1, |∇u|/g)
+// as optical depth, so thin slabs and thick ones agree.
+fn light_slab(c: vec4<f32>, p: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
+    if (c.a <= 0.0) {
+        return c;
+    }
+    let g = gradient_at(p);
+    // Premultiplied: the highlight is weighted by the slab's opacity.
+    let f = lighting(g, dir);
+    var out = vec4<f32>(c.rgb * f.x + vec3<f32>(f.y * c.a), c.a);
+    if ((frame.mode.z & 2u) != 0u) {
+        // |∇u| per reference voxel (world units are reference voxels).
+        let gu = length(g) / abs(frame.tf.y - frame.tf.x);
+        let w = clamp(gu / frame.mode_params.z, 0.0, 1.0);
+        let a = alpha_of_depth(depth_of_alpha(min(c.a, 0.9999999)) * w);
+        out = vec4<f32>(out.rgb * (a / c.a), a);
+    }
+    return out;
+}
+
+// The TF colour of a projected value (u on the table's axis), opaque: the
+// projection modes show the value through the colour map, as slice views
+// do, so window/level works the same way.
+fn projected(u: f32) -> vec4<f32> {
+    return vec4<f32>(tf_lookup(u).rgb, 1.0);
+}
+
+// Maximum, minimum or mean of the value over the ray's samples on planes
+// k_lo..k_hi; NaN samples are skipped. Depth-cued MIP takes the maximum of
+// u·exp(−k·d), d = distance from t_in over the box diagonal.
+fn march_projection(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+                    k_lo: u32, k_hi: i32, t_in: f32) -> vec4<f32> {
+    let mode = render_mode();
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let fwd = frame.forward.xyz;
+    let cue = frame.mode_params.y;
+    var best = 3.4e38;
+    if (mode == MODE_MIP) {
+        best = -3.4e38;
+    }
+    var sum = 0.0;
+    var n = 0u;
+    for (var k = k_lo; i32(k) <= k_hi; k = k + 1u) {
+        let t = (first + f32(k) * delta - d_origin) / cosv;
+        let p = origin + dir * t;
+        let s = scalar_at(p, lod_at(dot(p - frame.eye.xyz, fwd)));
+        if (is_nan(s)) {
+            continue;
+        }
+        n = n + 1u;
+        if (mode == MODE_MIP) {
+            if (cue > 0.0) {
+                best = max(best, tf_u(s) * exp(-cue * (t - t_in) / frame.mode_params.w));
+            } else {
+                best = max(best, s);
+            }
+        } else if (mode == MODE_MINIP) {
+            best = min(best, s);
+        } else {
+            sum = sum + s;
+        }
+    }
+    if (n == 0u) {
+        return vec4<f32>(0.0);
+    }
+    if (mode == MODE_AVERAGE) {
+        return projected(tf_u(sum / f32(n)));
+    }
+    if (mode == MODE_MIP && cue > 0.0) {
+        return projected(clamp(best, 0.0, 1.0));
+    }
+    return projected(tf_u(best));
+}
+
+// The iso-surface's colour: fixed, or the TF's at the iso-value.
+fn iso_base() -> vec3<f32> {
+    if ((frame.mode.z & 1u) != 0u) {
+        return frame.surface.rgb;
+    }
+    return tf_lookup(tf_u(frame.mode_params.x)).rgb;
+}
+
+// Refine a crossing in [a, b] (the value at a on side `above`) by
+// bisection and shade it.
+fn iso_hit(origin: vec3<f32>, dir: vec3<f32>, a0: f32, b0: f32, above: bool) -> vec4<f32> {
+    let iso = frame.mode_params.x;
+    var a = a0;
+    var b = b0;
+    for (var i = 0u; i < ISO_BISECTIONS; i = i + 1u) {
+        let m = 0.5 * (a + b);
+        let s = scalar_at(origin + dir * m, 0.0);
+        if ((s >= iso) == above) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    let p = origin + dir * (0.5 * (a + b));
+    if ((frame.mode.z & 4u) != 0u) {
+        return vec4<f32>(dot(p - frame.eye.xyz, frame.forward.xyz), 0.0, 0.0, 1.0);
+    }
+    let f = lighting(gradient_at(p), dir);
+    return vec4<f32>(iso_base() * f.x + vec3<f32>(f.y), 1.0);
+}
+
+// The first crossing of the iso-value (either direction) along the ray:
+// from the box entry t_in through the planes to the exit t_out. A NaN
+// sample breaks the chain (no crossing is claimed across it).
+fn march_iso(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+             k_lo: u32, k_hi: i32, t_in: f32, t_out: f32) -> vec4<f32> {
+    let iso = frame.mode_params.x;
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let fwd = frame.forward.xyz;
+    var t_prev = t_in;
+    var s_prev = scalar_at(origin + dir * t_in, 0.0);
+    for (var k = k_lo; i32(k) <= k_hi + 1; k = k + 1u) {
+        var t = (first + f32(k) * delta - d_origin) / cosv;
+        if (i32(k) > k_hi) {
+            t = t_out;
+        }
+        if (t <= t_prev) {
+            continue;
+        }
+        let p = origin + dir * t;
+        let s = scalar_at(p, lod_at(dot(p - frame.eye.xyz, fwd)));
+        if (!is_nan(s) && !is_nan(s_prev) && ((s_prev >= iso) != (s >= iso))) {
+            return iso_hit(origin, dir, t_prev, t, s_prev >= iso);
+        }
+        t_prev = t;
+        s_prev = s;
+    }
+    return vec4<f32>(0.0);
+}
