@@ -3,7 +3,7 @@
 // Prepended with volume_common.wgsl.
 //
 // The polygons are cut from the box grown by about a pixel, and fragments
-// outside the true box are discarded here. So whether a pixel gets a slab
+// outside the true box (or its clipped part) are discarded here. So whether a pixel gets a slab
 // is decided by the same test as in the compute path (is the sample point
 // inside the box?) rather than by the rasterizer's sub-pixel vertex
 // snapping, and the two paths agree at the box's faces and silhouette.
@@ -23,7 +23,7 @@ fn vs_main(@location(0) p: vec3<f32>) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    if (any(abs(in.world) > frame.box_half.xyz)) {
+    if (any(in.world < frame.clip_lo.xyz) || any(in.world > frame.clip_hi.xyz)) {
         discard;
     }
     var dir = frame.forward.xyz;

@@ -2,7 +2,7 @@
 // the frame block, the volume and table bindings, sampling and
 // classification. One classification for both paths, so they agree.
 
-// Keep in sync with FrameUniforms in src/render/uniforms.rs (368 bytes).
+// Keep in sync with FrameUniforms in src/render/uniforms.rs (400 bytes).
 struct Frame {
     clip_from_world: mat4x4<f32>,
     world_from_clip: mat4x4<f32>,
@@ -21,6 +21,8 @@ struct Frame {
     light: vec4<f32>,      // fixed light direction (box frame), shininess
     material: vec4<f32>,   // ambient, diffuse, specular
     surface: vec4<f32>,    // fixed iso-surface colour
+    clip_lo: vec4<f32>,    // drawn part of the box, low corner (world)
+    clip_hi: vec4<f32>,    // and high corner
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -245,12 +247,12 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
     return 1.0 / select(d, tiny, abs(d) < tiny);
 }
 
-// Ray parameter interval inside the box, or (1, 0) when it misses.
+// Ray parameter interval inside the drawn part of the box (all of it
+// unless clipped), or (1, 0) when it misses.
 fn box_interval(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
-    let h = frame.box_half.xyz;
     let inv = safe_inverse(d);
-    let t0 = (-h - o) * inv;
-    let t1 = (h - o) * inv;
+    let t0 = (frame.clip_lo.xyz - o) * inv;
+    let t1 = (frame.clip_hi.xyz - o) * inv;
     let lo = min(t0, t1);
     let hi = max(t0, t1);
     return vec2<f32>(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));

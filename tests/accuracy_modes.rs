@@ -408,6 +408,7 @@ fn lit_images_match_a_cpu_render_of_the_same_lighting() {
     let tf = preset("hot").unwrap().with_domain(0.0, 30.0);
     let p = ModeParams {
         iso: RADIUS,
+        surface: None,
         ..params
     };
     let g = render_gpu(

@@ -63,9 +63,9 @@ fn every_wgsl_file_validates_as_composed() {
 #[test]
 fn uniform_blocks_match_their_rust_mirrors() {
     // naga's layout of `struct Frame` / `struct Plane` must equal the Rust
-    // structs' sizes (the Rust side asserts 368 and 144 at compile time).
+    // structs' sizes (the Rust side asserts 400 and 144 at compile time).
     for (src, name, size) in [
-        (raster_source(), "Frame", 368u32),
+        (raster_source(), "Frame", 400u32),
         (PLANE_WGSL.to_string(), "Plane", 144),
     ] {
         let module = naga::front::wgsl::parse_str(&src).unwrap();

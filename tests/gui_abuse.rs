@@ -326,6 +326,7 @@ fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_set
     let mut h2 = harness_with(
         SIZE,
         AppConfig {
+            start: Default::default(),
             file: Some(restarts[0].clone()),
             persist: false,
             screenshot_dir: Some(dir.path().to_path_buf()),

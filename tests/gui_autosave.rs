@@ -17,6 +17,7 @@ fn harness_autosaving(dir: &Path, autosave: &Path) -> Harness<'static, VolscopeA
     harness_with(
         [1100.0, 700.0],
         AppConfig {
+            start: Default::default(),
             file: None,
             persist: false,
             screenshot_dir: Some(dir.to_path_buf()),

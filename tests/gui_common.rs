@@ -26,6 +26,7 @@ pub fn harness(dir: &Path, size: [f32; 2]) -> Harness<'static, VolscopeApp> {
     harness_with(
         size,
         AppConfig {
+            start: Default::default(),
             file: None,
             persist: false,
             screenshot_dir: Some(dir.to_path_buf()),

@@ -34,6 +34,67 @@ pub struct Cli {
     command: Option<Command>,
     /// A volume (file or folder of slices) to open in the viewer.
     file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+}
+
+/// How the viewer shows FILE first (its defaults come from the data).
+#[derive(clap::Args, Debug, Default)]
+struct ViewerArgs {
+    /// 3D mode: composite, mip, minip, average, iso or shaded.
+    #[arg(long)]
+    mode: Option<String>,
+    /// Iso-value for --mode iso (data units, HU for CT).
+    #[arg(long, allow_hyphen_values = true)]
+    iso: Option<f64>,
+    /// Transfer-function preset (grey, fire, cool-warm, bone, iso-band,
+    /// ct-bone, ct-soft-tissue, ct-lung, ct-angio, ct-skin, mr-default,
+    /// mr-angio).
+    #[arg(long)]
+    tf: Option<String>,
+    /// Transfer-function range LO,HI (data units).
+    #[arg(long, allow_hyphen_values = true)]
+    range: Option<String>,
+    /// Clip box X0,Y0,Z0,X1,Y1,Z1 (fractions of the box).
+    #[arg(long)]
+    clip: Option<String>,
+}
+
+impl ViewerArgs {
+    fn start_view(&self) -> anyhow::Result<crate::gui::start_view::StartView> {
+        use anyhow::{anyhow, bail};
+        let mode = match &self.mode {
+            Some(m) => Some(crate::render::RenderMode::parse(m).ok_or_else(|| {
+                anyhow!("--mode {m}: expected composite, mip, minip, average, iso or shaded")
+            })?),
+            None => None,
+        };
+        if let Some(t) = &self.tf {
+            if crate::gui::tf_model::preset(t).is_none() {
+                bail!(
+                    "--tf {t}: no such preset ({})",
+                    crate::gui::tf_model::PRESETS.join(", ")
+                );
+            }
+        }
+        let range = match &self.range {
+            Some(r) => {
+                let [lo, hi] = render::parse_pair(r, "--range")?;
+                if lo >= hi {
+                    bail!("--range {r}: LO must be below HI");
+                }
+                Some([lo, hi])
+            }
+            None => None,
+        };
+        Ok(crate::gui::start_view::StartView {
+            mode,
+            iso: self.iso,
+            tf: self.tf.clone(),
+            range,
+            clip: self.clip.as_deref().map(render::parse_clip).transpose()?,
+        })
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -74,7 +135,11 @@ pub fn main() -> ExitCode {
         Some(Command::Render(a)) => render::run(*a).map(|()| ExitCode::SUCCESS),
         Some(Command::Bench(a)) => bench::run(a).map(|()| ExitCode::SUCCESS),
         Some(Command::Perf(a)) => perf::run(a).map(|()| ExitCode::SUCCESS),
-        None => crate::gui::run(cli.file).map(|()| ExitCode::SUCCESS),
+        None => cli
+            .viewer
+            .start_view()
+            .and_then(|s| crate::gui::run(cli.file, s))
+            .map(|()| ExitCode::SUCCESS),
     };
     match r {
         Ok(code) => code,

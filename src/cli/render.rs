@@ -127,6 +127,30 @@ pub struct RenderArgs {
     frames: u32,
     #[command(flatten)]
     modes: ModeArgs,
+    /// Draw only part of the box: X0,Y0,Z0,X1,Y1,Z1 as fractions of it
+    /// (0-1) per axis, e.g. a slab for MinIP of the airways.
+    #[arg(long)]
+    clip: Option<String>,
+}
+
+/// `--clip X0,Y0,Z0,X1,Y1,Z1`.
+pub(super) fn parse_clip(s: &str) -> Result<[[f64; 3]; 2]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| anyhow!("--clip {s}: expected six numbers X0,Y0,Z0,X1,Y1,Z1"))?;
+    let [x0, y0, z0, x1, y1, z1] = v[..] else {
+        bail!("--clip {s}: expected six numbers X0,Y0,Z0,X1,Y1,Z1");
+    };
+    let c = [[x0, y0, z0], [x1, y1, z1]];
+    for a in 0..3 {
+        if !(0.0..=1.0).contains(&c[0][a]) || !(0.0..=1.0).contains(&c[1][a]) || c[0][a] >= c[1][a]
+        {
+            bail!("--clip {s}: each axis needs 0 <= low < high <= 1");
+        }
+    }
+    Ok(c)
 }
 
 /// The ray's mode and lighting (shared by `render` and `bench`).
@@ -149,9 +173,10 @@ pub struct ModeArgs {
     /// in the volume's world frame.
     #[arg(long, default_value = "headlight", allow_hyphen_values = true)]
     pub light: String,
-    /// Iso-surface colour R,G,B (linear); default the TF colour at --iso.
-    #[arg(long)]
-    pub surface: Option<String>,
+    /// Iso-surface colour: R,G,B (linear), or tf for the transfer
+    /// function's colour at --iso.
+    #[arg(long, default_value = "0.9,0.86,0.78")]
+    pub surface: String,
     /// Blinn-Phong weights AMBIENT,DIFFUSE,SPECULAR,SHININESS.
     #[arg(long, default_value = "0.2,0.7,0.3,32")]
     pub material: String,
@@ -192,8 +217,9 @@ impl ModeArgs {
                 self.material
             );
         }
-        let surface = match &self.surface {
-            Some(s) => {
+        let surface = match self.surface.as_str() {
+            "tf" | "TF" => None,
+            s => {
                 let c: Vec<f32> = s
                     .split(',')
                     .map(|x| x.trim().parse::<f32>())
@@ -204,7 +230,6 @@ impl ModeArgs {
                 };
                 Some([r, g, b])
             }
-            None => None,
         };
         if !(self.depth_cue.is_finite() && self.depth_cue >= 0.0) {
             bail!("--depth-cue {}: expected a number >= 0", self.depth_cue);
@@ -237,7 +262,7 @@ impl ModeArgs {
     }
 }
 
-fn parse_pair(s: &str, what: &str) -> Result<[f32; 2]> {
+pub(super) fn parse_pair(s: &str, what: &str) -> Result<[f32; 2]> {
     let v: Vec<f32> = s
         .split(',')
         .map(|x| x.trim().parse::<f32>())
@@ -506,6 +531,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         skip_empty: !a.no_skip,
         mode: render_mode,
         params: mode_params,
+        clip: a.clip.as_deref().map(parse_clip).transpose()?,
     };
     if let Some(why) = settings.mode.unavailable_for(settings.channel) {
         bail!(

@@ -30,6 +30,8 @@ use std::time::{Duration, Instant};
 pub struct AppConfig {
     /// File to open (None: the default volume, or the last session's file).
     pub file: Option<PathBuf>,
+    /// How the command line asks that file to be shown.
+    pub start: super::start_view::StartView,
     /// Restore and save the last session through eframe's storage.
     pub persist: bool,
     /// Where F12 screenshots go (None: the current folder).
@@ -80,6 +82,8 @@ pub struct VolscopeApp {
     pub(super) probe: Option<Probe>,
     pub(super) view_rects: Vec<(ViewId, egui::Rect)>,
     pub(super) pending_view: Option<ViewState>,
+    /// The command line's view overrides, until the first volume arrives.
+    pub(super) start: Option<super::start_view::StartView>,
     /// Fit the 3D camera to the box once the 3D view has a size (a new
     /// file, before the layout knows the view's aspect).
     pub(super) fit_camera: bool,
@@ -147,6 +151,7 @@ impl VolscopeApp {
             probe: None,
             view_rects: Vec::new(),
             pending_view: None,
+            start: Some(config.start.clone()),
             fit_camera: true,
             ctx,
             persist: config.persist,

@@ -491,6 +491,9 @@ impl VolscopeApp {
             self.view.bad_value_overlay = !physical(&doc.volume);
             super::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
             self.view.ruler = None;
+            if let Some(s) = self.start.take() {
+                s.apply(&mut self.view);
+            }
             // The whole box in view, whatever its shape: now if the 3D view
             // has a size, else once it is laid out.
             self.fit_camera = true;

@@ -64,6 +64,7 @@ pub mod screenshot;
 pub mod session;
 #[cfg(feature = "app")]
 pub mod slice;
+pub mod start_view;
 pub mod state;
 pub mod state_limits;
 #[cfg(feature = "app")]
@@ -110,10 +111,11 @@ pub fn native_options() -> eframe::NativeOptions {
 /// Open the window on `file` (None: the default volume or the last
 /// session's file). Returns when the window closes.
 #[cfg(feature = "app")]
-pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+pub fn run(file: Option<PathBuf>, start: start_view::StartView) -> anyhow::Result<()> {
     let persist = std::env::var_os("VOLSCOPE_NO_SESSION").is_none();
     let config = AppConfig {
         file,
+        start,
         persist,
         screenshot_dir: None,
         autosave: persist.then(autosave::default_path).flatten(),

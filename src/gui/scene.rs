@@ -106,7 +106,16 @@ pub fn settings(view: &ViewState, vol: &Volume, slices: u32) -> render::RenderSe
             RenderPath::Compute => render::RenderPath::Compute,
         },
         classify: render::Classify::Post,
+        // Gradients of a nearest-filtered volume are zero inside every
+        // voxel and infinite between them: the lit modes always filter.
         filter: match view.filter {
+            _ if matches!(
+                view.render.mode,
+                render::RenderMode::Iso | render::RenderMode::Shaded
+            ) =>
+            {
+                render::Filter::Trilinear
+            }
             Filter::Nearest => render::Filter::Nearest,
             Filter::Linear => render::Filter::Trilinear,
         },
@@ -135,6 +144,7 @@ pub fn settings(view: &ViewState, vol: &Volume, slices: u32) -> render::RenderSe
             Some(_) => render::RenderMode::Composite,
         },
         params: view.render.mode_params,
+        clip: view.render.clip,
         ..render::RenderSettings::default()
     }
 }

@@ -272,6 +272,8 @@ pub struct RenderSettings {
     pub mode: crate::render::RenderMode,
     /// Iso-value, depth cue and lighting of the other modes.
     pub mode_params: crate::render::ModeParams,
+    /// The drawn part of the box, as fractions per axis (None: all).
+    pub clip: Option<[[f64; 3]; 2]>,
 }
 
 impl Default for RenderSettings {
@@ -289,6 +291,7 @@ impl Default for RenderSettings {
             quality_lsb: 0.0,
             mode: crate::render::RenderMode::Composite,
             mode_params: crate::render::ModeParams::default(),
+            clip: None,
         }
     }
 }

@@ -194,6 +194,18 @@ fn sanitise_render(r: &mut RenderSettings) {
         clamp_f32(g, &GRADIENT_OPACITY, 0.1);
     }
     m.depth_out = false;
+    if let Some(c) = &r.clip {
+        let ok = (0..3).all(|a| {
+            c[0][a].is_finite()
+                && c[1][a].is_finite()
+                && 0.0 <= c[0][a]
+                && c[0][a] < c[1][a]
+                && c[1][a] <= 1.0
+        });
+        if !ok {
+            r.clip = None;
+        }
+    }
 }
 
 #[cfg(test)]

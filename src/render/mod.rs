@@ -262,6 +262,11 @@ pub struct RenderSettings {
     /// The iso-value, depth cue and lighting of the other modes.
     #[serde(default)]
     pub params: ModeParams,
+    /// Draw only this part of the box: (low, high) corners as fractions of
+    /// the box on each axis (a thick slab for MinIP of the airways, a crop
+    /// to one vessel for MIP). None: the whole box.
+    #[serde(default)]
+    pub clip: Option<[[f64; 3]; 2]>,
 }
 
 impl Default for RenderSettings {
@@ -279,6 +284,7 @@ impl Default for RenderSettings {
             skip_empty: true,
             mode: RenderMode::Composite,
             params: ModeParams::default(),
+            clip: None,
         }
     }
 }

@@ -121,6 +121,10 @@ pub enum Light {
     Fixed([f64; 3]),
 }
 
+/// The iso-surface's default colour: bone-white, as surface renderers
+/// draw it (VTK, Slicer), whatever the transfer function.
+pub const IVORY: [f32; 3] = [0.9, 0.86, 0.78];
+
 /// Parameters of the non-composite modes and the lighting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -141,8 +145,8 @@ pub struct ModeParams {
     pub specular: f32,
     /// Specular exponent.
     pub shininess: f32,
-    /// The iso-surface's colour; None takes the transfer function's colour
-    /// at the iso-value.
+    /// The iso-surface's colour ([`IVORY`] by default); None takes the
+    /// transfer function's colour at the iso-value.
     pub surface: Option<[f32; 3]>,
     /// Levoy's surface enhancement for `shaded`: opacity is scaled by
     /// min(1, |∇u| / g), with u the transfer-function coordinate and the
@@ -165,7 +169,7 @@ impl Default for ModeParams {
             diffuse: 0.7,
             specular: 0.3,
             shininess: 32.0,
-            surface: None,
+            surface: Some(IVORY),
             gradient_opacity: None,
             depth_out: false,
         }

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::DMat4;
 
 /// Frame constants. Keep in sync with `struct Frame` in
-/// shaders/volume_common.wgsl (field order, types and the 368-byte size).
+/// shaders/volume_common.wgsl (field order, types and the 400-byte size).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct FrameUniforms {
@@ -55,9 +55,13 @@ pub struct FrameUniforms {
     pub material: [f32; 4],
     /// rgb = fixed iso-surface colour; w unused.
     pub surface: [f32; 4],
+    /// Low corner of the drawn part of the box (world); w unused.
+    pub clip_lo: [f32; 4],
+    /// High corner of the drawn part of the box (world); w unused.
+    pub clip_hi: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 368);
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 400);
 
 fn mat(m: &DMat4) -> [[f32; 4]; 4] {
     m.to_cols_array_2d().map(|c| c.map(|x| x as f32))
@@ -70,6 +74,20 @@ pub fn tex_transform(tile: u32) -> (f64, f64) {
     } else {
         (2.0 * tile as f64, -(tile as f64))
     }
+}
+
+/// The drawn part of a box of half extent `h` in world units: the whole
+/// box, or the clip's fractions (sorted, clamped to [0, 1]).
+pub fn clip_world(clip: Option<[[f64; 3]; 2]>, h: [f64; 3]) -> [[f64; 3]; 2] {
+    let [lo, hi] = clip.unwrap_or([[0.0; 3], [1.0; 3]]);
+    let mut out = [[0.0; 3]; 2];
+    for a in 0..3 {
+        let f = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+        let (l, u) = (f(lo[a]).min(f(hi[a])), f(lo[a]).max(f(hi[a])));
+        out[0][a] = (l - 0.5) * 2.0 * h[a];
+        out[1][a] = (u - 0.5) * 2.0 * h[a];
+    }
+    out
 }
 
 /// Everything the shaders need to know about the frame.
@@ -138,6 +156,7 @@ impl FrameUniforms {
         }
         let surface = p.surface.unwrap_or([1.0; 3]);
         let diag = 2.0 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let [clo, chi] = clip_world(s.clip, h);
         Self {
             clip_from_world: mat(&v.clip_from_world),
             world_from_clip: mat(&v.world_from_clip),
@@ -203,6 +222,8 @@ impl FrameUniforms {
             ],
             material: [p.ambient, p.diffuse, p.specular, 0.0],
             surface: [surface[0], surface[1], surface[2], 0.0],
+            clip_lo: [clo[0] as f32, clo[1] as f32, clo[2] as f32, 0.0],
+            clip_hi: [chi[0] as f32, chi[1] as f32, chi[2] as f32, 0.0],
         }
     }
 }

@@ -42,6 +42,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
     if let Some(why) = r.mode.unavailable_for(channel) {
         ui.label(format!("{} does not apply here: {why}", r.mode.name()));
     }
+    clip(ui, &mut r.clip);
     let m = &mut r.mode_params;
     match r.mode {
         RenderMode::Mip => {
@@ -121,4 +122,26 @@ fn lighting(ui: &mut egui::Ui, m: &mut crate::render::ModeParams) {
             .logarithmic(true)
             .text("Shininess"),
     );
+}
+
+/// The clip box: low and high fraction of the box per axis.
+fn clip(ui: &mut egui::Ui, c: &mut Option<[[f64; 3]; 2]>) {
+    let mut on = c.is_some();
+    ui.checkbox(&mut on, "Clip box").on_hover_text(
+        "Draw only part of the box: a slab for MinIP of the airways, a crop for MIP",
+    );
+    if !on {
+        *c = None;
+        return;
+    }
+    let b = c.get_or_insert([[0.0; 3], [1.0; 3]]);
+    for (a, name) in ["x", "y", "z"].iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(*name);
+            let hi = b[1][a];
+            ui.add(egui::Slider::new(&mut b[0][a], 0.0..=hi - 0.01).text("from"));
+            let lo = b[0][a];
+            ui.add(egui::Slider::new(&mut b[1][a], lo + 0.01..=1.0).text("to"));
+        });
+    }
 }
