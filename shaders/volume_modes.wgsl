@@ -188,7 +188,10 @@ fn iso_hit(origin: vec3<f32>, dir: vec3<f32>, a0: f32, b0: f32, above: bool) -> 
 
 // The first crossing of the iso-value (either direction) along the ray:
 // from the box entry t_in through the planes to the exit t_out. A NaN
-// sample breaks the chain (no crossing is claimed across it).
+// sample breaks the chain (no crossing is claimed across it). The loop
+// only finds the bracketing samples; refining and shading run after it,
+// once, so the lanes of a SIMD group that hit at different samples do not
+// each run the bisection while the others wait.
 fn march_iso(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
              k_lo: u32, k_hi: i32, t_in: f32, t_out: f32) -> vec4<f32> {
     let iso = frame.mode_params.x;
@@ -197,6 +200,8 @@ fn march_iso(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
     let fwd = frame.forward.xyz;
     var t_prev = t_in;
     var s_prev = scalar_at(origin + dir * t_in, 0.0);
+    var hit = false;
+    var t_hit = 0.0;
     for (var k = k_lo; i32(k) <= k_hi + 1; k = k + 1u) {
         var t = (first + f32(k) * delta - d_origin) / cosv;
         if (i32(k) > k_hi) {
@@ -208,10 +213,15 @@ fn march_iso(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
         let p = origin + dir * t;
         let s = scalar_at(p, lod_at(dot(p - frame.eye.xyz, fwd)));
         if (!is_nan(s) && !is_nan(s_prev) && ((s_prev >= iso) != (s >= iso))) {
-            return iso_hit(origin, dir, t_prev, t, s_prev >= iso);
+            hit = true;
+            t_hit = t;
+            break;
         }
         t_prev = t;
         s_prev = s;
     }
-    return vec4<f32>(0.0);
+    if (!hit) {
+        return vec4<f32>(0.0);
+    }
+    return iso_hit(origin, dir, t_prev, t_hit, s_prev >= iso);
 }

@@ -8,7 +8,8 @@
 #
 # Environment: VOLSCOPE (the binary; default target/release/volscope),
 # SIZE (1024), DIMS (256,512), SLICES (256,512,1024), FRAMES (10),
-# ERROR_SIZE (128), WORKGROUPS (8x8), PEERS ("vtk_volume pygfx_volume"). A peer that does not import is skipped with a message.
+# ERROR_SIZE (128), WORKGROUPS (8x8), PEERS ("vtk_volume pygfx_volume"),
+# MODES_N (128) and MODES_SIZE (512) for modes.py. A peer that does not import is skipped with a message.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-perf-out}
@@ -31,3 +32,7 @@ for n in ${dims//,/ }; do
     done
 done
 python3 "$here/summary.py" "$out" | tee "$out/peers.md"
+# The render modes at equal mode: volscope, VTK (MIP and iso-surface blend
+# modes) and pygfx (MIP), against volscope's f64 reference of each mode.
+VOLSCOPE="$bin" timeout 1200 python3 "$here/modes.py" "$out/modes" --n "${MODES_N:-128}" --size "${MODES_SIZE:-512}" \
+    --frames "$frames" 2>>"$out/peers.log" | tee "$out/modes.md"

@@ -480,7 +480,9 @@ fn summary(
         s += &format!("- {f}\n");
     }
     s += "\nMode rows (mip, minip, average, iso, shaded) are measured against the f64 reference of the same mode \
-          (src/reference/modes.rs), densely sampled.\n";
+          (src/reference/modes.rs), densely sampled; projections go through a grey ramp over the case's domain, \
+          and projection and iso rows leave out the pixels only one of the two images covers (rays grazing the \
+          box's edges or the surface's silhouette).\n";
     s += "\n| case | mode | path | classify | target | slices | term | ms | rmse | max LSB | NaN |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         s += &format!(

@@ -38,6 +38,21 @@ pub struct ModeBench<'a> {
 /// Dense reference sampling: a 32nd of a voxel along each ray.
 const DENSE: Sampling = Sampling::Dense { step: 1.0 / 32.0 };
 
+/// [`compare`] over the pixels both images cover or both leave clear: a
+/// ray that grazes the box's edge (or an iso-surface's silhouette) can hold
+/// no sample on the planes while the dense reference finds one. Those
+/// pixels are a sampling matter of their own, counted in `nan`'s place
+/// would mislead, so they are left out of projections and iso rows.
+fn compare_covered(got: &[[f32; 4]], want: &[[f64; 4]]) -> crate::reference::Metrics {
+    let (g, w): (Vec<[f32; 4]>, Vec<[f64; 4]>) = got
+        .iter()
+        .zip(want)
+        .filter(|(g, w)| (g[3] > 0.5) == (w[3] > 0.5))
+        .map(|(g, w)| (*g, *w))
+        .unzip();
+    compare(&g, &w)
+}
+
 /// The rows of one case.
 #[allow(clippy::too_many_arguments)]
 pub fn mode_rows(
@@ -62,6 +77,10 @@ pub fn mode_rows(
         shininess: params.shininess as f64,
     };
     let size = (b.size, b.size);
+    // Projections show the value through the colour map: a ramp over the
+    // case's domain, since a case's own table may have one colour (spike).
+    let grey = crate::tf::preset("grey")?.with_domain(tf.domain[0], tf.domain[1]);
+    let mut grey_tables = TfTextures::new(b.ctx, &grey)?;
     let mut rows = Vec::new();
     for mode in [
         RenderMode::Mip,
@@ -70,11 +89,17 @@ pub fn mode_rows(
         RenderMode::Iso,
         RenderMode::Shaded,
     ] {
+        let projection = matches!(
+            mode,
+            RenderMode::Mip | RenderMode::Minip | RenderMode::Average
+        );
         let want = match mode {
-            RenderMode::Mip => render_projection(&rv, tf, camera, size, Projection::Max, DENSE),
-            RenderMode::Minip => render_projection(&rv, tf, camera, size, Projection::Min, DENSE),
+            RenderMode::Mip => render_projection(&rv, &grey, camera, size, Projection::Max, DENSE),
+            RenderMode::Minip => {
+                render_projection(&rv, &grey, camera, size, Projection::Min, DENSE)
+            }
             RenderMode::Average => {
-                render_projection(&rv, tf, camera, size, Projection::Mean, DENSE)
+                render_projection(&rv, &grey, camera, size, Projection::Mean, DENSE)
             }
             RenderMode::Iso => render_lit(
                 &rv,
@@ -84,7 +109,10 @@ pub fn mode_rows(
                 &light,
                 Lit::Iso {
                     iso: params.iso,
-                    colour: tf.colour_at(tf.normalize(params.iso).clamp(0.0, 1.0)),
+                    colour: params.surface.map_or_else(
+                        || tf.colour_at(tf.normalize(params.iso).clamp(0.0, 1.0)),
+                        |c| c.map(f64::from),
+                    ),
                     step: 1.0 / 64.0,
                 },
             ),
@@ -104,9 +132,18 @@ pub fn mode_rows(
                 camera,
                 settings: &s,
             };
-            let (ms, timing) =
-                time_frames(b.ctx, b.renderer, scene, tables, &out, b.timer, b.frames)?;
-            let m = compare(&read_target(b.ctx, &out)?, &want);
+            let t = if projection {
+                &mut grey_tables
+            } else {
+                &mut *tables
+            };
+            let (ms, timing) = time_frames(b.ctx, b.renderer, scene, t, &out, b.timer, b.frames)?;
+            let got = read_target(b.ctx, &out)?;
+            let m = if mode == RenderMode::Shaded {
+                compare(&got, &want)
+            } else {
+                compare_covered(&got, &want)
+            };
             rows.push(Row {
                 case: case.to_string(),
                 path: "compute".into(),

@@ -11,6 +11,7 @@ mod diff;
 mod info;
 mod perf;
 mod render;
+mod render_reference;
 mod samples;
 
 use clap::{Parser, Subcommand};

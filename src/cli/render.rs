@@ -127,10 +127,27 @@ pub struct RenderArgs {
     frames: u32,
     #[command(flatten)]
     modes: ModeArgs,
+    /// Write the f64 reference image of the same scene (the exact
+    /// integral, or the mode's dense reference) instead of a GPU frame.
+    #[arg(long)]
+    reference: bool,
     /// Draw only part of the box: X0,Y0,Z0,X1,Y1,Z1 as fractions of it
     /// (0-1) per axis, e.g. a slab for MinIP of the airways.
     #[arg(long)]
     clip: Option<String>,
+}
+
+/// `--background R,G,B`.
+fn parse_background(s: &str) -> Result<[f32; 3]> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| anyhow!("--background {s}: expected R,G,B"))?;
+    match v.as_slice() {
+        [r, g, b] => Ok([*r, *g, *b]),
+        _ => bail!("--background {s}: expected R,G,B"),
+    }
 }
 
 /// `--clip X0,Y0,Z0,X1,Y1,Z1`.
@@ -506,18 +523,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         "rgba32f" => TargetFormat::Rgba32f,
         o => bail!("--target {o}: expected auto, rgba8, rgba16f or rgba32f"),
     };
-    let bg = {
-        let v: Vec<f32> = a
-            .background
-            .split(',')
-            .map(|x| x.trim().parse::<f32>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|_| anyhow!("--background {}: expected R,G,B", a.background))?;
-        match v.as_slice() {
-            [r, g, b] => [*r, *g, *b],
-            _ => bail!("--background {}: expected R,G,B", a.background),
-        }
-    };
+    let bg = parse_background(&a.background)?;
     let settings = RenderSettings {
         path,
         classify,
@@ -548,6 +554,41 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         fov_y_deg: a.fov,
         ..Camera::default()
     };
+    if a.reference {
+        let t = Instant::now();
+        let px = super::render_reference::image(&v, &tf, &camera, &settings, (a.width, a.height))?;
+        let text = serde_json::json!({
+            "input": a.input.file.display().to_string(),
+            "reference": true,
+            "tf": { "name": tf.name, "domain": tf.domain },
+            "settings": settings,
+            "camera": camera,
+        })
+        .to_string();
+        if ext == "png" {
+            let bg = parse_background(&a.background)?;
+            write_png(
+                &a.output,
+                &render::readback::to_srgb8(&px, bg),
+                a.width,
+                a.height,
+                &text,
+            )?;
+        } else {
+            write_exr(&a.output, &px, a.width, a.height, &text)?;
+        }
+        publish(&a.output);
+        let _ = writeln!(
+            std::io::stdout(),
+            "wrote {} ({}x{}, f64 reference, {}; {:.0} ms)",
+            a.output.display(),
+            a.width,
+            a.height,
+            settings.mode.name(),
+            t.elapsed().as_secs_f64() * 1e3
+        );
+        return Ok(());
+    }
     let ctx = GpuContext::new(&ContextOptions {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
