@@ -161,9 +161,8 @@ pub(super) fn parse_clip(s: &str) -> Result<[[f64; 3]; 2]> {
         bail!("--clip {s}: expected six numbers X0,Y0,Z0,X1,Y1,Z1");
     };
     let c = [[x0, y0, z0], [x1, y1, z1]];
-    for a in 0..3 {
-        if !(0.0..=1.0).contains(&c[0][a]) || !(0.0..=1.0).contains(&c[1][a]) || c[0][a] >= c[1][a]
-        {
+    for (lo, hi) in c[0].iter().zip(&c[1]) {
+        if !(0.0..=1.0).contains(lo) || !(0.0..=1.0).contains(hi) || lo >= hi {
             bail!("--clip {s}: each axis needs 0 <= low < high <= 1");
         }
     }
