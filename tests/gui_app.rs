@@ -393,8 +393,10 @@ fn quality_target_sets_the_slices_and_shows_the_predicted_error() {
     h.step();
     h.step();
     h.get_by_label("Quality").scroll_to_me();
-    h.step();
-    h.step();
+    // Let the scroll animation end before clicking where it ends.
+    for _ in 0..30 {
+        h.step();
+    }
     h.get_by_label("Quality").click();
     h.step();
     h.step();

@@ -1,6 +1,7 @@
 //! The four views (3D, XY, XZ, YZ) and their layouts (2×2 grid, 3D + 3
 //! slices, a row), any of which can be maximised.
 
+pub mod box_occlusion;
 pub mod ray_debugger;
 pub mod ruler_overlay;
 pub mod slice_view;

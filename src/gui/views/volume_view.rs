@@ -194,7 +194,7 @@ impl VolumeView {
             self.reduced = reduced;
         }
         if r.bounding_box {
-            draw_box(&painter, rect, &cam, doc);
+            draw_box(&painter, rect, &cam, doc, view);
         }
         draw_triad(&painter, rect, &cam, doc);
         self.ray = None;
@@ -258,8 +258,19 @@ fn draw_triad(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docu
     }
 }
 
-/// Draw the volume's bounding box, each edge coloured by its axis.
-fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Document) {
+/// Segments each box edge is cut into for the iso-surface's occlusion.
+const EDGE_SEGMENTS: usize = 24;
+
+/// Draw the volume's bounding box, each edge coloured by its axis. In iso
+/// mode the parts of edges behind the surface are left out, as a depth
+/// test would (see [`super::box_occlusion`]).
+fn draw_box(
+    painter: &egui::Painter,
+    rect: Rect,
+    cam: &OrbitCamera,
+    doc: &Document,
+    view: &ViewState,
+) {
     let ext = doc.volume.grid.extent();
     let m = ext.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
     let half = Vec3::new(ext[0] as f32, ext[1] as f32, ext[2] as f32) / (2.0 * m as f32);
@@ -269,8 +280,19 @@ fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docume
     let axes = crate::view::box_axes(&doc.volume)
         .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32));
     let world_from_box = glam::Mat3::from_cols(axes[0], axes[1], axes[2]);
-    let project = |c: [f32; 3]| -> Option<Pos2> {
-        let p = clip_from_world * (world_from_box * (Vec3::from(c) * half)).extend(1.0);
+    let occluder = (view.render.mode == crate::render::RenderMode::Iso)
+        .then(|| {
+            super::box_occlusion::Occluder::new(
+                &doc.volume,
+                crate::gui::scene::channel_mode(&doc.volume, view.channel),
+                view.render.mode_params.iso,
+                half,
+                world_from_box,
+            )
+        })
+        .flatten();
+    let project = |c: Vec3| -> Option<Pos2> {
+        let p = clip_from_world * (world_from_box * (c * half)).extend(1.0);
         (p.w > 1e-4).then(|| {
             let ndc = p.truncate() / p.w;
             Pos2::new(
@@ -283,7 +305,7 @@ fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docume
         let colour = crate::gui::views::slice_view::axis_colour(axis).gamma_multiply(0.7);
         for a in [-1.0f32, 1.0] {
             for b in [-1.0f32, 1.0] {
-                let (mut p, mut q) = ([0.0f32; 3], [0.0f32; 3]);
+                let (mut p, mut q) = (Vec3::ZERO, Vec3::ZERO);
                 let (o1, o2) = ((axis + 1) % 3, (axis + 2) % 3);
                 p[axis] = -1.0;
                 q[axis] = 1.0;
@@ -291,8 +313,19 @@ fn draw_box(painter: &egui::Painter, rect: Rect, cam: &OrbitCamera, doc: &Docume
                 q[o1] = a;
                 p[o2] = b;
                 q[o2] = b;
-                if let (Some(p), Some(q)) = (project(p), project(q)) {
-                    painter.line_segment([p, q], Stroke::new(1.0, colour));
+                let pieces = if occluder.is_some() { EDGE_SEGMENTS } else { 1 };
+                for i in 0..pieces {
+                    let (s0, s1) = (i as f32 / pieces as f32, (i + 1) as f32 / pieces as f32);
+                    let (u, w) = (p.lerp(q, s0), p.lerp(q, s1));
+                    if let Some(o) = &occluder {
+                        let mid = world_from_box * (u.lerp(w, 0.5) * half);
+                        if o.hides(cam, mid) {
+                            continue;
+                        }
+                    }
+                    if let (Some(u), Some(w)) = (project(u), project(w)) {
+                        painter.line_segment([u, w], Stroke::new(1.0, colour));
+                    }
                 }
             }
         }
