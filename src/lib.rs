@@ -25,6 +25,8 @@
 //!   image error metrics the renderer is measured with.
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
 //!   f64 CPU reference. Never imports a UI crate.
+//! - [`scene`]: a baked volume applied to geometry as the chapter's
+//!   shaders apply it, with the f64 twin (texture and analytic) of each use.
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
 //! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
 //!   panels, and the one bridge to the renderer.
@@ -44,6 +46,8 @@ pub mod gui;
 pub mod reference;
 #[cfg(feature = "app")]
 pub mod render;
+#[cfg(feature = "app")]
+pub mod scene;
 pub mod tf;
 pub mod view;
 pub mod volume;
