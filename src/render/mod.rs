@@ -33,6 +33,7 @@ pub mod readback;
 pub mod recover;
 pub mod renderer;
 pub mod resample;
+pub mod scene_pass;
 pub mod slicer;
 pub mod tables;
 pub mod timing;

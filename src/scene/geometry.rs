@@ -47,7 +47,13 @@ pub enum Shape {
 
 impl Shape {
     /// Every shape.
-    pub const ALL: [Shape; 5] = [Self::Floor, Self::Wall, Self::Sphere, Self::Cube, Self::Vase];
+    pub const ALL: [Shape; 5] = [
+        Self::Floor,
+        Self::Wall,
+        Self::Sphere,
+        Self::Cube,
+        Self::Vase,
+    ];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -62,7 +68,9 @@ impl Shape {
 
     /// Parse a command-line name.
     pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|g| g.name().eq_ignore_ascii_case(s))
+        Self::ALL
+            .into_iter()
+            .find(|g| g.name().eq_ignore_ascii_case(s))
     }
 
     /// The mesh.
@@ -208,7 +216,8 @@ mod tests {
             let mut agree = 0;
             let mut total = 0;
             for tri in m.indices.chunks(3) {
-                let p = [tri[0], tri[1], tri[2]].map(|i| glam::Vec3::from(m.vertices[i as usize].position));
+                let p = [tri[0], tri[1], tri[2]]
+                    .map(|i| glam::Vec3::from(m.vertices[i as usize].position));
                 let g = (p[1] - p[0]).cross(p[2] - p[0]);
                 if g.length() < 1e-9 {
                     continue;

@@ -10,6 +10,7 @@
 //! the texture (for the golden tests) and from the chapter's functions
 //! exactly (the analytic image). The GPU pass is `render::scene_pass`.
 
+pub mod compare;
 pub mod geometry;
 pub mod sample;
 pub mod shade;
@@ -36,7 +37,12 @@ pub enum Use {
 
 impl Use {
     /// Every use.
-    pub const ALL: [Use; 4] = [Self::Attenuation, Self::LightVector, Self::Solid, Self::Specular];
+    pub const ALL: [Use; 4] = [
+        Self::Attenuation,
+        Self::LightVector,
+        Self::Solid,
+        Self::Specular,
+    ];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -50,7 +56,9 @@ impl Use {
 
     /// Parse a command-line name.
     pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|u| u.name().eq_ignore_ascii_case(s))
+        Self::ALL
+            .into_iter()
+            .find(|u| u.name().eq_ignore_ascii_case(s))
     }
 }
 
@@ -259,9 +267,10 @@ pub fn analytic_from_metadata(meta: &[(String, String)]) -> Option<Analytic> {
         }
         kind @ ("noise" | "turbulence" | "marble") => {
             let noise = match get("permutation") {
-                Some(p) if p.starts_with("seed ") => p[5..]
-                    .parse::<u64>()
-                    .map_or_else(|_| crate::bake::Noise::reference(), crate::bake::Noise::seeded),
+                Some(p) if p.starts_with("seed ") => p[5..].parse::<u64>().map_or_else(
+                    |_| crate::bake::Noise::reference(),
+                    crate::bake::Noise::seeded,
+                ),
                 _ => crate::bake::Noise::reference(),
             };
             let params = crate::bake::TurbulenceParams {

@@ -9,7 +9,11 @@ use crate::volume::Volume;
 /// The two texels and the weight of the second along one axis of n texels.
 fn axis(t: f64, n: u32, mode: Address) -> (u32, u32, f64) {
     let n_f = n as f64;
-    let t = if mode == Address::MirrorOnce { t.abs() } else { t };
+    let t = if mode == Address::MirrorOnce {
+        t.abs()
+    } else {
+        t
+    };
     let x = t * n_f - 0.5;
     let i = x.floor();
     let f = x - i;
@@ -57,7 +61,12 @@ mod tests {
 
     fn ramp() -> Volume {
         // 4×1×1, values 0, 1, 2, 3 (f32, as stored).
-        Volume::new(Dims::new(4, 1, 1), 1, Samples::F32(vec![0.0, 1.0, 2.0, 3.0])).unwrap()
+        Volume::new(
+            Dims::new(4, 1, 1),
+            1,
+            Samples::F32(vec![0.0, 1.0, 2.0, 3.0]),
+        )
+        .unwrap()
     }
 
     #[test]

@@ -169,11 +169,7 @@ pub fn from_texture<'a>(e: &'a Effect, vol: &'a Volume) -> impl Fn(Query) -> Fet
                 Use::Specular => Fetched::Specular(c[0]),
             }
         }
-        Query::Lut {
-            n_dot_h,
-            h_len,
-            k,
-        } => {
+        Query::Lut { n_dot_h, h_len, k } => {
             let r = (k - 1.0) / (e.kmax - 1.0).max(1e-12);
             let c = super::sample::sample(vol, [n_dot_h, h_len, r], e.address);
             Fetched::Specular(c[0])
@@ -207,14 +203,9 @@ pub fn from_analytic<'a>(e: &'a Effect, a: &'a Analytic) -> impl Fn(Query) -> Fe
                 Fetched::Colour([((t - lo) / (hi - lo)).clamp(0.0, 1.0); 3])
             }
         }
-        (
-            Query::Lut {
-                n_dot_h,
-                h_len,
-                k,
-            },
-            Analytic::SpecularLut { .. },
-        ) => Fetched::Specular(crate::bake::specular(n_dot_h, h_len, k)),
+        (Query::Lut { n_dot_h, h_len, k }, Analytic::SpecularLut { .. }) => {
+            Fetched::Specular(crate::bake::specular(n_dot_h, h_len, k))
+        }
         _ => Fetched::Attenuation(0.0),
     }
 }
