@@ -38,7 +38,42 @@ struct Run {
     baking: SurfaceError,
 }
 
+/// Where the planted mistakes' pictures go: $VOLSCOPE_SCENE_SHOTS, when
+/// set (baked | analytic | |difference| at 10 LSB full scale).
+fn save_shot(
+    name: &str,
+    a: &[[f32; 4]],
+    b: &[[f64; 4]],
+    s: &[Option<volscope::scene::shade::Surface>],
+) {
+    let Some(dir) = std::env::var_os("VOLSCOPE_SCENE_SHOTS") else {
+        return;
+    };
+    let heat = volscope::scene::compare::heat_map(a, b, s, 10.0);
+    let mut px = Vec::new();
+    for y in 0..W as usize {
+        let row = y * W as usize..(y + 1) * W as usize;
+        px.extend_from_slice(&a[row.clone()]);
+        px.extend(b[row.clone()].iter().map(|p| p.map(|c| c as f32)));
+        px.extend_from_slice(&heat[row]);
+    }
+    let rgb = volscope::render::readback::to_srgb8(&px, [0.0; 3]);
+    let path = std::path::Path::new(&dir).join(format!("{name}.png"));
+    volscope::formats::image_out::write_png(&path, &rgb, 3 * W, W, name).expect("shot");
+}
+
 fn run(v: &Volume, analytic: &Analytic, shape: Shape, e: &Effect, cam: &Camera) -> Run {
+    run_named(v, analytic, shape, e, cam, None)
+}
+
+fn run_named(
+    v: &Volume,
+    analytic: &Analytic,
+    shape: Shape,
+    e: &Effect,
+    cam: &Camera,
+    name: Option<&str>,
+) -> Run {
     let c = ctx();
     let vt = VolumeTexture::new(
         c,
@@ -58,6 +93,9 @@ fn run(v: &Volume, analytic: &Analytic, shape: Shape, e: &Effect, cam: &Camera) 
     let exact = shade_all(e, &s, img.eye, from_analytic(e, analytic));
     let golden = surface_error(&img.colour, &cpu, &s, W);
     let baking = surface_error(&img.colour, &exact, &s, W);
+    if let Some(n) = name {
+        save_shot(n, &img.colour, &exact, &s);
+    }
     assert!(
         golden.pixels > (W * W / 8) as usize,
         "{shape:?}: {} pixels",
@@ -230,8 +268,18 @@ fn planted_baking_mistakes_raise_the_error_past_a_threshold() {
         b: BakeOptions::default().b,
         radius: 0.5,
     };
-    let err = |v: &Volume| run(v, &truth, Shape::Wall, &tube_effect(), &wall_camera()).baking;
-    let good = err(&tube_with(n, |_, x| x));
+    let err = |v: &Volume, name: &str| {
+        run_named(
+            v,
+            &truth,
+            Shape::Wall,
+            &tube_effect(),
+            &wall_camera(),
+            Some(name),
+        )
+        .baking
+    };
+    let good = err(&tube_with(n, |_, x| x), "scene-tube-correct");
     println!(
         "correct bake: max {:.2} rms {:.3} LSB",
         good.max_lsb, good.rms_lsb
@@ -239,15 +287,15 @@ fn planted_baking_mistakes_raise_the_error_past_a_threshold() {
     let half = 1.0 / n as f64;
     let mistakes: Vec<(&str, Volume)> = vec![
         (
-            "Y flipped",
+            "scene-tube-y-flipped",
             tube_with(n, |_, (l, a)| ([l[0], -l[1], l[2]], a)),
         ),
         (
-            "not renormalised (x0.9)",
+            "scene-tube-not-renormalised",
             tube_with(n, |_, (l, a)| (l.map(|c| 0.9 * c), a)),
         ),
         (
-            "half-texel offset (texel corners, not centres)",
+            "scene-tube-half-texel-offset",
             tube_with(n, |p, _| {
                 let o = BakeOptions::default();
                 volscope::bake::tube_light(p.map(|c| c - half), o.a, o.b, 0.5)
@@ -255,7 +303,7 @@ fn planted_baking_mistakes_raise_the_error_past_a_threshold() {
         ),
     ];
     for (what, v) in mistakes {
-        let e = err(&v);
+        let e = err(&v, what);
         println!("{what}: max {:.2} rms {:.3} LSB", e.max_lsb, e.rms_lsb);
         // Each mistake at least doubles the RMS error of the correct bake
         // and reaches 4 LSB somewhere on the lit wall.
@@ -279,19 +327,21 @@ fn a_non_periodic_noise_seams_on_a_repeating_vase() {
     let flat = baked(Kind::Turbulence, 32, TexelFormat::R16, |o| {
         o.periodic = false
     });
-    let ok = run(
+    let ok = run_named(
         &periodic,
         &analytic_from_metadata(&periodic.metadata).unwrap(),
         Shape::Vase,
         &eff,
         &near_camera(),
+        Some("scene-vase-periodic-noise"),
     );
-    let seam = run(
+    let seam = run_named(
         &flat,
         &analytic_from_metadata(&flat.metadata).unwrap(),
         Shape::Vase,
         &eff,
         &near_camera(),
+        Some("scene-vase-non-periodic-noise"),
     );
     println!(
         "turbulence on a repeating vase: periodic max {:.2} rms {:.3}; non-periodic max {:.2} rms {:.3} LSB",

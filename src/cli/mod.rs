@@ -13,6 +13,8 @@ mod perf;
 mod render;
 mod render_reference;
 mod samples;
+mod scene;
+mod scene_sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -120,6 +122,9 @@ enum Command {
     /// Speed at the sizes users render: ms per frame, samples per second
     /// and the fraction of the device's trilinear texel rate.
     Perf(perf::PerfArgs),
+    /// A baked volume applied to geometry as the chapter's shaders apply
+    /// it, beside the analytic effect, with the error on the lit surface.
+    Scene(Box<scene::SceneArgs>),
 }
 
 /// Run the CLI; returns the process exit code (0 ok, 1 error, 2 usage).
@@ -136,6 +141,7 @@ pub fn main() -> ExitCode {
         Some(Command::Render(a)) => render::run(*a).map(|()| ExitCode::SUCCESS),
         Some(Command::Bench(a)) => bench::run(a).map(|()| ExitCode::SUCCESS),
         Some(Command::Perf(a)) => perf::run(a).map(|()| ExitCode::SUCCESS),
+        Some(Command::Scene(a)) => scene::run(*a).map(|()| ExitCode::SUCCESS),
         None => cli
             .viewer
             .start_view()

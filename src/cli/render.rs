@@ -290,7 +290,7 @@ pub(super) fn parse_pair(s: &str, what: &str) -> Result<[f32; 2]> {
     }
 }
 
-fn parse_address(s: &str) -> Result<[Address; 3]> {
+pub(super) fn parse_address(s: &str) -> Result<[Address; 3]> {
     let one = |m: &str| -> Result<Address> {
         Ok(match m.trim().to_ascii_lowercase().as_str() {
             "clamp" => Address::Clamp,

@@ -154,8 +154,8 @@ pub enum Analytic {
     /// Noise or turbulence at the texture coordinate (unwrapped: tiling is
     /// the texture's business, the intended function is continuous).
     Turbulence {
-        /// The permutation.
-        noise: crate::bake::Noise,
+        /// The permutation (boxed: 256 bytes beside a few numbers).
+        noise: Box<crate::bake::Noise>,
         /// Octaves, frequency, abs, periodic.
         params: crate::bake::TurbulenceParams,
         /// Through the marble colour table.
@@ -284,7 +284,7 @@ pub fn analytic_from_metadata(meta: &[(String, String)]) -> Option<Analytic> {
                 periodic: get("periodic") != Some("false"),
             };
             Some(Analytic::Turbulence {
-                noise,
+                noise: Box::new(noise),
                 params,
                 marble: kind == "marble",
             })

@@ -32,6 +32,22 @@ use std::path::Path;
 const NORMALIZED_KEY: &str = "volscope normalized";
 /// Key of the pair that records the channel semantics.
 const SEMANTICS_KEY: &str = "volscope semantics";
+/// Metadata keys a bake writes (src/bake/mod.rs), kept as key/value pairs.
+const BAKE_KEYS: [&str; 13] = [
+    "kind",
+    "domain",
+    "sampling",
+    "texel format",
+    "values",
+    "frequency",
+    "periodic",
+    "permutation",
+    "octaves",
+    "abs",
+    "segment",
+    "radius",
+    "curve",
+];
 
 /// Reader for `.nrrd` and `.nhdr` files.
 pub struct NrrdLoader;
@@ -533,6 +549,13 @@ pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
     if v.semantics != ChannelSemantics::default_for(c) {
         if let Ok(serde_json::Value::String(name)) = serde_json::to_value(v.semantics) {
             h += &format!("{SEMANTICS_KEY}:={name}\n");
+        }
+    }
+    // What a bake recorded (kind and parameters), so the scene preview can
+    // find the function a file bakes after a round trip.
+    for (k, val) in &v.metadata {
+        if BAKE_KEYS.contains(&k.as_str()) && !val.contains('\n') && !k.contains(":=") {
+            h += &format!("{k}:={val}\n");
         }
     }
     h += "\n";

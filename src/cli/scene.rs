@@ -1,0 +1,367 @@
+//! `volscope scene FILE`: a baked volume applied to geometry as the
+//! chapter's shaders apply it, headless, with the analytic version of the
+//! same effect and the error between them on the lit surface.
+
+use crate::render::scene_pass::ScenePass;
+use crate::render::{Camera, ContextOptions, GpuContext, UploadOptions, VolumeTexture};
+use crate::scene::compare::{heat_map, shade_all, surface_error, surfaces};
+use crate::scene::geometry::Shape;
+use crate::scene::shade::{from_analytic, from_texture};
+use crate::scene::{analytic_from_metadata, Analytic, Effect, Placement, Use};
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `volscope scene`.
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// The baked volume (not needed with --sweep).
+    #[arg(required_unless_present = "sweep")]
+    file: Option<PathBuf>,
+    /// Bake the tube light and the point light at 16³ … 256³ in every
+    /// format that holds them, with and without mirror-once, and write
+    /// error against bytes and time into the folder -o names.
+    #[arg(long)]
+    sweep: bool,
+    /// With --sweep: stop at 64³.
+    #[arg(long)]
+    quick: bool,
+    /// How the shader uses the volume: attenuation, light-vector, solid or
+    /// specular (default: from the bake recorded in the file).
+    #[arg(long = "use")]
+    usage: Option<String>,
+    /// Geometry: wall, floor, sphere, box or vase (default: the use's
+    /// classic receiver).
+    #[arg(long)]
+    geometry: Option<String>,
+    /// Placement of the volume's [-1,1]^3 in the scene:
+    /// TX,TY,TZ,RX,RY,RZ,S (or SX,SY,SZ), rotations in degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    place: Option<String>,
+    /// The chapter function to compare with: point-light, tube-light,
+    /// noise, turbulence, marble or specular-lut, with the bake's default
+    /// parameters (default: the bake recorded in the file's metadata).
+    #[arg(long)]
+    analytic: Option<String>,
+    /// Write baked | analytic | |difference| side by side.
+    #[arg(long)]
+    compare: bool,
+    /// Output image: .png (8-bit sRGB) or .exr (linear f32).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Print the error figures as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Image size WIDTHxHEIGHT (of each panel with --compare).
+    #[arg(long, default_value = "384x384")]
+    size: String,
+    /// Address mode: clamp, repeat, mirror, mirror-once (one, or three
+    /// separated by commas).
+    #[arg(long, default_value = "clamp")]
+    address: String,
+    /// Bump strength of the procedural normal map (0: flat).
+    #[arg(long)]
+    bump: Option<f64>,
+    /// Light position X,Y,Z (attenuation and specular; default: the
+    /// volume's centre).
+    #[arg(long, allow_hyphen_values = true)]
+    light: Option<String>,
+    /// Specular: the exponent looked up.
+    #[arg(long, default_value_t = 16.0)]
+    k: f64,
+    /// Camera azimuth in degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    azimuth: Option<f64>,
+    /// Camera elevation in degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    elevation: Option<f64>,
+    /// Camera distance in bounding radii of the scene.
+    #[arg(long)]
+    distance: Option<f64>,
+    /// GPU adapter name (substring).
+    #[arg(long)]
+    adapter: Option<String>,
+}
+
+/// The use a bake kind is made for, its receiver, placement and camera.
+fn defaults(u: Use) -> (Shape, &'static str, Camera, f64) {
+    let cam = Camera::default();
+    match u {
+        Use::LightVector => (
+            Shape::Wall,
+            "0,0,-0.3,0,0,0,1.5",
+            Camera {
+                azimuth_deg: 0.0,
+                elevation_deg: 10.0,
+                ..cam
+            },
+            0.3,
+        ),
+        Use::Attenuation => (Shape::Floor, "0,-0.6,0,0,0,0,1.2", cam, 0.0),
+        Use::Solid => (
+            Shape::Vase,
+            "0,0,0,0,0,0,1.05",
+            Camera {
+                distance: 1.8,
+                ..cam
+            },
+            0.0,
+        ),
+        Use::Specular => (
+            Shape::Sphere,
+            "0,0,0,0,0,0,1",
+            Camera {
+                distance: 1.8,
+                ..cam
+            },
+            0.0,
+        ),
+    }
+}
+
+fn analytic_named(name: &str) -> Result<Analytic> {
+    let o = crate::bake::BakeOptions::default();
+    let turb = |octaves, marble| Analytic::Turbulence {
+        noise: Box::new(crate::bake::Noise::reference()),
+        params: crate::bake::TurbulenceParams {
+            octaves,
+            ..Default::default()
+        },
+        marble,
+    };
+    Ok(match name {
+        "point-light" => Analytic::PointLight {
+            curve: o.curve,
+            radius: 1.0,
+            k: o.falloff_k,
+        },
+        "tube-light" => Analytic::TubeLight {
+            a: o.a,
+            b: o.b,
+            radius: 0.5,
+        },
+        "noise" => turb(1, false),
+        "turbulence" => turb(5, false),
+        "marble" => turb(5, true),
+        "specular-lut" => Analytic::SpecularLut {
+            kmax: o.kmax,
+            hh: false,
+        },
+        other => bail!(
+            "--analytic {other}: expected point-light, tube-light, noise, turbulence, marble or specular-lut"
+        ),
+    })
+}
+
+fn use_for(a: &Analytic) -> Use {
+    match a {
+        Analytic::PointLight { .. } => Use::Attenuation,
+        Analytic::TubeLight { .. } => Use::LightVector,
+        Analytic::Turbulence { .. } => Use::Solid,
+        Analytic::SpecularLut { .. } => Use::Specular,
+    }
+}
+
+fn triple(s: &str, what: &str) -> Result<[f64; 3]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| anyhow!("{what} {s}: expected X,Y,Z"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => bail!("{what} {s}: expected three finite numbers X,Y,Z"),
+    }
+}
+
+/// Run `scene`.
+pub fn run(a: SceneArgs) -> Result<()> {
+    if a.sweep {
+        let ctx = GpuContext::new(&ContextOptions {
+            adapter: a.adapter.clone(),
+            prefer_cpu: false,
+        })?;
+        let rows = super::scene_sweep::run(&ctx, &a.output, a.quick)?;
+        let mut o = std::io::stdout();
+        let _ = writeln!(
+            o,
+            "| use | size | format | mirror-once | bytes | ms | max LSB | RMS LSB |"
+        );
+        let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
+        for r in &rows {
+            let _ = writeln!(
+                o,
+                "| {} | {}³ | {} | {} | {} | {:.1} | {:.2} | {:.3} |",
+                r.usage,
+                r.size,
+                r.format,
+                if r.mirror_once { "yes" } else { "no" },
+                r.bytes,
+                r.ms,
+                r.max_lsb,
+                r.rms_lsb
+            );
+        }
+        let _ = writeln!(
+            o,
+            "wrote {} rows to {} on {}",
+            rows.len(),
+            a.output.display(),
+            ctx.describe()
+        );
+        return Ok(());
+    }
+    let file = a.file.clone().context("a volume file is needed")?;
+    let [w, h] = crate::gui::export::parse_size(&a.size).context("--size")?;
+    let ext = a
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if ext != "png" && ext != "exr" {
+        bail!("-o {}: the image must be .png or .exr", a.output.display());
+    }
+    let v = crate::formats::load(&file, &crate::formats::LoadOptions::default())
+        .map_err(anyhow::Error::from)
+        .with_context(|| file.display().to_string())?;
+    let analytic = match &a.analytic {
+        Some(n) => analytic_named(n)?,
+        None => analytic_from_metadata(&v.metadata).ok_or_else(|| {
+            anyhow!(
+                "{}: the file does not say which function it bakes; name it with --analytic",
+                file.display()
+            )
+        })?,
+    };
+    let usage = match &a.usage {
+        Some(u) => Use::parse(u).ok_or_else(|| {
+            anyhow!("--use {u}: expected attenuation, light-vector, solid or specular")
+        })?,
+        None => use_for(&analytic),
+    };
+    if usage == Use::LightVector && v.channels < 4 {
+        bail!(
+            "--use light-vector needs RGB + A (a tube light); {} has {} channel(s)",
+            file.display(),
+            v.channels
+        );
+    }
+    let (shape0, place0, mut camera, bump0) = defaults(usage);
+    let shape = match &a.geometry {
+        Some(g) => Shape::parse(g)
+            .ok_or_else(|| anyhow!("--geometry {g}: expected wall, floor, sphere, box or vase"))?,
+        None => shape0,
+    };
+    let placement = Placement::parse(a.place.as_deref().unwrap_or(place0)).ok_or_else(|| {
+        anyhow!("--place: expected TX,TY,TZ,RX,RY,RZ,S or ...,SX,SY,SZ with non-zero scales")
+    })?;
+    if let Some(x) = a.azimuth {
+        camera.azimuth_deg = x;
+    }
+    if let Some(x) = a.elevation {
+        camera.elevation_deg = x;
+    }
+    if let Some(x) = a.distance {
+        camera.distance = x;
+    }
+    let effect = Effect {
+        usage,
+        placement,
+        address: super::render::parse_address(&a.address)?,
+        octant: v
+            .metadata
+            .iter()
+            .any(|(k, val)| k == "domain" && val.starts_with("[0,1]^3")),
+        bump: a.bump.unwrap_or(bump0),
+        k: a.k,
+        kmax: match &analytic {
+            Analytic::SpecularLut { kmax, .. } => *kmax,
+            _ => 64.0,
+        },
+        light: a
+            .light
+            .as_deref()
+            .map(|s| triple(s, "--light"))
+            .transpose()?,
+        ..Effect::default()
+    };
+    let ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    let vt = VolumeTexture::new(
+        &ctx,
+        &v,
+        UploadOptions {
+            mips: false,
+            premultiply: false,
+            use_bc: true,
+        },
+    )?;
+    let pass = ScenePass::new(&ctx)?;
+    let mesh = shape.mesh();
+    let t0 = Instant::now();
+    let img = pass.render(&ctx, &vt, &mesh, &effect, &camera, w, h)?;
+    let baked_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let s = surfaces(&img.position, &img.normal, &img.tangent);
+    let t1 = Instant::now();
+    let exact = shade_all(&effect, &s, img.eye, from_analytic(&effect, &analytic));
+    let analytic_ms = t1.elapsed().as_secs_f64() * 1e3;
+    let twin = shade_all(&effect, &s, img.eye, from_texture(&effect, &v));
+    let err = surface_error(&img.colour, &exact, &s, w);
+    let golden = surface_error(&img.colour, &twin, &s, w);
+    let (pixels, width) = if a.compare {
+        let heat = heat_map(&img.colour, &exact, &s, (err.max_lsb).max(1.0));
+        let exact32: Vec<[f32; 4]> = exact.iter().map(|p| p.map(|c| c as f32)).collect();
+        let mut out = Vec::with_capacity((3 * w * h) as usize);
+        for y in 0..h as usize {
+            for panel in [&img.colour, &exact32, &heat] {
+                out.extend_from_slice(&panel[y * w as usize..(y + 1) * w as usize]);
+            }
+        }
+        (out, 3 * w)
+    } else {
+        (img.colour.clone(), w)
+    };
+    let summary = serde_json::json!({
+        "use": usage.name(),
+        "geometry": shape.name(),
+        "max_lsb": err.max_lsb,
+        "rms_lsb": err.rms_lsb,
+        "worst_pixel": err.worst_pixel,
+        "baked_ms": baked_ms,
+        "analytic_ms": analytic_ms,
+        "pixels": err.pixels,
+        "gpu_vs_f64_twin_max_lsb": golden.max_lsb,
+        "placement": placement,
+        "input": file.display().to_string(),
+    });
+    let text = summary.to_string();
+    if ext == "png" {
+        let rgb = crate::render::readback::to_srgb8(&pixels, [0.0; 3]);
+        crate::formats::image_out::write_png(&a.output, &rgb, width, h, &text)?;
+    } else {
+        crate::formats::image_out::write_exr(&a.output, &pixels, width, h, &text)?;
+    }
+    let mut o = std::io::stdout();
+    if a.json {
+        let _ = writeln!(o, "{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let _ = writeln!(
+            o,
+            "wrote {} ({}x{h}, {} on the {}): baked vs analytic max {:.2} LSB, rms {:.3} LSB at pixel {:?} over {} lit pixels",
+            a.output.display(),
+            width,
+            usage.name(),
+            shape.name(),
+            err.max_lsb,
+            err.rms_lsb,
+            err.worst_pixel,
+            err.pixels
+        );
+    }
+    Ok(())
+}
