@@ -25,6 +25,8 @@
 //!   image error metrics the renderer is measured with.
 //! - [`render`]: wgpu renderer (raster and compute slicing, planes) and its
 //!   f64 CPU reference. Never imports a UI crate.
+//! - [`mesh`]: triangle meshes, built in or read from glTF and OBJ (no GPU,
+//!   so the fuzz targets reach the readers).
 //! - [`scene`]: a baked volume applied to geometry as the chapter's
 //!   shaders apply it, with the f64 twin (texture and analytic) of each use.
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
@@ -42,6 +44,7 @@ pub mod bake;
 pub mod cli;
 pub mod formats;
 pub mod gui;
+pub mod mesh;
 #[cfg(feature = "app")]
 pub mod reference;
 #[cfg(feature = "app")]

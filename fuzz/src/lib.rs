@@ -89,3 +89,22 @@ pub fn parse_session(data: &[u8]) {
         let _ = s.to_ron();
     }
 }
+
+/// Read `data` as a glTF (JSON or binary) and as an OBJ mesh. A mesh that
+/// loads must be usable: indices in range, finite unit normals, positions
+/// inside the fitted [-1, 1] box.
+pub fn parse_mesh(data: &[u8], gltf: bool) {
+    let m = if gltf {
+        volscope::mesh::io::from_gltf_bytes(data, None)
+    } else {
+        volscope::mesh::io::from_obj_bytes(data)
+    };
+    if let Ok(m) = m {
+        let n = m.vertices.len();
+        assert!(m.indices.iter().all(|&i| (i as usize) < n));
+        for v in &m.vertices {
+            assert!(v.position.iter().all(|c| c.is_finite() && c.abs() <= 1.0 + 1e-4), "{v:?}");
+            assert!(v.normal.iter().all(|c| c.is_finite()), "{v:?}");
+        }
+    }
+}

@@ -32,8 +32,9 @@ pub struct SceneArgs {
     /// specular (default: from the bake recorded in the file).
     #[arg(long = "use")]
     usage: Option<String>,
-    /// Geometry: wall, floor, sphere, box or vase (default: the use's
-    /// classic receiver).
+    /// Geometry: wall, floor, sphere, box, vase, or a mesh file (.glb,
+    /// .gltf, .obj; fitted into [-1,1]^3). Default: the use's classic
+    /// receiver.
     #[arg(long)]
     geometry: Option<String>,
     /// Placement of the volume's [-1,1]^3 in the scene:
@@ -250,10 +251,22 @@ pub fn run(a: SceneArgs) -> Result<()> {
         );
     }
     let (shape0, place0, mut camera, bump0) = defaults(usage);
-    let shape = match &a.geometry {
-        Some(g) => Shape::parse(g)
-            .ok_or_else(|| anyhow!("--geometry {g}: expected wall, floor, sphere, box or vase"))?,
-        None => shape0,
+    let (mesh, geometry_name) = match &a.geometry {
+        Some(g) => match Shape::parse(g) {
+            Some(s) => (s.mesh(), s.name().to_string()),
+            None if [".glb", ".gltf", ".obj"]
+                .iter()
+                .any(|e| g.to_ascii_lowercase().ends_with(e)) =>
+            {
+                let m = crate::mesh::io::load(std::path::Path::new(g))
+                    .with_context(|| format!("--geometry {g}"))?;
+                (m, g.clone())
+            }
+            None => bail!(
+                "--geometry {g}: expected wall, floor, sphere, box, vase or a .glb/.gltf/.obj mesh"
+            ),
+        },
+        None => (shape0.mesh(), shape0.name().to_string()),
     };
     let placement = Placement::parse(a.place.as_deref().unwrap_or(place0)).ok_or_else(|| {
         anyhow!("--place: expected TX,TY,TZ,RX,RY,RZ,S or ...,SX,SY,SZ with non-zero scales")
@@ -302,7 +315,6 @@ pub fn run(a: SceneArgs) -> Result<()> {
         },
     )?;
     let pass = ScenePass::new(&ctx)?;
-    let mesh = shape.mesh();
     let t0 = Instant::now();
     let img = pass.render(&ctx, &vt, &mesh, &effect, &camera, w, h)?;
     let baked_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -328,7 +340,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     };
     let summary = serde_json::json!({
         "use": usage.name(),
-        "geometry": shape.name(),
+        "geometry": geometry_name,
         "max_lsb": err.max_lsb,
         "rms_lsb": err.rms_lsb,
         "worst_pixel": err.worst_pixel,
@@ -356,7 +368,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
             a.output.display(),
             width,
             usage.name(),
-            shape.name(),
+            geometry_name,
             err.max_lsb,
             err.rms_lsb,
             err.worst_pixel,

@@ -11,7 +11,7 @@
 //! exactly (the analytic image). The GPU pass is `render::scene_pass`.
 
 pub mod compare;
-pub mod geometry;
+pub use crate::mesh::geometry;
 pub mod sample;
 pub mod shade;
 
