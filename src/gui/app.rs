@@ -602,6 +602,7 @@ impl VolscopeApp {
         }
         let tf_editor = &mut self.tf_editor;
         let reveal = std::mem::take(&mut self.reveal_compare);
+        let mesh_name = self.volume_view.scene.mesh.as_ref().map(|m| m.0.clone());
         egui::Panel::left("side")
             .resizable(true)
             .default_size(300.0)
@@ -641,6 +642,11 @@ impl VolscopeApp {
                         egui::CollapsingHeader::new("3D rendering")
                             .default_open(false)
                             .show(ui, |ui| panels::render_panel::show(ui, &p, &mut out));
+                        egui::CollapsingHeader::new("Scene")
+                            .default_open(false)
+                            .show(ui, |ui| {
+                                panels::scene_panel::show(ui, &p, mesh_name.as_deref(), &mut out)
+                            });
                     });
             });
 

@@ -404,6 +404,10 @@ impl VolscopeApp {
             self.apply(Command::OpenSession(Some(p)));
             return;
         }
+        if crate::mesh::io::is_mesh_file(&p) {
+            self.open_mesh(&p);
+            return;
+        }
         if !self.files.contains(&p) {
             self.files = vec![p.clone()];
         }
@@ -457,6 +461,33 @@ impl VolscopeApp {
             Err(e) => {
                 self.pending_view = None;
                 let msg = format!("could not open {}: {e}", done.request.path.display());
+                self.notify(Level::Error, msg.clone());
+                self.log.push(Level::Error, msg);
+            }
+        }
+    }
+
+    /// A mesh for the scene preview: shown at once; a broken one is
+    /// reported and the last geometry stays.
+    fn open_mesh(&mut self, p: &std::path::Path) {
+        match crate::mesh::io::load(p) {
+            Ok(m) => {
+                let name = p.file_name().map_or_else(
+                    || p.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                let msg = format!(
+                    "mesh {name}: {} triangles, shown in the scene preview",
+                    m.indices.len() / 3
+                );
+                self.volume_view.scene.mesh = Some((name, std::sync::Arc::new(m)));
+                self.view.scene.geometry = "mesh".into();
+                self.view.scene.enabled = true;
+                self.log.push(Level::Info, msg.clone());
+                self.notify(Level::Info, msg);
+            }
+            Err(e) => {
+                let msg = format!("could not open {}: {e}", p.display());
                 self.notify(Level::Error, msg.clone());
                 self.log.push(Level::Error, msg);
             }

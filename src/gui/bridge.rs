@@ -603,6 +603,12 @@ impl Bridge {
         })
     }
 
+    /// The window's GPU context, when the GPU path is up (the scene preview
+    /// draws on it too).
+    pub fn gpu_context(&self) -> Option<&GpuContext> {
+        self.gpu.as_ref().map(|g| &g.ctx)
+    }
+
     /// Render (or reuse) the frame for `req`.
     pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
         let size = req.size.map(|x| x.clamp(1, 4096));

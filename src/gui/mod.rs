@@ -60,6 +60,8 @@ pub mod ruler;
 #[cfg(feature = "app")]
 pub mod scene;
 #[cfg(feature = "app")]
+pub mod scene_preview;
+#[cfg(feature = "app")]
 pub mod screenshot;
 pub mod session;
 #[cfg(feature = "app")]

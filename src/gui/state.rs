@@ -332,6 +332,8 @@ pub struct ViewState {
     pub log_histogram: bool,
     /// The distance ruler on a slice view, with its line profile.
     pub ruler: Option<crate::gui::ruler::Ruler>,
+    /// The scene preview (the volume applied to geometry).
+    pub scene: crate::gui::scene_preview::SceneState,
     /// How slice views of medical volumes put the patient's sides on screen.
     pub convention: crate::gui::orientation::Convention,
 }
@@ -358,6 +360,7 @@ impl Default for ViewState {
             render: RenderSettings::default(),
             log_histogram: true,
             ruler: None,
+            scene: Default::default(),
             convention: Default::default(),
         }
     }

@@ -42,6 +42,13 @@ pub enum MeshError {
 
 type Result<T> = std::result::Result<T, MeshError>;
 
+/// True for the extensions [`load`] reads.
+pub fn is_mesh_file(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["gltf", "glb", "obj"].contains(&e.to_ascii_lowercase().as_str()))
+}
+
 /// Read a mesh file by its extension.
 pub fn load(path: &Path) -> Result<Mesh> {
     let ext = path

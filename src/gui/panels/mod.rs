@@ -14,6 +14,7 @@ pub mod mode_panel;
 pub mod probe_panel;
 pub mod raw_dialog;
 pub mod render_panel;
+pub mod scene_panel;
 pub mod status_bar;
 pub mod tf_panel;
 pub mod volume_panel;

@@ -28,6 +28,10 @@ pub struct VolumeView {
     /// The ray debugger's trace of the pixel under the pointer, while the
     /// pointer rests over the view.
     pub ray: Option<super::ray_debugger::RayDebug>,
+    /// The scene preview's GPU objects.
+    pub scene: crate::gui::scene_preview::ScenePreview,
+    /// The scene preview's last error over the lit surface.
+    pub scene_error: Option<crate::scene::compare::SurfaceError>,
 }
 
 /// The image size and slice count for a view of `rect_px` pixels.
@@ -168,6 +172,47 @@ impl VolumeView {
             r.drag_divisor,
             reduced,
         );
+        if view.scene.enabled {
+            let painter = ui.painter_at(rect);
+            painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
+            let text = match bridge.gpu_context() {
+                Some(gpu) => {
+                    match self
+                        .scene
+                        .frame(ui.ctx(), gpu, &doc.volume, &view.scene, &cam, size)
+                    {
+                        Ok((tex, err)) => {
+                            painter.image(
+                                tex,
+                                rect,
+                                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                                Color32::WHITE,
+                            );
+                            self.scene_error = err;
+                            match err {
+                                Some(e) => format!(
+                                "scene: baked vs analytic max {:.2} LSB, rms {:.3} LSB at ({}, {})",
+                                e.max_lsb, e.rms_lsb, e.worst_pixel[0], e.worst_pixel[1]
+                            ),
+                                None => "scene: the file names no analytic function".into(),
+                            }
+                        }
+                        Err(e) => format!("scene: {e}"),
+                    }
+                }
+                None => "scene: needs the GPU path".into(),
+            };
+            let label_rect = Rect::from_min_size(
+                rect.min + Vec2::new(8.0, 24.0),
+                Vec2::new(rect.width() - 16.0, 20.0),
+            );
+            ui.put(
+                label_rect,
+                egui::Label::new(egui::RichText::new(text).color(Color32::from_gray(220))),
+            );
+            self.ray = None;
+            return;
+        }
         let req = FrameRequest {
             volume: &doc.volume,
             camera: cam,

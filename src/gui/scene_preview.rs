@@ -1,0 +1,206 @@
+//! The viewer's Scene preview: the 3D view shows the volume applied to
+//! geometry as the chapter's shaders apply it (render::scene_pass), or the
+//! analytic version of the effect, or |baked − analytic| as a heat map,
+//! with the error over the lit surface. The state is saved in the session;
+//! the GPU objects live here, on the window's device.
+
+use crate::gui::camera::OrbitCamera;
+use crate::mesh::{Mesh, Shape};
+use crate::render::scene_pass::{ScenePass, SCENE_HALF};
+use crate::render::{Camera, GpuContext, UploadOptions, VolumeTexture};
+use crate::scene::compare::{heat_map, shade_all, surface_error, surfaces, SurfaceError};
+use crate::scene::shade::from_analytic;
+use crate::scene::{analytic_from_metadata, Effect, Placement, Use};
+use crate::volume::Volume;
+use egui::{ColorImage, TextureHandle, TextureOptions};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Which image the preview shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Show {
+    /// The shader reading the baked volume.
+    #[default]
+    Baked,
+    /// The chapter's function evaluated exactly.
+    Analytic,
+    /// |baked − analytic|, red at the largest error.
+    Difference,
+}
+
+/// What the preview shows, saved with the view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SceneState {
+    /// The 3D view shows the scene instead of the volume.
+    pub enabled: bool,
+    /// The use (None: the one the bake recorded in the file suggests).
+    pub usage: Option<Use>,
+    /// A built-in shape's name, or "mesh" for the last mesh dropped.
+    pub geometry: String,
+    /// The volume's placement.
+    pub placement: Placement,
+    /// Which image.
+    pub show: Show,
+    /// Bump strength of the wall's normal map.
+    pub bump: f64,
+}
+
+impl Default for SceneState {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            usage: None,
+            geometry: "wall".into(),
+            placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
+            show: Show::Baked,
+            bump: 0.3,
+        }
+    }
+}
+
+impl SceneState {
+    /// The use for a volume: the chosen one, or the bake's.
+    pub fn usage_for(&self, v: &Volume) -> Use {
+        self.usage
+            .unwrap_or_else(|| match analytic_from_metadata(&v.metadata) {
+                Some(crate::scene::Analytic::PointLight { .. }) => Use::Attenuation,
+                Some(crate::scene::Analytic::Turbulence { .. }) => Use::Solid,
+                Some(crate::scene::Analytic::SpecularLut { .. }) => Use::Specular,
+                _ if v.channels >= 4 => Use::LightVector,
+                _ => Use::Solid,
+            })
+    }
+}
+
+/// The GPU side, kept between frames.
+#[derive(Default)]
+pub struct ScenePreview {
+    pass: Option<ScenePass>,
+    volume: Option<(usize, VolumeTexture)>,
+    /// The user's mesh, from the last .glb/.gltf/.obj dropped.
+    pub mesh: Option<(String, Arc<Mesh>)>,
+    last: Option<(String, TextureHandle, Option<SurfaceError>)>,
+}
+
+/// The scene camera for the 3D view's orbit camera: the same direction,
+/// its distance measured in the scene's bounding radii.
+pub fn camera(cam: &OrbitCamera) -> Camera {
+    let radius = (3.0f64).sqrt() * SCENE_HALF[0];
+    Camera {
+        azimuth_deg: (cam.yaw as f64).to_degrees(),
+        elevation_deg: (cam.pitch as f64).to_degrees(),
+        distance: (cam.distance as f64 * 2.0 * SCENE_HALF[0] / radius).max(0.3),
+        ortho: !cam.perspective,
+        fov_y_deg: (cam.fov_y as f64).to_degrees(),
+        ..Camera::default()
+    }
+}
+
+impl ScenePreview {
+    /// The preview's image for this frame and the error over the lit
+    /// surface (None without an analytic function), drawn on `gpu`.
+    pub fn frame(
+        &mut self,
+        ui: &egui::Context,
+        gpu: &GpuContext,
+        vol: &Volume,
+        state: &SceneState,
+        cam: &OrbitCamera,
+        size: [u32; 2],
+    ) -> Result<(egui::TextureId, Option<SurfaceError>), String> {
+        let usage = state.usage_for(vol);
+        let key = format!(
+            "{:p} {state:?} {usage:?} {:?} {size:?} {}",
+            vol as *const Volume,
+            cam,
+            self.mesh.as_ref().map_or("", |m| m.0.as_str())
+        );
+        if let Some((k, t, e)) = &self.last {
+            if *k == key {
+                return Ok((t.id(), *e));
+            }
+        }
+        if self.pass.is_none() {
+            self.pass = Some(ScenePass::new(gpu).map_err(|e| e.to_string())?);
+        }
+        let id = vol as *const Volume as usize;
+        if self.volume.as_ref().is_none_or(|(k, _)| *k != id) {
+            let vt = VolumeTexture::new(
+                gpu,
+                vol,
+                UploadOptions {
+                    mips: false,
+                    premultiply: false,
+                    use_bc: true,
+                },
+            )
+            .map_err(|e| e.to_string())?;
+            self.volume = Some((id, vt));
+        }
+        let (Some(pass), Some((_, vt))) = (&self.pass, &self.volume) else {
+            return Err("no scene pipeline".into());
+        };
+        let builtin;
+        let mesh: &Mesh = match (state.geometry.as_str(), &self.mesh) {
+            ("mesh", Some((_, m))) => m,
+            (g, _) => {
+                builtin = Shape::parse(g).unwrap_or(Shape::Wall).mesh();
+                &builtin
+            }
+        };
+        let analytic = analytic_from_metadata(&vol.metadata);
+        let effect = Effect {
+            usage,
+            placement: state.placement,
+            bump: if state.geometry == "wall" {
+                state.bump
+            } else {
+                0.0
+            },
+            octant: vol
+                .metadata
+                .iter()
+                .any(|(k, v)| k == "domain" && v.starts_with("[0,1]^3")),
+            kmax: match &analytic {
+                Some(crate::scene::Analytic::SpecularLut { kmax, .. }) => *kmax,
+                _ => 64.0,
+            },
+            ..Effect::default()
+        };
+        if usage == Use::LightVector && vol.channels < 4 {
+            return Err("the light-vector use needs RGB + A (a tube light)".into());
+        }
+        let img = pass
+            .render(
+                gpu,
+                vt,
+                mesh,
+                &effect,
+                &camera(cam),
+                size[0].max(1),
+                size[1].max(1),
+            )
+            .map_err(|e| e.to_string())?;
+        let s = surfaces(&img.position, &img.normal, &img.tangent);
+        let (px, err): (Vec<[f32; 4]>, Option<SurfaceError>) = match &analytic {
+            Some(a) => {
+                let exact = shade_all(&effect, &s, img.eye, from_analytic(&effect, a));
+                let err = surface_error(&img.colour, &exact, &s, img.width);
+                let px = match state.show {
+                    Show::Baked => img.colour.clone(),
+                    Show::Analytic => exact.iter().map(|p| p.map(|c| c as f32)).collect(),
+                    Show::Difference => heat_map(&img.colour, &exact, &s, err.max_lsb.max(1.0)),
+                };
+                (px, Some(err))
+            }
+            None => (img.colour.clone(), None),
+        };
+        let rgb = crate::render::readback::to_srgb8(&px, [0.08, 0.08, 0.1]);
+        let image = ColorImage::from_rgb([img.width as usize, img.height as usize], &rgb);
+        let tex = ui.load_texture("scene-preview", image, TextureOptions::LINEAR);
+        let tid = tex.id();
+        self.last = Some((key, tex, err));
+        Ok((tid, err))
+    }
+}

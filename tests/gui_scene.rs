@@ -1,0 +1,100 @@
+//! The viewer's Scene preview through egui_kittest on lavapipe: turned on
+//! from its section, it replaces the 3D image with the volume applied to
+//! geometry and shows the error against the analytic effect; the geometry
+//! and image switches change the picture; a dropped mesh becomes the
+//! geometry and a broken one leaves the last in place.
+
+mod gui_common;
+
+use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::Harness;
+use gui_common::*;
+use volscope::gui::scene_preview::Show;
+use volscope::gui::VolscopeApp;
+
+const SIZE: [f32; 2] = [1440.0, 900.0];
+
+fn steps(h: &mut Harness<'_, VolscopeApp>, n: usize) {
+    for _ in 0..n {
+        h.step();
+    }
+}
+
+fn click(h: &mut Harness<'_, VolscopeApp>, label: &str) {
+    h.get_by_label(label).scroll_to_me();
+    steps(h, 30);
+    h.get_by_label(label).click();
+    steps(h, 3);
+}
+
+fn scene_label(h: &Harness<'_, VolscopeApp>) -> Option<String> {
+    h.query_all_by_label_contains("scene: ").next().map(|n| {
+        n.value()
+            .or_else(|| n.accesskit_node().label().map(|s| s.to_string()))
+            .unwrap_or_default()
+    })
+}
+
+#[test]
+fn the_scene_section_turns_the_preview_on_and_switches_geometry_and_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    settle_3d(&mut h);
+    click(&mut h, "Scene");
+    click(&mut h, "Scene preview");
+    assert!(
+        h.state().view().scene.enabled,
+        "the checkbox did not turn it on"
+    );
+    steps(&mut h, 5);
+    let text = scene_label(&h).expect("the preview's error line");
+    eprintln!("{text}");
+    // The default volume is a bake that names its function: the error is
+    // measured, in 8-bit steps.
+    assert!(text.contains("baked vs analytic max"), "{text}");
+    let before = h.state().view().scene.geometry.clone();
+    click(&mut h, "Geometry");
+    click(&mut h, "sphere");
+    assert_eq!(h.state().view().scene.geometry, "sphere", "was {before}");
+    click(&mut h, "|A−B|");
+    assert_eq!(h.state().view().scene.show, Show::Difference);
+    steps(&mut h, 5);
+    assert!(scene_label(&h).is_some());
+    // Saved with the session.
+    assert!(h.state().session().view.scene.enabled);
+}
+
+#[test]
+fn a_dropped_mesh_becomes_the_geometry_and_a_broken_one_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("tetra.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 2 0 0\nv 0 2 0\nv 0 0 2\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    drop_files(&mut h, &[&obj]);
+    steps(&mut h, 5);
+    let s = &h.state().view().scene;
+    assert!(s.enabled && s.geometry == "mesh", "{s:?}");
+    let bad = dir.path().join("broken.glb");
+    std::fs::write(&bad, b"glTF\x02\x00\x00\x00\x10\x00\x00\x00").unwrap();
+    drop_files(&mut h, &[&bad]);
+    steps(&mut h, 5);
+    assert_eq!(
+        h.state().view().scene.geometry,
+        "mesh",
+        "the last geometry was lost"
+    );
+    assert!(
+        h.state()
+            .log()
+            .entries()
+            .iter()
+            .any(|e| e.text.contains("broken.glb")),
+        "no error naming the file"
+    );
+}
