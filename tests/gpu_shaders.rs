@@ -5,6 +5,7 @@ use volscope::render::probe::PROBE_WGSL;
 use volscope::render::renderer::{
     compute_source, compute_source_with, raster_source, COMMON_WGSL, MODES_WGSL,
 };
+use volscope::render::scene_pass::SCENE_WGSL;
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
 
 fn validate(name: &str, src: &str) {
@@ -32,6 +33,7 @@ fn every_wgsl_file_validates_as_composed() {
         names,
         [
             "plane.wgsl",
+            "scene.wgsl",
             "slice_compute.wgsl",
             "slice_raster.wgsl",
             "texel_probe.wgsl",
@@ -50,6 +52,7 @@ fn every_wgsl_file_validates_as_composed() {
         );
     }
     validate("plane.wgsl", PLANE_WGSL);
+    validate("scene.wgsl", SCENE_WGSL);
     validate("texel_probe.wgsl", PROBE_WGSL);
     // Other workgroup shapes, as `volscope perf --workgroups` builds them.
     for wg in [[16, 16], [32, 8]] {
@@ -63,10 +66,11 @@ fn every_wgsl_file_validates_as_composed() {
 #[test]
 fn uniform_blocks_match_their_rust_mirrors() {
     // naga's layout of `struct Frame` / `struct Plane` must equal the Rust
-    // structs' sizes (the Rust side asserts 400 and 144 at compile time).
+    // structs' sizes (the Rust side asserts 400, 144 and 288 at compile time).
     for (src, name, size) in [
         (raster_source(), "Frame", 400u32),
         (PLANE_WGSL.to_string(), "Plane", 144),
+        (SCENE_WGSL.to_string(), "Scene", 288),
     ] {
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let ty = module
