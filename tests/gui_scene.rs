@@ -57,7 +57,7 @@ fn the_scene_section_turns_the_preview_on_and_switches_geometry_and_image() {
     click(&mut h, "Geometry");
     click(&mut h, "sphere");
     assert_eq!(h.state().view().scene.geometry, "sphere", "was {before}");
-    click(&mut h, "|A−B|");
+    click(&mut h, "|A-B|");
     assert_eq!(h.state().view().scene.show, Show::Difference);
     steps(&mut h, 5);
     assert!(scene_label(&h).is_some());
@@ -97,4 +97,61 @@ fn a_dropped_mesh_becomes_the_geometry_and_a_broken_one_keeps_it() {
             .any(|e| e.text.contains("broken.glb")),
         "no error naming the file"
     );
+}
+
+#[test]
+fn a_light_sign_finding_offers_the_scene() {
+    // A tube light with its vectors negated (pointing away from the light
+    // its attenuation describes): the checks say light-sign, and "show in
+    // scene" opens the preview on the wall with the difference image.
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = volscope::bake::bake(
+        volscope::bake::Kind::TubeLight,
+        &volscope::bake::BakeOptions {
+            size: Some(16),
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    if let volscope::volume::Samples::U8(b) = &mut v.levels[0] {
+        for (i, x) in b.iter_mut().enumerate() {
+            if i % 4 < 3 {
+                *x = 255 - *x;
+            }
+        }
+    }
+    let p = dir.path().join("tube_negated.nrrd");
+    volscope::formats::save(&v, &p, &Default::default()).unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    drop_files(&mut h, &[&p]);
+    settle(&mut h);
+    click(&mut h, "Checks");
+    for _ in 0..200 {
+        h.step();
+        if h.query_all_by_label("show in scene").next().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(
+        h.query_all_by_label_contains("light-sign").next().is_some(),
+        "no light-sign finding"
+    );
+    let button = h
+        .query_all_by_label("show in scene")
+        .next()
+        .expect("the scene link");
+    button.scroll_to_me();
+    steps(&mut h, 30);
+    h.query_all_by_label("show in scene")
+        .next()
+        .unwrap()
+        .click();
+    steps(&mut h, 3);
+    let s = &h.state().view().scene;
+    assert!(s.enabled, "{s:?}");
+    assert_eq!(s.usage, Some(volscope::scene::Use::LightVector));
+    assert_eq!(s.geometry, "wall");
+    assert_eq!(s.show, Show::Difference);
 }

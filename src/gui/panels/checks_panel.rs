@@ -1,10 +1,13 @@
 //! The checks report of the volume on screen (the same as `volscope check`),
 //! with a "show" button per finding that moves the slice views to its worst
-//! voxel.
+//! voxel, and "show in scene" where the finding's effect shows on a lit
+//! surface.
 
-use super::PanelCtx;
+use super::{edit_view, PanelCtx};
 use crate::analysis::Severity;
 use crate::gui::command::Command;
+use crate::gui::scene_preview::Show;
+use crate::scene::{Placement, Use};
 
 /// Report text with the symbols the default UI font lacks spelled out, so
 /// they never draw as boxes.
@@ -17,6 +20,23 @@ fn plain(s: &str) -> String {
         .replace('⁵', "^5")
         .replace('⁴', "^4")
         .replace('−', "-")
+}
+
+/// The scene use that shows a finding's effect on a lit surface: the
+/// light-vector findings on the bumped wall, a half-texel offset of a
+/// scalar on the floor under its glow; None for the rest.
+pub fn scene_use_for(id: &str, channels: u8) -> Option<Use> {
+    match id {
+        "light-sign" | "light-direction" | "axis-flip" | "axis-swap" | "vector-length"
+        | "filter-shortening" | "zero-vector" | "centre-offset"
+            if channels >= 4 =>
+        {
+            Some(Use::LightVector)
+        }
+        "half-offset" if channels >= 4 => Some(Use::LightVector),
+        "half-offset" => Some(Use::Attenuation),
+        _ => None,
+    }
 }
 
 /// Draw the section.
@@ -54,6 +74,26 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 }
             }
         });
+        if let Some(u) = scene_use_for(&f.id, p.doc.volume.channels) {
+            if ui
+                .small_button("show in scene")
+                .on_hover_text("See what this does on a lit surface: the Scene preview, baked against analytic")
+                .clicked()
+            {
+                edit_view(p.view, out, |v| {
+                    let s = &mut v.scene;
+                    s.enabled = true;
+                    s.usage = Some(u);
+                    let (geometry, place) = match u {
+                        Use::Attenuation => ("floor", "0,-0.6,0,0,0,0,1.2"),
+                        _ => ("wall", "0,0,-0.3,0,0,0,1.5"),
+                    };
+                    s.geometry = geometry.into();
+                    s.placement = Placement::parse(place).unwrap_or_default();
+                    s.show = Show::Difference;
+                });
+            }
+        }
         ui.label(plain(&f.message)).on_hover_text(format!(
             "value {:.4e}, threshold {:.4e}",
             f.value, f.threshold

@@ -50,7 +50,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
                 egui::Slider::new(&mut m.depth_cue, 0.0..=limits::DEPTH_CUE_MAX).text("Depth cue"),
             )
             .on_hover_text(
-                "Attenuated MIP: the maximum of value × exp(−k·depth), depth from where \
+                "Attenuated MIP: the maximum of value x exp(-k depth), depth from where \
                  the ray enters the box over the box diagonal (0: plain MIP)",
             );
         }
@@ -89,7 +89,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
                 ui.add(
                     egui::Slider::new(g, limits::GRADIENT_OPACITY)
                         .logarithmic(true)
-                        .text("Full at |∇u|"),
+                        .text("Full at |grad u|"),
                 );
             } else {
                 m.gradient_opacity = None;

@@ -48,7 +48,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
                 .on_hover_text("The shader reading the volume (A)");
             ui.radio_value(&mut s.show, Show::Analytic, "analytic")
                 .on_hover_text("The chapter's function evaluated exactly (B)");
-            ui.radio_value(&mut s.show, Show::Difference, "|A−B|")
+            ui.radio_value(&mut s.show, Show::Difference, "|A-B|")
                 .on_hover_text("The difference, red at the largest error");
         });
         let pl = &mut s.placement;
