@@ -155,3 +155,79 @@ fn a_light_sign_finding_offers_the_scene() {
     assert_eq!(s.geometry, "wall");
     assert_eq!(s.show, Show::Difference);
 }
+
+#[test]
+fn the_preview_probes_both_images_and_takes_the_ab_keys_and_ctrl_drag() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    settle_3d(&mut h);
+    click(&mut h, "Scene");
+    click(&mut h, "Scene preview");
+    assert!(h.state().view().scene.enabled);
+    click(&mut h, "Geometry");
+    click(&mut h, "sphere");
+    assert_eq!(h.state().view().scene.geometry, "sphere");
+    let r = h
+        .state()
+        .view_rects()
+        .iter()
+        .find(|(v, _)| *v == volscope::gui::state::ViewId::Volume)
+        .map(|(_, r)| *r)
+        .expect("3D view");
+    h.hover_at(r.center());
+    steps(&mut h, 4);
+    let probe = h
+        .query_all_by_label_contains("A (baked)")
+        .next()
+        .map(|n| n.value().unwrap_or_default());
+    if probe.is_none() {
+        for n in h.query_all_by_label_contains("") {
+            if let Some(l) = n.accesskit_node().label() {
+                if l.contains("scene") || l.contains("pixel") {
+                    eprintln!("label: {l}");
+                }
+            }
+            if let Some(v) = n.value() {
+                if v.contains("scene") || v.contains("pixel") {
+                    eprintln!("value: {v}");
+                }
+            }
+        }
+    }
+    let probe = probe.expect("the probe line over the surface");
+    eprintln!("{probe}");
+    assert!(
+        probe.contains("B (analytic)") && probe.contains("LSB"),
+        "{probe}"
+    );
+    h.key_press(egui::Key::B);
+    steps(&mut h, 2);
+    assert_eq!(h.state().view().scene.show, Show::Analytic);
+    h.key_press(egui::Key::D);
+    steps(&mut h, 2);
+    assert_eq!(h.state().view().scene.show, Show::Difference);
+    // Ctrl+drag to the right moves the volume to the right of the view.
+    let before = h.state().view().scene.placement.translate;
+    h.input_mut()
+        .events
+        .push(egui::Event::ModifiersChanged(egui::Modifiers::COMMAND));
+    h.drag_at(r.center());
+    h.step();
+    for i in 1..=5 {
+        h.hover_at(r.center() + egui::vec2(10.0 * i as f32, 0.0));
+        h.step();
+    }
+    h.drop_at(r.center() + egui::vec2(50.0, 0.0));
+    h.step();
+    h.input_mut()
+        .events
+        .push(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    steps(&mut h, 2);
+    let after = h.state().view().scene.placement.translate;
+    let moved: f64 = (0..3)
+        .map(|i| (after[i] - before[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(moved > 0.05, "placement {before:?} -> {after:?}");
+}

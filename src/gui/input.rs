@@ -81,6 +81,28 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
     // While comparing, B swaps A and B and D shows the difference; the blue
     // channel moves to Shift+B (over a slice view). Shift+B is tested first
     // because a plain-key match also accepts Shift.
+    // Over the scene preview, B swaps the baked and analytic images and D
+    // shows their difference (as the A/B comparison's keys do).
+    let over_3d = pointer.is_some_and(|p| {
+        app.view_rects
+            .iter()
+            .any(|(id, r)| *id == ViewId::Volume && r.contains(p))
+    });
+    if app.compare.is_none() && app.view.scene.enabled && over_3d {
+        use crate::gui::scene_preview::Show;
+        if key(Modifiers::NONE, Key::B) {
+            edit_view(&app.view, out, |v| {
+                v.scene.show = if v.scene.show == Show::Baked {
+                    Show::Analytic
+                } else {
+                    Show::Baked
+                }
+            });
+        }
+        if key(Modifiers::NONE, Key::D) {
+            edit_view(&app.view, out, |v| v.scene.show = Show::Difference);
+        }
+    }
     if app.compare.is_some() {
         if over_slice && key(Modifiers::SHIFT, Key::B) {
             edit_view(&app.view, out, |v| v.channel = ChannelView::B);

@@ -81,6 +81,28 @@ pub struct ScenePreview {
     /// The user's mesh, from the last .glb/.gltf/.obj dropped.
     pub mesh: Option<(String, Arc<Mesh>)>,
     last: Option<(String, TextureHandle, Option<SurfaceError>)>,
+    /// The last frame's baked and analytic colours, for the probe.
+    probe: Option<Probe>,
+}
+
+/// What the probe reads: both images of the last frame.
+struct Probe {
+    width: u32,
+    baked: Vec<[f32; 4]>,
+    analytic: Option<Vec<[f64; 4]>>,
+}
+
+/// World units per screen point at the orbit camera's target, for
+/// dragging the placement (the scene camera frames the same view).
+pub fn world_per_point(cam: &OrbitCamera, height_points: f32) -> f32 {
+    let c = camera(cam);
+    let radius = (3.0f64).sqrt() * SCENE_HALF[0];
+    let h = if c.ortho {
+        2.0 * c.ortho_half_height * radius
+    } else {
+        2.0 * c.distance * radius * (c.fov_y_deg.to_radians() * 0.5).tan()
+    };
+    (h / height_points.max(1.0) as f64) as f32
 }
 
 /// The scene camera for the 3D view's orbit camera: the same direction,
@@ -98,6 +120,31 @@ pub fn camera(cam: &OrbitCamera) -> Camera {
 }
 
 impl ScenePreview {
+    /// The baked and analytic values at pixel `px` of the last frame, as
+    /// a line of text; None off the surface.
+    pub fn probe(&self, px: [u32; 2]) -> Option<String> {
+        let p = self.probe.as_ref()?;
+        let i = (px[1] * p.width + px[0]) as usize;
+        let a = p.baked.get(i)?;
+        if a[3] <= 0.0 {
+            return None;
+        }
+        let mut t = format!(
+            "pixel ({}, {}): A (baked) {:.4} {:.4} {:.4}",
+            px[0], px[1], a[0], a[1], a[2]
+        );
+        if let Some(b) = p.analytic.as_ref().and_then(|b| b.get(i)) {
+            let d = (0..3)
+                .map(|c| (a[c] as f64 - b[c]).abs() * 255.0)
+                .fold(0.0, f64::max);
+            t += &format!(
+                "   B (analytic) {:.4} {:.4} {:.4}   |A-B| {d:.2} LSB",
+                b[0], b[1], b[2]
+            );
+        }
+        Some(t)
+    }
+
     /// The preview's image for this frame and the error over the lit
     /// surface (None without an analytic function), drawn on `gpu`.
     pub fn frame(
@@ -183,19 +230,26 @@ impl ScenePreview {
             )
             .map_err(|e| e.to_string())?;
         let s = surfaces(&img.position, &img.normal, &img.tangent);
-        let (px, err): (Vec<[f32; 4]>, Option<SurfaceError>) = match &analytic {
-            Some(a) => {
-                let exact = shade_all(&effect, &s, img.eye, from_analytic(&effect, a));
-                let err = surface_error(&img.colour, &exact, &s, img.width);
+        let exact = analytic
+            .as_ref()
+            .map(|a| shade_all(&effect, &s, img.eye, from_analytic(&effect, a)));
+        let (px, err): (Vec<[f32; 4]>, Option<SurfaceError>) = match &exact {
+            Some(exact) => {
+                let err = surface_error(&img.colour, exact, &s, img.width);
                 let px = match state.show {
                     Show::Baked => img.colour.clone(),
                     Show::Analytic => exact.iter().map(|p| p.map(|c| c as f32)).collect(),
-                    Show::Difference => heat_map(&img.colour, &exact, &s, err.max_lsb.max(1.0)),
+                    Show::Difference => heat_map(&img.colour, exact, &s, err.max_lsb.max(1.0)),
                 };
                 (px, Some(err))
             }
             None => (img.colour.clone(), None),
         };
+        self.probe = Some(Probe {
+            width: img.width,
+            baked: img.colour.clone(),
+            analytic: exact,
+        });
         let rgb = crate::render::readback::to_srgb8(&px, [0.08, 0.08, 0.1]);
         let image = ColorImage::from_rgb([img.width as usize, img.height as usize], &rgb);
         let tex = ui.load_texture("scene-preview", image, TextureOptions::LINEAR);

@@ -69,7 +69,22 @@ impl VolumeView {
         resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "3D view"));
         let mut cam = view.camera;
         let mut moved = false;
-        if resp.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
+        let ctrl = ui.input(|i| i.modifiers.command);
+        if view.scene.enabled && ctrl && resp.dragged_by(egui::PointerButton::Primary) {
+            // Ctrl+drag in the scene preview moves the volume in the view
+            // plane (the placement's translation), a point per pixel at the
+            // target's depth.
+            let d = resp.drag_delta();
+            let (_, right, up) = cam.basis();
+            let per_px = crate::gui::scene_preview::world_per_point(&cam, rect.height());
+            let shift = (right * d.x - up * d.y) * per_px;
+            crate::gui::panels::edit_view(view, out, |v| {
+                for (t, s) in v.scene.placement.translate.iter_mut().zip(shift.to_array()) {
+                    *t += s as f64;
+                }
+            });
+        } else if resp.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift)
+        {
             let d = resp.drag_delta();
             cam.orbit(d.x, d.y);
             moved = true;
@@ -202,6 +217,25 @@ impl VolumeView {
                 }
                 None => "scene: needs the GPU path".into(),
             };
+            // The probe of the preview: both images' values under the pointer.
+            let pointer = ui.input(|i| i.pointer.hover_pos());
+            if let Some(pos) = pointer.filter(|p| rect.contains(*p)) {
+                let rel = (pos - rect.min) / rect.size();
+                let px = [
+                    ((rel.x * size[0] as f32) as u32).min(size[0].saturating_sub(1)),
+                    ((rel.y * size[1] as f32) as u32).min(size[1].saturating_sub(1)),
+                ];
+                if let Some(t) = self.scene.probe(px) {
+                    let r = Rect::from_min_size(
+                        Pos2::new(rect.min.x + 8.0, rect.max.y - 28.0),
+                        Vec2::new(rect.width() - 16.0, 20.0),
+                    );
+                    ui.put(
+                        r,
+                        egui::Label::new(egui::RichText::new(t).color(Color32::from_gray(220))),
+                    );
+                }
+            }
             let label_rect = Rect::from_min_size(
                 rect.min + Vec2::new(8.0, 24.0),
                 Vec2::new(rect.width() - 16.0, 20.0),
