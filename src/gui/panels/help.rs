@@ -42,6 +42,11 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Slice: right/middle drag", "pan"),
     ("Slice: double-click, 0", "fit"),
     ("3D: drag", "orbit"),
+    ("Scene preview: B, D", "baked / analytic, |A-B|"),
+    (
+        "Scene preview: Ctrl+drag",
+        "move the volume in the view plane",
+    ),
     ("3D: right/middle or Shift+drag", "pan"),
     ("3D: scroll, + −", "zoom"),
     ("3D: ← → ↑ ↓ (Shift: pan)", "orbit with keys"),
