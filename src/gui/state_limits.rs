@@ -71,6 +71,7 @@ impl ViewState {
         clamp_u32(&mut self.tiles, &TILES);
         sanitise_camera(&mut self.camera);
         sanitise_render(&mut self.render);
+        sanitise_scene(&mut self.scene);
         if self.tf.validate().is_ok() {
             self.tf.colour.sort_by(|a, b| a.x.total_cmp(&b.x));
             self.tf.opacity.sort_by(|a, b| a.x.total_cmp(&b.x));
@@ -157,6 +158,28 @@ fn sanitise_camera(c: &mut OrbitCamera) {
     }
 }
 
+/// A session's scene preview: a placement that cannot be inverted (a zero
+/// or non-finite scale) or a shape nobody knows falls back to the default.
+fn sanitise_scene(s: &mut crate::gui::scene_preview::SceneState) {
+    let d = crate::gui::scene_preview::SceneState::default();
+    let p = &s.placement;
+    let finite = p
+        .translate
+        .iter()
+        .chain(&p.rotate_deg)
+        .chain(&p.scale)
+        .all(|x| x.is_finite() && x.abs() <= 1e6);
+    if !finite || p.scale.iter().any(|x| x.abs() < 1e-3) {
+        s.placement = d.placement;
+    }
+    if !(s.bump.is_finite() && (0.0..=1.0).contains(&s.bump)) {
+        s.bump = d.bump;
+    }
+    if s.geometry != "mesh" && crate::mesh::Shape::parse(&s.geometry).is_none() {
+        s.geometry = d.geometry;
+    }
+}
+
 fn sanitise_render(r: &mut RenderSettings) {
     clamp_u32(&mut r.slices, &SLICES);
     clamp_u32(&mut r.resolution, &RESOLUTION);
@@ -235,6 +258,9 @@ mod tests {
         v.render.slices = u32::MAX;
         v.render.resolution = 0;
         v.render.drag_divisor = 0;
+        v.scene.placement.scale = [0.0, 1.0, f64::NAN];
+        v.scene.bump = f64::INFINITY;
+        v.scene.geometry = "teapot".into();
         v.camera.distance = -1.0;
         v.camera.pitch = 7.0;
         v.camera.fov_y = f32::NAN;
@@ -263,6 +289,12 @@ mod tests {
         assert_eq!(v.camera.fov_y, OrbitCamera::default().fov_y);
         assert_eq!(v.camera.target, [0.0; 3]);
         assert_eq!(v.tf, TransferFunction::default());
+        let d = crate::gui::scene_preview::SceneState::default();
+        assert_eq!(
+            v.scene.placement, d.placement,
+            "a zero scale cannot be inverted"
+        );
+        assert_eq!((v.scene.bump, v.scene.geometry.as_str()), (d.bump, "wall"));
     }
 
     #[test]
