@@ -136,6 +136,25 @@ pub enum Address {
     MirrorOnce,
 }
 
+impl Address {
+    /// The sampler's address mode (mirror-once clamps; its shaders take |t|).
+    pub fn wgpu(self) -> wgpu::AddressMode {
+        match self {
+            Self::Clamp | Self::MirrorOnce => wgpu::AddressMode::ClampToEdge,
+            Self::Repeat => wgpu::AddressMode::Repeat,
+            Self::Mirror => wgpu::AddressMode::MirrorRepeat,
+        }
+    }
+
+    /// Bit a of the result set where axis a mirrors once: what the shaders
+    /// test before sampling.
+    pub fn mirror_once_bits(address: &[Address; 3]) -> u32 {
+        (0..3)
+            .filter(|&a| address[a] == Self::MirrorOnce)
+            .fold(0, |b, a| b | 1 << a)
+    }
+}
+
 /// Which value of a voxel the transfer function sees, or how the channels
 /// are shown when no transfer function applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

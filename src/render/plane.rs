@@ -264,11 +264,6 @@ impl PlaneRenderer {
                 contents: bytemuck::bytes_of(&u),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-            let am = |a: Address| match a {
-                Address::Clamp | Address::MirrorOnce => wgpu::AddressMode::ClampToEdge,
-                Address::Repeat => wgpu::AddressMode::Repeat,
-                Address::Mirror => wgpu::AddressMode::MirrorRepeat,
-            };
             let f = if s.filter == Filter::Nearest {
                 wgpu::FilterMode::Nearest
             } else {
@@ -276,9 +271,9 @@ impl PlaneRenderer {
             };
             let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("plane"),
-                address_mode_u: am(s.address[0]),
-                address_mode_v: am(s.address[1]),
-                address_mode_w: am(s.address[2]),
+                address_mode_u: s.address[0].wgpu(),
+                address_mode_v: s.address[1].wgpu(),
+                address_mode_w: s.address[2].wgpu(),
                 mag_filter: f,
                 min_filter: f,
                 ..Default::default()

@@ -254,11 +254,6 @@ fn tex_entry(
 
 /// The sampler for the volume.
 fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
-    let am = |a: Address| match a {
-        Address::Clamp | Address::MirrorOnce => wgpu::AddressMode::ClampToEdge,
-        Address::Repeat => wgpu::AddressMode::Repeat,
-        Address::Mirror => wgpu::AddressMode::MirrorRepeat,
-    };
     let (f, m) = match s.filter {
         Filter::Nearest => (wgpu::FilterMode::Nearest, wgpu::MipmapFilterMode::Nearest),
         Filter::Trilinear => (wgpu::FilterMode::Linear, wgpu::MipmapFilterMode::Nearest),
@@ -266,9 +261,9 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
     };
     ctx.device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("volume"),
-        address_mode_u: am(s.address[0]),
-        address_mode_v: am(s.address[1]),
-        address_mode_w: am(s.address[2]),
+        address_mode_u: s.address[0].wgpu(),
+        address_mode_v: s.address[1].wgpu(),
+        address_mode_w: s.address[2].wgpu(),
         mag_filter: f,
         min_filter: f,
         mipmap_filter: m,

@@ -178,12 +178,7 @@ impl ScenePass {
         let rot = glam::DMat4::from_mat3(effect.placement.rotation());
         let f = |m: glam::DMat4| m.to_cols_array_2d().map(|c| c.map(|x| x as f32));
         let light = effect.light_position();
-        let mut mirror = 0u32;
-        for (a, m) in effect.address.iter().enumerate() {
-            if *m == Address::MirrorOnce {
-                mirror |= 1 << a;
-            }
-        }
+        let mirror = Address::mirror_once_bits(&effect.address);
         let u = SceneUniforms {
             clip_from_world: f(view.clip_from_world),
             vol_from_world: f(vol_from_world),
@@ -255,16 +250,11 @@ impl ScenePass {
                 contents: bytemuck::cast_slice(&mesh.indices),
                 usage: wgpu::BufferUsages::INDEX,
             });
-            let am = |a: Address| match a {
-                Address::Clamp | Address::MirrorOnce => wgpu::AddressMode::ClampToEdge,
-                Address::Repeat => wgpu::AddressMode::Repeat,
-                Address::Mirror => wgpu::AddressMode::MirrorRepeat,
-            };
             let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("scene volume"),
-                address_mode_u: am(effect.address[0]),
-                address_mode_v: am(effect.address[1]),
-                address_mode_w: am(effect.address[2]),
+                address_mode_u: effect.address[0].wgpu(),
+                address_mode_v: effect.address[1].wgpu(),
+                address_mode_w: effect.address[2].wgpu(),
                 mag_filter: wgpu::FilterMode::Linear,
                 min_filter: wgpu::FilterMode::Linear,
                 ..Default::default()

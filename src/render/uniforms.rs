@@ -122,11 +122,7 @@ impl FrameUniforms {
         if f.volume.premultiplied {
             flags |= 1;
         }
-        for (a, m) in s.address.iter().enumerate() {
-            if *m == Address::MirrorOnce {
-                flags |= 2 << a;
-            }
-        }
+        flags |= Address::mirror_once_bits(&s.address) << 1;
         if f.bricks.is_some() {
             flags |= 16;
         }
