@@ -7,7 +7,6 @@
 
 use super::bench::{time_frames, Row};
 use crate::reference::compare;
-use crate::reference::modes::{render_lit, render_projection, Lighting, Lit, Projection, Sampling};
 use crate::reference::RefVolume;
 use crate::render::renderer::Scene;
 use crate::render::timing::GpuTimer;
@@ -35,16 +34,13 @@ pub struct ModeBench<'a> {
     pub slices: &'a [u32],
 }
 
-/// Dense reference sampling: a 32nd of a voxel along each ray.
-const DENSE: Sampling = Sampling::Dense { step: 1.0 / 32.0 };
-
 /// [`compare`] over the pixels both images cover or both leave clear: a
 /// ray that grazes the box's edge (or an iso-surface's silhouette) can hold
 /// no sample on the planes while the dense reference finds one. Those
 /// pixels are a sampling matter of their own, counted in `nan`'s place
 /// would mislead, so they are left out of projections and iso rows.
-fn compare_covered(got: &[[f32; 4]], want: &[[f64; 4]]) -> crate::reference::Metrics {
-    let (g, w): (Vec<[f32; 4]>, Vec<[f64; 4]>) = got
+fn compare_covered(got: &[[f32; 4]], want: &[[f32; 4]]) -> crate::reference::Metrics {
+    let (g, w): (Vec<[f32; 4]>, Vec<[f32; 4]>) = got
         .iter()
         .zip(want)
         .filter(|(g, w)| (g[3] > 0.5) == (w[3] > 0.5))
@@ -69,13 +65,6 @@ pub fn mode_rows(
         iso: 0.5 * (tf.domain[0] as f64 + tf.domain[1] as f64),
         ..ModeParams::default()
     };
-    let light = Lighting {
-        light: None,
-        ambient: params.ambient as f64,
-        diffuse: params.diffuse as f64,
-        specular: params.specular as f64,
-        shininess: params.shininess as f64,
-    };
     let size = (b.size, b.size);
     // Projections show the value through the colour map: a ramp over the
     // case's domain, since a case's own table may have one colour (spike).
@@ -93,31 +82,18 @@ pub fn mode_rows(
             mode,
             RenderMode::Mip | RenderMode::Minip | RenderMode::Average
         );
-        let want = match mode {
-            RenderMode::Mip => render_projection(&rv, &grey, camera, size, Projection::Max, DENSE),
-            RenderMode::Minip => {
-                render_projection(&rv, &grey, camera, size, Projection::Min, DENSE)
-            }
-            RenderMode::Average => {
-                render_projection(&rv, &grey, camera, size, Projection::Mean, DENSE)
-            }
-            RenderMode::Iso => render_lit(
-                &rv,
-                tf,
-                camera,
-                size,
-                &light,
-                Lit::Iso {
-                    iso: params.iso,
-                    colour: params.surface.map_or_else(
-                        || tf.colour_at(tf.normalize(params.iso).clamp(0.0, 1.0)),
-                        |c| c.map(f64::from),
-                    ),
-                    step: 1.0 / 64.0,
-                },
-            ),
-            _ => render_lit(&rv, tf, camera, size, &light, Lit::Shaded(DENSE)),
-        };
+        // The dense reference of the mode, as `render --reference` draws it.
+        let want = super::render_reference::image_of(
+            &rv,
+            if projection { &grey } else { tf },
+            camera,
+            &RenderSettings {
+                mode,
+                params,
+                ..RenderSettings::default()
+            },
+            size,
+        )?;
         for &n in b.slices {
             let s = RenderSettings {
                 path: RenderPath::Compute,

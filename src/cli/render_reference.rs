@@ -22,6 +22,18 @@ pub fn image(
     tf: &TransferFunction,
     camera: &Camera,
     s: &RenderSettings,
+    size: (u32, u32),
+) -> Result<Vec<[f32; 4]>> {
+    image_of(&RefVolume::from_volume(v), tf, camera, s, size)
+}
+
+/// [`image`] of a volume already in the reference's form (the bench draws
+/// several modes of one).
+pub fn image_of(
+    rv: &RefVolume,
+    tf: &TransferFunction,
+    camera: &Camera,
+    s: &RenderSettings,
     (w, h): (u32, u32),
 ) -> Result<Vec<[f32; 4]>> {
     if s.channel != ChannelMode::R {
@@ -30,17 +42,12 @@ pub fn image(
     if s.clip.is_some() || s.tile != 0 {
         bail!("--reference draws the whole box once: drop --clip and --tile");
     }
-    let rv = RefVolume::from_volume(v);
     let p = &s.params;
     // A fixed light is given in the world; the reference works in the box's
     // frame, as the shaders do.
     let light = match p.light {
         Light::Headlight => None,
-        Light::Fixed(d) => {
-            let ax = rv.box_axes;
-            let dot = |a: [f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-            Some(DVec3::new(dot(ax[0]), dot(ax[1]), dot(ax[2])))
-        }
+        Light::Fixed(d) => Some(DVec3::from(crate::view::to_box_frame(rv.box_axes, d))),
     };
     let lighting = Lighting {
         light,
@@ -52,9 +59,9 @@ pub fn image(
     if s.mode == RenderMode::Shaded && p.gradient_opacity.is_some() {
         bail!("--reference does not model --gradient-opacity");
     }
-    let proj = |pr| render_projection(&rv, tf, camera, (w, h), pr, DENSE);
+    let proj = |pr| render_projection(rv, tf, camera, (w, h), pr, DENSE);
     let img = match s.mode {
-        RenderMode::Composite => reference::render(&rv, tf, camera, w, h, &RefOptions::default()),
+        RenderMode::Composite => reference::render(rv, tf, camera, w, h, &RefOptions::default()),
         RenderMode::Mip if p.depth_cue > 0.0 => proj(Projection::CuedMax(p.depth_cue)),
         RenderMode::Mip => proj(Projection::Max),
         RenderMode::Minip => proj(Projection::Min),
@@ -65,7 +72,7 @@ pub fn image(
                 None => tf.colour_at(tf.normalize(p.iso).clamp(0.0, 1.0)),
             };
             render_lit(
-                &rv,
+                rv,
                 tf,
                 camera,
                 (w, h),
@@ -77,7 +84,7 @@ pub fn image(
                 },
             )
         }
-        RenderMode::Shaded => render_lit(&rv, tf, camera, (w, h), &lighting, Lit::Shaded(DENSE)),
+        RenderMode::Shaded => render_lit(rv, tf, camera, (w, h), &lighting, Lit::Shaded(DENSE)),
     };
     Ok(img.iter().map(|p| p.map(|c| c as f32)).collect())
 }

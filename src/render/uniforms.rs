@@ -134,11 +134,7 @@ impl FrameUniforms {
         // the box's frame, whose axes are `box_axes` in the world.
         let (light_kind, light_dir) = match p.light {
             super::Light::Headlight => (0, [0.0; 3]),
-            super::Light::Fixed(d) => {
-                let ax = f.volume.box_axes;
-                let dot = |a: [f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-                (1, [dot(ax[0]), dot(ax[1]), dot(ax[2])])
-            }
+            super::Light::Fixed(d) => (1, crate::view::to_box_frame(f.volume.box_axes, d)),
         };
         let mut mode_flags = 0u32;
         if p.surface.is_some() {

@@ -43,3 +43,10 @@ pub fn box_axes(v: &Volume) -> [[f64; 3]; 3] {
         [-ras[0], ras[2], ras[1]]
     })
 }
+
+/// A world direction in the frame of a box whose axes are `axes` in the
+/// world (`axes[a]` the unit world direction of box axis a, orthonormal):
+/// the frame the renderer and the reference shade in.
+pub fn to_box_frame(axes: [[f64; 3]; 3], d: [f64; 3]) -> [f64; 3] {
+    axes.map(|a| a[0] * d[0] + a[1] * d[1] + a[2] * d[2])
+}
