@@ -156,15 +156,6 @@ fn analytic_named(name: &str) -> Result<Analytic> {
     })
 }
 
-fn use_for(a: &Analytic) -> Use {
-    match a {
-        Analytic::PointLight { .. } => Use::Attenuation,
-        Analytic::TubeLight { .. } => Use::LightVector,
-        Analytic::Turbulence { .. } => Use::Solid,
-        Analytic::SpecularLut { .. } => Use::Specular,
-    }
-}
-
 fn triple(s: &str, what: &str) -> Result<[f64; 3]> {
     let v: Vec<f64> = s
         .split(',')
@@ -241,7 +232,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
         Some(u) => Use::parse(u).ok_or_else(|| {
             anyhow!("--use {u}: expected attenuation, light-vector, solid or specular")
         })?,
-        None => use_for(&analytic),
+        None => analytic.usage(),
     };
     if usage == Use::LightVector && v.channels < 4 {
         bail!(
@@ -284,16 +275,10 @@ pub fn run(a: SceneArgs) -> Result<()> {
         usage,
         placement,
         address: super::render::parse_address(&a.address)?,
-        octant: v
-            .metadata
-            .iter()
-            .any(|(k, val)| k == "domain" && val.starts_with("[0,1]^3")),
+        octant: crate::scene::octant_bake(&v.metadata),
         bump: a.bump.unwrap_or(bump0),
         k: a.k,
-        kmax: match &analytic {
-            Analytic::SpecularLut { kmax, .. } => *kmax,
-            _ => 64.0,
-        },
+        kmax: analytic.kmax(),
         light: a
             .light
             .as_deref()

@@ -62,14 +62,13 @@ impl Default for SceneState {
 impl SceneState {
     /// The use for a volume: the chosen one, or the bake's.
     pub fn usage_for(&self, v: &Volume) -> Use {
-        self.usage
-            .unwrap_or_else(|| match analytic_from_metadata(&v.metadata) {
-                Some(crate::scene::Analytic::PointLight { .. }) => Use::Attenuation,
-                Some(crate::scene::Analytic::Turbulence { .. }) => Use::Solid,
-                Some(crate::scene::Analytic::SpecularLut { .. }) => Use::Specular,
+        self.usage.unwrap_or_else(
+            || match analytic_from_metadata(&v.metadata).map(|a| a.usage()) {
+                Some(u) if u != Use::LightVector => u,
                 _ if v.channels >= 4 => Use::LightVector,
                 _ => Use::Solid,
-            })
+            },
+        )
     }
 }
 
@@ -205,14 +204,8 @@ impl ScenePreview {
             } else {
                 0.0
             },
-            octant: vol
-                .metadata
-                .iter()
-                .any(|(k, v)| k == "domain" && v.starts_with("[0,1]^3")),
-            kmax: match &analytic {
-                Some(crate::scene::Analytic::SpecularLut { kmax, .. }) => *kmax,
-                _ => 64.0,
-            },
+            octant: crate::scene::octant_bake(&vol.metadata),
+            kmax: analytic.as_ref().map_or(64.0, |a| a.kmax()),
             ..Effect::default()
         };
         if usage == Use::LightVector && vol.channels < 4 {

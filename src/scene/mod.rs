@@ -170,6 +170,33 @@ pub enum Analytic {
     },
 }
 
+impl Analytic {
+    /// The use the function is baked for.
+    pub fn usage(&self) -> Use {
+        match self {
+            Self::PointLight { .. } => Use::Attenuation,
+            Self::TubeLight { .. } => Use::LightVector,
+            Self::Turbulence { .. } => Use::Solid,
+            Self::SpecularLut { .. } => Use::Specular,
+        }
+    }
+
+    /// The LUT's largest exponent (the default 64 for other functions).
+    pub fn kmax(&self) -> f64 {
+        match self {
+            Self::SpecularLut { kmax, .. } => *kmax,
+            _ => 64.0,
+        }
+    }
+}
+
+/// True when a bake's metadata says it holds one octant ([0, 1]³ of volume
+/// space, to be mirrored once).
+pub fn octant_bake(meta: &[(String, String)]) -> bool {
+    meta.iter()
+        .any(|(k, v)| k == "domain" && v.starts_with("[0,1]^3"))
+}
+
 /// Everything about the effect but the geometry and camera.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Effect {
