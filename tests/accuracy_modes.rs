@@ -92,7 +92,17 @@ fn projections_match_the_reference_at_the_same_samples_and_converge() {
             depth_cue: cue,
             ..ModeParams::default()
         };
+        // The converged answer, once per projection.
+        let dense = render_projection(
+            &rv,
+            &tf,
+            &cam,
+            (w, h),
+            proj,
+            Sampling::Dense { step: 1.0 / 32.0 },
+        );
         let mut fine_err = Vec::new();
+        let mut fine_max = Vec::new();
         for spacing in [1.0, 0.5, 0.125] {
             let g = render_gpu(
                 &v,
@@ -130,14 +140,6 @@ fn projections_match_the_reference_at_the_same_samples_and_converge() {
                 g.gpu.iter().filter(|p| p[3] > 0.5).count() > (w * h / 4) as usize,
                 "{mode:?}: the box covers too few pixels"
             );
-            let dense = render_projection(
-                &rv,
-                &tf,
-                &cam,
-                (w, h),
-                proj,
-                Sampling::Dense { step: 1.0 / 32.0 },
-            );
             let (max, rmse, only) = covered_error(&g.gpu, &dense);
             println!(
                 "{mode:?} {proj:?} spacing {spacing}: vs dense max {max:.2} LSB rmse {rmse:.2e}, {only} corner pixels"
@@ -147,6 +149,7 @@ fn projections_match_the_reference_at_the_same_samples_and_converge() {
                 "{mode:?}: {only} pixels covered by one image only"
             );
             fine_err.push(rmse);
+            fine_max.push(max);
         }
         // The sampling error shrinks as the spacing does (the image does
         // not change with slice count beyond it), and at 1/8 voxel it is
@@ -157,24 +160,7 @@ fn projections_match_the_reference_at_the_same_samples_and_converge() {
             fine_err[2] <= fine_err[0] + 1e-6,
             "{mode:?} {proj:?}: error did not shrink with spacing: {fine_err:?}"
         );
-        let g = render_gpu(
-            &v,
-            &tf,
-            &cam,
-            &settings(mode, 0.125, params),
-            w,
-            h,
-            TargetFormat::Rgba32f,
-        );
-        let dense = render_projection(
-            &rv,
-            &tf,
-            &cam,
-            (w, h),
-            proj,
-            Sampling::Dense { step: 1.0 / 32.0 },
-        );
-        let (max, _, _) = covered_error(&g.gpu, &dense);
+        let max = fine_max[2];
         // Depth cueing puts the maximum at the box entry more often than
         // not, and the first plane lies up to a spacing inside it: first
         // order in the spacing (19, 9, 2.3 LSB at 1, 1/2, 1/8 voxel).
