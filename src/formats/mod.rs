@@ -14,6 +14,7 @@ pub mod bc;
 pub mod dds;
 pub mod dicom;
 pub mod error;
+pub mod etc1s;
 pub mod image_out;
 pub mod io;
 pub mod ktx2;

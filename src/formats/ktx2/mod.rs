@@ -6,18 +6,22 @@
 //! index, though stored last), uncompressed or with zstd or zlib
 //! supercompression. 2D arrays and cube maps are read as a stack of depth
 //! slices (level 0 only); an array of 3D textures gives the volume
-//! `LoadOptions::frame`. BasisLZ and UASTC need transcoding and are refused.
+//! `LoadOptions::frame`. UASTC and BasisLZ/ETC1S are transcoded (see
+//! [`crate::formats::uastc`] and [`crate::formats::etc1s`]).
 //!
 //! The ktx2 crate parses the structure once volscope has checked, in words a
 //! user can act on, that the header, level index and DFD it relies on are
 //! inside the file and sane (the crate panics on a DFD texel block dimension
 //! of 255).
 
+mod basislz;
 pub mod vk;
 mod write;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_basislz;
 
 pub use write::{encode, vk_format_for, vk_format_for_bc, vk_format_for_samples};
 
@@ -99,10 +103,19 @@ fn level_index(b: &[u8], count: u32) -> Result<Vec<LevelEntry>> {
         .collect()
 }
 
+/// What the first basic DFD block says.
+#[derive(Debug, Clone, Default)]
+struct DfdBasic {
+    model: u8,
+    transfer: u8,
+    /// Each sample's channel id (the low 4 bits of its channel type).
+    channels: Vec<u8>,
+}
+
 /// Check the DFD blocks where the ktx2 crate would panic (a texel block
 /// dimension byte of 255 overflows its `+ 1`), and return the first basic
-/// block's colour model.
-fn check_dfd(b: &[u8], offset: u32, length: u32) -> Result<Option<u8>> {
+/// block's colour model, transfer function and sample channels.
+fn check_dfd(b: &[u8], offset: u32, length: u32) -> Result<Option<DfdBasic>> {
     let bad = |what: &str| FormatError::invalid(format!("KTX2 data format descriptor: {what}"));
     let start = offset as usize;
     let stop = start
@@ -128,7 +141,17 @@ fn check_dfd(b: &[u8], offset: u32, length: u32) -> Result<Option<u8>> {
             if b[at + 12..at + 16].contains(&255) {
                 return Err(bad("a texel block dimension of 256"));
             }
-            model.get_or_insert(b[at + 8]);
+            if model.is_none() {
+                model = Some(DfdBasic {
+                    model: b[at + 8],
+                    transfer: b[at + 10],
+                    channels: (at + 24..at + size)
+                        .step_by(16)
+                        .filter(|s| s + 16 <= at + size)
+                        .map(|s| b[s + 3] & 0x0f)
+                        .collect(),
+                });
+            }
         }
         at += size;
     }
@@ -157,19 +180,26 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     let scheme = h.supercompression_scheme.map_or(0, |s| s.value());
     let vk_number = h.format.map_or(0, |f| f.value());
     let basis = || {
-        FormatError::Unsupported(
-            "KTX2 BasisLZ (ETC1S) supercompression (transcode the file to UASTC, BC or a plain format first, e.g. with `ktx transcode`)"
-                .into(),
+        FormatError::invalid(
+            "KTX2 BasisLZ supercompression needs vkFormat 0 and the ETC1S colour model (163) in its DFD",
         )
     };
-    if scheme == 1 {
-        return Err(basis());
-    }
     let entries = level_index(b, h.level_count.max(1))?;
-    let model = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
+    let dfd = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
+    let model = dfd.as_ref().map(|d| d.model);
+    if scheme == 1 {
+        return match dfd {
+            Some(d) if d.model == MODEL_ETC1S && vk_number == 0 => {
+                basislz::load(b, &h, &entries, &d, opts)
+            }
+            _ => Err(basis()),
+        };
+    }
     if vk_number == 0 && model != Some(MODEL_UASTC) {
         return Err(match model {
-            Some(MODEL_ETC1S) => basis(),
+            Some(MODEL_ETC1S) => {
+                FormatError::invalid("KTX2 ETC1S colour model without BasisLZ supercompression")
+            }
             _ => FormatError::Unsupported(
                 "KTX2 with VK_FORMAT_UNDEFINED and no universal format".into(),
             ),

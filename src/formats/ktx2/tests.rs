@@ -6,17 +6,17 @@ use super::*;
 use crate::formats::dds::tests::{samples, volume};
 use crate::volume::{BcFormat, SampleType};
 
-fn load(b: &[u8]) -> Result<Volume> {
+pub(super) fn load(b: &[u8]) -> Result<Volume> {
     load_bytes(b, &LoadOptions::default())
 }
 
-fn set_u32(b: &mut [u8], off: usize, v: u32) {
+pub(super) fn set_u32(b: &mut [u8], off: usize, v: u32) {
     b[off..off + 4].copy_from_slice(&v.to_le_bytes());
 }
-fn set_u64(b: &mut [u8], off: usize, v: u64) {
+pub(super) fn set_u64(b: &mut [u8], off: usize, v: u64) {
     b[off..off + 8].copy_from_slice(&v.to_le_bytes());
 }
-fn get_u64(b: &[u8], off: usize) -> u64 {
+pub(super) fn get_u64(b: &[u8], off: usize) -> u64 {
     u64::from_le_bytes(b[off..off + 8].try_into().unwrap())
 }
 
@@ -217,7 +217,7 @@ fn mislabelled_uastc_basislz_and_unknown_formats_are_refused() {
     set_u32(&mut b, 44, 1);
     let e = load(&b).unwrap_err();
     assert!(
-        matches!(&e, FormatError::Unsupported(s) if s.contains("BasisLZ")),
+        matches!(&e, FormatError::Invalid(s) if s.contains("BasisLZ")),
         "{e}"
     );
     // ETC2, a real vkFormat volscope does not read.
