@@ -1,5 +1,6 @@
 // The scene preview: a baked volume applied to geometry as the chapter's
-// pixel shaders apply it. One fragment stage for the four uses; it also
+// pixel shaders apply it. One fragment stage for the five uses (fog's
+// volume is read by fog.wgsl after it); it also
 // writes the G-buffer (position, interpolated normal and tangent, UV) that
 // the f64 twin (src/scene/shade.rs) shades again on the CPU. Keep the
 // formulas in step with that file.
@@ -24,6 +25,7 @@ const USE_ATTENUATION: u32 = 0u;
 const USE_LIGHT_VECTOR: u32 = 1u;
 const USE_SOLID: u32 = 2u;
 const USE_SPECULAR: u32 = 3u;
+const USE_FOG: u32 = 4u;
 const TAU: f32 = 6.283185307179586;
 // Bumps per unit of UV (BUMP_FREQUENCY in src/scene/shade.rs).
 const BUMP_FREQUENCY: f32 = 8.0;
@@ -122,6 +124,10 @@ fn fs_main(i: VOut) -> FOut {
             base = vec3<f32>(clamp((s.r - u.domain.x) / (u.domain.y - u.domain.x), 0.0, 1.0));
         }
         c = base * (ambient + diffuse * max(dot(ns, to_eye), 0.0));
+    } else if (use_ == USE_FOG) {
+        // The fog pass (fog.wgsl) reads the volume; the surface under it
+        // is lit by a headlight.
+        c = albedo * (ambient + diffuse * max(dot(ns, to_eye), 0.0));
     } else {
         let h = (to_light + to_eye) * 0.5;
         let r = (u.params.z - 1.0) / max(u.params.y - 1.0, 1e-12);

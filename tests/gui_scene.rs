@@ -66,6 +66,49 @@ fn the_scene_section_turns_the_preview_on_and_switches_geometry_and_image() {
 }
 
 #[test]
+fn the_fog_use_composites_the_volume_over_the_scene_and_measures_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path(), SIZE);
+    h.step();
+    settle_3d(&mut h);
+    click(&mut h, "Scene");
+    click(&mut h, "Scene preview");
+    steps(&mut h, 5);
+    let before = scene_label(&h).expect("the preview's error line");
+    click(&mut h, "Use");
+    click(&mut h, "fog");
+    assert_eq!(
+        h.state().view().scene.usage,
+        Some(volscope::scene::Use::Fog)
+    );
+    steps(&mut h, 5);
+    let text = scene_label(&h).expect("the fog's error line");
+    eprintln!("{before} -> {text}");
+    assert!(
+        text.contains("fog slabs vs reference integral max"),
+        "{text}"
+    );
+    // The spacing slider appears with the fog and is in the session.
+    assert!(h.query_all_by_label_contains("Fog slab spacing").next().is_some());
+    let mut v = h.state().view().clone();
+    v.scene.fog_spacing = 0.5;
+    h.state_mut()
+        .apply(volscope::gui::command::Command::SetView(Box::new(v)));
+    steps(&mut h, 5);
+    let finer = scene_label(&h).expect("the fog's error line");
+    eprintln!("at 0.5 voxel: {finer}");
+    let max = |t: &str| -> f64 {
+        t.split("max ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    assert!(max(&finer) < max(&text), "{finer} vs {text}");
+    assert_eq!(h.state().session().view.scene.fog_spacing, 0.5);
+}
+
+#[test]
 fn a_dropped_mesh_becomes_the_geometry_and_a_broken_one_keeps_it() {
     let dir = tempfile::tempdir().unwrap();
     let obj = dir.path().join("tetra.obj");

@@ -14,6 +14,7 @@ mod render;
 mod render_reference;
 mod samples;
 mod scene;
+mod scene_fog;
 mod scene_sweep;
 
 use clap::{Parser, Subcommand};

@@ -28,8 +28,8 @@ pub struct SceneArgs {
     /// With --sweep: stop at 64³.
     #[arg(long)]
     quick: bool,
-    /// How the shader uses the volume: attenuation, light-vector, solid or
-    /// specular (default: from the bake recorded in the file).
+    /// How the shader uses the volume: attenuation, light-vector, solid,
+    /// specular or fog (default: from the bake recorded in the file).
     #[arg(long = "use")]
     usage: Option<String>,
     /// Geometry: wall, floor, sphere, box, vase, or a mesh file (.glb,
@@ -81,6 +81,17 @@ pub struct SceneArgs {
     /// Camera distance in bounding radii of the scene.
     #[arg(long)]
     distance: Option<f64>,
+    /// Fog: transfer function, a preset name or a JSON file (default: a
+    /// pale fog, clear below 0.35 of the range).
+    #[arg(long)]
+    tf: Option<String>,
+    /// Fog: value range LO,HI the transfer function spans (default: the
+    /// data's range).
+    #[arg(long, allow_hyphen_values = true)]
+    range: Option<String>,
+    /// Fog: slab spacing along the view axis, in voxels.
+    #[arg(long, default_value_t = 1.0)]
+    spacing: f64,
     /// GPU adapter name (substring).
     #[arg(long)]
     adapter: Option<String>,
@@ -106,6 +117,15 @@ fn defaults(u: Use) -> (Shape, &'static str, Camera, f64) {
             "0,0,0,0,0,0,1.05",
             Camera {
                 distance: 1.8,
+                ..cam
+            },
+            0.0,
+        ),
+        Use::Fog => (
+            Shape::Vase,
+            "0,0,0,0,0,0,1.4",
+            Camera {
+                distance: 2.2,
                 ..cam
             },
             0.0,
@@ -219,21 +239,30 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let v = crate::formats::load(&file, &crate::formats::LoadOptions::default())
         .map_err(anyhow::Error::from)
         .with_context(|| file.display().to_string())?;
+    let asked = a
+        .usage
+        .as_deref()
+        .map(|u| {
+            Use::parse(u).ok_or_else(|| {
+                anyhow!("--use {u}: expected attenuation, light-vector, solid, specular or fog")
+            })
+        })
+        .transpose()?;
+    // The fog's analytic image is the reference integral of the volume
+    // itself, so it needs no baked function.
     let analytic = match &a.analytic {
-        Some(n) => analytic_named(n)?,
-        None => analytic_from_metadata(&v.metadata).ok_or_else(|| {
-            anyhow!(
-                "{}: the file does not say which function it bakes; name it with --analytic",
-                file.display()
-            )
-        })?,
+        Some(n) => Some(analytic_named(n)?),
+        None => analytic_from_metadata(&v.metadata),
     };
-    let usage = match &a.usage {
-        Some(u) => Use::parse(u).ok_or_else(|| {
-            anyhow!("--use {u}: expected attenuation, light-vector, solid or specular")
-        })?,
-        None => analytic.usage(),
+    let usage = match (asked, &analytic) {
+        (Some(u), _) => u,
+        (None, Some(an)) => an.usage(),
+        (None, None) => bail!(
+            "{}: the file does not say which function it bakes; name it with --analytic, or use it as --use fog",
+            file.display()
+        ),
     };
+
     if usage == Use::LightVector && v.channels < 4 {
         bail!(
             "--use light-vector needs RGB + A (a tube light); {} has {} channel(s)",
@@ -278,12 +307,22 @@ pub fn run(a: SceneArgs) -> Result<()> {
         octant: crate::scene::octant_bake(&v.metadata),
         bump: a.bump.unwrap_or(bump0),
         k: a.k,
-        kmax: analytic.kmax(),
+        kmax: analytic.as_ref().map_or(64.0, Analytic::kmax),
         light: a
             .light
             .as_deref()
             .map(|s| triple(s, "--light"))
             .transpose()?,
+        albedo: if usage == Use::Fog {
+            crate::scene::fog::FOG_ALBEDO
+        } else {
+            Effect::default().albedo
+        },
+        fog: if usage == Use::Fog {
+            super::scene_fog::params(&a.tf, &a.range, a.spacing, &v)?
+        } else {
+            Default::default()
+        },
         ..Effect::default()
     };
     let ctx = GpuContext::new(&ContextOptions {
@@ -303,6 +342,23 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let t0 = Instant::now();
     let img = pass.render(&ctx, &vt, &mesh, &effect, &camera, w, h)?;
     let baked_ms = t0.elapsed().as_secs_f64() * 1e3;
+    if usage == Use::Fog {
+        let out = super::scene_fog::Output {
+            path: &a.output,
+            png: ext == "png",
+            compare: a.compare,
+            json: a.json,
+            geometry: &geometry_name,
+            input: &file,
+        };
+        return super::scene_fog::finish(&ctx, &vt, &v, img, &camera, &effect, baked_ms, &out);
+    }
+    let analytic = analytic.ok_or_else(|| {
+        anyhow!(
+            "{}: the file does not say which function it bakes; name it with --analytic",
+            file.display()
+        )
+    })?;
     let s = surfaces(&img.position, &img.normal, &img.tangent);
     let t1 = Instant::now();
     let exact = shade_all(&effect, &s, img.eye, from_analytic(&effect, &analytic));

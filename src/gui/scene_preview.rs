@@ -6,10 +6,12 @@
 
 use crate::gui::camera::OrbitCamera;
 use crate::mesh::{Mesh, Shape};
+use crate::render::fog_pass::FogPass;
 use crate::render::scene_pass::{ScenePass, SCENE_HALF};
 use crate::render::{Camera, GpuContext, UploadOptions, VolumeTexture};
-use crate::scene::compare::{heat_map, shade_all, surface_error, surfaces, SurfaceError};
-use crate::scene::shade::from_analytic;
+use crate::scene::compare::{covered, error_over, heat_over, shade_all, surfaces, SurfaceError};
+use crate::scene::fog::{self, FogFrame, Twin};
+use crate::scene::shade::{from_analytic, from_texture};
 use crate::scene::{analytic_from_metadata, Effect, Placement, Use};
 use crate::volume::Volume;
 use egui::{ColorImage, TextureHandle, TextureOptions};
@@ -44,6 +46,8 @@ pub struct SceneState {
     pub show: Show,
     /// Bump strength of the wall's normal map.
     pub bump: f64,
+    /// Fog: slab spacing along the view axis, in voxels.
+    pub fog_spacing: f64,
 }
 
 impl Default for SceneState {
@@ -55,6 +59,7 @@ impl Default for SceneState {
             placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
             show: Show::Baked,
             bump: 0.3,
+            fog_spacing: 1.0,
         }
     }
 }
@@ -76,6 +81,7 @@ impl SceneState {
 #[derive(Default)]
 pub struct ScenePreview {
     pass: Option<ScenePass>,
+    fog: Option<FogPass>,
     volume: Option<(usize, VolumeTexture)>,
     /// The user's mesh, from the last .glb/.gltf/.obj dropped.
     pub mesh: Option<(String, Arc<Mesh>)>,
@@ -184,6 +190,9 @@ impl ScenePreview {
             .map_err(|e| e.to_string())?;
             self.volume = Some((id, vt));
         }
+        if usage == Use::Fog && self.fog.is_none() {
+            self.fog = Some(FogPass::new(gpu).map_err(|e| e.to_string())?);
+        }
         let (Some(pass), Some((_, vt))) = (&self.pass, &self.volume) else {
             return Err("no scene pipeline".into());
         };
@@ -206,6 +215,15 @@ impl ScenePreview {
             },
             octant: crate::scene::octant_bake(&vol.metadata),
             kmax: analytic.as_ref().map_or(64.0, |a| a.kmax()),
+            albedo: if usage == Use::Fog {
+                fog::FOG_ALBEDO
+            } else {
+                Effect::default().albedo
+            },
+            fog: fog::FogParams {
+                spacing: state.fog_spacing.clamp(0.05, 8.0),
+                ..fog::default_params(vol)
+            },
             ..Effect::default()
         };
         if usage == Use::LightVector && vol.channels < 4 {
@@ -223,24 +241,57 @@ impl ScenePreview {
             )
             .map_err(|e| e.to_string())?;
         let s = surfaces(&img.position, &img.normal, &img.tangent);
-        let exact = analytic
-            .as_ref()
-            .map(|a| shade_all(&effect, &s, img.eye, from_analytic(&effect, a)));
+        let (baked, exact, mask) = match (&self.fog, usage) {
+            (Some(fog_pass), Use::Fog) => {
+                let cam = camera(cam);
+                let half = crate::view::world_half_extent(vol);
+                let fogged = fog_pass
+                    .apply(gpu, vt, half, &img, &cam, &effect)
+                    .map_err(|e| e.to_string())?;
+                let view = cam.view(SCENE_HALF, img.width, img.height);
+                let frame = FogFrame::new(&effect, half, &view)
+                    .ok_or("the placement cannot be inverted")?;
+                let under = shade_all(&effect, &s, img.eye, from_texture(&effect, vol));
+                // 1e-4 per pixel: a quarter of an 8-bit step, and fast
+                // enough to follow the camera.
+                let exact = fog::render(
+                    &frame,
+                    &view,
+                    &fog::ref_volume(vol),
+                    &effect.fog,
+                    &img.position,
+                    &under,
+                    Twin::Exact(crate::reference::RefOptions {
+                        tol: 1e-4,
+                        ..Default::default()
+                    }),
+                );
+                let mask = fog::mask(&frame, &view, &img.position);
+                (fogged.colour, Some(exact), mask)
+            }
+            _ => (
+                img.colour.clone(),
+                analytic
+                    .as_ref()
+                    .map(|a| shade_all(&effect, &s, img.eye, from_analytic(&effect, a))),
+                covered(&s),
+            ),
+        };
         let (px, err): (Vec<[f32; 4]>, Option<SurfaceError>) = match &exact {
             Some(exact) => {
-                let err = surface_error(&img.colour, exact, &s, img.width);
+                let err = error_over(&baked, exact, &mask, img.width);
                 let px = match state.show {
-                    Show::Baked => img.colour.clone(),
+                    Show::Baked => baked.clone(),
                     Show::Analytic => exact.iter().map(|p| p.map(|c| c as f32)).collect(),
-                    Show::Difference => heat_map(&img.colour, exact, &s, err.max_lsb.max(1.0)),
+                    Show::Difference => heat_over(&baked, exact, &mask, err.max_lsb.max(1.0)),
                 };
                 (px, Some(err))
             }
-            None => (img.colour.clone(), None),
+            None => (baked.clone(), None),
         };
         self.probe = Some(Probe {
             width: img.width,
-            baked: img.colour.clone(),
+            baked,
             analytic: exact,
         });
         let rgb = crate::render::readback::to_srgb8(&px, [0.08, 0.08, 0.1]);

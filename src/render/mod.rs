@@ -24,6 +24,7 @@ pub mod camera {
 }
 pub mod context;
 pub mod cpu_slicer;
+pub mod fog_pass;
 pub mod mode;
 pub mod plane;
 pub mod probe;

@@ -209,6 +209,7 @@ impl ScenePass {
                     Use::LightVector => 1,
                     Use::Solid => 2,
                     Use::Specular => 3,
+                    Use::Fog => 4,
                 },
                 u32::from(effect.octant),
                 mirror,

@@ -63,6 +63,11 @@ pub struct SurfaceError {
     pub pixels: usize,
 }
 
+/// Which pixels a surface covers.
+pub fn covered(s: &[Option<Surface>]) -> Vec<bool> {
+    s.iter().map(Option::is_some).collect()
+}
+
 /// |A − B| over the pixels `s` covers, for an image `width` wide.
 pub fn surface_error<A: Copy + Into<f64>, B: Copy + Into<f64>>(
     a: &[[A; 4]],
@@ -70,9 +75,20 @@ pub fn surface_error<A: Copy + Into<f64>, B: Copy + Into<f64>>(
     s: &[Option<Surface>],
     width: u32,
 ) -> SurfaceError {
+    error_over(a, b, &covered(s), width)
+}
+
+/// |A − B| over the pixels where `mask` is set (the fog counts every pixel
+/// it or a surface covers).
+pub fn error_over<A: Copy + Into<f64>, B: Copy + Into<f64>>(
+    a: &[[A; 4]],
+    b: &[[B; 4]],
+    mask: &[bool],
+    width: u32,
+) -> SurfaceError {
     let (mut max, mut se, mut n, mut worst, mut px) = (0.0f64, 0.0f64, 0usize, 0usize, 0usize);
-    for (i, ((x, y), p)) in a.iter().zip(b).zip(s).enumerate() {
-        if p.is_none() {
+    for (i, ((x, y), &m)) in a.iter().zip(b).zip(mask).enumerate() {
+        if !m {
             continue;
         }
         px += 1;
@@ -103,11 +119,21 @@ pub fn heat_map<A: Copy + Into<f64>, B: Copy + Into<f64>>(
     s: &[Option<Surface>],
     scale_lsb: f64,
 ) -> Vec<[f32; 4]> {
+    heat_over(a, b, &covered(s), scale_lsb)
+}
+
+/// [`heat_map`] over the pixels where `mask` is set.
+pub fn heat_over<A: Copy + Into<f64>, B: Copy + Into<f64>>(
+    a: &[[A; 4]],
+    b: &[[B; 4]],
+    mask: &[bool],
+    scale_lsb: f64,
+) -> Vec<[f32; 4]> {
     a.iter()
         .zip(b)
-        .zip(s)
-        .map(|((x, y), p)| {
-            if p.is_none() {
+        .zip(mask)
+        .map(|((x, y), &m)| {
+            if !m {
                 return [0.0; 4];
             }
             let d = (0..3)

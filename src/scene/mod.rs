@@ -11,6 +11,7 @@
 //! exactly (the analytic image). The GPU pass is `render::scene_pass`.
 
 pub mod compare;
+pub mod fog;
 pub use crate::mesh::geometry;
 pub mod sample;
 pub mod shade;
@@ -33,15 +34,19 @@ pub enum Use {
     Solid,
     /// (N·H/|H|)^k looked up by (N·H, |H|, k) from a LUT volume.
     Specular,
+    /// The volume as fog: view-aligned slabs over the lit scene, clipped
+    /// by its depth ([`fog`]).
+    Fog,
 }
 
 impl Use {
     /// Every use.
-    pub const ALL: [Use; 4] = [
+    pub const ALL: [Use; 5] = [
         Self::Attenuation,
         Self::LightVector,
         Self::Solid,
         Self::Specular,
+        Self::Fog,
     ];
 
     /// The command-line name.
@@ -51,6 +56,7 @@ impl Use {
             Self::LightVector => "light-vector",
             Self::Solid => "solid",
             Self::Specular => "specular",
+            Self::Fog => "fog",
         }
     }
 
@@ -226,6 +232,8 @@ pub struct Effect {
     /// The light's position (attenuation and specular uses); the volume's
     /// centre by default.
     pub light: Option<[f64; 3]>,
+    /// Fog use: classification and slab spacing.
+    pub fog: fog::FogParams,
 }
 
 impl Default for Effect {
@@ -243,6 +251,7 @@ impl Default for Effect {
             kmax: 64.0,
             domain: [0.0, 1.0],
             light: None,
+            fog: fog::FogParams::default(),
         }
     }
 }

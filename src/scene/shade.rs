@@ -146,6 +146,9 @@ pub fn shade(e: &Effect, s: &Surface, eye: DVec3, fetch: impl Fn(Query) -> Fetch
             };
             albedo * (e.ambient + e.diffuse * ns.dot(to_light).max(0.0)) + DVec3::splat(f)
         }
+        // The fog pass reads the volume; the surface under it is lit by a
+        // headlight.
+        Use::Fog => albedo * (e.ambient + e.diffuse * ns.dot(to_eye).max(0.0)),
     };
     c.to_array()
 }
@@ -166,7 +169,7 @@ pub fn from_texture<'a>(e: &'a Effect, vol: &'a Volume) -> impl Fn(Query) -> Fet
                     let [lo, hi] = e.domain;
                     Fetched::Colour([((c[0] - lo) / (hi - lo)).clamp(0.0, 1.0); 3])
                 }
-                Use::Specular => Fetched::Specular(c[0]),
+                Use::Specular | Use::Fog => Fetched::Specular(c[0]),
             }
         }
         Query::Lut { n_dot_h, h_len, k } => {

@@ -69,6 +69,17 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
                 *x = 1e-3;
             }
         }
+        if s.usage_for(&p.doc.volume) == Use::Fog {
+            ui.add(
+                egui::Slider::new(&mut s.fog_spacing, 0.1..=4.0)
+                    .logarithmic(true)
+                    .text("Fog slab spacing (voxels)"),
+            )
+            .on_hover_text(
+                "Distance between the view-aligned slabs; the error against the \
+                 reference integral falls about in proportion",
+            );
+        }
         if s.geometry == "wall" {
             ui.add(egui::Slider::new(&mut s.bump, 0.0..=1.0).text("Bump"))
                 .on_hover_text("Slope of the wall's procedural normal map");

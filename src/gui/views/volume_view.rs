@@ -206,9 +206,17 @@ impl VolumeView {
                             self.scene_error = err;
                             match err {
                                 Some(e) => format!(
-                                "scene: baked vs analytic max {:.2} LSB, rms {:.3} LSB at ({}, {})",
-                                e.max_lsb, e.rms_lsb, e.worst_pixel[0], e.worst_pixel[1]
-                            ),
+                                    "scene: {} max {:.2} LSB, rms {:.3} LSB at ({}, {})",
+                                    if view.scene.usage_for(&doc.volume) == crate::scene::Use::Fog {
+                                        "fog slabs vs reference integral"
+                                    } else {
+                                        "baked vs analytic"
+                                    },
+                                    e.max_lsb,
+                                    e.rms_lsb,
+                                    e.worst_pixel[0],
+                                    e.worst_pixel[1]
+                                ),
                                 None => "scene: the file names no analytic function".into(),
                             }
                         }
