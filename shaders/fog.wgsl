@@ -2,7 +2,8 @@
 // lit surface and its G-buffer, each pixel's ray is taken into the
 // volume's box frame (voxel units), cut to the box, the near plane and the
 // surface the pixel sees, and sampled where it crosses the view-aligned
-// planes k * spacing; each sample is a slab of opacity 1 - exp(-tau * len),
+// planes k * spacing; each sample is a slab of opacity 1 - exp(-tau * len)
+// (len = spacing / cos, less for the two end slabs),
 // composited front to back and then over the surface colour. The f64 twin
 // is src/scene/fog.rs (`slabs`); keep the two in step.
 
@@ -92,14 +93,18 @@ fn main(@builtin(global_invocation_id) g: vec3<u32>) {
         let sp = u.plane.w;
         if (t1 > t0 && c >= 1e-6 && sp > 0.0) {
             let zo = dot(ob - u.eye_box.xyz, u.plane.xyz);
-            let k0 = floor((zo + t0 * c) / sp) + 1.0;
-            let k1 = min(floor((zo + t1 * c) / sp), k0 + f32(u.size.w) - 1.0);
-            let len = sp / c;
+            let z0 = zo + t0 * c;
+            let z1 = zo + t1 * c;
+            // Plane k stands for the slab [k - 1/2, k + 1/2] * spacing; the
+            // end slabs count only their part of [z0, z1].
+            let k0 = ceil(z0 / sp - 0.5);
+            let k1 = min(floor(z1 / sp + 0.5), k0 + f32(u.size.w) - 1.0);
             var k = k0;
             loop {
                 if (k > k1) {
                     break;
                 }
+                let len = max(min((k + 0.5) * sp, z1) - max((k - 0.5) * sp, z0), 0.0) / c;
                 let t = (k * sp - zo) / c;
                 let q = ob + t * db;
                 let tc = (q / h + vec3<f32>(1.0)) * 0.5;

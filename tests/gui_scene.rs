@@ -89,7 +89,10 @@ fn the_fog_use_composites_the_volume_over_the_scene_and_measures_it() {
         "{text}"
     );
     // The spacing slider appears with the fog and is in the session.
-    assert!(h.query_all_by_label_contains("Fog slab spacing").next().is_some());
+    assert!(h
+        .query_all_by_label_contains("Fog slab spacing")
+        .next()
+        .is_some());
     let mut v = h.state().view().clone();
     v.scene.fog_spacing = 0.5;
     h.state_mut()

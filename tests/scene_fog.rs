@@ -130,24 +130,30 @@ fn fog_slabs_match_their_f64_twin() {
     }
 }
 
-/// Against the reference integral stopped at the surface, the slab error
-/// falls as the spacing shrinks (the slab sum is a first-order rule, so
-/// halving the spacing should about halve it), and at a quarter voxel it
-/// is under 2 LSB anywhere.
+/// Against the reference integral stopped at the surface, the slabs'
+/// own error (their f64 twin, free of the GPU's rounding) falls as the
+/// spacing shrinks, and the GPU image stays within 1.5 LSB of the integral
+/// at every spacing up to a voxel (its floor is the 8-bit sampler weights
+/// of the golden test).
 #[test]
 fn fog_converges_to_the_reference_integral_stopped_at_the_surface() {
     let mut rms = Vec::new();
-    let mut max = Vec::new();
-    for spacing in [1.0, 0.5, 0.25] {
+    for spacing in [2.0, 1.0, 0.5] {
         let e = effect(spacing);
         let f = draw(&e, &Camera::default(), Shape::Vase);
-        let r = err(&f, &twin(&f, &e, exact_opts()));
-        eprintln!("fog vs reference at spacing {spacing}: {r:?}");
-        rms.push(r.rms_lsb);
-        max.push(r.max_lsb);
+        let exact = twin(&f, &e, exact_opts());
+        let table = volscope::tf::bake_1d(&e.fog.tf, FOG_TABLE_SIZE);
+        let slabs = twin(&f, &e, Twin::Slabs(&table));
+        let mask = fog::mask(&f.frame, &f.view, &f.img.position);
+        let own = error_over(&slabs, &exact, &mask, W);
+        let gpu = err(&f, &exact);
+        eprintln!("fog vs reference at spacing {spacing}: slabs (f64) {own:?}, GPU {gpu:?}");
+        rms.push(own.rms_lsb);
+        if spacing <= 1.0 {
+            assert!(gpu.max_lsb < 1.5, "spacing {spacing}: {gpu:?}");
+        }
     }
     assert!(rms[1] < 0.7 * rms[0] && rms[2] < 0.7 * rms[1], "{rms:?}");
-    assert!(max[2] < 2.0, "{max:?}");
 }
 
 /// The surface's depth clips the fog: over the vase the GPU agrees with

@@ -17,7 +17,6 @@ use crate::volume::{BcFormat, Volume};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
-use std::time::Instant;
 
 /// One baked variant measured.
 #[derive(Debug, Clone, Serialize)]
@@ -32,7 +31,8 @@ pub struct SweepRow {
     pub mirror_once: bool,
     /// Bytes of the texture.
     pub bytes: u64,
-    /// Median wall time of a frame (draw and read back), ms.
+    /// Median time of the scene pass's draw, ms (GPU timestamps where
+    /// the adapter has them, else submit to finished).
     pub ms: f64,
     /// Largest error over the lit surface, 8-bit steps.
     pub max_lsb: f64,
@@ -206,6 +206,7 @@ pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
         ),
     ];
     let mut rows = Vec::new();
+    let mut timing = "wall";
     for (kind, store, effect, analytic, shape, cam, mirror) in cases {
         let mesh = shape.mesh();
         for &n in sizes {
@@ -223,10 +224,13 @@ pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
             )?;
             let mut times = Vec::new();
             let mut img = None;
+            // One frame to warm up, then the median of three.
+            pass.render(ctx, &vt, &mesh, effect, cam, 256, 256)?;
             for _ in 0..3 {
-                let t = Instant::now();
-                img = Some(pass.render(ctx, &vt, &mesh, effect, cam, 256, 256)?);
-                times.push(t.elapsed().as_secs_f64() * 1e3);
+                let f = pass.render(ctx, &vt, &mesh, effect, cam, 256, 256)?;
+                times.push(f.ms);
+                timing = f.timing;
+                img = Some(f);
             }
             let img = img.context("no frame")?;
             let s = surfaces(&img.position, &img.normal, &img.tangent);
@@ -257,7 +261,7 @@ pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
         serde_json::to_string_pretty(&serde_json::json!({
             "adapter": ctx.describe(),
             "image": [256, 256],
-            "timing": "wall: draw and read back, median of 3",
+            "timing": format!("{timing}: the scene pass's draw, median of 3 after one warm-up (timestamp = GPU timestamps around the pass; wall = submit to finished)"),
             "rows": rows,
         }))?,
     )?;

@@ -52,6 +52,11 @@ pub struct SceneImage {
     pub width: u32,
     /// Height.
     pub height: u32,
+    /// Time of the draw: GPU timestamps around the pass where the adapter
+    /// has them and they are believable, else submit-to-finished wall time.
+    pub ms: f64,
+    /// "timestamp" or "wall", as [`super::timing::pick_ms`] decided.
+    pub timing: &'static str,
 }
 
 /// The pipeline, built once per device.
@@ -220,7 +225,8 @@ impl ScenePass {
         let targets = (0..4)
             .map(|_| Target::new(ctx, width, height, TargetFormat::Rgba32f))
             .collect::<Result<Vec<_>, _>>()?;
-        ctx.scoped("drawing the scene", || {
+        let timer = super::timing::GpuTimer::new(ctx);
+        let wall = ctx.scoped("drawing the scene", || {
             let depth = dev.create_texture(&wgpu::TextureDescriptor {
                 label: Some("scene depth"),
                 size: wgpu::Extent3d {
@@ -305,7 +311,11 @@ impl ScenePass {
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: None,
+                    timestamp_writes: timer.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                        query_set: &t.query_set,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -315,8 +325,20 @@ impl ScenePass {
                 pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
             }
+            if let Some(t) = timer.as_ref() {
+                t.resolve(&mut enc);
+            }
+            let t0 = std::time::Instant::now();
             ctx.queue.submit([enc.finish()]);
+            t0
         })?;
+        ctx.wait()?;
+        let wall = wall.elapsed().as_secs_f64() * 1e3;
+        let ts = match timer.as_ref() {
+            Some(t) => Some(t.read_ms(ctx)?),
+            None => None,
+        };
+        let (ms, timing) = super::timing::pick_ms(ts, wall);
         let mut read = targets
             .iter()
             .map(|t| super::read_target(ctx, t))
@@ -333,6 +355,8 @@ impl ScenePass {
             eye: view.eye.to_array(),
             width,
             height,
+            ms,
+            timing,
         })
     }
 }

@@ -9,7 +9,8 @@
 //! (voxel units, the frame the transfer function's extinction is per), is
 //! cut to the box, the near plane and the surface, and is sampled where it
 //! crosses the planes k·Δ along the view axis, each sample one slab of
-//! opacity 1 − e^(−τ·Δ/cos θ). [`slabs`] is that sum exactly as the shader
+//! opacity 1 − e^(−τ·ℓ), ℓ = Δ/cos θ (less for the two end slabs, which
+//! count only their part of the segment). [`slabs`] is that sum exactly as the shader
 //! does it (the golden twin); [`exact`] is the reference integrator over
 //! the same segment, no slabs (the analytic image).
 
@@ -178,12 +179,21 @@ pub fn slabs(
     }
     let z_origin = (r.origin - f.eye).dot(f.plane);
     let (z0, z1) = (z_origin + r.t0 * c, z_origin + r.t1 * c);
-    let k0 = (z0 / spacing).floor() as i64 + 1;
-    let k1 = ((z1 / spacing).floor() as i64).min(k0 + MAX_SLABS as i64 - 1);
-    let len = spacing / c;
+    // Plane k stands for the slab [k − ½, k + ½]·Δ; the end slabs count
+    // only the part inside [z0, z1], so the sum is continuous in where the
+    // ray enters, leaves or meets the surface.
+    let k0 = (z0 / spacing - 0.5).ceil();
+    let k1 = (z1 / spacing + 0.5)
+        .floor()
+        .min(k0 + MAX_SLABS as f64 - 1.0);
     let mut acc = [0.0f64; 4];
-    for k in k0..=k1 {
-        let t = (k as f64 * spacing - z_origin) / c;
+    let mut k = k0;
+    while k <= k1 {
+        let lo = ((k - 0.5) * spacing).max(z0);
+        let hi = ((k + 0.5) * spacing).min(z1);
+        let len = (hi - lo).max(0.0) / c;
+        let t = (k * spacing - z_origin) / c;
+        k += 1.0;
         let v = vol.sample(r.origin + t * r.dir);
         let e = lookup_1d(table, tf.normalize(v));
         let a = -(-e[3] * len).exp_m1();
