@@ -122,6 +122,10 @@ pub struct RenderArgs {
     /// Use the GPU adapter whose name contains this (else $VOLSCOPE_ADAPTER).
     #[arg(long)]
     adapter: Option<String>,
+    /// Treat the GPU's 3D texture limit as N (else $VOLSCOPE_MAX_TEXTURE_3D):
+    /// a larger volume is drawn from chunks at full resolution.
+    #[arg(long)]
+    max_texture_3d: Option<u32>,
     /// Render this many timed frames after a warm-up one and print ms/frame.
     #[arg(long, default_value_t = 0)]
     frames: u32,
@@ -423,10 +427,13 @@ fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
     let mut view = s.view.clone();
     let n = vol.dims().to_array();
     view.crosshair = [0, 1, 2].map(|i| view.crosshair[i].min(n[i] - 1));
-    let ctx = GpuContext::new(&ContextOptions {
+    let mut ctx = GpuContext::new(&ContextOptions {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
     })?;
+    if let Some(n) = a.max_texture_3d {
+        ctx.limit_texture_3d(n);
+    }
     log::info!("rendering on {}", ctx.describe());
     let mut hr = crate::gui::scene::Headless::new(ctx, &vol, &view)?;
     for n in hr.notes() {
@@ -588,10 +595,13 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let ctx = GpuContext::new(&ContextOptions {
+    let mut ctx = GpuContext::new(&ContextOptions {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
     })?;
+    if let Some(n) = a.max_texture_3d {
+        ctx.limit_texture_3d(n);
+    }
     log::info!("rendering on {}", ctx.describe());
     if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
         if a.target != "auto" {

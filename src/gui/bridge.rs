@@ -249,7 +249,7 @@ fn gpu_context(rs: &RenderState) -> GpuContext {
 impl Gpu {
     fn new(rs: &RenderState, max_3d: Option<u32>) -> Result<Self, render::RenderError> {
         let mut ctx = gpu_context(rs);
-        if let Some(n) = max_3d {
+        if let Some(n) = max_3d.or_else(render::context::max_texture_3d_override) {
             ctx.limits.max_texture_dimension_3d = ctx.limits.max_texture_dimension_3d.min(n);
         }
         let renderer = VolumeRenderer::new(&ctx)?;

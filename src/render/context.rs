@@ -227,6 +227,10 @@ impl GpuContext {
             log::error!("wgpu: {e}");
         }));
         let lost = watch_device_loss(&device);
+        let mut limits = limits;
+        if let Some(n) = max_texture_3d_override() {
+            limits.max_texture_dimension_3d = limits.max_texture_dimension_3d.min(n);
+        }
         Ok(Self {
             lost,
             instance,
@@ -237,6 +241,12 @@ impl GpuContext {
             limits,
             info,
         })
+    }
+
+    /// Treat the device's 3D texture limit as at most `n` (at least 2), so
+    /// that volumes past it are chunked or downsampled as on a smaller GPU.
+    pub fn limit_texture_3d(&mut self, n: u32) {
+        self.limits.max_texture_dimension_3d = self.limits.max_texture_dimension_3d.min(n.max(2));
     }
 
     /// One line naming the adapter, for logs and reports.
@@ -366,4 +376,13 @@ mod tests {
         let c = all.without(wgpu::Features::FLOAT32_BLENDABLE);
         assert!(!c.f32_blendable && c.f32_filterable);
     }
+}
+
+/// `$VOLSCOPE_MAX_TEXTURE_3D`: a 3D texture limit below the device's, for
+/// trying chunking on small volumes (tests, CI, the viewer).
+pub fn max_texture_3d_override() -> Option<u32> {
+    std::env::var("VOLSCOPE_MAX_TEXTURE_3D")
+        .ok()
+        .and_then(|v| v.trim().parse::<u32>().ok())
+        .map(|n| n.max(2))
 }

@@ -18,6 +18,7 @@
 //! elevation 0 looks down −z with +y up and +x to the right.
 
 pub mod bricks;
+pub mod chunks;
 /// The camera, shared with the reference (it lives in [`crate::view`]).
 pub mod camera {
     pub use crate::view::camera::*;

@@ -184,6 +184,13 @@ pub struct VolumeRenderer {
     /// same Arc the buffer is reused instead of uploaded every frame (1 MiB
     /// for a 512³ volume).
     brick_buffer: std::sync::Mutex<Option<(BrickFlags, wgpu::Buffer)>>,
+    /// Chunked compute kits per (format, chunk count) and their pipelines
+    /// per (format, chunk count, specialisation), built on first use.
+    chunked: std::sync::Mutex<
+        std::collections::HashMap<(usize, usize), std::sync::Arc<super::chunks::ChunkKit>>,
+    >,
+    chunked_specialised:
+        std::sync::Mutex<std::collections::HashMap<(usize, usize, SpecKey), wgpu::ComputePipeline>>,
 }
 
 /// What to draw: the volume, from where, how.
@@ -409,6 +416,8 @@ impl VolumeRenderer {
                 workgroup: wg,
                 resolve: Resolve::new(ctx)?,
                 brick_buffer: Default::default(),
+                chunked: Default::default(),
+                chunked_specialised: Default::default(),
             })
         })
     }
@@ -443,6 +452,59 @@ impl VolumeRenderer {
             });
         map.insert(key, p.clone());
         p
+    }
+
+    /// The chunked compute kit and its pipeline specialised for the frame,
+    /// for `n` chunks and target `format`.
+    fn chunked_compute(
+        &self,
+        ctx: &GpuContext,
+        format: TargetFormat,
+        n: usize,
+        u: &FrameUniforms,
+    ) -> (
+        std::sync::Arc<super::chunks::ChunkKit>,
+        wgpu::ComputePipeline,
+    ) {
+        let f = idx(format);
+        let kit = {
+            let mut kits = self.chunked.lock().unwrap_or_else(|p| p.into_inner());
+            kits.entry((f, n))
+                .or_insert_with(|| {
+                    std::sync::Arc::new(super::chunks::ChunkKit::new(
+                        &ctx.device,
+                        &self.layout,
+                        &self.compute[f].output_layout,
+                        &compute_source_with(format, self.workgroup),
+                        n,
+                    ))
+                })
+                .clone()
+        };
+        let key = (f, n, spec_key(u));
+        let mut map = self
+            .chunked_specialised
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = map.get(&key) {
+            return (kit, p.clone());
+        }
+        let constants = spec_constants(&key.2);
+        let p = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("slice compute (chunked)"),
+                layout: Some(&kit.layout),
+                module: &kit.module,
+                entry_point: Some("cs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    zero_initialize_workgroup_memory: true,
+                },
+                cache: None,
+            });
+        map.insert(key, p.clone());
+        (kit, p)
     }
 
     /// The raster pipeline for `format` with the frame's modes and
@@ -556,15 +618,23 @@ impl VolumeRenderer {
         // invocation: they run on the compute path whatever was asked.
         let rerouted;
         let mut mode_note = None;
-        let settings = if settings.mode.needs_compute() && settings.path == RenderPath::Raster {
+        let chunked = volume.chunks.is_some();
+        let settings = if (settings.mode.needs_compute() || chunked)
+            && settings.path == RenderPath::Raster
+        {
             rerouted = RenderSettings {
                 path: RenderPath::Compute,
                 ..settings.clone()
             };
-            mode_note = Some(format!(
-                "{} renders on the compute path (the slice path only composites)",
-                settings.mode.name()
-            ));
+            mode_note = Some(if chunked {
+                "a volume in chunks renders on the compute path (the slice path reads one texture)"
+                    .to_string()
+            } else {
+                format!(
+                    "{} renders on the compute path (the slice path only composites)",
+                    settings.mode.name()
+                )
+            });
             &rerouted
         } else {
             settings
@@ -713,7 +783,17 @@ impl VolumeRenderer {
                 RenderPath::Compute => {
                     let kit = &self.compute[idx(format)];
                     let l1 = &kit.output_layout;
-                    let pipe = &self.specialised_compute(ctx, kit, idx(format), &uniforms);
+                    let (pipe, bg2) = match &volume.chunks {
+                        Some(c) => {
+                            let (ck, p) = self.chunked_compute(ctx, format, c.views.len(), &uniforms);
+                            (p, Some(ck.bind(dev, c)))
+                        }
+                        None => (
+                            self.specialised_compute(ctx, kit, idx(format), &uniforms),
+                            None,
+                        ),
+                    };
+                    let pipe = &pipe;
                     let bbuf = self.brick_buffer(dev, occupancy.as_ref());
                     let bg1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("compute output"),
@@ -740,6 +820,9 @@ impl VolumeRenderer {
                     pass.set_pipeline(pipe);
                     pass.set_bind_group(0, &bg0, &[]);
                     pass.set_bind_group(1, &bg1, &[]);
+                    if let Some(bg2) = &bg2 {
+                        pass.set_bind_group(2, bg2, &[]);
+                    }
                     pass.dispatch_workgroups(
                         width.div_ceil(self.workgroup[0]),
                         height.div_ceil(self.workgroup[1]),

@@ -124,9 +124,14 @@ pub struct PreparedVolume {
     pub bc: Option<BcFormat>,
     /// Conversions made and why (shown as warnings).
     pub notes: Vec<String>,
+    /// A volume past the 3D limit at full resolution: its levels, to be
+    /// cut into chunks ([`super::chunks`]); `levels` then holds a copy
+    /// downsampled to the limit for the passes that read one texture.
+    pub full: Option<(ChunkLayout, Vec<Vec<u8>>)>,
     enc: Option<Enc>,
 }
 
+use super::chunks::{ChunkLayout, ChunkTextures};
 pub use crate::view::world_half_extent;
 
 fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
@@ -183,11 +188,26 @@ impl VoxelReader<'_> {
 
 impl PreparedVolume {
     /// Prepare `v` for a device with `caps`, a 3D size limit of `max_3d` and
-    /// `filterable(format)` telling which formats may be filtered.
+    /// `filterable(format)` telling which formats may be filtered; a volume
+    /// past the limit is downsampled.
     pub fn new(
         v: &Volume,
         caps: Caps,
         max_3d: u32,
+        filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        Self::new_chunked(v, caps, max_3d, 0, filterable, opts)
+    }
+
+    /// As [`Self::new`], but a volume past the limit is also kept at full
+    /// resolution in up to `max_chunks` chunk textures when that many hold
+    /// it (the device's sampled-texture limit bounds them).
+    pub fn new_chunked(
+        v: &Volume,
+        caps: Caps,
+        max_3d: u32,
+        max_chunks: usize,
         filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
@@ -318,6 +338,7 @@ impl PreparedVolume {
         })?;
         let mut levels = Vec::new();
         let tex_dims;
+        let mut full = None;
         if !fits {
             tex_dims = Dims::new(d.w.min(max_3d), d.h.min(max_3d), d.d.min(max_3d));
             let f = [
@@ -325,12 +346,33 @@ impl PreparedVolume {
                 d.h as f64 / tex_dims.h as f64,
                 d.d as f64 / tex_dims.d as f64,
             ];
-            let msg = format!(
-                "{d} is over this GPU's 3D texture limit of {max_3d}: downsampled on the CPU to {tex_dims} (by {:.2}x, {:.2}x, {:.2}x)",
-                f[0], f[1], f[2]
-            );
-            log::warn!("{msg}");
-            notes.push(msg);
+            let n_levels = if opts.mips { d.full_mip_count() } else { 1 };
+            let plan = ChunkLayout::plan(d, n_levels, max_3d)
+                .filter(|p| p.count() <= max_chunks && max_chunks > 0);
+            if let Some(plan) = plan {
+                let mut fl = vec![encode_level(&v.levels[0], n0)];
+                if opts.mips {
+                    let chain =
+                        super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
+                    fl.extend(chain.iter().map(|l| encode_f32(l)));
+                }
+                let msg = format!(
+                    "{d} is over this GPU's 3D texture limit of {max_3d}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); slice views and the scene preview read a copy downsampled to {tex_dims}",
+                    plan.count(),
+                    plan.edge(),
+                    fl.len()
+                );
+                log::info!("{msg}");
+                notes.push(msg);
+                full = Some((plan, fl));
+            } else {
+                let msg = format!(
+                    "{d} is over this GPU's 3D texture limit of {max_3d}: downsampled on the CPU to {tex_dims} (by {:.2}x, {:.2}x, {:.2}x)",
+                    f[0], f[1], f[2]
+                );
+                log::warn!("{msg}");
+                notes.push(msg);
+            }
             let l0 =
                 super::resample::resample(&to_f32(&v.levels[0], n0), d, tex_ch as usize, tex_dims);
             if opts.mips {
@@ -375,6 +417,7 @@ impl PreparedVolume {
             premultiplied: premultiply,
             bc: None,
             notes,
+            full,
             enc: Some(enc),
         })
     }
@@ -431,6 +474,7 @@ impl PreparedVolume {
             premultiplied: false,
             bc: Some(c.format),
             notes: vec![format!("{} blocks uploaded as they are", c.format.name())],
+            full: None,
             enc: None,
         })
     }
@@ -447,10 +491,11 @@ impl PreparedVolume {
                 .flags
                 .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
         };
-        Self::new(
+        Self::new_chunked(
             v,
             ctx.caps,
             ctx.limits.max_texture_dimension_3d,
+            max_chunks(&ctx.limits),
             &filterable,
             opts,
         )
@@ -467,6 +512,22 @@ impl PreparedVolume {
         let enc = self.enc?;
         let b = self.levels.get(l)?;
         Some(b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect())
+    }
+
+    /// Level 0 at full resolution as the renderer marches it: the chunked
+    /// copy's when there is one, else [`Self::texels_f32`]`(0)`.
+    pub fn marched_texels_f32(&self) -> Option<(Vec<f32>, Dims)> {
+        match &self.full {
+            Some((_, fl)) => {
+                let enc = self.enc?;
+                let b = fl.first()?;
+                Some((
+                    b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect(),
+                    self.source_dims,
+                ))
+            }
+            None => Some((self.texels_f32(0)?, self.dims)),
+        }
     }
 
     /// Create the texture and upload every level.
@@ -532,6 +593,15 @@ impl PreparedVolume {
     }
 }
 
+/// Chunk textures a device can bind beside the volume pass's own three
+/// sampled textures (volume, table, pre-integration table), at most 64 so
+/// the chunked shader's switch stays small.
+pub fn max_chunks(limits: &wgpu::Limits) -> usize {
+    (limits.max_sampled_textures_per_shader_stage as usize)
+        .saturating_sub(3)
+        .min(64)
+}
+
 /// A volume on the GPU, with what the renderer needs to draw it.
 #[derive(Debug)]
 pub struct VolumeTexture {
@@ -561,6 +631,10 @@ pub struct VolumeTexture {
     pub bricks: Option<BrickGrid>,
     /// Conversions made during upload.
     pub notes: Vec<String>,
+    /// The volume at full resolution in chunks, when it is past the 3D
+    /// limit ([`super::chunks`]); the compute path marches these, and
+    /// `texture` is then the downsampled copy the other passes read.
+    pub chunks: Option<ChunkTextures>,
 }
 
 impl VolumeTexture {
@@ -581,13 +655,28 @@ impl VolumeTexture {
         let texture = p.upload(ctx)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let bricks = p
-            .texels_f32(0)
-            .map(|t| BrickGrid::build(&t, p.dims, p.channels));
+            .marched_texels_f32()
+            .map(|(t, d)| BrickGrid::build(&t, d, p.channels));
+        let chunks = match &p.full {
+            Some((layout, fl)) => Some(ChunkTextures::upload(
+                ctx,
+                layout.clone(),
+                fl,
+                p.format,
+                p.format.block_copy_size(None).unwrap_or(4) as usize,
+            )?),
+            None => None,
+        };
         Ok(Self {
             texture,
             view,
             format: p.format,
-            dims: p.dims,
+            // The marched size: the full one when chunked.
+            dims: if chunks.is_some() {
+                p.source_dims
+            } else {
+                p.dims
+            },
             source_dims: p.source_dims,
             mip_levels: p.levels.len() as u32,
             channels: p.channels,
@@ -597,6 +686,7 @@ impl VolumeTexture {
             box_axes: crate::view::IDENTITY_AXES,
             bricks,
             notes: p.notes.clone(),
+            chunks,
         })
     }
 

@@ -1,0 +1,415 @@
+//! Volumes past the GPU's 3D texture limit, at full resolution: each mip
+//! level is cut into a grid of chunks that each fit the limit, every chunk
+//! its own 3D texture, and the compute path's `sample_volume` picks the
+//! chunk that owns a sample and reads it there (the rest of the march, every
+//! mode and classification, is unchanged).
+//!
+//! Ownership: along an axis a chunk owns the continuous texel coordinates
+//! [c·O, (c + 1)·O) of its level (O = limit − 1), and its texture holds the
+//! texels c·O … (c + 1)·O, one more than it owns: a trilinear sample at x
+//! reads texels ⌊x⌋ and ⌊x⌋ + 1, and a nearest one ⌊x + ½⌋, so that one-texel
+//! apron on the high side makes every sample inside the chunk read exactly
+//! the texels the whole texture would, and brick faces are seamless. The
+//! volume's edges clamp as a clamp-to-edge sampler does (the continuous
+//! coordinate is clamped to [0, n − 1] first); repeat and mirror addressing
+//! are not wrapped across the volume's edge when it is chunked.
+//!
+//! Several textures, not one atlas with a page table: an atlas is itself a
+//! 3D texture under the same limit, so it cannot hold a volume larger than
+//! the limit at all, while textures of the limit's size each can. The cost
+//! is one binding per chunk (the device's sampled-texture limit bounds the
+//! count; past it the volume is downsampled as before) and a switch over
+//! them in the shader, which only the chunked pipelines carry.
+//!
+//! Mip levels (quadrilinear filtering) are cut separately, since a chunk's
+//! own mip chain would not line up with the whole level's texels; the
+//! shader blends two levels itself.
+
+use super::{GpuContext, RenderError};
+use crate::volume::Dims;
+use wgpu::util::DeviceExt;
+
+/// One level's chunk grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevelChunks {
+    /// The level's size in texels.
+    pub dims: Dims,
+    /// Chunks along x, y, z.
+    pub grid: [u32; 3],
+    /// Texels each chunk owns per axis (the last may own fewer).
+    pub owned: u32,
+    /// Index of the level's first chunk among all chunks.
+    pub first: u32,
+}
+
+/// The chunk grids of every level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChunkLayout {
+    /// Level 0 first.
+    pub levels: Vec<LevelChunks>,
+}
+
+impl ChunkLayout {
+    /// Cut `levels` levels of a `dims` volume into chunks no larger than
+    /// `max_3d` a side (None when the limit is under 2).
+    pub fn plan(dims: Dims, levels: u32, max_3d: u32) -> Option<Self> {
+        if max_3d < 2 {
+            return None;
+        }
+        let owned = max_3d - 1;
+        let mut first = 0u32;
+        let levels = (0..levels.max(1))
+            .map(|l| {
+                let d = dims.mip(l);
+                let grid = [d.w, d.h, d.d].map(|n| if n <= max_3d { 1 } else { n.div_ceil(owned) });
+                let c = LevelChunks {
+                    dims: d,
+                    grid,
+                    owned: if grid == [1, 1, 1] { max_3d } else { owned },
+                    first,
+                };
+                first += grid[0] * grid[1] * grid[2];
+                c
+            })
+            .collect();
+        Some(Self { levels })
+    }
+
+    /// Chunks over all levels.
+    pub fn count(&self) -> usize {
+        self.levels
+            .iter()
+            .map(|l| (l.grid[0] * l.grid[1] * l.grid[2]) as usize)
+            .sum()
+    }
+
+    /// The table the shader reads: per level, (grid, first chunk) and
+    /// (level size, owned texels).
+    pub fn table(&self) -> Vec<[u32; 4]> {
+        self.levels
+            .iter()
+            .flat_map(|l| {
+                [
+                    [l.grid[0], l.grid[1], l.grid[2], l.first],
+                    [l.dims.w, l.dims.h, l.dims.d, l.owned],
+                ]
+            })
+            .collect()
+    }
+
+    /// Every chunk in index order: (level, first texel, size in texels).
+    pub fn chunks(&self) -> Vec<(usize, [u32; 3], [u32; 3])> {
+        let mut out = Vec::with_capacity(self.count());
+        for (li, l) in self.levels.iter().enumerate() {
+            let n = [l.dims.w, l.dims.h, l.dims.d];
+            for cz in 0..l.grid[2] {
+                for cy in 0..l.grid[1] {
+                    for cx in 0..l.grid[0] {
+                        let c = [cx, cy, cz];
+                        let start = [0, 1, 2].map(|a| c[a] * l.owned);
+                        let size = [0, 1, 2].map(|a| (l.owned + 1).min(n[a] - start[a]));
+                        out.push((li, start, size));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Largest chunk edge.
+    pub fn edge(&self) -> u32 {
+        self.levels
+            .iter()
+            .map(|l| {
+                let n = [l.dims.w, l.dims.h, l.dims.d];
+                (0..3).map(|a| (l.owned + 1).min(n[a])).max().unwrap_or(1)
+            })
+            .max()
+            .unwrap_or(1)
+    }
+}
+
+/// The chunks on the GPU.
+#[derive(Debug)]
+pub struct ChunkTextures {
+    /// Their layout.
+    pub layout: ChunkLayout,
+    /// One view per chunk, in index order.
+    pub views: Vec<wgpu::TextureView>,
+    /// [`ChunkLayout::table`] as a storage buffer.
+    pub table: wgpu::Buffer,
+    /// Bytes on the GPU.
+    pub bytes: u64,
+}
+
+impl ChunkTextures {
+    /// Create the chunk textures of `format` (`texel_bytes` per texel) and
+    /// copy each out of its level's texels (`levels[l]`, x fastest).
+    pub fn upload(
+        ctx: &GpuContext,
+        layout: ChunkLayout,
+        levels: &[Vec<u8>],
+        format: wgpu::TextureFormat,
+        texel_bytes: usize,
+    ) -> Result<Self, RenderError> {
+        let chunks = layout.chunks();
+        let mut bytes = 0u64;
+        let views = ctx.scoped("uploading the volume's chunks", || {
+            let mut views = Vec::with_capacity(chunks.len());
+            for (li, start, size) in &chunks {
+                let l = &layout.levels[*li];
+                let data = &levels[*li];
+                let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("volume chunk"),
+                    size: wgpu::Extent3d {
+                        width: size[0],
+                        height: size[1],
+                        depth_or_array_layers: size[2],
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D3,
+                    format,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                });
+                let row = l.dims.w as usize * texel_bytes;
+                let slice = row * l.dims.h as usize;
+                // One z slab of the chunk at a time keeps each copy's source
+                // range small.
+                for z in 0..size[2] {
+                    let offset = (start[2] + z) as usize * slice
+                        + start[1] as usize * row
+                        + start[0] as usize * texel_bytes;
+                    let len = (size[1] as usize - 1) * row + size[0] as usize * texel_bytes;
+                    if let Some(src) = data.get(offset..offset + len) {
+                        ctx.queue.write_texture(
+                            wgpu::TexelCopyTextureInfo {
+                                texture: &tex,
+                                mip_level: 0,
+                                origin: wgpu::Origin3d { x: 0, y: 0, z },
+                                aspect: wgpu::TextureAspect::All,
+                            },
+                            src,
+                            wgpu::TexelCopyBufferLayout {
+                                offset: 0,
+                                bytes_per_row: Some(row as u32),
+                                rows_per_image: Some(size[1]),
+                            },
+                            wgpu::Extent3d {
+                                width: size[0],
+                                height: size[1],
+                                depth_or_array_layers: 1,
+                            },
+                        );
+                    }
+                }
+                bytes += size.iter().map(|&s| s as u64).product::<u64>() * texel_bytes as u64;
+                views.push(tex.create_view(&Default::default()));
+            }
+            views
+        })?;
+        let table = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("volume chunk table"),
+                contents: bytemuck::cast_slice(&layout.table()),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        Ok(Self {
+            layout,
+            views,
+            table,
+            bytes,
+        })
+    }
+}
+
+/// The compute source for a volume of `n` chunks: the chunk bindings
+/// (group 2) and a `sample_volume` that reads through them in place of the
+/// single texture's.
+pub fn chunked_source(source: &str, n: usize) -> String {
+    let single = "fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);\n}";
+    let mut s =
+        String::from("@group(2) @binding(0) var<storage, read> chunk_table: array<vec4<u32>>;\n");
+    for i in 0..n {
+        s += &format!(
+            "@group(2) @binding({}) var chunk_{i}: texture_3d<f32>;\n",
+            i + 1
+        );
+    }
+    s += "fn chunk_sample(i: u32, t: vec3<f32>) -> vec4<f32> {\n    switch i {\n";
+    for i in 0..n {
+        s += &format!(
+            "        case {i}u: {{ return textureSampleLevel(chunk_{i}, volume_smp, t, 0.0); }}\n"
+        );
+    }
+    s += "        default: { return vec4<f32>(0.0); }\n    }\n}\n";
+    s += CHUNKED_SAMPLE;
+    source
+        .replace(single, &s)
+        .replace("textureDimensions(volume_tex, 0)", "chunk_table[1u].xyz")
+}
+
+/// The compute module and layouts for one target format and chunk count.
+#[derive(Debug)]
+pub struct ChunkKit {
+    /// Group 2: the table and the chunk textures.
+    pub chunk_layout: wgpu::BindGroupLayout,
+    /// The chunked compute module.
+    pub module: wgpu::ShaderModule,
+    /// Groups 0 (frame), 1 (output) and 2.
+    pub layout: wgpu::PipelineLayout,
+}
+
+impl ChunkKit {
+    /// Build it from the compute `source` of the format, for `n` chunks.
+    pub fn new(
+        dev: &wgpu::Device,
+        frame: &wgpu::BindGroupLayout,
+        output: &wgpu::BindGroupLayout,
+        source: &str,
+        n: usize,
+    ) -> Self {
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }];
+        entries.extend((0..n).map(|i| wgpu::BindGroupLayoutEntry {
+            binding: i as u32 + 1,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D3,
+                multisampled: false,
+            },
+            count: None,
+        }));
+        let chunk_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("volume chunks"),
+            entries: &entries,
+        });
+        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("slice_compute.wgsl (chunked)"),
+            source: wgpu::ShaderSource::Wgsl(chunked_source(source, n).into()),
+        });
+        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("compute (chunked)"),
+            bind_group_layouts: &[Some(frame), Some(output), Some(&chunk_layout)],
+            immediate_size: 0,
+        });
+        Self {
+            chunk_layout,
+            module,
+            layout,
+        }
+    }
+
+    /// The group-2 bind group of `c`.
+    pub fn bind(&self, dev: &wgpu::Device, c: &ChunkTextures) -> wgpu::BindGroup {
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: c.table.as_entire_binding(),
+        }];
+        entries.extend(
+            c.views
+                .iter()
+                .enumerate()
+                .map(|(i, v)| wgpu::BindGroupEntry {
+                    binding: i as u32 + 1,
+                    resource: wgpu::BindingResource::TextureView(v),
+                }),
+        );
+        dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("volume chunks"),
+            layout: &self.chunk_layout,
+            entries: &entries,
+        })
+    }
+}
+
+const CHUNKED_SAMPLE: &str = r#"
+// Level l at texture coordinate t, read from the chunk that owns it (see
+// src/render/chunks.rs): clamp as clamp-to-edge does, find the chunk, and
+// sample it at the same texel coordinate relative to its first texel.
+fn sample_level(t: vec3<f32>, l: u32) -> vec4<f32> {
+    let g = chunk_table[2u * l];
+    let d = chunk_table[2u * l + 1u];
+    let n = vec3<f32>(d.xyz);
+    let owned = f32(d.w);
+    let x = clamp(t * n - vec3<f32>(0.5), vec3<f32>(0.0), n - vec3<f32>(1.0));
+    let c = min(vec3<u32>(floor(x / owned)), g.xyz - vec3<u32>(1u));
+    let start = vec3<f32>(c) * owned;
+    let size = min(vec3<f32>(owned + 1.0), n - start);
+    let i = g.w + c.x + g.x * (c.y + g.y * c.z);
+    return chunk_sample(i, (x - start + vec3<f32>(0.5)) / size);
+}
+
+fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
+    let t = tex_coord(p);
+    let levels = arrayLength(&chunk_table) / 2u;
+    let l = clamp(lod, 0.0, f32(levels - 1u));
+    let l0 = u32(floor(l));
+    let f = l - f32(l0);
+    let a = sample_level(t, l0);
+    if (f <= 0.0 || l0 + 1u >= levels) {
+        return a;
+    }
+    return mix(a, sample_level(t, l0 + 1u), f);
+}
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every texel of every level belongs to exactly one chunk's owned
+    /// range, each chunk fits the limit, and its texture holds the apron
+    /// texel past what it owns (except at the volume's far edge).
+    #[test]
+    fn chunks_partition_every_level_and_fit_the_limit() {
+        let dims = Dims::new(300, 80, 70);
+        let l = ChunkLayout::plan(dims, dims.full_mip_count(), 64).unwrap();
+        assert_eq!(l.levels[0].grid, [5, 2, 2]);
+        assert!(l.edge() <= 64);
+        for (li, lv) in l.levels.iter().enumerate() {
+            let n = [lv.dims.w, lv.dims.h, lv.dims.d];
+            let chunks: Vec<_> = l.chunks().into_iter().filter(|c| c.0 == li).collect();
+            assert_eq!(chunks.len() as u32, lv.grid.iter().product::<u32>());
+            for a in 0..3 {
+                let mut covered = vec![0u32; n[a] as usize];
+                for (_, start, size) in &chunks {
+                    assert!(size[a] <= 64);
+                    let own_end = (start[a] + lv.owned).min(n[a]);
+                    // Held: the owned texels and one more where there is one.
+                    assert_eq!(start[a] + size[a], (own_end + 1).min(n[a]));
+                    for x in start[a]..own_end {
+                        covered[x as usize] += 1;
+                    }
+                }
+                let per = chunks.len() as u32 / lv.grid[a];
+                assert!(covered.iter().all(|&c| c == per), "level {li} axis {a}");
+            }
+        }
+        assert!(ChunkLayout::plan(dims, 1, 1).is_none());
+        // A volume within the limit is one chunk per level.
+        let small = ChunkLayout::plan(Dims::new(40, 30, 20), 1, 64).unwrap();
+        assert_eq!(small.count(), 1);
+    }
+
+    #[test]
+    fn the_chunked_source_replaces_the_single_texture_read() {
+        let src = crate::render::renderer::compute_source(crate::render::TargetFormat::Rgba8);
+        let c = chunked_source(&src, 3);
+        assert!(!c.contains("textureSampleLevel(volume_tex"));
+        assert!(!c.contains("textureDimensions(volume_tex"));
+        assert!(c.contains("var chunk_2: texture_3d<f32>"));
+        assert!(naga::front::wgsl::parse_str(&c).is_ok());
+    }
+}

@@ -1,0 +1,240 @@
+//! Volumes past the 3D texture limit, at full resolution, on lavapipe: a
+//! 300×80×70 volume cut into chunks at a limit of 64 renders as the same
+//! volume in one texture does, for every render mode, filter and
+//! classification, with the camera outside and inside; the chunk faces are
+//! seamless. Numbers are printed (`--nocapture`).
+
+mod gpu_common;
+use gpu_common::{ctx, renderer};
+use volscope::render::renderer::Scene;
+use volscope::render::upload::{max_chunks, world_half_extent};
+use volscope::render::{
+    read_target, Camera, Classify, Filter, PreparedVolume, RenderMode, RenderPath, RenderSettings,
+    Target, TargetFormat, TfTextures, UploadOptions, VolumeTexture,
+};
+use volscope::tf::TransferFunction;
+use volscope::volume::{Dims, Samples, Volume};
+
+const W: u32 = 128;
+const LIMIT: u32 = 64;
+
+/// A smooth field with features at every scale the chunks could cut.
+fn field() -> &'static Volume {
+    static V: std::sync::OnceLock<Volume> = std::sync::OnceLock::new();
+    V.get_or_init(|| {
+        let d = Dims::new(300, 80, 70);
+        let mut s = Vec::with_capacity(300 * 80 * 70);
+        for z in 0..70 {
+            for y in 0..80 {
+                for x in 0..300 {
+                    let (x, y, z) = (x as f64, y as f64, z as f64);
+                    let v = 0.5
+                        + 0.25 * (x / 9.0).sin() * (y / 7.0).cos()
+                        + 0.25 * (z / 5.0 + x / 31.0).sin();
+                    s.push((v.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            }
+        }
+        let mut v = Volume::new(d, 1, Samples::U8(s)).unwrap();
+        v.normalized = true;
+        v
+    })
+}
+
+fn upload(limit: u32, mips: bool) -> VolumeTexture {
+    let c = ctx();
+    let v = field();
+    let features = c.device.features();
+    let filterable = |f: wgpu::TextureFormat| {
+        f.guaranteed_format_features(features)
+            .flags
+            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+    };
+    let p = PreparedVolume::new_chunked(
+        v,
+        c.caps,
+        limit,
+        max_chunks(&c.limits),
+        &filterable,
+        UploadOptions {
+            mips,
+            premultiply: false,
+            use_bc: false,
+        },
+    )
+    .unwrap();
+    VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap()
+}
+
+fn textures(mips: bool) -> &'static (VolumeTexture, VolumeTexture) {
+    static T: std::sync::OnceLock<(VolumeTexture, VolumeTexture)> = std::sync::OnceLock::new();
+    static M: std::sync::OnceLock<(VolumeTexture, VolumeTexture)> = std::sync::OnceLock::new();
+    let cell = if mips { &M } else { &T };
+    cell.get_or_init(|| (upload(2048, mips), upload(LIMIT, mips)))
+}
+
+fn draw(vt: &VolumeTexture, s: &RenderSettings, cam: &Camera) -> (Vec<[f32; 4]>, Option<String>) {
+    let c = ctx();
+    let tf = TransferFunction::from_json(
+        r#"{"domain":[0,1],"colour":[{"x":0,"rgb":[0.1,0.3,1]},{"x":1,"rgb":[1,0.8,0.2]}],
+            "opacity":[{"x":0.3,"tau":0},{"x":0.7,"tau":0.08},{"x":1,"tau":0.3}]}"#,
+    )
+    .unwrap();
+    let mut tables = TfTextures::new(c, &tf).unwrap();
+    let target = Target::new(c, W, W, TargetFormat::Rgba32f).unwrap();
+    let info = renderer()
+        .render(
+            c,
+            Scene {
+                volume: vt,
+                camera: cam,
+                settings: s,
+            },
+            &mut tables,
+            &target,
+            None,
+        )
+        .unwrap();
+    (read_target(c, &target).unwrap(), info.note)
+}
+
+/// Largest channel difference, and how many pixels differ by over 1/255.
+fn compare(a: &[[f32; 4]], b: &[[f32; 4]]) -> (f64, usize) {
+    let mut worst = 0.0f64;
+    let mut over = 0;
+    for (x, y) in a.iter().zip(b) {
+        let d = (0..4)
+            .map(|c| (x[c] as f64 - y[c] as f64).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(d);
+        if d > 1.0 / 255.0 {
+            over += 1;
+        }
+    }
+    (worst, over)
+}
+
+#[test]
+fn the_volume_is_chunked_at_full_resolution() {
+    let (one, chunked) = textures(false);
+    assert!(one.chunks.is_none());
+    let ch = chunked.chunks.as_ref().expect("chunks at a limit of 64");
+    assert_eq!(ch.layout.levels[0].grid, [5, 2, 2]);
+    assert_eq!(chunked.dims, Dims::new(300, 80, 70), "marched at full size");
+    let note = chunked.notes.join("; ");
+    assert!(note.contains("bricked into 20 chunks"), "{note}");
+    assert!(!note.contains("downsampled on the CPU"), "{note}");
+    // Every texel is on the GPU once, plus the aprons.
+    let texels = 300u64 * 80 * 70;
+    assert!(
+        ch.bytes >= texels && ch.bytes < texels * 11 / 10,
+        "{}",
+        ch.bytes
+    );
+}
+
+/// Every mode, filter and classification: within 1/255 of the one-texture
+/// render everywhere. The iso-surface is the exception allowed a few
+/// pixels: its first hit, silhouette and highlight move with the sampler's
+/// 8-bit sub-texel position, which the chunk's coordinates round
+/// differently (as a 1-ulp camera move would), and with quadrilinear
+/// filtering the shader blends the two levels itself where the single
+/// texture's sampler blends them in fixed point. Under trilinear it must
+/// stay below 0.5 % of the drawn pixels, under quadrilinear below 2 %.
+#[test]
+fn chunked_renders_match_the_single_texture_for_every_mode_and_filter() {
+    let cams = [
+        Camera::default(),
+        Camera {
+            azimuth_deg: 70.0,
+            elevation_deg: -25.0,
+            ..Camera::default()
+        },
+        // Inside the volume.
+        Camera {
+            distance: 0.3,
+            azimuth_deg: 10.0,
+            ..Camera::default()
+        },
+    ];
+    for mips in [false, true] {
+        let (one, chunked) = textures(mips);
+        let filters: &[Filter] = if mips {
+            &[Filter::Quadrilinear]
+        } else {
+            &[Filter::Nearest, Filter::Trilinear]
+        };
+        for &filter in filters {
+            for mode in [
+                RenderMode::Composite,
+                RenderMode::Shaded,
+                RenderMode::Mip,
+                RenderMode::Minip,
+                RenderMode::Average,
+                RenderMode::Iso,
+            ] {
+                for classify in [Classify::Post, Classify::Preint] {
+                    if classify == Classify::Preint
+                        && !matches!(mode, RenderMode::Composite | RenderMode::Shaded)
+                    {
+                        continue;
+                    }
+                    for (ci, cam) in cams.iter().enumerate() {
+                        let mut s = RenderSettings {
+                            path: RenderPath::Compute,
+                            filter,
+                            mode,
+                            classify,
+                            ..RenderSettings::default()
+                        };
+                        s.params.iso = 0.55;
+                        let (a, _) = draw(one, &s, cam);
+                        let (b, _) = draw(chunked, &s, cam);
+                        let (worst, over) = compare(&a, &b);
+                        let lit = a.iter().filter(|p| p[3] > 0.0).count();
+                        eprintln!(
+                            "{mode:?} {filter:?} {classify:?} camera {ci}: max {:.2}/255, {over} of {lit} pixels over 1/255",
+                            worst * 255.0
+                        );
+                        assert!(lit > 1000, "nothing drawn: {mode:?} camera {ci}");
+                        if mode == RenderMode::Iso {
+                            let share = if mips { 50 } else { 200 };
+                            assert!(
+                                over * share < lit,
+                                "{mode:?} {filter:?} camera {ci}: {over}"
+                            );
+                        } else {
+                            assert!(
+                                worst <= 1.0 / 255.0,
+                                "{mode:?} {filter:?} {classify:?} camera {ci}: {:.3}/255",
+                                worst * 255.0
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A raster request for a chunked volume is drawn by the compute path,
+/// with a note saying so.
+#[test]
+fn the_slice_path_hands_a_chunked_volume_to_the_compute_path() {
+    let (one, chunked) = textures(false);
+    let s = RenderSettings {
+        path: RenderPath::Raster,
+        ..RenderSettings::default()
+    };
+    let compute = RenderSettings {
+        path: RenderPath::Compute,
+        ..RenderSettings::default()
+    };
+    let (b, note) = draw(chunked, &s, &Camera::default());
+    assert!(
+        note.as_deref().unwrap_or("").contains("compute path"),
+        "{note:?}"
+    );
+    let (a, _) = draw(one, &compute, &Camera::default());
+    assert!(compare(&a, &b).0 <= 1.0 / 255.0);
+}
