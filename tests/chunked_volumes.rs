@@ -137,10 +137,10 @@ fn the_volume_is_chunked_at_full_resolution() {
 /// render everywhere. The iso-surface is the exception allowed a few
 /// pixels: its first hit, silhouette and highlight move with the sampler's
 /// 8-bit sub-texel position, which the chunk's coordinates round
-/// differently (as a 1-ulp camera move would), and with quadrilinear
-/// filtering the shader blends the two levels itself where the single
-/// texture's sampler blends them in fixed point. Under trilinear it must
-/// stay below 0.5 % of the drawn pixels, under quadrilinear below 2 %.
+/// differently, and with quadrilinear filtering the shader blends the two
+/// levels itself where the single texture's sampler blends them in fixed
+/// point. It may change no more pixels than turning the camera by 0.001°
+/// changes on the single texture, plus 0.5 % of those drawn.
 #[test]
 fn chunked_renders_match_the_single_texture_for_every_mode_and_filter() {
     let cams = [
@@ -198,10 +198,19 @@ fn chunked_renders_match_the_single_texture_for_every_mode_and_filter() {
                         );
                         assert!(lit > 1000, "nothing drawn: {mode:?} camera {ci}");
                         if mode == RenderMode::Iso {
-                            let share = if mips { 50 } else { 200 };
+                            // The same single texture seen from a camera
+                            // turned by 0.001°: how many pixels such a
+                            // surface changes for a sub-texel nudge.
+                            let nudged = Camera {
+                                azimuth_deg: cam.azimuth_deg + 0.001,
+                                ..*cam
+                            };
+                            let (n, _) = draw(one, &s, &nudged);
+                            let (_, jitter) = compare(&a, &n);
+                            eprintln!("  a 0.001 degree turn changes {jitter} pixels");
                             assert!(
-                                over * share < lit,
-                                "{mode:?} {filter:?} camera {ci}: {over}"
+                                over <= jitter + lit / 200,
+                                "{mode:?} {filter:?} camera {ci}: {over} vs {jitter}"
                             );
                         } else {
                             assert!(

@@ -3,7 +3,7 @@
 //! `name_WxHxD_type.raw` (`bonsai_256x256x256_uint8.raw`), as used by the
 //! open scivis datasets. The file size must match exactly.
 
-use super::{io, options::parse_dims, FormatError, LoadOptions, Loader, RawLayout, Result};
+use super::{options::parse_dims, FormatError, LoadOptions, Loader, RawLayout, Result};
 use crate::volume::{Dims, Grid, SampleType, Samples, Volume};
 use std::path::Path;
 
@@ -50,8 +50,15 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
         )));
     }
     let need = opts.check_size(what, l.dims.byte_count(l.channels, l.sample_type.size()))?;
-    let bytes = io::map_file(path)?;
-    let have = bytes.len() as u64;
+    let mut file = std::fs::File::open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(FormatError::invalid(format!(
+            "{} is not a regular file",
+            path.display()
+        )));
+    }
+    let have = meta.len();
     if have != need {
         return Err(if have < need {
             FormatError::Truncated {
@@ -66,7 +73,8 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
             ))
         });
     }
-    let samples = Samples::from_bytes(l.sample_type, &bytes, l.big_endian);
+    let n = (need / l.sample_type.size() as u64) as usize;
+    let samples = Samples::read_from(l.sample_type, n, &mut file, l.big_endian)?;
     let mut v = Volume::with_levels(Grid::unit(l.dims), l.channels, vec![samples])?;
     v.normalized = !l.sample_type.is_float();
     v.format = "raw".into();

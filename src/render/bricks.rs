@@ -66,6 +66,25 @@ impl BrickGrid {
     /// Build from level-0 texels (`channels` per texel, x fastest).
     pub fn build(texels: &[f32], dims: Dims, channels: u8) -> Self {
         let ch = channels as usize;
+        Self::build_with(dims, channels, |v, t| {
+            if let Some(x) = texels.get(v * ch..(v + 1) * ch) {
+                t[..ch].copy_from_slice(x);
+                true
+            } else {
+                false
+            }
+        })
+    }
+
+    /// [`Self::build`] from a reader of voxel `v`'s channels into `t`
+    /// (false when there is no such voxel), so that a large volume's ranges
+    /// are taken from its texels as stored, without an f32 copy of them.
+    pub fn build_with(
+        dims: Dims,
+        channels: u8,
+        texel: impl Fn(usize, &mut [f32; 4]) -> bool,
+    ) -> Self {
+        let ch = channels as usize;
         let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
         let nb = (bd[0] * bd[1] * bd[2]) as usize;
         let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; nb];
@@ -73,12 +92,12 @@ impl BrickGrid {
         for k in 0..dims.d {
             for j in 0..dims.h {
                 for i in 0..dims.w {
-                    let v = dims.voxel_index(i, j, k) * ch;
-                    let Some(t) = texels.get(v..v + ch) else {
+                    let mut t = [0.0f32; 4];
+                    if !texel(dims.voxel_index(i, j, k), &mut t) {
                         continue;
-                    };
+                    }
                     let b = (((k / BRICK) * bd[1] + j / BRICK) * bd[0] + i / BRICK) as usize;
-                    let s = scalars(t, ch);
+                    let s = scalars(&t[..ch], ch);
                     for (r, x) in ranges[b].iter_mut().zip(s) {
                         if x.is_nan() {
                             nan[b] = true;

@@ -514,20 +514,29 @@ impl PreparedVolume {
         Some(b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect())
     }
 
-    /// Level 0 at full resolution as the renderer marches it: the chunked
-    /// copy's when there is one, else [`Self::texels_f32`]`(0)`.
-    pub fn marched_texels_f32(&self) -> Option<(Vec<f32>, Dims)> {
-        match &self.full {
-            Some((_, fl)) => {
-                let enc = self.enc?;
-                let b = fl.first()?;
-                Some((
-                    b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect(),
-                    self.source_dims,
-                ))
+    /// Per-brick value ranges of level 0 at the size the renderer marches
+    /// (the chunked copy's when there is one), read from the encoded
+    /// texels in place (None for BC data).
+    pub fn brick_grid(&self) -> Option<BrickGrid> {
+        let enc = self.enc?;
+        let (b, dims) = match &self.full {
+            Some((_, fl)) => (fl.first()?, self.source_dims),
+            None => (self.levels.first()?, self.dims),
+        };
+        let ch = self.channels as usize;
+        let eb = enc.bytes();
+        Some(BrickGrid::build_with(dims, self.channels, |v, t| {
+            let at = v * ch * eb;
+            match b.get(at..at + ch * eb) {
+                Some(x) => {
+                    for (c, y) in x.chunks_exact(eb).enumerate() {
+                        t[c] = enc.get(y);
+                    }
+                    true
+                }
+                None => false,
             }
-            None => Some((self.texels_f32(0)?, self.dims)),
-        }
+        }))
     }
 
     /// Create the texture and upload every level.
@@ -654,9 +663,7 @@ impl VolumeTexture {
     ) -> Result<Self, RenderError> {
         let texture = p.upload(ctx)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let bricks = p
-            .marched_texels_f32()
-            .map(|(t, d)| BrickGrid::build(&t, d, p.channels));
+        let bricks = p.brick_grid();
         let chunks = match &p.full {
             Some((layout, fl)) => Some(ChunkTextures::upload(
                 ctx,

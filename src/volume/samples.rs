@@ -112,6 +112,37 @@ impl Samples {
         }
     }
 
+    /// `len` samples read straight from `r` into the buffer (no mapped or
+    /// staged copy of the file beside it, so a large raw load holds the
+    /// volume once).
+    pub fn read_from(
+        ty: SampleType,
+        len: usize,
+        r: &mut impl std::io::Read,
+        big_endian: bool,
+    ) -> std::io::Result<Self> {
+        let mut out = Samples::zeros(ty, len);
+        let size = ty.size();
+        let dst: &mut [u8] = match &mut out {
+            Samples::U8(v) => v.as_mut_slice(),
+            Samples::I8(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::U16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::I16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F32(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+        };
+        r.read_exact(dst)?;
+        if big_endian && size > 1 {
+            use rayon::prelude::*;
+            dst.par_chunks_mut(size << 20).for_each(|d| {
+                for sample in d.chunks_exact_mut(size) {
+                    sample.reverse();
+                }
+            });
+        }
+        Ok(out)
+    }
+
     /// Decode little- or big-endian bytes into samples. `bytes` must hold a
     /// whole number of samples; the caller checked the length against dims.
     pub fn from_bytes(ty: SampleType, bytes: &[u8], big_endian: bool) -> Self {
