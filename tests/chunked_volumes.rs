@@ -116,6 +116,13 @@ fn compare(a: &[[f32; 4]], b: &[[f32; 4]]) -> (f64, usize) {
 
 #[test]
 fn the_volume_is_chunked_at_full_resolution() {
+    let l = &ctx().limits;
+    eprintln!(
+        "device: 3D limit {}, sampled textures per stage {} (chunks at most {})",
+        l.max_texture_dimension_3d,
+        l.max_sampled_textures_per_shader_stage,
+        max_chunks(l)
+    );
     let (one, chunked) = textures(false);
     assert!(one.chunks.is_none());
     let ch = chunked.chunks.as_ref().expect("chunks at a limit of 64");
