@@ -65,6 +65,11 @@ pub struct PerfArgs {
     /// GPU adapter name (substring); default: the first one found.
     #[arg(long)]
     pub adapter: Option<String>,
+    /// Treat the GPU's 3D texture limit as N, so that larger volumes are
+    /// drawn from chunks at full resolution (their rows say how many; the
+    /// slice path is skipped for them, as it hands them to the compute path).
+    #[arg(long)]
+    pub max_texture_3d: Option<u32>,
 }
 
 /// One measured configuration.
@@ -106,6 +111,8 @@ pub struct PerfRow {
     pub rmse: f64,
     /// Largest error in 8-bit steps at error_size.
     pub max_lsb: f64,
+    /// Chunk textures the volume was drawn from (0: one texture).
+    pub chunks: usize,
 }
 
 /// Useful samples of a frame: for each pixel, the depth the ray spends in
@@ -215,7 +222,10 @@ fn reference_image(
 
 /// Run the sweep.
 pub fn run(a: PerfArgs) -> Result<()> {
-    let ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
+    let mut ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
+    if let Some(n) = a.max_texture_3d {
+        ctx.limit_texture_3d(n);
+    }
     let adapter = ctx.describe();
     let mut renderers = Vec::new();
     for w in &a.workgroups {
@@ -273,6 +283,13 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 use_bc: true,
             },
         )?;
+        let chunks = vt.chunks.as_ref().map_or(0, |c| c.views.len());
+        if chunks > 0 {
+            let _ = writeln!(
+                o,
+                "note: {n}³ is drawn from {chunks} chunks at full resolution"
+            );
+        }
         if vt.dims != v.dims() {
             let _ = writeln!(
                 o,
@@ -318,7 +335,12 @@ pub fn run(a: PerfArgs) -> Result<()> {
             None
         };
         let mut configs = Vec::new();
-        for path in [RenderPath::Raster, RenderPath::Compute] {
+        let paths: &[RenderPath] = if chunks > 0 {
+            &[RenderPath::Compute]
+        } else {
+            &[RenderPath::Raster, RenderPath::Compute]
+        };
+        for &path in paths {
             for classify in [Classify::Post, Classify::Preint] {
                 for &s in &a.slices {
                     configs.push((path, classify, s, 1.0f32, true, 0usize));
@@ -396,10 +418,11 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 bound: bound(path, frac, term),
                 rmse,
                 max_lsb,
+                chunks,
             };
             let _ = writeln!(
                 o,
-                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
                 row.path, row.classify, s, term, row.skip_empty, row.workgroup, ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
             );
             rows.push(row);
@@ -425,11 +448,11 @@ fn write_outputs(
     secs: f64,
 ) -> Result<()> {
     let mut csv = String::from(
-        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb\n",
+        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks\n",
     );
     for r in rows {
         csv += &format!(
-            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3}\n",
+            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3},{}\n",
             r.dims,
             r.path,
             r.classify,
@@ -444,7 +467,8 @@ fn write_outputs(
             r.fraction_of_texel_rate,
             r.bound,
             r.rmse,
-            r.max_lsb
+            r.max_lsb,
+            r.chunks
         );
     }
     std::fs::write(a.out.join("perf.csv"), csv)?;

@@ -357,7 +357,7 @@ impl PreparedVolume {
                     fl.extend(chain.iter().map(|l| encode_f32(l)));
                 }
                 let msg = format!(
-                    "{d} is over this GPU's 3D texture limit of {max_3d}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); slice views and the scene preview read a copy downsampled to {tex_dims}",
+                    "{d} is over this GPU's 3D texture limit of {max_3d}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); the GPU plane pass (render --plane) and the scene preview read a copy downsampled to {tex_dims}",
                     plan.count(),
                     plan.edge(),
                     fl.len()
