@@ -1,9 +1,12 @@
 //! Every shader under shaders/ parsed and validated with naga, as the
 //! pipelines compose them; no GPU needed.
 
+use volscope::render::chunks::chunked_source;
+use volscope::render::fog_pass::FOG_WGSL;
 use volscope::render::probe::PROBE_WGSL;
 use volscope::render::renderer::{
-    compute_source, compute_source_with, raster_source, COMMON_WGSL, MODES_WGSL,
+    ablation_patch, apply_patch, compute_source, compute_source_with, raster_source, ABLATIONS,
+    COMMON_WGSL, MODES_WGSL,
 };
 use volscope::render::scene_pass::SCENE_WGSL;
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
@@ -32,6 +35,7 @@ fn every_wgsl_file_validates_as_composed() {
     assert_eq!(
         names,
         [
+            "fog.wgsl",
             "plane.wgsl",
             "scene.wgsl",
             "slice_compute.wgsl",
@@ -52,6 +56,22 @@ fn every_wgsl_file_validates_as_composed() {
         );
     }
     validate("plane.wgsl", PLANE_WGSL);
+    validate("fog.wgsl", FOG_WGSL);
+    // The chunked march for volumes past the 3D limit (1, 3 and 34 chunks).
+    for n in [1, 3, 34] {
+        validate(
+            &format!("slice_compute.wgsl ({n} chunks)"),
+            &chunked_source(&compute_source(TargetFormat::Rgba32f), n),
+        );
+    }
+    // Every ablation of `volscope perf --ablate` finds its lines and still
+    // validates.
+    for name in ABLATIONS {
+        let patch = ablation_patch(name).unwrap();
+        let src = apply_patch(&compute_source(TargetFormat::Rgba32f), &patch)
+            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"));
+        validate(&format!("slice_compute.wgsl ({name})"), &src);
+    }
     validate("scene.wgsl", SCENE_WGSL);
     validate("texel_probe.wgsl", PROBE_WGSL);
     // Other workgroup shapes, as `volscope perf --workgroups` builds them.
@@ -71,6 +91,7 @@ fn uniform_blocks_match_their_rust_mirrors() {
         (raster_source(), "Frame", 400u32),
         (PLANE_WGSL.to_string(), "Plane", 144),
         (SCENE_WGSL.to_string(), "Scene", 288),
+        (FOG_WGSL.to_string(), "Fog", 240),
     ] {
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let ty = module

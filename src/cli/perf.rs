@@ -70,6 +70,12 @@ pub struct PerfArgs {
     /// slice path is skipped for them, as it hands them to the compute path).
     #[arg(long)]
     pub max_texture_3d: Option<u32>,
+    /// Add rows for the compute path (post, no termination, middle slice
+    /// count) with pieces of the march removed: no-tf,
+    /// no-opacity-correction, no-compositing, sample-only. Their images are
+    /// not the product; their times show what each piece costs.
+    #[arg(long)]
+    pub ablate: bool,
 }
 
 /// One measured configuration.
@@ -113,6 +119,8 @@ pub struct PerfRow {
     pub max_lsb: f64,
     /// Chunk textures the volume was drawn from (0: one texture).
     pub chunks: usize,
+    /// The ablation of the march (empty: the product).
+    pub ablation: String,
 }
 
 /// Useful samples of a frame: for each pixel, the depth the ray spends in
@@ -235,6 +243,23 @@ pub fn run(a: PerfArgs) -> Result<()> {
     if renderers.is_empty() {
         renderers.push(("8x8".into(), VolumeRenderer::new(&ctx)?));
     }
+    let n_shapes = renderers.len();
+    let mut ablated = Vec::new();
+    if a.ablate {
+        let wg = parse_wg(a.workgroups.first().map_or("8x8", |s| s.as_str()))?;
+        for name in crate::render::renderer::ABLATIONS {
+            let patch = crate::render::renderer::ablation_patch(name)
+                .with_context(|| format!("ablation {name}"))?;
+            let r = VolumeRenderer::with_compute_patch(&ctx, wg, &|src| {
+                crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
+            })?;
+            ablated.push(name);
+            renderers.push((
+                format!("{}", a.workgroups.first().map_or("8x8", |s| s.as_str())),
+                r,
+            ));
+        }
+    }
     let timer = GpuTimer::new(&ctx);
     let timing = if timer.is_some() { "timestamp" } else { "wall" };
     let tf = tf::preset(&a.tf)?;
@@ -353,7 +378,10 @@ pub fn run(a: PerfArgs) -> Result<()> {
         // Empty-space skipping off, and the other workgroup shapes, at the
         // middle slice count.
         let mid = a.slices.get(a.slices.len() / 2).copied().unwrap_or(512);
-        for wi in 0..renderers.len() {
+        for wi in n_shapes..renderers.len() {
+            configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
+        }
+        for wi in 0..n_shapes {
             if wi > 0 {
                 configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
                 configs.push((RenderPath::Compute, Classify::Preint, mid, 1.0, true, wi));
@@ -419,11 +447,18 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 rmse,
                 max_lsb,
                 chunks,
+                ablation: if wi >= n_shapes {
+                    ablated[wi - n_shapes].to_string()
+                } else {
+                    String::new()
+                },
             };
             let _ = writeln!(
                 o,
-                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
-                row.path, row.classify, s, term, row.skip_empty, row.workgroup, ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
+                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks}{}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                row.path, row.classify, s, term, row.skip_empty, row.workgroup,
+                if row.ablation.is_empty() { String::new() } else { format!(" ablation={}", row.ablation) },
+                ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
             );
             rows.push(row);
         }
@@ -448,11 +483,11 @@ fn write_outputs(
     secs: f64,
 ) -> Result<()> {
     let mut csv = String::from(
-        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks\n",
+        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks,ablation\n",
     );
     for r in rows {
         csv += &format!(
-            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3},{}\n",
+            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3},{},{}\n",
             r.dims,
             r.path,
             r.classify,
@@ -468,7 +503,8 @@ fn write_outputs(
             r.bound,
             r.rmse,
             r.max_lsb,
-            r.chunks
+            r.chunks,
+            r.ablation
         );
     }
     std::fs::write(a.out.join("perf.csv"), csv)?;
@@ -495,9 +531,19 @@ fn write_outputs(
     md += "\n| volume | path | classify | slices | term | skip | wg | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         md += &format!(
-            "| {}³ | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
+            "| {}³{} | {}{} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
             r.dims,
+            if r.chunks > 0 {
+                format!(" ({} chunks)", r.chunks)
+            } else {
+                String::new()
+            },
             r.path,
+            if r.ablation.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", r.ablation)
+            },
             r.classify,
             r.slices,
             r.termination,

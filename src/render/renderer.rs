@@ -43,6 +43,58 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
     )
 }
 
+/// The ablations `volscope perf --ablate` measures, each a piece of the
+/// post-classified march replaced by something almost free (the image is
+/// then not the product; only the time means anything):
+/// `no-tf` (the table lookup), `no-opacity-correction` (1 − e^(−τΔ) becomes
+/// τΔ), `no-compositing` (front-to-back "over" becomes a scaled sum) and
+/// `sample-only` (all three: the loop samples and sums).
+pub const ABLATIONS: [&str; 4] = [
+    "no-tf",
+    "no-opacity-correction",
+    "no-compositing",
+    "sample-only",
+];
+
+/// The source patch of ablation `name`, or None for an unknown name. Each
+/// replaced line must be in the source exactly once.
+pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
+    const TF: (&str, &str) = (
+        "let e = tf_lookup(tf_u(scalar_of(s)));",
+        "let e = vec4<f32>(vec3<f32>(tf_u(scalar_of(s))), 0.05 * tf_u(scalar_of(s)));",
+    );
+    const OPACITY: (&str, &str) = (
+        "let alpha = alpha_of_depth(e.a * delta_ray);\n    if (m >= 6u) {",
+        "let alpha = min(e.a * delta_ray, 1.0);\n    if (m >= 6u) {",
+    );
+    const OVER: (&str, &str) = (
+        "acc = acc + (1.0 - acc.a) * c;\n            if (acc.a >= thr) {",
+        // Scaled so that the sum never reaches the termination threshold:
+        // the loop must run its full length, as the product's does.
+        "acc = acc + c * 1e-6;\n            if (acc.a >= thr) {",
+    );
+    const SAMPLE: (&str, &str) = ("c = classify_post(sf, len);", "c = vec4<f32>(sf.r * 1e-3);");
+    Some(match name {
+        "no-tf" => vec![TF],
+        "no-opacity-correction" => vec![OPACITY],
+        "no-compositing" => vec![OVER],
+        "sample-only" => vec![SAMPLE, OVER],
+        _ => return None,
+    })
+}
+
+/// Apply an ablation's replacements (None if a line is not found once).
+pub fn apply_patch(source: &str, patch: &[(&str, &str)]) -> Option<String> {
+    let mut s = source.to_string();
+    for (from, to) in patch {
+        if s.matches(from).count() != 1 {
+            return None;
+        }
+        s = s.replacen(from, to, 1);
+    }
+    Some(s)
+}
+
 /// Pixels per compute workgroup (x, y). 8×8 keeps neighbouring rays, which
 /// read neighbouring texels, in one workgroup; `volscope perf
 /// --workgroups` measures other shapes.
@@ -291,6 +343,17 @@ impl VolumeRenderer {
     /// Pipelines whose compute path runs `wg` = (x, y) pixels per
     /// workgroup (each at least 1, product at most the device's limit).
     pub fn with_workgroup(ctx: &GpuContext, wg: [u32; 2]) -> Result<Self, RenderError> {
+        Self::with_compute_patch(ctx, wg, &|s| s)
+    }
+
+    /// [`Self::with_workgroup`] with the compute source passed through
+    /// `patch` first: `volscope perf --ablate` removes pieces of the march
+    /// this way to see what each costs ([`ablation_patch`]).
+    pub fn with_compute_patch(
+        ctx: &GpuContext,
+        wg: [u32; 2],
+        patch: &dyn Fn(String) -> String,
+    ) -> Result<Self, RenderError> {
         let lim = &ctx.limits;
         if wg[0] == 0
             || wg[1] == 0
@@ -378,7 +441,7 @@ impl VolumeRenderer {
                 });
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("slice_compute.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(compute_source_with(f, wg).into()),
+                    source: wgpu::ShaderSource::Wgsl(patch(compute_source_with(f, wg)).into()),
                 });
                 let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("compute"),
