@@ -255,7 +255,10 @@ pub fn run(a: PerfArgs) -> Result<()> {
             })?;
             ablated.push(name);
             renderers.push((
-                format!("{}", a.workgroups.first().map_or("8x8", |s| s.as_str())),
+                a.workgroups
+                    .first()
+                    .map_or("8x8", |s| s.as_str())
+                    .to_string(),
                 r,
             ));
         }

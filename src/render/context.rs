@@ -361,6 +361,15 @@ impl GpuContext {
     }
 }
 
+/// `$VOLSCOPE_MAX_TEXTURE_3D`: a 3D texture limit below the device's, for
+/// trying chunking on small volumes (tests, CI, the viewer).
+pub fn max_texture_3d_override() -> Option<u32> {
+    std::env::var("VOLSCOPE_MAX_TEXTURE_3D")
+        .ok()
+        .and_then(|v| v.trim().parse::<u32>().ok())
+        .map(|n| n.max(2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -376,13 +385,4 @@ mod tests {
         let c = all.without(wgpu::Features::FLOAT32_BLENDABLE);
         assert!(!c.f32_blendable && c.f32_filterable);
     }
-}
-
-/// `$VOLSCOPE_MAX_TEXTURE_3D`: a 3D texture limit below the device's, for
-/// trying chunking on small volumes (tests, CI, the viewer).
-pub fn max_texture_3d_override() -> Option<u32> {
-    std::env::var("VOLSCOPE_MAX_TEXTURE_3D")
-        .ok()
-        .and_then(|v| v.trim().parse::<u32>().ok())
-        .map(|n| n.max(2))
 }
