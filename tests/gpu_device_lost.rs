@@ -90,21 +90,26 @@ fn a_loss_seen_before_the_frame_starts_is_reported_and_recovered() {
 }
 
 #[test]
-fn a_volume_over_a_forced_3d_limit_is_downsampled_with_a_note_and_kept_whole_on_the_cpu() {
-    let mut c = open();
-    c.limits.max_texture_dimension_3d = 16;
-    let r = Resilient::new(
-        c,
-        ContextOptions::default(),
-        Arc::new(sphere(40)),
-        UploadOptions::default(),
-        preset("grey").unwrap(),
-    )
-    .unwrap();
+fn a_volume_over_a_forced_3d_limit_is_chunked_or_downsampled_with_a_note_and_kept_whole() {
+    let over = |n: u32| {
+        let mut c = open();
+        c.limits.max_texture_dimension_3d = 16;
+        Resilient::new(
+            c,
+            ContextOptions::default(),
+            Arc::new(sphere(n)),
+            UploadOptions::default(),
+            preset("grey").unwrap(),
+        )
+        .unwrap()
+    };
+    // 40³ at a limit of 16: 3³ chunks, within lavapipe's sampled-texture
+    // limit, at full resolution.
+    let r = over(40);
     assert!(
         r.notes()
             .iter()
-            .any(|n| n.contains("limit of 16") && n.contains("2.50x")),
+            .any(|n| n.contains("limit of 16") && n.contains("bricked into 27 chunks")),
         "{:?}",
         r.notes()
     );
@@ -113,4 +118,14 @@ fn a_volume_over_a_forced_3d_limit_is_downsampled_with_a_note_and_kept_whole_on_
         [40, 40, 40],
         "the CPU copy is the original"
     );
+    // 96³ would need 7³ chunks, more than the device can bind: downsampled.
+    let r = over(96);
+    assert!(
+        r.notes()
+            .iter()
+            .any(|n| n.contains("limit of 16") && n.contains("6.00x")),
+        "{:?}",
+        r.notes()
+    );
+    assert_eq!(r.volume().dims().to_array(), [96, 96, 96]);
 }

@@ -246,7 +246,7 @@ fn a_lost_gpu_device_is_recreated_and_the_3d_view_comes_back_the_same() {
 }
 
 #[test]
-fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
+fn a_volume_over_the_3d_limit_is_drawn_from_chunks_with_a_message_and_kept_whole() {
     let dir = tempfile::tempdir().unwrap();
     let f = write_ramp(dir.path(), 40, 24, 10);
     let mut h = harness(dir.path(), SIZE);
@@ -260,8 +260,13 @@ fn a_volume_over_the_3d_limit_is_downsampled_with_a_message_and_kept_whole() {
         .iter()
         .find(|e| e.text.contains("40x24x10 is over") && e.text.contains("limit of 16"))
         .map(|e| e.text.clone())
-        .unwrap_or_else(|| panic!("no downsampling message: {:#?}", app.log().entries()));
-    assert!(note.contains("2.50x"), "{note}");
+        .unwrap_or_else(|| panic!("no chunking message: {:#?}", app.log().entries()));
+    // 40x24x10 at a limit of 16: 3 x 2 x 1 chunks of 15 texels plus the
+    // apron, at full resolution.
+    assert!(
+        note.contains("bricked into 6 chunks") && note.contains("full resolution"),
+        "{note}"
+    );
     // Logged as a warning: the log panel lists it (and a toast shows it).
     assert!(app
         .log()

@@ -97,6 +97,16 @@ impl ChunkLayout {
             .collect()
     }
 
+    /// [`Self::table`] as the shader's uniform block: the level count,
+    /// then 32 entries (16 levels, more than a 16384³ volume has).
+    pub fn uniform_table(&self) -> Vec<[u32; 4]> {
+        let mut t = vec![[self.levels.len().min(16) as u32, 0, 0, 0]];
+        let mut e = self.table();
+        e.resize(32, [0; 4]);
+        t.extend(e);
+        t
+    }
+
     /// Every chunk in index order: (level, first texel, size in texels).
     pub fn chunks(&self) -> Vec<(usize, [u32; 3], [u32; 3])> {
         let mut out = Vec::with_capacity(self.count());
@@ -136,7 +146,8 @@ pub struct ChunkTextures {
     pub layout: ChunkLayout,
     /// One view per chunk, in index order.
     pub views: Vec<wgpu::TextureView>,
-    /// [`ChunkLayout::table`] as a storage buffer.
+    /// [`ChunkLayout::uniform_table`] as a uniform buffer (the constant
+    /// cache: every sample reads it).
     pub table: wgpu::Buffer,
     /// Bytes on the GPU.
     pub bytes: u64,
@@ -213,8 +224,8 @@ impl ChunkTextures {
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("volume chunk table"),
-                contents: bytemuck::cast_slice(&layout.table()),
-                usage: wgpu::BufferUsages::STORAGE,
+                contents: bytemuck::cast_slice(&layout.uniform_table()),
+                usage: wgpu::BufferUsages::UNIFORM,
             });
         Ok(Self {
             layout,
@@ -231,7 +242,9 @@ impl ChunkTextures {
 pub fn chunked_source(source: &str, n: usize) -> String {
     let single = "fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);\n}";
     let mut s =
-        String::from("@group(2) @binding(0) var<storage, read> chunk_table: array<vec4<u32>>;\n");
+        String::from(
+            "struct Chunks { levels: vec4<u32>, e: array<vec4<u32>, 32> };\n@group(2) @binding(0) var<uniform> chunk_table: Chunks;\n",
+        );
     for i in 0..n {
         s += &format!(
             "@group(2) @binding({}) var chunk_{i}: texture_3d<f32>;\n",
@@ -248,7 +261,7 @@ pub fn chunked_source(source: &str, n: usize) -> String {
     s += CHUNKED_SAMPLE;
     source
         .replace(single, &s)
-        .replace("textureDimensions(volume_tex, 0)", "chunk_table[1u].xyz")
+        .replace("textureDimensions(volume_tex, 0)", "chunk_table.e[1u].xyz")
 }
 
 /// The compute module and layouts for one target format and chunk count.
@@ -275,7 +288,7 @@ impl ChunkKit {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                ty: wgpu::BufferBindingType::Uniform,
                 has_dynamic_offset: false,
                 min_binding_size: None,
             },
@@ -339,8 +352,8 @@ const CHUNKED_SAMPLE: &str = r#"
 // src/render/chunks.rs): clamp as clamp-to-edge does, find the chunk, and
 // sample it at the same texel coordinate relative to its first texel.
 fn sample_level(t: vec3<f32>, l: u32) -> vec4<f32> {
-    let g = chunk_table[2u * l];
-    let d = chunk_table[2u * l + 1u];
+    let g = chunk_table.e[2u * l];
+    let d = chunk_table.e[2u * l + 1u];
     let n = vec3<f32>(d.xyz);
     let owned = f32(d.w);
     let x = clamp(t * n - vec3<f32>(0.5), vec3<f32>(0.0), n - vec3<f32>(1.0));
@@ -353,7 +366,7 @@ fn sample_level(t: vec3<f32>, l: u32) -> vec4<f32> {
 
 fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
     let t = tex_coord(p);
-    let levels = arrayLength(&chunk_table) / 2u;
+    let levels = chunk_table.levels.x;
     let l = clamp(lod, 0.0, f32(levels - 1u));
     let l0 = u32(floor(l));
     let f = l - f32(l0);
