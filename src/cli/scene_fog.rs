@@ -90,30 +90,16 @@ pub fn finish(
     let s = surfaces(&img.position, &img.normal, &img.tangent);
     let under = shade_all(effect, &s, img.eye, from_texture(effect, v));
     let rv = fog::ref_volume(v);
+    let twin_image =
+        |t: Twin<'_>| fog::render(&frame, &view, &rv, &effect.fog, &img.position, &under, t);
     let t1 = Instant::now();
-    let exact = fog::render(
-        &frame,
-        &view,
-        &rv,
-        &effect.fog,
-        &img.position,
-        &under,
-        Twin::Exact(RefOptions {
-            tol: REFERENCE_TOL,
-            ..Default::default()
-        }),
-    );
+    let exact = twin_image(Twin::Exact(RefOptions {
+        tol: REFERENCE_TOL,
+        ..Default::default()
+    }));
     let analytic_ms = t1.elapsed().as_secs_f64() * 1e3;
     let table = tf::bake_1d(&effect.fog.tf, FOG_TABLE_SIZE);
-    let twin = fog::render(
-        &frame,
-        &view,
-        &rv,
-        &effect.fog,
-        &img.position,
-        &under,
-        Twin::Slabs(&table),
-    );
+    let twin = twin_image(Twin::Slabs(&table));
     let mask = fog::mask(&frame, &view, &img.position);
     let err = error_over(&baked.colour, &exact, &mask, w);
     let golden = error_over(&baked.colour, &twin, &mask, w);

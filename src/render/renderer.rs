@@ -213,6 +213,29 @@ struct ComputeKit {
     layout: wgpu::PipelineLayout,
 }
 
+/// The compute pipeline of `module` with the overrides of `key` set.
+fn specialise_compute(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    key: &SpecKey,
+    label: &'static str,
+) -> wgpu::ComputePipeline {
+    let constants = spec_constants(key);
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            module,
+            entry_point: Some("cs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                zero_initialize_workgroup_memory: true,
+            },
+            cache: None,
+        })
+}
+
 /// Long-lived pipelines and layouts.
 #[derive(Debug)]
 pub struct VolumeRenderer {
@@ -499,20 +522,13 @@ impl VolumeRenderer {
         if let Some(p) = map.get(&key) {
             return p.clone();
         }
-        let constants = spec_constants(&key.1);
-        let p = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("slice compute (specialised)"),
-                layout: Some(&kit.layout),
-                module: &kit.module,
-                entry_point: Some("cs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    zero_initialize_workgroup_memory: true,
-                },
-                cache: None,
-            });
+        let p = specialise_compute(
+            ctx,
+            &kit.layout,
+            &kit.module,
+            &key.1,
+            "slice compute (specialised)",
+        );
         map.insert(key, p.clone());
         p
     }
@@ -552,20 +568,13 @@ impl VolumeRenderer {
         if let Some(p) = map.get(&key) {
             return (kit, p.clone());
         }
-        let constants = spec_constants(&key.2);
-        let p = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("slice compute (chunked)"),
-                layout: Some(&kit.layout),
-                module: &kit.module,
-                entry_point: Some("cs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    zero_initialize_workgroup_memory: true,
-                },
-                cache: None,
-            });
+        let p = specialise_compute(
+            ctx,
+            &kit.layout,
+            &kit.module,
+            &key.2,
+            "slice compute (chunked)",
+        );
         map.insert(key, p.clone());
         (kit, p)
     }

@@ -123,14 +123,7 @@ impl Samples {
     ) -> std::io::Result<Self> {
         let mut out = Samples::zeros(ty, len);
         let size = ty.size();
-        let dst: &mut [u8] = match &mut out {
-            Samples::U8(v) => v.as_mut_slice(),
-            Samples::I8(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::U16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::I16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::F16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::F32(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-        };
+        let dst = out.bytes_mut();
         r.read_exact(dst)?;
         if big_endian && size > 1 {
             use rayon::prelude::*;
@@ -158,14 +151,7 @@ impl Samples {
         use rayon::prelude::*;
         const CHUNK: usize = 1 << 20;
         let size = self.sample_type().size();
-        let dst: &mut [u8] = match self {
-            Samples::U8(v) => v.as_mut_slice(),
-            Samples::I8(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::U16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::I16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::F16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-            Samples::F32(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
-        };
+        let dst = self.bytes_mut();
         // The in-memory layout is little-endian on every target volscope
         // builds for; big-endian files swap each sample's bytes.
         let swap = big_endian && size > 1;
@@ -179,6 +165,18 @@ impl Samples {
                     }
                 }
             });
+    }
+
+    /// The samples' memory as bytes (little-endian on every target).
+    fn bytes_mut(&mut self) -> &mut [u8] {
+        match self {
+            Samples::U8(v) => v.as_mut_slice(),
+            Samples::I8(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::U16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::I16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F16(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+            Samples::F32(v) => bytemuck::cast_slice_mut(v.as_mut_slice()),
+        }
     }
 
     /// The sample type held.
