@@ -66,4 +66,8 @@ done
 for f in "$root"/../shared/data/dicom/*.dcm; do
   [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 200000 ] && cp "$f" "$corpus/dicom/shared_$(basename "$f")"
 done
+# Meshes: the glTF torus the real-window script drops, and a small OBJ.
+mkdir -p "$corpus/mesh_gltf" "$corpus/mesh_obj"
+python3 "$root/scripts/make-torus-glb.py" "$corpus/mesh_gltf/torus.glb"
+printf 'v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nvt 0 0\nvt 1 0\nvn 0 0 -1\nf 1/1/1 2/2/1 3/1/1\nf 1 3 4\n' >"$corpus/mesh_obj/quad.obj"
 for t in "$corpus"/*; do echo "$(basename "$t"): $(ls "$t" | wc -l) seeds"; done

@@ -49,7 +49,14 @@ pub mod mesh;
 pub mod reference;
 #[cfg(feature = "app")]
 pub mod render;
-#[cfg(feature = "app")]
+/// Without the `app` feature only the renderer's plain settings (the
+/// render modes), which sessions hold, are built.
+#[cfg(not(feature = "app"))]
+pub mod render {
+    #[path = "mode.rs"]
+    mod mode;
+    pub use mode::{Light, ModeParams, RenderMode};
+}
 pub mod scene;
 pub mod tf;
 pub mod view;

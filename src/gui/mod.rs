@@ -61,6 +61,7 @@ pub mod ruler;
 pub mod scene;
 #[cfg(feature = "app")]
 pub mod scene_preview;
+pub mod scene_state;
 #[cfg(feature = "app")]
 pub mod screenshot;
 pub mod session;

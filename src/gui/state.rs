@@ -333,7 +333,7 @@ pub struct ViewState {
     /// The distance ruler on a slice view, with its line profile.
     pub ruler: Option<crate::gui::ruler::Ruler>,
     /// The scene preview (the volume applied to geometry).
-    pub scene: crate::gui::scene_preview::SceneState,
+    pub scene: crate::gui::scene_state::SceneState,
     /// How slice views of medical volumes put the patient's sides on screen.
     pub convention: crate::gui::orientation::Convention,
 }

@@ -160,8 +160,8 @@ fn sanitise_camera(c: &mut OrbitCamera) {
 
 /// A session's scene preview: a placement that cannot be inverted (a zero
 /// or non-finite scale) or a shape nobody knows falls back to the default.
-fn sanitise_scene(s: &mut crate::gui::scene_preview::SceneState) {
-    let d = crate::gui::scene_preview::SceneState::default();
+fn sanitise_scene(s: &mut crate::gui::scene_state::SceneState) {
+    let d = crate::gui::scene_state::SceneState::default();
     let p = &s.placement;
     let finite = p
         .translate
@@ -289,7 +289,7 @@ mod tests {
         assert_eq!(v.camera.fov_y, OrbitCamera::default().fov_y);
         assert_eq!(v.camera.target, [0.0; 3]);
         assert_eq!(v.tf, TransferFunction::default());
-        let d = crate::gui::scene_preview::SceneState::default();
+        let d = crate::gui::scene_state::SceneState::default();
         assert_eq!(
             v.scene.placement, d.placement,
             "a zero scale cannot be inverted"

@@ -97,6 +97,7 @@ impl RenderMode {
     /// Colour+opacity voxels have no scalar to project or threshold, and
     /// the vector modes colour by direction, which a maximum or a gradient
     /// of the opacity channel would not show.
+    #[cfg(feature = "app")]
     pub fn unavailable_for(self, channel: super::ChannelMode) -> Option<&'static str> {
         use super::ChannelMode as C;
         match (self, channel) {

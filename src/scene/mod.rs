@@ -10,10 +10,14 @@
 //! the texture (for the golden tests) and from the chapter's functions
 //! exactly (the analytic image). The GPU pass is `render::scene_pass`.
 
+#[cfg(feature = "app")]
 pub mod compare;
+#[cfg(feature = "app")]
 pub mod fog;
 pub use crate::mesh::geometry;
+#[cfg(feature = "app")]
 pub mod sample;
+#[cfg(feature = "app")]
 pub mod shade;
 
 use glam::{DMat3, DMat4, DQuat, DVec3, EulerRot};
@@ -204,6 +208,7 @@ pub fn octant_bake(meta: &[(String, String)]) -> bool {
 }
 
 /// Everything about the effect but the geometry and camera.
+#[cfg(feature = "app")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Effect {
     /// The use.
@@ -236,6 +241,7 @@ pub struct Effect {
     pub fog: fog::FogParams,
 }
 
+#[cfg(feature = "app")]
 impl Default for Effect {
     fn default() -> Self {
         Self {
@@ -256,6 +262,7 @@ impl Default for Effect {
     }
 }
 
+#[cfg(feature = "app")]
 impl Effect {
     /// The light's world position.
     pub fn light_position(&self) -> DVec3 {
