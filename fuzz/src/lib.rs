@@ -94,6 +94,8 @@ pub fn parse_session(data: &[u8]) {
 /// loads must be usable: indices in range, finite unit normals, positions
 /// inside the fitted [-1, 1] box.
 pub fn parse_mesh(data: &[u8], gltf: bool) {
+    // The hook that lets a third-party panic unwind to our catch_unwind.
+    let _ = work_dir();
     let m = if gltf {
         volscope::mesh::io::from_gltf_bytes(data, None)
     } else {

@@ -157,6 +157,19 @@ fn base64(s: &str) -> Option<Vec<u8>> {
 /// default scene (or of every mesh when there is no scene), with its
 /// nodes' transforms. `dir` is where external buffers are looked for.
 pub fn from_gltf_bytes(bytes: &[u8], dir: Option<&Path>) -> Result<Mesh> {
+    // The gltf crate asserts some accessor and buffer-view invariants
+    // instead of reporting them (found by fuzzing): whatever panics in it
+    // is an error about the file, never a crash of the viewer.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gltf_import(bytes, dir)))
+        .unwrap_or_else(|_| {
+            Err(MeshError::Gltf(
+                "the glTF reader failed on this file (an accessor or buffer view that does not fit)"
+                    .into(),
+            ))
+        })
+}
+
+fn gltf_import(bytes: &[u8], dir: Option<&Path>) -> Result<Mesh> {
     precheck(bytes)?;
     // gltf-json 1.4 indexes some references before checking them; the
     // precheck covers the ones known, and a panic left is still an error.
@@ -263,6 +276,16 @@ pub fn from_gltf_bytes(bytes: &[u8], dir: Option<&Path>) -> Result<Mesh> {
 /// An OBJ file's faces (triangulated), positions, normals and UVs;
 /// materials are not read.
 pub fn from_obj_bytes(bytes: &[u8]) -> Result<Mesh> {
+    // tobj multiplies face indices without checking for overflow (found by
+    // fuzzing): a panic in it is an error about the file.
+    std::panic::catch_unwind(|| obj_import(bytes)).unwrap_or_else(|_| {
+        Err(MeshError::Obj(
+            "the OBJ reader failed on this file (a face index out of range)".into(),
+        ))
+    })
+}
+
+fn obj_import(bytes: &[u8]) -> Result<Mesh> {
     let mut reader = std::io::BufReader::new(bytes);
     let opts = tobj::LoadOptions {
         triangulate: true,
@@ -493,6 +516,17 @@ mod tests {
         assert!(from_gltf_bytes(b"glTF\x02\x00\x00\x00garbage", None).is_err());
         assert!(from_obj_bytes(b"v 0 0 0\nf 1 2 3\n").is_err());
         assert!(from_obj_bytes(b"v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").is_err());
+    }
+
+    #[test]
+    fn the_fuzzers_obj_face_index_overflow_is_an_error_or_a_mesh() {
+        // mesh_obj's crash input: a texture index of -111 that tobj turns
+        // into a huge usize and multiplies (a panic with overflow checks).
+        let input = b"v\0\0v 1 -1 1\nv 1 1 1\nv -1 1 1\nvt 0 0 -1\n f 1/-111/";
+        if let Ok(m) = from_obj_bytes(input) {
+            let n = m.vertices.len();
+            assert!(m.indices.iter().all(|&i| (i as usize) < n));
+        }
     }
 
     #[test]
