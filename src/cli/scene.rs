@@ -368,14 +368,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let golden = surface_error(&img.colour, &twin, &s, w);
     let (pixels, width) = if a.compare {
         let heat = heat_map(&img.colour, &exact, &s, (err.max_lsb).max(1.0));
-        let exact32: Vec<[f32; 4]> = exact.iter().map(|p| p.map(|c| c as f32)).collect();
-        let mut out = Vec::with_capacity((3 * w * h) as usize);
-        for y in 0..h as usize {
-            for panel in [&img.colour, &exact32, &heat] {
-                out.extend_from_slice(&panel[y * w as usize..(y + 1) * w as usize]);
-            }
-        }
-        (out, 3 * w)
+        side_by_side(&img.colour, &exact, &heat, w, h)
     } else {
         (img.colour.clone(), w)
     };
@@ -392,13 +385,14 @@ pub fn run(a: SceneArgs) -> Result<()> {
         "placement": placement,
         "input": file.display().to_string(),
     });
-    let text = summary.to_string();
-    if ext == "png" {
-        let rgb = crate::render::readback::to_srgb8(&pixels, [0.0; 3]);
-        crate::formats::image_out::write_png(&a.output, &rgb, width, h, &text)?;
-    } else {
-        crate::formats::image_out::write_exr(&a.output, &pixels, width, h, &text)?;
-    }
+    write_image(
+        &a.output,
+        ext == "png",
+        &pixels,
+        width,
+        h,
+        &summary.to_string(),
+    )?;
     let mut o = std::io::stdout();
     if a.json {
         let _ = writeln!(o, "{}", serde_json::to_string_pretty(&summary)?);
@@ -415,6 +409,42 @@ pub fn run(a: SceneArgs) -> Result<()> {
             err.worst_pixel,
             err.pixels
         );
+    }
+    Ok(())
+}
+
+/// Baked | analytic | heat map, row by row, and the width of the three.
+pub(super) fn side_by_side(
+    baked: &[[f32; 4]],
+    exact: &[[f64; 4]],
+    heat: &[[f32; 4]],
+    w: u32,
+    h: u32,
+) -> (Vec<[f32; 4]>, u32) {
+    let exact32: Vec<[f32; 4]> = exact.iter().map(|p| p.map(|c| c as f32)).collect();
+    let mut out = Vec::with_capacity((3 * w * h) as usize);
+    for y in 0..h as usize {
+        for panel in [baked, &exact32, heat] {
+            out.extend_from_slice(&panel[y * w as usize..(y + 1) * w as usize]);
+        }
+    }
+    (out, 3 * w)
+}
+
+/// The image as 8-bit sRGB PNG or linear EXR, with `text` (the figures) in it.
+pub(super) fn write_image(
+    path: &std::path::Path,
+    png: bool,
+    pixels: &[[f32; 4]],
+    width: u32,
+    h: u32,
+    text: &str,
+) -> Result<()> {
+    if png {
+        let rgb = crate::render::readback::to_srgb8(pixels, [0.0; 3]);
+        crate::formats::image_out::write_png(path, &rgb, width, h, text)?;
+    } else {
+        crate::formats::image_out::write_exr(path, pixels, width, h, text)?;
     }
     Ok(())
 }

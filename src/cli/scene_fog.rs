@@ -105,14 +105,7 @@ pub fn finish(
     let golden = error_over(&baked.colour, &twin, &mask, w);
     let (pixels, width) = if out.compare {
         let heat = heat_over(&baked.colour, &exact, &mask, err.max_lsb.max(1.0));
-        let exact32: Vec<[f32; 4]> = exact.iter().map(|p| p.map(|c| c as f32)).collect();
-        let mut px = Vec::with_capacity((3 * w * h) as usize);
-        for y in 0..h as usize {
-            for panel in [&baked.colour, &exact32, &heat] {
-                px.extend_from_slice(&panel[y * w as usize..(y + 1) * w as usize]);
-            }
-        }
-        (px, 3 * w)
+        super::scene::side_by_side(&baked.colour, &exact, &heat, w, h)
     } else {
         (baked.colour.clone(), w)
     };
@@ -133,13 +126,7 @@ pub fn finish(
         "placement": effect.placement,
         "input": out.input.display().to_string(),
     });
-    let text = summary.to_string();
-    if out.png {
-        let rgb = crate::render::readback::to_srgb8(&pixels, [0.0; 3]);
-        crate::formats::image_out::write_png(out.path, &rgb, width, h, &text)?;
-    } else {
-        crate::formats::image_out::write_exr(out.path, &pixels, width, h, &text)?;
-    }
+    super::scene::write_image(out.path, out.png, &pixels, width, h, &summary.to_string())?;
     let mut o = std::io::stdout();
     if out.json {
         let _ = writeln!(o, "{}", serde_json::to_string_pretty(&summary)?);

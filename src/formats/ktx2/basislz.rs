@@ -83,21 +83,7 @@ pub(super) fn load(
         }
         (Dims::new(w, ht, n), vec![(0, surfaces)])
     } else {
-        let layer = if layers > 1 {
-            if opts.frame as u64 >= layers {
-                return Err(FormatError::invalid(format!(
-                    "volume {} asked for, but the KTX2 3D texture array has {layers}",
-                    opts.frame
-                )));
-            }
-            warnings.push(format!(
-                "3D texture array of {layers}: volume {} taken",
-                opts.frame
-            ));
-            opts.frame as u64
-        } else {
-            0
-        };
+        let layer = super::array_layer(opts, layers, &mut warnings)?;
         let picks = (0..n_levels)
             .map(|l| {
                 let before: u64 = per_level[..l as usize].iter().sum();

@@ -158,6 +158,25 @@ fn check_dfd(b: &[u8], offset: u32, length: u32) -> Result<Option<DfdBasic>> {
     Ok(model)
 }
 
+/// The volume of a 3D texture array of `layers` that `opts.frame` picks
+/// (with a warning when there is more than one), or an error past the end.
+fn array_layer(opts: &LoadOptions, layers: u64, warnings: &mut Vec<String>) -> Result<u64> {
+    if layers <= 1 {
+        return Ok(0);
+    }
+    if opts.frame as u64 >= layers {
+        return Err(FormatError::invalid(format!(
+            "volume {} asked for, but the KTX2 3D texture array has {layers}",
+            opts.frame
+        )));
+    }
+    warnings.push(format!(
+        "3D texture array of {layers}: volume {} taken",
+        opts.frame
+    ));
+    Ok(opts.frame as u64)
+}
+
 /// Colour models of transcodable universal formats.
 const MODEL_ETC1S: u8 = 163;
 const MODEL_UASTC: u8 = 166;
@@ -298,20 +317,9 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             format!("{kind} of {layers} surfaces read as {layers} depth slices")
         });
         (Dims::new(base.w, base.h, layers), 1, None)
-    } else if layers > 1 {
-        if opts.frame as u64 >= layers as u64 {
-            return Err(FormatError::invalid(format!(
-                "volume {} asked for, but the KTX2 3D texture array has {layers}",
-                opts.frame
-            )));
-        }
-        warnings.push(format!(
-            "3D texture array of {layers}: volume {} taken",
-            opts.frame
-        ));
-        (base, n_levels as usize, Some(opts.frame as u64))
     } else {
-        (base, n_levels as usize, Some(0))
+        let layer = array_layer(opts, layers as u64, &mut warnings)?;
+        (base, n_levels as usize, Some(layer))
     };
 
     // Memory: decoded levels, blocks kept, and one decompressed level at a time.
