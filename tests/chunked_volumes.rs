@@ -6,6 +6,7 @@
 
 mod gpu_common;
 use gpu_common::{ctx, renderer};
+use volscope::render::paging::StreamConfig;
 use volscope::render::renderer::Scene;
 use volscope::render::upload::{max_chunks, world_half_extent};
 use volscope::render::{
@@ -13,32 +14,13 @@ use volscope::render::{
     Target, TargetFormat, TfTextures, UploadOptions, VolumeTexture,
 };
 use volscope::tf::TransferFunction;
-use volscope::volume::{Dims, Samples, Volume};
+use volscope::volume::{Dims, Volume};
 
 const W: u32 = 128;
 const LIMIT: u32 = 64;
 
-/// A smooth field with features at every scale the chunks could cut.
 fn field() -> &'static Volume {
-    static V: std::sync::OnceLock<Volume> = std::sync::OnceLock::new();
-    V.get_or_init(|| {
-        let d = Dims::new(300, 80, 70);
-        let mut s = Vec::with_capacity(300 * 80 * 70);
-        for z in 0..70 {
-            for y in 0..80 {
-                for x in 0..300 {
-                    let (x, y, z) = (x as f64, y as f64, z as f64);
-                    let v = 0.5
-                        + 0.25 * (x / 9.0).sin() * (y / 7.0).cos()
-                        + 0.25 * (z / 5.0 + x / 31.0).sin();
-                    s.push((v.clamp(0.0, 1.0) * 255.0).round() as u8);
-                }
-            }
-        }
-        let mut v = Volume::new(d, 1, Samples::U8(s)).unwrap();
-        v.normalized = true;
-        v
-    })
+    gpu_common::wave_field()
 }
 
 fn upload(limit: u32, mips: bool) -> VolumeTexture {
@@ -55,6 +37,7 @@ fn upload(limit: u32, mips: bool) -> VolumeTexture {
         c.caps,
         limit,
         max_chunks(&c.limits),
+        StreamConfig::UNLIMITED,
         &filterable,
         UploadOptions {
             mips,

@@ -201,3 +201,85 @@ fn bad_arguments_say_what_is_wrong() {
         "{err}"
     );
 }
+
+fn read_png(p: &Path) -> (Vec<u8>, String) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0u8; r.output_buffer_size().unwrap()];
+    r.next_frame(&mut buf).unwrap();
+    let text = r
+        .info()
+        .uncompressed_latin1_text
+        .iter()
+        .find(|t| t.keyword == "volscope-render")
+        .map(|t| t.text.clone())
+        .unwrap_or_default();
+    (buf, text)
+}
+
+/// `--gpu-budget` under the volume's size streams it; the image written is
+/// the full-resolution one (the render waits for every brick the view
+/// wants), and the summary says how the pool was used.
+#[test]
+fn a_gpu_budget_streams_the_volume_and_writes_the_full_resolution_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let raw = write_sphere(dir.path(), 32);
+    let (plain, streamed) = (dir.path().join("a.png"), dir.path().join("b.png"));
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "render",
+            raw.to_str().unwrap(),
+            "--dims",
+            "32x32x32",
+            "--type",
+            "f32",
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--tf",
+            "hot",
+            "--path",
+            "compute",
+            "--clip",
+            "0,0,0,0.2,1,1",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let a = args(&plain);
+    ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let mut b = args(&streamed);
+    b.extend(["--gpu-budget", "100K", "--brick", "8"].map(String::from));
+    let o = volscope(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("over the GPU budget of 100 KiB"), "{err}");
+    assert!(err.contains("streaming:"), "{err}");
+    let (pa, _) = read_png(&plain);
+    let (pb, text) = read_png(&streamed);
+    let worst = pa
+        .iter()
+        .zip(&pb)
+        .map(|(x, y)| (*x as i32 - *y as i32).abs())
+        .max()
+        .unwrap();
+    assert!(worst <= 1, "streamed PNG differs by {worst} levels");
+    assert!(pa.iter().any(|&v| v > 40), "nothing drawn");
+    let j: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(
+        j["stream"]["pool_bytes"].as_u64().unwrap() <= 100 << 10,
+        "{j}"
+    );
+    assert_eq!(j["stream"]["coarser_than_wanted"], 0, "{j}");
+    // A budget too small to stream at all is said, and the volume is still
+    // drawn (in one texture).
+    let mut c = args(&dir.path().join("c.png"));
+    c.extend(["--gpu-budget", "20K", "--brick", "8"].map(String::from));
+    let o = volscope(&c.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("not streamed"), "{err}");
+}

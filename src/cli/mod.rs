@@ -8,6 +8,7 @@ mod bench_modes;
 mod check;
 mod convert;
 mod diff;
+mod gpu_limits;
 mod info;
 mod perf;
 mod render;

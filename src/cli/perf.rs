@@ -65,11 +65,8 @@ pub struct PerfArgs {
     /// GPU adapter name (substring); default: the first one found.
     #[arg(long)]
     pub adapter: Option<String>,
-    /// Treat the GPU's 3D texture limit as N, so that larger volumes are
-    /// drawn from chunks at full resolution (their rows say how many; the
-    /// slice path is skipped for them, as it hands them to the compute path).
-    #[arg(long)]
-    pub max_texture_3d: Option<u32>,
+    #[command(flatten)]
+    pub limits: super::gpu_limits::GpuLimits,
     /// Add rows for the compute path (post, no termination, middle slice
     /// count) with pieces of the march removed: no-tf,
     /// no-opacity-correction, no-compositing, sample-only. Their images are
@@ -231,9 +228,7 @@ fn reference_image(
 /// Run the sweep.
 pub fn run(a: PerfArgs) -> Result<()> {
     let mut ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
-    if let Some(n) = a.max_texture_3d {
-        ctx.limit_texture_3d(n);
-    }
+    a.limits.apply(&mut ctx);
     let adapter = ctx.describe();
     let mut renderers = Vec::new();
     for w in &a.workgroups {

@@ -122,10 +122,8 @@ pub struct RenderArgs {
     /// Use the GPU adapter whose name contains this (else $VOLSCOPE_ADAPTER).
     #[arg(long)]
     adapter: Option<String>,
-    /// Treat the GPU's 3D texture limit as N (else $VOLSCOPE_MAX_TEXTURE_3D):
-    /// a larger volume is drawn from chunks at full resolution.
-    #[arg(long)]
-    max_texture_3d: Option<u32>,
+    #[command(flatten)]
+    limits: super::gpu_limits::GpuLimits,
     /// Render this many timed frames after a warm-up one and print ms/frame.
     #[arg(long, default_value_t = 0)]
     frames: u32,
@@ -431,9 +429,7 @@ fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
     })?;
-    if let Some(n) = a.max_texture_3d {
-        ctx.limit_texture_3d(n);
-    }
+    a.limits.apply(&mut ctx);
     log::info!("rendering on {}", ctx.describe());
     let mut hr = crate::gui::scene::Headless::new(ctx, &vol, &view)?;
     for n in hr.notes() {
@@ -599,9 +595,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
     })?;
-    if let Some(n) = a.max_texture_3d {
-        ctx.limit_texture_3d(n);
-    }
+    a.limits.apply(&mut ctx);
     log::info!("rendering on {}", ctx.describe());
     if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
         if a.target != "auto" {
@@ -674,8 +668,26 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
             camera: &camera,
             settings: &settings,
         };
-        let info = r.render(&ctx, scene, &mut tables, &out, None)?;
+        let mut info = r.render(&ctx, scene, &mut tables, &out, None)?;
+        // A streamed volume: draw again until every brick the view wants
+        // is resident, so the image written is the full-resolution one.
+        let mut frames = 1;
+        while let Some(st) = info.stream.filter(|s| !s.complete() && frames < 256) {
+            log::info!("{}", st.describe());
+            info = r.render(&ctx, scene, &mut tables, &out, None)?;
+            frames += 1;
+        }
         ctx.wait()?;
+        if let Some(st) = &info.stream {
+            eprintln!("volscope: {} after {frames} frame(s)", st.describe());
+            summary["stream"] = serde_json::json!({
+                "resident": st.resident,
+                "capacity": st.capacity,
+                "pool_bytes": st.pool_bytes,
+                "frames": frames,
+                "coarser_than_wanted": st.coarser_than_wanted,
+            });
+        }
         if let Some((e, n)) = info.empty_bricks {
             log::info!("{e} of {n} bricks empty");
         }

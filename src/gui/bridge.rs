@@ -241,6 +241,7 @@ fn gpu_context(rs: &RenderState) -> GpuContext {
         queue: rs.queue.clone(),
         caps,
         limits: rs.device.limits(),
+        stream: render::paging::StreamConfig::for_adapter(&rs.adapter.get_info()),
         info: rs.adapter.get_info(),
         lost: Default::default(),
     }

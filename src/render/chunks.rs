@@ -324,6 +324,34 @@ impl ChunkKit {
         }
     }
 
+    /// The kit of the paged pipelines ([`super::paging`]): group 2 holds
+    /// the paging block, the brick pool and the page table.
+    pub fn paged(
+        dev: &wgpu::Device,
+        frame: &wgpu::BindGroupLayout,
+        output: &wgpu::BindGroupLayout,
+        source: &str,
+    ) -> Self {
+        let chunk_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("brick pool"),
+            entries: &super::paging::paged_layout_entries(),
+        });
+        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("slice_compute.wgsl (paged)"),
+            source: wgpu::ShaderSource::Wgsl(super::paging::paged_source(source).into()),
+        });
+        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("compute (paged)"),
+            bind_group_layouts: &[Some(frame), Some(output), Some(&chunk_layout)],
+            immediate_size: 0,
+        });
+        Self {
+            chunk_layout,
+            module,
+            layout,
+        }
+    }
+
     /// The group-2 bind group of `c`.
     pub fn bind(&self, dev: &wgpu::Device, c: &ChunkTextures) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry {

@@ -134,6 +134,9 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Set when the device is lost (see [`watch_device_loss`]).
     pub lost: LostFlag,
+    /// The GPU budget a volume may take before it streams, and the brick
+    /// size it streams in ([`super::paging`]).
+    pub stream: super::paging::StreamConfig,
 }
 
 /// How long to wait for one frame before calling the GPU stuck. Generous:
@@ -239,6 +242,7 @@ impl GpuContext {
             queue,
             caps: Caps::from_features(features),
             limits,
+            stream: super::paging::StreamConfig::for_adapter(&info),
             info,
         })
     }
@@ -247,6 +251,16 @@ impl GpuContext {
     /// that volumes past it are chunked or downsampled as on a smaller GPU.
     pub fn limit_texture_3d(&mut self, n: u32) {
         self.limits.max_texture_dimension_3d = self.limits.max_texture_dimension_3d.min(n.max(2));
+    }
+
+    /// Stream volumes over `bytes` of GPU memory (at least 1 KiB).
+    pub fn set_gpu_budget(&mut self, bytes: u64) {
+        self.stream.budget = bytes.max(1 << 10);
+    }
+
+    /// Stream in bricks of `edge`³ texels (4 to 512).
+    pub fn set_brick(&mut self, edge: u32) {
+        self.stream.brick = edge.clamp(4, 512);
     }
 
     /// One line naming the adapter, for logs and reports.
@@ -315,6 +329,7 @@ impl GpuContext {
                     caps: self.caps,
                     limits: self.limits.clone(),
                     info: self.info.clone(),
+                    stream: self.stream,
                     lost,
                 })
             }

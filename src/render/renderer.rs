@@ -268,6 +268,9 @@ pub struct VolumeRenderer {
         std::sync::Mutex<std::collections::HashMap<(usize, usize, SpecKey), wgpu::ComputePipeline>>,
 }
 
+/// The chunk count that stands for the paged kit in the kit maps.
+const PAGED: usize = usize::MAX;
+
 /// What to draw: the volume, from where, how.
 #[derive(Debug, Clone, Copy)]
 pub struct Scene<'a> {
@@ -312,6 +315,8 @@ pub struct FrameInfo {
     pub plan: SlicePlan,
     /// Bricks skipped as empty / total, when skipping was on.
     pub empty_bricks: Option<(usize, usize)>,
+    /// A streamed volume's state after this frame ([`super::paging`]).
+    pub stream: Option<super::paging::StreamStatus>,
     /// Said when the raster target could not hold the slices: promoted to
     /// an f32 scratch target, or (no f32 blending) how far off it may be.
     pub note: Option<String>,
@@ -550,13 +555,13 @@ impl VolumeRenderer {
             let mut kits = self.chunked.lock().unwrap_or_else(|p| p.into_inner());
             kits.entry((f, n))
                 .or_insert_with(|| {
-                    std::sync::Arc::new(super::chunks::ChunkKit::new(
-                        &ctx.device,
-                        &self.layout,
-                        &self.compute[f].output_layout,
-                        &compute_source_with(format, self.workgroup),
-                        n,
-                    ))
+                    let src = compute_source_with(format, self.workgroup);
+                    let out = &self.compute[f].output_layout;
+                    std::sync::Arc::new(if n == PAGED {
+                        super::chunks::ChunkKit::paged(&ctx.device, &self.layout, out, &src)
+                    } else {
+                        super::chunks::ChunkKit::new(&ctx.device, &self.layout, out, &src, n)
+                    })
                 })
                 .clone()
         };
@@ -690,7 +695,7 @@ impl VolumeRenderer {
         // invocation: they run on the compute path whatever was asked.
         let rerouted;
         let mut mode_note = None;
-        let chunked = volume.chunks.is_some();
+        let chunked = volume.chunks.is_some() || volume.paged.is_some();
         let settings = if (settings.mode.needs_compute() || chunked)
             && settings.path == RenderPath::Raster
         {
@@ -699,7 +704,7 @@ impl VolumeRenderer {
                 ..settings.clone()
             };
             mode_note = Some(if chunked {
-                "a volume in chunks renders on the compute path (the slice path reads one texture)"
+                "a volume in chunks or streamed renders on the compute path (the slice path reads one texture)"
                     .to_string()
             } else {
                 format!(
@@ -729,6 +734,17 @@ impl VolumeRenderer {
             tables.ensure_preint(ctx, plan.delta)?;
         }
         let (occupancy, empty) = self.occupancy(volume, tables, settings, &view, &plan);
+        let stream = match &volume.paged {
+            Some(p) => Some(Self::stream(
+                ctx,
+                p,
+                volume,
+                settings,
+                &view,
+                occupancy.as_ref(),
+            )?),
+            None => None,
+        };
         let uniforms = FrameUniforms::new(&FrameInputs {
             view: &view,
             plan: &plan,
@@ -855,12 +871,16 @@ impl VolumeRenderer {
                 RenderPath::Compute => {
                     let kit = &self.compute[idx(format)];
                     let l1 = &kit.output_layout;
-                    let (pipe, bg2) = match &volume.chunks {
-                        Some(c) => {
+                    let (pipe, bg2) = match (&volume.chunks, &volume.paged) {
+                        (Some(c), _) => {
                             let (ck, p) = self.chunked_compute(ctx, format, c.views.len(), &uniforms);
                             (p, Some(ck.bind(dev, c)))
                         }
-                        None => (
+                        (None, Some(pv)) => {
+                            let (ck, p) = self.chunked_compute(ctx, format, PAGED, &uniforms);
+                            (p, Some(pv.bind(dev, &ck.chunk_layout)))
+                        }
+                        (None, None) => (
                             self.specialised_compute(ctx, kit, idx(format), &uniforms),
                             None,
                         ),
@@ -912,6 +932,7 @@ impl VolumeRenderer {
             view,
             plan,
             empty_bricks: empty,
+            stream,
             note,
         })
     }
@@ -940,6 +961,44 @@ impl VolumeRenderer {
         });
         *cache = Some((flags, b.clone()));
         b
+    }
+
+    /// Load what a streamed volume's frame needs: level 0 of every
+    /// visible brick, or (the viewer) the level of about a pixel.
+    fn stream(
+        ctx: &GpuContext,
+        p: &super::paging::PagedVolume,
+        volume: &VolumeTexture,
+        s: &RenderSettings,
+        view: &View,
+        occupancy: Option<&BrickFlags>,
+    ) -> Result<super::paging::StreamStatus, RenderError> {
+        let [lo, hi] = s.clip.unwrap_or([[0.0; 3], [1.0; 3]]);
+        let clip = [
+            [0, 1, 2].map(|a| lo[a].min(hi[a]).clamp(0.0, 1.0)),
+            [0, 1, 2].map(|a| lo[a].max(hi[a]).clamp(0.0, 1.0)),
+        ];
+        let grid = volume.bricks.as_ref().map(|b| b.dims);
+        let occupied = |l: [u32; 3], h: [u32; 3]| -> bool {
+            let (Some(flags), Some(g)) = (occupancy, grid) else {
+                return true;
+            };
+            let a = l.map(|v| v / BRICK);
+            let b = [0, 1, 2].map(|i| h[i].div_ceil(BRICK).min(g[i]));
+            (a[2]..b[2]).any(|z| {
+                (a[1]..b[1])
+                    .any(|y| (a[0]..b[0]).any(|x| flags[((z * g[1] + y) * g[0] + x) as usize] != 0))
+            })
+        };
+        let wants = super::paging::wants(
+            &p.layout.tree,
+            view,
+            volume.half_extent,
+            clip,
+            &occupied,
+            p.full_resolution(),
+        );
+        p.update(ctx, &wants)
     }
 
     /// Brick flags for empty-space skipping, when it applies to this frame.

@@ -124,15 +124,36 @@ pub struct PreparedVolume {
     pub bc: Option<BcFormat>,
     /// Conversions made and why (shown as warnings).
     pub notes: Vec<String>,
-    /// A volume past the 3D limit at full resolution: its levels, to be
-    /// cut into chunks ([`super::chunks`]); `levels` then holds a copy
-    /// downsampled to the limit for the passes that read one texture.
-    pub full: Option<(ChunkLayout, Vec<Vec<u8>>)>,
+    /// A volume past the 3D limit or the GPU budget at full resolution:
+    /// its levels, cut into chunks ([`super::chunks`]) or streamed through
+    /// a brick pool ([`super::paging`]); `levels` then holds a copy
+    /// downsampled to fit for the passes that read one texture.
+    pub full: Option<FullRes>,
     enc: Option<Enc>,
 }
 
+/// The full-resolution levels of a volume that one texture cannot hold.
+#[derive(Debug, Clone)]
+pub struct FullRes {
+    /// How they reach the GPU.
+    pub layout: FullLayout,
+    /// Level 0 first, in the texture format, x fastest.
+    pub levels: Arc<Vec<Vec<u8>>>,
+}
+
+/// Chunks (all on the GPU) or pages (streamed within a budget).
+#[derive(Debug, Clone)]
+pub enum FullLayout {
+    /// Several textures of the limit's size.
+    Chunks(ChunkLayout),
+    /// A brick pool and a page table.
+    Pages(PageLayout),
+}
+
 use super::chunks::{ChunkLayout, ChunkTextures};
+use super::paging::{PageLayout, PagedVolume, StreamConfig};
 pub use crate::view::world_half_extent;
+use std::sync::Arc;
 
 fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
     use wgpu::TextureFormat as F;
@@ -197,17 +218,28 @@ impl PreparedVolume {
         filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
-        Self::new_chunked(v, caps, max_3d, 0, filterable, opts)
+        Self::new_chunked(
+            v,
+            caps,
+            max_3d,
+            0,
+            StreamConfig::UNLIMITED,
+            filterable,
+            opts,
+        )
     }
 
     /// As [`Self::new`], but a volume past the limit is also kept at full
     /// resolution in up to `max_chunks` chunk textures when that many hold
-    /// it (the device's sampled-texture limit bounds them).
+    /// it (the device's sampled-texture limit bounds them), and a volume
+    /// past `stream.budget` (or past the limit in more chunks than that) is
+    /// streamed through a brick pool of that budget.
     pub fn new_chunked(
         v: &Volume,
         caps: Caps,
         max_3d: u32,
         max_chunks: usize,
+        stream: StreamConfig,
         filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
@@ -337,9 +369,17 @@ impl PreparedVolume {
             RenderError::Invalid(format!("{d} voxels overflow this machine's address space"))
         })?;
         let mut levels = Vec::new();
-        let tex_dims;
+        let mut tex_dims;
         let mut full = None;
-        if !fits {
+        let texel_bytes = tex_ch as usize * enc.bytes();
+        let level0_bytes = n0 as u64 * texel_bytes as u64;
+        let whole_bytes = if opts.mips {
+            level0_bytes / 7 * 8
+        } else {
+            level0_bytes
+        };
+        let over_budget = whole_bytes > stream.budget;
+        if !fits || over_budget {
             tex_dims = Dims::new(d.w.min(max_3d), d.h.min(max_3d), d.d.min(max_3d));
             let f = [
                 d.w as f64 / tex_dims.w as f64,
@@ -348,7 +388,21 @@ impl PreparedVolume {
             ];
             let n_levels = if opts.mips { d.full_mip_count() } else { 1 };
             let plan = ChunkLayout::plan(d, n_levels, max_3d)
-                .filter(|p| p.count() <= max_chunks && max_chunks > 0);
+                .filter(|p| p.count() <= max_chunks && max_chunks > 0 && !over_budget);
+            let pages = if plan.is_none() {
+                Some(PageLayout::plan(d, texel_bytes, stream, max_3d))
+            } else {
+                None
+            };
+            let why = if over_budget {
+                format!(
+                    "{d} ({}) is over the GPU budget of {}",
+                    super::paging::human(whole_bytes),
+                    super::paging::human(stream.budget)
+                )
+            } else {
+                format!("{d} is over this GPU's 3D texture limit of {max_3d}")
+            };
             if let Some(plan) = plan {
                 let mut fl = vec![encode_level(&v.levels[0], n0)];
                 if opts.mips {
@@ -357,21 +411,59 @@ impl PreparedVolume {
                     fl.extend(chain.iter().map(|l| encode_f32(l)));
                 }
                 let msg = format!(
-                    "{d} is over this GPU's 3D texture limit of {max_3d}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); the GPU plane pass (render --plane) and the scene preview read a copy downsampled to {tex_dims}",
+                    "{why}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); the GPU plane pass (render --plane) and the scene preview read a copy downsampled to {tex_dims}",
                     plan.count(),
                     plan.edge(),
                     fl.len()
                 );
                 log::info!("{msg}");
                 notes.push(msg);
-                full = Some((plan, fl));
-            } else {
-                let msg = format!(
-                    "{d} is over this GPU's 3D texture limit of {max_3d}: downsampled on the CPU to {tex_dims} (by {:.2}x, {:.2}x, {:.2}x)",
-                    f[0], f[1], f[2]
+                full = Some(FullRes {
+                    layout: FullLayout::Chunks(plan),
+                    levels: Arc::new(fl),
+                });
+            } else if let Some(Ok(pages)) = pages {
+                let mut fl = vec![encode_level(&v.levels[0], n0)];
+                let chain =
+                    super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
+                fl.extend(
+                    chain
+                        .iter()
+                        .take(pages.level_count().saturating_sub(1))
+                        .map(|l| encode_f32(l)),
                 );
-                log::warn!("{msg}");
+                // The single-texture copy takes an eighth of the budget.
+                let copy = (stream.budget / 8) as f64 / level0_bytes.max(1) as f64;
+                let s = copy.cbrt().min(1.0);
+                let shrink = |n: u32| ((n as f64 * s).floor() as u32).clamp(1, n.min(max_3d));
+                tex_dims = Dims::new(shrink(d.w), shrink(d.h), shrink(d.d));
+                let msg = format!(
+                    "{why}: streamed at full resolution in bricks of {b}^3 through a pool of {} bricks ({}), levels 0 to {}, refined where the view needs them; the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",
+                    pages.capacity(),
+                    super::paging::human(
+                        pages.capacity() as u64 * stream.slot_bytes(texel_bytes)
+                    ),
+                    pages.level_count() - 1,
+                    b = pages.tree.brick,
+                );
+                log::info!("{msg}");
                 notes.push(msg);
+                full = Some(FullRes {
+                    layout: FullLayout::Pages(pages),
+                    levels: Arc::new(fl),
+                });
+            } else {
+                if let Some(Err(e)) = &pages {
+                    notes.push(format!("{why}, but not streamed: {e}"));
+                }
+                if !fits {
+                    let msg = format!(
+                        "{d} is over this GPU's 3D texture limit of {max_3d}: downsampled on the CPU to {tex_dims} (by {:.2}x, {:.2}x, {:.2}x)",
+                        f[0], f[1], f[2]
+                    );
+                    log::warn!("{msg}");
+                    notes.push(msg);
+                }
             }
             let l0 =
                 super::resample::resample(&to_f32(&v.levels[0], n0), d, tex_ch as usize, tex_dims);
@@ -496,6 +588,7 @@ impl PreparedVolume {
             ctx.caps,
             ctx.limits.max_texture_dimension_3d,
             max_chunks(&ctx.limits),
+            ctx.stream,
             &filterable,
             opts,
         )
@@ -520,7 +613,7 @@ impl PreparedVolume {
     pub fn brick_grid(&self) -> Option<BrickGrid> {
         let enc = self.enc?;
         let (b, dims) = match &self.full {
-            Some((_, fl)) => (fl.first()?, self.source_dims),
+            Some(f) => (f.levels.first()?, self.source_dims),
             None => (self.levels.first()?, self.dims),
         };
         let ch = self.channels as usize;
@@ -644,6 +737,9 @@ pub struct VolumeTexture {
     /// limit ([`super::chunks`]); the compute path marches these, and
     /// `texture` is then the downsampled copy the other passes read.
     pub chunks: Option<ChunkTextures>,
+    /// The volume streamed through a brick pool, when it is past the GPU
+    /// budget ([`super::paging`]); `texture` is then a small copy.
+    pub paged: Option<PagedVolume>,
 }
 
 impl VolumeTexture {
@@ -664,22 +760,35 @@ impl VolumeTexture {
         let texture = p.upload(ctx)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let bricks = p.brick_grid();
-        let chunks = match &p.full {
-            Some((layout, fl)) => Some(ChunkTextures::upload(
-                ctx,
-                layout.clone(),
-                fl,
-                p.format,
-                p.format.block_copy_size(None).unwrap_or(4) as usize,
-            )?),
-            None => None,
-        };
+        let tb = p.format.block_copy_size(None).unwrap_or(4) as usize;
+        let (mut chunks, mut paged) = (None, None);
+        match p.full.as_ref().map(|f| (&f.layout, &f.levels)) {
+            Some((FullLayout::Chunks(layout), fl)) => {
+                chunks = Some(ChunkTextures::upload(
+                    ctx,
+                    layout.clone(),
+                    fl,
+                    p.format,
+                    tb,
+                )?)
+            }
+            Some((FullLayout::Pages(layout), fl)) => {
+                paged = Some(PagedVolume::new(
+                    ctx,
+                    layout.clone(),
+                    Arc::clone(fl),
+                    p.format,
+                    tb,
+                )?)
+            }
+            None => {}
+        }
         Ok(Self {
             texture,
             view,
             format: p.format,
             // The marched size: the full one when chunked.
-            dims: if chunks.is_some() {
+            dims: if chunks.is_some() || paged.is_some() {
                 p.source_dims
             } else {
                 p.dims
@@ -694,6 +803,7 @@ impl VolumeTexture {
             bricks,
             notes: p.notes.clone(),
             chunks,
+            paged,
         })
     }
 

@@ -310,3 +310,27 @@ pub fn render_cpu_prepared(
     )
     .expect("cpu render")
 }
+
+/// A smooth 300×80×70 field with features at every scale the chunks and
+/// bricks could cut.
+pub fn wave_field() -> &'static Volume {
+    static V: std::sync::OnceLock<Volume> = std::sync::OnceLock::new();
+    V.get_or_init(|| {
+        let d = Dims::new(300, 80, 70);
+        let mut s = Vec::with_capacity(300 * 80 * 70);
+        for z in 0..70 {
+            for y in 0..80 {
+                for x in 0..300 {
+                    let (x, y, z) = (x as f64, y as f64, z as f64);
+                    let v = 0.5
+                        + 0.25 * (x / 9.0).sin() * (y / 7.0).cos()
+                        + 0.25 * (z / 5.0 + x / 31.0).sin();
+                    s.push((v.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            }
+        }
+        let mut v = Volume::new(d, 1, Samples::U8(s)).unwrap();
+        v.normalized = true;
+        v
+    })
+}

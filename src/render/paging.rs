@@ -1,0 +1,723 @@
+//! Volumes past the GPU memory budget: a brick pool (one 3D texture of
+//! fixed slots) and a page table, filled from the CPU copy's mip levels on
+//! demand ([`super::residency`] decides which bricks), so any volume the
+//! machine can hold in RAM renders within a fixed GPU budget.
+//!
+//! A slot holds one brick of B³ texels of some level plus a one-texel
+//! apron on its high side (the texels a trilinear sample at the brick's far
+//! face also reads, clamped at the volume's edge), exactly as a chunk does
+//! ([`super::chunks`]): every sample a resident brick answers reads the
+//! texels the whole level's texture would, so faces are seamless.
+//!
+//! The page table has one entry per brick of every level: the finest
+//! resident brick at or above it, as level and slot. The shader reads the
+//! entry of the brick that owns the sample at the level it wants; when that
+//! entry names a coarser level it moves there and reads that level's own
+//! entry for the sample (the owning brick can differ by the half-texel
+//! shift between levels), until it reaches a resident brick. The pinned
+//! level is always resident, so this ends, on its first or second read in
+//! practice.
+//!
+//! Why a pool and not the chunk textures: the chunks must all be on the GPU
+//! at once, and their count is bounded by the sampled-texture bindings; the
+//! pool is one binding of any number of slots, which is what a budget
+//! needs. The cost is the page-table read per sample, which only the paged
+//! pipelines carry.
+
+use super::residency::{BrickTree, Plan, Residency, Want};
+use super::{GpuContext, RenderError};
+use crate::view::camera::View;
+use crate::volume::Dims;
+use std::sync::{Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+/// Budget and brick size for streaming.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamConfig {
+    /// GPU bytes the volume may take; past it, it streams.
+    pub budget: u64,
+    /// Texels a brick owns per axis.
+    pub brick: u32,
+}
+
+/// The default brick edge: 64³ bricks (see `volscope perf --brick`).
+pub const DEFAULT_BRICK: u32 = 64;
+
+impl StreamConfig {
+    /// No budget: nothing streams.
+    pub const UNLIMITED: Self = Self {
+        budget: u64::MAX,
+        brick: DEFAULT_BRICK,
+    };
+
+    /// `$VOLSCOPE_GPU_BUDGET` and `$VOLSCOPE_BRICK`, else the defaults.
+    pub fn for_adapter(info: &wgpu::AdapterInfo) -> Self {
+        Self {
+            budget: budget_override().unwrap_or_else(|| default_budget(info)),
+            brick: brick_override().unwrap_or(DEFAULT_BRICK),
+        }
+    }
+
+    /// Bytes of one slot of `texel_bytes` texels.
+    pub fn slot_bytes(&self, texel_bytes: usize) -> u64 {
+        (self.brick as u64 + 1).pow(3) * texel_bytes as u64
+    }
+}
+
+/// `$VOLSCOPE_GPU_BUDGET` (bytes, with K/M/G).
+pub fn budget_override() -> Option<u64> {
+    std::env::var("VOLSCOPE_GPU_BUDGET")
+        .ok()
+        .and_then(|v| parse_bytes(&v))
+}
+
+/// `$VOLSCOPE_BRICK`: the streamed brick edge.
+pub fn brick_override() -> Option<u32> {
+    std::env::var("VOLSCOPE_BRICK")
+        .ok()
+        .and_then(|v| v.trim().parse::<u32>().ok())
+        .filter(|&b| (4..=512).contains(&b))
+}
+
+/// "512M", "2G", "1500000", "64K" (powers of 1024).
+pub fn parse_bytes(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, mul) = match s.chars().last()?.to_ascii_uppercase() {
+        'K' => (&s[..s.len() - 1], 1u64 << 10),
+        'M' => (&s[..s.len() - 1], 1 << 20),
+        'G' => (&s[..s.len() - 1], 1 << 30),
+        'T' => (&s[..s.len() - 1], 1 << 40),
+        _ => (s, 1),
+    };
+    let v: f64 = num.trim().parse().ok()?;
+    (v.is_finite() && v > 0.0).then_some((v * mul as f64) as u64)
+}
+
+/// The default budget for a device: wgpu cannot report GPU memory
+/// (gfx-rs/wgpu#2447), so a CPU device gets half the machine's available
+/// memory (its textures live there) and any other 8 GiB, which every
+/// desktop GPU of the last years holds beside a window.
+pub fn default_budget(info: &wgpu::AdapterInfo) -> u64 {
+    if info.device_type == wgpu::DeviceType::Cpu {
+        if let Some(kb) = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+            m.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        }) {
+            return kb * 1024 / 2;
+        }
+    }
+    8 << 30
+}
+
+/// How the pool is laid out and what it streams.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PageLayout {
+    /// The bricks of every kept level.
+    pub tree: BrickTree,
+    /// Slots along x, y, z of the pool texture.
+    pub slots: [u32; 3],
+}
+
+impl PageLayout {
+    /// The layout for a `dims` volume of `texel_bytes` texels under
+    /// `cfg`, in a pool no larger than `max_3d` a side. Errors when the
+    /// budget cannot hold even the coarse level and a few bricks.
+    pub fn plan(
+        dims: Dims,
+        texel_bytes: usize,
+        cfg: StreamConfig,
+        max_3d: u32,
+    ) -> Result<Self, String> {
+        let b = cfg.brick.max(4);
+        let slot = cfg.slot_bytes(texel_bytes);
+        let per_axis = (max_3d / (b + 1)).max(1) as u64;
+        let cap = (cfg.budget / slot).min(per_axis.pow(3)) as usize;
+        if cap < 16 {
+            return Err(format!(
+                "a GPU budget of {} holds {cap} bricks of {b}^3; streaming needs at least 16 ({})",
+                human(cfg.budget),
+                human(16 * slot)
+            ));
+        }
+        // Close to a cube, so flooring the last axis loses few slots.
+        let c = cap as f64;
+        let sx = (c.cbrt().ceil() as u64).min(per_axis).max(1);
+        let sy = ((c / sx as f64).sqrt().ceil() as u64).min(per_axis).max(1);
+        let sz = (cap as u64 / (sx * sy)).min(per_axis).max(1);
+        let slots = [sx as u32, sy as u32, sz as u32];
+        let capacity = (sx * sy * sz) as usize;
+        let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
+            .map(|l| dims.mip(l).to_array())
+            .collect();
+        let tree = BrickTree::new(&levels, b, capacity / 4);
+        Ok(Self { tree, slots })
+    }
+
+    /// Slots in the pool.
+    pub fn capacity(&self) -> usize {
+        self.slots.iter().map(|&s| s as usize).product()
+    }
+
+    /// Levels the pool streams from (0 ..= pinned).
+    pub fn level_count(&self) -> usize {
+        self.tree.levels.len()
+    }
+
+    /// The pool texture's size in texels.
+    pub fn pool_texels(&self) -> [u32; 3] {
+        self.slots.map(|s| s * (self.tree.brick + 1))
+    }
+
+    /// The uniform block the shader reads (see [`PAGED_SAMPLE`]).
+    pub fn uniform(&self) -> Vec<[u32; 4]> {
+        let t = &self.tree;
+        let mut u = vec![
+            [t.levels.len().min(16) as u32, t.brick, 0, 0],
+            [self.slots[0], self.slots[1], self.slots[2], 0],
+        ];
+        for l in t.levels.iter().take(16) {
+            u.push([l.grid[0], l.grid[1], l.grid[2], l.first]);
+            u.push([l.dims[0], l.dims[1], l.dims[2], 0]);
+        }
+        u.resize(2 + 32, [0; 4]);
+        u
+    }
+}
+
+/// Bytes, readably.
+pub fn human(b: u64) -> String {
+    match b {
+        b if b >= 1 << 30 => format!("{:.2} GiB", b as f64 / (1u64 << 30) as f64),
+        b if b >= 1 << 20 => format!("{:.1} MiB", b as f64 / (1u64 << 20) as f64),
+        b => format!("{:.0} KiB", b as f64 / 1024.0),
+    }
+}
+
+/// What the view wants of every level-0 brick. `clip` is the clip box in
+/// fractions of the volume, `occupied(lo, hi)` says whether a level-0
+/// texel range may be visible under the transfer function, and `full`
+/// asks level 0 for everything visible (a headless still), where the
+/// viewer picks the level whose texels cover about one pixel.
+pub fn wants(
+    tree: &BrickTree,
+    view: &View,
+    half: [f64; 3],
+    clip: [[f64; 3]; 2],
+    occupied: &dyn Fn([u32; 3], [u32; 3]) -> bool,
+    full: bool,
+) -> Vec<Option<Want>> {
+    let l0 = tree.levels[0];
+    let n = l0.dims.map(|v| v.max(1) as f64);
+    let voxel = (0..3)
+        .map(|a| 2.0 * half[a] / n[a])
+        .fold(f64::INFINITY, f64::min);
+    let pinned = tree.pinned() as u8;
+    let mut out = Vec::with_capacity(l0.grid.iter().product::<u32>() as usize);
+    for z in 0..l0.grid[2] {
+        for y in 0..l0.grid[1] {
+            for x in 0..l0.grid[0] {
+                let (lo, hi) = tree.texels0([x, y, z]);
+                out.push(want_of(
+                    view, half, n, voxel, pinned, clip, lo, hi, occupied, full,
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn want_of(
+    view: &View,
+    half: [f64; 3],
+    n: [f64; 3],
+    voxel: f64,
+    pinned: u8,
+    clip: [[f64; 3]; 2],
+    lo: [u32; 3],
+    hi: [u32; 3],
+    occupied: &dyn Fn([u32; 3], [u32; 3]) -> bool,
+    full: bool,
+) -> Option<Want> {
+    // The texture coordinates whose samples the brick answers: it owns the
+    // continuous texel coordinates [lo, hi), which are t·n − ½, and the
+    // bricks at the volume's faces also answer the clamped half texel.
+    let t_lo = [0, 1, 2].map(|a| {
+        if lo[a] == 0 {
+            0.0
+        } else {
+            (lo[a] as f64 + 0.5) / n[a]
+        }
+    });
+    let t_hi = [0, 1, 2].map(|a| {
+        if hi[a] as f64 >= n[a] {
+            1.0
+        } else {
+            (hi[a] as f64 + 0.5) / n[a]
+        }
+    });
+    if (0..3).any(|a| t_hi[a] < clip[0][a] || t_lo[a] > clip[1][a]) {
+        return None;
+    }
+    if !occupied(lo, hi) {
+        return None;
+    }
+    let box_at = |a: usize, t: f64| (t - 0.5) * 2.0 * half[a];
+    let mut clip_pts = Vec::with_capacity(8);
+    let mut depth_min = f64::INFINITY;
+    for c in 0..8 {
+        let pick = |a: usize| box_at(a, if c & (1 << a) == 0 { t_lo[a] } else { t_hi[a] });
+        let p = glam::DVec3::new(pick(0), pick(1), pick(2));
+        clip_pts.push(view.clip_from_world * p.extend(1.0));
+        depth_min = depth_min.min((p - view.eye).dot(view.forward));
+    }
+    let outside = |t: &dyn Fn(&glam::DVec4) -> bool| clip_pts.iter().all(t);
+    if outside(&|c| c.x > c.w)
+        || outside(&|c| c.x < -c.w)
+        || outside(&|c| c.y > c.w)
+        || outside(&|c| c.y < -c.w)
+        || outside(&|c| c.w <= 0.0)
+    {
+        return None;
+    }
+    let pixel = if view.ortho {
+        view.pixel_footprint
+    } else {
+        view.pixel_footprint * depth_min.max(view.near).max(1e-9)
+    };
+    let pixels = (voxel / pixel.max(1e-12)) as f32;
+    let level = if full || pixels >= 1.0 {
+        0
+    } else {
+        ((1.0 / pixels).log2().floor() as u8).min(pinned)
+    };
+    Some(Want { level, pixels })
+}
+
+/// Where a streamed volume stands after a frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StreamStatus {
+    /// Bricks resident / slots.
+    pub resident: usize,
+    /// Pool slots.
+    pub capacity: usize,
+    /// Bricks the view wants that are not loaded yet.
+    pub pending: usize,
+    /// Bricks uploaded for this frame.
+    pub uploaded: usize,
+    /// Level-0 bricks shown coarser than wanted because the pool is full.
+    pub coarser_than_wanted: usize,
+    /// Pool bytes on the GPU.
+    pub pool_bytes: u64,
+}
+
+impl StreamStatus {
+    /// Everything the view wants is drawn.
+    pub fn complete(&self) -> bool {
+        self.pending == 0
+    }
+
+    /// One line for logs and the status bar.
+    pub fn describe(&self) -> String {
+        let mut s = format!(
+            "streaming: {} of {} bricks resident ({})",
+            self.resident,
+            self.capacity,
+            human(self.pool_bytes)
+        );
+        if self.pending > 0 {
+            s += &format!(", {} loading", self.pending);
+        }
+        if self.coarser_than_wanted > 0 {
+            s += &format!(
+                ", {} shown coarser than wanted (budget full)",
+                self.coarser_than_wanted
+            );
+        }
+        s
+    }
+}
+
+/// A streamed volume on the GPU: the pool, the page table and the CPU
+/// levels the bricks come from.
+#[derive(Debug)]
+pub struct PagedVolume {
+    /// The layout.
+    pub layout: PageLayout,
+    levels: Arc<Vec<Vec<u8>>>,
+    texel_bytes: usize,
+    pool: wgpu::Texture,
+    /// A view of the pool.
+    pub pool_view: wgpu::TextureView,
+    /// The page table (storage buffer of u32).
+    pub table: wgpu::Buffer,
+    /// [`PageLayout::uniform`] as a uniform buffer.
+    pub params: wgpu::Buffer,
+    state: Mutex<Residency>,
+    max_loads: std::sync::atomic::AtomicUsize,
+    full: std::sync::atomic::AtomicBool,
+    last: Mutex<StreamStatus>,
+}
+
+impl PagedVolume {
+    /// Create the pool for `layout` of `format` and keep `levels` (level
+    /// 0 first, x fastest) to stream from.
+    pub fn new(
+        ctx: &GpuContext,
+        layout: PageLayout,
+        levels: Arc<Vec<Vec<u8>>>,
+        format: wgpu::TextureFormat,
+        texel_bytes: usize,
+    ) -> Result<Self, RenderError> {
+        if levels.len() < layout.level_count() {
+            return Err(RenderError::Invalid(format!(
+                "streaming needs {} levels, {} were built",
+                layout.level_count(),
+                levels.len()
+            )));
+        }
+        let p = layout.pool_texels();
+        let pool = ctx.scoped("creating the brick pool", || {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("brick pool"),
+                size: wgpu::Extent3d {
+                    width: p[0],
+                    height: p[1],
+                    depth_or_array_layers: p[2],
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        })?;
+        let pool_view = pool.create_view(&Default::default());
+        let count = layout.tree.count();
+        let table = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("page table"),
+            size: (count.max(1) * 4) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let params = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("paging"),
+                contents: bytemuck::cast_slice(&layout.uniform()),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let state = Mutex::new(Residency::new(layout.tree.clone(), layout.capacity()));
+        Ok(Self {
+            layout,
+            levels,
+            texel_bytes,
+            pool,
+            pool_view,
+            table,
+            params,
+            state,
+            max_loads: std::sync::atomic::AtomicUsize::new(usize::MAX),
+            full: std::sync::atomic::AtomicBool::new(true),
+            last: Mutex::new(StreamStatus::default()),
+        })
+    }
+
+    /// Bricks uploaded per frame at most (the pinned level always comes
+    /// whole): the viewer keeps frames short with a small number and
+    /// refines over the next frames; a headless still uploads all at once.
+    pub fn set_max_loads(&self, n: usize) {
+        self.max_loads
+            .store(n.max(1), std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether every visible brick is wanted at level 0 (a still; the
+    /// default) or at the level of about a pixel (the viewer).
+    pub fn set_full_resolution(&self, full: bool) {
+        self.full.store(full, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// See [`Self::set_full_resolution`].
+    pub fn full_resolution(&self) -> bool {
+        self.full.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Bytes of the pool texture.
+    pub fn pool_bytes(&self) -> u64 {
+        self.layout.capacity() as u64
+            * StreamConfig {
+                budget: 0,
+                brick: self.layout.tree.brick,
+            }
+            .slot_bytes(self.texel_bytes)
+    }
+
+    /// The status after the last frame.
+    pub fn status(&self) -> StreamStatus {
+        *self.last.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Decide and upload the bricks for a frame that `wants` these.
+    pub fn update(
+        &self,
+        ctx: &GpuContext,
+        wants: &[Option<Want>],
+    ) -> Result<StreamStatus, RenderError> {
+        let max = self.max_loads.load(std::sync::atomic::Ordering::Relaxed);
+        let mut st = self.state.lock().unwrap_or_else(|p| p.into_inner());
+        let plan: Plan = st.update(wants, max);
+        if !plan.loads.is_empty() {
+            ctx.scoped("streaming bricks", || {
+                let mut staging = Vec::new();
+                for &(node, slot) in &plan.loads {
+                    self.write_brick(ctx, &st.tree, node, slot, &mut staging);
+                }
+                ctx.queue
+                    .write_buffer(&self.table, 0, bytemuck::cast_slice(&st.page_table()));
+            })?;
+        }
+        let s = StreamStatus {
+            resident: st.resident(),
+            capacity: st.capacity,
+            pending: plan.pending,
+            uploaded: plan.loads.len(),
+            coarser_than_wanted: plan.coarser_than_wanted,
+            pool_bytes: self.pool_bytes(),
+        };
+        *self.last.lock().unwrap_or_else(|p| p.into_inner()) = s;
+        Ok(s)
+    }
+
+    /// Gather brick `node` (with its clamped high-side apron) and copy it
+    /// into `slot`.
+    fn write_brick(
+        &self,
+        ctx: &GpuContext,
+        tree: &BrickTree,
+        node: usize,
+        slot: u32,
+        staging: &mut Vec<u8>,
+    ) {
+        let (l, c) = tree.locate(node);
+        let lv = tree.levels[l];
+        let b = tree.brick;
+        let e = (b + 1) as usize;
+        let tb = self.texel_bytes;
+        let d = lv.dims.map(|n| n as usize);
+        let data = &self.levels[l];
+        let start = c.map(|v| (v * b) as usize);
+        staging.clear();
+        staging.resize(e * e * e * tb, 0);
+        let row_in = d[0] * tb;
+        for z in 0..e {
+            let sz = (start[2] + z).min(d[2] - 1);
+            for y in 0..e {
+                let sy = (start[1] + y).min(d[1] - 1);
+                let src_row = (sz * d[1] + sy) * row_in;
+                let dst_row = (z * e + y) * e * tb;
+                let run = e.min(d[0] - start[0]);
+                let from = src_row + start[0] * tb;
+                if let (Some(src), Some(dst)) = (
+                    data.get(from..from + run * tb),
+                    staging.get_mut(dst_row..dst_row + run * tb),
+                ) {
+                    dst.copy_from_slice(src);
+                }
+                // Past the volume's edge: the edge texel again (clamp).
+                for x in run..e {
+                    let (a, bb) = (dst_row + (run - 1) * tb, dst_row + x * tb);
+                    staging.copy_within(a..a + tb, bb);
+                }
+            }
+        }
+        let sg = self.layout.slots;
+        let s = [slot % sg[0], (slot / sg[0]) % sg[1], slot / (sg[0] * sg[1])];
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.pool,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: s[0] * (b + 1),
+                    y: s[1] * (b + 1),
+                    z: s[2] * (b + 1),
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            staging,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some((e * tb) as u32),
+                rows_per_image: Some(e as u32),
+            },
+            wgpu::Extent3d {
+                width: e as u32,
+                height: e as u32,
+                depth_or_array_layers: e as u32,
+            },
+        );
+    }
+
+    /// The group-2 bind group for `layout` (see [`paged_layout_entries`]).
+    pub fn bind(&self, dev: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> wgpu::BindGroup {
+        dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("brick pool"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.pool_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: self.table.as_entire_binding(),
+                },
+            ],
+        })
+    }
+}
+
+/// Group 2 of the paged pipelines: the paging block, the pool, the table.
+pub fn paged_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    let c = wgpu::ShaderStages::COMPUTE;
+    vec![
+        wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: c,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: 1,
+            visibility: c,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D3,
+                multisampled: false,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: 2,
+            visibility: c,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        },
+    ]
+}
+
+/// The compute source reading through the pool in place of the single
+/// texture.
+pub fn paged_source(source: &str) -> String {
+    let single = "fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);\n}";
+    source
+        .replace(single, PAGED_SAMPLE)
+        .replace("textureDimensions(volume_tex, 0)", "paging.e[1u].xyz")
+}
+
+/// The paged `sample_volume`: entries are level << 27 | slot.
+pub const PAGED_SAMPLE: &str = r#"
+struct Paging { info: vec4<u32>, slots: vec4<u32>, e: array<vec4<u32>, 32> };
+@group(2) @binding(0) var<uniform> paging: Paging;
+@group(2) @binding(1) var brick_pool: texture_3d<f32>;
+@group(2) @binding(2) var<storage, read> page_table: array<u32>;
+
+// Level `want` at texture coordinate t, from the finest resident brick
+// (see src/render/paging.rs).
+fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
+    let b = f32(paging.info.y);
+    let levels = paging.info.x;
+    var l = want;
+    for (var i = 0u; i < 16u; i++) {
+        let g = paging.e[2u * l];
+        let n = vec3<f32>(paging.e[2u * l + 1u].xyz);
+        let x = clamp(t * n - vec3<f32>(0.5), vec3<f32>(0.0), n - vec3<f32>(1.0));
+        let c = min(vec3<u32>(floor(x / b)), g.xyz - vec3<u32>(1u));
+        let entry = page_table[g.w + c.x + g.x * (c.y + g.y * c.z)];
+        let el = entry >> 27u;
+        if (el == l) {
+            let s = entry & 0x7ffffffu;
+            let sg = paging.slots.xyz;
+            let slot = vec3<u32>(s % sg.x, (s / sg.x) % sg.y, s / (sg.x * sg.y));
+            let origin = vec3<f32>(slot) * (b + 1.0);
+            let local = x - vec3<f32>(c) * b;
+            let pool = vec3<f32>(sg) * (b + 1.0);
+            return textureSampleLevel(brick_pool, volume_smp, (origin + local + vec3<f32>(0.5)) / pool, 0.0);
+        }
+        if (el <= l || el >= levels) {
+            break;
+        }
+        l = el;
+    }
+    return vec4<f32>(0.0);
+}
+
+fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
+    let t = tex_coord(p);
+    let levels = paging.info.x;
+    let l = clamp(lod, 0.0, f32(levels - 1u));
+    let l0 = u32(floor(l));
+    let f = l - f32(l0);
+    let a = sample_level(t, l0);
+    if (f <= 0.0 || l0 + 1u >= levels) {
+        return a;
+    }
+    return mix(a, sample_level(t, l0 + 1u), f);
+}
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_parse_with_units() {
+        assert_eq!(parse_bytes("64K"), Some(65536));
+        assert_eq!(parse_bytes("1.5m"), Some(1572864));
+        assert_eq!(parse_bytes("2G"), Some(2 << 30));
+        assert_eq!(parse_bytes("1000"), Some(1000));
+        assert_eq!(parse_bytes("-3M"), None);
+        assert_eq!(parse_bytes("lots"), None);
+    }
+
+    #[test]
+    fn the_pool_stays_within_the_budget_and_the_texture_limit() {
+        let d = Dims::new(300, 80, 70);
+        let cfg = StreamConfig {
+            budget: 1 << 20,
+            brick: 16,
+        };
+        let p = PageLayout::plan(d, 1, cfg, 64).unwrap();
+        assert!(p.capacity() as u64 * cfg.slot_bytes(1) <= cfg.budget);
+        assert!(p.pool_texels().iter().all(|&t| t <= 64));
+        assert!(p.tree.pinned_count() <= p.capacity() / 4);
+        let tiny = StreamConfig {
+            budget: 10_000,
+            brick: 16,
+        };
+        let e = PageLayout::plan(d, 1, tiny, 4096).unwrap_err();
+        assert!(e.contains("holds 2 bricks"), "{e}");
+    }
+
+    #[test]
+    fn the_paged_source_parses_and_replaces_the_single_texture_read() {
+        let src = crate::render::renderer::compute_source(crate::render::TargetFormat::Rgba8);
+        let c = paged_source(&src);
+        assert!(!c.contains("textureSampleLevel(volume_tex"));
+        assert!(!c.contains("textureDimensions(volume_tex"));
+        assert!(naga::front::wgsl::parse_str(&c).is_ok());
+    }
+}

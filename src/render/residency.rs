@@ -1,0 +1,515 @@
+//! Which bricks of a streamed volume ([`super::paging`]) live in the GPU's
+//! brick pool: a CPU decision made each frame from what the view needs,
+//! independent of the GPU so it can be tested on its own.
+//!
+//! The bricks form an octree over the mip levels: brick b of level l + 1
+//! is the parent of the bricks 2b and 2b + 1 (per axis) of level l. Every
+//! brick of the coarsest kept level (the *pinned* level) is always
+//! resident, so any sample can be answered, coarsely at worst.
+//!
+//! Each frame:
+//! - every level-0 brick gets the level the view wants for it: none when it
+//!   is outside the view, the clip box or empty under the transfer
+//!   function, else the level whose texels cover about a pixel (or level 0
+//!   when a full-resolution image is asked for);
+//! - the *target* set grows from the pinned level by splitting, first, the
+//!   brick whose texels cover the most pixels, while the pool has room
+//!   (a screen-space error order, so the coarse image refines where it
+//!   shows most);
+//! - missing target bricks are loaded, parents first, into free slots or
+//!   slots of the least recently wanted bricks outside the target, so the
+//!   pool never holds more than its capacity.
+
+use std::collections::BinaryHeap;
+
+/// One level's brick grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Level {
+    /// The level's size in texels.
+    pub dims: [u32; 3],
+    /// Bricks along x, y, z.
+    pub grid: [u32; 3],
+    /// Index of the level's first brick among all bricks.
+    pub first: u32,
+}
+
+/// Bricks of `brick`³ texels over levels 0 ..= pinned.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BrickTree {
+    /// Texels a brick owns per axis.
+    pub brick: u32,
+    /// Level 0 first; the last is the pinned level.
+    pub levels: Vec<Level>,
+}
+
+impl BrickTree {
+    /// The tree for levels of `dims` (level l is `dims[l]`), pinned at the
+    /// finest level whose bricks take at most `pinned_max` slots.
+    pub fn new(dims: &[[u32; 3]], brick: u32, pinned_max: usize) -> Self {
+        let brick = brick.max(2);
+        let mut levels = Vec::new();
+        let mut first = 0u32;
+        for d in dims {
+            let grid = d.map(|n| n.max(1).div_ceil(brick));
+            levels.push(Level {
+                dims: *d,
+                grid,
+                first,
+            });
+            first += grid.iter().product::<u32>();
+            if grid.iter().map(|&g| g as usize).product::<usize>() <= pinned_max.max(1) {
+                break;
+            }
+        }
+        Self { brick, levels }
+    }
+
+    /// Bricks over all levels.
+    pub fn count(&self) -> usize {
+        self.levels
+            .last()
+            .map_or(0, |l| (l.first + l.grid.iter().product::<u32>()) as usize)
+    }
+
+    /// The pinned level.
+    pub fn pinned(&self) -> usize {
+        self.levels.len() - 1
+    }
+
+    /// Bricks of the pinned level.
+    pub fn pinned_count(&self) -> usize {
+        self.levels
+            .last()
+            .map_or(0, |l| l.grid.iter().product::<u32>() as usize)
+    }
+
+    /// Node index of brick `c` of level `l`.
+    pub fn node(&self, l: usize, c: [u32; 3]) -> usize {
+        let lv = &self.levels[l];
+        (lv.first + c[0] + lv.grid[0] * (c[1] + lv.grid[1] * c[2])) as usize
+    }
+
+    /// Level and brick of node `n`.
+    pub fn locate(&self, n: usize) -> (usize, [u32; 3]) {
+        let l = self
+            .levels
+            .iter()
+            .rposition(|lv| lv.first as usize <= n)
+            .unwrap_or(0);
+        let lv = &self.levels[l];
+        let i = n as u32 - lv.first;
+        let (gx, gy) = (lv.grid[0], lv.grid[1]);
+        (l, [i % gx, (i / gx) % gy, i / (gx * gy)])
+    }
+
+    /// The parent of node `n` (None at the pinned level).
+    pub fn parent(&self, n: usize) -> Option<usize> {
+        let (l, c) = self.locate(n);
+        let up = self.levels.get(l + 1)?;
+        let p = [0, 1, 2].map(|a| (c[a] / 2).min(up.grid[a] - 1));
+        Some(self.node(l + 1, p))
+    }
+
+    /// The children of node `n` (none at level 0).
+    pub fn children(&self, n: usize) -> Vec<usize> {
+        let (l, c) = self.locate(n);
+        if l == 0 {
+            return Vec::new();
+        }
+        let down = self.levels[l - 1];
+        let up = self.levels[l];
+        let range = |a: usize| {
+            let lo = 2 * c[a];
+            // The last parent also takes any odd child past 2·grid.
+            let hi = if c[a] + 1 == up.grid[a] {
+                down.grid[a]
+            } else {
+                (2 * c[a] + 2).min(down.grid[a])
+            };
+            lo..hi
+        };
+        let mut out = Vec::new();
+        for z in range(2) {
+            for y in range(1) {
+                for x in range(0) {
+                    out.push(self.node(l - 1, [x, y, z]));
+                }
+            }
+        }
+        out
+    }
+
+    /// The level-0 texel range [lo, hi) brick `c` of level 0 owns.
+    pub fn texels0(&self, c: [u32; 3]) -> ([u32; 3], [u32; 3]) {
+        let d = self.levels[0].dims;
+        let lo = [0, 1, 2].map(|a| c[a] * self.brick);
+        let hi = [0, 1, 2].map(|a| ((c[a] + 1) * self.brick).min(d[a]));
+        (lo, hi)
+    }
+}
+
+/// What the view wants of one level-0 brick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Want {
+    /// The coarsest level that is fine enough.
+    pub level: u8,
+    /// Pixels a level-0 texel covers there (the refinement priority).
+    pub pixels: f32,
+}
+
+/// No slot / no brick.
+pub const NONE: u32 = u32::MAX;
+
+/// The pool's contents and their history.
+#[derive(Debug, Clone)]
+pub struct Residency {
+    /// The bricks.
+    pub tree: BrickTree,
+    /// Slots in the pool.
+    pub capacity: usize,
+    slot: Vec<u32>,
+    owner: Vec<u32>,
+    stamp: Vec<u64>,
+    free: Vec<u32>,
+    frame: u64,
+}
+
+/// What one [`Residency::update`] decided.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Plan {
+    /// Bricks to upload now, each with its slot, parents first.
+    pub loads: Vec<(usize, u32)>,
+    /// Target bricks still missing after these loads.
+    pub pending: usize,
+    /// Bricks in the target.
+    pub target: usize,
+    /// Level-0 bricks wanted at a finer level than the target holds (the
+    /// pool cannot hold all the view wants).
+    pub coarser_than_wanted: usize,
+    /// Bricks evicted to make room.
+    pub evicted: usize,
+}
+
+/// A heap entry: footprint, then node (a total order on floats).
+struct Prio(f32, usize);
+impl PartialEq for Prio {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == std::cmp::Ordering::Equal
+    }
+}
+impl Eq for Prio {}
+impl PartialOrd for Prio {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Prio {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
+    }
+}
+
+impl Residency {
+    /// An empty pool of `capacity` slots for `tree`.
+    pub fn new(tree: BrickTree, capacity: usize) -> Self {
+        let n = tree.count();
+        Self {
+            tree,
+            capacity,
+            slot: vec![NONE; n],
+            owner: vec![NONE; capacity],
+            stamp: vec![0; n],
+            free: (0..capacity as u32).rev().collect(),
+            frame: 0,
+        }
+    }
+
+    /// The slot of node `n`, if resident.
+    pub fn slot(&self, n: usize) -> Option<u32> {
+        self.slot.get(n).copied().filter(|&s| s != NONE)
+    }
+
+    /// Bricks resident.
+    pub fn resident(&self) -> usize {
+        self.capacity - self.free.len()
+    }
+
+    /// The target for `wants` (one per level-0 brick, None: not needed).
+    fn target(&self, wants: &[Option<Want>]) -> (Vec<usize>, usize) {
+        let t = &self.tree;
+        let n = t.count();
+        // Finest wanted level and largest footprint under every node,
+        // filled bottom-up.
+        let mut level = vec![u8::MAX; n];
+        let mut pixels = vec![0.0f32; n];
+        for (i, w) in wants.iter().enumerate() {
+            if let (Some(w), true) = (w, i < n) {
+                level[i] = w.level;
+                pixels[i] = w.pixels;
+            }
+        }
+        for i in 0..n {
+            if let Some(p) = t.parent(i) {
+                level[p] = level[p].min(level[i]);
+                pixels[p] = pixels[p].max(pixels[i]);
+            }
+        }
+        let pinned = t.pinned();
+        let first = t.levels[pinned].first as usize;
+        let mut out: Vec<usize> = (first..first + t.pinned_count()).collect();
+        let mut heap = BinaryHeap::new();
+        let split = |i: usize, l: usize, heap: &mut BinaryHeap<Prio>| {
+            if (level[i] as usize) < l {
+                heap.push(Prio(pixels[i] * (1u64 << l) as f32, i));
+            }
+        };
+        for &i in &out {
+            split(i, pinned, &mut heap);
+        }
+        while let Some(Prio(_, i)) = heap.pop() {
+            let kids: Vec<usize> = t
+                .children(i)
+                .into_iter()
+                .filter(|&k| level[k] != u8::MAX)
+                .collect();
+            if out.len() + kids.len() > self.capacity {
+                continue;
+            }
+            let l = t.locate(i).0 - 1;
+            for k in kids {
+                out.push(k);
+                split(k, l, &mut heap);
+            }
+        }
+        // Level-0 bricks whose finest target ancestor is coarser than wanted.
+        let mut held = vec![false; n];
+        for &i in &out {
+            held[i] = true;
+        }
+        let mut coarse = 0;
+        for (i, w) in wants.iter().enumerate().take(n) {
+            let Some(w) = w else { continue };
+            let mut node = i;
+            let mut l = 0usize;
+            while !held[node] {
+                match t.parent(node) {
+                    Some(p) => {
+                        node = p;
+                        l += 1;
+                    }
+                    None => break,
+                }
+            }
+            if l > w.level as usize {
+                coarse += 1;
+            }
+        }
+        (out, coarse)
+    }
+
+    /// Choose the target for `wants` and up to `max_loads` uploads (the
+    /// pinned bricks are always loaded at once, so the first image has the
+    /// whole volume).
+    pub fn update(&mut self, wants: &[Option<Want>], max_loads: usize) -> Plan {
+        self.frame += 1;
+        let (target, coarser_than_wanted) = self.target(wants);
+        let mut in_target = vec![false; self.tree.count()];
+        for &i in &target {
+            in_target[i] = true;
+            self.stamp[i] = self.frame;
+        }
+        let pinned_first = self.tree.levels[self.tree.pinned()].first as usize;
+        let mut plan = Plan {
+            target: target.len(),
+            coarser_than_wanted,
+            ..Default::default()
+        };
+        for &i in &target {
+            if self.slot[i] != NONE {
+                continue;
+            }
+            if plan.loads.len() >= max_loads && i < pinned_first {
+                plan.pending += 1;
+                continue;
+            }
+            let s = match self.free.pop() {
+                Some(s) => s,
+                None => {
+                    // The least recently wanted brick outside the target:
+                    // one exists, since the target fits the pool.
+                    let victim = (0..self.capacity)
+                        .map(|s| self.owner[s] as usize)
+                        .filter(|&o| !in_target[o])
+                        .min_by_key(|&o| self.stamp[o]);
+                    let Some(v) = victim else {
+                        plan.pending += 1;
+                        continue;
+                    };
+                    let s = self.slot[v];
+                    self.slot[v] = NONE;
+                    plan.evicted += 1;
+                    s
+                }
+            };
+            self.slot[i] = s;
+            self.owner[s as usize] = i as u32;
+            plan.loads.push((i, s));
+        }
+        plan
+    }
+
+    /// The page table: per node, the finest resident brick at or above it
+    /// as (level << 27 | slot), or [`NONE`] when nothing above it is
+    /// resident yet.
+    pub fn page_table(&self) -> Vec<u32> {
+        let t = &self.tree;
+        let mut out = vec![NONE; t.count()];
+        for l in (0..t.levels.len()).rev() {
+            let lv = t.levels[l];
+            let end = lv.first as usize + lv.grid.iter().product::<u32>() as usize;
+            for i in lv.first as usize..end {
+                out[i] = match self.slot[i] {
+                    NONE => t.parent(i).map_or(NONE, |p| out[p]),
+                    s => ((l as u32) << 27) | s,
+                };
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tree() -> BrickTree {
+        // 300×80×70 in bricks of 16: levels down to 2×1×1 bricks.
+        let mut dims = vec![[300u32, 80, 70]];
+        while dims.last().unwrap().iter().any(|&n| n > 1) {
+            let d = *dims.last().unwrap();
+            dims.push(d.map(|n| (n / 2).max(1)));
+        }
+        BrickTree::new(&dims, 16, 8)
+    }
+
+    #[test]
+    fn the_tree_links_every_brick_to_one_parent_and_back() {
+        let t = tree();
+        assert_eq!(t.levels[0].grid, [19, 5, 5]);
+        assert!(t.pinned_count() <= 8);
+        for n in 0..t.count() {
+            let (l, c) = t.locate(n);
+            assert_eq!(t.node(l, c), n);
+            if let Some(p) = t.parent(n) {
+                assert!(t.children(p).contains(&n), "{n} not among {p}'s children");
+            } else {
+                assert_eq!(l, t.pinned());
+            }
+        }
+        // Every non-pinned node is some node's child exactly once.
+        let mut seen = vec![0; t.count()];
+        for n in 0..t.count() {
+            for k in t.children(n) {
+                seen[k] += 1;
+            }
+        }
+        let first = t.levels[t.pinned()].first as usize;
+        assert!(seen[..first].iter().all(|&s| s == 1));
+    }
+
+    fn all_wanted(t: &BrickTree) -> Vec<Option<Want>> {
+        let g = t.levels[0].grid;
+        vec![
+            Some(Want {
+                level: 0,
+                pixels: 1.0
+            });
+            (g[0] * g[1] * g[2]) as usize
+        ]
+    }
+
+    #[test]
+    fn a_large_pool_converges_to_every_wanted_brick_at_level_0() {
+        let t = tree();
+        let wants = all_wanted(&t);
+        let mut r = Residency::new(t.clone(), t.count());
+        let first = r.update(&wants, 10);
+        // The pinned level comes at once whatever the limit.
+        assert!(first.loads.len() >= t.pinned_count());
+        let mut frames = 1;
+        while r.update(&wants, 10).pending > 0 {
+            frames += 1;
+            assert!(frames < 1000);
+        }
+        let pt = r.page_table();
+        for (i, e) in pt.iter().enumerate().take(wants.len()) {
+            assert_eq!(e >> 27, 0, "brick {i} not at level 0");
+        }
+        assert_eq!(
+            r.update(&wants, 10).loads.len(),
+            0,
+            "a still view loads nothing"
+        );
+    }
+
+    #[test]
+    fn a_small_pool_never_overflows_and_refines_the_largest_footprint_first() {
+        let t = tree();
+        let mut wants = all_wanted(&t);
+        // Bricks near x = 0 cover more pixels.
+        for (i, w) in wants.iter_mut().enumerate() {
+            let x = (i as u32 % t.levels[0].grid[0]) as f32;
+            w.as_mut().unwrap().pixels = 1.0 / (1.0 + x);
+        }
+        let cap = 60;
+        let mut r = Residency::new(t.clone(), cap);
+        for _ in 0..50 {
+            let p = r.update(&wants, 7);
+            assert!(r.resident() <= cap);
+            assert!(p.target <= cap);
+        }
+        let p = r.update(&wants, 7);
+        assert_eq!(p.pending, 0);
+        assert!(p.coarser_than_wanted > 0);
+        let pt = r.page_table();
+        // Every brick resolves to something resident.
+        assert!(pt.iter().all(|&e| e != NONE));
+        let lvl = |x: u32| pt[t.node(0, [x, 2, 2])] >> 27;
+        assert!(lvl(0) <= lvl(18), "near {} far {}", lvl(0), lvl(18));
+        assert!(lvl(0) < t.pinned() as u32);
+    }
+
+    #[test]
+    fn unwanted_bricks_are_evicted_least_recently_wanted_first() {
+        let t = tree();
+        let g = t.levels[0].grid;
+        let half = |left: bool| -> Vec<Option<Want>> {
+            (0..(g[0] * g[1] * g[2]))
+                .map(|i| {
+                    let x = i % g[0];
+                    ((x < g[0] / 2) == left).then_some(Want {
+                        level: 0,
+                        pixels: 1.0,
+                    })
+                })
+                .collect()
+        };
+        let cap = 400;
+        let mut r = Residency::new(t.clone(), cap);
+        let (left, right) = (half(true), half(false));
+        while r.update(&left, 1000).pending > 0 {}
+        let evicted_first = r.update(&right, 1000);
+        assert!(evicted_first.evicted > 0);
+        assert!(r.resident() <= cap);
+        let pt = r.page_table();
+        for (i, w) in right.iter().enumerate() {
+            if w.is_some() {
+                assert_eq!(pt[i] >> 27, 0);
+            }
+        }
+        // Wanting nothing keeps the pinned level and loads nothing.
+        let none = vec![None; right.len()];
+        let p = r.update(&none, 1000);
+        assert_eq!((p.loads.len(), p.target), (0, t.pinned_count()));
+    }
+}
