@@ -282,6 +282,81 @@ fn a_volume_over_the_3d_limit_is_drawn_from_chunks_with_a_message_and_kept_whole
     );
 }
 
+/// A volume over the GPU budget streams: the first frames show it coarse
+/// while bricks load a few per frame, the status bar counts them, and the
+/// view settles on the refined image, close to the one-texture view.
+#[test]
+fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_ramp(dir.path(), 96, 64, 48);
+    // Reference: the same volume in one texture.
+    let mut plain = harness(dir.path(), SIZE);
+    load_good(&mut plain, &f);
+    settle_3d(&mut plain);
+    let want = plain.state().last_3d_image().expect("a 3D frame");
+    drop(plain);
+
+    let mut h = harness(dir.path(), SIZE);
+    h.state_mut().set_gpu_budget(Some(200 << 10), Some(8));
+    drop_files(&mut h, &[f.as_path()]);
+    let mut states = Vec::new();
+    for _ in 0..400 {
+        h.step();
+        if let Some(s) = h.state().stream_status() {
+            states.push(s);
+            if s.complete() && !h.state().is_loading() {
+                break;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    settle_3d(&mut h);
+    let app = h.state();
+    let note = app
+        .log()
+        .entries()
+        .iter()
+        .find(|e| e.text.contains("over the GPU budget"))
+        .map(|e| e.text.clone())
+        .unwrap_or_else(|| panic!("no streaming message: {:#?}", app.log().entries()));
+    assert!(
+        note.contains("streamed at full resolution in bricks of 8^3"),
+        "{note}"
+    );
+    let first = states.first().expect("a streamed frame");
+    let last = states.last().unwrap();
+    eprintln!("{} frames: first {first:?}, last {last:?}", states.len());
+    assert!(
+        !first.complete(),
+        "the first frame is still loading: {first:?}"
+    );
+    assert!(last.complete(), "{last:?}");
+    assert!(states.len() >= 3, "refined over several frames");
+    assert!(last.resident <= last.capacity && last.pool_bytes <= 200 << 10);
+    // The status bar names the bricks.
+    assert!(h
+        .query_by_label_contains(&format!("{} / {} bricks", last.resident, last.capacity))
+        .is_some());
+    let got = h.state().last_3d_image().expect("a 3D frame");
+    assert_eq!(got.size, want.size);
+    let n = got.pixels.len() as f64;
+    let mean: f64 = got
+        .pixels
+        .iter()
+        .zip(&want.pixels)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|c| (a[c] as i32 - b[c] as i32).abs())
+                .max()
+                .unwrap_or(0) as f64
+        })
+        .sum::<f64>()
+        / n;
+    eprintln!("mean difference to the one-texture view: {mean:.3}/255");
+    assert!(mean < 2.0, "{mean}");
+    assert_shows(&h, &f, [96, 64, 48]);
+}
+
 #[test]
 fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_settings() {
     use volscope::gui::camera::OrbitCamera;

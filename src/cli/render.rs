@@ -668,15 +668,9 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
             camera: &camera,
             settings: &settings,
         };
-        let mut info = r.render(&ctx, scene, &mut tables, &out, None)?;
-        // A streamed volume: draw again until every brick the view wants
-        // is resident, so the image written is the full-resolution one.
-        let mut frames = 1;
-        while let Some(st) = info.stream.filter(|s| !s.complete() && frames < 256) {
-            log::info!("{}", st.describe());
-            info = r.render(&ctx, scene, &mut tables, &out, None)?;
-            frames += 1;
-        }
+        // A streamed volume is drawn until every brick the view wants is
+        // resident, so the image written is the full-resolution one.
+        let (info, frames) = r.render_complete(&ctx, scene, &mut tables, &out, None)?;
         ctx.wait()?;
         if let Some(st) = &info.stream {
             eprintln!("volscope: {} after {frames} frame(s)", st.describe());

@@ -320,7 +320,9 @@ impl VolscopeApp {
     /// True while the 3D view is still improving its frame: moving, or
     /// waiting for a pre-integration table computed in the background.
     pub fn is_refining(&self) -> bool {
-        self.volume_view.reduced || self.bridge.preint_pending()
+        self.volume_view.reduced
+            || self.bridge.preint_pending()
+            || self.stream_status().is_some_and(|s| !s.complete())
     }
 
     /// True when the last 3D frame was pre-integrated.
@@ -368,6 +370,17 @@ impl VolscopeApp {
     /// limit); larger volumes are downsampled on upload, with a message.
     pub fn set_gpu_max_texture_3d(&mut self, n: Option<u32>) {
         self.bridge.set_max_texture_3d(n);
+    }
+
+    /// Stream volumes over `bytes` of GPU memory (None: the default), as on
+    /// a GPU with less memory (tests; `$VOLSCOPE_GPU_BUDGET` otherwise).
+    pub fn set_gpu_budget(&mut self, bytes: Option<u64>, brick: Option<u32>) {
+        self.bridge.set_gpu_budget(bytes, brick);
+    }
+
+    /// A streamed volume's state after the last 3D frame.
+    pub fn stream_status(&self) -> Option<crate::render::paging::StreamStatus> {
+        self.volume_view.last_frame.and_then(|f| f.stream)
     }
 
     /// Why the GPU 3D path is off, if it is.
@@ -573,6 +586,7 @@ impl VolscopeApp {
             render_ms: self.volume_view.last_frame.map(|f| f.render_ms),
             slices: self.volume_view.last_frame.map(|f| f.slices),
             reduced: self.volume_view.reduced,
+            stream: self.volume_view.last_frame.and_then(|f| f.stream),
             adapter: self.bridge.adapter_name(),
             path: self.bridge.path_name(),
             loading: self.loader.busy().map(|(p, s, b)| {

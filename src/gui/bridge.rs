@@ -97,6 +97,9 @@ pub struct FrameInfo {
     pub slices: u32,
     /// True when this call rendered (false: cached).
     pub rendered: bool,
+    /// A streamed volume's state after the frame: while bricks are still
+    /// loading the frame is not cached and another is asked for.
+    pub stream: Option<render::paging::StreamStatus>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -127,7 +130,13 @@ struct Gpu {
     last_preint: bool,
     /// Upload notes not yet handed to the app.
     notes: Vec<String>,
+    /// The streamed volume's state after the last frame.
+    last_stream: Option<render::paging::StreamStatus>,
 }
+
+/// Bricks a viewer frame streams at most: 32 bricks of 64³ u16 are 17 MiB,
+/// a few milliseconds of copying on any machine.
+const VIEWER_BRICKS_PER_FRAME: usize = 32;
 
 struct PreintJob {
     generation: u64,
@@ -200,6 +209,7 @@ pub struct Bridge {
     messages: Vec<BridgeMessage>,
     recoveries: u32,
     max_3d: Option<u32>,
+    budget: (Option<u64>, Option<u32>),
     gpu: Option<Gpu>,
     gpu_error: Option<String>,
     field: FieldCache,
@@ -248,6 +258,16 @@ fn gpu_context(rs: &RenderState) -> GpuContext {
 }
 
 impl Gpu {
+    fn apply_stream(&mut self, (bytes, brick): (Option<u64>, Option<u32>)) {
+        self.ctx.stream = render::paging::StreamConfig::for_adapter(&self.ctx.info);
+        if let Some(b) = bytes {
+            self.ctx.set_gpu_budget(b);
+        }
+        if let Some(b) = brick {
+            self.ctx.set_brick(b);
+        }
+    }
+
     fn new(rs: &RenderState, max_3d: Option<u32>) -> Result<Self, render::RenderError> {
         let mut ctx = gpu_context(rs);
         if let Some(n) = max_3d.or_else(render::context::max_texture_3d_override) {
@@ -262,6 +282,7 @@ impl Gpu {
             tables: None,
             target: None,
             preint_job: None,
+            last_stream: None,
             last_preint: false,
             notes: Vec::new(),
         })
@@ -303,6 +324,7 @@ impl Bridge {
             messages: Vec::new(),
             recoveries: 0,
             max_3d: None,
+            budget: (None, None),
             gpu,
             gpu_error,
             field: None,
@@ -447,6 +469,18 @@ impl Bridge {
         self.last = None;
     }
 
+    /// Use a GPU memory budget for the volume and a brick edge (None: the
+    /// default or `$VOLSCOPE_GPU_BUDGET` / `$VOLSCOPE_BRICK`): a volume
+    /// over the budget streams.
+    pub fn set_gpu_budget(&mut self, bytes: Option<u64>, brick: Option<u32>) {
+        self.budget = (bytes, brick);
+        if let Some(g) = &mut self.gpu {
+            g.apply_stream(self.budget);
+            g.volume = None;
+        }
+        self.last = None;
+    }
+
     /// Drop the GPU objects after a loss and build them again on the
     /// window's device; false when that is not possible (CPU from now on).
     fn recover(&mut self, why: &str) -> bool {
@@ -466,7 +500,10 @@ impl Bridge {
         let Some(rs) = &self.render_state else {
             return false;
         };
-        match Gpu::new(rs, self.max_3d) {
+        match Gpu::new(rs, self.max_3d).map(|mut g| {
+            g.apply_stream(self.budget);
+            g
+        }) {
             Ok(g) => {
                 self.gpu = Some(g);
                 self.messages.push((
@@ -673,14 +710,22 @@ impl Bridge {
             Some(id) => id,
             None => self.cpu_frame(ctx, req, &camera, size)?,
         };
+        let stream = self.gpu.as_ref().and_then(|g| g.last_stream);
         let info = FrameInfo {
             texture,
             size,
             render_ms: t.elapsed().as_secs_f32() * 1000.0,
             slices: req.slices,
             rendered: true,
+            stream,
         };
-        self.last = Some((key, info));
+        if stream.is_some_and(|s| !s.complete()) {
+            // Refine over the next frames while the view is still.
+            self.last = None;
+            ctx.request_repaint();
+        } else {
+            self.last = Some((key, info));
+        }
         Some(info)
     }
 
@@ -738,6 +783,12 @@ impl Gpu {
                 use_bc: true,
             };
             let t = VolumeTexture::new(&self.ctx, vol, opts)?;
+            if let Some(p) = &t.paged {
+                // Bricks at about a pixel per texel, a few per frame, so
+                // the view stays interactive while it refines.
+                p.set_full_resolution(false);
+                p.set_max_loads(VIEWER_BRICKS_PER_FRAME);
+            }
             for n in &t.notes {
                 log::info!("upload: {n}");
                 self.notes.push(format!("3D view: {n}"));
@@ -903,7 +954,7 @@ impl Gpu {
             ));
         };
         self.last_preint = settings.classify == render::Classify::Preint;
-        self.renderer.render_to_view(
+        let info = self.renderer.render_to_view(
             &self.ctx,
             render::Scene {
                 volume,
@@ -914,6 +965,7 @@ impl Gpu {
             render::TargetView::from(target),
             None,
         )?;
+        self.last_stream = info.stream;
         self.ctx.wait()?;
         Ok(*id)
     }

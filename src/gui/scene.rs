@@ -217,7 +217,7 @@ pub fn render_3d(
     }
     let target = still_target(ctx, settings.path);
     let out = Target::new(ctx, w, h, target)?;
-    let info = renderer.render(
+    let (info, _) = renderer.render_complete(
         ctx,
         render::renderer::Scene {
             volume: vt,

@@ -639,6 +639,41 @@ impl VolumeRenderer {
         self.render_to_view(ctx, scene, tables, target.into(), timer)
     }
 
+    /// [`Self::render`] for a still that is written out: a streamed volume
+    /// is drawn again until every brick the view needs is resident at full
+    /// resolution (at most 256 frames), whatever the viewer's level of
+    /// detail was. The frame count is in the returned status.
+    pub fn render_complete(
+        &self,
+        ctx: &GpuContext,
+        scene: Scene<'_>,
+        tables: &mut TfTextures,
+        target: &Target,
+        timer: Option<&GpuTimer>,
+    ) -> Result<(FrameInfo, u32), RenderError> {
+        let paged = scene.volume.paged.as_ref();
+        let was_full = paged.map(|p| p.full_resolution());
+        if let Some(p) = paged {
+            p.set_full_resolution(true);
+        }
+        let mut out = self.render(ctx, scene, tables, target, timer);
+        let mut frames = 1;
+        while let Ok(info) = &out {
+            match info.stream {
+                Some(st) if !st.complete() && frames < 256 => {
+                    log::info!("{}", st.describe());
+                    out = self.render(ctx, scene, tables, target, timer);
+                    frames += 1;
+                }
+                _ => break,
+            }
+        }
+        if let (Some(p), Some(f)) = (paged, was_full) {
+            p.set_full_resolution(f);
+        }
+        out.map(|i| (i, frames))
+    }
+
     /// Like [`Self::render`], but a raster frame blends straight into the
     /// target even past [`blend_capacity`](super::promote::blend_capacity):
     /// for measuring what a narrow target costs (tests, `volscope bench`).

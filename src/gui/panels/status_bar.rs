@@ -13,6 +13,8 @@ pub struct Status<'a> {
     pub slices: Option<u32>,
     /// The last 3D frame was drawn at reduced quality.
     pub reduced: bool,
+    /// A streamed volume's bricks after the last 3D frame.
+    pub stream: Option<crate::render::paging::StreamStatus>,
     /// Adapter name.
     pub adapter: &'a str,
     /// Renderer path.
@@ -45,6 +47,19 @@ pub fn show(ui: &mut egui::Ui, s: &Status<'_>) -> bool {
             _ => {
                 ui.monospace("no 3D frame");
             }
+        }
+        if let Some(st) = &s.stream {
+            ui.separator();
+            if !st.complete() {
+                ui.spinner();
+            }
+            let share = st.resident as f32 / st.capacity.max(1) as f32;
+            ui.add(
+                egui::ProgressBar::new(share)
+                    .desired_width(120.0)
+                    .text(format!("{} / {} bricks", st.resident, st.capacity)),
+            )
+            .on_hover_text(st.describe());
         }
         ui.separator();
         ui.label(s.adapter)
