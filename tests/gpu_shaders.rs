@@ -57,6 +57,11 @@ fn every_wgsl_file_validates_as_composed() {
     }
     validate("plane.wgsl", PLANE_WGSL);
     validate("fog.wgsl", FOG_WGSL);
+    // The streamed march through the brick pool.
+    validate(
+        "slice_compute.wgsl (paged)",
+        &volscope::render::paging::paged_source(&compute_source(TargetFormat::Rgba32f)),
+    );
     // The chunked march for volumes past the 3D limit (1, 3 and 34 chunks).
     for n in [1, 3, 34] {
         validate(
@@ -69,7 +74,8 @@ fn every_wgsl_file_validates_as_composed() {
     for name in ABLATIONS {
         let patch = ablation_patch(name).unwrap();
         let src = apply_patch(&compute_source(TargetFormat::Rgba32f), &patch)
-            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"));
+            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"))
+            .replace("WG_INVOCATIONS", "64u");
         validate(&format!("slice_compute.wgsl ({name})"), &src);
     }
     validate("scene.wgsl", SCENE_WGSL);

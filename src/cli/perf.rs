@@ -116,6 +116,8 @@ pub struct PerfRow {
     pub max_lsb: f64,
     /// Chunk textures the volume was drawn from (0: one texture).
     pub chunks: usize,
+    /// Brick-pool slots when the volume streamed (0: it did not).
+    pub pool: usize,
     /// The ablation of the march (empty: the product).
     pub ablation: String,
 }
@@ -245,8 +247,22 @@ pub fn run(a: PerfArgs) -> Result<()> {
         for name in crate::render::renderer::ABLATIONS {
             let patch = crate::render::renderer::ablation_patch(name)
                 .with_context(|| format!("ablation {name}"))?;
+            if name == "tf-workgroup-f16"
+                && ctx.limits.max_compute_workgroup_storage_size
+                    < crate::render::renderer::TF_WORKGROUP_BYTES
+            {
+                eprintln!(
+                    "volscope: ablation {name} skipped: {} bytes of workgroup storage, {} needed",
+                    ctx.limits.max_compute_workgroup_storage_size,
+                    crate::render::renderer::TF_WORKGROUP_BYTES
+                );
+                continue;
+            }
+            let invocations = format!("{}u", wg[0] * wg[1]);
             let r = VolumeRenderer::with_compute_patch(&ctx, wg, &|src| {
-                crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
+                crate::render::renderer::apply_patch(&src, &patch)
+                    .unwrap_or(src)
+                    .replace("WG_INVOCATIONS", &invocations)
             })?;
             ablated.push(name);
             renderers.push((
@@ -307,6 +323,14 @@ pub fn run(a: PerfArgs) -> Result<()> {
             },
         )?;
         let chunks = vt.chunks.as_ref().map_or(0, |c| c.views.len());
+        let pool = vt.paged.as_ref().map_or(0, |p| p.layout.capacity());
+        if pool > 0 {
+            let _ = writeln!(
+                o,
+                "note: {n}³ streams through a pool of {pool} bricks ({})",
+                vt.notes.join("; ")
+            );
+        }
         if chunks > 0 {
             let _ = writeln!(
                 o,
@@ -358,7 +382,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
             None
         };
         let mut configs = Vec::new();
-        let paths: &[RenderPath] = if chunks > 0 {
+        let paths: &[RenderPath] = if chunks > 0 || pool > 0 {
             &[RenderPath::Compute]
         } else {
             &[RenderPath::Raster, RenderPath::Compute]
@@ -445,6 +469,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 rmse,
                 max_lsb,
                 chunks,
+                pool,
                 ablation: if wi >= n_shapes {
                     ablated[wi - n_shapes].to_string()
                 } else {
@@ -453,7 +478,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
             };
             let _ = writeln!(
                 o,
-                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks}{}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks} pool={pool}{}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
                 row.path, row.classify, s, term, row.skip_empty, row.workgroup,
                 if row.ablation.is_empty() { String::new() } else { format!(" ablation={}", row.ablation) },
                 ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
@@ -481,11 +506,11 @@ fn write_outputs(
     secs: f64,
 ) -> Result<()> {
     let mut csv = String::from(
-        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks,ablation\n",
+        "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks,pool,ablation\n",
     );
     for r in rows {
         csv += &format!(
-            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3},{},{}\n",
+            "{},{},{},{},{},{},{},{:.4},{},{},{:.4e},{:.4},{},{:.6e},{:.3},{},{},{}\n",
             r.dims,
             r.path,
             r.classify,
@@ -502,6 +527,7 @@ fn write_outputs(
             r.rmse,
             r.max_lsb,
             r.chunks,
+            r.pool,
             r.ablation
         );
     }
@@ -533,6 +559,8 @@ fn write_outputs(
             r.dims,
             if r.chunks > 0 {
                 format!(" ({} chunks)", r.chunks)
+            } else if r.pool > 0 {
+                format!(" (streamed, {} bricks)", r.pool)
             } else {
                 String::new()
             },

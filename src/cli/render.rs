@@ -124,6 +124,11 @@ pub struct RenderArgs {
     adapter: Option<String>,
     #[command(flatten)]
     limits: super::gpu_limits::GpuLimits,
+    /// A streamed volume: upload at most N bricks per frame, as the viewer
+    /// does, and report the time to the first image and to full
+    /// resolution (the image written is the full-resolution one).
+    #[arg(long)]
+    progressive: Option<usize>,
     /// Render this many timed frames after a warm-up one and print ms/frame.
     #[arg(long, default_value_t = 0)]
     frames: u32,
@@ -475,7 +480,9 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
     if ext != "png" && ext != "exr" {
         bail!("-o {}: the image must be .png or .exr", a.output.display());
     }
+    let t_load = Instant::now();
     let v = a.input.load()?;
+    let load_ms = t_load.elapsed().as_secs_f64() * 1e3;
     let mode = match &a.channel {
         Some(c) => parse_channel(c)?,
         None => ChannelMode::default_for(&v),
@@ -670,8 +677,30 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         };
         // A streamed volume is drawn until every brick the view wants is
         // resident, so the image written is the full-resolution one.
+        let t_frames = Instant::now();
+        let mut first_ms = None;
+        if let (Some(n), Some(p)) = (a.progressive, &vt.paged) {
+            p.set_max_loads(n);
+            r.render(&ctx, scene, &mut tables, &out, None)?;
+            ctx.wait()?;
+            first_ms = Some(t_frames.elapsed().as_secs_f64() * 1e3);
+        }
         let (info, frames) = r.render_complete(&ctx, scene, &mut tables, &out, None)?;
         ctx.wait()?;
+        let full_ms = t_frames.elapsed().as_secs_f64() * 1e3;
+        if vt.paged.is_some() {
+            let first = first_ms.unwrap_or(full_ms);
+            eprintln!(
+                "volscope: read {load_ms:.0} ms, prepare and upload {upload_ms:.0} ms, first image {:.0} ms after that ({:.0} ms from the start), full resolution {full_ms:.0} ms ({:.0} ms from the start)",
+                first,
+                load_ms + upload_ms + first,
+                load_ms + upload_ms + full_ms
+            );
+            summary["timing"] = serde_json::json!({
+                "read_ms": load_ms, "upload_ms": upload_ms,
+                "first_image_ms": first, "full_resolution_ms": full_ms,
+            });
+        }
         if let Some(st) = &info.stream {
             eprintln!("volscope: {} after {frames} frame(s)", st.describe());
             summary["stream"] = serde_json::json!({
@@ -693,7 +722,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
             settings.mode.name(),
             info.plan.count,
             info.plan.delta,
-            if settings.mode.needs_compute() {
+            if settings.mode.needs_compute() || vt.chunks.is_some() || vt.paged.is_some() {
                 RenderPath::Compute
             } else {
                 path

@@ -433,6 +433,11 @@ impl PagedVolume {
             .store(n.max(1), std::sync::atomic::Ordering::Relaxed);
     }
 
+    /// See [`Self::set_max_loads`].
+    pub fn max_loads(&self) -> usize {
+        self.max_loads.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
     /// Whether every visible brick is wanted at level 0 (a still; the
     /// default) or at the level of about a pixel (the viewer).
     pub fn set_full_resolution(&self, full: bool) {
