@@ -61,6 +61,7 @@ fn streamed() -> VolumeTexture {
         StreamConfig {
             budget: BUDGET,
             brick: BRICK,
+            force: false,
         },
         false,
     )

@@ -20,6 +20,10 @@ pub struct GpuLimits {
     /// Brick edge for streaming (else $VOLSCOPE_BRICK; default 64).
     #[arg(long)]
     pub brick: Option<u32>,
+    /// Stream the volume through a pool of the budget's size even when it
+    /// fits (to measure what streaming costs).
+    #[arg(long)]
+    pub stream: bool,
 }
 
 fn parse_budget(s: &str) -> Result<u64, String> {
@@ -39,5 +43,6 @@ impl GpuLimits {
         if let Some(b) = self.brick {
             ctx.set_brick(b);
         }
+        ctx.stream.force |= self.stream;
     }
 }

@@ -38,6 +38,9 @@ pub struct StreamConfig {
     pub budget: u64,
     /// Texels a brick owns per axis.
     pub brick: u32,
+    /// Stream even a volume within the budget (the pool is then the
+    /// budget's size): measures what the pool costs.
+    pub force: bool,
 }
 
 /// The default brick edge: 64³ bricks (see `volscope perf --brick`).
@@ -48,6 +51,7 @@ impl StreamConfig {
     pub const UNLIMITED: Self = Self {
         budget: u64::MAX,
         brick: DEFAULT_BRICK,
+        force: false,
     };
 
     /// `$VOLSCOPE_GPU_BUDGET` and `$VOLSCOPE_BRICK`, else the defaults.
@@ -55,6 +59,7 @@ impl StreamConfig {
         Self {
             budget: budget_override().unwrap_or_else(|| default_budget(info)),
             brick: brick_override().unwrap_or(DEFAULT_BRICK),
+            force: false,
         }
     }
 
@@ -455,6 +460,7 @@ impl PagedVolume {
             * StreamConfig {
                 budget: 0,
                 brick: self.layout.tree.brick,
+                force: false,
             }
             .slot_bytes(self.texel_bytes)
     }
@@ -704,6 +710,7 @@ mod tests {
         let cfg = StreamConfig {
             budget: 1 << 20,
             brick: 16,
+            force: false,
         };
         let p = PageLayout::plan(d, 1, cfg, 64).unwrap();
         assert!(p.capacity() as u64 * cfg.slot_bytes(1) <= cfg.budget);
@@ -712,6 +719,7 @@ mod tests {
         let tiny = StreamConfig {
             budget: 10_000,
             brick: 16,
+            force: false,
         };
         let e = PageLayout::plan(d, 1, tiny, 4096).unwrap_err();
         assert!(e.contains("holds 2 bricks"), "{e}");

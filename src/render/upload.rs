@@ -378,7 +378,7 @@ impl PreparedVolume {
         } else {
             level0_bytes
         };
-        let over_budget = whole_bytes > stream.budget;
+        let over_budget = whole_bytes > stream.budget || stream.force;
         if !fits || over_budget {
             tex_dims = Dims::new(d.w.min(max_3d), d.h.min(max_3d), d.d.min(max_3d));
             let f = [
@@ -394,7 +394,9 @@ impl PreparedVolume {
             } else {
                 None
             };
-            let why = if over_budget {
+            let why = if over_budget && whole_bytes <= stream.budget {
+                format!("{d}: streaming asked for (--stream)")
+            } else if over_budget {
                 format!(
                     "{d} ({}) is over the GPU budget of {}",
                     super::paging::human(whole_bytes),
