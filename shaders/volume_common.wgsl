@@ -28,7 +28,8 @@ struct Frame {
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var volume_tex: texture_3d<f32>;
 @group(0) @binding(2) var volume_smp: sampler;
-@group(0) @binding(3) var tf_table: texture_1d<f32>;
+// Entries i and i + 1 as f16 pairs (src/render/tables.rs, pair_view).
+@group(0) @binding(3) var tf_table: texture_1d<u32>;
 @group(0) @binding(4) var preint_table: texture_2d<f32>;
 
 // Pipeline-overridable copies of the frame block's channel mode (modes.x),
@@ -173,9 +174,11 @@ fn tf_lookup(u: f32) -> vec4<f32> {
     let n = u32(frame.tf.z);
     let x = u * (frame.tf.z - 1.0);
     let i0 = min(u32(floor(x)), n - 1u);
-    let i1 = min(i0 + 1u, n - 1u);
     let f = x - f32(i0);
-    return mix(textureLoad(tf_table, i0, 0), textureLoad(tf_table, i1, 0), f);
+    let p = textureLoad(tf_table, i0, 0);
+    let a = vec4<f32>(unpack2x16float(p.x), unpack2x16float(p.y));
+    let b = vec4<f32>(unpack2x16float(p.z), unpack2x16float(p.w));
+    return mix(a, b, f);
 }
 
 fn preint_lookup(uf: f32, ub: f32) -> vec4<f32> {

@@ -133,14 +133,17 @@ fn homogeneous_cube_matches_the_analytic_opacity() {
         for y in 24..40 {
             for x in 24..40 {
                 let p = g.gpu[y * 64 + x];
-                // f32 compositing over 64 slabs: ~1e-6.
+                // f32 compositing over 64 slabs is ~1e-6; the table's f16
+                // entries (2⁻¹¹ relative) move τ = 0.05 by 1.2e-5 and so
+                // α = 1 − e^(−τL) by L·e^(−τL)·1.2e-5 = 7.7e-5, and E by
+                // up to 2.4e-4 relative.
                 assert!(
-                    (p[3] as f64 - want_a).abs() < 1e-5,
+                    (p[3] as f64 - want_a).abs() < 1.5e-4,
                     "{path:?} {classify:?}: α {} vs {want_a}",
                     p[3]
                 );
                 for c in 0..3 {
-                    assert!((p[c] as f64 - e[c] as f64 * want_a).abs() < 1e-5);
+                    assert!((p[c] as f64 - e[c] as f64 * want_a).abs() < 3e-4);
                 }
             }
         }

@@ -74,8 +74,7 @@ fn every_wgsl_file_validates_as_composed() {
     for name in ABLATIONS {
         let patch = ablation_patch(name).unwrap();
         let src = apply_patch(&compute_source(TargetFormat::Rgba32f), &patch)
-            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"))
-            .replace("WG_INVOCATIONS", "64u");
+            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"));
         validate(&format!("slice_compute.wgsl ({name})"), &src);
     }
     validate("scene.wgsl", SCENE_WGSL);

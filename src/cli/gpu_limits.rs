@@ -17,7 +17,7 @@ pub struct GpuLimits {
     /// of this size.
     #[arg(long, value_parser = parse_budget)]
     pub gpu_budget: Option<u64>,
-    /// Brick edge for streaming (else $VOLSCOPE_BRICK; default 64).
+    /// Brick edge for streaming (else $VOLSCOPE_BRICK; default 32).
     #[arg(long)]
     pub brick: Option<u32>,
     /// Stream the volume through a pool of the budget's size even when it

@@ -247,22 +247,8 @@ pub fn run(a: PerfArgs) -> Result<()> {
         for name in crate::render::renderer::ABLATIONS {
             let patch = crate::render::renderer::ablation_patch(name)
                 .with_context(|| format!("ablation {name}"))?;
-            if name == "tf-workgroup-f16"
-                && ctx.limits.max_compute_workgroup_storage_size
-                    < crate::render::renderer::TF_WORKGROUP_BYTES
-            {
-                eprintln!(
-                    "volscope: ablation {name} skipped: {} bytes of workgroup storage, {} needed",
-                    ctx.limits.max_compute_workgroup_storage_size,
-                    crate::render::renderer::TF_WORKGROUP_BYTES
-                );
-                continue;
-            }
-            let invocations = format!("{}u", wg[0] * wg[1]);
             let r = VolumeRenderer::with_compute_patch(&ctx, wg, &|src| {
-                crate::render::renderer::apply_patch(&src, &patch)
-                    .unwrap_or(src)
-                    .replace("WG_INVOCATIONS", &invocations)
+                crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
             })?;
             ablated.push(name);
             renderers.push((

@@ -134,9 +134,9 @@ struct Gpu {
     last_stream: Option<render::paging::StreamStatus>,
 }
 
-/// Bricks a viewer frame streams at most: 32 bricks of 64³ u16 are 17 MiB,
-/// a few milliseconds of copying on any machine.
-const VIEWER_BRICKS_PER_FRAME: usize = 32;
+/// Bricks a viewer frame streams at most: 128 bricks of 32³ u16 are
+/// 9 MiB, a few milliseconds of copying on any machine.
+const VIEWER_BRICKS_PER_FRAME: usize = 128;
 
 struct PreintJob {
     generation: u64,

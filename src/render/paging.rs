@@ -43,8 +43,13 @@ pub struct StreamConfig {
     pub force: bool,
 }
 
-/// The default brick edge: 64³ bricks (see `volscope perf --brick`).
-pub const DEFAULT_BRICK: u32 = 64;
+/// The default brick edge, 32, by measurement (`volscope perf --stream
+/// --brick B`, 512³ at 1024², 512 slices, on an H200): 1.20 ms at 32 against
+/// 6.7 ms at 64 and 128 with empty-space skipping, 1.19, 1.19 and 3.88 ms
+/// without it (one texture: 0.98 ms). Smaller bricks also waste less of
+/// the budget on parts of the volume the view does not need; their cost is
+/// the apron, (33/32)³ = 1.10 of the texels.
+pub const DEFAULT_BRICK: u32 = 32;
 
 impl StreamConfig {
     /// No budget: nothing streams.

@@ -48,25 +48,19 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// then not the product; only the time means anything):
 /// `no-tf` (the table lookup), `no-opacity-correction` (1 − e^(−τΔ) becomes
 /// τΔ), `no-compositing` (front-to-back "over" becomes a scaled sum) and
-/// `sample-only` (all three: the loop samples and sums). Two change how
-/// the table is read and keep the image (their rmse says how closely):
-/// `tf-one-load` (the nearest entry, one texel fetch instead of two) and
-/// `tf-workgroup-f16` (the table copied into workgroup memory as f16 at the
-/// start of each workgroup, so the texture unit only samples the volume;
-/// 4096 entries, the last of the 4097 read as its neighbour, in 32 KiB of
-/// workgroup storage).
-pub const ABLATIONS: [&str; 6] = [
+/// `sample-only` (all three: the loop samples and sums). `tf-one-load`
+/// keeps the image but reads the nearest table entry, without the mix.
+/// Measured and dropped (bench/results/h200-run6): two f32 fetches per
+/// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
+/// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
+/// leaves too few resident to hide the volume's latency).
+pub const ABLATIONS: [&str; 5] = [
     "no-tf",
     "no-opacity-correction",
     "no-compositing",
     "sample-only",
     "tf-one-load",
-    "tf-workgroup-f16",
 ];
-
-/// Workgroup storage the `tf-workgroup-f16` ablation needs: 4096 entries
-/// of four f16.
-pub const TF_WORKGROUP_BYTES: u32 = 4096 * 8;
 
 /// The source patch of ablation `name`, or None for an unknown name. Each
 /// replaced line must be in the source exactly once.
@@ -86,41 +80,13 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "acc = acc + c * 1e-6;\n            if (acc.a >= thr) {",
     );
     const SAMPLE: (&str, &str) = ("c = classify_post(sf, len);", "c = vec4<f32>(sf.r * 1e-3);");
-    const LERP: &str = "return mix(textureLoad(tf_table, i0, 0), textureLoad(tf_table, i1, 0), f);";
-    const ONE_LOAD: (&str, &str) = (LERP, "return textureLoad(tf_table, min(u32(x + 0.5), n - 1u), 0);");
-    const WG_READ: (&str, &str) = (
-        LERP,
-        "return mix(tf_wg_get(i0), tf_wg_get(i1), f);",
-    );
-    const WG_DECL: (&str, &str) = (
-        "fn tf_lookup(u: f32) -> vec4<f32> {",
-        "var<workgroup> tf_wg: array<vec2<u32>, 4096>;\n\
-         fn tf_wg_get(i: u32) -> vec4<f32> {\n\
-             let p = tf_wg[min(i, 4095u)];\n\
-             return vec4<f32>(unpack2x16float(p.x), unpack2x16float(p.y));\n\
-         }\n\
-         fn tf_lookup(u: f32) -> vec4<f32> {",
-    );
-    // Every invocation copies a share of the table before any returns, so
-    // the barrier is in uniform control flow. WG_INVOCATIONS is replaced
-    // by the workgroup's size (see `compute_source_with`).
-    const WG_FILL: (&str, &str) = (
-        "fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {",
-        "fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32) {\n\
-             let tf_n = min(u32(frame.tf.z), 4096u);\n\
-             for (var i = li; i < tf_n; i += WG_INVOCATIONS) {\n\
-                 let e = textureLoad(tf_table, i, 0);\n\
-                 tf_wg[i] = vec2<u32>(pack2x16float(e.xy), pack2x16float(e.zw));\n\
-             }\n\
-             workgroupBarrier();",
-    );
+    const ONE_LOAD: (&str, &str) = ("return mix(a, b, f);", "return a;");
     Some(match name {
         "no-tf" => vec![TF],
         "no-opacity-correction" => vec![OPACITY],
         "no-compositing" => vec![OVER],
         "sample-only" => vec![SAMPLE, OVER],
         "tf-one-load" => vec![ONE_LOAD],
-        "tf-workgroup-f16" => vec![WG_READ, WG_DECL, WG_FILL],
         _ => return None,
     })
 }
@@ -462,7 +428,14 @@ impl VolumeRenderer {
                         ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                         count: None,
                     },
-                    tex_entry(3, wgpu::TextureViewDimension::D1, false),
+                    wgpu::BindGroupLayoutEntry {
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Uint,
+                            view_dimension: wgpu::TextureViewDimension::D1,
+                            multisampled: false,
+                        },
+                        ..tex_entry(3, wgpu::TextureViewDimension::D1, false)
+                    },
                     tex_entry(4, wgpu::TextureViewDimension::D2, false),
                 ],
             });
@@ -882,7 +855,7 @@ impl VolumeRenderer {
                     },
                     wgpu::BindGroupEntry {
                         binding: 3,
-                        resource: wgpu::BindingResource::TextureView(&tables.table_view),
+                        resource: wgpu::BindingResource::TextureView(&tables.pair_view),
                     },
                     wgpu::BindGroupEntry {
                         binding: 4,

@@ -11,11 +11,19 @@ use crate::tf::{self, TransferFunction};
 pub struct TfTextures {
     /// The function they were built from.
     pub tf: TransferFunction,
-    /// 1D table texture view.
+    /// 1D table texture view (Rgba32Float: the plane pass reads it).
     pub table_view: wgpu::TextureView,
+    /// The same table as pairs for the volume passes: texel i holds entries
+    /// i and i + 1 as eight f16 (Rgba32Uint), so a lookup is one fetch and
+    /// a mix. Two fetches from the f32 table were two thirds of an H100's
+    /// frame (`volscope perf --ablate`); f16 keeps entries to 2⁻¹¹
+    /// relative, 0.12 LSB of colour.
+    pub pair_view: wgpu::TextureView,
     /// 1D entries.
     pub table_size: u32,
-    /// The 1D table as uploaded (for the CPU reference).
+    /// The 1D table as the volume passes read it, f16-rounded (for the CPU
+    /// twin, which must read what the GPU reads; the f64 reference bakes
+    /// its own).
     pub table: Vec<[f32; 4]>,
     /// Pre-integration table view (1×1 until one is built).
     pub preint_view: wgpu::TextureView,
@@ -25,6 +33,27 @@ pub struct TfTextures {
     pub preint_size: usize,
 }
 
+/// `v` as the f16 pair table holds it (see [`pair_table`]).
+pub fn as_f16(v: f32) -> f32 {
+    half::f16::from_f32(v.clamp(-65504.0, 65504.0)).to_f32()
+}
+
+/// Entries i and i + 1 of `table` as f16 pairs (see `pair_view`). Values
+/// past f16's range are clamped to its largest finite value: an extinction
+/// of 65504 per voxel is opaque within 0.001 voxels, and infinity would
+/// turn a zero-length slab's τΔ into NaN.
+pub fn pair_table(table: &[[f32; 4]]) -> Vec<[u32; 4]> {
+    let f = |v: f32| half::f16::from_f32(v.clamp(-65504.0, 65504.0)).to_bits() as u32;
+    let h = |a: f32, b: f32| f(a) | f(b) << 16;
+    (0..table.len())
+        .map(|i| {
+            let a = table[i];
+            let b = table[(i + 1).min(table.len() - 1)];
+            [h(a[0], a[1]), h(a[2], a[3]), h(b[0], b[1]), h(b[2], b[3])]
+        })
+        .collect()
+}
+
 fn texture(
     ctx: &GpuContext,
     label: &'static str,
@@ -32,6 +61,24 @@ fn texture(
     w: u32,
     h: u32,
     data: &[[f32; 4]],
+) -> Result<wgpu::TextureView, RenderError> {
+    texture_of(
+        ctx,
+        label,
+        dim,
+        [w, h],
+        wgpu::TextureFormat::Rgba32Float,
+        bytemuck::cast_slice(data),
+    )
+}
+
+fn texture_of(
+    ctx: &GpuContext,
+    label: &'static str,
+    dim: wgpu::TextureDimension,
+    [w, h]: [u32; 2],
+    format: wgpu::TextureFormat,
+    data: &[u8],
 ) -> Result<wgpu::TextureView, RenderError> {
     ctx.scoped("uploading a transfer-function table", || {
         let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -44,7 +91,7 @@ fn texture(
             mip_level_count: 1,
             sample_count: 1,
             dimension: dim,
-            format: wgpu::TextureFormat::Rgba32Float,
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
@@ -55,7 +102,7 @@ fn texture(
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            bytemuck::cast_slice(data),
+            data,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(w * 16),
@@ -85,6 +132,14 @@ impl TfTextures {
             1,
             &table,
         )?;
+        let pair_view = texture_of(
+            ctx,
+            "tf 1d pairs",
+            wgpu::TextureDimension::D1,
+            [n as u32, 1],
+            wgpu::TextureFormat::Rgba32Uint,
+            bytemuck::cast_slice(&pair_table(&table)),
+        )?;
         let preint_view = texture(
             ctx,
             "preint (empty)",
@@ -94,9 +149,11 @@ impl TfTextures {
             &[[0.0; 4]],
         )?;
         let max2 = ctx.limits.max_texture_dimension_2d as usize;
+        let table = table.iter().map(|e| e.map(as_f16)).collect();
         Ok(Self {
             tf: tf.clone(),
             table_view,
+            pair_view,
             table_size: n as u32,
             table,
             preint_view,
