@@ -62,6 +62,9 @@ fn scalars(t: &[f32], ch: usize) -> [f32; SCALARS] {
     [r, gg, b, a, 0.2126 * r + 0.7152 * gg + 0.0722 * b, bx2, len]
 }
 
+/// One brick's (min, max) of every scalar.
+type Ranges = [(f32, f32); SCALARS];
+
 impl BrickGrid {
     /// Build from level-0 texels (`channels` per texel, x fastest).
     pub fn build(texels: &[f32], dims: Dims, channels: u8) -> Self {
@@ -82,32 +85,46 @@ impl BrickGrid {
     pub fn build_with(
         dims: Dims,
         channels: u8,
-        texel: impl Fn(usize, &mut [f32; 4]) -> bool,
+        texel: impl Fn(usize, &mut [f32; 4]) -> bool + Sync,
     ) -> Self {
         let ch = channels as usize;
         let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
-        let nb = (bd[0] * bd[1] * bd[2]) as usize;
-        let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; nb];
-        let mut nan = vec![false; nb];
-        for k in 0..dims.d {
-            for j in 0..dims.h {
-                for i in 0..dims.w {
-                    let mut t = [0.0f32; 4];
-                    if !texel(dims.voxel_index(i, j, k), &mut t) {
-                        continue;
-                    }
-                    let b = (((k / BRICK) * bd[1] + j / BRICK) * bd[0] + i / BRICK) as usize;
-                    let s = scalars(&t[..ch], ch);
-                    for (r, x) in ranges[b].iter_mut().zip(s) {
-                        if x.is_nan() {
-                            nan[b] = true;
-                        } else {
-                            r.0 = r.0.min(x);
-                            r.1 = r.1.max(x);
+        let layer = (bd[0] * bd[1]) as usize;
+        // One layer of bricks (BRICK slices) per task: a 1024³ volume is a
+        // billion voxels, half a minute on one core.
+        let layers: Vec<(Vec<Ranges>, Vec<bool>)> = (0..bd[2])
+            .into_par_iter()
+            .map(|bz| {
+                let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
+                let mut nan = vec![false; layer];
+                for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
+                    for j in 0..dims.h {
+                        for i in 0..dims.w {
+                            let mut t = [0.0f32; 4];
+                            if !texel(dims.voxel_index(i, j, k), &mut t) {
+                                continue;
+                            }
+                            let b = ((j / BRICK) * bd[0] + i / BRICK) as usize;
+                            let s = scalars(&t[..ch], ch);
+                            for (r, x) in ranges[b].iter_mut().zip(s) {
+                                if x.is_nan() {
+                                    nan[b] = true;
+                                } else {
+                                    r.0 = r.0.min(x);
+                                    r.1 = r.1.max(x);
+                                }
+                            }
                         }
                     }
                 }
-            }
+                (ranges, nan)
+            })
+            .collect();
+        let mut ranges = Vec::with_capacity(layer * bd[2] as usize);
+        let mut nan = Vec::with_capacity(layer * bd[2] as usize);
+        for (r, n) in layers {
+            ranges.extend(r);
+            nan.extend(n);
         }
         Self {
             dims: bd,

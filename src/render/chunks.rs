@@ -215,7 +215,14 @@ impl ChunkTextures {
                         );
                     }
                 }
-                bytes += size.iter().map(|&s| s as u64).product::<u64>() * texel_bytes as u64;
+                let chunk_bytes =
+                    size.iter().map(|&s| s as u64).product::<u64>() * texel_bytes as u64;
+                bytes += chunk_bytes;
+                // Free the staging copies chunk by chunk (see
+                // `GpuContext::flush_uploads`).
+                if chunk_bytes >= 16 << 20 {
+                    ctx.flush_uploads();
+                }
                 views.push(tex.create_view(&Default::default()));
             }
             views

@@ -364,6 +364,17 @@ impl GpuContext {
     /// Wait for all submitted work (lavapipe can take seconds per frame).
     /// A lost device (wgpu reports the loss while polling) gives
     /// [`RenderError::DeviceLost`].
+    /// Submit the uploads queued so far and wait for them, so that their
+    /// staging buffers are freed: `write_texture` copies its data into a
+    /// staging buffer that lives until the next submission completes, so a
+    /// volume uploaded in many writes without one would be in memory twice.
+    pub fn flush_uploads(&self) {
+        self.queue.submit(std::iter::empty());
+        if let Err(e) = self.wait() {
+            log::warn!("waiting for uploads: {e}");
+        }
+    }
+
     pub fn wait(&self) -> Result<(), RenderError> {
         self.check_lost()?;
         let r = self.device.poll(wgpu::PollType::Wait {

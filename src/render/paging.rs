@@ -487,8 +487,13 @@ impl PagedVolume {
         if !plan.loads.is_empty() {
             ctx.scoped("streaming bricks", || {
                 let mut staging = Vec::new();
-                for &(node, slot) in &plan.loads {
+                let per = cfg_slot(self.layout.tree.brick, self.texel_bytes);
+                for (k, &(node, slot)) in plan.loads.iter().enumerate() {
                     self.write_brick(ctx, &st.tree, node, slot, &mut staging);
+                    // Free the staging copies every 128 MiB of bricks.
+                    if (k as u64 + 1).is_multiple_of((128u64 << 20).div_ceil(per)) {
+                        ctx.flush_uploads();
+                    }
                 }
                 ctx.queue
                     .write_buffer(&self.table, 0, bytemuck::cast_slice(&st.page_table()));
@@ -596,6 +601,15 @@ impl PagedVolume {
             ],
         })
     }
+}
+
+fn cfg_slot(brick: u32, texel_bytes: usize) -> u64 {
+    StreamConfig {
+        budget: 0,
+        brick,
+        force: false,
+    }
+    .slot_bytes(texel_bytes)
 }
 
 /// Group 2 of the paged pipelines: the paging block, the pool, the table.

@@ -72,6 +72,45 @@ pub fn resample(src: &[f32], from: Dims, ch: usize, to: Dims) -> Vec<f32> {
     cur.unwrap_or_else(|| src.to_vec())
 }
 
+/// Box-resample a volume read through `texel(voxel, out)` (`ch` channels)
+/// from `from` to `to` in one pass, each output voxel summing the inputs
+/// its box covers with the weights of [`resample`]: no f32 copy of the
+/// input is made, which for a large level 0 is four times its bytes.
+pub fn resample_with(
+    texel: impl Fn(usize, &mut [f32; 4]) + Sync,
+    from: Dims,
+    ch: usize,
+    to: Dims,
+) -> Vec<f32> {
+    let wx = axis_weights(from.w as usize, to.w as usize);
+    let wy = axis_weights(from.h as usize, to.h as usize);
+    let wz = axis_weights(from.d as usize, to.d as usize);
+    let (ow, oh) = (to.w as usize, to.h as usize);
+    let mut out = vec![0.0f32; ow * oh * to.d as usize * ch];
+    out.par_chunks_mut(ow * oh * ch)
+        .enumerate()
+        .for_each(|(z, plane)| {
+            let mut t = [0.0f32; 4];
+            for y in 0..oh {
+                for x in 0..ow {
+                    let o = &mut plane[(y * ow + x) * ch..][..ch];
+                    for &(k, a) in &wz[z] {
+                        for &(j, b) in &wy[y] {
+                            for &(i, c) in &wx[x] {
+                                let w = a * b * c;
+                                texel(from.voxel_index(i as u32, j as u32, k as u32), &mut t);
+                                for (oc, tc) in o.iter_mut().zip(&t) {
+                                    *oc += w * tc;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        });
+    out
+}
+
 /// The full mip chain below `level0` (levels 1.. down to 1×1×1), each level
 /// halving every axis (rounding down, never below 1) as `Dims::mip` does.
 pub fn mip_chain(level0: &[f32], dims: Dims, ch: usize) -> Vec<Vec<f32>> {

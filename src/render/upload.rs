@@ -25,6 +25,7 @@ use super::bricks::BrickGrid;
 use super::{Caps, GpuContext, RenderError};
 use crate::volume::{BcFormat, Dims, Samples, Volume};
 use half::f16;
+use rayon::prelude::*;
 
 /// What the upload should provide.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -130,6 +131,10 @@ pub struct PreparedVolume {
     /// downsampled to fit for the passes that read one texture.
     pub full: Option<FullRes>,
     enc: Option<Enc>,
+    /// Level 0 is the volume's own sample bytes, left there: `levels[0]`
+    /// is empty and [`Self::upload_from`] reads the volume (a 1 GiB volume
+    /// is then 1 GiB in memory, not 2).
+    pub level0_in_source: bool,
 }
 
 /// The full-resolution levels of a volume that one texture cannot hold.
@@ -243,6 +248,22 @@ impl PreparedVolume {
         filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
+        Self::build(
+            v,
+            (caps, max_3d, max_chunks, stream),
+            filterable,
+            opts,
+            false,
+        )
+    }
+
+    fn build(
+        v: &Volume,
+        (caps, max_3d, max_chunks, stream): (Caps, u32, usize, StreamConfig),
+        filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
+        opts: UploadOptions,
+        borrow: bool,
+    ) -> Result<Self, RenderError> {
         let d = v.dims();
         let max_3d = max_3d.max(1);
         let fits = d.w <= max_3d && d.h <= max_3d && d.d <= max_3d;
@@ -336,26 +357,58 @@ impl PreparedVolume {
                 srgb: v.srgb,
             }
         }
+        // Samples whose bytes already are the texture's (8/16-bit
+        // normalized to unorm/snorm, f16, f32, as many channels) are copied
+        // as they are; the rest are converted in parallel.
+        let identity = !premultiply
+            && !v.srgb
+            && src_ch == tex_ch as usize
+            && matches!(
+                (ty, v.normalized, enc),
+                (T::U8, true, Enc::Unorm8)
+                    | (T::I8, true, Enc::Snorm8)
+                    | (T::U16, true, Enc::Unorm16)
+                    | (T::I16, true, Enc::Snorm16)
+                    | (T::F16, _, Enc::F16)
+                    | (T::F32, _, Enc::F32)
+            );
+        const PER_TASK: usize = 1 << 16;
         let encode_level = |s: &Samples, n: usize| -> Vec<u8> {
-            let r = reader(s, v, src_ch, premultiply);
-            let mut out = Vec::with_capacity(n * tex_ch as usize * enc.bytes());
-            let mut t = [0.0f32; 4];
-            for i in 0..n {
-                r.read(i, &mut t);
-                for &x in t.iter().take(tex_ch as usize) {
-                    enc.put(&mut out, x);
-                }
+            let tb = tex_ch as usize * enc.bytes();
+            if identity && s.byte_len() == n * tb {
+                return s.as_bytes().to_vec();
             }
+            let mut out = vec![0u8; n * tb];
+            out.par_chunks_mut(tb * PER_TASK)
+                .enumerate()
+                .for_each(|(ci, chunk)| {
+                    let r = reader(s, v, src_ch, premultiply);
+                    let mut t = [0.0f32; 4];
+                    let mut one = Vec::with_capacity(tb);
+                    for (j, dst) in chunk.chunks_exact_mut(tb).enumerate() {
+                        r.read(ci * PER_TASK + j, &mut t);
+                        one.clear();
+                        for &x in t.iter().take(tex_ch as usize) {
+                            enc.put(&mut one, x);
+                        }
+                        dst.copy_from_slice(&one);
+                    }
+                });
             out
         };
         let to_f32 = |s: &Samples, n: usize| -> Vec<f32> {
-            let r = reader(s, v, src_ch, premultiply);
-            let mut out = Vec::with_capacity(n * tex_ch as usize);
-            let mut t = [0.0f32; 4];
-            for i in 0..n {
-                r.read(i, &mut t);
-                out.extend_from_slice(&t[..tex_ch as usize]);
-            }
+            let ch = tex_ch as usize;
+            let mut out = vec![0.0f32; n * ch];
+            out.par_chunks_mut(ch * PER_TASK)
+                .enumerate()
+                .for_each(|(ci, chunk)| {
+                    let r = reader(s, v, src_ch, premultiply);
+                    let mut t = [0.0f32; 4];
+                    for (j, dst) in chunk.chunks_exact_mut(ch).enumerate() {
+                        r.read(ci * PER_TASK + j, &mut t);
+                        dst.copy_from_slice(&t[..ch]);
+                    }
+                });
             out
         };
         let encode_f32 = |x: &[f32]| -> Vec<u8> {
@@ -369,6 +422,7 @@ impl PreparedVolume {
             RenderError::Invalid(format!("{d} voxels overflow this machine's address space"))
         })?;
         let mut levels = Vec::new();
+        let mut level0_in_source = false;
         let mut tex_dims;
         let mut full = None;
         let texel_bytes = tex_ch as usize * enc.bytes();
@@ -425,20 +479,34 @@ impl PreparedVolume {
                     levels: Arc::new(fl),
                 });
             } else if let Some(Ok(pages)) = pages {
+                // Level 1 straight from the samples, the rest from level 1:
+                // no f32 copy of level 0.
+                let ch = tex_ch as usize;
                 let mut fl = vec![encode_level(&v.levels[0], n0)];
-                let chain =
-                    super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
-                fl.extend(
-                    chain
-                        .iter()
-                        .take(pages.level_count().saturating_sub(1))
-                        .map(|l| encode_f32(l)),
-                );
-                // The single-texture copy takes an eighth of the budget.
-                let copy = (stream.budget / 8) as f64 / level0_bytes.max(1) as f64;
-                let s = copy.cbrt().min(1.0);
-                let shrink = |n: u32| ((n as f64 * s).floor() as u32).clamp(1, n.min(max_3d));
-                tex_dims = Dims::new(shrink(d.w), shrink(d.h), shrink(d.d));
+                let want = pages.level_count().max(2) as u32;
+                let r = reader(&v.levels[0], v, src_ch, premultiply);
+                let l1 = super::resample::resample_with(|i, t| r.read(i, t), d, ch, d.mip(1));
+                let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
+                chain.insert(0, l1);
+                // The single-texture copy: the first level within an
+                // eighth of the budget and the 3D limit (levels past the
+                // pinned one are kept only for it).
+                let level_bytes = |l: u32| {
+                    d.mip(l).voxel_count().unwrap_or(usize::MAX) as u64 * texel_bytes as u64
+                };
+                let fits_copy = |l: u32| {
+                    let m = d.mip(l);
+                    level_bytes(l) <= stream.budget / 8 && m.w.max(m.h).max(m.d) <= max_3d
+                };
+                let copy_level = (1..d.full_mip_count())
+                    .find(|&l| fits_copy(l))
+                    .unwrap_or(d.full_mip_count() - 1)
+                    .max(1);
+                chain.truncate((want - 1).max(copy_level) as usize);
+                fl.extend(chain.iter().map(|l| encode_f32(l)));
+                tex_dims = d.mip(copy_level);
+                levels.push(fl[copy_level as usize].clone());
+                fl.truncate(pages.level_count());
                 let msg = format!(
                     "{why}: streamed at full resolution in bricks of {b}^3 through a pool of {} bricks ({}), levels 0 to {}, refined where the view needs them; the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",
                     pages.capacity(),
@@ -467,18 +535,31 @@ impl PreparedVolume {
                     notes.push(msg);
                 }
             }
-            let l0 =
-                super::resample::resample(&to_f32(&v.levels[0], n0), d, tex_ch as usize, tex_dims);
-            if opts.mips {
-                let chain = super::resample::mip_chain(&l0, tex_dims, tex_ch as usize);
-                levels.push(encode_f32(&l0));
-                levels.extend(chain.iter().map(|l| encode_f32(l)));
-            } else {
-                levels.push(encode_f32(&l0));
+            if levels.is_empty() {
+                let l0 = super::resample::resample(
+                    &to_f32(&v.levels[0], n0),
+                    d,
+                    tex_ch as usize,
+                    tex_dims,
+                );
+                if opts.mips {
+                    let chain = super::resample::mip_chain(&l0, tex_dims, tex_ch as usize);
+                    levels.push(encode_f32(&l0));
+                    levels.extend(chain.iter().map(|l| encode_f32(l)));
+                } else {
+                    levels.push(encode_f32(&l0));
+                }
             }
         } else {
             tex_dims = d;
-            levels.push(encode_level(&v.levels[0], n0));
+            if borrow && identity && v.levels[0].byte_len() == n0 * texel_bytes {
+                // Uploaded from the volume's own bytes (see
+                // `level0_in_source`): no copy of level 0 at all.
+                level0_in_source = true;
+                levels.push(Vec::new());
+            } else {
+                levels.push(encode_level(&v.levels[0], n0));
+            }
             if opts.mips {
                 if v.levels.len() > 1 {
                     for (l, s) in v.levels.iter().enumerate().skip(1) {
@@ -513,6 +594,7 @@ impl PreparedVolume {
             notes,
             full,
             enc: Some(enc),
+            level0_in_source,
         })
     }
 
@@ -570,6 +652,7 @@ impl PreparedVolume {
             notes: vec![format!("{} blocks uploaded as they are", c.format.name())],
             full: None,
             enc: None,
+            level0_in_source: false,
         })
     }
 
@@ -596,6 +679,37 @@ impl PreparedVolume {
         )
     }
 
+    /// [`Self::for_context`] for an upload right away from `v`
+    /// ([`Self::upload_from`]): level 0 stays in `v` when its bytes are the
+    /// texture's.
+    pub fn for_context_borrowing(
+        v: &Volume,
+        ctx: &GpuContext,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        let features = ctx.device.features();
+        let filterable = |f: wgpu::TextureFormat| {
+            f.guaranteed_format_features(features)
+                .flags
+                .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+        };
+        let limits = (
+            ctx.caps,
+            ctx.limits.max_texture_dimension_3d,
+            max_chunks(&ctx.limits),
+            ctx.stream,
+        );
+        Self::build(v, limits, &filterable, opts, true)
+    }
+
+    /// Level `l`'s bytes, from `source` for a level 0 left there.
+    fn level_bytes<'a>(&'a self, l: usize, source: Option<&'a Volume>) -> Option<&'a [u8]> {
+        if l == 0 && self.level0_in_source {
+            return source.and_then(|v| v.levels.first()).map(|s| s.as_bytes());
+        }
+        self.levels.get(l).map(Vec::as_slice)
+    }
+
     /// Size of mip level `l`.
     pub fn level_dims(&self, l: usize) -> Dims {
         self.dims.mip(l as u32)
@@ -613,10 +727,15 @@ impl PreparedVolume {
     /// (the chunked copy's when there is one), read from the encoded
     /// texels in place (None for BC data).
     pub fn brick_grid(&self) -> Option<BrickGrid> {
+        self.brick_grid_from(None)
+    }
+
+    /// [`Self::brick_grid`] reading a level 0 left in `source`.
+    pub fn brick_grid_from(&self, source: Option<&Volume>) -> Option<BrickGrid> {
         let enc = self.enc?;
-        let (b, dims) = match &self.full {
+        let (b, dims): (&[u8], Dims) = match &self.full {
             Some(f) => (f.levels.first()?, self.source_dims),
-            None => (self.levels.first()?, self.dims),
+            None => (self.level_bytes(0, source)?, self.dims),
         };
         let ch = self.channels as usize;
         let eb = enc.bytes();
@@ -636,6 +755,20 @@ impl PreparedVolume {
 
     /// Create the texture and upload every level.
     pub fn upload(&self, ctx: &GpuContext) -> Result<wgpu::Texture, RenderError> {
+        self.upload_from(ctx, None)
+    }
+
+    /// [`Self::upload`] reading a level 0 left in `source`.
+    pub fn upload_from(
+        &self,
+        ctx: &GpuContext,
+        source: Option<&Volume>,
+    ) -> Result<wgpu::Texture, RenderError> {
+        if self.level0_in_source && source.is_none() {
+            return Err(RenderError::Invalid(
+                "level 0 was left in the volume, and no volume was given to upload it from".into(),
+            ));
+        }
         let d = self.dims;
         let tex = ctx.scoped("creating the volume texture", || {
             ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -656,13 +789,15 @@ impl PreparedVolume {
         let (bw, bh) = self.format.block_dimensions();
         let block_bytes = self.format.block_copy_size(None).unwrap_or(4) as usize;
         ctx.scoped("uploading the volume", || {
-            for (l, data) in self.levels.iter().enumerate() {
+            let mut flushed = 0usize;
+            for l in 0..self.levels.len() {
+                let data = self.level_bytes(l, source).unwrap_or(&[]);
                 let ld = self.level_dims(l);
                 let (blocks_w, blocks_h) = (ld.w.div_ceil(bw), ld.h.div_ceil(bh));
                 let row = blocks_w as usize * block_bytes;
                 let slice = row * blocks_h as usize;
                 // Upload in chunks of slices so the staging buffer stays small.
-                let per_chunk = ((64usize << 20) / slice.max(1)).clamp(1, ld.d as usize);
+                let per_chunk = ((32usize << 20) / slice.max(1)).clamp(1, ld.d as usize);
                 let mut z = 0u32;
                 while z < ld.d {
                     let n = (per_chunk as u32).min(ld.d - z);
@@ -690,6 +825,11 @@ impl PreparedVolume {
                         );
                     }
                     z += n;
+                    flushed += n as usize * slice;
+                    if flushed >= 128 << 20 {
+                        ctx.flush_uploads();
+                        flushed = 0;
+                    }
                 }
             }
         })?;
@@ -747,8 +887,8 @@ pub struct VolumeTexture {
 impl VolumeTexture {
     /// Prepare and upload `v`.
     pub fn new(ctx: &GpuContext, v: &Volume, opts: UploadOptions) -> Result<Self, RenderError> {
-        let p = PreparedVolume::for_context(v, ctx, opts)?;
-        let mut t = Self::from_prepared(ctx, &p, world_half_extent(v))?;
+        let p = PreparedVolume::for_context_borrowing(v, ctx, opts)?;
+        let mut t = Self::from_prepared_with(ctx, &p, world_half_extent(v), Some(v))?;
         t.box_axes = crate::view::box_axes(v);
         Ok(t)
     }
@@ -759,9 +899,20 @@ impl VolumeTexture {
         p: &PreparedVolume,
         half_extent: [f64; 3],
     ) -> Result<Self, RenderError> {
-        let texture = p.upload(ctx)?;
+        Self::from_prepared_with(ctx, p, half_extent, None)
+    }
+
+    /// [`Self::from_prepared`] of a volume prepared with
+    /// [`PreparedVolume::for_context_borrowing`] from `source`.
+    pub fn from_prepared_with(
+        ctx: &GpuContext,
+        p: &PreparedVolume,
+        half_extent: [f64; 3],
+        source: Option<&Volume>,
+    ) -> Result<Self, RenderError> {
+        let texture = p.upload_from(ctx, source)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let bricks = p.brick_grid();
+        let bricks = p.brick_grid_from(source);
         let tb = p.format.block_copy_size(None).unwrap_or(4) as usize;
         let (mut chunks, mut paged) = (None, None);
         match p.full.as_ref().map(|f| (&f.layout, &f.levels)) {
