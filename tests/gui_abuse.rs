@@ -288,7 +288,9 @@ fn a_volume_over_the_3d_limit_is_drawn_from_chunks_with_a_message_and_kept_whole
 #[test]
 fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
     let dir = tempfile::tempdir().unwrap();
-    let f = write_ramp(dir.path(), 96, 64, 48);
+    // 3840 bricks of 8³ against a pool of about 1400 and 128 loads a
+    // frame: several frames of refinement.
+    let f = write_ramp(dir.path(), 160, 128, 96);
     // Reference: the same volume in one texture.
     let mut plain = harness(dir.path(), SIZE);
     load_good(&mut plain, &f);
@@ -297,7 +299,7 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
     drop(plain);
 
     let mut h = harness(dir.path(), SIZE);
-    h.state_mut().set_gpu_budget(Some(200 << 10), Some(8));
+    h.state_mut().set_gpu_budget(Some(1 << 20), Some(8));
     drop_files(&mut h, &[f.as_path()]);
     let mut states = Vec::new();
     for _ in 0..400 {
@@ -332,7 +334,7 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
     );
     assert!(last.complete(), "{last:?}");
     assert!(states.len() >= 3, "refined over several frames");
-    assert!(last.resident <= last.capacity && last.pool_bytes <= 200 << 10);
+    assert!(last.resident <= last.capacity && last.pool_bytes <= 1 << 20);
     // The status bar names the bricks.
     assert!(h
         .query_by_label_contains(&format!("{} / {} bricks", last.resident, last.capacity))
@@ -354,7 +356,7 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
         / n;
     eprintln!("mean difference to the one-texture view: {mean:.3}/255");
     assert!(mean < 2.0, "{mean}");
-    assert_shows(&h, &f, [96, 64, 48]);
+    assert_shows(&h, &f, [160, 128, 96]);
 }
 
 #[test]
