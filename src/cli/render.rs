@@ -783,9 +783,17 @@ fn bench(
         (v[v.len() / 2], v.iter().sum::<f64>() / v.len() as f64)
     };
     let (wm, wa) = stat(&mut wall);
+    // The path that ran: modes that need whole rays, chunked and streamed
+    // volumes are drawn by the compute path whatever was asked.
+    let v = scene.volume;
+    let ran = if s.mode.needs_compute() || v.chunks.is_some() || v.paged.is_some() {
+        RenderPath::Compute
+    } else {
+        s.path
+    };
     let mut line = format!(
-        "{:?} {}x{}: wall {wm:.2} ms/frame median, {wa:.2} mean over {frames} frames",
-        s.path, out.width, out.height
+        "{ran:?} {}x{}: wall {wm:.2} ms/frame median, {wa:.2} mean over {frames} frames",
+        out.width, out.height
     );
     if !gpu.is_empty() {
         let (gm, ga) = stat(&mut gpu);
