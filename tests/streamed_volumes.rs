@@ -348,3 +348,108 @@ fn a_view_wanting_more_than_the_budget_holds_is_drawn_coarser_and_says_so() {
     // Coarser, not wrong: a blurred version of the same picture.
     assert!(mean * 255.0 < 8.0, "mean {:.2}/255", mean * 255.0);
 }
+
+/// Past the 3D texture limit (256 here) a volume the budget holds goes to
+/// a pool that holds all of it, rather than to chunks (faster on the GPU:
+/// README, "Volumes past the GPU's limits"): every brick resident, the
+/// image the one-texture image within 1/255, from outside and inside.
+#[test]
+fn past_the_3d_limit_a_volume_within_the_budget_is_bricked_into_a_pool_at_full_resolution() {
+    let _one_view = ONE_VIEW.lock().unwrap_or_else(|p| p.into_inner());
+    let c = ctx();
+    let v = wave_field();
+    let features = c.device.features();
+    let filterable = |f: wgpu::TextureFormat| {
+        f.guaranteed_format_features(features)
+            .flags
+            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+    };
+    let p = PreparedVolume::new_chunked(
+        v,
+        c.caps,
+        256,
+        max_chunks(&c.limits),
+        StreamConfig {
+            budget: 64 << 20,
+            brick: BRICK,
+            force: false,
+        },
+        &filterable,
+        UploadOptions {
+            mips: false,
+            premultiply: false,
+            use_bc: false,
+        },
+    )
+    .unwrap();
+    let vt = VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap();
+    let note = vt.notes.join("; ");
+    eprintln!("{note}");
+    assert!(vt.chunks.is_none(), "{note}");
+    let pv = vt.paged.as_ref().expect("a pool past the limit");
+    assert!(pv.layout.holds_all());
+    assert!(
+        note.contains("over this GPU's 3D texture limit of 256"),
+        "{note}"
+    );
+    assert!(
+        note.contains("bricked into") && note.contains("all resident"),
+        "{note}"
+    );
+    assert!(pv.layout.pool_texels().iter().all(|&t| t <= 256));
+    let cams = [
+        Camera::default(),
+        Camera {
+            distance: 0.3,
+            azimuth_deg: 10.0,
+            ..Camera::default()
+        },
+    ];
+    for filter in [Filter::Nearest, Filter::Trilinear] {
+        for (mode, classify) in [
+            (RenderMode::Composite, Classify::Post),
+            (RenderMode::Composite, Classify::Preint),
+            (RenderMode::Mip, Classify::Post),
+        ] {
+            for (ci, cam) in cams.iter().enumerate() {
+                let mut s = settings(mode, filter, classify);
+                s.clip = None;
+                let (a, _) = draw(one(), &s, cam);
+                let frames = converge(&vt, &s, cam);
+                let (b, st) = frames.last().unwrap();
+                let (worst, _) = compare(&a, b);
+                eprintln!(
+                    "{mode:?} {filter:?} {classify:?} camera {ci}: {} frame(s), {} of {} bricks, max {:.2}/255",
+                    frames.len(),
+                    st.resident,
+                    st.capacity,
+                    worst * 255.0
+                );
+                assert_eq!(frames.len(), 1, "everything loads with the first frame");
+                assert_eq!(st.coarser_than_wanted, 0);
+                let over = a
+                    .iter()
+                    .zip(b)
+                    .filter(|(p, q)| (0..4).any(|k| (p[k] - q[k]).abs() > 1.0 / 255.0))
+                    .count();
+                eprintln!("  {over} pixels over 1/255");
+                if filter == Filter::Nearest {
+                    // A nearest sample whose coordinate lands on a texel face
+                    // (x + ½ an integer) may pick either texel; the pool's
+                    // coordinates round such ties differently from the one
+                    // texture's, in a handful of pixels.
+                    assert!(
+                        over <= a.len() / 1000,
+                        "{mode:?} {classify:?} camera {ci}: {over}"
+                    );
+                } else {
+                    assert!(
+                        worst <= 1.0 / 255.0,
+                        "{mode:?} {filter:?} camera {ci}: {:.3}/255",
+                        worst * 255.0
+                    );
+                }
+            }
+        }
+    }
+}

@@ -784,9 +784,10 @@ impl Gpu {
             };
             let t = VolumeTexture::new(&self.ctx, vol, opts)?;
             if let Some(p) = &t.paged {
-                // Bricks at about a pixel per texel, a few per frame, so
-                // the view stays interactive while it refines.
-                p.set_full_resolution(false);
+                // A few bricks per frame, so the view stays interactive while
+                // it refines; at about a pixel per texel unless the pool
+                // holds the whole volume.
+                p.set_full_resolution(p.layout.holds_all());
                 p.set_max_loads(VIEWER_BRICKS_PER_FRAME);
             }
             for n in &t.notes {

@@ -150,18 +150,38 @@ impl PageLayout {
                 human(16 * slot)
             ));
         }
-        // Close to a cube, so flooring the last axis loses few slots.
-        let c = cap as f64;
-        let sx = (c.cbrt().ceil() as u64).min(per_axis).max(1);
-        let sy = ((c / sx as f64).sqrt().ceil() as u64).min(per_axis).max(1);
-        let sz = (cap as u64 / (sx * sy)).min(per_axis).max(1);
-        let slots = [sx as u32, sy as u32, sz as u32];
-        let capacity = (sx * sy * sz) as usize;
         let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
             .map(|l| dims.mip(l).to_array())
             .collect();
-        let tree = BrickTree::new(&levels, b, capacity / 4);
+        let tree = BrickTree::new(&levels, b, cap / 4);
+        // No more slots than the tree has bricks: a volume the budget holds
+        // whole gets a pool of its own size, not of the budget's.
+        let want = cap.min(tree.count().max(16));
+        // Close to a cube, so rounding the last axis loses few slots; up
+        // when that stays within the budget, so a whole tree fits.
+        let c = want as f64;
+        let sx = (c.cbrt().ceil() as u64).min(per_axis).max(1);
+        let sy = ((c / sx as f64).sqrt().ceil() as u64).min(per_axis).max(1);
+        let up = (want as u64).div_ceil(sx * sy).min(per_axis).max(1);
+        let sz = if (sx * sy * up) as usize <= cap {
+            up
+        } else {
+            (want as u64 / (sx * sy)).min(per_axis).max(1)
+        };
+        let slots = [sx as u32, sy as u32, sz as u32];
+        let capacity = (sx * sy * sz) as usize;
+        let tree = if capacity >= cap / 4 * 4 || capacity >= tree.count() {
+            tree
+        } else {
+            BrickTree::new(&levels, b, capacity / 4)
+        };
         Ok(Self { tree, slots })
+    }
+
+    /// Whether the pool holds every brick of every kept level at once, so
+    /// that nothing is ever drawn coarser than the view wants.
+    pub fn holds_all(&self) -> bool {
+        self.capacity() >= self.tree.count()
     }
 
     /// Slots in the pool.

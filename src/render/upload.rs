@@ -441,12 +441,25 @@ impl PreparedVolume {
                 d.d as f64 / tex_dims.d as f64,
             ];
             let n_levels = if opts.mips { d.full_mip_count() } else { 1 };
-            let plan = ChunkLayout::plan(d, n_levels, max_3d)
-                .filter(|p| p.count() <= max_chunks && max_chunks > 0 && !over_budget);
-            let pages = if plan.is_none() {
-                Some(PageLayout::plan(d, texel_bytes, stream, max_3d))
-            } else {
+            // Past the 3D limit within the budget: a pool that holds every
+            // brick when there is one (on an H200, 512³ at 512 slices: 1.19 ms
+            // from the pool, 4.65 ms from 8 chunks, 0.68 ms in one texture;
+            // bench/results/h200-run7), else chunks, else a pool that
+            // streams.
+            let whole_pool = if over_budget {
                 None
+            } else {
+                PageLayout::plan(d, texel_bytes, stream, max_3d)
+                    .ok()
+                    .filter(PageLayout::holds_all)
+            };
+            let plan = ChunkLayout::plan(d, n_levels, max_3d).filter(|p| {
+                p.count() <= max_chunks && max_chunks > 0 && !over_budget && whole_pool.is_none()
+            });
+            let pages = match whole_pool {
+                Some(p) => Some(Ok(p)),
+                None if plan.is_none() => Some(PageLayout::plan(d, texel_bytes, stream, max_3d)),
+                None => None,
             };
             let why = if over_budget && whole_bytes <= stream.budget {
                 format!("{d}: streaming asked for (--stream)")
@@ -507,15 +520,23 @@ impl PreparedVolume {
                 tex_dims = d.mip(copy_level);
                 levels.push(fl[copy_level as usize].clone());
                 fl.truncate(pages.level_count());
-                let msg = format!(
-                    "{why}: streamed at full resolution in bricks of {b}^3 through a pool of {} bricks ({}), levels 0 to {}, refined where the view needs them; the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",
-                    pages.capacity(),
-                    super::paging::human(
-                        pages.capacity() as u64 * stream.slot_bytes(texel_bytes)
-                    ),
-                    pages.level_count() - 1,
-                    b = pages.tree.brick,
-                );
+                let pool_bytes =
+                    super::paging::human(pages.capacity() as u64 * stream.slot_bytes(texel_bytes));
+                let msg = if pages.holds_all() && !over_budget {
+                    format!(
+                        "{why}: bricked into {} bricks of {b}^3 at full resolution (levels 0 to {}), all resident in a brick pool ({pool_bytes}); the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",
+                        pages.tree.count(),
+                        pages.level_count() - 1,
+                        b = pages.tree.brick,
+                    )
+                } else {
+                    format!(
+                        "{why}: streamed at full resolution in bricks of {b}^3 through a pool of {} bricks ({pool_bytes}), levels 0 to {}, refined where the view needs them; the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",
+                        pages.capacity(),
+                        pages.level_count() - 1,
+                        b = pages.tree.brick,
+                    )
+                };
                 log::info!("{msg}");
                 notes.push(msg);
                 full = Some(FullRes {
