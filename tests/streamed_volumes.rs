@@ -26,6 +26,11 @@ const BRICK: u32 = 16;
 static ONE_VIEW: Mutex<()> = Mutex::new(());
 
 fn upload(stream: StreamConfig, mips: bool) -> VolumeTexture {
+    upload_at(2048, stream, mips)
+}
+
+/// The field prepared for a 3D limit of `limit` and `stream`, uploaded.
+fn upload_at(limit: u32, stream: StreamConfig, mips: bool) -> VolumeTexture {
     let c = ctx();
     let v = wave_field();
     let features = c.device.features();
@@ -37,7 +42,7 @@ fn upload(stream: StreamConfig, mips: bool) -> VolumeTexture {
     let p = PreparedVolume::new_chunked(
         v,
         c.caps,
-        2048,
+        limit,
         max_chunks(&c.limits),
         stream,
         &filterable,
@@ -356,33 +361,15 @@ fn a_view_wanting_more_than_the_budget_holds_is_drawn_coarser_and_says_so() {
 #[test]
 fn past_the_3d_limit_a_volume_within_the_budget_is_bricked_into_a_pool_at_full_resolution() {
     let _one_view = ONE_VIEW.lock().unwrap_or_else(|p| p.into_inner());
-    let c = ctx();
-    let v = wave_field();
-    let features = c.device.features();
-    let filterable = |f: wgpu::TextureFormat| {
-        f.guaranteed_format_features(features)
-            .flags
-            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
-    };
-    let p = PreparedVolume::new_chunked(
-        v,
-        c.caps,
+    let vt = upload_at(
         256,
-        max_chunks(&c.limits),
         StreamConfig {
             budget: 64 << 20,
             brick: BRICK,
             force: false,
         },
-        &filterable,
-        UploadOptions {
-            mips: false,
-            premultiply: false,
-            use_bc: false,
-        },
-    )
-    .unwrap();
-    let vt = VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap();
+        false,
+    );
     let note = vt.notes.join("; ");
     eprintln!("{note}");
     assert!(vt.chunks.is_none(), "{note}");

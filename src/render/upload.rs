@@ -683,21 +683,7 @@ impl PreparedVolume {
         ctx: &GpuContext,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
-        let features = ctx.device.features();
-        let filterable = |f: wgpu::TextureFormat| {
-            f.guaranteed_format_features(features)
-                .flags
-                .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
-        };
-        Self::new_chunked(
-            v,
-            ctx.caps,
-            ctx.limits.max_texture_dimension_3d,
-            max_chunks(&ctx.limits),
-            ctx.stream,
-            &filterable,
-            opts,
-        )
+        Self::for_device(v, ctx, opts, false)
     }
 
     /// [`Self::for_context`] for an upload right away from `v`
@@ -707,6 +693,15 @@ impl PreparedVolume {
         v: &Volume,
         ctx: &GpuContext,
         opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        Self::for_device(v, ctx, opts, true)
+    }
+
+    fn for_device(
+        v: &Volume,
+        ctx: &GpuContext,
+        opts: UploadOptions,
+        borrow: bool,
     ) -> Result<Self, RenderError> {
         let features = ctx.device.features();
         let filterable = |f: wgpu::TextureFormat| {
@@ -720,7 +715,7 @@ impl PreparedVolume {
             max_chunks(&ctx.limits),
             ctx.stream,
         );
-        Self::build(v, limits, &filterable, opts, true)
+        Self::build(v, limits, &filterable, opts, borrow)
     }
 
     /// Level `l`'s bytes, from `source` for a level 0 left there.
