@@ -439,4 +439,40 @@ fn past_the_3d_limit_a_volume_within_the_budget_is_bricked_into_a_pool_at_full_r
             }
         }
     }
+    // Quadrilinear filtering: the pool keeps every level down to 1³, as the
+    // one texture's mip chain, and the shader blends two of them (as for
+    // chunks, within 1/255 of the sampler's own blend). The far camera
+    // minifies, so the coarse levels are read.
+    let stream = StreamConfig {
+        budget: 64 << 20,
+        brick: BRICK,
+        force: false,
+    };
+    let (vm, one_m) = (
+        upload_at(256, stream, true),
+        upload(StreamConfig::UNLIMITED, true),
+    );
+    let levels = vm.paged.as_ref().unwrap().layout.level_count();
+    assert!(levels >= 6, "{levels} levels kept");
+    let far = Camera {
+        distance: 4.0,
+        ..Camera::default()
+    };
+    for (ci, cam) in cams.iter().chain([&far]).enumerate() {
+        let mut s = settings(RenderMode::Composite, Filter::Quadrilinear, Classify::Post);
+        s.clip = None;
+        let (a, _) = draw(&one_m, &s, cam);
+        let frames = converge(&vm, &s, cam);
+        let (worst, _) = compare(&a, &frames.last().unwrap().0);
+        eprintln!(
+            "Quadrilinear camera {ci}: {} level(s), max {:.2}/255",
+            levels,
+            worst * 255.0
+        );
+        assert!(
+            worst <= 1.0 / 255.0,
+            "camera {ci}: {:.3}/255",
+            worst * 255.0
+        );
+    }
 }

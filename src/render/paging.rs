@@ -131,13 +131,16 @@ pub struct PageLayout {
 
 impl PageLayout {
     /// The layout for a `dims` volume of `texel_bytes` texels under
-    /// `cfg`, in a pool no larger than `max_3d` a side. Errors when the
+    /// `cfg`, in a pool no larger than `max_3d` a side; with `mips` every
+    /// level down to 1×1×1 is kept (quadrilinear filtering reads them all,
+    /// as the one texture's mip chain would give them). Errors when the
     /// budget cannot hold even the coarse level and a few bricks.
     pub fn plan(
         dims: Dims,
         texel_bytes: usize,
         cfg: StreamConfig,
         max_3d: u32,
+        mips: bool,
     ) -> Result<Self, String> {
         let b = cfg.brick.max(4);
         let slot = cfg.slot_bytes(texel_bytes);
@@ -153,7 +156,8 @@ impl PageLayout {
         let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
             .map(|l| dims.mip(l).to_array())
             .collect();
-        let tree = BrickTree::new(&levels, b, cap / 4);
+        let pinned_max = |c: usize| if mips { 0 } else { (c / 4).max(1) };
+        let tree = BrickTree::new(&levels, b, pinned_max(cap));
         // No more slots than the tree has bricks: a volume the budget holds
         // whole gets a pool of its own size, not of the budget's.
         let want = cap.min(tree.count().max(16));
@@ -170,10 +174,10 @@ impl PageLayout {
         };
         let slots = [sx as u32, sy as u32, sz as u32];
         let capacity = (sx * sy * sz) as usize;
-        let tree = if capacity >= cap / 4 * 4 || capacity >= tree.count() {
+        let tree = if mips || capacity >= cap / 4 * 4 || capacity >= tree.count() {
             tree
         } else {
-            BrickTree::new(&levels, b, capacity / 4)
+            BrickTree::new(&levels, b, pinned_max(capacity))
         };
         Ok(Self { tree, slots })
     }
@@ -751,7 +755,7 @@ mod tests {
             brick: 16,
             force: false,
         };
-        let p = PageLayout::plan(d, 1, cfg, 64).unwrap();
+        let p = PageLayout::plan(d, 1, cfg, 64, false).unwrap();
         assert!(p.capacity() as u64 * cfg.slot_bytes(1) <= cfg.budget);
         assert!(p.pool_texels().iter().all(|&t| t <= 64));
         assert!(p.tree.pinned_count() <= p.capacity() / 4);
@@ -760,7 +764,7 @@ mod tests {
             brick: 16,
             force: false,
         };
-        let e = PageLayout::plan(d, 1, tiny, 4096).unwrap_err();
+        let e = PageLayout::plan(d, 1, tiny, 4096, false).unwrap_err();
         assert!(e.contains("holds 2 bricks"), "{e}");
     }
 

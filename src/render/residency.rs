@@ -44,7 +44,8 @@ pub struct BrickTree {
 
 impl BrickTree {
     /// The tree for levels of `dims` (level l is `dims[l]`), pinned at the
-    /// finest level whose bricks take at most `pinned_max` slots.
+    /// finest level whose bricks take at most `pinned_max` slots (0: keep
+    /// every level given, the last pinned).
     pub fn new(dims: &[[u32; 3]], brick: u32, pinned_max: usize) -> Self {
         let brick = brick.max(2);
         let mut levels = Vec::new();
@@ -57,7 +58,7 @@ impl BrickTree {
                 first,
             });
             first += grid.iter().product::<u32>();
-            if grid.iter().map(|&g| g as usize).product::<usize>() <= pinned_max.max(1) {
+            if pinned_max > 0 && grid.iter().map(|&g| g as usize).product::<usize>() <= pinned_max {
                 break;
             }
         }

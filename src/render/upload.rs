@@ -449,7 +449,7 @@ impl PreparedVolume {
             let whole_pool = if over_budget {
                 None
             } else {
-                PageLayout::plan(d, texel_bytes, stream, max_3d)
+                PageLayout::plan(d, texel_bytes, stream, max_3d, opts.mips)
                     .ok()
                     .filter(PageLayout::holds_all)
             };
@@ -458,7 +458,9 @@ impl PreparedVolume {
             });
             let pages = match whole_pool {
                 Some(p) => Some(Ok(p)),
-                None if plan.is_none() => Some(PageLayout::plan(d, texel_bytes, stream, max_3d)),
+                None if plan.is_none() => {
+                    Some(PageLayout::plan(d, texel_bytes, stream, max_3d, opts.mips))
+                }
                 None => None,
             };
             let why = if over_budget && whole_bytes <= stream.budget {
