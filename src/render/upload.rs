@@ -396,20 +396,20 @@ impl PreparedVolume {
                 });
             out
         };
-        let to_f32 = |s: &Samples, n: usize| -> Vec<f32> {
+        // Levels 1.. of level 0's mip chain, level 1 straight from the
+        // samples (no f32 copy of level 0, four times its bytes) and the
+        // rest from level 1: one builder for the single texture, chunks and
+        // the pool, so that they hold the same texels.
+        let chain_from_samples = || -> Vec<Vec<f32>> {
+            if d.full_mip_count() < 2 {
+                return Vec::new();
+            }
             let ch = tex_ch as usize;
-            let mut out = vec![0.0f32; n * ch];
-            out.par_chunks_mut(ch * PER_TASK)
-                .enumerate()
-                .for_each(|(ci, chunk)| {
-                    let r = reader(s, v, src_ch, premultiply);
-                    let mut t = [0.0f32; 4];
-                    for (j, dst) in chunk.chunks_exact_mut(ch).enumerate() {
-                        r.read(ci * PER_TASK + j, &mut t);
-                        dst.copy_from_slice(&t[..ch]);
-                    }
-                });
-            out
+            let r = reader(&v.levels[0], v, src_ch, premultiply);
+            let l1 = super::resample::resample_with(|i, t| r.read(i, t), d, ch, d.mip(1));
+            let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
+            chain.insert(0, l1);
+            chain
         };
         let encode_f32 = |x: &[f32]| -> Vec<u8> {
             let mut out = Vec::with_capacity(x.len() * enc.bytes());
@@ -477,9 +477,7 @@ impl PreparedVolume {
             if let Some(plan) = plan {
                 let mut fl = vec![encode_level(&v.levels[0], n0)];
                 if opts.mips {
-                    let chain =
-                        super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
-                    fl.extend(chain.iter().map(|l| encode_f32(l)));
+                    fl.extend(chain_from_samples().iter().map(|l| encode_f32(l)));
                 }
                 let msg = format!(
                     "{why}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); the GPU plane pass (render --plane) and the scene preview read a copy downsampled to {tex_dims}",
@@ -494,15 +492,9 @@ impl PreparedVolume {
                     levels: Arc::new(fl),
                 });
             } else if let Some(Ok(pages)) = pages {
-                // Level 1 straight from the samples, the rest from level 1:
-                // no f32 copy of level 0.
-                let ch = tex_ch as usize;
                 let mut fl = vec![encode_level(&v.levels[0], n0)];
                 let want = pages.level_count().max(2) as u32;
-                let r = reader(&v.levels[0], v, src_ch, premultiply);
-                let l1 = super::resample::resample_with(|i, t| r.read(i, t), d, ch, d.mip(1));
-                let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
-                chain.insert(0, l1);
+                let mut chain = chain_from_samples();
                 // The single-texture copy: the first level within an
                 // eighth of the budget and the 3D limit (levels past the
                 // pinned one are kept only for it).
@@ -559,8 +551,11 @@ impl PreparedVolume {
                 }
             }
             if levels.is_empty() {
-                let l0 = super::resample::resample(
-                    &to_f32(&v.levels[0], n0),
+                // Straight from the samples: an f32 copy of level 0 would be
+                // four times its bytes (8.5 GB peak for 4096×512×512 u8).
+                let r = reader(&v.levels[0], v, src_ch, premultiply);
+                let l0 = super::resample::resample_with(
+                    |i, t| r.read(i, t),
                     d,
                     tex_ch as usize,
                     tex_dims,
@@ -593,8 +588,7 @@ impl PreparedVolume {
                         levels.push(encode_level(s, n));
                     }
                 } else {
-                    let chain =
-                        super::resample::mip_chain(&to_f32(&v.levels[0], n0), d, tex_ch as usize);
+                    let chain = chain_from_samples();
                     if !chain.is_empty() {
                         notes.push(format!(
                             "built {} mip levels on the CPU (the file has none)",
