@@ -8,45 +8,19 @@ mod gpu_common;
 use gpu_common::{ctx, renderer};
 use volscope::render::paging::StreamConfig;
 use volscope::render::renderer::Scene;
-use volscope::render::upload::{max_chunks, world_half_extent};
+use volscope::render::upload::max_chunks;
 use volscope::render::{
-    read_target, Camera, Classify, Filter, PreparedVolume, RenderMode, RenderPath, RenderSettings,
-    Target, TargetFormat, TfTextures, UploadOptions, VolumeTexture,
+    read_target, Camera, Classify, Filter, RenderMode, RenderPath, RenderSettings, Target,
+    TargetFormat, TfTextures, VolumeTexture,
 };
 use volscope::tf::TransferFunction;
-use volscope::volume::{Dims, Volume};
+use volscope::volume::Dims;
 
 const W: u32 = 128;
 const LIMIT: u32 = 64;
 
-fn field() -> &'static Volume {
-    gpu_common::wave_field()
-}
-
 fn upload(limit: u32, mips: bool) -> VolumeTexture {
-    let c = ctx();
-    let v = field();
-    let features = c.device.features();
-    let filterable = |f: wgpu::TextureFormat| {
-        f.guaranteed_format_features(features)
-            .flags
-            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
-    };
-    let p = PreparedVolume::new_chunked(
-        v,
-        c.caps,
-        limit,
-        max_chunks(&c.limits),
-        StreamConfig::UNLIMITED,
-        &filterable,
-        UploadOptions {
-            mips,
-            premultiply: false,
-            use_bc: false,
-        },
-    )
-    .unwrap();
-    VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap()
+    gpu_common::upload_wave(limit, StreamConfig::UNLIMITED, mips)
 }
 
 fn textures(mips: bool) -> &'static (VolumeTexture, VolumeTexture) {

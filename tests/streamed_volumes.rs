@@ -6,14 +6,13 @@
 //! following ones refine it. Numbers are printed (`--nocapture`).
 
 mod gpu_common;
-use gpu_common::{ctx, renderer, wave_field};
+use gpu_common::{ctx, renderer};
 use std::sync::Mutex;
 use volscope::render::paging::{StreamConfig, StreamStatus};
 use volscope::render::renderer::Scene;
-use volscope::render::upload::{max_chunks, world_half_extent};
 use volscope::render::{
-    read_target, Camera, Classify, Filter, PreparedVolume, RenderMode, RenderPath, RenderSettings,
-    Target, TargetFormat, TfTextures, UploadOptions, VolumeTexture,
+    read_target, Camera, Classify, Filter, RenderMode, RenderPath, RenderSettings, Target,
+    TargetFormat, TfTextures, VolumeTexture,
 };
 use volscope::tf::TransferFunction;
 
@@ -29,31 +28,8 @@ fn upload(stream: StreamConfig, mips: bool) -> VolumeTexture {
     upload_at(2048, stream, mips)
 }
 
-/// The field prepared for a 3D limit of `limit` and `stream`, uploaded.
 fn upload_at(limit: u32, stream: StreamConfig, mips: bool) -> VolumeTexture {
-    let c = ctx();
-    let v = wave_field();
-    let features = c.device.features();
-    let filterable = |f: wgpu::TextureFormat| {
-        f.guaranteed_format_features(features)
-            .flags
-            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
-    };
-    let p = PreparedVolume::new_chunked(
-        v,
-        c.caps,
-        limit,
-        max_chunks(&c.limits),
-        stream,
-        &filterable,
-        UploadOptions {
-            mips,
-            premultiply: false,
-            use_bc: false,
-        },
-    )
-    .unwrap();
-    VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap()
+    gpu_common::upload_wave(limit, stream, mips)
 }
 
 fn one() -> &'static VolumeTexture {

@@ -88,28 +88,37 @@ impl LoadOptions {
     }
 }
 
-/// Half of physical memory (from /proc/meminfo), or 4 GiB where unknown.
-pub fn default_memory_cap() -> u64 {
-    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
-        s.lines()
-            .find(|l| l.starts_with("MemTotal:"))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|kb| kb.parse::<u64>().ok())
-            .map(|kb| kb * 1024)
-    });
-    total.map_or(4 << 30, |t| t / 2)
+/// A line of /proc/meminfo (`MemTotal`, `MemAvailable`, …) in bytes.
+pub fn meminfo_bytes(key: &str) -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/meminfo").ok()?;
+    s.lines()
+        .find(|l| l.strip_prefix(key).is_some_and(|r| r.starts_with(':')))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|kb| kb.parse::<u64>().ok())
+        .map(|kb| kb * 1024)
 }
 
-/// Parse a size such as `8G`, `512M`, `1024` (bytes).
-pub fn parse_size(s: &str) -> Option<u64> {
+/// Half of physical memory (from /proc/meminfo), or 4 GiB where unknown.
+pub fn default_memory_cap() -> u64 {
+    meminfo_bytes("MemTotal").map_or(4 << 30, |t| t / 2)
+}
+
+/// A size's number and the multiplier of its K/M/G/T suffix (powers of
+/// 1024; none: bytes).
+pub fn split_size_suffix(s: &str) -> Option<(&str, u64)> {
     let s = s.trim();
-    let (num, mul) = match s.chars().last()?.to_ascii_uppercase() {
+    Some(match s.chars().last()?.to_ascii_uppercase() {
         'K' => (&s[..s.len() - 1], 1u64 << 10),
         'M' => (&s[..s.len() - 1], 1 << 20),
         'G' => (&s[..s.len() - 1], 1 << 30),
         'T' => (&s[..s.len() - 1], 1 << 40),
         _ => (s, 1),
-    };
+    })
+}
+
+/// Parse a size such as `8G`, `512M`, `1024` (bytes).
+pub fn parse_size(s: &str) -> Option<u64> {
+    let (num, mul) = split_size_suffix(s)?;
     num.trim().parse::<u64>().ok()?.checked_mul(mul)
 }
 

@@ -271,6 +271,34 @@ pub fn chunked_source(source: &str, n: usize) -> String {
         .replace("textureDimensions(volume_tex, 0)", "chunk_table.e[1u].xyz")
 }
 
+/// A uniform buffer at `binding` of a compute-only group.
+pub fn compute_uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A filterable float 3D texture at `binding` of a compute-only group.
+pub fn compute_texture_3d_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D3,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 /// The compute module and layouts for one target format and chunk count.
 #[derive(Debug)]
 pub struct ChunkKit {
@@ -291,44 +319,19 @@ impl ChunkKit {
         source: &str,
         n: usize,
     ) -> Self {
-        let mut entries = vec![wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }];
-        entries.extend((0..n).map(|i| wgpu::BindGroupLayoutEntry {
-            binding: i as u32 + 1,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D3,
-                multisampled: false,
-            },
-            count: None,
-        }));
-        let chunk_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("volume chunks"),
-            entries: &entries,
-        });
-        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("slice_compute.wgsl (chunked)"),
-            source: wgpu::ShaderSource::Wgsl(chunked_source(source, n).into()),
-        });
-        let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("compute (chunked)"),
-            bind_group_layouts: &[Some(frame), Some(output), Some(&chunk_layout)],
-            immediate_size: 0,
-        });
-        Self {
-            chunk_layout,
-            module,
-            layout,
-        }
+        let mut entries = vec![compute_uniform_entry(0)];
+        entries.extend((0..n).map(|i| compute_texture_3d_entry(i as u32 + 1)));
+        Self::assemble(
+            dev,
+            [frame, output],
+            &entries,
+            [
+                "volume chunks",
+                "slice_compute.wgsl (chunked)",
+                "compute (chunked)",
+            ],
+            chunked_source(source, n),
+        )
     }
 
     /// The kit of the paged pipelines ([`super::paging`]): group 2 holds
@@ -339,16 +342,38 @@ impl ChunkKit {
         output: &wgpu::BindGroupLayout,
         source: &str,
     ) -> Self {
+        Self::assemble(
+            dev,
+            [frame, output],
+            &super::paging::paged_layout_entries(),
+            [
+                "brick pool",
+                "slice_compute.wgsl (paged)",
+                "compute (paged)",
+            ],
+            super::paging::paged_source(source),
+        )
+    }
+
+    /// Group 2 from `entries`, the module of `source` and the layout of
+    /// groups 0, 1 and 2; `labels`: group 2, module, layout.
+    fn assemble(
+        dev: &wgpu::Device,
+        [frame, output]: [&wgpu::BindGroupLayout; 2],
+        entries: &[wgpu::BindGroupLayoutEntry],
+        labels: [&str; 3],
+        source: String,
+    ) -> Self {
         let chunk_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("brick pool"),
-            entries: &super::paging::paged_layout_entries(),
+            label: Some(labels[0]),
+            entries,
         });
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("slice_compute.wgsl (paged)"),
-            source: wgpu::ShaderSource::Wgsl(super::paging::paged_source(source).into()),
+            label: Some(labels[1]),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
         });
         let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("compute (paged)"),
+            label: Some(labels[2]),
             bind_group_layouts: &[Some(frame), Some(output), Some(&chunk_layout)],
             immediate_size: 0,
         });

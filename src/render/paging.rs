@@ -70,8 +70,13 @@ impl StreamConfig {
 
     /// Bytes of one slot of `texel_bytes` texels.
     pub fn slot_bytes(&self, texel_bytes: usize) -> u64 {
-        (self.brick as u64 + 1).pow(3) * texel_bytes as u64
+        slot_bytes(self.brick, texel_bytes)
     }
+}
+
+/// Bytes of one slot: a brick of `brick`³ texels and its apron.
+pub fn slot_bytes(brick: u32, texel_bytes: usize) -> u64 {
+    (brick as u64 + 1).pow(3) * texel_bytes as u64
 }
 
 /// `$VOLSCOPE_GPU_BUDGET` (bytes, with K/M/G).
@@ -89,16 +94,10 @@ pub fn brick_override() -> Option<u32> {
         .filter(|&b| (4..=512).contains(&b))
 }
 
-/// "512M", "2G", "1500000", "64K" (powers of 1024).
+/// "512M", "2G", "1500000", "64K", "1.5M" (powers of 1024; unlike
+/// [`crate::formats::options::parse_size`], a fraction is allowed).
 pub fn parse_bytes(s: &str) -> Option<u64> {
-    let s = s.trim();
-    let (num, mul) = match s.chars().last()?.to_ascii_uppercase() {
-        'K' => (&s[..s.len() - 1], 1u64 << 10),
-        'M' => (&s[..s.len() - 1], 1 << 20),
-        'G' => (&s[..s.len() - 1], 1 << 30),
-        'T' => (&s[..s.len() - 1], 1 << 40),
-        _ => (s, 1),
-    };
+    let (num, mul) = crate::formats::options::split_size_suffix(s)?;
     let v: f64 = num.trim().parse().ok()?;
     (v.is_finite() && v > 0.0).then_some((v * mul as f64) as u64)
 }
@@ -109,12 +108,8 @@ pub fn parse_bytes(s: &str) -> Option<u64> {
 /// desktop GPU of the last years holds beside a window.
 pub fn default_budget(info: &wgpu::AdapterInfo) -> u64 {
     if info.device_type == wgpu::DeviceType::Cpu {
-        if let Some(kb) = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
-            m.lines()
-                .find(|l| l.starts_with("MemAvailable:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-        }) {
-            return kb * 1024 / 2;
+        if let Some(b) = crate::formats::options::meminfo_bytes("MemAvailable") {
+            return b / 2;
         }
     }
     8 << 30
@@ -191,6 +186,11 @@ impl PageLayout {
     /// Slots in the pool.
     pub fn capacity(&self) -> usize {
         self.slots.iter().map(|&s| s as usize).product()
+    }
+
+    /// Bytes of the pool texture for `texel_bytes` texels.
+    pub fn pool_bytes(&self, texel_bytes: usize) -> u64 {
+        self.capacity() as u64 * slot_bytes(self.tree.brick, texel_bytes)
     }
 
     /// Levels the pool streams from (0 ..= pinned).
@@ -485,13 +485,7 @@ impl PagedVolume {
 
     /// Bytes of the pool texture.
     pub fn pool_bytes(&self) -> u64 {
-        self.layout.capacity() as u64
-            * StreamConfig {
-                budget: 0,
-                brick: self.layout.tree.brick,
-                force: false,
-            }
-            .slot_bytes(self.texel_bytes)
+        self.layout.pool_bytes(self.texel_bytes)
     }
 
     /// The status after the last frame.
@@ -511,7 +505,7 @@ impl PagedVolume {
         if !plan.loads.is_empty() {
             ctx.scoped("streaming bricks", || {
                 let mut staging = Vec::new();
-                let per = cfg_slot(self.layout.tree.brick, self.texel_bytes);
+                let per = slot_bytes(self.layout.tree.brick, self.texel_bytes);
                 for (k, &(node, slot)) in plan.loads.iter().enumerate() {
                     self.write_brick(ctx, &st.tree, node, slot, &mut staging);
                     // Free the staging copies every 128 MiB of bricks.
@@ -627,42 +621,15 @@ impl PagedVolume {
     }
 }
 
-fn cfg_slot(brick: u32, texel_bytes: usize) -> u64 {
-    StreamConfig {
-        budget: 0,
-        brick,
-        force: false,
-    }
-    .slot_bytes(texel_bytes)
-}
-
 /// Group 2 of the paged pipelines: the paging block, the pool, the table.
 pub fn paged_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
-    let c = wgpu::ShaderStages::COMPUTE;
+    use super::chunks::{compute_texture_3d_entry, compute_uniform_entry};
     vec![
-        wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: c,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 1,
-            visibility: c,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D3,
-                multisampled: false,
-            },
-            count: None,
-        },
+        compute_uniform_entry(0),
+        compute_texture_3d_entry(1),
         wgpu::BindGroupLayoutEntry {
             binding: 2,
-            visibility: c,
+            visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Storage { read_only: true },
                 has_dynamic_offset: false,

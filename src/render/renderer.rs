@@ -657,7 +657,8 @@ impl VolumeRenderer {
     /// [`Self::render`] for a still that is written out: a streamed volume
     /// is drawn again until every brick the view needs is resident at full
     /// resolution (at most 256 frames), whatever the viewer's level of
-    /// detail and bricks per frame were. The frame count is in the returned status.
+    /// detail and bricks per frame were. Returns the last frame and how
+    /// many were drawn.
     pub fn render_complete(
         &self,
         ctx: &GpuContext,

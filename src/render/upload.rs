@@ -514,8 +514,7 @@ impl PreparedVolume {
                 tex_dims = d.mip(copy_level);
                 levels.push(fl[copy_level as usize].clone());
                 fl.truncate(pages.level_count());
-                let pool_bytes =
-                    super::paging::human(pages.capacity() as u64 * stream.slot_bytes(texel_bytes));
+                let pool_bytes = super::paging::human(pages.pool_bytes(texel_bytes));
                 let msg = if pages.holds_all() && !over_budget {
                     format!(
                         "{why}: bricked into {} bricks of {b}^3 at full resolution (levels 0 to {}), all resident in a brick pool ({pool_bytes}); the GPU plane pass and the scene preview read a copy downsampled to {tex_dims}",

@@ -334,3 +334,36 @@ pub fn wave_field() -> &'static Volume {
         v
     })
 }
+
+/// [`wave_field`] prepared for a 3D limit of `limit` (the device's chunk
+/// bindings) and `stream`, and uploaded: the chunked and streamed tests'
+/// volume.
+pub fn upload_wave(
+    limit: u32,
+    stream: volscope::render::paging::StreamConfig,
+    mips: bool,
+) -> VolumeTexture {
+    let c = ctx();
+    let v = wave_field();
+    let features = c.device.features();
+    let filterable = |f: wgpu::TextureFormat| {
+        f.guaranteed_format_features(features)
+            .flags
+            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+    };
+    let p = PreparedVolume::new_chunked(
+        v,
+        c.caps,
+        limit,
+        volscope::render::upload::max_chunks(&c.limits),
+        stream,
+        &filterable,
+        UploadOptions {
+            mips,
+            premultiply: false,
+            use_bc: false,
+        },
+    )
+    .unwrap();
+    VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap()
+}
