@@ -30,6 +30,67 @@ fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(min(far.x, far.y), far.z), busy);
 }
 
+// Whether the post-classified march fetches plane k + 1's sample before
+// plane k's table lookup (see march_post_prefetch); `volscope perf
+// --ablate` flips it to measure both on a device.
+const PREFETCH: bool = false;
+
+// The post-classified, unlit composite march with the next plane's volume
+// fetch issued before this plane's table lookup, so the two dependent
+// reads of one sample overlap with the other sample's. Same planes, same
+// samples, same order as the general loop in cs_main: the image is the
+// same; only the latency the loop waits on changes.
+fn march_post_prefetch(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+                       k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
+                       skip: bool, thr: f32) -> vec4<f32> {
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let fwd = frame.forward.xyz;
+    let delta_ray = delta / cosv;
+    var acc = acc_in;
+    var k = k_lo;
+    var busy_until = -1.0;
+    var have_next = false;
+    var s_next = vec4<f32>(0.0);
+    loop {
+        if (i32(k) > k_hi) {
+            break;
+        }
+        let t = (first + f32(k) * delta - d_origin) / cosv;
+        let p = origin + dir * t;
+        if (skip && t >= busy_until) {
+            let b = brick_at(p, origin, dir);
+            if (b.y == 0.0) {
+                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
+                k = max(k + 1u, u32(max(k_next, 0.0)));
+                have_next = false;
+                continue;
+            }
+            busy_until = b.x;
+        }
+        var s: vec4<f32>;
+        if (have_next) {
+            s = s_next;
+        } else {
+            s = sample_volume(p, lod_at(dot(p - frame.eye.xyz, fwd)));
+        }
+        have_next = i32(k) + 1 <= k_hi;
+        if (have_next) {
+            let t1 = (first + f32(k + 1u) * delta - d_origin) / cosv;
+            let p1 = origin + dir * t1;
+            s_next = sample_volume(p1, lod_at(dot(p1 - frame.eye.xyz, fwd)));
+        }
+        let len = clamp(t_out - t, 0.0, delta_ray);
+        let c = classify_post(s, len);
+        acc = acc + (1.0 - acc.a) * c;
+        if (acc.a >= thr) {
+            break;
+        }
+        k = k + 1u;
+    }
+    return acc;
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = u32(frame.view.x);
@@ -99,6 +160,11 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     acc = light_slab(acc, origin + dir * t_in, dir);
                 }
             }
+        }
+        if (PREFETCH && !preint && !lit) {
+            acc = march_post_prefetch(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
         }
         loop {
             if (i32(k) > k_hi) {

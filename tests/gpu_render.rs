@@ -515,3 +515,66 @@ fn flipped_and_oblique_volumes_render_where_their_affine_puts_them() {
     let (d, _) = max_diff(&g_sw.gpu, &g_ras.gpu);
     assert!(d > 0.05, "a left/right swap must show ({d})");
 }
+
+#[test]
+fn the_prefetching_march_draws_the_same_image() {
+    // `perf --ablate prefetch` times a march that fetches the next plane's
+    // sample before this plane's table lookup. It must sample the same
+    // points in the same order, so the image may differ only by f32
+    // reordering, with skipping on (a sphere leaves most bricks empty) and
+    // off, and from inside the volume (a partial first slab).
+    use volscope::render::renderer::{ablation_patch, apply_patch, Scene};
+    use volscope::render::{read_target, Target, TfTextures, VolumeRenderer, VolumeTexture};
+    let c = ctx();
+    let patch = ablation_patch("prefetch").unwrap();
+    let fetching = VolumeRenderer::with_compute_patch(c, [8, 8], &|s| {
+        apply_patch(&s, &patch).expect("the prefetch switch is in the source once")
+    })
+    .expect("prefetching pipelines");
+    let v = field(48, |x, y, z| {
+        let r = ((x - 0.3).powi(2) + (y - 0.35).powi(2) + (z - 0.3).powi(2)).sqrt();
+        (1.0 - r / 0.2).clamp(0.0, 1.0) + 0.3 * (9.0 * x).sin().abs() * (r < 0.2) as u8 as f64
+    });
+    let tf = preset("hot").unwrap();
+    let inside = Camera {
+        distance: 0.25,
+        ..Camera::default()
+    };
+    for (cam, skip) in [
+        (Camera::default(), true),
+        (Camera::default(), false),
+        (inside, false),
+    ] {
+        let s = RenderSettings {
+            path: RenderPath::Compute,
+            classify: Classify::Post,
+            skip_empty: skip,
+            ..RenderSettings::default()
+        };
+        let vt = VolumeTexture::new(c, &v, upload_options(&s)).expect("upload");
+        let mut tables = TfTextures::new(c, &tf).expect("tables");
+        let draw = |r: &VolumeRenderer, tables: &mut TfTextures| {
+            let target = Target::new(c, 64, 64, TargetFormat::Rgba32f).expect("target");
+            let scene = Scene {
+                volume: &vt,
+                camera: &cam,
+                settings: &s,
+            };
+            r.render(c, scene, tables, &target, None).expect("render");
+            read_target(c, &target).expect("readback")
+        };
+        let want = draw(renderer(), &mut tables);
+        let got = draw(&fetching, &mut tables);
+        let m = mean_alpha(&want);
+        eprintln!("mean alpha {m:.4}");
+        assert!(m > 0.01, "the sphere is drawn: mean alpha {m}");
+        check(
+            &format!("prefetch_skip{skip}_d{}", cam.distance),
+            &got,
+            &want,
+            64,
+            64,
+            1e-6,
+        );
+    }
+}

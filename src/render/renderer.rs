@@ -50,16 +50,19 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// τΔ), `no-compositing` (front-to-back "over" becomes a scaled sum) and
 /// `sample-only` (all three: the loop samples and sums). `tf-one-load`
 /// keeps the image but reads the nearest table entry, without the mix.
+/// `prefetch` keeps the image too: the post-classified march fetches the
+/// next plane's sample before this plane's table lookup.
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
 /// leaves too few resident to hide the volume's latency).
-pub const ABLATIONS: [&str; 5] = [
+pub const ABLATIONS: [&str; 6] = [
     "no-tf",
     "no-opacity-correction",
     "no-compositing",
     "sample-only",
     "tf-one-load",
+    "prefetch",
 ];
 
 /// The source patch of ablation `name`, or None for an unknown name. Each
@@ -81,12 +84,17 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
     );
     const SAMPLE: (&str, &str) = ("c = classify_post(sf, len);", "c = vec4<f32>(sf.r * 1e-3);");
     const ONE_LOAD: (&str, &str) = ("return mix(a, b, f);", "return a;");
+    const PREFETCH: (&str, &str) = (
+        "const PREFETCH: bool = false;",
+        "const PREFETCH: bool = true;",
+    );
     Some(match name {
         "no-tf" => vec![TF],
         "no-opacity-correction" => vec![OPACITY],
         "no-compositing" => vec![OVER],
         "sample-only" => vec![SAMPLE, OVER],
         "tf-one-load" => vec![ONE_LOAD],
+        "prefetch" => vec![PREFETCH],
         _ => return None,
     })
 }
