@@ -452,3 +452,92 @@ fn past_the_3d_limit_a_volume_within_the_budget_is_bricked_into_a_pool_at_full_r
         );
     }
 }
+
+/// The pool encodes level-0 bricks from the volume it shares
+/// (`VolumeTexture::from_prepared_shared`) instead of keeping an encoded
+/// copy of level 0: the prepared level 0 is empty, and the converged
+/// image is the copy's, texel for texel. Twice: u8 samples whose bytes are
+/// the texels' (copied), and three channels padded to four (encoded).
+#[test]
+fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
+    use std::sync::Arc;
+    use volscope::render::upload::{max_chunks, world_half_extent};
+    use volscope::render::{PreparedVolume, UploadOptions};
+    use volscope::volume::{Samples, Volume};
+    let _one_view = ONE_VIEW.lock().unwrap_or_else(|p| p.into_inner());
+    let c = ctx();
+    let wave = gpu_common::wave_field();
+    let Samples::U8(w) = &wave.levels[0] else {
+        panic!("the wave field is u8")
+    };
+    let rgb: Vec<u8> = w.iter().flat_map(|&x| [x, x / 2, 255 - x]).collect();
+    let mut three = Volume::new(wave.dims(), 3, Samples::U8(rgb)).unwrap();
+    three.normalized = true;
+    let features = c.device.features();
+    let filterable = |f: wgpu::TextureFormat| {
+        f.guaranteed_format_features(features)
+            .flags
+            .contains(wgpu::TextureFormatFeatureFlags::FILTERABLE)
+    };
+    let opts = UploadOptions::default();
+    let cam = Camera {
+        azimuth_deg: 50.0,
+        elevation_deg: 25.0,
+        ..Camera::default()
+    };
+    let s = settings(RenderMode::Composite, Filter::Trilinear, Classify::Post);
+    let mut one = Volume::new(wave.dims(), 1, Samples::U8(w.clone())).unwrap();
+    one.normalized = true;
+    // Each under a budget of about two thirds of its texels.
+    for (v, identity, budget) in [(one, true, BUDGET), (three, false, 4 * BUDGET)] {
+        let v = Arc::new(v);
+        let stream = StreamConfig {
+            budget,
+            brick: BRICK,
+            force: false,
+        };
+        let args = (c.caps, 2048, max_chunks(&c.limits), stream);
+        let copy =
+            PreparedVolume::new_chunked(&v, args.0, args.1, args.2, args.3, &filterable, opts)
+                .unwrap();
+        let shared = PreparedVolume::new_chunked_sharing(
+            &v,
+            args.0,
+            args.1,
+            args.2,
+            args.3,
+            &filterable,
+            opts,
+        )
+        .unwrap();
+        let full = shared.full.as_ref().expect("streamed");
+        assert!(full.level0_in_source && full.levels[0].is_empty());
+        assert!(!copy.full.as_ref().unwrap().levels[0].is_empty());
+        assert_eq!(shared.texels.unwrap().is_identity(), identity);
+        let half = world_half_extent(&v);
+        let a = VolumeTexture::from_prepared(c, &copy, half).unwrap();
+        let b = VolumeTexture::from_prepared_shared(c, &shared, half, &v).unwrap();
+        assert!(b.paged.is_some());
+        let fa = converge(&a, &s, &cam);
+        let fb = converge(&b, &s, &cam);
+        let (worst, _) = compare(&fa.last().unwrap().0, &fb.last().unwrap().0);
+        let lit = fb.last().unwrap().0.iter().filter(|p| p[3] > 0.0).count();
+        eprintln!(
+            "{} channel(s): {} and {} frames, max difference {worst:.2e}, {lit} pixels drawn",
+            v.channels,
+            fa.len(),
+            fb.len()
+        );
+        assert!(lit > 500);
+        assert!(worst <= 1e-6, "{worst}");
+        // Bricks from the volume and from the copy: the same per-brick
+        // ranges for empty-space skipping.
+        let occupied = |t: &VolumeTexture| {
+            t.bricks
+                .as_ref()
+                .map(|g| g.occupancy(&tf(), s.channel, 1).to_vec())
+        };
+        assert!(occupied(&a).is_some());
+        assert_eq!(occupied(&a), occupied(&b));
+    }
+}

@@ -299,7 +299,8 @@ pub fn run(a: PerfArgs) -> Result<()> {
             crate::formats::writers::save(&v, &p, &crate::formats::writers::SaveOptions::default())
                 .with_context(|| format!("writing {}", p.display()))?;
         }
-        let vt = VolumeTexture::new(
+        let v = std::sync::Arc::new(v);
+        let vt = VolumeTexture::new_shared(
             &ctx,
             &v,
             UploadOptions {

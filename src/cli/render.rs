@@ -611,7 +611,8 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         target = TargetFormat::Rgba16f;
     }
     let t0 = Instant::now();
-    let vt = VolumeTexture::new(
+    let v = std::sync::Arc::new(v);
+    let vt = VolumeTexture::new_shared(
         &ctx,
         &v,
         UploadOptions {

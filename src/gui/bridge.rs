@@ -782,7 +782,7 @@ impl Gpu {
                 premultiply,
                 use_bc: true,
             };
-            let t = VolumeTexture::new(&self.ctx, vol, opts)?;
+            let t = VolumeTexture::new_shared(&self.ctx, vol, opts)?;
             if let Some(p) = &t.paged {
                 // A few bricks per frame, so the view stays interactive while
                 // it refines; at about a pixel per texel unless the pool

@@ -160,6 +160,7 @@ impl ChunkTextures {
         ctx: &GpuContext,
         layout: ChunkLayout,
         levels: &[Vec<u8>],
+        level0: Option<&[u8]>,
         format: wgpu::TextureFormat,
         texel_bytes: usize,
     ) -> Result<Self, RenderError> {
@@ -169,7 +170,11 @@ impl ChunkTextures {
             let mut views = Vec::with_capacity(chunks.len());
             for (li, start, size) in &chunks {
                 let l = &layout.levels[*li];
-                let data = &levels[*li];
+                // Level 0 from the volume's own bytes when it was left there.
+                let data = match (*li, level0) {
+                    (0, Some(b)) => b,
+                    _ => levels[*li].as_slice(),
+                };
                 let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
                     label: Some("volume chunk"),
                     size: wgpu::Extent3d {

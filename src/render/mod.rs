@@ -40,6 +40,7 @@ pub mod residency;
 pub mod scene_pass;
 pub mod slicer;
 pub mod tables;
+pub mod texels;
 pub mod timing;
 pub mod uniforms;
 pub mod upload;

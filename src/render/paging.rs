@@ -25,9 +25,10 @@
 //! pipelines carry.
 
 use super::residency::{BrickTree, Plan, Residency, Want};
+use super::texels::TexelEncoder;
 use super::{GpuContext, RenderError};
 use crate::view::camera::View;
-use crate::volume::Dims;
+use crate::volume::{Dims, Volume};
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
@@ -380,6 +381,9 @@ pub struct PagedVolume {
     /// The layout.
     pub layout: PageLayout,
     levels: Arc<Vec<Vec<u8>>>,
+    /// Level 0 read from the shared volume and encoded brick by brick
+    /// (`levels[0]` is then empty).
+    level0: Option<(Arc<Volume>, TexelEncoder)>,
     texel_bytes: usize,
     pool: wgpu::Texture,
     /// A view of the pool.
@@ -396,11 +400,13 @@ pub struct PagedVolume {
 
 impl PagedVolume {
     /// Create the pool for `layout` of `format` and keep `levels` (level
-    /// 0 first, x fastest) to stream from.
+    /// 0 first, x fastest) to stream from; with `level0`, level 0 comes
+    /// from that volume's samples through its encoder.
     pub fn new(
         ctx: &GpuContext,
         layout: PageLayout,
         levels: Arc<Vec<Vec<u8>>>,
+        level0: Option<(Arc<Volume>, TexelEncoder)>,
         format: wgpu::TextureFormat,
         texel_bytes: usize,
     ) -> Result<Self, RenderError> {
@@ -444,9 +450,22 @@ impl PagedVolume {
                 usage: wgpu::BufferUsages::UNIFORM,
             });
         let state = Mutex::new(Residency::new(layout.tree.clone(), layout.capacity()));
+        if let Some((v, te)) = &level0 {
+            let n = layout.tree.levels[0]
+                .dims
+                .iter()
+                .map(|&x| x as usize)
+                .product::<usize>();
+            if v.levels.first().map(|s| s.len()) != Some(n * te.src_ch) {
+                return Err(RenderError::Invalid(
+                    "the shared volume's level 0 is not the size the pool was planned for".into(),
+                ));
+            }
+        }
         Ok(Self {
             layout,
             levels,
+            level0,
             texel_bytes,
             pool,
             pool_view,
@@ -558,11 +577,18 @@ impl PagedVolume {
                 let dst_row = (z * e + y) * e * tb;
                 let run = e.min(d[0] - start[0]);
                 let from = src_row + start[0] * tb;
-                if let (Some(src), Some(dst)) = (
-                    data.get(from..from + run * tb),
-                    staging.get_mut(dst_row..dst_row + run * tb),
-                ) {
-                    dst.copy_from_slice(src);
+                let dst = staging.get_mut(dst_row..dst_row + run * tb);
+                match (&self.level0, dst) {
+                    (Some((v, te)), Some(dst)) if l == 0 => {
+                        let first = (sz * d[1] + sy) * d[0] + start[0];
+                        te.encode_run(&v.levels[0], first, run, dst);
+                    }
+                    (_, Some(dst)) => {
+                        if let Some(src) = data.get(from..from + run * tb) {
+                            dst.copy_from_slice(src);
+                        }
+                    }
+                    (_, None) => {}
                 }
                 // Past the volume's edge: the edge texel again (clamp).
                 for x in run..e {

@@ -59,7 +59,7 @@ impl Resilient {
 
     fn build(&mut self) -> Result<(), RenderError> {
         let renderer = VolumeRenderer::new(&self.ctx)?;
-        let volume = VolumeTexture::new(&self.ctx, &self.volume, self.upload)?;
+        let volume = VolumeTexture::new_shared(&self.ctx, &self.volume, self.upload)?;
         let tables = TfTextures::new(&self.ctx, &self.tf)?;
         self.built = Some(Built {
             renderer,

@@ -22,9 +22,9 @@
 //! channel to four sets alpha to 1.
 
 use super::bricks::BrickGrid;
+use super::texels::{Enc, TexelEncoder, VoxelReader};
 use super::{Caps, GpuContext, RenderError};
 use crate::volume::{BcFormat, Dims, Samples, Volume};
-use half::f16;
 use rayon::prelude::*;
 
 /// What the upload should provide.
@@ -38,70 +38,6 @@ pub struct UploadOptions {
     pub premultiply: bool,
     /// Upload kept BC blocks directly when the device can sample 3D BC.
     pub use_bc: bool,
-}
-
-/// How texels are stored.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Enc {
-    Unorm8,
-    Snorm8,
-    Unorm16,
-    Snorm16,
-    F16,
-    F32,
-}
-
-impl Enc {
-    fn bytes(self) -> usize {
-        match self {
-            Enc::Unorm8 | Enc::Snorm8 => 1,
-            Enc::Unorm16 | Enc::Snorm16 | Enc::F16 => 2,
-            Enc::F32 => 4,
-        }
-    }
-
-    fn format(self, ch: u8) -> wgpu::TextureFormat {
-        use wgpu::TextureFormat as F;
-        let i = match ch {
-            1 => 0,
-            2 => 1,
-            _ => 2,
-        };
-        let t = match self {
-            Enc::Unorm8 => [F::R8Unorm, F::Rg8Unorm, F::Rgba8Unorm],
-            Enc::Snorm8 => [F::R8Snorm, F::Rg8Snorm, F::Rgba8Snorm],
-            Enc::Unorm16 => [F::R16Unorm, F::Rg16Unorm, F::Rgba16Unorm],
-            Enc::Snorm16 => [F::R16Snorm, F::Rg16Snorm, F::Rgba16Snorm],
-            Enc::F16 => [F::R16Float, F::Rg16Float, F::Rgba16Float],
-            Enc::F32 => [F::R32Float, F::Rg32Float, F::Rgba32Float],
-        };
-        t[i]
-    }
-
-    fn put(self, out: &mut Vec<u8>, x: f32) {
-        match self {
-            Enc::Unorm8 => out.push((x.clamp(0.0, 1.0) * 255.0).round() as u8),
-            Enc::Snorm8 => out.push((x.clamp(-1.0, 1.0) * 127.0).round() as i8 as u8),
-            Enc::Unorm16 => {
-                out.extend_from_slice(&((x.clamp(0.0, 1.0) * 65535.0).round() as u16).to_le_bytes())
-            }
-            Enc::Snorm16 => out
-                .extend_from_slice(&((x.clamp(-1.0, 1.0) * 32767.0).round() as i16).to_le_bytes()),
-            Enc::F16 => out.extend_from_slice(&f16::from_f32(x).to_bits().to_le_bytes()),
-            Enc::F32 => out.extend_from_slice(&x.to_le_bytes()),
-        }
-    }
-
-    fn get(self, b: &[u8]) -> f32 {
-        match self {
-            Enc::Unorm8 => b[0] as f32 / 255.0,
-            Enc::Snorm8 => (b[0] as i8 as f32 / 127.0).max(-1.0),
-            Enc::Unorm16 => u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0,
-            Enc::Snorm16 => (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0),
-            Enc::F16 => f16::from_bits(u16::from_le_bytes([b[0], b[1]])).to_f32(),
-            Enc::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-        }
-    }
 }
 
 /// The CPU side of a volume texture: format and the bytes of every level.
@@ -131,6 +67,8 @@ pub struct PreparedVolume {
     /// downsampled to fit for the passes that read one texture.
     pub full: Option<FullRes>,
     enc: Option<Enc>,
+    /// How samples become texels (None for BC data).
+    pub texels: Option<TexelEncoder>,
     /// Level 0 is the volume's own sample bytes, left there: `levels[0]`
     /// is empty and [`Self::upload_from`] reads the volume (a 1 GiB volume
     /// is then 1 GiB in memory, not 2).
@@ -144,6 +82,10 @@ pub struct FullRes {
     pub layout: FullLayout,
     /// Level 0 first, in the texture format, x fastest.
     pub levels: Arc<Vec<Vec<u8>>>,
+    /// `levels[0]` is empty: chunks are uploaded from the volume's own
+    /// bytes, and the pool encodes level-0 bricks from the volume it
+    /// shares ([`VolumeTexture::new_shared`]) when it streams them.
+    pub level0_in_source: bool,
 }
 
 /// Chunks (all on the GPU) or pages (streamed within a budget).
@@ -173,42 +115,6 @@ fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
         BcFormat::Bc6h { signed: false } => F::Bc6hRgbUfloat,
         BcFormat::Bc6h { signed: true } => F::Bc6hRgbFloat,
         BcFormat::Bc7 { .. } => F::Bc7RgbaUnorm,
-    }
-}
-
-/// sRGB transfer function decode.
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Read one level's voxel as up to four shader-visible values.
-struct VoxelReader<'a> {
-    s: &'a Samples,
-    normalized: bool,
-    src_ch: usize,
-    premultiply: bool,
-    srgb: bool,
-}
-
-impl VoxelReader<'_> {
-    #[inline]
-    fn read(&self, voxel: usize, out: &mut [f32; 4]) {
-        let base = voxel * self.src_ch;
-        *out = [0.0, 0.0, 0.0, 1.0];
-        for (c, o) in out.iter_mut().enumerate().take(self.src_ch) {
-            *o = self.s.get(base + c, self.normalized);
-        }
-        if self.premultiply {
-            let a = out[3];
-            for c in out.iter_mut().take(3) {
-                let lin = if self.srgb { srgb_to_linear(*c) } else { *c };
-                *c = lin * a;
-            }
-        }
     }
 }
 
@@ -253,7 +159,27 @@ impl PreparedVolume {
             (caps, max_3d, max_chunks, stream),
             filterable,
             opts,
-            false,
+            (false, false),
+        )
+    }
+
+    /// [`Self::new_chunked`] for [`VolumeTexture::from_prepared_shared`]:
+    /// level 0 is left in `v` (see [`Self::for_context_sharing`]).
+    pub fn new_chunked_sharing(
+        v: &Volume,
+        caps: Caps,
+        max_3d: u32,
+        max_chunks: usize,
+        stream: StreamConfig,
+        filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        Self::build(
+            v,
+            (caps, max_3d, max_chunks, stream),
+            filterable,
+            opts,
+            (true, true),
         )
     }
 
@@ -262,7 +188,7 @@ impl PreparedVolume {
         (caps, max_3d, max_chunks, stream): (Caps, u32, usize, StreamConfig),
         filterable: &dyn Fn(wgpu::TextureFormat) -> bool,
         opts: UploadOptions,
-        borrow: bool,
+        (borrow, shared): (bool, bool),
     ) -> Result<Self, RenderError> {
         let d = v.dims();
         let max_3d = max_3d.max(1);
@@ -372,9 +298,18 @@ impl PreparedVolume {
                     | (T::F16, _, Enc::F16)
                     | (T::F32, _, Enc::F32)
             );
+        let texels = TexelEncoder {
+            enc,
+            tex_ch,
+            src_ch,
+            premultiply,
+            normalized: v.normalized,
+            srgb: v.srgb,
+            identity,
+        };
         const PER_TASK: usize = 1 << 16;
         let encode_level = |s: &Samples, n: usize| -> Vec<u8> {
-            let tb = tex_ch as usize * enc.bytes();
+            let tb = texels.texel_bytes();
             if identity && s.byte_len() == n * tb {
                 return s.as_bytes().to_vec();
             }
@@ -382,17 +317,7 @@ impl PreparedVolume {
             out.par_chunks_mut(tb * PER_TASK)
                 .enumerate()
                 .for_each(|(ci, chunk)| {
-                    let r = reader(s, v, src_ch, premultiply);
-                    let mut t = [0.0f32; 4];
-                    let mut one = Vec::with_capacity(tb);
-                    for (j, dst) in chunk.chunks_exact_mut(tb).enumerate() {
-                        r.read(ci * PER_TASK + j, &mut t);
-                        one.clear();
-                        for &x in t.iter().take(tex_ch as usize) {
-                            enc.put(&mut one, x);
-                        }
-                        dst.copy_from_slice(&one);
-                    }
+                    texels.encode_run(s, ci * PER_TASK, chunk.len() / tb, chunk);
                 });
             out
         };
@@ -474,8 +399,17 @@ impl PreparedVolume {
             } else {
                 format!("{d} is over this GPU's 3D texture limit of {max_3d}")
             };
+            // Level 0 left in the volume (`FullRes::level0_in_source`):
+            // chunks are uploaded from it right away when its bytes are the
+            // texels', and the pool encodes bricks from the shared volume.
+            let l0_bytes = v.levels[0].byte_len() == n0 * texel_bytes;
             if let Some(plan) = plan {
-                let mut fl = vec![encode_level(&v.levels[0], n0)];
+                let from_source = borrow && identity && l0_bytes;
+                let mut fl = vec![if from_source {
+                    Vec::new()
+                } else {
+                    encode_level(&v.levels[0], n0)
+                }];
                 if opts.mips {
                     fl.extend(chain_from_samples().iter().map(|l| encode_f32(l)));
                 }
@@ -490,9 +424,14 @@ impl PreparedVolume {
                 full = Some(FullRes {
                     layout: FullLayout::Chunks(plan),
                     levels: Arc::new(fl),
+                    level0_in_source: from_source,
                 });
             } else if let Some(Ok(pages)) = pages {
-                let mut fl = vec![encode_level(&v.levels[0], n0)];
+                let mut fl = vec![if shared {
+                    Vec::new()
+                } else {
+                    encode_level(&v.levels[0], n0)
+                }];
                 let want = pages.level_count().max(2) as u32;
                 let mut chain = chain_from_samples();
                 // The single-texture copy: the first level within an
@@ -535,6 +474,7 @@ impl PreparedVolume {
                 full = Some(FullRes {
                     layout: FullLayout::Pages(pages),
                     levels: Arc::new(fl),
+                    level0_in_source: shared,
                 });
             } else {
                 if let Some(Err(e)) = &pages {
@@ -610,6 +550,7 @@ impl PreparedVolume {
             notes,
             full,
             enc: Some(enc),
+            texels: Some(texels),
             level0_in_source,
         })
     }
@@ -668,6 +609,7 @@ impl PreparedVolume {
             notes: vec![format!("{} blocks uploaded as they are", c.format.name())],
             full: None,
             enc: None,
+            texels: None,
             level0_in_source: false,
         })
     }
@@ -678,7 +620,7 @@ impl PreparedVolume {
         ctx: &GpuContext,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
-        Self::for_device(v, ctx, opts, false)
+        Self::for_device(v, ctx, opts, (false, false))
     }
 
     /// [`Self::for_context`] for an upload right away from `v`
@@ -689,14 +631,26 @@ impl PreparedVolume {
         ctx: &GpuContext,
         opts: UploadOptions,
     ) -> Result<Self, RenderError> {
-        Self::for_device(v, ctx, opts, true)
+        Self::for_device(v, ctx, opts, (true, false))
+    }
+
+    /// [`Self::for_context_borrowing`] for a volume the texture keeps
+    /// ([`VolumeTexture::new_shared`]): a streamed pool then encodes its
+    /// level-0 bricks from the volume when it loads them, with no encoded
+    /// copy of level 0 (as large as the volume) beside the samples.
+    pub fn for_context_sharing(
+        v: &Volume,
+        ctx: &GpuContext,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        Self::for_device(v, ctx, opts, (true, true))
     }
 
     fn for_device(
         v: &Volume,
         ctx: &GpuContext,
         opts: UploadOptions,
-        borrow: bool,
+        borrow: (bool, bool),
     ) -> Result<Self, RenderError> {
         let features = ctx.device.features();
         let filterable = |f: wgpu::TextureFormat| {
@@ -745,6 +699,20 @@ impl PreparedVolume {
     pub fn brick_grid_from(&self, source: Option<&Volume>) -> Option<BrickGrid> {
         let enc = self.enc?;
         let (b, dims): (&[u8], Dims) = match &self.full {
+            Some(f) if f.level0_in_source => {
+                // Level 0 is the volume's samples: read in place when they
+                // are the texels, else encoded as the bricks will be.
+                let (v, te) = (source?, self.texels?);
+                let s = v.levels.first()?;
+                if !te.is_identity() {
+                    return Some(BrickGrid::build_with(
+                        self.source_dims,
+                        self.channels,
+                        |i, t| te.texel(s, i, t),
+                    ));
+                }
+                (s.as_bytes(), self.source_dims)
+            }
             Some(f) => (f.levels.first()?, self.source_dims),
             None => (self.level_bytes(0, source)?, self.dims),
         };
@@ -904,6 +872,32 @@ impl VolumeTexture {
         Ok(t)
     }
 
+    /// [`Self::new`] for a volume the texture may keep: a streamed pool
+    /// reads its level-0 bricks from `v` when it loads them, instead of
+    /// from an encoded copy of the whole level (the viewer and the CLI
+    /// render this way; a 16 GiB volume then needs 16 GiB, not 32).
+    pub fn new_shared(
+        ctx: &GpuContext,
+        v: &Arc<Volume>,
+        opts: UploadOptions,
+    ) -> Result<Self, RenderError> {
+        let p = PreparedVolume::for_context_sharing(v, ctx, opts)?;
+        let mut t = Self::from_prepared_shared(ctx, &p, world_half_extent(v), v)?;
+        t.box_axes = crate::view::box_axes(v);
+        Ok(t)
+    }
+
+    /// Upload `p`, prepared from `v` with level 0 left there
+    /// ([`PreparedVolume::for_context_sharing`]); a streamed pool keeps `v`.
+    pub fn from_prepared_shared(
+        ctx: &GpuContext,
+        p: &PreparedVolume,
+        half_extent: [f64; 3],
+        v: &Arc<Volume>,
+    ) -> Result<Self, RenderError> {
+        Self::upload_prepared(ctx, p, half_extent, Some(v), Some(v))
+    }
+
     /// Upload a prepared volume whose box has `half_extent` (world units).
     pub fn from_prepared(
         ctx: &GpuContext,
@@ -921,26 +915,67 @@ impl VolumeTexture {
         half_extent: [f64; 3],
         source: Option<&Volume>,
     ) -> Result<Self, RenderError> {
+        Self::upload_prepared(ctx, p, half_extent, source, None)
+    }
+
+    fn upload_prepared(
+        ctx: &GpuContext,
+        p: &PreparedVolume,
+        half_extent: [f64; 3],
+        source: Option<&Volume>,
+        shared: Option<&Arc<Volume>>,
+    ) -> Result<Self, RenderError> {
         let texture = p.upload_from(ctx, source)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let bricks = p.brick_grid_from(source);
         let tb = p.format.block_copy_size(None).unwrap_or(4) as usize;
         let (mut chunks, mut paged) = (None, None);
-        match p.full.as_ref().map(|f| (&f.layout, &f.levels)) {
-            Some((FullLayout::Chunks(layout), fl)) => {
+        let missing = || {
+            RenderError::Invalid(
+                "level 0 was left in the volume, and no volume was given to read it from".into(),
+            )
+        };
+        match p.full.as_ref() {
+            Some(
+                f @ FullRes {
+                    layout: FullLayout::Chunks(layout),
+                    ..
+                },
+            ) => {
+                let l0 = match f.level0_in_source {
+                    true => Some(
+                        source
+                            .and_then(|v| v.levels.first())
+                            .map(Samples::as_bytes)
+                            .ok_or_else(missing)?,
+                    ),
+                    false => None,
+                };
                 chunks = Some(ChunkTextures::upload(
                     ctx,
                     layout.clone(),
-                    fl,
+                    &f.levels,
+                    l0,
                     p.format,
                     tb,
                 )?)
             }
-            Some((FullLayout::Pages(layout), fl)) => {
+            Some(
+                f @ FullRes {
+                    layout: FullLayout::Pages(layout),
+                    ..
+                },
+            ) => {
+                let l0 = match (f.level0_in_source, p.texels) {
+                    (true, Some(te)) => Some((Arc::clone(shared.ok_or_else(missing)?), te)),
+                    (true, None) => return Err(missing()),
+                    (false, _) => None,
+                };
                 paged = Some(PagedVolume::new(
                     ctx,
                     layout.clone(),
-                    Arc::clone(fl),
+                    Arc::clone(&f.levels),
+                    l0,
                     p.format,
                     tb,
                 )?)
@@ -984,6 +1019,7 @@ impl VolumeTexture {
 mod tests {
     use super::*;
     use crate::volume::{Grid, SampleType};
+    use half::f16;
 
     fn all_filterable(_: wgpu::TextureFormat) -> bool {
         true
