@@ -41,7 +41,7 @@ use super::upload::world_half_extent;
 use super::{Classify, RenderPath, RenderSettings};
 use crate::reference::{self, compare, RefOptions, RefVolume};
 use crate::tf::{self, TransferFunction};
-use crate::volume::Volume;
+use crate::volume::{Dims, Volume};
 
 /// Error targets offered to users, in 8-bit steps.
 pub const TARGETS_LSB: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
@@ -51,6 +51,16 @@ pub const LADDER: [u32; 8] = [32, 64, 128, 256, 512, 1024, 2048, 4096];
 
 /// Side of the probe image.
 pub const PROBE_SIZE: u32 = 32;
+
+/// Largest edge of the volume the probe measures: a larger volume is
+/// box-filtered to at most this many voxels a side first. A 512³ u16 volume
+/// otherwise took an f64 copy (1.07 GB) and an f32 one (537 MB) for a
+/// 32² image that cannot resolve more than a few hundred voxels across.
+/// The filtered volume lacks the finest detail, so for such volumes the
+/// slab error it predicts is that of the detail a 256³ view shows (on a
+/// smooth ball, filtering to half the resolution predicted 0.9–1.5× the
+/// error of the full one: more slices, not fewer).
+pub const PROBE_EDGE: u32 = 256;
 
 /// Factor from the probe's largest error to the predicted largest error of
 /// a full-size image of the same scene (see the module notes).
@@ -74,6 +84,22 @@ pub struct QualityPlan {
     pub met: bool,
 }
 
+/// Channel 0 of `v` in shader-visible units, box-filtered to at most
+/// `edge` voxels a side when it is larger (one pass over the samples, no
+/// copy of the whole volume).
+fn channel0_within(v: &Volume, edge: u32) -> (Dims, Vec<f32>) {
+    let d = v.dims();
+    let to = Dims::new(d.w.min(edge), d.h.min(edge), d.d.min(edge));
+    let ch = v.channels.max(1) as usize;
+    let (s, norm) = (v.data(), v.normalized);
+    if to == d {
+        let n = d.voxel_count().unwrap_or(0);
+        return (d, (0..n).map(|i| s.get(i * ch, norm)).collect());
+    }
+    let values = super::resample::resample_with(|i, t| t[0] = s.get(i * ch, norm), d, 1, to);
+    (to, values)
+}
+
 /// A scene measured once: the reference image of a small view.
 #[derive(Debug, Clone)]
 pub struct Probe {
@@ -89,7 +115,19 @@ impl Probe {
     /// reference renders scalars only). Costs one f64 reference render of
     /// [`PROBE_SIZE`]² pixels.
     pub fn new(volume: &Volume, tf: &TransferFunction, camera: &Camera) -> Self {
-        let rv = RefVolume::from_volume(volume);
+        Self::with_edge(volume, tf, camera, PROBE_EDGE)
+    }
+
+    /// [`Self::new`] with the volume filtered to at most `edge` voxels a
+    /// side.
+    pub fn with_edge(volume: &Volume, tf: &TransferFunction, camera: &Camera, edge: u32) -> Self {
+        let (dims, texels) = channel0_within(volume, edge.max(2));
+        let rv = RefVolume {
+            dims: dims.to_array().map(|x| x as usize),
+            values: texels.iter().map(|&x| x as f64).collect(),
+            half_extent: world_half_extent(volume),
+            box_axes: crate::view::box_axes(volume),
+        };
         let reference = reference::render(
             &rv,
             tf,
@@ -99,9 +137,9 @@ impl Probe {
             &RefOptions::default(),
         );
         let vol = CpuVolume {
-            dims: volume.dims(),
+            dims,
             channels: 1,
-            texels: rv.values.iter().map(|&x| x as f32).collect(),
+            texels,
             premultiplied: false,
             half_extent: world_half_extent(volume),
             box_axes: crate::view::box_axes(volume),
@@ -206,4 +244,54 @@ fn max_emission(tf: &TransferFunction) -> f64 {
 /// [0.9, 1].
 pub fn termination_for(target_lsb: f64, tf: &TransferFunction) -> f32 {
     (1.0 - 0.25 * target_lsb / (255.0 * max_emission(tf))).clamp(0.9, 1.0) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::volume::{Grid, Samples};
+
+    fn smooth(n: u32) -> Volume {
+        let mut s = Vec::new();
+        for z in 0..n {
+            for y in 0..n {
+                for x in 0..n {
+                    let p = [x, y, z].map(|c| (c as f64 + 0.5) / n as f64 - 0.5);
+                    let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                    s.push(((1.0 - 2.2 * r).clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            }
+        }
+        let mut v =
+            Volume::with_levels(Grid::unit(Dims::new(n, n, n)), 1, vec![Samples::U8(s)]).unwrap();
+        v.normalized = true;
+        v
+    }
+
+    #[test]
+    fn a_large_volume_is_probed_through_a_bounded_copy_with_the_same_prediction() {
+        // A smooth ball: filtering it to half its resolution keeps the
+        // slab error the probe measures within a factor of two, while the
+        // copy the probe holds is an eighth of the voxels.
+        let v = smooth(64);
+        let tf = crate::tf::preset("hot").unwrap();
+        let cam = Camera::default();
+        let full = Probe::with_edge(&v, &tf, &cam, 64);
+        let half = Probe::with_edge(&v, &tf, &cam, 32);
+        assert_eq!(full.vol.texels.len(), 64 * 64 * 64);
+        assert_eq!(half.vol.texels.len(), 32 * 32 * 32);
+        assert_eq!(half.vol.half_extent, full.vol.half_extent, "same box");
+        for slices in [32, 64, 128] {
+            let (a, b) = (
+                full.error_lsb(slices, Classify::Post, 257),
+                half.error_lsb(slices, Classify::Post, 257),
+            );
+            eprintln!("{slices} slices: {a:.3} LSB full, {b:.3} LSB filtered");
+            assert!(a > 0.0 && b > 0.0);
+            // Measured: 0.9× to 1.5× (at 32 slices the filtered copy's
+            // trilinear kinks between texels are twice as far apart and
+            // sharper), which errs towards more slices.
+            assert!(b >= 0.75 * a && b <= 2.0 * a + 0.1, "{a} vs {b}");
+        }
+    }
 }
