@@ -64,7 +64,7 @@ pub fn diff(a: &Volume, b: &Volume) -> Result<DiffReport, DiffError> {
         let peak = fa.range().max(fb.range());
         let (mut max, mut sq, mut worst, mut mism) = (0.0f64, 0.0f64, 0usize, 0u64);
         let mut hist = vec![0u64; 7];
-        for (i, (&x, &y)) in fa.data.iter().zip(&fb.data).enumerate() {
+        for (i, (x, y)) in fa.values().zip(fb.values()).enumerate() {
             if x.is_finite() != y.is_finite() {
                 mism += 1;
                 continue;

@@ -29,14 +29,12 @@ fn attenuation_channel(v: &Volume) -> u8 {
 /// off has one top voxel, half a voxel away from it.
 pub fn peak_centre(f: &Field, step: f64) -> [f64; 3] {
     let max = f
-        .data
-        .iter()
-        .cloned()
+        .values()
         .filter(|x| x.is_finite())
         .fold(f64::MIN, f64::max);
     let mut c = [0.0; 3];
     let mut n = 0.0;
-    for (idx, &x) in f.data.iter().enumerate() {
+    for (idx, x) in f.values().enumerate() {
         if x.is_finite() && x >= max - step {
             let p = f.ijk(idx);
             for a in 0..3 {
@@ -107,7 +105,7 @@ pub fn check(v: &Volume) -> Vec<Finding> {
     let (mut bad, mut n) = (0u64, 0u64);
     let mut worst_voxel = None;
     let mut worst_rise = 0.0;
-    for (idx, &x) in f.data.iter().enumerate() {
+    for (idx, x) in f.values().enumerate() {
         if x.is_nan() || x <= q {
             continue;
         }
@@ -145,15 +143,10 @@ pub fn check(v: &Volume) -> Vec<Finding> {
         out.push(fi);
     }
     // Borders.
-    let max = f
-        .data
-        .iter()
-        .cloned()
-        .filter(|x| x.is_finite())
-        .fold(0.0, f64::max);
+    let max = f.values().filter(|x| x.is_finite()).fold(0.0, f64::max);
     let mut edge = 0.0;
     let mut edge_voxel = [0u32; 3];
-    for (idx, &x) in f.data.iter().enumerate() {
+    for (idx, x) in f.values().enumerate() {
         let p = f.ijk(idx);
         let on = (0..3).any(|a| (p[a] == 0 && !mirrored[a]) || p[a] == n3[a] - 1);
         if on && x > edge {

@@ -1,15 +1,18 @@
-//! A channel of a volume as f64 values on its grid, the form every check
-//! works on.
+//! A channel of a volume on its grid, the form every check works on.
+//! Values are kept as f32, which holds every shader-visible value exactly
+//! (they come from [`crate::volume::Samples::get`] as f32): half the
+//! memory of f64 (537 MB instead of 1.07 GB for 512³), while the checks
+//! compute in f64.
 
 use crate::volume::{Dims, Volume};
 
-/// One channel of level 0, as the shader reads it, in f64.
+/// One channel of level 0, as the shader reads it.
 #[derive(Debug, Clone)]
 pub struct Field {
     /// Grid size.
     pub dims: Dims,
     /// Values, x fastest.
-    pub data: Vec<f64>,
+    pub data: Vec<f32>,
 }
 
 impl Field {
@@ -19,7 +22,7 @@ impl Field {
         let s = v.data();
         let count = s.len() / n;
         let data = (0..count)
-            .map(|i| s.get(i * n + c as usize, v.normalized) as f64)
+            .map(|i| s.get(i * n + c as usize, v.normalized))
             .collect();
         Self {
             dims: v.dims(),
@@ -32,22 +35,33 @@ impl Field {
     pub fn mean_of_channels(v: &Volume) -> Self {
         let n = v.channels as usize;
         let mut f = Self::channel(v, 0);
-        for c in 1..n {
-            let g = Self::channel(v, c as u8);
-            for (a, b) in f.data.iter_mut().zip(&g.data) {
-                *a += b;
-            }
+        if n < 2 {
+            return f;
         }
-        for a in &mut f.data {
-            *a /= n as f64;
+        // Summed in f64 voxel by voxel, without a second channel's copy.
+        let s = v.data();
+        for (i, a) in f.data.iter_mut().enumerate() {
+            let sum: f64 = (0..n).map(|c| s.get(i * n + c, v.normalized) as f64).sum();
+            *a = (sum / n as f64) as f32;
         }
         f
+    }
+
+    /// Value `idx` (x fastest) in f64.
+    #[inline]
+    pub fn get(&self, idx: usize) -> f64 {
+        self.data[idx] as f64
+    }
+
+    /// The values in f64, x fastest.
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        self.data.iter().map(|&x| x as f64)
     }
 
     /// Value at (i,j,k).
     #[inline]
     pub fn at(&self, i: u32, j: u32, k: u32) -> f64 {
-        self.data[self.dims.voxel_index(i, j, k)]
+        self.data[self.dims.voxel_index(i, j, k)] as f64
     }
 
     /// Voxel (i,j,k) of linear index `idx`.
@@ -68,7 +82,7 @@ impl Field {
             .iter()
             .filter(|x| x.is_finite())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
+                (a.min(x as f64), b.max(x as f64))
             });
         if hi > lo {
             hi - lo

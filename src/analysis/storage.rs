@@ -52,7 +52,8 @@ struct Channels {
     w: usize,
     h: usize,
     d: usize,
-    data: Vec<Vec<f64>>,
+    /// f32, as [`Field`] holds them (exact for every stored value).
+    data: Vec<Vec<f32>>,
     lo: Vec<f64>,
     hi: Vec<f64>,
 }
@@ -94,7 +95,7 @@ fn measure_uniform(ch: &Channels, levels: f64, signed: bool) -> (f64, f64) {
     for (c, x) in ch.data.iter().enumerate() {
         let (lo, hi) = remap_range(ch.lo[c], ch.hi[c], signed);
         let span = (hi - lo).max(1e-300);
-        for &v in x {
+        for v in x.iter().map(|&v| v as f64) {
             let q = ((v - lo) / span * levels).round().clamp(0.0, levels) / levels * span + lo;
             st.add((q - v).abs());
         }
@@ -124,7 +125,7 @@ fn needs_scale(ch: &Channels, signed: bool) -> bool {
 fn measure_half(ch: &Channels) -> (f64, f64) {
     let mut st = ErrorStats::default();
     for x in &ch.data {
-        for &v in x {
+        for v in x.iter().map(|&v| v as f64) {
             st.add((f16::from_f64(v).to_f64() - v).abs());
         }
     }
@@ -139,7 +140,7 @@ fn slice_rgba8(ch: &Channels, ranges: &[(f64, f64)], k: usize) -> Vec<u8> {
     for (c, &(lo, hi)) in ranges.iter().enumerate() {
         let span = (hi - lo).max(1e-300);
         for p in 0..per {
-            let v = ch.data[c][k * per + p];
+            let v = ch.data[c][k * per + p] as f64;
             rgba[p * 4 + c] = ((v - lo) / span * 255.0).round().clamp(0.0, 255.0) as u8;
         }
     }
@@ -164,7 +165,7 @@ fn measure_rgba8(ch: &Channels, roundtrip: impl Fn(&[u8]) -> Vec<u8> + Sync) -> 
             for (c, &(lo, hi)) in ranges.iter().enumerate() {
                 let span = hi - lo;
                 for p in 0..per {
-                    let v = ch.data[c][k * per + p];
+                    let v = ch.data[c][k * per + p] as f64;
                     let q = out[p * 4 + c] as f64 / 255.0 * span + lo;
                     st.add((q - v).abs());
                 }
@@ -215,14 +216,14 @@ fn measure_bc6h(ch: &Channels) -> (f64, f64) {
             let mut rgb = vec![0f32; per * 3];
             for c in 0..nc {
                 for p in 0..per {
-                    rgb[p * 3 + c] = ch.data[c][k * per + p] as f32;
+                    rgb[p * 3 + c] = ch.data[c][k * per + p];
                 }
             }
             let out = bptc::bc6h_roundtrip(&rgb, ch.w, ch.h);
             let mut st = ErrorStats::default();
             for c in 0..nc {
                 for p in 0..per {
-                    st.add((out[p * 3 + c] as f64 - ch.data[c][k * per + p]).abs());
+                    st.add((out[p * 3 + c] as f64 - ch.data[c][k * per + p] as f64).abs());
                 }
             }
             st
@@ -256,23 +257,11 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
     let finite = |x: &f64| x.is_finite();
     let lo: Vec<f64> = fields
         .iter()
-        .map(|f| {
-            f.data
-                .iter()
-                .cloned()
-                .filter(finite)
-                .fold(f64::INFINITY, f64::min)
-        })
+        .map(|f| f.values().filter(finite).fold(f64::INFINITY, f64::min))
         .collect();
     let hi: Vec<f64> = fields
         .iter()
-        .map(|f| {
-            f.data
-                .iter()
-                .cloned()
-                .filter(finite)
-                .fold(f64::NEG_INFINITY, f64::max)
-        })
+        .map(|f| f.values().filter(finite).fold(f64::NEG_INFINITY, f64::max))
         .collect();
     let range = lo
         .iter()

@@ -88,7 +88,7 @@ pub fn measure(v: &Volume) -> Symmetry {
         let mut sum = vec![0.0; bins];
         let mut sq = vec![0.0; bins];
         let mut n = vec![0u64; bins];
-        for (idx, &x) in f.data.iter().enumerate() {
+        for (idx, x) in f.values().enumerate() {
             if !x.is_finite() {
                 continue;
             }

@@ -25,7 +25,7 @@ fn decode(v: &Volume, half_offset: bool) -> Vectors {
     let off = if half_offset { 1.0 / 255.0 } else { 0.0 };
     let dec = |c: f64| if bx2 { 2.0 * c - 1.0 - off } else { c };
     let vv = (0..r.data.len())
-        .map(|i| [dec(r.data[i]), dec(g.data[i]), dec(b.data[i])])
+        .map(|i| [dec(r.get(i)), dec(g.get(i)), dec(b.get(i))])
         .collect();
     Vectors {
         v: vv,

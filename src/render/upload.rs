@@ -433,7 +433,9 @@ impl PreparedVolume {
                     encode_level(&v.levels[0], n0)
                 }];
                 let want = pages.level_count().max(2) as u32;
+                let t = std::time::Instant::now();
                 let mut chain = chain_from_samples();
+                log::debug!("mip chain from the samples: {:?}", t.elapsed());
                 // The single-texture copy: the first level within an
                 // eighth of the budget and the 3D limit (levels past the
                 // pinned one are kept only for it).
@@ -449,7 +451,9 @@ impl PreparedVolume {
                     .unwrap_or(d.full_mip_count() - 1)
                     .max(1);
                 chain.truncate((want - 1).max(copy_level) as usize);
+                let t = std::time::Instant::now();
                 fl.extend(chain.iter().map(|l| encode_f32(l)));
+                log::debug!("mip chain encoded: {:?}", t.elapsed());
                 tex_dims = d.mip(copy_level);
                 levels.push(fl[copy_level as usize].clone());
                 fl.truncate(pages.level_count());
@@ -927,7 +931,9 @@ impl VolumeTexture {
     ) -> Result<Self, RenderError> {
         let texture = p.upload_from(ctx, source)?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let t = std::time::Instant::now();
         let bricks = p.brick_grid_from(source);
+        log::debug!("brick value ranges: {:?}", t.elapsed());
         let tb = p.format.block_copy_size(None).unwrap_or(4) as usize;
         let (mut chunks, mut paged) = (None, None);
         let missing = || {
