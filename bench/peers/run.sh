@@ -9,6 +9,8 @@
 # Environment: VOLSCOPE (the binary; default target/release/volscope),
 # SIZE (1024), DIMS (256,512), SLICES (256,512,1024), FRAMES (10),
 # ERROR_SIZE (128), WORKGROUPS (8x8), PEERS ("vtk_volume pygfx_volume"),
+# PERF_ARGS (more `volscope perf` arguments, e.g. --ablate), BRICKED (set:
+# bricked rows at the largest size, see below),
 # MODES_N (128) and MODES_SIZE (512) for modes.py. A peer that does not import is skipped with a message.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -21,7 +23,17 @@ mkdir -p "$out"
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 "$bin" perf --size "$size" --workgroups "${WORKGROUPS:-8x8}" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
     --frames "$frames" --error-size "${ERROR_SIZE:-128}" --out "$out" \
-    --save-volumes "$out/volumes" || exit 1
+    --save-volumes "$out/volumes" ${PERF_ARGS:-} || exit 1
+if [ -n "${BRICKED:-}" ]; then
+    # The largest size again at 512 slices, bricked: past a 3D limit of
+    # half its edge (a pool that holds all of it), and streamed under a
+    # GPU budget of a quarter of its bytes.
+    n=${dims##*,}
+    "$bin" perf --size "$size" --dims "$n" --slices 512 --frames "$frames" --error-size "${ERROR_SIZE:-128}" \
+        --max-texture-3d $((n / 2)) --out "$out/bricked-pool" 2>&1 | tee "$out/bricked-pool.log"
+    "$bin" perf --size "$size" --dims "$n" --slices 512 --frames "$frames" --error-size "${ERROR_SIZE:-128}" \
+        --gpu-budget $((n * n * n / 4)) --out "$out/bricked-stream" 2>&1 | tee "$out/bricked-stream.log"
+fi
 : >"$out/peers.jsonl"
 for n in ${dims//,/ }; do
     raw="$out/volumes/turbulence_${n}x${n}x${n}_u8.raw"

@@ -17,7 +17,7 @@ pub fn check(v: &Volume, lut: bool) -> Vec<Finding> {
         let name = NAMES[c];
         let f = Field::channel(v, c as u8);
         if st.nan + st.inf > 0 {
-            let worst = f.data.iter().position(|x| !x.is_finite()).map(|i| f.ijk(i));
+            let worst = f.values().position(|x| !x.is_finite()).map(|i| f.ijk(i));
             let mut fi = Finding::new(
                 "non-finite",
                 Severity::Error,
@@ -101,18 +101,17 @@ fn clipping(v: &Volume, f: &Field, name: &str) -> Option<Finding> {
         (SampleType::I16, true) => (1.0, 1.0 / 32767.0),
         _ => return None,
     };
-    let n = f.data.len() as f64;
-    let at = f.data.iter().filter(|&&x| x >= limit - step * 0.5).count() as f64;
+    let n = f.len() as f64;
+    let at = f.values().filter(|&x| x >= limit - step * 0.5).count() as f64;
     // Compare with the mean count per level over the 8 levels below.
     let below = f
-        .data
-        .iter()
-        .filter(|&&x| x < limit - step * 0.5 && x >= limit - step * 8.5)
+        .values()
+        .filter(|&x| x < limit - step * 0.5 && x >= limit - step * 8.5)
         .count() as f64
         / 8.0;
     let share = at / n;
     if share > 0.005 && at > 4.0 * below.max(1.0) {
-        let idx = f.data.iter().position(|&x| x >= limit - step * 0.5)?;
+        let idx = f.values().position(|x| x >= limit - step * 0.5)?;
         Some(
             Finding::new(
                 "clipped",

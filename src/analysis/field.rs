@@ -1,67 +1,109 @@
 //! A channel of a volume on its grid, the form every check works on.
-//! Values are kept as f32, which holds every shader-visible value exactly
-//! (they come from [`crate::volume::Samples::get`] as f32): half the
-//! memory of f64 (537 MB instead of 1.07 GB for 512³), while the checks
-//! compute in f64.
+//! A channel is read from the volume's samples in place, not copied: an
+//! f64 copy of a 512³ channel is 1.07 GB, and the checks run beside the
+//! viewer. Only the mean of several channels is computed, and kept as f32,
+//! which holds every shader-visible value exactly (they come from
+//! [`crate::volume::Samples::get`] as f32). The checks compute in f64.
 
-use crate::volume::{Dims, Volume};
+use crate::volume::{Dims, Samples, Volume};
 
 /// One channel of level 0, as the shader reads it.
 #[derive(Debug, Clone)]
-pub struct Field {
+pub struct Field<'a> {
     /// Grid size.
     pub dims: Dims,
-    /// Values, x fastest.
-    pub data: Vec<f32>,
+    src: Source<'a>,
 }
 
-impl Field {
+#[derive(Debug, Clone)]
+enum Source<'a> {
+    /// Channel `c` of `ch` interleaved ones.
+    Channel {
+        s: &'a Samples,
+        ch: usize,
+        c: usize,
+        normalized: bool,
+    },
+    /// Computed values, x fastest.
+    Owned(Vec<f32>),
+}
+
+impl<'a> Field<'a> {
     /// Channel `c` of `v`.
-    pub fn channel(v: &Volume, c: u8) -> Self {
-        let n = v.channels as usize;
-        let s = v.data();
-        let count = s.len() / n;
-        let data = (0..count)
-            .map(|i| s.get(i * n + c as usize, v.normalized))
-            .collect();
+    pub fn channel(v: &'a Volume, c: u8) -> Self {
         Self {
             dims: v.dims(),
-            data,
+            src: Source::Channel {
+                s: v.data(),
+                ch: v.channels.max(1) as usize,
+                c: c as usize,
+                normalized: v.normalized,
+            },
+        }
+    }
+
+    /// Values computed elsewhere (x fastest, `dims` of them).
+    pub fn from_values(dims: Dims, values: Vec<f32>) -> Self {
+        Self {
+            dims,
+            src: Source::Owned(values),
         }
     }
 
     /// Luminance-free mean of all channels (used for multi-channel layout
     /// checks).
-    pub fn mean_of_channels(v: &Volume) -> Self {
+    pub fn mean_of_channels(v: &'a Volume) -> Self {
         let n = v.channels as usize;
-        let mut f = Self::channel(v, 0);
         if n < 2 {
-            return f;
+            return Self::channel(v, 0);
         }
-        // Summed in f64 voxel by voxel, without a second channel's copy.
         let s = v.data();
-        for (i, a) in f.data.iter_mut().enumerate() {
-            let sum: f64 = (0..n).map(|c| s.get(i * n + c, v.normalized) as f64).sum();
-            *a = (sum / n as f64) as f32;
+        let count = s.len() / n;
+        let values = (0..count)
+            .map(|i| {
+                let sum: f64 = (0..n).map(|c| s.get(i * n + c, v.normalized) as f64).sum();
+                (sum / n as f64) as f32
+            })
+            .collect();
+        Self::from_values(v.dims(), values)
+    }
+
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match &self.src {
+            Source::Channel { s, ch, .. } => s.len() / ch,
+            Source::Owned(v) => v.len(),
         }
-        f
+    }
+
+    /// True when there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// Value `idx` (x fastest) in f64.
     #[inline]
     pub fn get(&self, idx: usize) -> f64 {
-        self.data[idx] as f64
+        match &self.src {
+            Source::Channel {
+                s,
+                ch,
+                c,
+                normalized,
+            } => s.get(idx * ch + c, *normalized) as f64,
+            Source::Owned(v) => v[idx] as f64,
+        }
     }
 
     /// The values in f64, x fastest.
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
-        self.data.iter().map(|&x| x as f64)
+        (0..self.len()).map(|i| self.get(i))
     }
 
     /// Value at (i,j,k).
     #[inline]
     pub fn at(&self, i: u32, j: u32, k: u32) -> f64 {
-        self.data[self.dims.voxel_index(i, j, k)] as f64
+        self.get(self.dims.voxel_index(i, j, k))
     }
 
     /// Voxel (i,j,k) of linear index `idx`.
@@ -78,11 +120,10 @@ impl Field {
     /// Range of finite values (max − min), at least a tiny epsilon.
     pub fn range(&self) -> f64 {
         let (lo, hi) = self
-            .data
-            .iter()
+            .values()
             .filter(|x| x.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x as f64), b.max(x as f64))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
             });
         if hi > lo {
             hi - lo

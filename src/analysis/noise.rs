@@ -32,28 +32,21 @@ fn drift(f: &Field) -> Finding {
     let d = f.dims;
     let per = (d.w * d.h) as usize;
     let means: Vec<f64> = (0..d.d as usize)
-        .map(|k| {
-            f.data[k * per..(k + 1) * per]
-                .iter()
-                .map(|&x| x as f64)
-                .sum::<f64>()
-                / per as f64
-        })
+        .map(|k| (k * per..(k + 1) * per).map(|i| f.get(i)).sum::<f64>() / per as f64)
         .collect();
     let stds: Vec<f64> = (0..d.d as usize)
         .map(|k| {
             let m = means[k];
-            (f.data[k * per..(k + 1) * per]
-                .iter()
-                .map(|&x| (x as f64 - m).powi(2))
+            ((k * per..(k + 1) * per)
+                .map(|i| (f.get(i) - m).powi(2))
                 .sum::<f64>()
                 / per as f64)
                 .sqrt()
         })
         .collect();
     let n = means.len() as f64;
-    let gm = f.values().sum::<f64>() / f.data.len() as f64;
-    let gs = (f.values().map(|x| (x - gm).powi(2)).sum::<f64>() / f.data.len() as f64)
+    let gm = f.values().sum::<f64>() / f.len() as f64;
+    let gs = (f.values().map(|x| (x - gm).powi(2)).sum::<f64>() / f.len() as f64)
         .sqrt()
         .max(1e-300);
     let zm = (n - 1.0) / 2.0;
@@ -98,7 +91,7 @@ fn drift(f: &Field) -> Finding {
 fn power(f: &Field) -> (Dims, Vec<f64>) {
     let n = f.dims.to_array().map(|x| x.min(64));
     let d = Dims::new(n[0], n[1], n[2]);
-    let mean = f.values().sum::<f64>() / f.data.len() as f64;
+    let mean = f.values().sum::<f64>() / f.len() as f64;
     let mut buf: Vec<Complex<f64>> = Vec::with_capacity(d.voxel_count().unwrap_or(0));
     for k in 0..d.d {
         for j in 0..d.h {

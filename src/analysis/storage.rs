@@ -48,14 +48,32 @@ pub struct StorageAdvice {
 }
 
 /// A channel set as f64 values in [lo, hi] per channel.
-struct Channels {
+struct Channels<'a> {
     w: usize,
     h: usize,
     d: usize,
-    /// f32, as [`Field`] holds them (exact for every stored value).
-    data: Vec<Vec<f32>>,
+    /// Read in place; non-finite values count as 0 ([`Channels::at`]).
+    data: Vec<Field<'a>>,
     lo: Vec<f64>,
     hi: Vec<f64>,
+}
+
+impl Channels<'_> {
+    /// Channel `c`'s value `i`, 0 where it is not finite.
+    #[inline]
+    fn at(&self, c: usize, i: usize) -> f64 {
+        let x = self.data[c].get(i);
+        if x.is_finite() {
+            x
+        } else {
+            0.0
+        }
+    }
+
+    /// Channel `c`'s values, 0 where not finite.
+    fn values(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
+        (0..self.data[c].len()).map(move |i| self.at(c, i))
+    }
 }
 
 /// Largest and summed squared error over a count of values.
@@ -92,10 +110,10 @@ impl ErrorStats {
 /// data already lies there) and measure.
 fn measure_uniform(ch: &Channels, levels: f64, signed: bool) -> (f64, f64) {
     let mut st = ErrorStats::default();
-    for (c, x) in ch.data.iter().enumerate() {
+    for c in 0..ch.data.len() {
         let (lo, hi) = remap_range(ch.lo[c], ch.hi[c], signed);
         let span = (hi - lo).max(1e-300);
-        for v in x.iter().map(|&v| v as f64) {
+        for v in ch.values(c) {
             let q = ((v - lo) / span * levels).round().clamp(0.0, levels) / levels * span + lo;
             st.add((q - v).abs());
         }
@@ -124,8 +142,8 @@ fn needs_scale(ch: &Channels, signed: bool) -> bool {
 
 fn measure_half(ch: &Channels) -> (f64, f64) {
     let mut st = ErrorStats::default();
-    for x in &ch.data {
-        for v in x.iter().map(|&v| v as f64) {
+    for c in 0..ch.data.len() {
+        for v in ch.values(c) {
             st.add((f16::from_f64(v).to_f64() - v).abs());
         }
     }
@@ -140,7 +158,7 @@ fn slice_rgba8(ch: &Channels, ranges: &[(f64, f64)], k: usize) -> Vec<u8> {
     for (c, &(lo, hi)) in ranges.iter().enumerate() {
         let span = (hi - lo).max(1e-300);
         for p in 0..per {
-            let v = ch.data[c][k * per + p] as f64;
+            let v = ch.at(c, k * per + p);
             rgba[p * 4 + c] = ((v - lo) / span * 255.0).round().clamp(0.0, 255.0) as u8;
         }
     }
@@ -165,7 +183,7 @@ fn measure_rgba8(ch: &Channels, roundtrip: impl Fn(&[u8]) -> Vec<u8> + Sync) -> 
             for (c, &(lo, hi)) in ranges.iter().enumerate() {
                 let span = hi - lo;
                 for p in 0..per {
-                    let v = ch.data[c][k * per + p] as f64;
+                    let v = ch.at(c, k * per + p);
                     let q = out[p * 4 + c] as f64 / 255.0 * span + lo;
                     st.add((q - v).abs());
                 }
@@ -216,14 +234,14 @@ fn measure_bc6h(ch: &Channels) -> (f64, f64) {
             let mut rgb = vec![0f32; per * 3];
             for c in 0..nc {
                 for p in 0..per {
-                    rgb[p * 3 + c] = ch.data[c][k * per + p];
+                    rgb[p * 3 + c] = ch.at(c, k * per + p) as f32;
                 }
             }
             let out = bptc::bc6h_roundtrip(&rgb, ch.w, ch.h);
             let mut st = ErrorStats::default();
             for c in 0..nc {
                 for p in 0..per {
-                    st.add((out[p * 3 + c] as f64 - ch.data[c][k * per + p] as f64).abs());
+                    st.add((out[p * 3 + c] as f64 - ch.at(c, k * per + p)).abs());
                 }
             }
             st
@@ -274,15 +292,7 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
         w: d.w as usize,
         h: d.h as usize,
         d: d.d as usize,
-        data: fields
-            .into_iter()
-            .map(|f| {
-                f.data
-                    .into_iter()
-                    .map(|x| if x.is_finite() { x } else { 0.0 })
-                    .collect()
-            })
-            .collect(),
+        data: fields,
         lo,
         hi,
     };

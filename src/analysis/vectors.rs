@@ -24,7 +24,7 @@ fn decode(v: &Volume, half_offset: bool) -> Vectors {
     let bx2 = v.semantics != ChannelSemantics::SnormVector;
     let off = if half_offset { 1.0 / 255.0 } else { 0.0 };
     let dec = |c: f64| if bx2 { 2.0 * c - 1.0 - off } else { c };
-    let vv = (0..r.data.len())
+    let vv = (0..r.len())
         .map(|i| [dec(r.get(i)), dec(g.get(i)), dec(b.get(i))])
         .collect();
     Vectors {
