@@ -97,6 +97,50 @@ impl BrickGrid {
             .map(|bz| {
                 let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
                 let mut nan = vec![false; layer];
+                if ch == 1 {
+                    // One channel: every scalar is a function of R alone,
+                    // monotonic on each side of R = 0 (|c|) and R = ½
+                    // (|2c − 1|), so it is taken over R's interval, without
+                    // the seven scalars of each voxel (half the preparation
+                    // time of a streamed volume). Over the interval, |c| and
+                    // |2c − 1| reach 0 and ½ where R crosses them, as
+                    // trilinear samples between the brick's texels do.
+                    let mut r = vec![(f32::INFINITY, f32::NEG_INFINITY); layer];
+                    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
+                        for j in 0..dims.h {
+                            let row = ((j / BRICK) * bd[0]) as usize;
+                            for i in 0..dims.w {
+                                let mut t = [0.0f32; 4];
+                                if !texel(dims.voxel_index(i, j, k), &mut t) {
+                                    continue;
+                                }
+                                let b = row + (i / BRICK) as usize;
+                                let x = t[0];
+                                if x.is_nan() {
+                                    nan[b] = true;
+                                } else {
+                                    r[b].0 = r[b].0.min(x);
+                                    r[b].1 = r[b].1.max(x);
+                                }
+                            }
+                        }
+                    }
+                    for (out, &(lo, hi)) in ranges.iter_mut().zip(&r) {
+                        if lo > hi {
+                            continue;
+                        }
+                        for x in [lo, hi, 0.0, 0.5] {
+                            if x < lo || x > hi {
+                                continue;
+                            }
+                            for (o, y) in out.iter_mut().zip(scalars(&[x], 1)) {
+                                o.0 = o.0.min(y);
+                                o.1 = o.1.max(y);
+                            }
+                        }
+                    }
+                    return (ranges, nan);
+                }
                 for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
                     for j in 0..dims.h {
                         for i in 0..dims.w {
@@ -233,6 +277,62 @@ impl BrickGrid {
 mod tests {
     use super::*;
     use crate::tf::preset;
+
+    #[test]
+    fn one_channel_ranges_are_taken_over_the_interval_of_r() {
+        // Bricks that straddle 0 and ½, lie on one side, hold a NaN or are
+        // cut by the volume's edge: the ranges taken from R alone must be
+        // the per-voxel minimum and maximum of all seven scalars.
+        let d = Dims::new(20, 9, 11);
+        let n = d.voxel_count().unwrap();
+        let t: Vec<f32> = (0..n)
+            .map(|v| {
+                let [i, j, k] = [v % 20, (v / 20) % 9, v / 180].map(|x| x as f32);
+                if v == 700 {
+                    f32::NAN
+                } else {
+                    (0.37 * i - 0.21 * j + 0.13 * k).sin() * (1.0 + 0.1 * k) - 0.1
+                }
+            })
+            .collect();
+        let g = BrickGrid::build(&t, d, 1);
+        let mut want = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; g.len()];
+        let mut nan = vec![false; g.len()];
+        for (v, &x) in t.iter().enumerate() {
+            let (i, j, k) = ((v % 20) as u32, ((v / 20) % 9) as u32, (v / 180) as u32);
+            let b = (((k / BRICK) * g.dims[1] + j / BRICK) * g.dims[0] + i / BRICK) as usize;
+            for (r, y) in want[b].iter_mut().zip(scalars(&[x], 1)) {
+                if y.is_nan() {
+                    nan[b] = true;
+                } else {
+                    r.0 = r.0.min(y);
+                    r.1 = r.1.max(y);
+                }
+            }
+        }
+        // R, G, B, A and luminance are monotonic in R: the same ranges.
+        // |2c − 1| and |c| get their minimum over R's interval, which
+        // trilinear samples between the brick's texels reach: at most the
+        // per-voxel minimum, and the same maximum.
+        for (got, w) in g.ranges.iter().zip(&want) {
+            assert_eq!(got[..5], w[..5]);
+            for s in 5..SCALARS {
+                assert!(
+                    got[s].0 <= w[s].0 && got[s].1 == w[s].1,
+                    "{s}: {got:?} {w:?}"
+                );
+            }
+        }
+        assert!(g
+            .ranges
+            .iter()
+            .zip(&want)
+            .any(|(a, b)| a[6].0 == 0.0 && b[6].0 > 0.0));
+        assert_eq!(g.nan, nan);
+        assert!(nan.iter().any(|&x| x));
+        let straddles = |b: &Ranges, c: f32| b[0].0 < c && b[0].1 > c;
+        assert!(want.iter().any(|b| straddles(b, 0.0)) && want.iter().any(|b| straddles(b, 0.5)));
+    }
 
     #[test]
     fn empty_bricks_and_their_neighbours() {
