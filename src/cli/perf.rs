@@ -276,6 +276,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
     let _ = writeln!(o, "adapter: {adapter}; timing: {timing}");
     let mut rows = Vec::new();
     let mut probes: Vec<(u32, ProbeResult)> = Vec::new();
+    let mut peaks: Vec<(u32, Option<u64>)> = Vec::new();
     let t_start = Instant::now();
     for &n in &a.dims {
         let t = Instant::now();
@@ -344,6 +345,9 @@ pub fn run(a: PerfArgs) -> Result<()> {
             pr.steps
         );
         probes.push((n, pr));
+        // Peak resident set so far, after this volume's bake, preparation
+        // and upload (the issue of memory is reported with the speed).
+        peaks.push((n, crate::formats::options::status_bytes("VmHWM")));
         let mut tables = TfTextures::new(&ctx, &tf)?;
         let want = if a.error_size > 0 {
             Some(reference_image(
@@ -474,7 +478,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
         }
     }
     let secs = t_start.elapsed().as_secs_f64();
-    write_outputs(&a, &rows, &probes, &adapter, timing, secs)?;
+    write_outputs(&a, &rows, (&probes, &peaks), &adapter, timing, secs)?;
     let _ = writeln!(
         o,
         "wrote {} rows to {} in {secs:.0} s",
@@ -487,7 +491,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
 fn write_outputs(
     a: &PerfArgs,
     rows: &[PerfRow],
-    probes: &[(u32, ProbeResult)],
+    (probes, peaks): (&[(u32, ProbeResult)], &[(u32, Option<u64>)]),
     adapter: &str,
     timing: &str,
     secs: f64,
@@ -525,6 +529,7 @@ fn write_outputs(
             "adapter": adapter, "timing": timing, "size": a.size, "error_size": a.error_size,
             "tf": a.tf,
             "probes": probes.iter().map(|(n, p)| serde_json::json!({"dims": n, "probe": p})).collect::<Vec<_>>(),
+            "peak_rss_bytes": peaks.iter().map(|(n, b)| serde_json::json!({"dims": n, "after_upload": b})).collect::<Vec<_>>(),
             "rows": rows,
         }))?,
     )?;
@@ -538,6 +543,14 @@ fn write_outputs(
             "- texel probe, {n}³: {:.2} G trilinear samples/s\n",
             p.samples_per_s * 1e-9
         );
+    }
+    for (n, b) in peaks {
+        if let Some(b) = b {
+            md += &format!(
+                "- peak RSS (VmHWM) after baking, preparing and uploading {n}³: {:.0} MB\n",
+                *b as f64 / 1e6
+            );
+        }
     }
     md += "\n| volume | path | classify | slices | term | skip | wg | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {

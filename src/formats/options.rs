@@ -90,7 +90,18 @@ impl LoadOptions {
 
 /// A line of /proc/meminfo (`MemTotal`, `MemAvailable`, …) in bytes.
 pub fn meminfo_bytes(key: &str) -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/meminfo").ok()?;
+    kb_field("/proc/meminfo", key)
+}
+
+/// A field of this process's /proc/self/status in bytes (`VmHWM`, the peak
+/// resident set, or `VmRSS`); None off Linux.
+pub fn status_bytes(key: &str) -> Option<u64> {
+    kb_field("/proc/self/status", key)
+}
+
+/// The `key: N kB` line of a /proc file, in bytes.
+fn kb_field(path: &str, key: &str) -> Option<u64> {
+    let s = std::fs::read_to_string(path).ok()?;
     s.lines()
         .find(|l| l.strip_prefix(key).is_some_and(|r| r.starts_with(':')))
         .and_then(|l| l.split_whitespace().nth(1))
