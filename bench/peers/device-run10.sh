@@ -1,19 +1,35 @@
 #!/usr/bin/env bash
-# The lent-GPU run behind README "Performance" (run 10): the march's
-# ablations (prefetch included), then bench/peers/device.sh with VTK over
-# 256³, 512³ and 1024³ and the bricked rows at 1024³ (a pool past a 3D
-# limit of 512, and streamed under a 256 MiB budget).
+# The lent-GPU run behind README "Performance" (run 10), kept short:
+#  1. the march's ablations (prefetch included) at 256³ and 512³, 512 slices;
+#  2. 1024³ turbulence past a 3D limit of 512 (a pool that holds it all),
+#     saved for VTK, and the same streamed under a 256 MiB budget;
+#  3. VTK's GPU ray caster on that 1024³ volume at volscope's sample
+#     distances (bench/peers/vtk_volume.py).
+# Logs go straight to OUT (they come back even if the run is cut short);
+# the perf folders are packed into OUT/r10.tgz at the end.
 #   bench/peers/device-run10.sh OUT
 set -uo pipefail
 out=${1:?usage: device-run10.sh OUT}
-mkdir -p "$out"
+w=/tmp/r10
+mkdir -p "$out" "$w"
 for f in .gl/*.deb; do dpkg -x "$f" / >/dev/null; done; ldconfig
 export XDG_RUNTIME_DIR=/tmp/xdg; mkdir -p $XDG_RUNTIME_DIR
 xz -dc .bin/volscope.xz >/tmp/volscope && chmod +x /tmp/volscope
-date +%T >"$out/marks.txt"
+nvidia-smi --query-gpu=name,driver_version --format=csv,noheader >"$out/marks.txt"
+date +%T >>"$out/marks.txt"
 /tmp/volscope perf --size 1024 --dims 256,512 --slices 512 --frames 10 --error-size 128 --ablate \
-    --out "$out/ablate" >"$out/ablate.log" 2>&1
+    --out "$w/ablate" >"$out/ablate.log" 2>&1
 date +%T >>"$out/marks.txt"
-PEERS=vtk_volume DIMS=256,512,1024 SLICES=512,1024 BRICKED=1 bash bench/peers/device.sh "$out/perf" \
-    >"$out/device.log" 2>&1
+/tmp/volscope perf --size 1024 --dims 1024 --slices 512 --frames 10 --error-size 128 \
+    --max-texture-3d 512 --save-volumes "$w/volumes" --out "$w/pool" >"$out/bricked.log" 2>&1
 date +%T >>"$out/marks.txt"
+/tmp/volscope perf --size 1024 --dims 1024 --slices 512 --frames 10 --error-size 0 \
+    --gpu-budget 256M --out "$w/stream" >>"$out/bricked.log" 2>&1
+date +%T >>"$out/marks.txt"
+mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf -
+PYTHONPATH=/tmp/vtk VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow \
+    __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json \
+    timeout 300 python3 bench/peers/vtk_volume.py "$w/pool" "$w/volumes/turbulence_1024x1024x1024_u8.raw" 1024 \
+    --size 1024 --frames 10 >"$out/vtk.jsonl" 2>"$out/vtk.log"
+date +%T >>"$out/marks.txt"
+tar czf "$out/r10.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r10
