@@ -12,6 +12,9 @@ use super::timing::GpuTimer;
 use super::{GpuContext, RenderError, VolumeTexture};
 use std::time::Instant;
 
+/// How long the probe keeps the GPU busy before it times anything.
+pub const WARM_UP: std::time::Duration = std::time::Duration::from_millis(400);
+
 /// The probe's WGSL source.
 pub const PROBE_WGSL: &str = include_str!("../../shaders/texel_probe.wgsl");
 
@@ -22,7 +25,7 @@ pub struct ProbeResult {
     pub rays: u64,
     /// Trilinear samples per ray.
     pub steps: u32,
-    /// Median dispatch time in ms.
+    /// Fastest timed dispatch in ms.
     pub ms: f64,
     /// Filtered samples per second.
     pub samples_per_s: f64,
@@ -33,8 +36,13 @@ pub struct ProbeResult {
     pub first_sum: f32,
 }
 
-/// Run the probe on `volume` with `width`×`height` rays of `steps` samples,
-/// `frames` timed dispatches after one warm-up.
+/// Run the probe on `volume` with `width`×`height` rays of `steps` samples:
+/// dispatches back to back for at least [`WARM_UP`] first, then `frames`
+/// timed ones, of which the fastest is reported. On an H200 the probe
+/// read 86 G samples/s in some runs and 489 G in others (runs 7, 9 and
+/// 10) while the renderer's own rows did not change: one warm-up dispatch
+/// of 6 ms left the clocks where an idle GPU keeps them. As an upper
+/// bound, the probe takes its best time, not its median.
 pub fn texel_rate(
     ctx: &GpuContext,
     volume: &VolumeTexture,
@@ -146,7 +154,15 @@ pub fn texel_rate(
         };
         Ok(super::timing::pick_ms(ts, wall))
     };
-    dispatch(false)?;
+    let warm = Instant::now();
+    let mut warmed = 0;
+    while warmed < 3 || warm.elapsed() < WARM_UP {
+        dispatch(false)?;
+        warmed += 1;
+        if warmed >= 10_000 {
+            break;
+        }
+    }
     let mut times = Vec::with_capacity(frames.max(1) as usize);
     let mut all_timestamps = true;
     for _ in 0..frames.max(1) {
@@ -155,7 +171,7 @@ pub fn texel_rate(
         times.push(ms);
     }
     times.sort_by(f64::total_cmp);
-    let ms = times[times.len() / 2];
+    let ms = times[0];
     let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("texel probe readback"),
     });
