@@ -40,9 +40,9 @@ pub struct ProbeResult {
 /// dispatches back to back for at least [`WARM_UP`] first, then `frames`
 /// timed ones, of which the fastest is reported. On an H200 the probe
 /// read 86 G samples/s in some runs and 489 G in others (runs 7, 9 and
-/// 10) while the renderer's own rows did not change: one warm-up dispatch
-/// of 6 ms left the clocks where an idle GPU keeps them. As an upper
-/// bound, the probe takes its best time, not its median.
+/// 10) while the renderer's own rows did not change; the likely cause is a
+/// single 6 ms warm-up leaving the clocks where an idle GPU keeps them. As
+/// an upper bound, the probe takes its best time, not its median.
 pub fn texel_rate(
     ctx: &GpuContext,
     volume: &VolumeTexture,
