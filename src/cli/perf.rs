@@ -276,7 +276,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
     let _ = writeln!(o, "adapter: {adapter}; timing: {timing}");
     let mut rows = Vec::new();
     let mut probes: Vec<(u32, ProbeResult)> = Vec::new();
-    let mut peaks: Vec<(u32, Option<u64>)> = Vec::new();
+    let mut peaks: Vec<Peak> = Vec::new();
     let t_start = Instant::now();
     for &n in &a.dims {
         let t = Instant::now();
@@ -488,10 +488,13 @@ pub fn run(a: PerfArgs) -> Result<()> {
     Ok(())
 }
 
+/// A volume's edge and the peak resident set after its upload.
+type Peak = (u32, Option<u64>);
+
 fn write_outputs(
     a: &PerfArgs,
     rows: &[PerfRow],
-    (probes, peaks): (&[(u32, ProbeResult)], &[(u32, Option<u64>)]),
+    (probes, peaks): (&[(u32, ProbeResult)], &[Peak]),
     adapter: &str,
     timing: &str,
     secs: f64,
