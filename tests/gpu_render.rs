@@ -234,63 +234,6 @@ fn compute_matches_cpu_and_skipping_changes_nothing() {
 }
 
 #[test]
-fn long_slabs_skip_by_merged_bricks_and_change_nothing() {
-    // 24 slices through a 96³ box: slabs of about 7 texels, so the compute
-    // path tests merged bricks of 32³ (bricks::merge_factor) instead of
-    // one 8³ brick every sample or two. A small ball in a corner leaves
-    // merged bricks empty, also after pre-integration's wider ring; the
-    // image must be the one without skipping, and the CPU reference's.
-    let v = field(96, |x, y, z| {
-        let r = ((x - 0.2).powi(2) + (y - 0.25).powi(2) + (z - 0.2).powi(2)).sqrt();
-        (1.0 - r / 0.15).clamp(0.0, 1.0)
-    });
-    let tf = preset("hot").unwrap();
-    let cam = Camera::default();
-    for classify in [Classify::Post, Classify::Preint] {
-        let on = RenderSettings {
-            path: RenderPath::Compute,
-            classify,
-            slices: Some(24),
-            ..RenderSettings::default()
-        };
-        let off = RenderSettings {
-            skip_empty: false,
-            ..on.clone()
-        };
-        let a = render_gpu(&v, &tf, &cam, &on, 64, 64, TargetFormat::Rgba32f);
-        let b = render_gpu(&v, &tf, &cam, &off, 64, 64, TargetFormat::Rgba32f);
-        eprintln!(
-            "{classify:?}: skipping by bricks of {:?} texels, {:?} of the 8³ ones empty",
-            a.info.skip_edge, a.info.empty_bricks
-        );
-        assert!(
-            a.info.skip_edge.is_some_and(|e| e > 8),
-            "{:?}",
-            a.info.skip_edge
-        );
-        assert!(b.info.skip_edge.is_none());
-        assert!(mean_alpha(&a.gpu) > 1e-3, "the ball is drawn");
-        check(
-            &format!("merged_skip_{classify:?}"),
-            &a.gpu,
-            &b.gpu,
-            64,
-            64,
-            1e-6,
-        );
-        let c = render_cpu(&v, &tf, &cam, &on, 64, 64);
-        check(
-            &format!("merged_skip_cpu_{classify:?}"),
-            &a.gpu,
-            &c,
-            64,
-            64,
-            F32_TARGET,
-        );
-    }
-}
-
-#[test]
 fn early_termination_stays_within_its_bound() {
     let v = sphere(32);
     let mut tf = preset("grey").unwrap();

@@ -181,8 +181,18 @@ fn time_frames(
     timer: Option<&GpuTimer>,
     frames: u32,
 ) -> Result<(f64, &'static str, f64, crate::render::renderer::FrameInfo)> {
+    // Frames back to back for at least WARM_UP before any is timed: a row
+    // that follows a long CPU phase (a 1024³ volume's f64 reference image)
+    // otherwise finds the GPU's clocks down. On an H200 the 1024³ rows
+    // after such a phase took 5.16 ms and the same frame without that
+    // phase 0.97 ms (bench/results/h200-run11).
     let info = renderer.render(ctx, scene, tables, out, timer)?;
     ctx.wait()?;
+    let warm = Instant::now();
+    while warm.elapsed() < crate::render::probe::WARM_UP {
+        renderer.render(ctx, scene, tables, out, timer)?;
+        ctx.wait()?;
+    }
     let mut times = Vec::new();
     let mut walls = Vec::new();
     let mut kind = "timestamp";

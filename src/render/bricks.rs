@@ -273,64 +273,10 @@ impl BrickGrid {
     }
 }
 
-/// Occupancy `flags` of a grid of `dims` bricks merged `factor` to a side
-/// (a merged brick is busy when any of its bricks is), and the merged
-/// grid's size. The compute path tests a brick where each ray enters one;
-/// when a slab is several texels long that test comes every two or three
-/// samples, and on an H200 it made a 1024³ frame at 512 slices cost 5.16 ms
-/// against 0.97 ms without skipping (bench/results/h200-run11), so bricks
-/// are merged until a ray takes several samples in one.
-pub fn merge_flags(flags: &[u32], dims: [u32; 3], factor: u32) -> (Vec<u32>, [u32; 3]) {
-    let f = factor.max(1);
-    let md = dims.map(|n| n.div_ceil(f));
-    let mut out = vec![0u32; md.iter().map(|&n| n as usize).product()];
-    for k in 0..dims[2] {
-        for j in 0..dims[1] {
-            for i in 0..dims[0] {
-                let src = ((k * dims[1] + j) * dims[0] + i) as usize;
-                if flags.get(src).is_some_and(|&b| b != 0) {
-                    let dst = (((k / f) * md[1] + j / f) * md[0] + i / f) as usize;
-                    out[dst] = 1;
-                }
-            }
-        }
-    }
-    (out, md)
-}
-
-/// How many [`BRICK`]s to a side the compute path's skipping bricks hold
-/// for slabs of `step_texels`: a power of two whose edge is at least four
-/// slabs, at most 8 (64³ texels).
-pub fn merge_factor(step_texels: f64) -> u32 {
-    let mut f = 1u32;
-    while f < 8 && ((BRICK * f) as f64) < 4.0 * step_texels {
-        f *= 2;
-    }
-    f
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::tf::preset;
-
-    #[test]
-    fn merged_bricks_are_busy_when_any_of_theirs_is() {
-        // 5×3×2 bricks merged 2 to a side: 3×2×1, the cut ones included.
-        let dims = [5, 3, 2];
-        let mut flags = vec![0u32; 30];
-        flags[4] = 1; // (4, 0, 0)
-        flags[(15 + 2 * 5 + 1) as usize] = 1; // (1, 2, 1)
-        let (m, md) = merge_flags(&flags, dims, 2);
-        assert_eq!(md, [3, 2, 1]);
-        assert_eq!(m, vec![0, 0, 1, 1, 0, 0]);
-        assert_eq!(merge_flags(&flags, dims, 1), (flags.clone(), dims));
-        assert_eq!(merge_factor(0.87), 1);
-        assert_eq!(merge_factor(1.73), 1);
-        assert_eq!(merge_factor(3.46), 2);
-        assert_eq!(merge_factor(7.0), 4);
-        assert_eq!(merge_factor(1e9), 8);
-    }
 
     #[test]
     fn one_channel_ranges_are_taken_over_the_interval_of_r() {

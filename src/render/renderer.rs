@@ -195,10 +195,6 @@ type SpecKey = [u32; 6];
 /// Per-brick flags (1: something to draw), memoised in `bricks.rs`.
 type BrickFlags = std::sync::Arc<Vec<u32>>;
 
-/// The bricks the compute path skips by: flags, bricks per axis, edge in
-/// texels.
-type SkipGrid = (BrickFlags, [u32; 3], u32);
-
 fn spec_key(u: &FrameUniforms) -> SpecKey {
     let [chan, classify, filter, flags] = u.modes;
     [
@@ -279,10 +275,6 @@ pub struct VolumeRenderer {
     /// same Arc the buffer is reused instead of uploaded every frame (1 MiB
     /// for a 512³ volume).
     brick_buffer: std::sync::Mutex<Option<(BrickFlags, wgpu::Buffer)>>,
-    /// The last merged skipping grid ([`super::bricks::merge_flags`]): the
-    /// fine flags it came from, the factor, and the merged flags and size,
-    /// kept so the same Arc (and so the same buffer) serves the next frame.
-    skip_grid: std::sync::Mutex<Option<(BrickFlags, u32, SkipGrid)>>,
     /// Chunked compute kits per (format, chunk count) and their pipelines
     /// per (format, chunk count, specialisation), built on first use.
     chunked: std::sync::Mutex<
@@ -339,9 +331,6 @@ pub struct FrameInfo {
     pub plan: SlicePlan,
     /// Bricks skipped as empty / total, when skipping was on.
     pub empty_bricks: Option<(usize, usize)>,
-    /// Edge in texels of the bricks the compute path tested this frame
-    /// (merged from the 8³ ones for long slabs), None when it did not skip.
-    pub skip_edge: Option<u32>,
     /// A streamed volume's state after this frame ([`super::paging`]).
     pub stream: Option<super::paging::StreamStatus>,
     /// Said when the raster target could not hold the slices: promoted to
@@ -541,7 +530,6 @@ impl VolumeRenderer {
                 workgroup: wg,
                 resolve: Resolve::new(ctx)?,
                 brick_buffer: Default::default(),
-                skip_grid: Default::default(),
                 chunked: Default::default(),
                 chunked_specialised: Default::default(),
             })
@@ -807,7 +795,6 @@ impl VolumeRenderer {
             tables.ensure_preint(ctx, plan.delta)?;
         }
         let (occupancy, empty) = self.occupancy(volume, tables, settings, &view, &plan);
-        let skip = self.skip_grid(volume, occupancy.as_ref(), &plan);
         let stream = match &volume.paged {
             Some(p) => Some(Self::stream(
                 ctx,
@@ -827,7 +814,9 @@ impl VolumeRenderer {
             domain: tables.tf.domain,
             table_size: tables.table_size,
             preint: tables.preint_params(),
-            bricks: skip.as_ref().map(|(_, d, e)| (*d, *e)),
+            bricks: occupancy
+                .as_ref()
+                .and(volume.bricks.as_ref().map(|b| b.dims)),
         });
         let blend = if settings.path == RenderPath::Raster && promote {
             plan_blend(format, plan.count, ctx.caps.f32_blendable)
@@ -958,7 +947,7 @@ impl VolumeRenderer {
                         ),
                     };
                     let pipe = &pipe;
-                    let bbuf = self.brick_buffer(dev, skip.as_ref().map(|(f, _, _)| f));
+                    let bbuf = self.brick_buffer(dev, occupancy.as_ref());
                     let bg1 = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("compute output"),
                         layout: l1,
@@ -1004,7 +993,6 @@ impl VolumeRenderer {
             view,
             plan,
             empty_bricks: empty,
-            skip_edge: skip.as_ref().map(|g| g.2),
             stream,
             note,
         })
@@ -1072,34 +1060,6 @@ impl VolumeRenderer {
             p.full_resolution(),
         );
         p.update(ctx, &wants)
-    }
-
-    /// The grid the compute path skips by this frame: the occupancy merged
-    /// so that a ray takes several samples in each brick
-    /// ([`super::bricks::merge_factor`]), or None when skipping is off or
-    /// no merged brick is empty (the test is then pure cost).
-    fn skip_grid(
-        &self,
-        volume: &VolumeTexture,
-        occupancy: Option<&BrickFlags>,
-        plan: &SlicePlan,
-    ) -> Option<SkipGrid> {
-        let (occ, grid) = (occupancy?, volume.bricks.as_ref()?);
-        let step = plan.delta / volume.texel_world().max(1e-12);
-        let f = super::bricks::merge_factor(step);
-        if f == 1 {
-            return Some((std::sync::Arc::clone(occ), grid.dims, BRICK));
-        }
-        let mut memo = self.skip_grid.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some((src, mf, g)) = memo.as_ref() {
-            if std::sync::Arc::ptr_eq(src, occ) && *mf == f {
-                return g.0.contains(&0).then(|| g.clone());
-            }
-        }
-        let (m, md) = super::bricks::merge_flags(occ, grid.dims, f);
-        let g = (std::sync::Arc::new(m), md, BRICK * f);
-        *memo = Some((std::sync::Arc::clone(occ), f, g.clone()));
-        g.0.contains(&0).then_some(g)
     }
 
     /// Brick flags for empty-space skipping, when it applies to this frame.

@@ -106,8 +106,8 @@ pub struct FrameInputs<'a> {
     pub table_size: u32,
     /// Pre-integration table side and slab length.
     pub preint: (u32, f64),
-    /// Bricks per axis and their edge in texels, when skipping is on.
-    pub bricks: Option<([u32; 3], u32)>,
+    /// Bricks per axis, when skipping is on.
+    pub bricks: Option<[u32; 3]>,
 }
 
 impl FrameUniforms {
@@ -128,7 +128,7 @@ impl FrameUniforms {
         }
         flags |= (f.volume.channels as u32 & 7) << 8;
         let h = f.volume.half_extent;
-        let (b, edge) = f.bricks.unwrap_or(([0; 3], super::bricks::BRICK));
+        let b = f.bricks.unwrap_or([0; 3]);
         let p = &s.params;
         // A fixed light is given in the scene's world; the shaders work in
         // the box's frame, whose axes are `box_axes` in the world.
@@ -198,7 +198,7 @@ impl FrameUniforms {
                 },
                 flags,
             ],
-            bricks: [b[0], b[1], b[2], edge],
+            bricks: [b[0], b[1], b[2], super::bricks::BRICK],
             mode: [s.mode.code(), light_kind, mode_flags, 0],
             mode_params: [
                 p.iso as f32,
