@@ -8,11 +8,7 @@ set -uo pipefail
 out=${1:?usage: device-run11.sh OUT}
 w=/tmp/r11
 mkdir -p "$out" "$w"
-for f in .gl/*.deb; do dpkg -x "$f" / >/dev/null; done; ldconfig
-export XDG_RUNTIME_DIR=/tmp/xdg; mkdir -p $XDG_RUNTIME_DIR
-xz -dc .bin/volscope.xz >/tmp/volscope && chmod +x /tmp/volscope
-nvidia-smi --query-gpu=name,driver_version --format=csv,noheader >"$out/marks.txt"
-date +%T >>"$out/marks.txt"
+. "$(dirname "$0")/device-setup.sh"
 /tmp/volscope perf --size 1024 --dims 256,512,1024 --slices 512 --frames 10 --error-size 128 \
     --save-volumes "$w/volumes" --out "$w/sweep" >"$out/sweep.log" 2>&1
 date +%T >>"$out/marks.txt"
