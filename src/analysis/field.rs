@@ -117,14 +117,19 @@ impl<'a> Field<'a> {
         ]
     }
 
-    /// Range of finite values (max − min), at least a tiny epsilon.
-    pub fn range(&self) -> f64 {
-        let (lo, hi) = self
-            .values()
+    /// Smallest and largest finite value, in one pass ((∞, −∞) when there
+    /// is none).
+    pub fn finite_bounds(&self) -> (f64, f64) {
+        self.values()
             .filter(|x| x.is_finite())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
                 (a.min(x), b.max(x))
-            });
+            })
+    }
+
+    /// Range of finite values (max − min), at least a tiny epsilon.
+    pub fn range(&self) -> f64 {
+        let (lo, hi) = self.finite_bounds();
         if hi > lo {
             hi - lo
         } else {

@@ -272,15 +272,7 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
         return a;
     }
     let fields: Vec<Field> = used.iter().map(|&c| Field::channel(v, c)).collect();
-    let finite = |x: &f64| x.is_finite();
-    let lo: Vec<f64> = fields
-        .iter()
-        .map(|f| f.values().filter(finite).fold(f64::INFINITY, f64::min))
-        .collect();
-    let hi: Vec<f64> = fields
-        .iter()
-        .map(|f| f.values().filter(finite).fold(f64::NEG_INFINITY, f64::max))
-        .collect();
+    let (lo, hi): (Vec<f64>, Vec<f64>) = fields.iter().map(Field::finite_bounds).unzip();
     let range = lo
         .iter()
         .zip(&hi)

@@ -83,11 +83,11 @@ fn srgb_to_linear(c: f32) -> f32 {
 
 /// Read one level's voxel as up to four shader-visible values.
 pub(crate) struct VoxelReader<'a> {
-    pub(crate) s: &'a Samples,
-    pub(crate) normalized: bool,
-    pub(crate) src_ch: usize,
-    pub(crate) premultiply: bool,
-    pub(crate) srgb: bool,
+    s: &'a Samples,
+    normalized: bool,
+    src_ch: usize,
+    premultiply: bool,
+    srgb: bool,
 }
 
 impl VoxelReader<'_> {

@@ -22,7 +22,7 @@
 //! channel to four sets alpha to 1.
 
 use super::bricks::BrickGrid;
-use super::texels::{Enc, TexelEncoder, VoxelReader};
+use super::texels::{Enc, TexelEncoder};
 use super::{Caps, GpuContext, RenderError};
 use crate::volume::{BcFormat, Dims, Samples, Volume};
 use rayon::prelude::*;
@@ -66,7 +66,6 @@ pub struct PreparedVolume {
     /// a brick pool ([`super::paging`]); `levels` then holds a copy
     /// downsampled to fit for the passes that read one texture.
     pub full: Option<FullRes>,
-    enc: Option<Enc>,
     /// How samples become texels (None for BC data).
     pub texels: Option<TexelEncoder>,
     /// Level 0 is the volume's own sample bytes, left there: `levels[0]`
@@ -269,20 +268,6 @@ impl PreparedVolume {
         ) {
             notes.push("16-bit normalized samples converted to float: TEXTURE_FORMAT_16BIT_NORM is missing".into());
         }
-        fn reader<'a>(
-            s: &'a Samples,
-            v: &Volume,
-            src_ch: usize,
-            premultiply: bool,
-        ) -> VoxelReader<'a> {
-            VoxelReader {
-                s,
-                normalized: v.normalized,
-                src_ch,
-                premultiply,
-                srgb: v.srgb,
-            }
-        }
         // Samples whose bytes already are the texture's (8/16-bit
         // normalized to unorm/snorm, f16, f32, as many channels) are copied
         // as they are; the rest are converted in parallel.
@@ -330,7 +315,7 @@ impl PreparedVolume {
                 return Vec::new();
             }
             let ch = tex_ch as usize;
-            let r = reader(&v.levels[0], v, src_ch, premultiply);
+            let r = texels.reader(&v.levels[0]);
             let l1 = super::resample::resample_with(|i, t| r.read(i, t), d, ch, d.mip(1));
             let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
             chain.insert(0, l1);
@@ -352,6 +337,9 @@ impl PreparedVolume {
         let mut full = None;
         let texel_bytes = tex_ch as usize * enc.bytes();
         let level0_bytes = n0 as u64 * texel_bytes as u64;
+        // Level 0's samples are its texels, byte for byte: it can be left
+        // in the volume (`level0_in_source`, `FullRes::level0_in_source`).
+        let l0_is_texels = identity && v.levels[0].byte_len() == n0 * texel_bytes;
         let whole_bytes = if opts.mips {
             level0_bytes / 7 * 8
         } else {
@@ -399,12 +387,11 @@ impl PreparedVolume {
             } else {
                 format!("{d} is over this GPU's 3D texture limit of {max_3d}")
             };
-            // Level 0 left in the volume (`FullRes::level0_in_source`):
-            // chunks are uploaded from it right away when its bytes are the
-            // texels', and the pool encodes bricks from the shared volume.
-            let l0_bytes = v.levels[0].byte_len() == n0 * texel_bytes;
+            // Level 0 left in the volume: chunks are uploaded from it right
+            // away when its bytes are the texels', and the pool encodes
+            // bricks from the shared volume.
             if let Some(plan) = plan {
-                let from_source = borrow && identity && l0_bytes;
+                let from_source = borrow && l0_is_texels;
                 let mut fl = vec![if from_source {
                     Vec::new()
                 } else {
@@ -496,7 +483,7 @@ impl PreparedVolume {
             if levels.is_empty() {
                 // Straight from the samples: an f32 copy of level 0 would be
                 // four times its bytes (8.5 GB peak for 4096×512×512 u8).
-                let r = reader(&v.levels[0], v, src_ch, premultiply);
+                let r = texels.reader(&v.levels[0]);
                 let l0 = super::resample::resample_with(
                     |i, t| r.read(i, t),
                     d,
@@ -513,7 +500,7 @@ impl PreparedVolume {
             }
         } else {
             tex_dims = d;
-            if borrow && identity && v.levels[0].byte_len() == n0 * texel_bytes {
+            if borrow && l0_is_texels {
                 // Uploaded from the volume's own bytes (see
                 // `level0_in_source`): no copy of level 0 at all.
                 level0_in_source = true;
@@ -553,7 +540,6 @@ impl PreparedVolume {
             bc: None,
             notes,
             full,
-            enc: Some(enc),
             texels: Some(texels),
             level0_in_source,
         })
@@ -612,7 +598,6 @@ impl PreparedVolume {
             bc: Some(c.format),
             notes: vec![format!("{} blocks uploaded as they are", c.format.name())],
             full: None,
-            enc: None,
             texels: None,
             level0_in_source: false,
         })
@@ -687,7 +672,7 @@ impl PreparedVolume {
     /// The values a shader reads from level `l`, `channels` per texel
     /// (None for BC data, which only the GPU decodes here).
     pub fn texels_f32(&self, l: usize) -> Option<Vec<f32>> {
-        let enc = self.enc?;
+        let enc = self.texels?.enc;
         let b = self.levels.get(l)?;
         Some(b.chunks_exact(enc.bytes()).map(|x| enc.get(x)).collect())
     }
@@ -701,7 +686,7 @@ impl PreparedVolume {
 
     /// [`Self::brick_grid`] reading a level 0 left in `source`.
     pub fn brick_grid_from(&self, source: Option<&Volume>) -> Option<BrickGrid> {
-        let enc = self.enc?;
+        let enc = self.texels?.enc;
         let (b, dims): (&[u8], Dims) = match &self.full {
             Some(f) if f.level0_in_source => {
                 // Level 0 is the volume's samples: read in place when they
@@ -748,9 +733,7 @@ impl PreparedVolume {
         source: Option<&Volume>,
     ) -> Result<wgpu::Texture, RenderError> {
         if self.level0_in_source && source.is_none() {
-            return Err(RenderError::Invalid(
-                "level 0 was left in the volume, and no volume was given to upload it from".into(),
-            ));
+            return Err(level0_missing());
         }
         let d = self.dims;
         let tex = ctx.scoped("creating the volume texture", || {
@@ -818,6 +801,13 @@ impl PreparedVolume {
         })?;
         Ok(tex)
     }
+}
+
+/// A prepared volume whose level 0 was left in the volume, used without it.
+fn level0_missing() -> RenderError {
+    RenderError::Invalid(
+        "level 0 was left in the volume, and no volume was given to read it from".into(),
+    )
 }
 
 /// Chunk textures a device can bind beside the volume pass's own three
@@ -936,11 +926,7 @@ impl VolumeTexture {
         log::debug!("brick value ranges: {:?}", t.elapsed());
         let tb = p.format.block_copy_size(None).unwrap_or(4) as usize;
         let (mut chunks, mut paged) = (None, None);
-        let missing = || {
-            RenderError::Invalid(
-                "level 0 was left in the volume, and no volume was given to read it from".into(),
-            )
-        };
+        let missing = level0_missing;
         match p.full.as_ref() {
             Some(
                 f @ FullRes {
