@@ -356,7 +356,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
         );
         probes.push((n, pr));
         // Peak resident set so far, after this volume's bake, preparation
-        // and upload (the issue of memory is reported with the speed).
+        // and upload, so that memory is reported beside the speed.
         peaks.push((n, crate::formats::options::status_bytes("VmHWM")));
         let mut tables = TfTextures::new(&ctx, &tf)?;
         let want = if a.error_size > 0 {
