@@ -91,6 +91,9 @@ fn march_post_prefetch(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f
     return acc;
 }
 
+// Invocations in a workgroup (set with the shape; see compute_source_with).
+const WG_THREADS: u32 = 64u;
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = u32(frame.view.x);

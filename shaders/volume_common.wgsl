@@ -31,6 +31,11 @@ struct Frame {
 // Entries i and i + 1 as f16 pairs (src/render/tables.rs, pair_view).
 @group(0) @binding(3) var tf_table: texture_1d<u32>;
 @group(0) @binding(4) var preint_table: texture_2d<f32>;
+// The same pairs in a storage buffer. On NVIDIA a buffer load goes through
+// the load/store path, not the texture unit, which the volume's own
+// trilinear fetch keeps busy (`volscope perf --ablate tf-buffer`).
+@group(0) @binding(5) var<storage, read> tf_pairs: array<vec4<u32>>;
+const TABLE_IN_BUFFER: bool = false;
 
 // Pipeline-overridable copies of the frame block's channel mode (modes.x),
 // classification (modes.y), filter (modes.z), flags (modes.w) and
@@ -175,7 +180,12 @@ fn tf_lookup(u: f32) -> vec4<f32> {
     let x = u * (frame.tf.z - 1.0);
     let i0 = min(u32(floor(x)), n - 1u);
     let f = x - f32(i0);
-    let p = textureLoad(tf_table, i0, 0);
+    var p: vec4<u32>;
+    if (TABLE_IN_BUFFER) {
+        p = tf_pairs[i0];
+    } else {
+        p = textureLoad(tf_table, i0, 0);
+    }
     let a = vec4<f32>(unpack2x16float(p.x), unpack2x16float(p.y));
     let b = vec4<f32>(unpack2x16float(p.z), unpack2x16float(p.w));
     return mix(a, b, f);

@@ -11,7 +11,7 @@ use volscope::render::renderer::Scene;
 use volscope::render::upload::max_chunks;
 use volscope::render::{
     read_target, Camera, Classify, Filter, RenderMode, RenderPath, RenderSettings, Target,
-    TargetFormat, TfTextures, VolumeTexture,
+    TargetFormat, TfTextures, VolumeRenderer, VolumeTexture,
 };
 use volscope::tf::TransferFunction;
 use volscope::volume::Dims;
@@ -31,6 +31,15 @@ fn textures(mips: bool) -> &'static (VolumeTexture, VolumeTexture) {
 }
 
 fn draw(vt: &VolumeTexture, s: &RenderSettings, cam: &Camera) -> (Vec<[f32; 4]>, Option<String>) {
+    draw_with(renderer(), vt, s, cam)
+}
+
+fn draw_with(
+    r: &VolumeRenderer,
+    vt: &VolumeTexture,
+    s: &RenderSettings,
+    cam: &Camera,
+) -> (Vec<[f32; 4]>, Option<String>) {
     let c = ctx();
     let tf = TransferFunction::from_json(
         r#"{"domain":[0,1],"colour":[{"x":0,"rgb":[0.1,0.3,1]},{"x":1,"rgb":[1,0.8,0.2]}],
@@ -39,7 +48,7 @@ fn draw(vt: &VolumeTexture, s: &RenderSettings, cam: &Camera) -> (Vec<[f32; 4]>,
     .unwrap();
     let mut tables = TfTextures::new(c, &tf).unwrap();
     let target = Target::new(c, W, W, TargetFormat::Rgba32f).unwrap();
-    let info = renderer()
+    let info = r
         .render(
             c,
             Scene {
@@ -210,4 +219,33 @@ fn the_slice_path_hands_a_chunked_volume_to_the_compute_path() {
     );
     let (a, _) = draw(one, &compute, &Camera::default());
     assert!(compare(&a, &b).0 <= 1.0 / 255.0);
+}
+
+#[test]
+fn every_table_read_draws_the_same_chunked_image() {
+    // The chunked march gets the same table read as the one-texture march
+    // (renderer::with_table patches the source before the chunks do). The
+    // bits read are the same, so the image is too.
+    use volscope::render::renderer::TableRead;
+    let (_, chunked) = textures(false);
+    let s = RenderSettings {
+        path: RenderPath::Compute,
+        ..RenderSettings::default()
+    };
+    let cam = Camera::default();
+    let texture = VolumeRenderer::with_table(ctx(), [8, 8], TableRead::Texture).unwrap();
+    let (want, _) = draw_with(&texture, chunked, &s, &cam);
+    assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
+    for t in [TableRead::Buffer, TableRead::Workgroup] {
+        let Ok(r) = VolumeRenderer::with_table(ctx(), [8, 8], t) else {
+            // Refused only where the device lacks the workgroup memory
+            // (tests/gpu_render.rs checks the refusal).
+            assert_eq!(t, TableRead::Workgroup);
+            continue;
+        };
+        let (got, _) = draw_with(&r, chunked, &s, &cam);
+        let (worst, _) = compare(&got, &want);
+        eprintln!("chunked, table {}: max {worst:.2e}", t.name());
+        assert!(worst <= 1e-6, "table {}: max {worst}", t.name());
+    }
 }

@@ -521,16 +521,58 @@ fn the_prefetching_march_draws_the_same_image() {
     // `perf --ablate prefetch` times a march that fetches the next plane's
     // sample before this plane's table lookup. It must sample the same
     // points in the same order, so the image may differ only by f32
-    // reordering, with skipping on (a sphere leaves most bricks empty) and
-    // off, and from inside the volume (a partial first slab).
-    use volscope::render::renderer::{ablation_patch, apply_patch, Scene};
+    // reordering.
+    march_variant_draws_the_same_image("prefetch");
+}
+
+#[test]
+fn every_table_read_draws_the_same_image() {
+    // The compute march may read the table from its texture, a storage
+    // buffer or workgroup memory (`TableRead`, chosen per device). All hold
+    // the same f16 bits, so the image is the same. A device without the
+    // workgroup memory must refuse that choice with an error.
+    use volscope::render::renderer::TableRead;
+    use volscope::render::VolumeRenderer;
+    for t in [TableRead::Buffer, TableRead::Workgroup] {
+        match VolumeRenderer::with_table(ctx(), [8, 8], t) {
+            Ok(r) => march_draws_the_product_image(t.name(), &r),
+            Err(e) => {
+                let have = ctx().limits.max_compute_workgroup_storage_size;
+                assert!(t == TableRead::Workgroup, "{}: {e}", t.name());
+                assert!(
+                    have < volscope::render::table_read::TF_WORKGROUP_BYTES,
+                    "{e}"
+                );
+                eprintln!("{}: {e}", t.name());
+            }
+        }
+    }
+    // Over 8x8 the workgroup copy loops; a wider workgroup copies fewer
+    // entries each.
+    if let Ok(r) = VolumeRenderer::with_table(ctx(), [16, 16], TableRead::Workgroup) {
+        march_draws_the_product_image("workgroup 16x16", &r);
+    }
+}
+
+/// The compute march patched by ablation `name` against the product.
+fn march_variant_draws_the_same_image(name: &str) {
+    use volscope::render::renderer::{ablation_patch, apply_patch};
+    let patch = ablation_patch(name).unwrap();
+    let patched = volscope::render::VolumeRenderer::with_compute_patch(ctx(), [8, 8], &|s| {
+        apply_patch(&s, &patch).expect("the switch is in the source once")
+    })
+    .expect("patched pipelines");
+    march_draws_the_product_image(name, &patched);
+}
+
+/// `fetching` draws what the texture-reading product draws, with skipping
+/// on (a sphere leaves most bricks empty) and off, and from inside the
+/// volume (a partial first slab).
+fn march_draws_the_product_image(name: &str, fetching: &volscope::render::VolumeRenderer) {
+    use volscope::render::renderer::{Scene, TableRead};
     use volscope::render::{read_target, Target, TfTextures, VolumeRenderer, VolumeTexture};
     let c = ctx();
-    let patch = ablation_patch("prefetch").unwrap();
-    let fetching = VolumeRenderer::with_compute_patch(c, [8, 8], &|s| {
-        apply_patch(&s, &patch).expect("the prefetch switch is in the source once")
-    })
-    .expect("prefetching pipelines");
+    let product = VolumeRenderer::with_table(c, [8, 8], TableRead::Texture).expect("product");
     let v = field(48, |x, y, z| {
         let r = ((x - 0.3).powi(2) + (y - 0.35).powi(2) + (z - 0.3).powi(2)).sqrt();
         (1.0 - r / 0.2).clamp(0.0, 1.0) + 0.3 * (9.0 * x).sin().abs() * (r < 0.2) as u8 as f64
@@ -563,13 +605,13 @@ fn the_prefetching_march_draws_the_same_image() {
             r.render(c, scene, tables, &target, None).expect("render");
             read_target(c, &target).expect("readback")
         };
-        let want = draw(renderer(), &mut tables);
-        let got = draw(&fetching, &mut tables);
+        let want = draw(&product, &mut tables);
+        let got = draw(fetching, &mut tables);
         let m = mean_alpha(&want);
         eprintln!("mean alpha {m:.4}");
         assert!(m > 0.01, "the sphere is drawn: mean alpha {m}");
         check(
-            &format!("prefetch_skip{skip}_d{}", cam.distance),
+            &format!("{name}_skip{skip}_d{}", cam.distance),
             &got,
             &want,
             64,

@@ -5,8 +5,8 @@ use volscope::render::chunks::chunked_source;
 use volscope::render::fog_pass::FOG_WGSL;
 use volscope::render::probe::PROBE_WGSL;
 use volscope::render::renderer::{
-    ablation_patch, apply_patch, compute_source, compute_source_with, raster_source, ABLATIONS,
-    COMMON_WGSL, MODES_WGSL,
+    ablation_patch, apply_patch, compute_source, compute_source_with, raster_source, TableRead,
+    ABLATIONS, COMMON_WGSL, MODES_WGSL,
 };
 use volscope::render::scene_pass::SCENE_WGSL;
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
@@ -76,6 +76,20 @@ fn every_wgsl_file_validates_as_composed() {
         let src = apply_patch(&compute_source(TargetFormat::Rgba32f), &patch)
             .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"));
         validate(&format!("slice_compute.wgsl ({name})"), &src);
+    }
+    // Every table read, in the one-texture, paged and chunked marches.
+    for t in TableRead::ALL {
+        let src = apply_patch(&compute_source(TargetFormat::Rgba32f), t.patch())
+            .unwrap_or_else(|| panic!("{}: a replaced line is not in the source once", t.name()));
+        validate(&format!("slice_compute.wgsl (table {})", t.name()), &src);
+        validate(
+            &format!("slice_compute.wgsl (paged, table {})", t.name()),
+            &volscope::render::paging::paged_source(&src),
+        );
+        validate(
+            &format!("slice_compute.wgsl (3 chunks, table {})", t.name()),
+            &chunked_source(&src, 3),
+        );
     }
     validate("scene.wgsl", SCENE_WGSL);
     validate("texel_probe.wgsl", PROBE_WGSL);

@@ -251,12 +251,26 @@ pub fn run(a: PerfArgs) -> Result<()> {
         renderers.push(("8x8".into(), VolumeRenderer::new(&ctx)?));
     }
     let n_shapes = renderers.len();
+    // Which table read the product rows use (ablation rows read the texture).
+    let adapter = format!(
+        "{adapter}; table read {}",
+        renderers[0].1.table_read().name()
+    );
     let mut ablated = Vec::new();
     if a.ablate {
         let wg = parse_wg(a.workgroups.first().map_or("8x8", |s| s.as_str()))?;
         for name in crate::render::renderer::ABLATIONS {
             let patch = crate::render::renderer::ablation_patch(name)
                 .with_context(|| format!("ablation {name}"))?;
+            let src = crate::render::renderer::compute_source_with(TargetFormat::Rgba16f, wg);
+            crate::render::renderer::apply_patch(&src, &patch)
+                .with_context(|| format!("ablation {name}: its lines are not in the source"))?;
+            if name == "tf-workgroup" {
+                if let Err(e) = crate::render::renderer::TableRead::Workgroup.check(&ctx) {
+                    println!("ablation {name} not run: {e}");
+                    continue;
+                }
+            }
             let r = VolumeRenderer::with_compute_patch(&ctx, wg, &|src| {
                 crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
             })?;

@@ -5,6 +5,7 @@ use super::bricks::BRICK;
 use super::camera::{Camera, View};
 use super::promote::{plan_blend, Blend, Resolve};
 use super::slicer::{raster_margin, slice_triangles, SlicePlan};
+pub use super::table_read::TableRead;
 use super::timing::GpuTimer;
 use super::uniforms::{FrameInputs, FrameUniforms};
 use super::{
@@ -36,10 +37,16 @@ pub fn compute_source(f: TargetFormat) -> String {
 pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
     format!(
         "{COMMON_WGSL}\n{MODES_WGSL}\n{}",
-        COMPUTE_WGSL.replace("TARGET_FORMAT", f.wgsl()).replace(
-            "@workgroup_size(8, 8, 1)",
-            &format!("@workgroup_size({}, {}, 1)", wg[0], wg[1])
-        )
+        COMPUTE_WGSL
+            .replace("TARGET_FORMAT", f.wgsl())
+            .replace(
+                "@workgroup_size(8, 8, 1)",
+                &format!("@workgroup_size({}, {}, 1)", wg[0], wg[1])
+            )
+            .replace(
+                "const WG_THREADS: u32 = 64u;",
+                &format!("const WG_THREADS: u32 = {}u;", wg[0] * wg[1])
+            )
     )
 }
 
@@ -52,17 +59,23 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// keeps the image but reads the nearest table entry, without the mix.
 /// `prefetch` keeps the image too: the post-classified march fetches the
 /// next plane's sample before this plane's table lookup.
+/// `tf-buffer` keeps the image too: the table's pairs are read from a
+/// storage buffer instead of a texture, and `tf-workgroup` (same image)
+/// from workgroup memory ([`TableRead`]); both are relative to the texture
+/// read, whatever this device's product uses.
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
 /// leaves too few resident to hide the volume's latency).
-pub const ABLATIONS: [&str; 6] = [
+pub const ABLATIONS: [&str; 8] = [
     "no-tf",
     "no-opacity-correction",
     "no-compositing",
     "sample-only",
     "tf-one-load",
     "prefetch",
+    "tf-buffer",
+    "tf-workgroup",
 ];
 
 /// The source patch of ablation `name`, or None for an unknown name. Each
@@ -95,8 +108,25 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "sample-only" => vec![SAMPLE, OVER],
         "tf-one-load" => vec![ONE_LOAD],
         "prefetch" => vec![PREFETCH],
+        "tf-buffer" => TableRead::Buffer.patch().to_vec(),
+        "tf-workgroup" => TableRead::Workgroup.patch().to_vec(),
         _ => return None,
     })
+}
+
+/// `source` with `table`'s lines replaced. The lines are in the compute
+/// source once each (a unit test in table_read.rs checks it).
+fn with_table(source: String, table: TableRead) -> String {
+    match apply_patch(&source, table.patch()) {
+        Some(s) => s,
+        None => {
+            log::warn!(
+                "the {} table read does not apply to this source; it reads the texture",
+                table.name()
+            );
+            source
+        }
+    }
 }
 
 /// Apply an ablation's replacements (None if a line is not found once).
@@ -246,7 +276,10 @@ fn specialise_compute(
             entry_point: Some("cs_main"),
             compilation_options: wgpu::PipelineCompilationOptions {
                 constants: &constants,
-                zero_initialize_workgroup_memory: true,
+                // The only workgroup memory (the table, TableRead::Workgroup)
+                // is written before it is read; zeroing it first would
+                // double the copy.
+                zero_initialize_workgroup_memory: false,
             },
             cache: None,
         })
@@ -269,6 +302,7 @@ pub struct VolumeRenderer {
     specialised:
         std::sync::Mutex<std::collections::HashMap<(usize, SpecKey), wgpu::ComputePipeline>>,
     workgroup: [u32; 2],
+    table: TableRead,
     resolve: Resolve,
     /// The brick flags last uploaded, with their buffer: the flags are
     /// memoised per transfer function (`bricks.rs`), so while they stay the
@@ -386,16 +420,43 @@ impl VolumeRenderer {
 
     /// Pipelines whose compute path runs `wg` = (x, y) pixels per
     /// workgroup (each at least 1, product at most the device's limit).
+    /// The table is read where this device reads it fastest, or where
+    /// `$VOLSCOPE_TF_TABLE` says ([`TableRead::for_device`]).
     pub fn with_workgroup(ctx: &GpuContext, wg: [u32; 2]) -> Result<Self, RenderError> {
-        Self::with_compute_patch(ctx, wg, &|s| s)
+        Self::with_table(ctx, wg, TableRead::for_device(ctx)?)
+    }
+
+    /// Pipelines whose compute march reads the table as `table` says.
+    pub fn with_table(
+        ctx: &GpuContext,
+        wg: [u32; 2],
+        table: TableRead,
+    ) -> Result<Self, RenderError> {
+        table.check(ctx)?;
+        Self::build(ctx, wg, table, &|s| s)
     }
 
     /// [`Self::with_workgroup`] with the compute source passed through
     /// `patch` first: `volscope perf --ablate` removes pieces of the march
-    /// this way to see what each costs ([`ablation_patch`]).
+    /// this way to see what each costs ([`ablation_patch`]). The table is
+    /// read from its texture, which the patches are written against.
     pub fn with_compute_patch(
         ctx: &GpuContext,
         wg: [u32; 2],
+        patch: &dyn Fn(String) -> String,
+    ) -> Result<Self, RenderError> {
+        Self::build(ctx, wg, TableRead::Texture, patch)
+    }
+
+    /// Where this renderer's compute march reads the table.
+    pub fn table_read(&self) -> TableRead {
+        self.table
+    }
+
+    fn build(
+        ctx: &GpuContext,
+        wg: [u32; 2],
+        table: TableRead,
         patch: &dyn Fn(String) -> String,
     ) -> Result<Self, RenderError> {
         let lim = &ctx.limits;
@@ -445,6 +506,16 @@ impl VolumeRenderer {
                         ..tex_entry(3, wgpu::TextureViewDimension::D1, false)
                     },
                     tex_entry(4, wgpu::TextureViewDimension::D2, false),
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 5,
+                        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Storage { read_only: true },
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
+                    },
                 ],
             });
             let raster_module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -492,7 +563,9 @@ impl VolumeRenderer {
                 });
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("slice_compute.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(patch(compute_source_with(f, wg)).into()),
+                    source: wgpu::ShaderSource::Wgsl(
+                        patch(with_table(compute_source_with(f, wg), table)).into(),
+                    ),
                 });
                 let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("compute"),
@@ -528,6 +601,7 @@ impl VolumeRenderer {
                 compute,
                 specialised: Default::default(),
                 workgroup: wg,
+                table,
                 resolve: Resolve::new(ctx)?,
                 brick_buffer: Default::default(),
                 chunked: Default::default(),
@@ -578,7 +652,7 @@ impl VolumeRenderer {
             let mut kits = self.chunked.lock().unwrap_or_else(|p| p.into_inner());
             kits.entry((f, n))
                 .or_insert_with(|| {
-                    let src = compute_source_with(format, self.workgroup);
+                    let src = with_table(compute_source_with(format, self.workgroup), self.table);
                     let out = &self.compute[f].output_layout;
                     std::sync::Arc::new(if n == PAGED {
                         super::chunks::ChunkKit::paged(&ctx.device, &self.layout, out, &src)
@@ -869,6 +943,10 @@ impl VolumeRenderer {
                     wgpu::BindGroupEntry {
                         binding: 4,
                         resource: wgpu::BindingResource::TextureView(&tables.preint_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: tables.pair_buffer.as_entire_binding(),
                     },
                 ],
             });

@@ -5,6 +5,7 @@
 
 use super::{GpuContext, RenderError};
 use crate::tf::{self, TransferFunction};
+use wgpu::util::DeviceExt;
 
 /// The tables of one transfer function.
 #[derive(Debug)]
@@ -19,6 +20,9 @@ pub struct TfTextures {
     /// frame (`volscope perf --ablate`); f16 keeps entries to 2⁻¹¹
     /// relative, 0.12 LSB of colour.
     pub pair_view: wgpu::TextureView,
+    /// The same pairs in a storage buffer, for a march that reads the table
+    /// through the load path instead of the texture unit.
+    pub pair_buffer: wgpu::Buffer,
     /// 1D entries.
     pub table_size: u32,
     /// The 1D table as the volume passes read it, f16-rounded (for the CPU
@@ -132,14 +136,23 @@ impl TfTextures {
             1,
             &table,
         )?;
+        let pairs = pair_table(&table);
         let pair_view = texture_of(
             ctx,
             "tf 1d pairs",
             wgpu::TextureDimension::D1,
             [n as u32, 1],
             wgpu::TextureFormat::Rgba32Uint,
-            bytemuck::cast_slice(&pair_table(&table)),
+            bytemuck::cast_slice(&pairs),
         )?;
+        let pair_buffer = ctx.scoped("uploading a transfer-function table", || {
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("tf 1d pairs"),
+                    contents: bytemuck::cast_slice(&pairs),
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+        })?;
         let preint_view = texture(
             ctx,
             "preint (empty)",
@@ -154,6 +167,7 @@ impl TfTextures {
             tf: tf.clone(),
             table_view,
             pair_view,
+            pair_buffer,
             table_size: n as u32,
             table,
             preint_view,
