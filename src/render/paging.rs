@@ -140,7 +140,9 @@ impl PageLayout {
     ) -> Result<Self, String> {
         let b = cfg.brick.max(4);
         let slot = cfg.slot_bytes(texel_bytes);
-        let per_axis = (max_3d / (b + 1)).max(1) as u64;
+        // At most 511 slots an axis: the shader's page entries hold a
+        // slot's grid position in 9 bits an axis ([`gpu_page_table`]).
+        let per_axis = (max_3d / (b + 1)).clamp(1, SLOT_AXIS_MAX) as u64;
         let cap = (cfg.budget / slot).min(per_axis.pow(3)) as usize;
         if cap < 16 {
             return Err(format!(
@@ -532,8 +534,9 @@ impl PagedVolume {
                         ctx.flush_uploads();
                     }
                 }
+                let table = gpu_page_table(&st.page_table(), self.layout.slots);
                 ctx.queue
-                    .write_buffer(&self.table, 0, bytemuck::cast_slice(&st.page_table()));
+                    .write_buffer(&self.table, 0, bytemuck::cast_slice(&table));
             })?;
         }
         let s = StreamStatus {
@@ -666,6 +669,33 @@ pub fn paged_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     ]
 }
 
+/// Most slots along one axis of the pool (9 bits of a page entry).
+pub const SLOT_AXIS_MAX: u32 = 511;
+
+/// The page table as the shader reads it: each entry (level << 27 | slot)
+/// becomes level << 27 | z << 18 | y << 9 | x, the slot's position in the
+/// pool's grid, so that a sample finds its slot with shifts and masks
+/// instead of three integer divisions. Entries with nothing resident stay
+/// [`super::residency::NONE`].
+pub fn gpu_page_table(entries: &[u32], slots: [u32; 3]) -> Vec<u32> {
+    entries
+        .iter()
+        .map(|&e| {
+            if e == super::residency::NONE {
+                return e;
+            }
+            let s = e & 0x7ff_ffff;
+            let [x, y, z] = [
+                s % slots[0],
+                (s / slots[0]) % slots[1],
+                s / (slots[0] * slots[1]),
+            ];
+            debug_assert!(x.max(y).max(z) <= SLOT_AXIS_MAX);
+            (e & !0x7ff_ffff) | z << 18 | y << 9 | x
+        })
+        .collect()
+}
+
 /// The compute source reading through the pool in place of the single
 /// texture.
 pub fn paged_source(source: &str) -> String {
@@ -675,7 +705,8 @@ pub fn paged_source(source: &str) -> String {
         .replace("textureDimensions(volume_tex, 0)", "paging.e[1u].xyz")
 }
 
-/// The paged `sample_volume`: entries are level << 27 | slot.
+/// The paged `sample_volume`: entries are level << 27 | slot z << 18 |
+/// y << 9 | x ([`gpu_page_table`]).
 pub const PAGED_SAMPLE: &str = r#"
 struct Paging { info: vec4<u32>, slots: vec4<u32>, e: array<vec4<u32>, 32> };
 @group(2) @binding(0) var<uniform> paging: Paging;
@@ -696,9 +727,8 @@ fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
         let entry = page_table[g.w + c.x + g.x * (c.y + g.y * c.z)];
         let el = entry >> 27u;
         if (el == l) {
-            let s = entry & 0x7ffffffu;
+            let slot = vec3<u32>(entry & 511u, (entry >> 9u) & 511u, (entry >> 18u) & 511u);
             let sg = paging.slots.xyz;
-            let slot = vec3<u32>(s % sg.x, (s / sg.x) % sg.y, s / (sg.x * sg.y));
             let origin = vec3<f32>(slot) * (b + 1.0);
             let local = x - vec3<f32>(c) * b;
             let pool = vec3<f32>(sg) * (b + 1.0);
@@ -729,6 +759,29 @@ fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn page_entries_hold_the_slot_position_in_the_pool_grid() {
+        let slots = [7, 5, 3];
+        let none = crate::render::residency::NONE;
+        let e = gpu_page_table(
+            &[0, 3 << 27 | 6, 2 << 27 | (7 * 5 * 2 + 7 * 4 + 3), none],
+            slots,
+        );
+        assert_eq!(e[0], 0);
+        assert_eq!(e[1], 3 << 27 | 6);
+        assert_eq!(e[2], 2 << 27 | 2 << 18 | 4 << 9 | 3);
+        assert_eq!(e[3], none);
+        // The largest pool keeps positions within 9 bits an axis.
+        let d = Dims::new(4096, 4096, 4096);
+        let cfg = StreamConfig {
+            budget: 1 << 40,
+            brick: 4,
+            force: false,
+        };
+        let p = PageLayout::plan(d, 1, cfg, 16384, false).unwrap();
+        assert!(p.slots.iter().all(|&s| s <= SLOT_AXIS_MAX), "{:?}", p.slots);
+    }
 
     #[test]
     fn budgets_parse_with_units() {
