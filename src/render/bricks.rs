@@ -69,27 +69,32 @@ impl BrickGrid {
     /// Build from level-0 texels (`channels` per texel, x fastest).
     pub fn build(texels: &[f32], dims: Dims, channels: u8) -> Self {
         let ch = channels as usize;
-        Self::build_with(dims, channels, |v, t| {
-            if let Some(x) = texels.get(v * ch..(v + 1) * ch) {
-                t[..ch].copy_from_slice(x);
-                true
-            } else {
-                false
+        Self::build_with(dims, channels, |first, n, out| {
+            match texels.get(first * ch..(first + n) * ch) {
+                Some(x) => {
+                    out.copy_from_slice(x);
+                    true
+                }
+                None => false,
             }
         })
     }
 
-    /// [`Self::build`] from a reader of voxel `v`'s channels into `t`
-    /// (false when there is no such voxel), so that a large volume's ranges
-    /// are taken from its texels as stored, without an f32 copy of them.
+    /// [`Self::build`] from a reader of rows: `row(first, n, out)` fills
+    /// `out` with voxels `first..first + n` (`channels` each), or returns
+    /// false when there are no such voxels. A large volume's ranges are
+    /// taken from its texels as stored, without an f32 copy of them, and a
+    /// row at a time, so that the reader converts runs, not single texels.
     pub fn build_with(
         dims: Dims,
         channels: u8,
-        texel: impl Fn(usize, &mut [f32; 4]) -> bool + Sync,
+        row: impl Fn(usize, usize, &mut [f32]) -> bool + Sync,
     ) -> Self {
         let ch = channels as usize;
         let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
         let layer = (bd[0] * bd[1]) as usize;
+        let w = dims.w as usize;
+        let b = BRICK as usize;
         // One layer of bricks (BRICK slices) per task: a 1024³ volume is a
         // billion voxels, half a minute on one core.
         let layers: Vec<(Vec<Ranges>, Vec<bool>)> = (0..bd[2])
@@ -97,6 +102,7 @@ impl BrickGrid {
             .map(|bz| {
                 let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
                 let mut nan = vec![false; layer];
+                let mut line = vec![0.0f32; w * ch];
                 if ch == 1 {
                     // One channel: every scalar is a function of R alone,
                     // monotonic on each side of R = 0 (|c|) and R = ½
@@ -108,20 +114,20 @@ impl BrickGrid {
                     let mut r = vec![(f32::INFINITY, f32::NEG_INFINITY); layer];
                     for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
                         for j in 0..dims.h {
-                            let row = ((j / BRICK) * bd[0]) as usize;
-                            for i in 0..dims.w {
-                                let mut t = [0.0f32; 4];
-                                if !texel(dims.voxel_index(i, j, k), &mut t) {
-                                    continue;
+                            if !row(dims.voxel_index(0, j, k), w, &mut line) {
+                                continue;
+                            }
+                            let first = ((j / BRICK) * bd[0]) as usize;
+                            for (bi, run) in line.chunks(b).enumerate() {
+                                let (mut lo, mut hi) = r[first + bi];
+                                let mut any_nan = false;
+                                for &x in run {
+                                    any_nan |= x.is_nan();
+                                    lo = lo.min(x);
+                                    hi = hi.max(x);
                                 }
-                                let b = row + (i / BRICK) as usize;
-                                let x = t[0];
-                                if x.is_nan() {
-                                    nan[b] = true;
-                                } else {
-                                    r[b].0 = r[b].0.min(x);
-                                    r[b].1 = r[b].1.max(x);
-                                }
+                                r[first + bi] = (lo, hi);
+                                nan[first + bi] |= any_nan;
                             }
                         }
                     }
@@ -143,16 +149,15 @@ impl BrickGrid {
                 }
                 for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
                     for j in 0..dims.h {
-                        for i in 0..dims.w {
-                            let mut t = [0.0f32; 4];
-                            if !texel(dims.voxel_index(i, j, k), &mut t) {
-                                continue;
-                            }
-                            let b = ((j / BRICK) * bd[0] + i / BRICK) as usize;
-                            let s = scalars(&t[..ch], ch);
-                            for (r, x) in ranges[b].iter_mut().zip(s) {
+                        if !row(dims.voxel_index(0, j, k), w, &mut line) {
+                            continue;
+                        }
+                        for (i, t) in line.chunks_exact(ch).enumerate() {
+                            let bi = ((j / BRICK) * bd[0]) as usize + i / b;
+                            let s = scalars(t, ch);
+                            for (r, x) in ranges[bi].iter_mut().zip(s) {
                                 if x.is_nan() {
-                                    nan[b] = true;
+                                    nan[bi] = true;
                                 } else {
                                     r.0 = r.0.min(x);
                                     r.1 = r.1.max(x);

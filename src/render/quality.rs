@@ -96,7 +96,12 @@ fn channel0_within(v: &Volume, edge: u32) -> (Dims, Vec<f32>) {
         let n = d.voxel_count().unwrap_or(0);
         return (d, (0..n).map(|i| s.get(i * ch, norm)).collect());
     }
-    let values = super::resample::resample_with(|i, t| t[0] = s.get(i * ch, norm), d, 1, to);
+    let row = |f: usize, n: usize, out: &mut [f32]| {
+        for (k, o) in out.iter_mut().enumerate().take(n) {
+            *o = s.get((f + k) * ch, norm);
+        }
+    };
+    let values = super::resample::resample_with(row, d, 1, to);
     (to, values)
 }
 

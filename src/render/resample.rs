@@ -72,12 +72,18 @@ pub fn resample(src: &[f32], from: Dims, ch: usize, to: Dims) -> Vec<f32> {
     cur.unwrap_or_else(|| src.to_vec())
 }
 
-/// Box-resample a volume read through `texel(voxel, out)` (`ch` channels)
-/// from `from` to `to` in one pass, each output voxel summing the inputs
-/// its box covers with the weights of [`resample`]: no f32 copy of the
+/// Box-resample a volume read a row at a time through
+/// `row(first_voxel, n, out)` (n voxels of `ch` channels into `out`) from
+/// `from` to `to`, with the weights of [`resample`]. No f32 copy of the
 /// input is made, which for a large level 0 is four times its bytes.
+///
+/// Rows, not voxels: each output row sums the input rows its box covers
+/// (weights along y and z) into one accumulator, then filters that along
+/// x. Every input sample is converted once per output row that covers it,
+/// in a loop without a per-sample dispatch on its type: level 1 of a 512³
+/// u8 volume took 0.91 s on 2 cores reading voxel by voxel.
 pub fn resample_with(
-    texel: impl Fn(usize, &mut [f32; 4]) + Sync,
+    row: impl Fn(usize, usize, &mut [f32]) + Sync,
     from: Dims,
     ch: usize,
     to: Dims,
@@ -86,23 +92,28 @@ pub fn resample_with(
     let wy = axis_weights(from.h as usize, to.h as usize);
     let wz = axis_weights(from.d as usize, to.d as usize);
     let (ow, oh) = (to.w as usize, to.h as usize);
+    let iw = from.w as usize;
     let mut out = vec![0.0f32; ow * oh * to.d as usize * ch];
     out.par_chunks_mut(ow * oh * ch)
         .enumerate()
         .for_each(|(z, plane)| {
-            let mut t = [0.0f32; 4];
-            for y in 0..oh {
-                for x in 0..ow {
-                    let o = &mut plane[(y * ow + x) * ch..][..ch];
-                    for &(k, a) in &wz[z] {
-                        for &(j, b) in &wy[y] {
-                            for &(i, c) in &wx[x] {
-                                let w = a * b * c;
-                                texel(from.voxel_index(i as u32, j as u32, k as u32), &mut t);
-                                for (oc, tc) in o.iter_mut().zip(&t) {
-                                    *oc += w * tc;
-                                }
-                            }
+            let mut line = vec![0.0f32; iw * ch];
+            let mut acc = vec![0.0f32; iw * ch];
+            for (y, orow) in plane.chunks_exact_mut(ow * ch).enumerate() {
+                acc.fill(0.0);
+                for &(k, a) in &wz[z] {
+                    for &(j, b) in &wy[y] {
+                        row(from.voxel_index(0, j as u32, k as u32), iw, &mut line);
+                        let w = a * b;
+                        for (s, &v) in acc.iter_mut().zip(&line) {
+                            *s += w * v;
+                        }
+                    }
+                }
+                for (o, wxs) in orow.chunks_exact_mut(ch).zip(&wx) {
+                    for &(i, c) in wxs {
+                        for (oc, &ac) in o.iter_mut().zip(&acc[i * ch..(i + 1) * ch]) {
+                            *oc += c * ac;
                         }
                     }
                 }
@@ -119,7 +130,9 @@ pub fn mip_chain(level0: &[f32], dims: Dims, ch: usize) -> Vec<Vec<f32>> {
     for l in 1..n {
         let prev_dims = dims.mip(l - 1);
         let prev = out.last().map(Vec::as_slice).unwrap_or(level0);
-        out.push(resample(prev, prev_dims, ch, dims.mip(l)));
+        let row =
+            |f: usize, n: usize, o: &mut [f32]| o.copy_from_slice(&prev[f * ch..(f + n) * ch]);
+        out.push(resample_with(row, prev_dims, ch, dims.mip(l)));
     }
     out
 }
@@ -153,6 +166,26 @@ mod tests {
         assert_eq!(w[0].len(), 3);
         assert!((w[0][2].1 - 0.2).abs() < 1e-6);
         assert!((w[1][0].1 - 0.2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn resampling_rows_equals_resampling_the_copy() {
+        // 7×5×6 of two channels to 3×2×4 (odd and uneven ratios): the row
+        // reader gives what the f32 copy gives, to f32 rounding.
+        let from = Dims::new(7, 5, 6);
+        let to = Dims::new(3, 2, 4);
+        let v: Vec<f32> = (0..7 * 5 * 6 * 2).map(|i| ((i * 29) % 13) as f32).collect();
+        let want = resample(&v, from, 2, to);
+        let got = resample_with(
+            |f, n, out| out.copy_from_slice(&v[f * 2..(f + n) * 2]),
+            from,
+            2,
+            to,
+        );
+        assert_eq!(got.len(), want.len());
+        for (a, b) in got.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+        }
     }
 
     #[test]

@@ -60,6 +60,48 @@ impl Enc {
         }
     }
 
+    /// `x` encoded, in parallel (a mip chain's levels are tens of
+    /// millions of values).
+    pub(crate) fn encode(self, x: &[f32]) -> Vec<u8> {
+        use rayon::prelude::*;
+        const RUN: usize = 1 << 16;
+        let b = self.bytes();
+        let mut out = vec![0u8; x.len() * b];
+        out.par_chunks_mut(RUN * b)
+            .zip(x.par_chunks(RUN))
+            .for_each(|(o, run)| {
+                let mut v = Vec::with_capacity(run.len() * b);
+                for &y in run {
+                    self.put(&mut v, y);
+                }
+                o.copy_from_slice(&v);
+            });
+        out
+    }
+
+    /// Values of `b` into `out` (one per value), as [`Self::get`] reads
+    /// them, with one dispatch on the encoding for the run.
+    pub(crate) fn decode(self, b: &[u8], out: &mut [f32]) {
+        let n = self.bytes();
+        match self {
+            Enc::Unorm8 => {
+                for (o, &x) in out.iter_mut().zip(b) {
+                    *o = x as f32 / 255.0;
+                }
+            }
+            Enc::Unorm16 => {
+                for (o, x) in out.iter_mut().zip(b.chunks_exact(2)) {
+                    *o = u16::from_le_bytes([x[0], x[1]]) as f32 / 65535.0;
+                }
+            }
+            _ => {
+                for (o, x) in out.iter_mut().zip(b.chunks_exact(n)) {
+                    *o = self.get(x);
+                }
+            }
+        }
+    }
+
     pub(crate) fn get(self, b: &[u8]) -> f32 {
         match self {
             Enc::Unorm8 => b[0] as f32 / 255.0,
@@ -104,6 +146,25 @@ impl VoxelReader<'_> {
                 let lin = if self.srgb { srgb_to_linear(*c) } else { *c };
                 *c = lin * a;
             }
+        }
+    }
+}
+
+impl VoxelReader<'_> {
+    /// Voxels `first..first + n` into `out` as `out.len() / n` channels
+    /// each (the texture's, at most 4), as [`Self::read`] gives them. Where
+    /// the samples are the channels as they are, the run is converted by
+    /// [`Samples::read_run`], without a dispatch per sample.
+    pub(crate) fn read_run(&self, first: usize, n: usize, out: &mut [f32]) {
+        let ch = out.len() / n.max(1);
+        if !self.premultiply && self.src_ch == ch {
+            self.s.read_run(first * ch, self.normalized, out);
+            return;
+        }
+        let mut t = [0.0f32; 4];
+        for (v, o) in out.chunks_exact_mut(ch).enumerate() {
+            self.read(first + v, &mut t);
+            o.copy_from_slice(&t[..ch]);
         }
     }
 }
@@ -183,6 +244,17 @@ impl TexelEncoder {
         for c in 0..self.tex_ch as usize {
             out[c] = self.enc.get(&b[c * eb..(c + 1) * eb]);
         }
+        true
+    }
+
+    /// [`Self::texel`] for voxels `first..first + n` into `out` (the
+    /// texture's channels each): the run is encoded, then decoded.
+    pub fn texel_run(&self, s: &Samples, first: usize, n: usize, out: &mut [f32]) -> bool {
+        let mut b = vec![0u8; n * self.texel_bytes()];
+        if out.len() != n * self.tex_ch as usize || !self.encode_run(s, first, n, &mut b) {
+            return false;
+        }
+        self.enc.decode(&b, out);
         true
     }
 }

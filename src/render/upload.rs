@@ -316,18 +316,12 @@ impl PreparedVolume {
             }
             let ch = tex_ch as usize;
             let r = texels.reader(&v.levels[0]);
-            let l1 = super::resample::resample_with(|i, t| r.read(i, t), d, ch, d.mip(1));
+            let l1 = super::resample::resample_with(|f, n, o| r.read_run(f, n, o), d, ch, d.mip(1));
             let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
             chain.insert(0, l1);
             chain
         };
-        let encode_f32 = |x: &[f32]| -> Vec<u8> {
-            let mut out = Vec::with_capacity(x.len() * enc.bytes());
-            for &y in x {
-                enc.put(&mut out, y);
-            }
-            out
-        };
+        let encode_f32 = |x: &[f32]| -> Vec<u8> { enc.encode(x) };
         let n0 = d.voxel_count().ok_or_else(|| {
             RenderError::Invalid(format!("{d} voxels overflow this machine's address space"))
         })?;
@@ -485,7 +479,7 @@ impl PreparedVolume {
                 // four times its bytes (8.5 GB peak for 4096×512×512 u8).
                 let r = texels.reader(&v.levels[0]);
                 let l0 = super::resample::resample_with(
-                    |i, t| r.read(i, t),
+                    |f, n, o| r.read_run(f, n, o),
                     d,
                     tex_ch as usize,
                     tex_dims,
@@ -697,7 +691,7 @@ impl PreparedVolume {
                     return Some(BrickGrid::build_with(
                         self.source_dims,
                         self.channels,
-                        |i, t| te.texel(s, i, t),
+                        |f, n, out| te.texel_run(s, f, n, out),
                     ));
                 }
                 (s.as_bytes(), self.source_dims)
@@ -707,18 +701,17 @@ impl PreparedVolume {
         };
         let ch = self.channels as usize;
         let eb = enc.bytes();
-        Some(BrickGrid::build_with(dims, self.channels, |v, t| {
-            let at = v * ch * eb;
-            match b.get(at..at + ch * eb) {
+        Some(BrickGrid::build_with(
+            dims,
+            self.channels,
+            |f, n, out| match b.get(f * ch * eb..(f + n) * ch * eb) {
                 Some(x) => {
-                    for (c, y) in x.chunks_exact(eb).enumerate() {
-                        t[c] = enc.get(y);
-                    }
+                    enc.decode(x, out);
                     true
                 }
                 None => false,
-            }
-        }))
+            },
+        ))
     }
 
     /// Create the texture and upload every level.

@@ -255,6 +255,29 @@ impl Samples {
         }
     }
 
+    /// Samples `first..first + out.len()` as f32, as [`Samples::get`]
+    /// gives them: one dispatch on the type for the run, not one a sample.
+    pub fn read_run(&self, first: usize, normalized: bool, out: &mut [f32]) {
+        fn conv<T: Copy>(src: &[T], out: &mut [f32], f: impl Fn(T) -> f32) {
+            for (o, &x) in out.iter_mut().zip(src) {
+                *o = f(x);
+            }
+        }
+        let r = first..first + out.len();
+        match (self, normalized) {
+            (Self::U8(v), true) => conv(&v[r], out, |x| x as f32 / 255.0),
+            (Self::U8(v), false) => conv(&v[r], out, |x| x as f32),
+            (Self::I8(v), true) => conv(&v[r], out, |x| (x as f32 / 127.0).max(-1.0)),
+            (Self::I8(v), false) => conv(&v[r], out, |x| x as f32),
+            (Self::U16(v), true) => conv(&v[r], out, |x| x as f32 / 65535.0),
+            (Self::U16(v), false) => conv(&v[r], out, |x| x as f32),
+            (Self::I16(v), true) => conv(&v[r], out, |x| (x as f32 / 32767.0).max(-1.0)),
+            (Self::I16(v), false) => conv(&v[r], out, |x| x as f32),
+            (Self::F16(v), _) => conv(&v[r], out, |x| x.to_f32()),
+            (Self::F32(v), _) => out.copy_from_slice(&v[r]),
+        }
+    }
+
     /// All samples as f32 (see [`Samples::get`]).
     pub fn to_f32(&self, normalized: bool) -> Vec<f32> {
         (0..self.len()).map(|i| self.get(i, normalized)).collect()
@@ -311,6 +334,36 @@ mod tests {
         assert_eq!(b, Samples::U16(vec![0x0102, 0x0304]));
         let f = Samples::from_bytes(SampleType::F32, &1.5f32.to_be_bytes(), true);
         assert_eq!(f, Samples::F32(vec![1.5]));
+    }
+
+    #[test]
+    fn runs_read_what_single_reads_give() {
+        let all = [
+            Samples::U8(vec![0, 1, 128, 255, 7]),
+            Samples::I8(vec![-128, -127, 0, 127, 5]),
+            Samples::U16(vec![0, 1, 40000, 65535, 9]),
+            Samples::I16(vec![-32768, -32767, 0, 32767, 3]),
+            Samples::F16(
+                [0.5f32, -2.0, 1e-3, 65504.0, 0.0]
+                    .map(f16::from_f32)
+                    .to_vec(),
+            ),
+            Samples::F32(vec![0.25, -1.0, 3.5, f32::NAN, 1e30]),
+        ];
+        for s in &all {
+            for norm in [false, true] {
+                let mut out = [0.0f32; 3];
+                s.read_run(1, norm, &mut out);
+                for (k, o) in out.iter().enumerate() {
+                    let want = s.get(1 + k, norm);
+                    assert!(
+                        o.to_bits() == want.to_bits(),
+                        "{:?} {k}: {o} vs {want}",
+                        s.sample_type()
+                    );
+                }
+            }
+        }
     }
 
     #[test]
