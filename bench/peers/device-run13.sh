@@ -5,7 +5,8 @@
 #  2. the sweep over 256³/512³/1024³ at 512 slices for each table read
 #     ($VOLSCOPE_TF_TABLE = texture, buffer, workgroup), 8x8 and 16x16;
 #  3. VTK on the same volumes at volscope's sample distances;
-#  4. 1024³ from a pool that holds all of it, texture and buffer reads.
+#  4. 1024³ from a pool that holds all of it, texture and buffer reads;
+#  5. 1024³ streamed under 256M: time to first image, cold and warm cache.
 # Logs go straight to OUT; the perf folders are packed into OUT/r13.tgz.
 #   bench/peers/device-run13.sh OUT
 set -uo pipefail
@@ -40,4 +41,14 @@ for t in texture buffer; do
         --out "$w/pool-$t" >"$out/pool-$t.log" 2>&1
     date +%T >>"$out/marks.txt"
 done
+# Time to first image and to full resolution of 1024³ streamed under 256M,
+# from a cold page cache (where the machine lets caches be dropped) and a
+# warm one.
+raw=$w/volumes/turbulence_1024x1024x1024_u8.raw
+for c in cold warm; do
+    [ $c = cold ] && { sync; echo 3 >/proc/sys/vm/drop_caches 2>/dev/null && echo dropped >>"$out/first-image.log" || echo "caches not dropped" >>"$out/first-image.log"; }
+    timeout 60 /usr/bin/time -v /tmp/volscope render "$raw" --dims 1024,1024,1024 --type u8 --path compute \
+        --gpu-budget 256M --size 1024x1024 -o "$w/first-$c.png" >>"$out/first-image.log" 2>&1
+done
+date +%T >>"$out/marks.txt"
 tar czf "$out/r13.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r13
