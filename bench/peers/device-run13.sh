@@ -47,7 +47,8 @@ done
 raw=$w/volumes/turbulence_1024x1024x1024_u8.raw
 for c in cold warm; do
     [ $c = cold ] && { sync; echo 3 >/proc/sys/vm/drop_caches 2>/dev/null && echo dropped >>"$out/first-image.log" || echo "caches not dropped" >>"$out/first-image.log"; }
-    timeout 60 /usr/bin/time -v /tmp/volscope render "$raw" --dims 1024,1024,1024 --type u8 --path compute \
+    tv=(); [ -x /usr/bin/time ] && tv=(/usr/bin/time -v)
+    timeout 60 "${tv[@]}" /tmp/volscope render "$raw" --dims 1024,1024,1024 --type u8 --path compute \
         --gpu-budget 256M --size 1024x1024 -o "$w/first-$c.png" >>"$out/first-image.log" 2>&1
 done
 date +%T >>"$out/marks.txt"
