@@ -282,6 +282,79 @@ fn a_volume_over_the_3d_limit_is_drawn_from_chunks_with_a_message_and_kept_whole
     );
 }
 
+/// A large volume is prepared for the GPU on a worker thread: the window
+/// keeps drawing frames meanwhile, the slice views show the new volume
+/// before its 3D view is ready, the 3D view says it is preparing, and then
+/// it shows what the same volume prepared in the frame shows.
+#[test]
+fn a_large_volume_is_prepared_in_the_background_while_the_slices_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_ramp(dir.path(), 96, 80, 64);
+    let mut plain = harness(dir.path(), SIZE);
+    load_good(&mut plain, &f);
+    settle_3d(&mut plain);
+    assert!(
+        plain.state().preparing_3d().is_none(),
+        "prepared in the frame"
+    );
+    let want = plain.state().last_3d_image().expect("a 3D frame");
+    drop(plain);
+
+    let mut h = harness(dir.path(), SIZE);
+    // Every volume goes to the worker. The frame that starts it returns at
+    // once, so at least that frame is drawn while it prepares.
+    h.state_mut().set_background_upload_bytes(0);
+    drop_files(&mut h, &[f.as_path()]);
+    let mut saw_preparing = false;
+    let mut frames_while_preparing = 0;
+    let mut labelled = 0;
+    for _ in 0..2000 {
+        h.step();
+        if h.state().preparing_3d().is_some() {
+            saw_preparing = true;
+            frames_while_preparing += 1;
+            // The document, and so the slice views, already hold it.
+            assert_shows(&h, &f, [96, 80, 64]);
+            if h.query_by_label_contains("preparing the 3D view").is_some() {
+                labelled += 1;
+            }
+        } else if saw_preparing && !h.state().is_refining() && !h.state().is_loading() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    eprintln!("{frames_while_preparing} frames drawn while the 3D view was preparing");
+    assert!(saw_preparing, "the volume went to the worker thread");
+    assert!(labelled >= 1, "the 3D view says it is preparing");
+    settle_3d(&mut h);
+    assert!(h.state().preparing_3d().is_none(), "the worker finished");
+    assert!(
+        h.state().gpu_error().is_none(),
+        "{:?}",
+        h.state().gpu_error()
+    );
+    let got = h
+        .state()
+        .last_3d_image()
+        .expect("a 3D frame after the worker");
+    assert_eq!(got.size, want.size);
+    let n = got.pixels.len() as f64;
+    let mean: f64 = got
+        .pixels
+        .iter()
+        .zip(&want.pixels)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|c| (a[c] as i32 - b[c] as i32).abs())
+                .max()
+                .unwrap_or(0) as f64
+        })
+        .sum::<f64>()
+        / n;
+    eprintln!("mean difference to the view prepared in the frame: {mean:.3}/255");
+    assert!(mean < 0.01, "the same texture, the same image: {mean}");
+}
+
 /// A volume over the GPU budget streams: the first frames show it coarse
 /// while bricks load a few per frame, the status bar counts them, and the
 /// view settles on the refined image, close to the one-texture view.

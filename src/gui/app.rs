@@ -322,6 +322,7 @@ impl VolscopeApp {
     pub fn is_refining(&self) -> bool {
         self.volume_view.reduced
             || self.bridge.preint_pending()
+            || self.bridge.preparing().is_some()
             || self.stream_status().is_some_and(|s| !s.complete())
     }
 
@@ -376,6 +377,19 @@ impl VolscopeApp {
     /// a GPU with less memory (tests; `$VOLSCOPE_GPU_BUDGET` otherwise).
     pub fn set_gpu_budget(&mut self, bytes: Option<u64>, brick: Option<u32>) {
         self.bridge.set_gpu_budget(bytes, brick);
+    }
+
+    /// Prepare 3D-view volumes over `bytes` (level 0) on a worker thread
+    /// (tests lower the 32 MiB default to reach that path with small
+    /// volumes).
+    pub fn set_background_upload_bytes(&mut self, bytes: u64) {
+        self.bridge.set_background_upload_bytes(bytes);
+    }
+
+    /// How long the 3D view's volume has been preparing on a worker thread,
+    /// while it is.
+    pub fn preparing_3d(&self) -> Option<std::time::Duration> {
+        self.bridge.preparing()
     }
 
     /// A streamed volume's state after the last 3D frame.

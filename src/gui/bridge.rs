@@ -132,6 +132,10 @@ struct Gpu {
     notes: Vec<String>,
     /// The streamed volume's state after the last frame.
     last_stream: Option<render::paging::StreamStatus>,
+    /// A volume being prepared on a worker thread.
+    pending: Option<super::volume_upload::PendingUpload>,
+    /// Level-0 bytes past which volumes are prepared on a worker thread.
+    background_bytes: u64,
 }
 
 /// Bricks a viewer frame streams at most: 128 bricks of 32³ u16 are
@@ -221,6 +225,9 @@ pub struct Bridge {
     ray_volume: Option<((usize, bool), Arc<render::cpu_slicer::CpuVolume>)>,
     /// The ray debugger's 1D table, keyed on (generation, range bits).
     ray_table: Option<(RayTableKey, Vec<[f32; 4]>)>,
+    /// Level-0 bytes past which the 3D view's volume is prepared on a
+    /// worker thread.
+    background_bytes: u64,
 }
 
 pub use super::scene::{channel_mode, render_tf};
@@ -283,6 +290,8 @@ impl Gpu {
             target: None,
             preint_job: None,
             last_stream: None,
+            pending: None,
+            background_bytes: super::volume_upload::BACKGROUND_BYTES,
             last_preint: false,
             notes: Vec::new(),
         })
@@ -333,6 +342,7 @@ impl Bridge {
             cpu_image: None,
             ray_volume: None,
             ray_table: None,
+            background_bytes: super::volume_upload::BACKGROUND_BYTES,
         }
     }
 
@@ -641,6 +651,18 @@ impl Bridge {
         })
     }
 
+    /// How long the 3D view's volume has been preparing on a worker thread,
+    /// while it is.
+    pub fn preparing(&self) -> Option<std::time::Duration> {
+        Some(self.gpu.as_ref()?.pending.as_ref()?.started.elapsed())
+    }
+
+    /// Prepare volumes over `bytes` (level 0) on a worker thread (default
+    /// [`super::volume_upload::BACKGROUND_BYTES`]; tests lower it).
+    pub fn set_background_upload_bytes(&mut self, bytes: u64) {
+        self.background_bytes = bytes;
+    }
+
     /// The window's GPU context, when the GPU path is up (the scene preview
     /// draws on it too).
     pub fn gpu_context(&self) -> Option<&GpuContext> {
@@ -665,6 +687,7 @@ impl Bridge {
             moving: req.moving,
         };
         if let Some(g) = &mut self.gpu {
+            g.background_bytes = self.background_bytes;
             if g.poll_preint() {
                 // A pre-integrated table arrived: draw the still frame again with it.
                 self.last = None;
@@ -693,7 +716,14 @@ impl Bridge {
             self.messages.extend(g.notes.drain(..).map(|n| (false, n)));
         }
         let texture = match result {
-            Some(Ok(id)) => Some(id),
+            Some(Ok(Some(id))) => Some(id),
+            Some(Ok(None)) => {
+                // Preparing on the worker thread: it wakes the window when
+                // done; until then the seconds shown count up.
+                self.last = None;
+                ctx.request_repaint_after(std::time::Duration::from_millis(250));
+                return None;
+            }
             Some(Err(e)) => {
                 let msg = format!("3D rendering failed, using the CPU from now on: {e}");
                 log::error!("{msg}");
@@ -768,35 +798,72 @@ impl Bridge {
 }
 
 impl Gpu {
-    /// Upload `vol` unless it is the one on the GPU already.
+    /// Upload `vol` unless it is the one on the GPU already; true once it
+    /// is. With `wake`, a large volume is prepared on a worker thread
+    /// (false until it is ready, and `wake` repaints then); without, this
+    /// waits for it.
     fn ensure_volume(
         &mut self,
         vol: &Arc<Volume>,
         premultiply: bool,
-    ) -> Result<(), render::RenderError> {
-        let vkey = Arc::as_ptr(vol) as usize;
-        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) != Some((vkey, premultiply)) {
+        wake: Option<&egui::Context>,
+    ) -> Result<bool, render::RenderError> {
+        use super::volume_upload::{in_background, PendingUpload};
+        let key = (Arc::as_ptr(vol) as usize, premultiply);
+        if self.volume.as_ref().map(|(k, p, _)| (*k, *p)) == Some(key) {
+            return Ok(true);
+        }
+        if self.pending.as_ref().map(|p| p.key) != Some(key) {
+            // The old texture goes first, to leave its memory to the new
+            // one. A worker still preparing another volume finishes on its
+            // own and its result is dropped.
             self.volume = None;
+            self.pending = None;
             let opts = render::UploadOptions {
                 mips: false,
                 premultiply,
                 use_bc: true,
             };
-            let t = VolumeTexture::new_shared(&self.ctx, vol, opts)?;
-            if let Some(p) = &t.paged {
-                // A few bricks per frame, so the view stays interactive while
-                // it refines; at about a pixel per texel unless the pool
-                // holds the whole volume.
-                p.set_full_resolution(p.layout.holds_all());
-                p.set_max_loads(VIEWER_BRICKS_PER_FRAME);
+            match wake {
+                Some(w) if in_background(vol, self.background_bytes) => {
+                    self.pending =
+                        Some(PendingUpload::start(&self.ctx, vol, opts, key, w.clone())?);
+                    return Ok(false);
+                }
+                _ => {
+                    let t = VolumeTexture::new_shared(&self.ctx, vol, opts)?;
+                    self.install(key, t);
+                    return Ok(true);
+                }
             }
-            for n in &t.notes {
-                log::info!("upload: {n}");
-                self.notes.push(format!("3D view: {n}"));
-            }
-            self.volume = Some((vkey, premultiply, t));
         }
-        Ok(())
+        let ready = match wake {
+            Some(_) => self.pending.as_ref().and_then(|p| p.poll()),
+            None => self.pending.take().map(|p| p.wait()),
+        };
+        match ready {
+            None => Ok(false),
+            Some(r) => {
+                self.pending = None;
+                self.install(key, r?);
+                Ok(true)
+            }
+        }
+    }
+
+    fn install(&mut self, (vkey, premultiply): (usize, bool), t: VolumeTexture) {
+        if let Some(p) = &t.paged {
+            // A few bricks per frame, so the view stays interactive while
+            // it refines; at about a pixel per texel unless the pool
+            // holds the whole volume.
+            p.set_full_resolution(p.layout.holds_all());
+            p.set_max_loads(VIEWER_BRICKS_PER_FRAME);
+        }
+        for n in &t.notes {
+            log::info!("upload: {n}");
+            self.notes.push(format!("3D view: {n}"));
+        }
+        self.volume = Some((vkey, premultiply, t));
     }
 
     /// An offscreen still of `view` at `size` (see [`scene::render_3d`]),
@@ -808,7 +875,7 @@ impl Gpu {
         size: [u32; 2],
     ) -> Result<scene::Rendered, render::RenderError> {
         self.ctx.ensure_alive()?;
-        self.ensure_volume(vol, scene::upload_options(vol, view).premultiply)?;
+        self.ensure_volume(vol, scene::upload_options(vol, view).premultiply, None)?;
         let mut tables = TfTextures::new(&self.ctx, &render_tf(&view.tf))?;
         let Some((_, _, vt)) = &self.volume else {
             return Err(render::RenderError::Invalid(
@@ -895,12 +962,14 @@ impl Gpu {
         req: &FrameRequest<'_>,
         cam: &OrbitCamera,
         size: [u32; 2],
-    ) -> Result<TextureId, render::RenderError> {
+    ) -> Result<Option<TextureId>, render::RenderError> {
         self.ctx.ensure_alive()?;
         let vol = req.volume;
         let mode = channel_mode(vol, req.channel);
         let premultiply = mode == render::ChannelMode::Rgba;
-        self.ensure_volume(vol, premultiply)?;
+        if !self.ensure_volume(vol, premultiply, Some(ctx))? {
+            return Ok(None);
+        }
         let range = req.tf.range.map(f32::to_bits);
         let generation = req.tables.generation;
         if self.tables.as_ref().map(|(g, r, _)| (*g, *r)) != Some((generation, range)) {
@@ -968,7 +1037,7 @@ impl Gpu {
         )?;
         self.last_stream = info.stream;
         self.ctx.wait()?;
-        Ok(*id)
+        Ok(Some(*id))
     }
 }
 

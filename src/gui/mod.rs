@@ -78,6 +78,8 @@ pub mod tf_worker;
 pub mod toast_burst;
 #[cfg(feature = "app")]
 pub mod views;
+#[cfg(feature = "app")]
+pub mod volume_upload;
 pub mod wl_presets;
 
 #[cfg(feature = "app")]

@@ -279,6 +279,18 @@ impl VolumeView {
             );
             self.last_frame = Some(info);
             self.reduced = reduced;
+        } else if let Some(t) = bridge.preparing() {
+            // A label, not painted text, so that screen readers (and the
+            // GUI tests) find it.
+            let text = format!(
+                "preparing the 3D view… {:.0} s (slice views and the probe work meanwhile)",
+                t.as_secs_f32()
+            );
+            let at = Rect::from_center_size(rect.center(), egui::vec2(rect.width(), 40.0));
+            ui.put(
+                at,
+                egui::Label::new(egui::RichText::new(text).color(Color32::from_gray(210))),
+            );
         }
         if r.bounding_box {
             draw_box(&painter, rect, &cam, doc, view);
