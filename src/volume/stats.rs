@@ -61,20 +61,34 @@ pub fn compute(samples: &Samples, channels: u8, normalized: bool) -> Vec<Channel
         .map(|ch| {
             let mut acc = vec![Acc::EMPTY; c];
             let end = ((ch + 1) * CHUNK).min(voxels);
-            for v in ch * CHUNK..end {
-                for (k, a) in acc.iter_mut().enumerate() {
-                    let x = samples.get(v * c + k, normalized) as f64;
-                    if x.is_nan() {
+            // The chunk converted in one run (one dispatch on the type, not
+            // one a sample), then scanned channel by channel.
+            let mut run = vec![0.0f32; (end - ch * CHUNK) * c];
+            samples.read_run(ch * CHUNK * c, normalized, &mut run);
+            for (k, a) in acc.iter_mut().enumerate() {
+                let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+                // Four partial sums: one f64 add chain would bound the scan
+                // by the add's latency.
+                let mut sums = [0.0f64; 4];
+                let mut finite = 0u64;
+                for (i, &x) in run.iter().skip(k).step_by(c).enumerate() {
+                    if x.is_finite() {
+                        lo = lo.min(x);
+                        hi = hi.max(x);
+                        sums[i & 3] += x as f64;
+                        finite += 1;
+                    } else if x.is_nan() {
                         a.nan += 1;
-                    } else if x.is_infinite() {
-                        a.inf += 1;
                     } else {
-                        a.min = a.min.min(x);
-                        a.max = a.max.max(x);
-                        a.sum += x;
-                        a.n += 1;
+                        a.inf += 1;
                     }
                 }
+                if finite > 0 {
+                    a.min = a.min.min(lo as f64);
+                    a.max = a.max.max(hi as f64);
+                }
+                a.sum += sums.iter().sum::<f64>();
+                a.n += finite;
             }
             acc
         })

@@ -282,10 +282,7 @@ impl VolumeView {
         } else if let Some(t) = bridge.preparing() {
             // A label, not painted text, so that screen readers (and the
             // GUI tests) find it.
-            let text = format!(
-                "preparing the 3D view… {:.0} s (slice views and the probe work meanwhile)",
-                t.as_secs_f32()
-            );
+            let text = format!("preparing the 3D view… {:.0} s", t.as_secs_f32());
             let at = Rect::from_center_size(rect.center(), egui::vec2(rect.width(), 40.0));
             ui.put(
                 at,
