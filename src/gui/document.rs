@@ -30,19 +30,42 @@ impl Histogram {
             .filter(|s| s.min.is_finite() && s.max.is_finite())
             .map_or((0.0, 1.0), |s| (s.min as f32, s.max as f32));
         let hi = if hi > lo { hi } else { lo + 1.0 };
-        let mut counts = vec![0u64; BINS];
+        use rayon::prelude::*;
         let data = vol.data();
         let ch = vol.channels as usize;
         let scale = BINS as f32 / (hi - lo);
-        let mut i = c as usize;
-        while i < data.len() {
-            let x = data.get(i, vol.normalized);
-            if x.is_finite() {
-                let b = (((x - lo) * scale) as usize).min(BINS - 1);
-                counts[b] += 1;
-            }
-            i += ch;
-        }
+        // In parallel over runs of voxels, each converted in one go: a
+        // 1 GiB volume took seconds sample by sample on one thread.
+        const RUN: usize = 1 << 16;
+        let voxels = data.len() / ch.max(1);
+        let counts = (0..voxels.div_ceil(RUN))
+            .into_par_iter()
+            .fold(
+                || (vec![0u64; BINS], Vec::new()),
+                |(mut counts, mut run), r| {
+                    let first = r * RUN;
+                    let n = RUN.min(voxels - first);
+                    run.resize(n * ch, 0.0f32);
+                    data.read_run(first * ch, vol.normalized, &mut run);
+                    for &x in run.iter().skip(c as usize).step_by(ch) {
+                        if x.is_finite() {
+                            let b = (((x - lo) * scale) as usize).min(BINS - 1);
+                            counts[b] += 1;
+                        }
+                    }
+                    (counts, run)
+                },
+            )
+            .map(|(counts, _)| counts)
+            .reduce(
+                || vec![0u64; BINS],
+                |mut a, b| {
+                    for (x, y) in a.iter_mut().zip(b) {
+                        *x += y;
+                    }
+                    a
+                },
+            );
         Self { lo, hi, counts }
     }
 }
