@@ -100,6 +100,34 @@ impl<'a> Field<'a> {
         (0..self.len()).map(|i| self.get(i))
     }
 
+    /// Row (j, k) into `out` (the field's width of values), as
+    /// [`Self::at`] reads them, converted in one run where the channel is
+    /// the only one.
+    pub fn row_into(&self, j: u32, k: u32, out: &mut Vec<f32>) {
+        let w = self.dims.w as usize;
+        let first = self.dims.voxel_index(0, j, k);
+        out.resize(w, 0.0);
+        match &self.src {
+            Source::Channel {
+                s,
+                ch: 1,
+                normalized,
+                ..
+            } => s.read_run(first, *normalized, out),
+            Source::Channel {
+                s,
+                ch,
+                c,
+                normalized,
+            } => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = s.get((first + i) * ch + c, *normalized);
+                }
+            }
+            Source::Owned(v) => out.copy_from_slice(&v[first..first + w]),
+        }
+    }
+
     /// Value at (i,j,k).
     #[inline]
     pub fn at(&self, i: u32, j: u32, k: u32) -> f64 {

@@ -5,6 +5,7 @@
 
 use super::{Expect, Field, Finding, Severity};
 use crate::volume::{ChannelSemantics, Volume};
+use rayon::prelude::*;
 
 /// Share of row pairs that must agree on one non-zero lag to call it a shear.
 pub const SHEAR_SHARE: f64 = 0.6;
@@ -40,37 +41,57 @@ fn shear(f: &Field) -> Option<Finding> {
         return None;
     }
     const L: i64 = 4;
-    let mut counts = [0u64; (2 * L + 1) as usize];
-    let mut pairs = 0u64;
-    for k in 0..d.d {
-        for j in 0..d.h - 1 {
-            let mut best = (f64::MAX, 0i64);
-            let mut flat = true;
-            for lag in -L..=L {
-                let (mut s, mut n) = (0.0, 0u64);
-                for i in L..(d.w as i64 - L) {
-                    let a = f.at(i as u32, j, k);
-                    let b = f.at((i + lag) as u32, j + 1, k);
-                    let e = (a - b).abs();
-                    if e.is_finite() {
-                        s += e;
-                        n += 1;
+    const N: usize = (2 * L + 1) as usize;
+    // Slices in parallel, rows read a whole row at a time: sample by
+    // sample this was most of a 512³ check's time.
+    let (counts, pairs) = (0..d.d)
+        .into_par_iter()
+        .map(|k| {
+            let mut counts = [0u64; N];
+            let mut pairs = 0u64;
+            let (mut this, mut next) = (Vec::new(), Vec::new());
+            f.row_into(0, k, &mut next);
+            for j in 0..d.h - 1 {
+                std::mem::swap(&mut this, &mut next);
+                f.row_into(j + 1, k, &mut next);
+                let mut best = (f64::MAX, 0i64);
+                let mut flat = true;
+                for lag in -L..=L {
+                    let (mut s, mut n) = (0.0, 0u64);
+                    let lo = L as usize;
+                    let hi = d.w as usize - L as usize;
+                    let b = &next[(lo as i64 + lag) as usize..(hi as i64 + lag) as usize];
+                    for (&a, &b) in this[lo..hi].iter().zip(b) {
+                        let e = (a as f64 - b as f64).abs();
+                        if e.is_finite() {
+                            s += e;
+                            n += 1;
+                        }
+                    }
+                    let m = s / n.max(1) as f64;
+                    if m > 0.0 {
+                        flat = false;
+                    }
+                    if m < best.0 - 1e-12 || (m <= best.0 + 1e-12 && lag.abs() < best.1.abs()) {
+                        best = (m, lag);
                     }
                 }
-                let m = s / n.max(1) as f64;
-                if m > 0.0 {
-                    flat = false;
-                }
-                if m < best.0 - 1e-12 || (m <= best.0 + 1e-12 && lag.abs() < best.1.abs()) {
-                    best = (m, lag);
+                if !flat {
+                    counts[(best.1 + L) as usize] += 1;
+                    pairs += 1;
                 }
             }
-            if !flat {
-                counts[(best.1 + L) as usize] += 1;
-                pairs += 1;
-            }
-        }
-    }
+            (counts, pairs)
+        })
+        .reduce(
+            || ([0u64; N], 0),
+            |(mut a, pa), (b, pb)| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
+                (a, pa + pb)
+            },
+        );
     if pairs == 0 {
         return None;
     }

@@ -86,19 +86,29 @@ impl Default for CheckOptions {
 
 /// Run every check that applies and the storage advisor.
 pub fn check(v: &Volume, o: &CheckOptions) -> Report {
+    // Each stage's time goes to the debug log (RUST_LOG=volscope=debug).
+    let t = std::time::Instant::now();
+    let lap = |what: &str| log::debug!("check: {what} at {:?}", t.elapsed());
     let expect = o.expect.unwrap_or_else(|| Expect::infer(v));
+    lap("inferred what to expect");
     let mut f = Vec::new();
     f.extend(basics::check(v, expect == Expect::Lut));
+    lap("basics");
     f.extend(layout::check(v, expect));
+    lap("layout");
     let sym = symmetry::measure(v);
     f.extend(symmetry::findings(v, &sym, expect));
+    lap("symmetry");
     f.extend(tiling::check(v, expect));
+    lap("tiling");
     match expect {
         Expect::Vector => f.extend(vectors::check(v)),
         Expect::Attenuation => f.extend(falloff::check(v)),
         Expect::Noise => f.extend(noise::check(v)),
         Expect::Lut | Expect::Scalar => {}
     }
+    lap("the expected kind's checks");
     let storage = storage::advise(v, o.tolerance, &sym);
+    lap("storage advice");
     Report::new(v, expect, f, storage)
 }

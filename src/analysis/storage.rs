@@ -69,11 +69,6 @@ impl Channels<'_> {
             0.0
         }
     }
-
-    /// Channel `c`'s values, 0 where not finite.
-    fn values(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
-        (0..self.data[c].len()).map(move |i| self.at(c, i))
-    }
 }
 
 /// Largest and summed squared error over a count of values.
@@ -106,19 +101,38 @@ impl ErrorStats {
     }
 }
 
+/// The error `err(v)` of every value of channel `c` (0 where not
+/// finite), per slice: slices in parallel, a row at a time.
+fn per_slice(ch: &Channels, c: usize, err: impl Fn(f64) -> f64 + Sync) -> Vec<ErrorStats> {
+    (0..ch.d)
+        .into_par_iter()
+        .map(|k| {
+            let mut st = ErrorStats::default();
+            let mut row = Vec::new();
+            for j in 0..ch.h {
+                ch.data[c].row_into(j as u32, k as u32, &mut row);
+                for &x in &row {
+                    st.add(err(if x.is_finite() { x as f64 } else { 0.0 }));
+                }
+            }
+            st
+        })
+        .collect()
+}
+
 /// Quantize every channel to `levels` steps over [lo, hi] (or [0,1] when the
 /// data already lies there) and measure.
 fn measure_uniform(ch: &Channels, levels: f64, signed: bool) -> (f64, f64) {
-    let mut st = ErrorStats::default();
+    let mut parts = Vec::new();
     for c in 0..ch.data.len() {
         let (lo, hi) = remap_range(ch.lo[c], ch.hi[c], signed);
         let span = (hi - lo).max(1e-300);
-        for v in ch.values(c) {
+        parts.extend(per_slice(ch, c, |v| {
             let q = ((v - lo) / span * levels).round().clamp(0.0, levels) / levels * span + lo;
-            st.add((q - v).abs());
-        }
+            (q - v).abs()
+        }));
     }
-    st.finish()
+    ErrorStats::combine(&parts).finish()
 }
 
 /// The range a normalized format covers: [0,1] or [-1,1] when the data fits
@@ -141,13 +155,11 @@ fn needs_scale(ch: &Channels, signed: bool) -> bool {
 }
 
 fn measure_half(ch: &Channels) -> (f64, f64) {
-    let mut st = ErrorStats::default();
+    let mut parts = Vec::new();
     for c in 0..ch.data.len() {
-        for v in ch.values(c) {
-            st.add((f16::from_f64(v).to_f64() - v).abs());
-        }
+        parts.extend(per_slice(ch, c, |v| (f16::from_f64(v).to_f64() - v).abs()));
     }
-    st.finish()
+    ErrorStats::combine(&parts).finish()
 }
 
 /// Put slice `k` of the channels into RGBA8 texels, each channel remapped to

@@ -4,6 +4,7 @@
 
 use super::{field::quantum, Expect, Field, Finding, Severity};
 use crate::volume::{ChannelSemantics, Volume};
+use rayon::prelude::*;
 
 /// Measured symmetry of the channels that can be mirrored.
 #[derive(Debug, Clone, Default)]
@@ -43,6 +44,27 @@ fn mirrorable(v: &Volume) -> Vec<u8> {
     }
 }
 
+/// One slice's share of the mirror and radial sums.
+struct Slice {
+    max: [f64; 3],
+    sums: [f64; 3],
+    sum: Vec<f64>,
+    sq: Vec<f64>,
+    n: Vec<u64>,
+}
+
+impl Slice {
+    fn new(bins: usize) -> Self {
+        Self {
+            max: [0.0; 3],
+            sums: [0.0; 3],
+            sum: vec![0.0; bins],
+            sq: vec![0.0; bins],
+            n: vec![0; bins],
+        }
+    }
+}
+
 /// Measure mirror and radial symmetry.
 pub fn measure(v: &Volume) -> Symmetry {
     let chans = mirrorable(v);
@@ -56,50 +78,69 @@ pub fn measure(v: &Volume) -> Symmetry {
     let mut count = 0u64;
     let mut radial_num = 0.0;
     let mut radial_cnt = 0u64;
+    // Slices in parallel, read a row at a time, and summed in slice order
+    // so that the result does not depend on the threads.
+    let (cx, cy, cz) = (
+        (d.w as f64 - 1.0) / 2.0,
+        (d.h as f64 - 1.0) / 2.0,
+        (d.d as f64 - 1.0) / 2.0,
+    );
+    let rmax = (cx * cx + cy * cy + cz * cz).sqrt();
+    let bins = (rmax * 2.0) as usize + 2;
     for &c in &chans {
         let f = Field::channel(v, c);
         range = range.max(f.range());
-        for k in 0..d.d {
-            for j in 0..d.h {
-                for i in 0..d.w {
-                    let x = f.at(i, j, k);
-                    let m = [
-                        f.at(d.w - 1 - i, j, k),
-                        f.at(i, d.h - 1 - j, k),
-                        f.at(i, j, d.d - 1 - k),
-                    ];
-                    for a in 0..3 {
-                        let e = (x - m[a]).abs();
-                        if e.is_finite() {
-                            s.mirror_max[a] = s.mirror_max[a].max(e);
-                            sums[a] += e * e;
+        let slices: Vec<Slice> = (0..d.d)
+            .into_par_iter()
+            .map(|k| {
+                let mut sl = Slice::new(bins);
+                let (mut row, mut ym, mut zm) = (Vec::new(), Vec::new(), Vec::new());
+                for j in 0..d.h {
+                    f.row_into(j, k, &mut row);
+                    f.row_into(d.h - 1 - j, k, &mut ym);
+                    f.row_into(j, d.d - 1 - k, &mut zm);
+                    for (i, &x) in row.iter().enumerate() {
+                        let x = x as f64;
+                        let m = [row[row.len() - 1 - i] as f64, ym[i] as f64, zm[i] as f64];
+                        for (a, &y) in m.iter().enumerate() {
+                            let e = (x - y).abs();
+                            if e.is_finite() {
+                                sl.max[a] = sl.max[a].max(e);
+                                sl.sums[a] += e * e;
+                            }
+                        }
+                        // Radial shells of half a voxel about the
+                        // geometric centre.
+                        if x.is_finite() {
+                            let r = ((i as f64 - cx).powi(2)
+                                + (j as f64 - cy).powi(2)
+                                + (k as f64 - cz).powi(2))
+                            .sqrt();
+                            let b = (r * 2.0) as usize;
+                            sl.sum[b] += x;
+                            sl.sq[b] += x * x;
+                            sl.n[b] += 1;
                         }
                     }
-                    count += 1;
                 }
-            }
-        }
-        // Radial shells of half a voxel about the geometric centre.
-        let cx = (d.w as f64 - 1.0) / 2.0;
-        let cy = (d.h as f64 - 1.0) / 2.0;
-        let cz = (d.d as f64 - 1.0) / 2.0;
-        let rmax = (cx * cx + cy * cy + cz * cz).sqrt();
-        let bins = (rmax * 2.0) as usize + 2;
+                sl
+            })
+            .collect();
         let mut sum = vec![0.0; bins];
         let mut sq = vec![0.0; bins];
         let mut n = vec![0u64; bins];
-        for (idx, x) in f.values().enumerate() {
-            if !x.is_finite() {
-                continue;
+        for sl in &slices {
+            for (a, sum) in sums.iter_mut().enumerate() {
+                s.mirror_max[a] = s.mirror_max[a].max(sl.max[a]);
+                *sum += sl.sums[a];
             }
-            let [i, j, k] = f.ijk(idx);
-            let r = ((i as f64 - cx).powi(2) + (j as f64 - cy).powi(2) + (k as f64 - cz).powi(2))
-                .sqrt();
-            let b = (r * 2.0) as usize;
-            sum[b] += x;
-            sq[b] += x * x;
-            n[b] += 1;
+            for b in 0..bins {
+                sum[b] += sl.sum[b];
+                sq[b] += sl.sq[b];
+                n[b] += sl.n[b];
+            }
         }
+        count += d.voxel_count().unwrap_or(0) as u64;
         for b in 0..bins {
             if n[b] > 1 {
                 let m = sum[b] / n[b] as f64;
