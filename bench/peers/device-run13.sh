@@ -5,8 +5,8 @@
 #  2. the sweep over 256³/512³/1024³ at 512 slices for each table read
 #     ($VOLSCOPE_TF_TABLE = texture, buffer, workgroup), 8x8 and 16x16;
 #  3. VTK on the same volumes at volscope's sample distances;
-#  4. 1024³ from a pool that holds all of it, texture and buffer reads;
-#  5. 1024³ streamed under 256M: time to first image, cold and warm cache.
+#  4. 1024³ streamed under 256M: time to first image, cold and warm cache;
+#  5. 1024³ from a pool that holds all of it, texture and buffer reads.
 # Logs go straight to OUT; the perf folders are packed into OUT/r13.tgz.
 #   bench/peers/device-run13.sh OUT
 set -uo pipefail
@@ -36,11 +36,6 @@ for n in 256 512 1024; do
         >>"$out/vtk.jsonl" 2>>"$out/vtk.log"
 done
 date +%T >>"$out/marks.txt"
-for t in texture buffer; do
-    VOLSCOPE_TF_TABLE=$t timeout 60 /tmp/volscope perf "${common[@]}" --dims 1024 --stream \
-        --out "$w/pool-$t" >"$out/pool-$t.log" 2>&1
-    date +%T >>"$out/marks.txt"
-done
 # Time to first image and to full resolution of 1024³ streamed under 256M,
 # from a cold page cache (where the machine lets caches be dropped) and a
 # warm one.
@@ -52,4 +47,9 @@ for c in cold warm; do
         --gpu-budget 256M --size 1024x1024 -o "$w/first-$c.png" >>"$out/first-image.log" 2>&1
 done
 date +%T >>"$out/marks.txt"
+for t in texture buffer; do
+    VOLSCOPE_TF_TABLE=$t timeout 60 /tmp/volscope perf "${common[@]}" --dims 1024 --stream \
+        --out "$w/pool-$t" >"$out/pool-$t.log" 2>&1
+    date +%T >>"$out/marks.txt"
+done
 tar czf "$out/r13.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r13
