@@ -282,6 +282,23 @@ fn a_volume_over_the_3d_limit_is_drawn_from_chunks_with_a_message_and_kept_whole
     );
 }
 
+/// The mean over pixels of the largest RGB difference, in levels.
+fn mean_difference(got: &egui::ColorImage, want: &egui::ColorImage) -> f64 {
+    assert_eq!(got.size, want.size);
+    let n = got.pixels.len() as f64;
+    got.pixels
+        .iter()
+        .zip(&want.pixels)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|c| (a[c] as i32 - b[c] as i32).abs())
+                .max()
+                .unwrap_or(0) as f64
+        })
+        .sum::<f64>()
+        / n
+}
+
 /// A large volume is prepared for the GPU on a worker thread: the window
 /// keeps drawing frames meanwhile, the slice views show the new volume
 /// before its 3D view is ready, the 3D view says it is preparing, and then
@@ -337,20 +354,7 @@ fn a_large_volume_is_prepared_in_the_background_while_the_slices_work() {
         .state()
         .last_3d_image()
         .expect("a 3D frame after the worker");
-    assert_eq!(got.size, want.size);
-    let n = got.pixels.len() as f64;
-    let mean: f64 = got
-        .pixels
-        .iter()
-        .zip(&want.pixels)
-        .map(|(a, b)| {
-            (0..3)
-                .map(|c| (a[c] as i32 - b[c] as i32).abs())
-                .max()
-                .unwrap_or(0) as f64
-        })
-        .sum::<f64>()
-        / n;
+    let mean = mean_difference(&got, &want);
     eprintln!("mean difference to the view prepared in the frame: {mean:.3}/255");
     assert!(mean < 0.01, "the same texture, the same image: {mean}");
 }
@@ -413,20 +417,7 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
         .query_by_label_contains(&format!("{} / {} bricks", last.resident, last.capacity))
         .is_some());
     let got = h.state().last_3d_image().expect("a 3D frame");
-    assert_eq!(got.size, want.size);
-    let n = got.pixels.len() as f64;
-    let mean: f64 = got
-        .pixels
-        .iter()
-        .zip(&want.pixels)
-        .map(|(a, b)| {
-            (0..3)
-                .map(|c| (a[c] as i32 - b[c] as i32).abs())
-                .max()
-                .unwrap_or(0) as f64
-        })
-        .sum::<f64>()
-        / n;
+    let mean = mean_difference(&got, &want);
     eprintln!("mean difference to the one-texture view: {mean:.3}/255");
     assert!(mean < 2.0, "{mean}");
     assert_shows(&h, &f, [160, 128, 96]);
