@@ -20,6 +20,11 @@ for wg in 8x8 16x16; do
         --out "$w/ablate-$wg" >"$out/ablate-$wg.log" 2>&1
     date +%T >>"$out/marks.txt"
 done
+# LEAN=1: the ablations only (when little device time is left).
+if [ -n "${LEAN:-}" ]; then
+    tar czf "$out/r13.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r13
+    exit 0
+fi
 save=(--save-volumes "$w/volumes")
 for t in texture buffer workgroup; do
     VOLSCOPE_TF_TABLE=$t timeout 150 /tmp/volscope perf "${common[@]}" --dims 256,512,1024 \
