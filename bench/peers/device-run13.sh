@@ -15,12 +15,13 @@ w=/tmp/r13
 mkdir -p "$out" "$w"
 . "$(dirname "$0")/device-setup.sh"
 common=(--size 1024 --slices 512 --frames 10 --error-size 128)
-for wg in 8x8 16x16; do
+shapes=(8x8 16x16); [ -n "${LEAN:-}" ] && shapes=(8x8)
+for wg in "${shapes[@]}"; do
     timeout 120 /tmp/volscope perf "${common[@]}" --dims 256,512 --ablate --workgroups "$wg" \
         --out "$w/ablate-$wg" >"$out/ablate-$wg.log" 2>&1
     date +%T >>"$out/marks.txt"
 done
-# LEAN=1: the ablations only (when little device time is left).
+# LEAN=1: the 8x8 ablations only (when little device time is left).
 if [ -n "${LEAN:-}" ]; then
     tar czf "$out/r13.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r13
     exit 0
