@@ -102,13 +102,19 @@ fn clipping(v: &Volume, f: &Field, name: &str) -> Option<Finding> {
         _ => return None,
     };
     let n = f.len() as f64;
-    let at = f.values().filter(|&x| x >= limit - step * 0.5).count() as f64;
-    // Compare with the mean count per level over the 8 levels below.
-    let below = f
-        .values()
-        .filter(|&x| x < limit - step * 0.5 && x >= limit - step * 8.5)
-        .count() as f64
-        / 8.0;
+    // At the maximum, and (compared with it) the mean count per level over
+    // the 8 levels below, in one pass.
+    let (top, low) = (limit - step * 0.5, limit - step * 8.5);
+    let (at, below) = f.values().fold((0u64, 0u64), |(a, b), x| {
+        if x >= top {
+            (a + 1, b)
+        } else if x >= low {
+            (a, b + 1)
+        } else {
+            (a, b)
+        }
+    });
+    let (at, below) = (at as f64, below as f64 / 8.0);
     let share = at / n;
     if share > 0.005 && at > 4.0 * below.max(1.0) {
         let idx = f.values().position(|x| x >= limit - step * 0.5)?;
