@@ -325,6 +325,7 @@ impl Residency {
             coarser_than_wanted,
             ..Default::default()
         };
+        let mut victims: Option<(Vec<u32>, usize)> = None;
         for &i in &target {
             if self.slot[i] != NONE {
                 continue;
@@ -337,15 +338,26 @@ impl Residency {
                 Some(s) => s,
                 None => {
                     // The least recently wanted brick outside the target:
-                    // one exists, since the target fits the pool.
-                    let victim = (0..self.capacity)
-                        .map(|s| self.owner[s] as usize)
-                        .filter(|&o| !in_target[o])
-                        .min_by_key(|&o| self.stamp[o]);
-                    let Some(v) = victim else {
+                    // one exists, since the target fits the pool. The
+                    // candidates are sorted once per update, oldest first
+                    // (ties by slot, as a scan would pick), instead of a
+                    // scan of every slot per eviction. Their stamps do not
+                    // change during the update, and a slot taken is owned
+                    // by a target brick from then on.
+                    let (owner, stamp) = (&self.owner, &self.stamp);
+                    let (list, next) = victims.get_or_insert_with(|| {
+                        let mut v: Vec<u32> = (0..self.capacity as u32)
+                            .filter(|&s| !in_target[owner[s as usize] as usize])
+                            .collect();
+                        v.sort_by_key(|&s| stamp[owner[s as usize] as usize]);
+                        (v, 0)
+                    });
+                    let Some(&slot) = list.get(*next) else {
                         plan.pending += 1;
                         continue;
                     };
+                    *next += 1;
+                    let v = self.owner[slot as usize] as usize;
                     let s = self.slot[v];
                     self.slot[v] = NONE;
                     plan.evicted += 1;
