@@ -134,8 +134,6 @@ struct Gpu {
     last_stream: Option<render::paging::StreamStatus>,
     /// A volume being prepared on a worker thread.
     pending: Option<super::volume_upload::PendingUpload>,
-    /// Level-0 bytes past which volumes are prepared on a worker thread.
-    background_bytes: u64,
 }
 
 /// Bricks a viewer frame streams at most: 128 bricks of 32³ u16 are
@@ -291,7 +289,6 @@ impl Gpu {
             preint_job: None,
             last_stream: None,
             pending: None,
-            background_bytes: super::volume_upload::BACKGROUND_BYTES,
             last_preint: false,
             notes: Vec::new(),
         })
@@ -687,7 +684,6 @@ impl Bridge {
             moving: req.moving,
         };
         if let Some(g) = &mut self.gpu {
-            g.background_bytes = self.background_bytes;
             if g.poll_preint() {
                 // A pre-integrated table arrived: draw the still frame again with it.
                 self.last = None;
@@ -702,12 +698,18 @@ impl Bridge {
             }
         }
         let t = Instant::now();
-        let mut result = self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size));
+        let bb = self.background_bytes;
+        let mut result = self
+            .gpu
+            .as_mut()
+            .map(|g| g.frame(ctx, req, &camera, size, bb));
         if let Some(Err(render::RenderError::DeviceLost(why))) = &result {
             let why = why.clone();
             log::error!("3D view: the GPU device was lost: {why}");
             result = if self.recover(&why) {
-                self.gpu.as_mut().map(|g| g.frame(ctx, req, &camera, size))
+                self.gpu
+                    .as_mut()
+                    .map(|g| g.frame(ctx, req, &camera, size, bb))
             } else {
                 None
             };
@@ -799,14 +801,14 @@ impl Bridge {
 
 impl Gpu {
     /// Upload `vol` unless it is the one on the GPU already; true once it
-    /// is. With `wake`, a large volume is prepared on a worker thread
-    /// (false until it is ready, and `wake` repaints then); without, this
-    /// waits for it.
+    /// is. With `background` (the window to wake, level-0 bytes), a volume
+    /// over those bytes is prepared on a worker thread (false until it is
+    /// ready, and the window repaints then); without, this waits for it.
     fn ensure_volume(
         &mut self,
         vol: &Arc<Volume>,
         premultiply: bool,
-        wake: Option<&egui::Context>,
+        background: Option<(&egui::Context, u64)>,
     ) -> Result<bool, render::RenderError> {
         use super::volume_upload::{in_background, PendingUpload};
         let key = (Arc::as_ptr(vol) as usize, premultiply);
@@ -824,8 +826,8 @@ impl Gpu {
                 premultiply,
                 use_bc: true,
             };
-            match wake {
-                Some(w) if in_background(vol, self.background_bytes) => {
+            match background {
+                Some((w, bytes)) if in_background(vol, bytes) => {
                     self.pending =
                         Some(PendingUpload::start(&self.ctx, vol, opts, key, w.clone())?);
                     return Ok(false);
@@ -837,7 +839,7 @@ impl Gpu {
                 }
             }
         }
-        let ready = match wake {
+        let ready = match background {
             Some(_) => self.pending.as_ref().and_then(|p| p.poll()),
             None => self.pending.take().map(|p| p.wait()),
         };
@@ -962,12 +964,13 @@ impl Gpu {
         req: &FrameRequest<'_>,
         cam: &OrbitCamera,
         size: [u32; 2],
+        background_bytes: u64,
     ) -> Result<Option<TextureId>, render::RenderError> {
         self.ctx.ensure_alive()?;
         let vol = req.volume;
         let mode = channel_mode(vol, req.channel);
         let premultiply = mode == render::ChannelMode::Rgba;
-        if !self.ensure_volume(vol, premultiply, Some(ctx))? {
+        if !self.ensure_volume(vol, premultiply, Some((ctx, background_bytes)))? {
             return Ok(None);
         }
         let range = req.tf.range.map(f32::to_bits);

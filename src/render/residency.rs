@@ -358,10 +358,9 @@ impl Residency {
                     };
                     *next += 1;
                     let v = self.owner[slot as usize] as usize;
-                    let s = self.slot[v];
                     self.slot[v] = NONE;
                     plan.evicted += 1;
-                    s
+                    slot
                 }
             };
             self.slot[i] = s;

@@ -92,14 +92,13 @@ impl TableRead {
 
     /// `$VOLSCOPE_TF_TABLE` if set, else the measured choice for this
     /// device ([`Self::measured_for`]). A choice the device cannot run is
-    /// an error, not a silent fallback.
+    /// an error, not a silent fallback: `VolumeRenderer::with_table`
+    /// checks it ([`Self::check`]).
     pub fn for_device(ctx: &GpuContext) -> Result<Self, RenderError> {
-        let t = match std::env::var(ENV) {
+        Ok(match std::env::var(ENV) {
             Ok(s) if !s.trim().is_empty() => Self::parse(&s)?,
             _ => Self::measured_for(&ctx.info),
-        };
-        t.check(ctx)?;
-        Ok(t)
+        })
     }
 
     /// The fastest read measured on this kind of device (README,

@@ -148,9 +148,7 @@ impl VoxelReader<'_> {
             }
         }
     }
-}
 
-impl VoxelReader<'_> {
     /// Voxels `first..first + n` into `out` as `out.len() / n` channels
     /// each (the texture's, at most 4), as [`Self::read`] gives them. Where
     /// the samples are the channels as they are, the run is converted by
