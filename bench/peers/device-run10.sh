@@ -22,10 +22,6 @@ date +%T >>"$out/marks.txt"
 /tmp/volscope perf --size 1024 --dims 1024 --slices 512 --frames 10 --error-size 0 \
     --gpu-budget 256M --out "$w/stream" >>"$out/bricked.log" 2>&1
 date +%T >>"$out/marks.txt"
-mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf -
-egl=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-[ -f "$egl" ] && export __EGL_VENDOR_LIBRARY_FILENAMES=$egl
-PYTHONPATH=/tmp/vtk VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow timeout 300 python3 bench/peers/vtk_volume.py "$w/pool" "$w/volumes/turbulence_1024x1024x1024_u8.raw" 1024 \
-    --size 1024 --frames 10 >"$out/vtk.jsonl" 2>"$out/vtk.log"
+vtk_peer 300 "$w/pool" "$w/volumes/turbulence_1024x1024x1024_u8.raw" 1024
 date +%T >>"$out/marks.txt"
 tar czf "$out/r10.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r10

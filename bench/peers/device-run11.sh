@@ -15,13 +15,8 @@ date +%T >>"$out/marks.txt"
 /tmp/volscope perf --size 1024 --dims 1024 --slices 512 --frames 10 --error-size 128 --stream \
     --out "$w/pool" >"$out/pool.log" 2>&1
 date +%T >>"$out/marks.txt"
-mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf -
-egl=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-[ -f "$egl" ] && export __EGL_VENDOR_LIBRARY_FILENAMES=$egl
 for n in 256 512 1024; do
-    PYTHONPATH=/tmp/vtk VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow timeout 200 python3 bench/peers/vtk_volume.py \
-        "$w/sweep" "$w/volumes/turbulence_${n}x${n}x${n}_u8.raw" "$n" --size 1024 --frames 10 \
-        >>"$out/vtk.jsonl" 2>>"$out/vtk.log"
+    vtk_peer 200 "$w/sweep" "$w/volumes/turbulence_${n}x${n}x${n}_u8.raw" "$n"
 done
 date +%T >>"$out/marks.txt"
 tar czf "$out/r11.tgz" --exclude='*.raw' --exclude='*.png' -C /tmp r11

@@ -33,13 +33,8 @@ for t in texture buffer workgroup; do
     save=()
     date +%T >>"$out/marks.txt"
 done
-mkdir -p /tmp/vtk && xz -dc .vtk/vtk-trim.tar.xz | tar -C /tmp/vtk -xf -
-egl=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-[ -f "$egl" ] && export __EGL_VENDOR_LIBRARY_FILENAMES=$egl
 for n in 256 512 1024; do
-    PYTHONPATH=/tmp/vtk VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow timeout 100 python3 bench/peers/vtk_volume.py \
-        "$w/sweep-texture" "$w/volumes/turbulence_${n}x${n}x${n}_u8.raw" "$n" --size 1024 --frames 10 \
-        >>"$out/vtk.jsonl" 2>>"$out/vtk.log"
+    vtk_peer 100 "$w/sweep-texture" "$w/volumes/turbulence_${n}x${n}x${n}_u8.raw" "$n"
 done
 date +%T >>"$out/marks.txt"
 # Time to first image and to full resolution of 1024³ streamed under 256M,
