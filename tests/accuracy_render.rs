@@ -183,7 +183,8 @@ fn opaque_and_zero_thickness_slabs_make_no_nan() {
     let want = reference_image(&cube, &tf, &cam, 32);
     let thin = {
         let d = volscope::volume::Dims::new(16, 16, 1);
-        volscope::volume::Volume::new(d, 1, volscope::volume::Samples::F32(vec![0.5; 256])).unwrap()
+        volscope::volume::Volume::new(d, 1, volscope::volume::Samples::F32(vec![0.5; 256].into()))
+            .unwrap()
     };
     let edge_on = Camera {
         azimuth_deg: 90.0,
@@ -386,7 +387,7 @@ fn rgba_volume(n: u32, f: impl Fn(u32, u32, u32) -> [f32; 4]) -> volscope::volum
     let mut v = volscope::volume::Volume::new(
         volscope::volume::Dims::new(n, n, n),
         4,
-        volscope::volume::Samples::F32(s),
+        volscope::volume::Samples::F32(s.into()),
     )
     .unwrap();
     v.semantics = volscope::volume::ChannelSemantics::ColourOpacity;
@@ -499,7 +500,7 @@ fn orthogonal_planes_at_texel_centres_are_exact() {
     let v = volscope::volume::Volume::new(
         volscope::volume::Dims::new(dims[0], dims[1], dims[2]),
         1,
-        volscope::volume::Samples::F32(s),
+        volscope::volume::Samples::F32(s.into()),
     )
     .unwrap();
     let c = ctx();

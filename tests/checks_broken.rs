@@ -28,7 +28,7 @@ fn tube() -> Volume {
 
 fn bytes(v: &Volume) -> Vec<u8> {
     match v.data() {
-        Samples::U8(b) => b.clone(),
+        Samples::U8(b) => b.clone().into_vec(),
         other => panic!("expected u8 samples, got {:?}", other.sample_type()),
     }
 }
@@ -49,7 +49,7 @@ fn vectors_scaled_to_0_9_fail_the_length_check() {
             *c = ((0.9 * x) * 127.5 + 127.5).round() as u8;
         }
     }
-    let mut s = Volume::new(v.dims(), 4, Samples::U8(b)).unwrap();
+    let mut s = Volume::new(v.dims(), 4, Samples::U8(b.into())).unwrap();
     s.semantics = ChannelSemantics::Bx2Vector;
     let r = check(&s, &opts(Expect::Vector));
     let f = r.get("vector-length").unwrap();
@@ -71,7 +71,7 @@ fn a_y_flipped_tube_light_is_named_a_y_flip() {
             flipped[dst..dst + row].copy_from_slice(&b[src..src + row]);
         }
     }
-    let mut s = Volume::new(d, 4, Samples::U8(flipped)).unwrap();
+    let mut s = Volume::new(d, 4, Samples::U8(flipped.into())).unwrap();
     s.semantics = ChannelSemantics::Bx2Vector;
     let r = check(&s, &opts(Expect::Vector));
     let f = r.get("axis-flip").expect("a flip is found");
@@ -118,7 +118,7 @@ fn a_sphere_sampled_at_texel_corners_is_half_a_texel_off() {
             }
         }
     }
-    let v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(d)).unwrap();
+    let v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(d.into())).unwrap();
     let r = check(&v, &opts(Expect::Attenuation));
     let f = r.get("centre-offset").expect("offset found");
     assert_eq!(f.severity, Severity::Warn);

@@ -47,6 +47,47 @@ fn info_json_fields_describe_a_raw_file() {
     assert_eq!(s["inf"], 0);
 }
 
+/// Past `$VOLSCOPE_MAP_MIN` a raw file's level 0 is mapped: it is not held
+/// in memory, so the memory cap does not refuse it, and it reads as the
+/// read file does. Under the default threshold the same cap refuses it.
+#[test]
+fn a_mapped_raw_file_is_not_held_against_the_memory_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ramp_4x3x2_uint16.raw");
+    let bytes: Vec<u8> = (0..24u16).flat_map(|v| v.to_le_bytes()).collect();
+    write(&p, &bytes);
+    let info = |map_min: Option<&str>| {
+        let mut c = volscope();
+        c.arg("info")
+            .arg(&p)
+            .args(["--json", "--max-memory", "16", "--probe", "3,2,1"]);
+        match map_min {
+            Some(m) => c.env("VOLSCOPE_MAP_MIN", m),
+            None => c.env_remove("VOLSCOPE_MAP_MIN"),
+        };
+        c.output().unwrap()
+    };
+    let refused = info(None);
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("memory cap") && err.contains("ramp_4x3x2_uint16.raw"),
+        "{err}"
+    );
+    let out = info(Some("0"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["bytes"], 0);
+    assert_eq!(j["bytes_mapped"], 48);
+    assert!((j["channels_stats"][0]["max"].as_f64().unwrap() * 65535.0 - 23.0).abs() < 1e-3);
+    // Voxel (3, 2, 1) holds 3 + 4·2 + 12·1.
+    assert_eq!(j["probes"][0]["stored"][0].as_f64(), Some(23.0));
+}
+
 #[test]
 fn raw_flags_override_the_name_and_count_nan() {
     let dir = tempfile::tempdir().unwrap();

@@ -41,7 +41,7 @@ fn bc4_volume(n: u32) -> Volume {
         decoded.extend(back.chunks_exact(4).map(|p| p[0]));
         blocks.extend(out);
     }
-    let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(decoded)).unwrap();
+    let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(decoded.into())).unwrap();
     v.normalized = true;
     v.compressed = Some(Compressed {
         format: BcFormat::Bc4 { signed: false },

@@ -360,8 +360,8 @@ fn colour_and_vector_channels_match_the_reference() {
             }
         }
     }
-    let colour = Volume::new(d, 4, Samples::F32(rgba)).unwrap();
-    let vectors = Volume::new(d, 4, Samples::F32(vec3)).unwrap();
+    let colour = Volume::new(d, 4, Samples::F32(rgba.into())).unwrap();
+    let vectors = Volume::new(d, 4, Samples::F32(vec3.into())).unwrap();
     let tf = preset("grey").unwrap().with_domain(0.0, 0.6);
     let cam = Camera::default();
     for (name, v, mode) in [
@@ -433,7 +433,7 @@ fn placed(
             }
         }
     }
-    Volume::with_levels(g, 1, vec![Samples::F32(s)]).unwrap()
+    Volume::with_levels(g, 1, vec![Samples::F32(s.into())]).unwrap()
 }
 
 #[test]

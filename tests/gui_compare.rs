@@ -34,7 +34,7 @@ fn sphere_bytes() -> Vec<u8> {
     )
     .unwrap();
     match v.data() {
-        Samples::U8(b) => b.clone(),
+        Samples::U8(b) => b.clone().into_vec(),
         other => panic!("expected u8, got {:?}", other.sample_type()),
     }
 }

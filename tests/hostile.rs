@@ -413,7 +413,7 @@ fn nan_and_inf_floats_load_and_are_counted() {
     data[2] = f32::INFINITY;
     data[3] = f32::NEG_INFINITY;
     data[4] = f32::INFINITY;
-    let v = Volume::new(Dims::new(4, 4, 4), 1, Samples::F32(data)).expect("volume");
+    let v = Volume::new(Dims::new(4, 4, 4), 1, Samples::F32(data.into())).expect("volume");
     for ext in ["nrrd", "mha", "dds", "ktx2", "raw"] {
         let p = dir.path().join(format!("nan.{ext}"));
         formats::save(&v, &p, &SaveOptions::default()).expect("save");
@@ -426,7 +426,12 @@ fn nan_and_inf_floats_load_and_are_counted() {
         assert!(out.contains("nan 2 inf 3"), "{ext}: {out}");
     }
     // All NaN.
-    let all = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(vec![f32::NAN; 8])).expect("volume");
+    let all = Volume::new(
+        Dims::new(2, 2, 2),
+        1,
+        Samples::F32(vec![f32::NAN; 8].into()),
+    )
+    .expect("volume");
     let p = dir.path().join("allnan.nrrd");
     formats::save(&all, &p, &SaveOptions::default()).expect("save");
     let out = assert_loads(&p, &[]);

@@ -255,7 +255,7 @@ fn tube_with(n: u32, mistake: impl Fn([f64; 3], ([f64; 3], f64)) -> ([f64; 3], f
             }
         }
     }
-    let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::F32(s)).unwrap();
+    let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::F32(s.into())).unwrap();
     v.semantics = volscope::volume::ChannelSemantics::Bx2Vector;
     v
 }

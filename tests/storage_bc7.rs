@@ -26,7 +26,7 @@ fn smooth_rgba_bytes() -> Vec<u8> {
 }
 
 fn volume(bytes: Vec<u8>) -> Volume {
-    Volume::new(Dims::new(N, N, N), 4, Samples::U8(bytes)).unwrap()
+    Volume::new(Dims::new(N, N, N), 4, Samples::U8(bytes.into())).unwrap()
 }
 
 fn option<'a>(opts: &'a [StorageOption], name: &str) -> &'a StorageOption {
@@ -140,7 +140,7 @@ fn bc6h_is_offered_for_non_negative_float_data_only() {
             [x * 40.0, 2.0 + x, (x * 6.0).sin() + 1.5]
         })
         .collect();
-    let v = Volume::new(Dims::new(n, n, n), 3, Samples::F32(hdr.clone())).unwrap();
+    let v = Volume::new(Dims::new(n, n, n), 3, Samples::F32(hdr.clone().into())).unwrap();
     let st = check(&v, &CheckOptions::default()).storage;
     let bc6 = option(&st.options, "BC6H");
     assert_eq!(bc6.bytes_per_voxel, 1.0);
@@ -148,7 +148,7 @@ fn bc6h_is_offered_for_non_negative_float_data_only() {
     // interpolates between half-float endpoints, is a little worse.
     assert!(bc6.max_error > 0.0 && bc6.max_error < 0.5, "{bc6:?}");
     let signed: Vec<f32> = hdr.iter().map(|x| x - 1.0).collect();
-    let v = Volume::new(Dims::new(n, n, n), 3, Samples::F32(signed)).unwrap();
+    let v = Volume::new(Dims::new(n, n, n), 3, Samples::F32(signed.into())).unwrap();
     let st = check(&v, &CheckOptions::default()).storage;
     assert!(st.options.iter().all(|o| o.format != "BC6H"), "{st:#?}");
     let st = check(&volume(smooth_rgba_bytes()), &CheckOptions::default()).storage;

@@ -456,8 +456,9 @@ fn past_the_3d_limit_a_volume_within_the_budget_is_bricked_into_a_pool_at_full_r
 /// The pool encodes level-0 bricks from the volume it shares
 /// (`VolumeTexture::from_prepared_shared`) instead of keeping an encoded
 /// copy of level 0: the prepared level 0 is empty, and the converged
-/// image is the copy's, texel for texel. Twice: u8 samples whose bytes are
-/// the texels' (copied), and three channels padded to four (encoded).
+/// image is the copy's, texel for texel. Three times: u8 samples whose
+/// bytes are the texels' (copied), three channels padded to four
+/// (encoded), and u8 samples mapped from a raw file.
 #[test]
 fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
     use std::sync::Arc;
@@ -471,7 +472,7 @@ fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
         panic!("the wave field is u8")
     };
     let rgb: Vec<u8> = w.iter().flat_map(|&x| [x, x / 2, 255 - x]).collect();
-    let mut three = Volume::new(wave.dims(), 3, Samples::U8(rgb)).unwrap();
+    let mut three = Volume::new(wave.dims(), 3, Samples::U8(rgb.into())).unwrap();
     three.normalized = true;
     let features = c.device.features();
     let filterable = |f: wgpu::TextureFormat| {
@@ -488,8 +489,28 @@ fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
     let s = settings(RenderMode::Composite, Filter::Trilinear, Classify::Post);
     let mut one = Volume::new(wave.dims(), 1, Samples::U8(w.clone())).unwrap();
     one.normalized = true;
+    // The same samples as a raw file whose level 0 is mapped, not read:
+    // bricks then stream from the page cache.
+    let dir = tempfile::tempdir().unwrap();
+    let d = wave.dims();
+    let raw = dir
+        .path()
+        .join(format!("wave_{}x{}x{}_uint8.raw", d.w, d.h, d.d));
+    std::fs::write(&raw, w.as_slice()).unwrap();
+    let lo = volscope::formats::LoadOptions {
+        map_min: 0,
+        ..Default::default()
+    };
+    let mapped = volscope::formats::load(&raw, &lo).unwrap();
+    assert!(mapped.data().is_mapped());
+    assert_eq!(mapped.data(), one.data());
     // Each under a budget of about two thirds of its texels.
-    for (v, identity, budget) in [(one, true, BUDGET), (three, false, 4 * BUDGET)] {
+    let cases = [
+        (one, true, BUDGET),
+        (three, false, 4 * BUDGET),
+        (mapped, true, BUDGET),
+    ];
+    for (v, identity, budget) in cases {
         let v = Arc::new(v);
         let stream = StreamConfig {
             budget,

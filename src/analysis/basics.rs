@@ -147,7 +147,7 @@ mod tests {
     fn nan_and_constant_channels_are_found() {
         let mut data = vec![0.5f32; 2 * 8];
         data[6] = f32::NAN;
-        let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::F32(data)).unwrap();
+        let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::F32(data.into())).unwrap();
         let f = check(&v, false);
         let nan = f
             .iter()
@@ -160,12 +160,12 @@ mod tests {
     #[test]
     fn saturation_is_clipping_but_a_ramp_is_not() {
         let ramp: Vec<u8> = (0..4096u32).map(|i| (i % 256) as u8).collect();
-        let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(ramp)).unwrap();
+        let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(ramp.into())).unwrap();
         assert!(!check(&v, false).iter().any(|f| f.id == "clipped"));
         let sat: Vec<u8> = (0..4096u32)
             .map(|i| (i as f32 * 0.1).min(255.0) as u8)
             .collect();
-        let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(sat)).unwrap();
+        let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U8(sat.into())).unwrap();
         assert!(check(&v, false).iter().any(|f| f.id == "clipped"));
     }
 }

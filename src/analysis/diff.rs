@@ -130,8 +130,8 @@ mod tests {
         let mut b = a.clone();
         b[1 + 4 * 2 + 16 * 3] += 51;
         let d = Dims::new(4, 4, 4);
-        let va = Volume::new(d, 1, Samples::U8(a)).unwrap();
-        let vb = Volume::new(d, 1, Samples::U8(b)).unwrap();
+        let va = Volume::new(d, 1, Samples::U8(a.into())).unwrap();
+        let vb = Volume::new(d, 1, Samples::U8(b.into())).unwrap();
         let r = diff(&va, &vb).unwrap();
         assert!((r.channels[0].max - 0.2).abs() < 1e-6);
         assert_eq!(r.channels[0].worst_voxel, [1, 2, 3]);
@@ -141,7 +141,7 @@ mod tests {
         assert!((r.channels[0].rms - rms).abs() < 1e-6);
         assert!(diff(
             &va,
-            &Volume::new(Dims::new(4, 4, 2), 2, Samples::U8(vec![0; 64])).unwrap()
+            &Volume::new(Dims::new(4, 4, 2), 2, Samples::U8(vec![0; 64].into())).unwrap()
         )
         .is_err());
     }

@@ -166,12 +166,12 @@ mod tests {
         // Read a 33-wide image as 32 wide: every row starts one texel later.
         let n = 32 * h * d;
         let mis: Vec<f32> = (0..n as usize).map(|i| src[i]).collect();
-        let v = Volume::new(Dims::new(32, h, d), 1, Samples::F32(mis)).unwrap();
+        let v = Volume::new(Dims::new(32, h, d), 1, Samples::F32(mis.into())).unwrap();
         let f = check(&v, Expect::Scalar);
         let s = f.iter().find(|f| f.id == "row-pitch").expect("shear found");
         assert!(s.advice.contains("width 33 read as 32"), "{s:?}");
         let ok: Vec<f32> = blobs(32, h, d);
-        let v = Volume::new(Dims::new(32, h, d), 1, Samples::F32(ok)).unwrap();
+        let v = Volume::new(Dims::new(32, h, d), 1, Samples::F32(ok.into())).unwrap();
         assert!(!check(&v, Expect::Scalar)
             .iter()
             .any(|f| f.id == "row-pitch"));

@@ -314,7 +314,7 @@ mod tests {
                 }
             }
         }
-        Volume::new(Dims::new(n, n, n), 1, Samples::F32(d)).unwrap()
+        Volume::new(Dims::new(n, n, n), 1, Samples::F32(d.into())).unwrap()
     }
 
     #[test]
@@ -334,7 +334,7 @@ mod tests {
         let d: Vec<f32> = (0..n * n * n)
             .map(|i| hash(i as i64, 1, 2) as f32)
             .collect();
-        let white = check(&Volume::new(Dims::new(n, n, n), 1, Samples::F32(d)).unwrap());
+        let white = check(&Volume::new(Dims::new(n, n, n), 1, Samples::F32(d.into())).unwrap());
         assert_eq!(
             white
                 .iter()

@@ -406,7 +406,7 @@ mod tests {
                 }
             }
         }
-        let v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(d)).unwrap();
+        let v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(d.into())).unwrap();
         let a = advise(&v, 1.0 / 255.0, &Symmetry::default());
         assert_eq!(a.used_channels, vec![0]);
         let best = a.best.clone().unwrap();
@@ -423,7 +423,7 @@ mod tests {
         let d: Vec<f32> = (0..n * n * n)
             .map(|i| (i as f32 * 0.37).sin() * 100.0)
             .collect();
-        let v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(d)).unwrap();
+        let v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(d.into())).unwrap();
         let a = advise(&v, 1e-4, &Symmetry::default());
         let r8 = a
             .options

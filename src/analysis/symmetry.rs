@@ -251,7 +251,7 @@ mod tests {
                 }
             }
         }
-        Volume::new(Dims::new(n, n, n), 1, Samples::U8(d)).unwrap()
+        Volume::new(Dims::new(n, n, n), 1, Samples::U8(d.into())).unwrap()
     }
 
     #[test]

@@ -127,10 +127,10 @@ mod tests {
             }
         }
         let d = Dims::new(n, n, n);
-        let v = Volume::new(d, 1, Samples::F32(per)).unwrap();
+        let v = Volume::new(d, 1, Samples::F32(per.into())).unwrap();
         let f = check(&v, Expect::Noise);
         assert_eq!(f[0].severity, Severity::Info, "{f:?}");
-        let v = Volume::new(d, 1, Samples::F32(ramp)).unwrap();
+        let v = Volume::new(d, 1, Samples::F32(ramp.into())).unwrap();
         let f = check(&v, Expect::Noise);
         assert_eq!(f[0].severity, Severity::Warn);
         assert!(

@@ -376,7 +376,7 @@ mod tests {
                 }
             }
         }
-        let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(d)).unwrap();
+        let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(d.into())).unwrap();
         v.semantics = ChannelSemantics::Bx2Vector;
         v
     }

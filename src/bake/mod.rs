@@ -359,7 +359,7 @@ pub fn bake(kind: Kind, opts: &BakeOptions, progress: Progress) -> Result<Volume
             }
             if format == TexelFormat::R8 {
                 meta.push(("values".into(), "the chapter's bytes: (unsigned char)(255*(1-d^2)), f32 coordinates accumulated as its loop does".into()));
-                Samples::U8(sphere::chapter_bytes(n, octant, progress))
+                Samples::U8(sphere::chapter_bytes(n, octant, progress).into())
             } else {
                 meta.push((
                     "values".into(),
@@ -527,7 +527,7 @@ pub fn default_volume() -> Volume {
         Ok(v) => v,
         // The options above are valid; an error here is a bug, but the GUI
         // still gets a volume.
-        Err(_) => match Volume::new(Dims::new(1, 1, 1), 1, Samples::U8(vec![0])) {
+        Err(_) => match Volume::new(Dims::new(1, 1, 1), 1, Samples::U8(vec![0].into())) {
             Ok(v) => v,
             Err(_) => unreachable!("a 1x1x1 u8 volume is valid"),
         },
@@ -559,10 +559,14 @@ pub(crate) trait Field: Sync {
 pub(crate) fn render<F: Field>(f: &F, n: u32, fmt: TexelFormat, progress: Progress) -> Samples {
     let c = fmt.channels() as usize;
     match fmt.sample_type() {
-        SampleType::U8 => Samples::U8(render_as(f, n, c, progress, |v| unorm(v, 255.0) as u8)),
-        SampleType::U16 => Samples::U16(render_as(f, n, c, progress, |v| unorm(v, 65535.0) as u16)),
-        SampleType::F16 => Samples::F16(render_as(f, n, c, progress, f16::from_f64)),
-        _ => Samples::F32(render_as(f, n, c, progress, |v| v as f32)),
+        SampleType::U8 => {
+            Samples::U8(render_as(f, n, c, progress, |v| unorm(v, 255.0) as u8).into())
+        }
+        SampleType::U16 => {
+            Samples::U16(render_as(f, n, c, progress, |v| unorm(v, 65535.0) as u16).into())
+        }
+        SampleType::F16 => Samples::F16(render_as(f, n, c, progress, f16::from_f64).into()),
+        _ => Samples::F32(render_as(f, n, c, progress, |v| v as f32).into()),
     }
 }
 

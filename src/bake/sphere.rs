@@ -148,7 +148,7 @@ mod tests {
 
     fn bytes(kind: Kind, opts: &BakeOptions) -> Vec<u8> {
         match bake(kind, opts, None).unwrap().levels.remove(0) {
-            Samples::U8(v) => v,
+            Samples::U8(v) => v.into_vec(),
             other => panic!("expected u8, got {:?}", other.sample_type()),
         }
     }

@@ -78,27 +78,30 @@ pub fn decode(f: BcFormat, blocks: &[u8], dims: Dims) -> Result<Samples> {
             });
             signed_or_not(out, signed)
         }
-        BcFormat::Bc1 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
-            bcdec_rs::bc1(b, t, 16)
-        })),
-        BcFormat::Bc2 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
-            bcdec_rs::bc2(b, t, 16)
-        })),
-        BcFormat::Bc3 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
-            bcdec_rs::bc3(b, t, 16);
-            // bcdec_rs rounds BC3's alpha palette differently from its own
-            // BC4 (and from bcdec in C, DirectXTex and the D3D spec's
-            // reference), off by one on about 9 % of texels; the alpha half
-            // of a BC3 block is a BC4 block, so it is decoded as one.
-            let mut a = [0u8; 16];
-            bcdec_rs::bc4(&b[..8], &mut a, 4, false);
-            for (i, &x) in a.iter().enumerate() {
-                t[i * 4 + 3] = x;
-            }
-        })),
-        BcFormat::Bc7 { .. } => Samples::U8(decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
-            bcdec_rs::bc7(b, t, 16)
-        })),
+        BcFormat::Bc1 { .. } => Samples::U8(
+            (decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| bcdec_rs::bc1(b, t, 16))).into(),
+        ),
+        BcFormat::Bc2 { .. } => Samples::U8(
+            (decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| bcdec_rs::bc2(b, t, 16))).into(),
+        ),
+        BcFormat::Bc3 { .. } => Samples::U8(
+            (decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| {
+                bcdec_rs::bc3(b, t, 16);
+                // bcdec_rs rounds BC3's alpha palette differently from its own
+                // BC4 (and from bcdec in C, DirectXTex and the D3D spec's
+                // reference), off by one on about 9 % of texels; the alpha half
+                // of a BC3 block is a BC4 block, so it is decoded as one.
+                let mut a = [0u8; 16];
+                bcdec_rs::bc4(&b[..8], &mut a, 4, false);
+                for (i, &x) in a.iter().enumerate() {
+                    t[i * 4 + 3] = x;
+                }
+            }))
+            .into(),
+        ),
+        BcFormat::Bc7 { .. } => Samples::U8(
+            (decode_with::<u8, 64>(f, blocks, dims, ch, |b, t| bcdec_rs::bc7(b, t, 16))).into(),
+        ),
     })
 }
 
@@ -106,7 +109,7 @@ fn signed_or_not(v: Vec<u8>, signed: bool) -> Samples {
     if signed {
         Samples::I8(v.into_iter().map(|b| b as i8).collect())
     } else {
-        Samples::U8(v)
+        Samples::U8(v.into())
     }
 }
 
@@ -239,17 +242,17 @@ pub fn encode(
     // can fit it (interpolation is linear, so the indices carry over).
     let bytes: Vec<u8> = if signed {
         match samples.convert(SampleType::I8, true) {
-            Samples::I8(v) => v.into_iter().map(|s| (s as u8) ^ 0x80).collect(),
+            Samples::I8(v) => v.iter().map(|&s| (s as u8) ^ 0x80).collect(),
             _ => unreachable!("convert returns the type asked for"),
         }
     } else if ty == SampleType::U8 {
         match samples {
-            Samples::U8(v) => v.clone(),
+            Samples::U8(v) => v.to_vec(),
             _ => unreachable!("sample type is u8"),
         }
     } else {
         match samples.convert(SampleType::U8, true) {
-            Samples::U8(v) => v,
+            Samples::U8(v) => v.into_vec(),
             _ => unreachable!("convert returns the type asked for"),
         }
     };
@@ -349,7 +352,7 @@ mod tests {
             })
             .collect();
         let f = BcFormat::Bc4 { signed: false };
-        let blocks = encode(f, &Samples::U8(src.clone()), dims, 1, true, false).unwrap();
+        let blocks = encode(f, &Samples::U8(src.clone().into()), dims, 1, true, false).unwrap();
         assert_eq!(blocks.len() as u64, level_bytes(f, dims).unwrap());
         let Samples::U8(back) = decode(f, &blocks, dims).unwrap() else {
             panic!("BC4 unorm decodes to u8")
@@ -365,7 +368,7 @@ mod tests {
             .map(|i| ((i % 8) as i32 * 5 + ((i / 8) % 4) as i32 * 3 - 100) as i8)
             .collect();
         let f = BcFormat::Bc4 { signed: true };
-        let blocks = encode(f, &Samples::I8(src.clone()), dims, 1, true, false).unwrap();
+        let blocks = encode(f, &Samples::I8(src.clone().into()), dims, 1, true, false).unwrap();
         let Samples::I8(back) = decode(f, &blocks, dims).unwrap() else {
             panic!("BC4 snorm decodes to i8")
         };
@@ -381,7 +384,7 @@ mod tests {
             .map(|x| x as i8)
             .collect();
         let f = BcFormat::Bc5 { signed: true };
-        let blocks = encode(f, &Samples::I8(src2.clone()), dims, 2, true, false).unwrap();
+        let blocks = encode(f, &Samples::I8(src2.clone().into()), dims, 2, true, false).unwrap();
         let Samples::I8(back) = decode(f, &blocks, dims).unwrap() else {
             panic!("BC5 snorm decodes to i8")
         };
@@ -406,7 +409,8 @@ mod tests {
         ];
         for (f, ch, bound) in cases {
             let src = ramp(dims, ch, !matches!(f, BcFormat::Bc1 { .. }));
-            let blocks = encode(f, &Samples::U8(src.clone()), dims, ch, true, false).unwrap();
+            let blocks =
+                encode(f, &Samples::U8(src.clone().into()), dims, ch, true, false).unwrap();
             let Samples::U8(back) = decode(f, &blocks, dims).unwrap() else {
                 panic!("{} decodes to u8", f.name())
             };
@@ -439,7 +443,7 @@ mod tests {
     #[test]
     fn encoder_refuses_what_it_cannot_do() {
         let dims = Dims::new(4, 4, 1);
-        let s = Samples::U8(vec![0; 32]);
+        let s = Samples::U8(vec![0; 32].into());
         assert!(matches!(
             encode(BcFormat::Bc4 { signed: false }, &s, dims, 2, true, false),
             Err(FormatError::Unsupported(_))
@@ -448,7 +452,7 @@ mod tests {
             encode(BcFormat::Bc7 { srgb: false }, &s, dims, 2, true, false),
             Err(FormatError::Unsupported(_))
         ));
-        let i = Samples::I16(vec![0; 16]);
+        let i = Samples::I16(vec![0; 16].into());
         assert!(matches!(
             encode(BcFormat::Bc1 { srgb: false }, &i, dims, 1, false, false),
             Err(FormatError::Unsupported(_))

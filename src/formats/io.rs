@@ -103,6 +103,27 @@ pub fn map_file(path: &Path) -> Result<FileBytes> {
     Ok(FileBytes::Owned(v))
 }
 
+/// A whole file mapped read-only and left in the page cache: its pages are
+/// read when first touched and given back under memory pressure, so a
+/// volume can be larger than memory. None when the file cannot be mapped
+/// or watched (the caller reads it then). A file cut short after this
+/// reads as zeros past the cut and moves [`shrink_count`].
+pub fn map_lazy(f: &std::fs::File) -> Option<std::sync::Arc<Mapped>> {
+    // SAFETY: as in `map_file`: read-only, bounds-checked reads, and a
+    // watched map, so a shrinking file gives zeros rather than SIGBUS. No
+    // `populate`: the point is to read on demand.
+    // The kernel's default read-ahead suits bricks: each z-slice of a brick
+    // is a run of rows in one contiguous stretch of the file.
+    let map = unsafe { memmap2::MmapOptions::new().map(f) }.ok()?;
+    watched(map).map(std::sync::Arc::new)
+}
+
+impl crate::volume::Backing for Mapped {
+    fn bytes(&self) -> &[u8] {
+        &self.map
+    }
+}
+
 /// [`map_file`] for a file a header names (a detached data file): I/O
 /// errors say which file they concern, since the registry names only the
 /// header.

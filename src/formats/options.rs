@@ -50,7 +50,18 @@ pub struct LoadOptions {
     /// DICOM: put patient-identifying fields (name, ID, birth date...) in
     /// the volume's metadata. Off by default.
     pub show_phi: bool,
+    /// Uncompressed level-0 data at least this many bytes is mapped from
+    /// the file instead of read (raw files with little-endian or 8-bit
+    /// samples): it is then read on demand and does
+    /// not count against `max_bytes`, so a volume past memory opens. From
+    /// `$VOLSCOPE_MAP_MIN` (K/M/G), else [`DEFAULT_MAP_MIN`].
+    pub map_min: u64,
 }
+
+/// Level-0 data from this size on is mapped (see [`LoadOptions::map_min`]):
+/// below it a private copy is cheap and isolates the volume from later
+/// writes to the file.
+pub const DEFAULT_MAP_MIN: u64 = 1 << 30;
 
 impl Default for LoadOptions {
     fn default() -> Self {
@@ -62,6 +73,10 @@ impl Default for LoadOptions {
             atlas: None,
             series: None,
             show_phi: false,
+            map_min: std::env::var("VOLSCOPE_MAP_MIN")
+                .ok()
+                .and_then(|s| parse_size(&s))
+                .unwrap_or(DEFAULT_MAP_MIN),
         }
     }
 }

@@ -49,7 +49,16 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
             l.dims
         )));
     }
-    let need = opts.check_size(what, l.dims.byte_count(l.channels, l.sample_type.size()))?;
+    let bytes = l.dims.byte_count(l.channels, l.sample_type.size());
+    let map =
+        bytes.is_some_and(|b| b >= opts.map_min) && (!l.big_endian || l.sample_type.size() == 1);
+    // A mapped level 0 stays in the page cache, not in this process's
+    // memory: only what is derived from it counts against the cap.
+    let need = if map {
+        bytes.ok_or_else(|| FormatError::invalid(format!("{} overflow", what())))?
+    } else {
+        opts.check_size(what, bytes)?
+    };
     let mut file = std::fs::File::open(path)?;
     let meta = file.metadata()?;
     if !meta.is_file() {
@@ -73,8 +82,21 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
             ))
         });
     }
-    let n = (need / l.sample_type.size() as u64) as usize;
-    let samples = Samples::read_from(l.sample_type, n, &mut file, l.big_endian)?;
+    let n = usize::try_from(need / l.sample_type.size() as u64).map_err(|_| {
+        FormatError::invalid(format!("{} overflow this machine's address space", what()))
+    })?;
+    let mapped = if map {
+        super::io::map_lazy(&file).and_then(|m| Samples::mapped(l.sample_type, m, 0, n))
+    } else {
+        None
+    };
+    let samples = match mapped {
+        Some(s) => s,
+        None => {
+            opts.check_size(what, Some(need))?;
+            Samples::read_from(l.sample_type, n, &mut file, l.big_endian)?
+        }
+    };
     let mut v = Volume::with_levels(Grid::unit(l.dims), l.channels, vec![samples])?;
     v.normalized = !l.sample_type.is_float();
     v.format = "raw".into();
@@ -278,7 +300,103 @@ mod tests {
             }),
             ..Default::default()
         };
+        // Mapped (the default for data this size), the file is checked
+        // first: 8 bytes are not the 2^52 the dims need.
         let e = RawLoader.load(&p, &opts).unwrap_err();
+        assert!(matches!(e, FormatError::Truncated { actual: 8, .. }), "{e}");
+        let read = LoadOptions {
+            map_min: u64::MAX,
+            ..opts
+        };
+        let e = RawLoader.load(&p, &read).unwrap_err();
         assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+    }
+
+    /// A mapped level 0 reads what a read one does, is not held in memory
+    /// (so the cap does not apply to it), and is read, not mapped, where
+    /// its bytes need swapping.
+    #[test]
+    fn large_files_are_mapped_and_read_alike() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v_8x4x2_uint16.raw");
+        let bytes: Vec<u8> = (0..128u32).map(|i| (i * 37 % 251) as u8).collect();
+        std::fs::write(&p, &bytes).unwrap();
+        let read = RawLoader
+            .load(
+                &p,
+                &LoadOptions {
+                    map_min: u64::MAX,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        assert!(!read.data().is_mapped());
+        let small_cap = LoadOptions {
+            map_min: 0,
+            max_bytes: 16,
+            ..Default::default()
+        };
+        let mapped = RawLoader.load(&p, &small_cap).unwrap();
+        assert!(mapped.data().is_mapped());
+        assert_eq!(mapped.data(), read.data());
+        assert_eq!(mapped.data().as_bytes(), &bytes[..]);
+        let e = RawLoader
+            .load(
+                &p,
+                &LoadOptions {
+                    map_min: u64::MAX,
+                    max_bytes: 16,
+                    ..Default::default()
+                },
+            )
+            .unwrap_err();
+        assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+        let be = LoadOptions {
+            raw: Some(RawLayout {
+                dims: Dims::new(8, 4, 2),
+                sample_type: SampleType::U16,
+                channels: 1,
+                big_endian: true,
+            }),
+            map_min: 0,
+            ..Default::default()
+        };
+        let swapped = RawLoader.load(&p, &be).unwrap();
+        assert!(
+            !swapped.data().is_mapped(),
+            "big-endian samples are swapped in memory"
+        );
+        assert_eq!(
+            swapped.data().get(0, false),
+            u16::from_be_bytes([bytes[0], bytes[1]]) as f32
+        );
+    }
+
+    /// Unlike a read volume, a mapped one sees the file after the load: a
+    /// file cut short then reads as zeros past the cut (and is counted),
+    /// instead of killing the process with SIGBUS.
+    #[cfg(unix)]
+    #[test]
+    fn a_mapped_file_cut_short_after_the_load_reads_zeros() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v_64x64x16_uint8.raw");
+        std::fs::write(&p, vec![7u8; 64 * 64 * 16]).unwrap();
+        let opts = LoadOptions {
+            map_min: 0,
+            ..Default::default()
+        };
+        let v = RawLoader.load(&p, &opts).unwrap();
+        assert!(v.data().is_mapped());
+        let before = crate::formats::io::shrink_count();
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&p)
+            .unwrap()
+            .set_len(4096)
+            .unwrap();
+        let b = v.data().as_bytes();
+        assert!(b[..4096].iter().all(|&x| x == 7));
+        assert!(b[4096..].iter().all(|&x| x == 0));
+        assert!(crate::formats::io::shrink_count() > before);
     }
 }

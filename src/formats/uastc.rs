@@ -65,7 +65,7 @@ pub fn decode(bytes: &[u8], dims: Dims) -> Result<Samples> {
         };
         out.extend_from_slice(&rgba);
     }
-    Ok(Samples::U8(out))
+    Ok(Samples::U8(out.into()))
 }
 
 #[cfg(test)]

@@ -341,11 +341,11 @@ mod tests {
 
     #[test]
     fn the_scale_names_file_steps() {
-        let a = Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(vec![0; 8])).unwrap();
+        let a = Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(vec![0; 8].into())).unwrap();
         let mut bb = vec![0u8; 8];
         bb[3] = 40;
         let b = Document::new(
-            Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(bb)).unwrap(),
+            Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(bb.into())).unwrap(),
             None,
             None,
         );
@@ -358,7 +358,7 @@ mod tests {
             c.scale_text()
         );
         let other = Document::new(
-            Volume::new(Dims::new(2, 2, 1), 1, Samples::U8(vec![0; 4])).unwrap(),
+            Volume::new(Dims::new(2, 2, 1), 1, Samples::U8(vec![0; 4].into())).unwrap(),
             None,
             None,
         );

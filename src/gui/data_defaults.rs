@@ -46,7 +46,7 @@ mod tests {
     use crate::volume::{Dims, Samples};
 
     fn vol(meta: &[(&str, &str)]) -> Volume {
-        let mut v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(vec![0.0; 8])).unwrap();
+        let mut v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(vec![0.0; 8].into())).unwrap();
         v.metadata = meta
             .iter()
             .map(|(a, b)| (a.to_string(), b.to_string()))

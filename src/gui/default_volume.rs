@@ -49,7 +49,7 @@ pub fn analytic_volume() -> Volume {
             }
         }
     }
-    let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(data))
+    let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::U8(data.into()))
         .expect("dims and data agree by construction");
     v.format = "builtin".into();
     v.metadata
@@ -98,7 +98,7 @@ pub fn light_vector_volume() -> Volume {
             }
         }
     }
-    let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(data))
+    let mut v = Volume::new(Dims::new(n, n, n), 4, Samples::U8(data.into()))
         .expect("dims and data agree by construction");
     v.semantics = ChannelSemantics::Bx2Vector;
     v.format = "builtin".into();

@@ -194,7 +194,7 @@ mod tests {
     #[test]
     fn histogram_counts_finite_values_only() {
         let data = vec![0.0, 1.0, 1.0, f32::NAN, 0.5, f32::INFINITY, 0.25, 0.75];
-        let v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(data)).unwrap();
+        let v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(data.into())).unwrap();
         let h = Histogram::of(&v, 0);
         assert_eq!((h.lo, h.hi), (0.0, 1.0));
         assert_eq!(h.counts.iter().sum::<u64>(), 6);

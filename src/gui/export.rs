@@ -377,7 +377,7 @@ mod tests {
     fn a_slice_fills_its_cell_with_the_crosshair_drawn() {
         // A 4×2×1 volume of value 1 seen along z in a 40×20 cell: fitted at
         // 0.95 × 10 = 9.5 pixels per texel, 38×19 pixels, centred.
-        let vol = Volume::new(Dims::new(4, 2, 1), 1, Samples::F32(vec![1.0; 8])).unwrap();
+        let vol = Volume::new(Dims::new(4, 2, 1), 1, Samples::F32(vec![1.0; 8].into())).unwrap();
         // The default mapping is window 1 at level 0.5: value 1 is white.
         let view = ViewState {
             crosshair: [0, 0, 0],

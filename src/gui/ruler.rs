@@ -125,7 +125,7 @@ mod tests {
                 }
             }
         }
-        let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(s)).unwrap();
+        let mut v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(s.into())).unwrap();
         v.grid = Grid::axis_aligned(Dims::new(n, n, n), spacing, [0.0; 3]);
         v
     }

@@ -345,7 +345,7 @@ mod tests {
             0.0,
             0.0,
         ];
-        let v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(data)).unwrap();
+        let v = Volume::new(Dims::new(2, 2, 2), 1, Samples::F32(data.into())).unwrap();
         let img = render_slice(&v, &params(Axis::Z, 0));
         assert_eq!(img.pixels[0], NAN_COLOUR);
         assert_eq!(img.pixels[1], POS_INF_COLOUR);
@@ -363,7 +363,7 @@ mod tests {
     #[test]
     fn channel_isolation_and_tiling() {
         let data = vec![255u8, 0, 128, 64, 0, 255, 0, 255];
-        let v = Volume::new(Dims::new(2, 1, 1), 4, Samples::U8(data)).unwrap();
+        let v = Volume::new(Dims::new(2, 1, 1), 4, Samples::U8(data.into())).unwrap();
         let mut p = params(Axis::Z, 0);
         p.channel = ChannelView::R;
         let img = render_slice(&v, &p);

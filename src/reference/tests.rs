@@ -218,7 +218,7 @@ fn anatomy(
             }
         }
     }
-    Volume::with_levels(g, 1, vec![Samples::F32(s)]).unwrap()
+    Volume::with_levels(g, 1, vec![Samples::F32(s.into())]).unwrap()
 }
 
 /// A flipped and a permuted file of the same anatomy must render the same

@@ -217,7 +217,7 @@ mod tests {
                 panic!("no GPU adapter for the probe test (install mesa-vulkan-drivers): {e}")
             }
         };
-        let v = Volume::new(Dims::new(8, 8, 8), 1, Samples::U8(vec![128; 512])).unwrap();
+        let v = Volume::new(Dims::new(8, 8, 8), 1, Samples::U8(vec![128; 512].into())).unwrap();
         let vt = VolumeTexture::new(
             &ctx,
             &v,

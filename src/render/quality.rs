@@ -267,8 +267,12 @@ mod tests {
                 }
             }
         }
-        let mut v =
-            Volume::with_levels(Grid::unit(Dims::new(n, n, n)), 1, vec![Samples::U8(s)]).unwrap();
+        let mut v = Volume::with_levels(
+            Grid::unit(Dims::new(n, n, n)),
+            1,
+            vec![Samples::U8(s.into())],
+        )
+        .unwrap();
         v.normalized = true;
         v
     }

@@ -64,7 +64,7 @@ mod tests {
         Volume::new(
             Dims::new(4, 1, 1),
             1,
-            Samples::F32(vec![0.0, 1.0, 2.0, 3.0]),
+            Samples::F32(vec![0.0, 1.0, 2.0, 3.0].into()),
         )
         .unwrap()
     }

@@ -42,7 +42,7 @@ mod tests {
     use crate::volume::{Dims, Samples};
 
     fn vol(meta: &[(&str, &str)]) -> Volume {
-        let mut v = Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(vec![0; 8])).unwrap();
+        let mut v = Volume::new(Dims::new(2, 2, 2), 1, Samples::U8(vec![0; 8].into())).unwrap();
         v.metadata = meta
             .iter()
             .map(|(a, b)| (a.to_string(), b.to_string()))

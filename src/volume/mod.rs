@@ -5,12 +5,14 @@
 //! (`render`), the UI (`gui`) or any file format: loaders build a [`Volume`],
 //! they are not part of it.
 
+mod buf;
 mod coords;
 pub mod kind;
 mod samples;
 mod semantics;
 mod stats;
 
+pub use buf::{Backing, Buf};
 pub use coords::{nearest_rotation, Dims, Frame, Grid};
 pub use samples::{SampleType, Samples};
 pub use semantics::{BcFormat, ChannelSemantics, Compressed};
@@ -135,10 +137,24 @@ impl Volume {
         &self.levels[0]
     }
 
-    /// Bytes held in memory by all levels (plus compressed blocks, if kept).
+    /// Bytes held in memory by all levels (plus compressed blocks, if
+    /// kept). Levels mapped from the file are not held: see
+    /// [`Volume::bytes_mapped`].
     pub fn bytes_in_memory(&self) -> u64 {
-        let dense: u64 = self.levels.iter().map(|l| l.byte_len() as u64).sum();
+        let dense: u64 = self
+            .levels
+            .iter()
+            .filter(|l| !l.is_mapped())
+            .map(|l| l.byte_len() as u64)
+            .sum();
         dense + self.compressed.as_ref().map_or(0, |c| c.byte_len() as u64)
+    }
+
+    /// Bytes of levels that are views of a mapped file, read on demand
+    /// through the page cache.
+    pub fn bytes_mapped(&self) -> u64 {
+        let mapped = self.levels.iter().filter(|l| l.is_mapped());
+        mapped.map(|l| l.byte_len() as u64).sum()
     }
 
     /// Linear sample index of voxel (i, j, k), channel c, on level 0.

@@ -1,6 +1,8 @@
-//! Typed sample storage. Each variant owns a properly aligned Vec, so the GPU
-//! upload and the writers can view it as bytes without copying.
+//! Typed sample storage. Each variant holds a properly aligned buffer (owned,
+//! or a view of a mapped file: [`Buf`]), so the GPU upload and the writers
+//! can view it as bytes without copying.
 
+use super::Buf;
 use half::f16;
 use serde::{Deserialize, Serialize};
 
@@ -73,17 +75,17 @@ impl std::fmt::Display for SampleType {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Samples {
     /// u8 samples.
-    U8(Vec<u8>),
+    U8(Buf<u8>),
     /// i8 samples.
-    I8(Vec<i8>),
+    I8(Buf<i8>),
     /// u16 samples.
-    U16(Vec<u16>),
+    U16(Buf<u16>),
     /// i16 samples.
-    I16(Vec<i16>),
+    I16(Buf<i16>),
     /// f16 samples.
-    F16(Vec<f16>),
+    F16(Buf<f16>),
     /// f32 samples.
-    F32(Vec<f32>),
+    F32(Buf<f32>),
 }
 
 macro_rules! each {
@@ -103,13 +105,38 @@ impl Samples {
     /// A zero-filled buffer of `len` samples.
     pub fn zeros(ty: SampleType, len: usize) -> Self {
         match ty {
-            SampleType::U8 => Self::U8(vec![0; len]),
-            SampleType::I8 => Self::I8(vec![0; len]),
-            SampleType::U16 => Self::U16(vec![0; len]),
-            SampleType::I16 => Self::I16(vec![0; len]),
-            SampleType::F16 => Self::F16(vec![f16::ZERO; len]),
-            SampleType::F32 => Self::F32(vec![0.0; len]),
+            SampleType::U8 => Self::U8(vec![0; len].into()),
+            SampleType::I8 => Self::I8(vec![0; len].into()),
+            SampleType::U16 => Self::U16(vec![0; len].into()),
+            SampleType::I16 => Self::I16(vec![0; len].into()),
+            SampleType::F16 => Self::F16(vec![f16::ZERO; len].into()),
+            SampleType::F32 => Self::F32(vec![0.0; len].into()),
         }
+    }
+
+    /// `len` little-endian samples of a mapped file from byte `offset`,
+    /// read on demand (see [`Buf`]). None where they do not lie inside the
+    /// backing or are not aligned for the type; the caller reads them then.
+    pub fn mapped(
+        ty: SampleType,
+        backing: std::sync::Arc<dyn super::Backing>,
+        offset: usize,
+        len: usize,
+    ) -> Option<Self> {
+        Some(match ty {
+            SampleType::U8 => Self::U8(Buf::mapped(backing, offset, len)?),
+            SampleType::I8 => Self::I8(Buf::mapped(backing, offset, len)?),
+            SampleType::U16 => Self::U16(Buf::mapped(backing, offset, len)?),
+            SampleType::I16 => Self::I16(Buf::mapped(backing, offset, len)?),
+            SampleType::F16 => Self::F16(Buf::mapped(backing, offset, len)?),
+            SampleType::F32 => Self::F32(Buf::mapped(backing, offset, len)?),
+        })
+    }
+
+    /// True when the samples are a view of a mapped file, not a copy in
+    /// memory: they do not count against the memory cap.
+    pub fn is_mapped(&self) -> bool {
+        each!(self, v => v.is_mapped())
     }
 
     /// `len` samples read straight from `r` into the buffer (no mapped or
@@ -328,27 +355,28 @@ mod tests {
     fn bytes_round_trip_both_endians() {
         let le = [0x01u8, 0x02, 0x03, 0x04];
         let s = Samples::from_bytes(SampleType::U16, &le, false);
-        assert_eq!(s, Samples::U16(vec![0x0201, 0x0403]));
+        assert_eq!(s, Samples::U16(vec![0x0201, 0x0403].into()));
         assert_eq!(s.as_bytes(), &le);
         let b = Samples::from_bytes(SampleType::U16, &le, true);
-        assert_eq!(b, Samples::U16(vec![0x0102, 0x0304]));
+        assert_eq!(b, Samples::U16(vec![0x0102, 0x0304].into()));
         let f = Samples::from_bytes(SampleType::F32, &1.5f32.to_be_bytes(), true);
-        assert_eq!(f, Samples::F32(vec![1.5]));
+        assert_eq!(f, Samples::F32(vec![1.5].into()));
     }
 
     #[test]
     fn runs_read_what_single_reads_give() {
         let all = [
-            Samples::U8(vec![0, 1, 128, 255, 7]),
-            Samples::I8(vec![-128, -127, 0, 127, 5]),
-            Samples::U16(vec![0, 1, 40000, 65535, 9]),
-            Samples::I16(vec![-32768, -32767, 0, 32767, 3]),
+            Samples::U8(vec![0, 1, 128, 255, 7].into()),
+            Samples::I8(vec![-128, -127, 0, 127, 5].into()),
+            Samples::U16(vec![0, 1, 40000, 65535, 9].into()),
+            Samples::I16(vec![-32768, -32767, 0, 32767, 3].into()),
             Samples::F16(
-                [0.5f32, -2.0, 1e-3, 65504.0, 0.0]
+                ([0.5f32, -2.0, 1e-3, 65504.0, 0.0]
                     .map(f16::from_f32)
-                    .to_vec(),
+                    .to_vec())
+                .into(),
             ),
-            Samples::F32(vec![0.25, -1.0, 3.5, f32::NAN, 1e30]),
+            Samples::F32(vec![0.25, -1.0, 3.5, f32::NAN, 1e30].into()),
         ];
         for s in &all {
             for norm in [false, true] {
@@ -368,13 +396,13 @@ mod tests {
 
     #[test]
     fn normalized_reads() {
-        let s = Samples::I8(vec![-128, -127, 0, 127]);
+        let s = Samples::I8(vec![-128, -127, 0, 127].into());
         assert_eq!(s.to_f32(true), vec![-1.0, -1.0, 0.0, 1.0]);
         assert_eq!(s.to_f32(false), vec![-128.0, -127.0, 0.0, 127.0]);
-        let u = Samples::U8(vec![0, 255]);
+        let u = Samples::U8(vec![0, 255].into());
         assert_eq!(
             u.convert(SampleType::U16, true),
-            Samples::U16(vec![0, 65535])
+            Samples::U16(vec![0, 65535].into())
         );
     }
 

@@ -116,7 +116,7 @@ mod tests {
 
     #[test]
     fn counts_nan_and_inf_apart_from_finite_values() {
-        let s = Samples::F32(vec![1.0, f32::NAN, 3.0, f32::INFINITY, -2.0, 0.0]);
+        let s = Samples::F32(vec![1.0, f32::NAN, 3.0, f32::INFINITY, -2.0, 0.0].into());
         let st = compute(&s, 2, false);
         assert_eq!(st[0].min, -2.0);
         assert_eq!(st[0].max, 3.0);
@@ -128,7 +128,7 @@ mod tests {
 
     #[test]
     fn all_nan_channel_has_nan_stats() {
-        let st = compute(&Samples::F32(vec![f32::NAN; 4]), 1, false);
+        let st = compute(&Samples::F32(vec![f32::NAN; 4].into()), 1, false);
         assert!(st[0].min.is_nan());
         assert_eq!(st[0].nan, 4);
     }

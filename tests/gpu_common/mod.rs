@@ -57,7 +57,7 @@ pub fn field(n: u32, f: impl Fn(f64, f64, f64) -> f64) -> Volume {
             }
         }
     }
-    Volume::new(d, 1, Samples::F32(s)).unwrap()
+    Volume::new(d, 1, Samples::F32(s.into())).unwrap()
 }
 
 /// A soft sphere: 1 at the centre falling to 0 at radius 0.45.
@@ -329,7 +329,7 @@ pub fn wave_field() -> &'static Volume {
                 }
             }
         }
-        let mut v = Volume::new(d, 1, Samples::U8(s)).unwrap();
+        let mut v = Volume::new(d, 1, Samples::U8(s.into())).unwrap();
         v.normalized = true;
         v
     })

@@ -147,7 +147,7 @@ pub fn decode(f: Footprint, bytes: &[u8], dims: Dims) -> Samples {
                 v.extend(c.iter().map(|&b| f16::from_bits(b)));
             }
         }
-        Samples::F16(v)
+        Samples::F16(v.into())
     } else {
         let mut v = Vec::with_capacity(n);
         for t in rows.iter().flatten() {
@@ -155,7 +155,7 @@ pub fn decode(f: Footprint, bytes: &[u8], dims: Dims) -> Samples {
                 v.extend_from_slice(c);
             }
         }
-        Samples::U8(v)
+        Samples::U8(v.into())
     }
 }
 

@@ -132,7 +132,7 @@ fn smooth(dims: Dims, ch: u8) -> Vec<Samples> {
                     }
                 }
             }
-            Samples::U8(s)
+            Samples::U8(s.into())
         })
         .collect()
 }
@@ -247,7 +247,7 @@ fn legacy_a8r8g8b8_volume_is_swizzled_to_rgba() {
     assert_eq!(v.channels, 4);
     assert_eq!(
         v.data(),
-        &Samples::U8(vec![3, 2, 1, 4, 7, 6, 5, 8, 11, 10, 9, 12, 15, 14, 13, 16])
+        &Samples::U8(vec![3, 2, 1, 4, 7, 6, 5, 8, 11, 10, 9, 12, 15, 14, 13, 16].into())
     );
     assert!(v.normalized);
     // A8B8G8R8 is already RGBA.
@@ -257,7 +257,7 @@ fn legacy_a8r8g8b8_volume_is_swizzled_to_rgba() {
         [0xFF, 0xFF00, 0xFF0000, 0xFF000000],
     );
     let v = load(&file(legacy(2, 1, 2, 1, pf), &data)).unwrap();
-    assert_eq!(v.data(), &Samples::U8(data.to_vec()));
+    assert_eq!(v.data(), &Samples::U8(data.to_vec().into()));
 }
 
 #[test]
@@ -268,8 +268,8 @@ fn legacy_l8_volume_with_mips() {
     let v = load(&file(legacy(4, 2, 2, 3, pf), &data)).unwrap();
     assert_eq!((v.channels, v.levels.len()), (1, 3));
     assert_eq!(v.levels[0], Samples::U8((0..16).collect()));
-    assert_eq!(v.levels[1], Samples::U8(vec![16, 17]));
-    assert_eq!(v.levels[2], Samples::U8(vec![18]));
+    assert_eq!(v.levels[1], Samples::U8(vec![16, 17].into()));
+    assert_eq!(v.levels[2], Samples::U8(vec![18].into()));
     assert_eq!(v.metadata[0].1, "L8");
 }
 
@@ -288,7 +288,7 @@ fn legacy_a8l8_l16_and_float_fourccs() {
     let v = load(&f).unwrap();
     assert_eq!(
         (v.channels, v.data()),
-        (2, &Samples::U8(vec![10, 20, 30, 40]))
+        (2, &Samples::U8(vec![10, 20, 30, 40].into()))
     );
     assert_eq!(v.dims(), Dims::new(2, 1, 1));
 
@@ -298,7 +298,7 @@ fn legacy_a8l8_l16_and_float_fourccs() {
     );
     assert_eq!(
         load(&f).unwrap().data(),
-        &Samples::U16(vec![0x0201, 0x0403])
+        &Samples::U16(vec![0x0201, 0x0403].into())
     );
 
     let mut rgba16f = Vec::new();
@@ -406,7 +406,7 @@ fn dx10_2d_and_texture_array_as_slices() {
     // Each layer: 2 bytes of level 0, 1 byte of level 1.
     let v = load(&file(h, &[1, 2, 9, 3, 4, 9, 5, 6, 9])).unwrap();
     assert_eq!(v.dims(), Dims::new(2, 1, 3));
-    assert_eq!(v.data(), &Samples::U8(vec![1, 2, 3, 4, 5, 6]));
+    assert_eq!(v.data(), &Samples::U8(vec![1, 2, 3, 4, 5, 6].into()));
     assert_eq!(v.levels.len(), 1);
     assert_eq!(v.warnings.len(), 1);
 }
@@ -544,7 +544,7 @@ fn texture3d_array_gives_the_asked_frame() {
         ..Default::default()
     };
     let v = load_bytes(&f, &opts).unwrap();
-    assert_eq!(v.data(), &Samples::U8(vec![5, 6, 7, 8]));
+    assert_eq!(v.data(), &Samples::U8(vec![5, 6, 7, 8].into()));
     let opts = LoadOptions {
         frame: 2,
         ..Default::default()

@@ -227,7 +227,7 @@ impl Texel {
                         out.push(p[3]);
                     }
                 }
-                Samples::U8(out)
+                Samples::U8(out.into())
             }
             Texel::Masked(m) => decode_masked(&m, bytes),
             Texel::Rgb10A2 => Samples::U16(
@@ -347,12 +347,12 @@ pub fn pad_rgb_to_rgba(s: &Samples, normalized: bool) -> Samples {
             .collect()
     }
     match s {
-        Samples::U8(v) => Samples::U8(pad(v, if normalized { u8::MAX } else { 1 })),
-        Samples::I8(v) => Samples::I8(pad(v, if normalized { i8::MAX } else { 1 })),
-        Samples::U16(v) => Samples::U16(pad(v, if normalized { u16::MAX } else { 1 })),
-        Samples::I16(v) => Samples::I16(pad(v, if normalized { i16::MAX } else { 1 })),
-        Samples::F16(v) => Samples::F16(pad(v, f16::ONE)),
-        Samples::F32(v) => Samples::F32(pad(v, 1.0)),
+        Samples::U8(v) => Samples::U8(pad(v, if normalized { u8::MAX } else { 1 }).into()),
+        Samples::I8(v) => Samples::I8(pad(v, if normalized { i8::MAX } else { 1 }).into()),
+        Samples::U16(v) => Samples::U16(pad(v, if normalized { u16::MAX } else { 1 }).into()),
+        Samples::I16(v) => Samples::I16(pad(v, if normalized { i16::MAX } else { 1 }).into()),
+        Samples::F16(v) => Samples::F16(pad(v, f16::ONE).into()),
+        Samples::F32(v) => Samples::F32(pad(v, 1.0).into()),
     }
 }
 
@@ -366,7 +366,7 @@ mod tests {
         // R = 1023, G = 0, B = 512, A = 2.
         let v: u32 = 1023 | (512 << 20) | (2 << 30);
         let s = Texel::Rgb10A2.decode(&v.to_le_bytes(), d).unwrap();
-        assert_eq!(s, Samples::U16(vec![65535, 0, 32800, 43690]));
+        assert_eq!(s, Samples::U16(vec![65535, 0, 32800, 43690].into()));
         for x in 0..1024u32 {
             let y = (x * 65535 + 511) / 1023;
             assert_eq!((y as f64 * 1023.0 / 65535.0).round() as u32, x);
@@ -389,7 +389,7 @@ mod tests {
         let s = Texel::Masked(m)
             .decode(&[0xFF, 0xFF, 0x00, 0xF8], Dims::new(2, 1, 1))
             .unwrap();
-        assert_eq!(s, Samples::U8(vec![255, 255, 255, 255, 0, 0]));
+        assert_eq!(s, Samples::U8(vec![255, 255, 255, 255, 0, 0].into()));
         assert!(Masked::new(2, &[0xF00F], false).is_none());
         assert!(Masked::new(1, &[0x1FF], false).is_none());
         assert!(Masked::new(2, &[0x0F], true).is_none());
@@ -397,14 +397,14 @@ mod tests {
         let s = Texel::Masked(q)
             .decode(&[0x80, 0x7F], Dims::new(1, 1, 1))
             .unwrap();
-        assert_eq!(s, Samples::I8(vec![-128, 127]));
+        assert_eq!(s, Samples::I8(vec![-128, 127].into()));
     }
 
     #[test]
     fn padding_adds_opaque_alpha() {
-        let s = pad_rgb_to_rgba(&Samples::U8(vec![1, 2, 3, 4, 5, 6]), true);
-        assert_eq!(s, Samples::U8(vec![1, 2, 3, 255, 4, 5, 6, 255]));
-        let s = pad_rgb_to_rgba(&Samples::I16(vec![1, 2, 3]), false);
-        assert_eq!(s, Samples::I16(vec![1, 2, 3, 1]));
+        let s = pad_rgb_to_rgba(&Samples::U8(vec![1, 2, 3, 4, 5, 6].into()), true);
+        assert_eq!(s, Samples::U8(vec![1, 2, 3, 255, 4, 5, 6, 255].into()));
+        let s = pad_rgb_to_rgba(&Samples::I16(vec![1, 2, 3].into()), false);
+        assert_eq!(s, Samples::I16(vec![1, 2, 3, 1].into()));
     }
 }

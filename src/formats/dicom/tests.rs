@@ -46,7 +46,7 @@ fn one_slice_is_rescaled_to_hu_with_spacing_and_origin() {
     let p = write(dir.path(), "a.dcm", &ct_slice(7.5, 1000, 1, "1.2.3.9", &[]));
     let v = load_file(&p, &LoadOptions::default()).unwrap();
     assert_eq!(v.dims(), Dims::new(2, 2, 1));
-    assert_eq!(v.data(), &Samples::I16(vec![-24, -23, -22, -21]));
+    assert_eq!(v.data(), &Samples::I16(vec![-24, -23, -22, -21].into()));
     assert!(!v.normalized);
     assert_eq!(v.format, "dicom");
     // PixelSpacing is rows\columns: x spacing is the second value.
@@ -229,7 +229,7 @@ fn planar_rgb_is_interleaved() {
     let v = load_file(&p, &LoadOptions::default()).unwrap();
     assert_eq!(v.channels, 3);
     assert!(v.normalized);
-    assert_eq!(v.data(), &Samples::U8(vec![1, 3, 5, 2, 4, 6]));
+    assert_eq!(v.data(), &Samples::U8(vec![1, 3, 5, 2, 4, 6].into()));
 }
 
 #[test]
@@ -494,7 +494,7 @@ fn one_bit_segmentations_unpack_to_labels() {
     let p = write(dir.path(), "seg.dcm", &image(4, 4, 2, false, &px, &extra));
     let v = load_file(&p, &LoadOptions::default()).unwrap();
     assert_eq!(v.dims(), Dims::new(4, 4, 2));
-    assert_eq!(v.data(), &Samples::U8(bits));
+    assert_eq!(v.data(), &Samples::U8(bits.into()));
 }
 
 #[test]

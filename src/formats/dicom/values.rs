@@ -189,9 +189,9 @@ pub fn finish(raw: Raw, rescale: &[Rescale], frame_len: usize) -> Samples {
             let (lo, hi) = (lo + b, hi + b);
             if b == 0 {
                 match raw {
-                    Raw::U8(v) => return Samples::U8(v),
-                    Raw::I16(v) => return Samples::I16(v),
-                    Raw::U16(v) => return Samples::U16(v),
+                    Raw::U8(v) => return Samples::U8(v.into()),
+                    Raw::I16(v) => return Samples::I16(v.into()),
+                    Raw::U16(v) => return Samples::U16(v.into()),
                     _ => {}
                 }
             }
@@ -259,13 +259,16 @@ mod tests {
             slope: 1.0,
             intercept: -1024.0,
         }];
-        assert_eq!(finish(raw, &r, 3), Samples::I16(vec![-1024, 0, 976]));
+        assert_eq!(finish(raw, &r, 3), Samples::I16(vec![-1024, 0, 976].into()));
         // Out of i16 range after the shift: f32, not wrapped.
         let raw = Raw::I16(vec![-32768, 0]);
-        assert_eq!(finish(raw, &r, 2), Samples::F32(vec![-33792.0, -1024.0]));
+        assert_eq!(
+            finish(raw, &r, 2),
+            Samples::F32(vec![-33792.0, -1024.0].into())
+        );
         // uint16 MR without rescale keeps its type.
         let raw = Raw::U16(vec![0, 65535]);
-        assert_eq!(finish(raw, &[], 2), Samples::U16(vec![0, 65535]));
+        assert_eq!(finish(raw, &[], 2), Samples::U16(vec![0, 65535].into()));
     }
 
     #[test]
@@ -275,7 +278,7 @@ mod tests {
             slope: 1e-6,
             intercept: 0.0,
         }];
-        assert_eq!(finish(raw, &r, 2), Samples::F32(vec![1.0, 2.0]));
+        assert_eq!(finish(raw, &r, 2), Samples::F32(vec![1.0, 2.0].into()));
         let raw = Raw::I16(vec![1, 1, 1, 1]);
         let r = [
             Rescale::IDENTITY,
@@ -284,7 +287,10 @@ mod tests {
                 intercept: 0.5,
             },
         ];
-        assert_eq!(finish(raw, &r, 2), Samples::F32(vec![1.0, 1.0, 2.5, 2.5]));
+        assert_eq!(
+            finish(raw, &r, 2),
+            Samples::F32(vec![1.0, 1.0, 2.5, 2.5].into())
+        );
     }
 
     #[test]

@@ -116,7 +116,7 @@ pub(super) fn load(
         };
         let px = etc1s::decode_level(&global, &level, channels)
             .map_err(|e| FormatError::invalid(format!("level {l}: {e}")))?;
-        levels.push(Samples::U8(px));
+        levels.push(Samples::U8(px.into()));
     }
     let mut v = Volume::with_levels(Grid::unit(dims), channels.channels(), levels)?;
     v.normalized = true;

@@ -132,7 +132,7 @@ fn writer_round_trips_compressed_and_not() {
             }
         }
     }
-    let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U16(vec![7; 4096])).unwrap();
+    let v = Volume::new(Dims::new(16, 16, 16), 1, Samples::U16(vec![7; 4096].into())).unwrap();
     let z = encode(&v, true).unwrap();
     assert!(z.len() < encode(&v, false).unwrap().len());
     assert!(String::from_utf8_lossy(&z).contains("CompressedDataSize = "));
@@ -229,7 +229,7 @@ fn byte_order_ascii_header_size_and_frames() {
         &[1, 2, 0, 9],
     );
     let v = load(&p).unwrap();
-    assert_eq!(v.data(), &Samples::U16(vec![0x0102, 9]));
+    assert_eq!(v.data(), &Samples::U16(vec![0x0102, 9].into()));
     assert_eq!(v.grid.spacing, [3.0, 4.0, 5.0]);
     assert_eq!(v.grid.origin, [1.0, 2.0, 3.0]);
     let p = write(
@@ -240,7 +240,7 @@ fn byte_order_ascii_header_size_and_frames() {
     );
     let v = load(&p).unwrap();
     assert_eq!(v.dims(), Dims::new(3, 1, 1));
-    assert_eq!(v.data(), &Samples::F32(vec![1.5, -2.0, 1000.0]));
+    assert_eq!(v.data(), &Samples::F32(vec![1.5, -2.0, 1000.0].into()));
     // A separate data file with a 5-byte preamble, and HeaderSize -1.
     std::fs::write(dir.path().join("d.raw"), [7, 7, 7, 7, 7, 10, 20]).unwrap();
     for hs in ["5", "-1"] {
@@ -250,7 +250,7 @@ fn byte_order_ascii_header_size_and_frames() {
             &format!("NDims = 1\nDimSize = 2\nHeaderSize = {hs}\nElementType = MET_CHAR\nElementDataFile = d.raw\n"),
             &[],
         );
-        assert_eq!(load(&p).unwrap().data(), &Samples::I8(vec![10, 20]));
+        assert_eq!(load(&p).unwrap().data(), &Samples::I8(vec![10, 20].into()));
     }
     // 4D: volume 2 of 3.
     let data: Vec<u8> = (0..12).collect();
@@ -265,7 +265,7 @@ fn byte_order_ascii_header_size_and_frames() {
         ..Default::default()
     };
     let v = MetaImageLoader.load(&p, &opts).unwrap();
-    assert_eq!(v.data(), &Samples::U8(vec![8, 9, 10, 11]));
+    assert_eq!(v.data(), &Samples::U8(vec![8, 9, 10, 11].into()));
     assert!(v.warnings[0].contains("showing volume 2"));
     let opts = LoadOptions {
         frame: 3,
@@ -280,7 +280,7 @@ fn byte_order_ascii_header_size_and_frames() {
         &(-123456i32).to_le_bytes(),
     );
     let v = load(&p).unwrap();
-    assert_eq!(v.data(), &Samples::F32(vec![-123456.0]));
+    assert_eq!(v.data(), &Samples::F32(vec![-123456.0].into()));
     assert!(v.warnings.iter().any(|w| w.contains("int32")));
 }
 
@@ -297,7 +297,7 @@ fn the_zlib_stream_is_trusted_over_a_wrong_compressed_data_size() {
         );
         let p = write(dir.path(), "z.mha", &h, &z);
         let v = load(&p).unwrap();
-        assert_eq!(v.data(), &Samples::U8(data.clone()));
+        assert_eq!(v.data(), &Samples::U8(data.clone().into()));
         assert!(
             v.warnings.iter().any(|w| w.contains("CompressedDataSize")),
             "{:?}",

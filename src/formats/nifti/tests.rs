@@ -230,7 +230,11 @@ fn hand_made_headers_in_both_byte_orders() {
         assert!(header::sniff(&h));
         let p = write(dir.path(), "h.nii", &[&h, &data]);
         let v = load(&p).unwrap();
-        assert_eq!(v.data(), &Samples::I16(vec![-3, 7, 300, -32768]), "be={be}");
+        assert_eq!(
+            v.data(),
+            &Samples::I16(vec![-3, 7, 300, -32768].into()),
+            "be={be}"
+        );
         assert_eq!(v.dims(), Dims::new(2, 2, 1));
     }
     // uint32 becomes f32 with a warning; slope 1, inter 0 is no scaling.
@@ -240,13 +244,13 @@ fn hand_made_headers_in_both_byte_orders() {
         .flat_map(|x| x.to_le_bytes())
         .collect();
     let v = load(&write(dir.path(), "u.nii", &[&h, &data])).unwrap();
-    assert_eq!(v.data(), &Samples::F32(vec![5.0, 4e9]));
+    assert_eq!(v.data(), &Samples::F32(vec![5.0, 4e9].into()));
     assert!(v.warnings.iter().any(|w| w.contains("uint32")));
     // RGB24: 3 normalized channels.
     let h = n1(false, [2, 2, 1, 1, 1, 1, 1, 1], 128, 24, 0.0, 0.0);
     let v = load(&write(dir.path(), "rgb.nii", &[&h, &[1, 2, 3, 4, 5, 6]])).unwrap();
     assert_eq!((v.channels, v.normalized), (3, true));
-    assert_eq!(v.data(), &Samples::U8(vec![1, 2, 3, 4, 5, 6]));
+    assert_eq!(v.data(), &Samples::U8(vec![1, 2, 3, 4, 5, 6].into()));
 }
 
 #[test]
@@ -378,7 +382,7 @@ fn placed(grid: Grid) -> Volume {
             }
         }
     }
-    let mut v = Volume::with_levels(grid, 1, vec![Samples::I16(s)]).unwrap();
+    let mut v = Volume::with_levels(grid, 1, vec![Samples::I16(s.into())]).unwrap();
     v.normalized = false;
     v
 }
@@ -501,7 +505,7 @@ fn the_qform_alone_places_a_volume_as_nibabel_does() {
 
 #[test]
 fn the_writer_refuses_what_nifti_cannot_hold() {
-    let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::U8(vec![0; 16])).unwrap();
+    let v = Volume::new(Dims::new(2, 2, 2), 2, Samples::U8(vec![0; 16].into())).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let e = crate::formats::save(&v, &dir.path().join("x.nii"), &Default::default()).unwrap_err();
     assert!(e.to_string().contains("2 channels"), "{e}");

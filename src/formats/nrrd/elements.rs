@@ -327,7 +327,7 @@ mod tests {
         let b = [1i32.to_be_bytes(), (-70000i32).to_be_bytes()].concat();
         assert_eq!(
             Elem::I32.decode(&b, true),
-            Samples::F32(vec![1.0, -70000.0])
+            Samples::F32(vec![1.0, -70000.0].into())
         );
         let d = [0.5f64.to_le_bytes(), 1e300f64.to_le_bytes()].concat();
         let Samples::F32(v) = Elem::F64.decode(&d, false) else {
@@ -342,7 +342,10 @@ mod tests {
     #[test]
     fn text_and_hex_payloads() {
         let b = parse_text(Elem::I16, b" 1, -2\n300 9", 3).unwrap();
-        assert_eq!(Elem::I16.decode(&b, false), Samples::I16(vec![1, -2, 300]));
+        assert_eq!(
+            Elem::I16.decode(&b, false),
+            Samples::I16(vec![1, -2, 300].into())
+        );
         assert!(parse_text(Elem::U8, b"1 256", 2).is_err());
         assert!(parse_text(Elem::U8, b"1 2", 3).is_err());
         assert!(parse_text(Elem::U8, b"1 x", 2).is_err());

@@ -389,7 +389,7 @@ fn byte_skip_line_skip_and_hex() {
     );
     let v = load(&p).unwrap();
     assert_eq!(v.dims(), Dims::new(2, 1, 1));
-    assert_eq!(v.data(), &Samples::U16(vec![1, 2]));
+    assert_eq!(v.data(), &Samples::U16(vec![1, 2].into()));
     // gzip with byte skip: skipped after decompression.
     let p = write_nrrd(
         dir.path(),
@@ -397,7 +397,7 @@ fn byte_skip_line_skip_and_hex() {
         "NRRD0004\ntype: uchar\ndimension: 1\nsizes: 3\nencoding: gzip\nbyte skip: 2\n\n",
         &gz(&[100, 101, 7, 8, 9]),
     );
-    assert_eq!(load(&p).unwrap().data(), &Samples::U8(vec![7, 8, 9]));
+    assert_eq!(load(&p).unwrap().data(), &Samples::U8(vec![7, 8, 9].into()));
     // hex, big endian.
     let p = write_nrrd(
         dir.path(),
@@ -405,7 +405,7 @@ fn byte_skip_line_skip_and_hex() {
         "NRRD0004\ntype: short\ndimension: 1\nsizes: 2\nendian: big\nencoding: hex\n\n",
         b"ff fe\n00 10\n",
     );
-    assert_eq!(load(&p).unwrap().data(), &Samples::I16(vec![-2, 16]));
+    assert_eq!(load(&p).unwrap().data(), &Samples::I16(vec![-2, 16].into()));
 }
 
 #[test]
@@ -462,7 +462,7 @@ fn wide_integers_load_as_f32_with_a_warning() {
         &data,
     );
     let v = load(&p).unwrap();
-    assert_eq!(v.data(), &Samples::F32(vec![-5.0, 70000.0]));
+    assert_eq!(v.data(), &Samples::F32(vec![-5.0, 70000.0].into()));
     assert_eq!(v.grid.spacing, [0.5, 1.0, 1.0]);
     assert!(v.warnings.iter().any(|w| w.contains("int32")));
     assert!(!v.normalized);

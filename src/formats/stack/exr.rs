@@ -388,7 +388,7 @@ mod tests {
             .map(|i| f16::from_f32(i as f32 * 0.37 - 4.0))
             .chain([f16::INFINITY])
             .collect();
-        let data = Samples::F16(vals[..45].to_vec());
+        let data = Samples::F16((vals[..45].to_vec()).into());
         let bytes = encode(&shape, &data, 0, false).unwrap();
         let opts = LoadOptions::default();
         assert_eq!(probe(&bytes, &opts).unwrap(), shape);

@@ -220,7 +220,7 @@ fn a_lone_image_is_one_slice_deep() {
     .unwrap();
     let v = load_path(&p).unwrap();
     assert_eq!((v.dims(), v.channels), (Dims::new(3, 2, 1), 2));
-    assert_eq!(v.data(), &Samples::U16(data));
+    assert_eq!(v.data(), &Samples::U16(data.into()));
     assert!(!v.srgb, "grey+alpha is data");
 }
 
@@ -302,7 +302,7 @@ fn signed_tiff_pages_round_trip_through_the_tiff_encoder() {
     let v = load_path(&p).unwrap();
     assert_eq!(v.dims(), Dims::new(5, 3, 4));
     let want: Vec<i16> = pages.iter().flat_map(|p| p.2.clone()).collect();
-    assert_eq!(v.data(), &Samples::I16(want));
+    assert_eq!(v.data(), &Samples::I16(want.into()));
     assert!(!v.normalized);
     assert_eq!(v.value(0, 0, 0, 0), -1000.0);
 }
@@ -737,7 +737,7 @@ fn exr_header_claiming_a_huge_image_hits_the_cap() {
         channels: 1,
         ty: SampleType::F32,
     };
-    let mut b = exr::encode(&shape, &Samples::F32(vec![1.0; 16]), 0, false).unwrap();
+    let mut b = exr::encode(&shape, &Samples::F32(vec![1.0; 16].into()), 0, false).unwrap();
     // dataWindow box2i: xMin, yMin, xMax, yMax.
     let at = find(&b, b"dataWindow\0box2i\0") + 17 + 4;
     b[at + 8..at + 12].copy_from_slice(&999_999_999i32.to_le_bytes());
@@ -784,7 +784,7 @@ fn float64_tiff_pages_load_as_f32_with_a_warning() {
         .iter()
         .flat_map(|p| p.2.iter().map(|&x| x as f32))
         .collect();
-    assert_eq!(v.data(), &Samples::F32(want));
+    assert_eq!(v.data(), &Samples::F32(want.into()));
     assert!(
         v.warnings.iter().any(|w| w.contains("64-bit")),
         "{:?}",

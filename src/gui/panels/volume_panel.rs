@@ -120,6 +120,14 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 human_bytes(v.bytes_in_memory()),
                 "Bytes held in memory",
             );
+            if v.bytes_mapped() > 0 {
+                row(
+                    ui,
+                    "Mapped",
+                    human_bytes(v.bytes_mapped()),
+                    "Level 0 is read from the file on demand, through the page cache",
+                );
+            }
             if doc.load_secs > 0.0 {
                 row(
                     ui,

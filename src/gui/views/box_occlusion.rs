@@ -141,7 +141,7 @@ mod tests {
                 }
             }
         }
-        let v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(s)).unwrap();
+        let v = Volume::new(Dims::new(n, n, n), 1, Samples::F32(s.into())).unwrap();
         let half = Vec3::splat(0.5);
         let occ = Occluder::new(&v, ChannelMode::R, 4.0, half, Mat3::IDENTITY).unwrap();
         let cam = OrbitCamera {
