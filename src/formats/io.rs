@@ -21,8 +21,21 @@ pub fn read_head(path: &Path, n: usize) -> Result<Vec<u8>> {
 pub enum FileBytes {
     /// Mapped file.
     Mapped(Mapped),
+    /// Mapped file, read on demand and shareable with the samples that
+    /// view it (see [`map_lazy`]).
+    Lazy(std::sync::Arc<Mapped>),
     /// Read into memory.
     Owned(Vec<u8>),
+}
+
+impl FileBytes {
+    /// The map, where samples may view it instead of copying it.
+    pub fn backing(&self) -> Option<std::sync::Arc<dyn crate::volume::Backing>> {
+        match self {
+            FileBytes::Lazy(m) => Some(m.clone()),
+            _ => None,
+        }
+    }
 }
 
 /// A mapped file, watched so that its shrinking under the map is caught
@@ -39,6 +52,7 @@ impl std::ops::Deref for FileBytes {
     fn deref(&self) -> &[u8] {
         match self {
             FileBytes::Mapped(m) => &m.map,
+            FileBytes::Lazy(m) => &m.map,
             FileBytes::Owned(v) => v,
         }
     }
@@ -116,6 +130,19 @@ pub fn map_lazy(f: &std::fs::File) -> Option<std::sync::Arc<Mapped>> {
     // is a run of rows in one contiguous stretch of the file.
     let map = unsafe { memmap2::MmapOptions::new().map(f) }.ok()?;
     watched(map).map(std::sync::Arc::new)
+}
+
+/// [`map_file`], but a file of at least `min` bytes is mapped with
+/// [`map_lazy`] (read on demand), so that its samples can view the map.
+pub fn map_file_lazy(path: &Path, min: u64) -> Result<FileBytes> {
+    let f = std::fs::File::open(path)?;
+    let meta = f.metadata()?;
+    if meta.is_file() && meta.len() >= min {
+        if let Some(m) = map_lazy(&f) {
+            return Ok(FileBytes::Lazy(m));
+        }
+    }
+    map_file(path)
 }
 
 impl crate::volume::Backing for Mapped {

@@ -146,6 +146,18 @@ pub fn apply_patch(source: &str, patch: &[(&str, &str)]) -> Option<String> {
 /// --workgroups` measures other shapes.
 pub const DEFAULT_WORKGROUP: [u32; 2] = [8, 8];
 
+/// The workgroup shape [`VolumeRenderer::new`] takes on this device:
+/// 16×16 on NVIDIA, where it was never slower and took 0.88 ms against
+/// 1.12 at 1024³ (H100, buffer table, `bench/results/h100-run13`);
+/// [`DEFAULT_WORKGROUP`] elsewhere.
+pub fn workgroup_for(info: &wgpu::AdapterInfo) -> [u32; 2] {
+    if info.vendor == 0x10de && info.device_type != wgpu::DeviceType::Cpu {
+        [16, 16]
+    } else {
+        DEFAULT_WORKGROUP
+    }
+}
+
 fn idx(f: TargetFormat) -> usize {
     match f {
         TargetFormat::Rgba8 => 0,
@@ -415,7 +427,7 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
 impl VolumeRenderer {
     /// Build every pipeline this device supports.
     pub fn new(ctx: &GpuContext) -> Result<Self, RenderError> {
-        Self::with_workgroup(ctx, DEFAULT_WORKGROUP)
+        Self::with_workgroup(ctx, workgroup_for(&ctx.info))
     }
 
     /// Pipelines whose compute path runs `wg` = (x, y) pixels per

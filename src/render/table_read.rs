@@ -103,8 +103,19 @@ impl TableRead {
 
     /// The fastest read measured on this kind of device (README,
     /// "Performance"); the texture where nothing was measured.
-    pub fn measured_for(_info: &wgpu::AdapterInfo) -> Self {
-        Self::Texture
+    ///
+    /// NVIDIA (H100, `bench/results/h100-run13`, 1024², 512 slices): the
+    /// storage buffer took 0.42 ms against the texture's 0.63 at 256³ and
+    /// 0.47 against 0.68 at 512³, the same rmse; workgroup memory took
+    /// 5.9 ms. lavapipe (`bench/results/lavapipe-table-reads`): the
+    /// texture, 26.3 ms against 28.8 (buffer) and 35.6 (workgroup).
+    pub fn measured_for(info: &wgpu::AdapterInfo) -> Self {
+        const NVIDIA: u32 = 0x10de;
+        if info.vendor == NVIDIA && info.device_type != wgpu::DeviceType::Cpu {
+            Self::Buffer
+        } else {
+            Self::Texture
+        }
     }
 
     /// An error if the device cannot run this choice.
@@ -142,5 +153,24 @@ mod tests {
             assert_eq!(TableRead::parse(t.name()).unwrap(), t);
         }
         assert!(TableRead::parse("constant").is_err());
+    }
+
+    #[test]
+    fn nvidia_reads_the_buffer_and_the_rest_the_texture() {
+        let info = |vendor, ty| wgpu::AdapterInfo {
+            vendor,
+            ..wgpu::AdapterInfo::new(ty, wgpu::Backend::Vulkan)
+        };
+        let gpu = wgpu::DeviceType::DiscreteGpu;
+        assert_eq!(
+            TableRead::measured_for(&info(0x10de, gpu)),
+            TableRead::Buffer
+        );
+        let lavapipe = info(0x10005, wgpu::DeviceType::Cpu);
+        assert_eq!(TableRead::measured_for(&lavapipe), TableRead::Texture);
+        assert_eq!(
+            TableRead::measured_for(&info(0x1002, gpu)),
+            TableRead::Texture
+        );
     }
 }

@@ -201,7 +201,7 @@ mod tests {
         assert!(Buf::<u8>::mapped(b.clone(), usize::MAX, 2).is_none());
         assert!(Buf::<u16>::mapped(b.clone(), 0, usize::MAX).is_none());
         let base = b.bytes().as_ptr() as usize;
-        let odd = if base % 2 == 0 { 1 } else { 0 };
+        let odd = usize::from(base.is_multiple_of(2));
         assert!(Buf::<u16>::mapped(b.clone(), odd, 4).is_none());
         let even = Buf::<u16>::mapped(b.clone(), 1 - odd, 4).expect("aligned");
         let want = u16::from_le_bytes([(1 - odd) as u8, (2 - odd) as u8]);

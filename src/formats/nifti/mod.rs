@@ -24,7 +24,7 @@ pub use write::encode;
 
 use super::nrrd::elements::{pick_frame, Elem};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Volume};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Samples, Volume};
 use header::Header;
 use std::io::Read;
 use std::path::Path;
@@ -57,7 +57,7 @@ impl Loader for NiftiLoader {
                 .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
     }
     fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
-        let bytes = io::map_file(path)?;
+        let bytes = io::map_file_lazy(path, opts.map_min)?;
         let gz = bytes.starts_with(&GZIP_MAGIC);
         let head = if gz {
             gunzip_head(&bytes, header::N2_LEN + 4)?
@@ -74,7 +74,7 @@ impl Loader for NiftiLoader {
             )));
         };
         let h = header::parse(&head, version, be)?;
-        load_with(&h, &bytes, gz, opts)
+        load_with(&h, &bytes, bytes.backing().filter(|_| !gz), gz, opts)
     }
 }
 
@@ -191,7 +191,14 @@ fn datatype(code: i16) -> Result<(Elem, u8)> {
     })
 }
 
-fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<Volume> {
+/// `backing`: the uncompressed file's map, where level 0 may view it.
+fn load_with(
+    h: &Header,
+    bytes: &[u8],
+    backing: Option<std::sync::Arc<dyn crate::volume::Backing>>,
+    gz: bool,
+    opts: &LoadOptions,
+) -> Result<Volume> {
     let (elem, channels) = datatype(h.datatype)?;
     let mut d = [1u32; 3];
     for (a, &n) in h.dims.iter().take(3).enumerate() {
@@ -220,7 +227,21 @@ fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<V
         .join("x");
     let what = || format!("{shape} {}", elem.name());
     let frame_bytes = dims.byte_count(channels, elem.size());
-    let total = opts.check_size(what, frame_bytes.and_then(|b| b.checked_mul(frames)))?;
+    let scaled = channels == 1
+        && h.slope.is_finite()
+        && h.slope != 0.0
+        && !(h.slope == 1.0 && (h.inter == 0.0 || !h.inter.is_finite()));
+    // Stored bytes that are the samples' (no scaling, no widening, no
+    // byte swap) view the map: they are not held in memory, so the cap
+    // does not apply to them.
+    let map_as = elem
+        .mappable()
+        .filter(|_| backing.is_some() && !scaled && (!h.big_endian || elem.size() == 1));
+    let all_bytes = frame_bytes.and_then(|b| b.checked_mul(frames));
+    let total = match (map_as, all_bytes) {
+        (Some(_), Some(b)) => b,
+        _ => opts.check_size(what, all_bytes)?,
+    };
     let frame_bytes = total / frames;
     let min_offset = if h.version == 1 { 352.0 } else { 544.0 };
     if !(h.vox_offset.is_finite() && h.vox_offset >= 0.0 && h.vox_offset < 1e15) {
@@ -233,15 +254,13 @@ fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<V
     let end = offset
         .checked_add(total)
         .ok_or_else(|| FormatError::invalid("NIfTI vox_offset plus data size overflows"))?;
-    let scaled = channels == 1
-        && h.slope.is_finite()
-        && h.slope != 0.0
-        && !(h.slope == 1.0 && (h.inter == 0.0 || !h.inter.is_finite()));
     let stored = if scaled { 4 } else { elem.stored_as().size() };
-    opts.check_size(
-        || format!("one volume of {}", what()),
-        dims.byte_count(channels, stored),
-    )?;
+    if map_as.is_none() {
+        opts.check_size(
+            || format!("one volume of {}", what()),
+            dims.byte_count(channels, stored),
+        )?;
+    }
     let unzipped;
     let data: &[u8] = if gz {
         unzipped = io::decompress(
@@ -263,7 +282,19 @@ fn load_with(h: &Header, bytes: &[u8], gz: bool, opts: &LoadOptions) -> Result<V
     };
     let start = (offset + frame * frame_bytes) as usize;
     let one = &data[start..start + frame_bytes as usize];
-    let samples = if scaled {
+    let mapped = map_as
+        .zip(backing)
+        .and_then(|(ty, b)| Samples::mapped(ty, b, start, frame_bytes as usize / ty.size()));
+    let samples = if let Some(m) = mapped {
+        m
+    } else if map_as.is_some() && total > opts.max_bytes {
+        // Not aligned for its type: read after all, within the cap.
+        return Err(FormatError::TooLarge {
+            what: what(),
+            needed: total,
+            cap: opts.max_bytes,
+        });
+    } else if scaled {
         let inter = if h.inter.is_finite() { h.inter } else { 0.0 };
         elem.decode_scaled(one, h.big_endian, h.slope, inter)
     } else {

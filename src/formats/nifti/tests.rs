@@ -510,3 +510,37 @@ fn the_writer_refuses_what_nifti_cannot_hold() {
     let e = crate::formats::save(&v, &dir.path().join("x.nii"), &Default::default()).unwrap_err();
     assert!(e.to_string().contains("2 channels"), "{e}");
 }
+
+/// From `map_min` on, an uncompressed file's level 0 views the map (not
+/// held in memory, so the cap does not refuse it) and reads as the read
+/// file does; a gzipped one is decompressed as ever.
+#[test]
+fn large_uncompressed_files_are_mapped_and_read_alike() {
+    let v = placed(Grid::unit(Dims::new(6, 5, 4)));
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["m.nii", "m.nii.gz"] {
+        let p = dir.path().join(name);
+        crate::formats::save_with_warnings(&v, &p, &Default::default()).unwrap();
+        let read = load(&p).unwrap();
+        assert!(!read.data().is_mapped());
+        let opts = LoadOptions {
+            map_min: 0,
+            max_bytes: 16,
+            ..Default::default()
+        };
+        let got = NiftiLoader.load(&p, &opts);
+        if name.ends_with(".gz") {
+            assert!(matches!(got, Err(FormatError::TooLarge { .. })), "{name}");
+            continue;
+        }
+        let mapped = got.unwrap();
+        assert!(mapped.data().is_mapped(), "{name}");
+        assert_eq!(mapped.data(), read.data());
+        assert_eq!(mapped.data(), v.data());
+        assert_eq!(mapped.bytes_in_memory(), 0);
+        assert_eq!(
+            mapped.grid.world_from_voxel_matrix(),
+            read.grid.world_from_voxel_matrix()
+        );
+    }
+}

@@ -142,6 +142,15 @@ impl Elem {
         }
     }
 
+    /// The sample type whose in-memory bytes are this element's stored
+    /// little-endian bytes (so samples can view a mapped file), if any.
+    pub fn mappable(self) -> Option<SampleType> {
+        match self {
+            Self::I8 | Self::U8 | Self::I16 | Self::U16 | Self::F32 => Some(self.stored_as()),
+            _ => None,
+        }
+    }
+
     /// Decode as f32 physical values `slope · x + inter`.
     pub fn decode_scaled(self, bytes: &[u8], big_endian: bool, slope: f64, inter: f64) -> Samples {
         let n = self.size();
