@@ -188,7 +188,7 @@ pub(super) fn time_frames(
         ctx.wait()?;
         let wall = t.elapsed().as_secs_f64() * 1e3;
         let stamp = timer.map(|t| t.read_ms(ctx)).transpose()?;
-        let (ms, kind) = pick_ms(stamp, wall);
+        let (ms, kind) = pick_ms(stamp, wall, crate::render::timing::is_software(ctx));
         if kind == "wall" {
             row_timing = "wall";
         }

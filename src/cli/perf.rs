@@ -206,7 +206,8 @@ fn time_frames(
             None => None,
         };
         walls.push(wall);
-        let (ms, k) = crate::render::timing::pick_ms(ts, wall);
+        let (ms, k) =
+            crate::render::timing::pick_ms(ts, wall, crate::render::timing::is_software(ctx));
         if k == "wall" {
             kind = "wall";
         }

@@ -198,7 +198,7 @@ impl FogPass {
             Some(t) => Some(t.read_ms(ctx)?),
             None => None,
         };
-        let (ms, timing) = super::timing::pick_ms(ts, wall);
+        let (ms, timing) = super::timing::pick_ms(ts, wall, super::timing::is_software(ctx));
         let slice = read.slice(..);
         super::readback::map_read(ctx, &slice)?;
         let colour = {

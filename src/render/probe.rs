@@ -152,7 +152,11 @@ pub fn texel_rate(
             Some(t) => Some(t.read_ms(ctx)?),
             None => None,
         };
-        Ok(super::timing::pick_ms(ts, wall))
+        Ok(super::timing::pick_ms(
+            ts,
+            wall,
+            super::timing::is_software(ctx),
+        ))
     };
     let warm = Instant::now();
     let mut warmed = 0;

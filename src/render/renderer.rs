@@ -143,20 +143,11 @@ pub fn apply_patch(source: &str, patch: &[(&str, &str)]) -> Option<String> {
 
 /// Pixels per compute workgroup (x, y). 8×8 keeps neighbouring rays, which
 /// read neighbouring texels, in one workgroup; `volscope perf
-/// --workgroups` measures other shapes.
+/// --workgroups` measures other shapes. On the H100 16×16 was faster for
+/// 1024³ in one texture (0.89 against 1.11 ms) but slower from a brick
+/// pool (1.70 against 1.06) and even at 256³ and 512³
+/// (`bench/results/h100-run15`, `h100-run14`), so 8×8 stays everywhere.
 pub const DEFAULT_WORKGROUP: [u32; 2] = [8, 8];
-
-/// The workgroup shape [`VolumeRenderer::new`] takes on this device:
-/// 16×16 on NVIDIA, where it was never slower and took 0.88 ms against
-/// 1.12 at 1024³ (H100, buffer table, `bench/results/h100-run13`);
-/// [`DEFAULT_WORKGROUP`] elsewhere.
-pub fn workgroup_for(info: &wgpu::AdapterInfo) -> [u32; 2] {
-    if info.vendor == 0x10de && info.device_type != wgpu::DeviceType::Cpu {
-        [16, 16]
-    } else {
-        DEFAULT_WORKGROUP
-    }
-}
 
 fn idx(f: TargetFormat) -> usize {
     match f {
@@ -427,7 +418,7 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
 impl VolumeRenderer {
     /// Build every pipeline this device supports.
     pub fn new(ctx: &GpuContext) -> Result<Self, RenderError> {
-        Self::with_workgroup(ctx, workgroup_for(&ctx.info))
+        Self::with_workgroup(ctx, DEFAULT_WORKGROUP)
     }
 
     /// Pipelines whose compute path runs `wg` = (x, y) pixels per

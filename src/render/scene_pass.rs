@@ -338,7 +338,7 @@ impl ScenePass {
             Some(t) => Some(t.read_ms(ctx)?),
             None => None,
         };
-        let (ms, timing) = super::timing::pick_ms(ts, wall);
+        let (ms, timing) = super::timing::pick_ms(ts, wall, super::timing::is_software(ctx));
         let mut read = targets
             .iter()
             .map(|t| super::read_target(ctx, t))

@@ -67,26 +67,34 @@ impl GpuTimer {
 pub const WALL_OVERHEAD_MS: f64 = 1.0;
 
 /// The frame time to report from a timestamp reading and the wall clock of
-/// the same frame (submit to finished), and which one it is.
+/// the same frame (submit to finished), and which one it is. `software`:
+/// the device is a CPU one (lavapipe).
 ///
 /// Timestamps are right on real GPUs, where the wall clock adds submit and
-/// poll overhead. lavapipe writes compute-pass timestamps before the work
-/// has run (seen: 0.08 ms timestamps for 4 ms frames), so a timestamp far
-/// below a wall time that is itself well above the overhead is not
-/// believed. "Far below" means under half the wall time and more than
-/// [`WALL_OVERHEAD_MS`] short of it: on an H100 a 0.5 ms frame takes about
-/// 1.1 ms by the wall clock, and that timestamp is right.
-pub fn pick_ms(timestamp: Option<f64>, wall_ms: f64) -> (f64, &'static str) {
+/// poll overhead and whatever the CPU did for the frame: on an H100 the
+/// 1024³ frames with empty-space skipping took 1.1 ms by the timestamps
+/// and 3.4 ms by the wall clock, which reported them 3× too slow
+/// (`bench/results/h100-run14`). lavapipe writes compute-pass timestamps
+/// before the work has run (seen: 0.08 ms timestamps for 4 ms frames), so
+/// there a timestamp far below a wall time that is itself well above the
+/// overhead is not believed. "Far below" means under half the wall time
+/// and more than [`WALL_OVERHEAD_MS`] short of it.
+pub fn pick_ms(timestamp: Option<f64>, wall_ms: f64, software: bool) -> (f64, &'static str) {
     match timestamp {
         Some(t)
             if t.is_finite()
                 && t > 0.0
-                && (t >= 0.5 * wall_ms || wall_ms - t <= WALL_OVERHEAD_MS) =>
+                && (!software || t >= 0.5 * wall_ms || wall_ms - t <= WALL_OVERHEAD_MS) =>
         {
             (t, "timestamp")
         }
         _ => (wall_ms, "wall"),
     }
+}
+
+/// True on a CPU device, whose timestamps [`pick_ms`] checks.
+pub fn is_software(ctx: &GpuContext) -> bool {
+    ctx.info.device_type == wgpu::DeviceType::Cpu
 }
 
 #[cfg(test)]
@@ -95,14 +103,19 @@ mod tests {
 
     #[test]
     fn implausible_timestamps_fall_back_to_the_wall_clock() {
-        assert_eq!(pick_ms(Some(3.0), 3.4), (3.0, "timestamp"));
-        assert_eq!(pick_ms(Some(0.08), 4.0), (4.0, "wall"));
-        assert_eq!(pick_ms(None, 4.0), (4.0, "wall"));
+        let sw = true;
+        assert_eq!(pick_ms(Some(3.0), 3.4, sw), (3.0, "timestamp"));
+        assert_eq!(pick_ms(Some(0.08), 4.0, sw), (4.0, "wall"));
+        assert_eq!(pick_ms(None, 4.0, sw), (4.0, "wall"));
         // Tiny frames: the wall clock is mostly overhead, trust the GPU.
-        assert_eq!(pick_ms(Some(0.05), 0.4), (0.05, "timestamp"));
+        assert_eq!(pick_ms(Some(0.05), 0.4, sw), (0.05, "timestamp"));
         // A fast GPU frame beside the fixed submit-and-wait overhead.
-        assert_eq!(pick_ms(Some(0.5), 1.1), (0.5, "timestamp"));
-        assert_eq!(pick_ms(Some(0.3), 1.5), (1.5, "wall"));
-        assert_eq!(pick_ms(Some(f64::NAN), 2.0), (2.0, "wall"));
+        assert_eq!(pick_ms(Some(0.5), 1.1, sw), (0.5, "timestamp"));
+        assert_eq!(pick_ms(Some(0.3), 1.5, sw), (1.5, "wall"));
+        assert_eq!(pick_ms(Some(f64::NAN), 2.0, sw), (2.0, "wall"));
+        // A real GPU's timestamps stand, however much the CPU added.
+        assert_eq!(pick_ms(Some(1.1), 3.4, false), (1.1, "timestamp"));
+        assert_eq!(pick_ms(Some(f64::NAN), 2.0, false), (2.0, "wall"));
+        assert_eq!(pick_ms(None, 2.0, false), (2.0, "wall"));
     }
 }
