@@ -236,31 +236,36 @@ pub fn human(b: u64) -> String {
 /// texel range may be visible under the transfer function, and `full`
 /// asks level 0 for everything visible (a headless still), where the
 /// viewer picks the level whose texels cover about one pixel.
+///
+/// It runs every frame of a streamed volume, over every level-0 brick
+/// (32768 for 1024³ in bricks of 32³), so the slabs of bricks run in
+/// parallel and a brick's test allocates nothing.
 pub fn wants(
     tree: &BrickTree,
     view: &View,
     half: [f64; 3],
     clip: [[f64; 3]; 2],
-    occupied: &dyn Fn([u32; 3], [u32; 3]) -> bool,
+    occupied: &(dyn Fn([u32; 3], [u32; 3]) -> bool + Sync),
     full: bool,
 ) -> Vec<Option<Want>> {
+    use rayon::prelude::*;
     let l0 = tree.levels[0];
     let n = l0.dims.map(|v| v.max(1) as f64);
     let voxel = (0..3)
         .map(|a| 2.0 * half[a] / n[a])
         .fold(f64::INFINITY, f64::min);
     let pinned = tree.pinned() as u8;
-    let mut out = Vec::with_capacity(l0.grid.iter().product::<u32>() as usize);
-    for z in 0..l0.grid[2] {
-        for y in 0..l0.grid[1] {
-            for x in 0..l0.grid[0] {
-                let (lo, hi) = tree.texels0([x, y, z]);
-                out.push(want_of(
-                    view, half, n, voxel, pinned, clip, lo, hi, occupied, full,
-                ));
+    let [gx, gy, gz] = l0.grid.map(|g| g as usize);
+    let mut out = vec![None; gx * gy * gz];
+    out.par_chunks_mut(gx.max(1))
+        .enumerate()
+        .for_each(|(row, wants)| {
+            let (y, z) = ((row % gy) as u32, (row / gy) as u32);
+            for (x, w) in wants.iter_mut().enumerate() {
+                let (lo, hi) = tree.texels0([x as u32, y, z]);
+                *w = want_of(view, half, n, voxel, pinned, clip, lo, hi, occupied, full);
             }
-        }
-    }
+        });
     out
 }
 
@@ -274,7 +279,7 @@ fn want_of(
     clip: [[f64; 3]; 2],
     lo: [u32; 3],
     hi: [u32; 3],
-    occupied: &dyn Fn([u32; 3], [u32; 3]) -> bool,
+    occupied: &(dyn Fn([u32; 3], [u32; 3]) -> bool + Sync),
     full: bool,
 ) -> Option<Want> {
     // The texture coordinates whose samples the brick answers: it owns the
@@ -301,12 +306,12 @@ fn want_of(
         return None;
     }
     let box_at = |a: usize, t: f64| (t - 0.5) * 2.0 * half[a];
-    let mut clip_pts = Vec::with_capacity(8);
+    let mut clip_pts = [glam::DVec4::ZERO; 8];
     let mut depth_min = f64::INFINITY;
-    for c in 0..8 {
+    for (c, cp) in clip_pts.iter_mut().enumerate() {
         let pick = |a: usize| box_at(a, if c & (1 << a) == 0 { t_lo[a] } else { t_hi[a] });
         let p = glam::DVec3::new(pick(0), pick(1), pick(2));
-        clip_pts.push(view.clip_from_world * p.extend(1.0));
+        *cp = view.clip_from_world * p.extend(1.0);
         depth_min = depth_min.min((p - view.eye).dot(view.forward));
     }
     let outside = |t: &dyn Fn(&glam::DVec4) -> bool| clip_pts.iter().all(t);
