@@ -63,11 +63,14 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// storage buffer instead of a texture, and `tf-workgroup` (same image)
 /// from workgroup memory ([`TableRead`]); both are relative to the texture
 /// read, whatever this device's product uses.
+/// `incremental` keeps the image up to rounding: each plane's ray
+/// parameter is the first plane's plus k steps, not a division per sample;
+/// `buffer-incremental` is that with the table in a storage buffer.
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
 /// leaves too few resident to hide the volume's latency).
-pub const ABLATIONS: [&str; 8] = [
+pub const ABLATIONS: [&str; 10] = [
     "no-tf",
     "no-opacity-correction",
     "no-compositing",
@@ -76,6 +79,8 @@ pub const ABLATIONS: [&str; 8] = [
     "prefetch",
     "tf-buffer",
     "tf-workgroup",
+    "incremental",
+    "buffer-incremental",
 ];
 
 /// The source patch of ablation `name`, or None for an unknown name. Each
@@ -101,6 +106,14 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "const PREFETCH: bool = false;",
         "const PREFETCH: bool = true;",
     );
+    const STEP_ONCE: (&str, &str) = (
+        "        let delta_ray = delta / cosv;\n        var carried = false;",
+        "        let delta_ray = delta / cosv;\n        let t_first = (first - d_origin) / cosv;\n        var carried = false;",
+    );
+    const STEP: (&str, &str) = (
+        "            let depth = first + f32(k) * delta;\n            let t = (depth - d_origin) / cosv;",
+        "            let t = t_first + f32(k) * delta_ray;",
+    );
     Some(match name {
         "no-tf" => vec![TF],
         "no-opacity-correction" => vec![OPACITY],
@@ -110,6 +123,8 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "prefetch" => vec![PREFETCH],
         "tf-buffer" => TableRead::Buffer.patch().to_vec(),
         "tf-workgroup" => TableRead::Workgroup.patch().to_vec(),
+        "incremental" => vec![STEP_ONCE, STEP],
+        "buffer-incremental" => [&TableRead::Buffer.patch()[..], &[STEP_ONCE, STEP]].concat(),
         _ => return None,
     })
 }
