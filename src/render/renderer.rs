@@ -65,7 +65,11 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// read, whatever this device's product uses.
 /// `incremental` keeps the image up to rounding: each plane's ray
 /// parameter is the first plane's plus k steps, not a division per sample;
-/// `buffer-incremental` is that with the table in a storage buffer.
+/// `buffer-incremental` is that with the table in a storage buffer. Both
+/// measured and left out of the product: 0.63 and 0.42 ms on the H100 at
+/// 256³, as without them (bench/results/h100-run17); on lavapipe within
+/// the noise of the first row (128³, 256², 256 slices: 59.9 ms with it,
+/// 63.3 without, in another run 61.2 against 74.0).
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
