@@ -164,6 +164,18 @@ pub fn map_named(path: &Path) -> Result<FileBytes> {
     })
 }
 
+/// [`map_file_lazy`] for a file a header names, with I/O errors naming it
+/// (see [`map_named`]).
+pub fn map_named_lazy(path: &Path, min: u64) -> Result<FileBytes> {
+    map_file_lazy(path, min).map_err(|e| match e {
+        FormatError::Io(e) => FormatError::Io(std::io::Error::new(
+            e.kind(),
+            format!("data file {}: {e}", path.display()),
+        )),
+        e => e,
+    })
+}
+
 /// Compression of a payload.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Codec {

@@ -64,7 +64,7 @@ impl Loader for NrrdLoader {
             .is_some_and(|e| e.eq_ignore_ascii_case("nrrd") || e.eq_ignore_ascii_case("nhdr"))
     }
     fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
-        let bytes = io::map_file(path)?;
+        let bytes = io::map_file_lazy(path, opts.map_min)?;
         if !bytes.starts_with(b"NRRD") {
             return Err(FormatError::Incompatible("NRRD"));
         }
@@ -76,23 +76,52 @@ impl Loader for NrrdLoader {
             let s: Vec<String> = h.sizes.iter().map(u64::to_string).collect();
             format!("{} {}", s.join("x"), h.elem.name())
         };
-        let total = opts.check_size(what, layout.file_bytes(h.elem))?;
+        // Raw data in one file whose bytes are the samples' (no widening,
+        // swap or component to pick) may view the file's map: it is then
+        // not held in memory, and the cap does not apply to it.
+        let be = h.big_endian.unwrap_or(false);
+        let map_as = h.elem.mappable().filter(|_| {
+            h.encoding == Encoding::Raw
+                && h.data_files.is_empty()
+                && layout.component.is_none()
+                && (!be || h.elem.size() == 1)
+        });
+        let detached = match (&h.data_file, map_as) {
+            (Some(name), _) if h.data_files.is_empty() => {
+                let file = elements::data_path(path, name);
+                let min = if map_as.is_some() {
+                    opts.map_min
+                } else {
+                    u64::MAX
+                };
+                Some(io::map_named_lazy(&file, min)?)
+            }
+            _ => None,
+        };
+        let source = detached.as_ref().unwrap_or(&bytes);
+        let backing = map_as.and(source.backing());
+        let all = layout.file_bytes(h.elem);
+        let total = match (&backing, all) {
+            (Some(_), Some(b)) => b,
+            _ => opts.check_size(what, all)?,
+        };
         let frame_bytes = total / layout.frames;
-        opts.check_size(
-            || format!("one volume of {}", what()),
-            layout
-                .dims
-                .byte_count(layout.channels, h.elem.stored_as().size()),
-        )?;
-        let detached;
+        let check_frame = || {
+            opts.check_size(
+                || format!("one volume of {}", what()),
+                layout
+                    .dims
+                    .byte_count(layout.channels, h.elem.stored_as().size()),
+            )
+        };
+        if backing.is_none() {
+            check_frame()?;
+        }
         let (data, big_endian) = if !h.data_files.is_empty() {
             many_files(&h, path, total, &what, opts)?
         } else {
-            let region: &[u8] = match &h.data_file {
-                Some(name) => {
-                    detached = io::map_named(&elements::data_path(path, name))?;
-                    &detached
-                }
+            let region: &[u8] = match &detached {
+                Some(d) => d,
                 None => bytes.get(h.len..).unwrap_or(&[]),
             };
             let region = elements::skip_lines(region, h.line_skip)?;
@@ -100,8 +129,24 @@ impl Loader for NrrdLoader {
         };
         let start = (frame * frame_bytes) as usize;
         let one = &data[start..start + frame_bytes as usize];
-        let samples = match layout.component {
-            Some(c) => {
+        let mapped = match (map_as, backing, &data) {
+            (Some(ty), Some(b), std::borrow::Cow::Borrowed(d)) => {
+                let base = b.bytes().as_ptr() as usize;
+                (d.as_ptr() as usize)
+                    .checked_sub(base)
+                    .and_then(|at| Samples::mapped(ty, b, at + start, one.len() / ty.size()))
+            }
+            _ => None,
+        };
+        if mapped.is_none() && map_as.is_some() && source.backing().is_some() {
+            // Not aligned for its type (an attached header of odd length):
+            // read after all, within the cap.
+            opts.check_size(what, all)?;
+            check_frame()?;
+        }
+        let samples = match (mapped, layout.component) {
+            (Some(m), _) => m,
+            (None, Some(c)) => {
                 warnings.push(format!(
                     "{} components per voxel (kind {}); showing component {c} (choose with --component)",
                     layout.per_voxel,
@@ -112,7 +157,7 @@ impl Loader for NrrdLoader {
                     big_endian,
                 )
             }
-            None => h.elem.decode(one, big_endian),
+            (None, None) => h.elem.decode(one, big_endian),
         };
         drop(data);
         let grid = layout.grid(&h);

@@ -641,3 +641,73 @@ fn bzip2_lists_and_patterns_of_data_files() {
     let e = load(&p).unwrap_err().to_string();
     assert!(e.contains("s002.raw"), "{e}");
 }
+
+/// From `map_min` on, raw data whose bytes are the samples views the map
+/// (detached, and attached where the header's length leaves it aligned),
+/// frames included, and reads as the read file does; a big-endian u16
+/// file or an odd-length attached header is read, within the cap.
+#[test]
+fn large_raw_data_is_mapped_and_read_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = (0..96u32).map(|i| (i * 37 % 251) as u8).collect();
+    std::fs::write(dir.path().join("d.raw"), &data).unwrap();
+    let head = |ty: &str, end: &str, extra: &str| {
+        format!(
+            "NRRD0004\ntype: {ty}\ndimension: 4\nsizes: 2 2 2 3\nkinds: domain domain domain time\nendian: {end}\nencoding: raw\n{extra}"
+        )
+    };
+    let mapped = |frame| LoadOptions {
+        map_min: 0,
+        max_bytes: 4,
+        frame,
+        ..Default::default()
+    };
+    let read = |frame| LoadOptions {
+        frame,
+        ..Default::default()
+    };
+    // Detached u16: offset 0, frames at 16-byte steps.
+    let p = write_nrrd(
+        dir.path(),
+        "d.nhdr",
+        &head("ushort", "little", "data file: d.raw\n\n"),
+        &[],
+    );
+    for f in 0..3 {
+        let m = NrrdLoader.load(&p, &mapped(f)).unwrap();
+        let r = NrrdLoader.load(&p, &read(f)).unwrap();
+        assert!(m.data().is_mapped() && !r.data().is_mapped(), "frame {f}");
+        assert_eq!(m.data(), r.data(), "frame {f}");
+        assert_eq!(m.data().as_bytes(), &data[f * 16..f * 16 + 16]);
+        assert_eq!(m.bytes_in_memory(), 0);
+    }
+    let be = write_nrrd(
+        dir.path(),
+        "be.nhdr",
+        &head("ushort", "big", "data file: d.raw\n\n"),
+        &[],
+    );
+    let e = NrrdLoader.load(&be, &mapped(0)).unwrap_err();
+    assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+    // Attached u8 is always aligned; attached u16 after an odd header is
+    // not, and is read.
+    let hu8 = head("uchar", "little", "\n");
+    let p = write_nrrd(dir.path(), "a.nrrd", &hu8, &data[..72]);
+    let m = NrrdLoader.load(&p, &mapped(2)).unwrap();
+    assert!(m.data().is_mapped());
+    assert_eq!(m.data(), NrrdLoader.load(&p, &read(2)).unwrap().data());
+    let mut hodd = head("ushort", "little", "\n");
+    if hodd.len() % 2 == 0 {
+        hodd.insert_str(hodd.len() - 1, "#\n");
+    }
+    let p = write_nrrd(dir.path(), "odd.nrrd", &hodd, &data);
+    let e = NrrdLoader.load(&p, &mapped(0)).unwrap_err();
+    assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+    let lenient = LoadOptions {
+        map_min: 0,
+        ..Default::default()
+    };
+    let v = NrrdLoader.load(&p, &lenient).unwrap();
+    assert!(!v.data().is_mapped());
+    assert_eq!(v.data(), NrrdLoader.load(&p, &read(0)).unwrap().data());
+}
