@@ -128,7 +128,7 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "tf-buffer" => TableRead::Buffer.patch().to_vec(),
         "tf-workgroup" => TableRead::Workgroup.patch().to_vec(),
         "incremental" => vec![STEP_ONCE, STEP],
-        "buffer-incremental" => [&TableRead::Buffer.patch()[..], &[STEP_ONCE, STEP]].concat(),
+        "buffer-incremental" => [TableRead::Buffer.patch(), &[STEP_ONCE, STEP]].concat(),
         _ => return None,
     })
 }
