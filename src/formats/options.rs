@@ -51,9 +51,9 @@ pub struct LoadOptions {
     /// the volume's metadata. Off by default.
     pub show_phi: bool,
     /// Uncompressed level-0 data at least this many bytes is mapped from
-    /// the file instead of read (raw files, uncompressed NIfTI and raw
-    /// NRRD whose stored bytes are the samples: 8-bit or little-endian,
-    /// unscaled): it is then read on demand and does
+    /// the file instead of read (raw files, uncompressed NIfTI, raw NRRD
+    /// and binary MetaImage whose stored bytes are the samples: 8-bit or
+    /// little-endian, unscaled): it is then read on demand and does
     /// not count against `max_bytes`, so a volume past memory opens. From
     /// `$VOLSCOPE_MAP_MIN` (K/M/G), else [`DEFAULT_MAP_MIN`].
     pub map_min: u64,

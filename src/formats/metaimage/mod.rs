@@ -50,7 +50,7 @@ impl Loader for MetaImageLoader {
             .is_some_and(|e| e.eq_ignore_ascii_case("mha") || e.eq_ignore_ascii_case("mhd"))
     }
     fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
-        let bytes = io::map_file(path)?;
+        let bytes = io::map_file_lazy(path, opts.map_min)?;
         let h = header::parse(&bytes)?;
         let nd = h.dim_size.len();
         if h.dim_size.contains(&0) {
@@ -81,33 +81,71 @@ impl Loader for MetaImageLoader {
             };
             format!("{} {}{c}", join(&h.dim_size), h.elem.name())
         };
-        let total = opts.check_size(
-            what,
-            dims.byte_count(channels, h.elem.size())
-                .and_then(|b| b.checked_mul(frames)),
-        )?;
-        opts.check_size(
-            || format!("one volume of {}", what()),
-            dims.byte_count(channels, h.elem.stored_as().size()),
-        )?;
-        let detached;
-        let region: &[u8] = match &h.data_file {
-            DataFile::Local => bytes.get(h.len..).unwrap_or(&[]),
+        // Uncompressed binary data whose bytes are the samples' may view
+        // the file's map: it is then not held in memory, and the cap does
+        // not apply to it (see `LoadOptions::map_min`).
+        let big_endian = h.big_endian && h.binary;
+        let map_as = h
+            .elem
+            .mappable()
+            .filter(|_| h.binary && !h.compressed && (!big_endian || h.elem.size() == 1));
+        let detached = match &h.data_file {
+            DataFile::Local => None,
             DataFile::File(name) => {
-                detached = io::map_named(&elements::data_path(path, name))?;
-                if h.header_size > 0 {
-                    detached.get(h.header_size as usize..).unwrap_or(&[])
+                let file = elements::data_path(path, name);
+                let min = if map_as.is_some() {
+                    opts.map_min
                 } else {
-                    &detached
-                }
+                    u64::MAX
+                };
+                Some(io::map_named_lazy(&file, min)?)
             }
+        };
+        let backing = map_as.and(detached.as_ref().unwrap_or(&bytes).backing());
+        let all = dims
+            .byte_count(channels, h.elem.size())
+            .and_then(|b| b.checked_mul(frames));
+        let total = match (&backing, all) {
+            (Some(_), Some(b)) => b,
+            _ => opts.check_size(what, all)?,
+        };
+        let check_frame = || {
+            opts.check_size(
+                || format!("one volume of {}", what()),
+                dims.byte_count(channels, h.elem.stored_as().size()),
+            )
+        };
+        if backing.is_none() {
+            check_frame()?;
+        }
+        let region: &[u8] = match &detached {
+            None => bytes.get(h.len..).unwrap_or(&[]),
+            Some(d) if h.header_size > 0 => d.get(h.header_size as usize..).unwrap_or(&[]),
+            Some(d) => d,
         };
         let data = payload(&h, region, total, what, opts, &mut warnings)?;
         let frame_bytes = total / frames;
         let start = (frame * frame_bytes) as usize;
         let one = &data[start..start + frame_bytes as usize];
-        let big_endian = h.big_endian && h.binary;
-        let samples = h.elem.decode(one, big_endian);
+        let mapped = match (map_as, backing.clone(), &data) {
+            (Some(ty), Some(b), std::borrow::Cow::Borrowed(d)) => {
+                let base = b.bytes().as_ptr() as usize;
+                (d.as_ptr() as usize)
+                    .checked_sub(base)
+                    .and_then(|at| Samples::mapped(ty, b, at + start, one.len() / ty.size()))
+            }
+            _ => None,
+        };
+        if mapped.is_none() && backing.is_some() {
+            // Not aligned for its type (an attached header of odd length):
+            // read after all, within the cap.
+            opts.check_size(what, all)?;
+            check_frame()?;
+        }
+        let samples = match mapped {
+            Some(m) => m,
+            None => h.elem.decode(one, big_endian),
+        };
         let grid = grid_of(&h, dims, &mut warnings);
         let mut v = Volume::with_levels(grid, channels, vec![samples])?;
         v.normalized = channels >= 3 && h.elem == Elem::U8;

@@ -331,3 +331,41 @@ Offset = 10 20 30\nElementSpacing = 0.5 2 3\nAnatomicalOrientation = PRI\nElemen
         v.grid.world_from_voxel_matrix()
     );
 }
+
+/// From `map_min` on, uncompressed binary data whose bytes are the samples
+/// views the map (detached, with a HeaderSize skip and frames), reads as
+/// the read file does and is not held against the cap; compressed or
+/// big-endian data is read, within the cap.
+#[test]
+fn large_binary_data_is_mapped_and_read_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = (0..100u32).map(|i| (i * 37 % 251) as u8).collect();
+    std::fs::write(dir.path().join("d.raw"), &data).unwrap();
+    let mapped = |frame| LoadOptions {
+        map_min: 0,
+        max_bytes: 4,
+        frame,
+        ..Default::default()
+    };
+    let read = |frame| LoadOptions {
+        frame,
+        ..Default::default()
+    };
+    let hdr = |order: &str| {
+        format!(
+            "NDims = 4\nDimSize = 2 2 2 3\nElementType = MET_USHORT\nBinaryDataByteOrderMSB = {order}\nHeaderSize = 4\nElementDataFile = d.raw\n"
+        )
+    };
+    let p = write(dir.path(), "d.mhd", &hdr("False"), &[]);
+    for f in 0..3 {
+        let m = MetaImageLoader.load(&p, &mapped(f)).unwrap();
+        let r = MetaImageLoader.load(&p, &read(f)).unwrap();
+        assert!(m.data().is_mapped() && !r.data().is_mapped(), "frame {f}");
+        assert_eq!(m.data(), r.data(), "frame {f}");
+        assert_eq!(m.data().as_bytes(), &data[4 + f * 16..4 + f * 16 + 16]);
+        assert_eq!(m.bytes_in_memory(), 0);
+    }
+    let be = write(dir.path(), "be.mhd", &hdr("True"), &[]);
+    let e = MetaImageLoader.load(&be, &mapped(0)).unwrap_err();
+    assert!(matches!(e, FormatError::TooLarge { .. }), "{e}");
+}
