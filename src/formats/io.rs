@@ -164,6 +164,19 @@ pub fn map_named(path: &Path) -> Result<FileBytes> {
     })
 }
 
+/// `part`, a slice of `backing`'s bytes, as `ty` samples that view the map
+/// instead of copying it; None where `part` is not in the map (it was
+/// decoded) or is not aligned for `ty` (the caller decodes it then).
+pub fn view_samples(
+    ty: crate::volume::SampleType,
+    backing: std::sync::Arc<dyn crate::volume::Backing>,
+    part: &[u8],
+) -> Option<crate::volume::Samples> {
+    let base = backing.bytes().as_ptr() as usize;
+    let at = (part.as_ptr() as usize).checked_sub(base)?;
+    crate::volume::Samples::mapped(ty, backing, at, part.len() / ty.size())
+}
+
 /// [`map_file_lazy`] for a file a header names, with I/O errors naming it
 /// (see [`map_named`]).
 pub fn map_named_lazy(path: &Path, min: u64) -> Result<FileBytes> {

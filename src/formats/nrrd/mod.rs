@@ -129,15 +129,9 @@ impl Loader for NrrdLoader {
         };
         let start = (frame * frame_bytes) as usize;
         let one = &data[start..start + frame_bytes as usize];
-        let mapped = match (map_as, backing, &data) {
-            (Some(ty), Some(b), std::borrow::Cow::Borrowed(d)) => {
-                let base = b.bytes().as_ptr() as usize;
-                (d.as_ptr() as usize)
-                    .checked_sub(base)
-                    .and_then(|at| Samples::mapped(ty, b, at + start, one.len() / ty.size()))
-            }
-            _ => None,
-        };
+        let mapped = map_as
+            .zip(backing)
+            .and_then(|(ty, b)| io::view_samples(ty, b, one));
         if mapped.is_none() && map_as.is_some() && source.backing().is_some() {
             // Not aligned for its type (an attached header of odd length):
             // read after all, within the cap.
