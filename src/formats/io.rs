@@ -155,13 +155,18 @@ impl crate::volume::Backing for Mapped {
 /// errors say which file they concern, since the registry names only the
 /// header.
 pub fn map_named(path: &Path) -> Result<FileBytes> {
-    map_file(path).map_err(|e| match e {
+    map_file(path).map_err(|e| naming_data_file(path, e))
+}
+
+/// An I/O error of a data file a header names, saying which file.
+fn naming_data_file(path: &Path, e: FormatError) -> FormatError {
+    match e {
         FormatError::Io(e) => FormatError::Io(std::io::Error::new(
             e.kind(),
             format!("data file {}: {e}", path.display()),
         )),
         e => e,
-    })
+    }
 }
 
 /// `part`, a slice of `backing`'s bytes, as `ty` samples that view the map
@@ -180,13 +185,7 @@ pub fn view_samples(
 /// [`map_file_lazy`] for a file a header names, with I/O errors naming it
 /// (see [`map_named`]).
 pub fn map_named_lazy(path: &Path, min: u64) -> Result<FileBytes> {
-    map_file_lazy(path, min).map_err(|e| match e {
-        FormatError::Io(e) => FormatError::Io(std::io::Error::new(
-            e.kind(),
-            format!("data file {}: {e}", path.display()),
-        )),
-        e => e,
-    })
+    map_file_lazy(path, min).map_err(|e| naming_data_file(path, e))
 }
 
 /// Compression of a payload.

@@ -24,7 +24,7 @@ pub use write::encode;
 
 use super::nrrd::elements::{pick_frame, Elem};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Samples, Volume};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Volume};
 use header::Header;
 use std::io::Read;
 use std::path::Path;
@@ -284,7 +284,7 @@ fn load_with(
     let one = &data[start..start + frame_bytes as usize];
     let mapped = map_as
         .zip(backing)
-        .and_then(|(ty, b)| Samples::mapped(ty, b, start, frame_bytes as usize / ty.size()));
+        .and_then(|(ty, b)| io::view_samples(ty, b, one));
     let samples = if let Some(m) = mapped {
         m
     } else if map_as.is_some() && total > opts.max_bytes {
