@@ -91,6 +91,121 @@ fn march_post_prefetch(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f
     return acc;
 }
 
+// Whether the post-classified march takes two planes per iteration (see
+// march_post_pairs); `volscope perf --ablate two-planes` flips it.
+const TWO_PLANES: bool = false;
+
+// The post-classified, unlit composite march taking two planes per loop
+// iteration: both volume fetches are issued before either table lookup, so
+// each invocation keeps two independent fetch-lookup chains in flight
+// instead of one. Same planes, same samples, same order as the general loop
+// in cs_main. The second plane is taken only inside the brick the first
+// was tested in; past it the next iteration tests the next brick. The
+// second fetch is made even when the plane is not taken (the sampler
+// clamps), so the two fetches are not split by a branch.
+fn march_post_pairs(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+                    k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
+                    skip: bool, thr: f32) -> vec4<f32> {
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let fwd = frame.forward.xyz;
+    let delta_ray = delta / cosv;
+    var acc = acc_in;
+    var k = k_lo;
+    var busy_until = -1.0;
+    loop {
+        if (i32(k) > k_hi) {
+            break;
+        }
+        let t = (first + f32(k) * delta - d_origin) / cosv;
+        let p = origin + dir * t;
+        if (skip && t >= busy_until) {
+            let b = brick_at(p, origin, dir);
+            if (b.y == 0.0) {
+                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
+                k = max(k + 1u, u32(max(k_next, 0.0)));
+                continue;
+            }
+            busy_until = b.x;
+        }
+        let t1 = (first + f32(k + 1u) * delta - d_origin) / cosv;
+        let p1 = origin + dir * t1;
+        let s0 = sample_volume(p, lod_at(dot(p - frame.eye.xyz, fwd)));
+        let s1 = sample_volume(p1, lod_at(dot(p1 - frame.eye.xyz, fwd)));
+        let c0 = classify_post(s0, clamp(t_out - t, 0.0, delta_ray));
+        acc = acc + (1.0 - acc.a) * c0;
+        if (acc.a >= thr) {
+            break;
+        }
+        if (i32(k) + 1 > k_hi || (skip && t1 >= busy_until)) {
+            k = k + 1u;
+            continue;
+        }
+        let c1 = classify_post(s1, clamp(t_out - t1, 0.0, delta_ray));
+        acc = acc + (1.0 - acc.a) * c1;
+        if (acc.a >= thr) {
+            break;
+        }
+        k = k + 2u;
+    }
+    return acc;
+}
+
+// Whether the post-classified march steps texture coordinates (see
+// march_post_stepped); `volscope perf --ablate stepped` flips it.
+const STEPPED: bool = false;
+
+// The post-classified, unlit composite march with each plane's texture
+// coordinate the first plane's plus k steps: tex_coord's scale and offset
+// are folded into one affine map per ray, so a sample costs three fused
+// multiply-adds instead of the ray parameter's division, the world point
+// and the map (about a dozen instructions). Same planes, same order as the
+// general loop; the coordinates differ from it by rounding only. Reads the
+// one volume texture (not the paged or chunked sources).
+fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+                      k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
+                      skip: bool, thr: f32) -> vec4<f32> {
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let delta_ray = delta / cosv;
+    let t0 = (first - d_origin) / cosv;
+    let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
+    let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
+    let dtc = dir * delta_ray * a;
+    let f = flags();
+    var acc = acc_in;
+    var k = k_lo;
+    var busy_until = -1.0;
+    loop {
+        if (i32(k) > k_hi) {
+            break;
+        }
+        let kf = f32(k);
+        let t = t0 + kf * delta_ray;
+        if (skip && t >= busy_until) {
+            let b = brick_at(origin + dir * t, origin, dir);
+            if (b.y == 0.0) {
+                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
+                k = max(k + 1u, u32(max(k_next, 0.0)));
+                continue;
+            }
+            busy_until = b.x;
+        }
+        var tc = tc0 + kf * dtc;
+        if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
+        if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
+        if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
+        let s = textureSampleLevel(volume_tex, volume_smp, tc, lod_at(first + kf * delta));
+        let c = classify_post(s, clamp(t_out - t, 0.0, delta_ray));
+        acc = acc + (1.0 - acc.a) * c;
+        if (acc.a >= thr) {
+            break;
+        }
+        k = k + 1u;
+    }
+    return acc;
+}
+
 // Invocations in a workgroup (set with the shape; see compute_source_with).
 const WG_THREADS: u32 = 64u;
 
@@ -163,6 +278,16 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     acc = light_slab(acc, origin + dir * t_in, dir);
                 }
             }
+        }
+        if (STEPPED && !preint && !lit) {
+            acc = march_post_stepped(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
+        }
+        if (TWO_PLANES && !preint && !lit) {
+            acc = march_post_pairs(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
         }
         if (PREFETCH && !preint && !lit) {
             acc = march_post_prefetch(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);

@@ -526,6 +526,16 @@ fn the_prefetching_march_draws_the_same_image() {
 }
 
 #[test]
+fn the_two_plane_march_draws_the_same_image() {
+    // `perf --ablate two-planes` times a march that takes two planes per
+    // iteration, skipping the second where it leaves the tested brick or
+    // the ray ends. Same points, same order: the image may differ only by
+    // f32 reordering, with the table in its texture or in a buffer.
+    march_variant_draws_the_same_image("two-planes");
+    march_variant_draws_the_same_image("buffer-two-planes");
+}
+
+#[test]
 fn every_table_read_draws_the_same_image() {
     // The compute march may read the table from its texture, a storage
     // buffer or workgroup memory (`TableRead`, chosen per device). All hold

@@ -70,11 +70,23 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// 256³, as without them (bench/results/h100-run17); on lavapipe within
 /// the noise of the first row (128³, 256², 256 slices: 59.9 ms with it,
 /// 63.3 without, in another run 61.2 against 74.0).
+/// `two-planes` keeps the image: the post-classified march takes two
+/// planes per iteration, both fetches before either lookup
+/// (`march_post_pairs`); `buffer-two-planes` and `buffer-prefetch` are it
+/// and `prefetch` with the table in a storage buffer, and
+/// `buffer-one-load` is `tf-one-load` there. `buffer-mul` (the table
+/// coordinate by a reciprocal, not a division per sample),
+/// `buffer-select-alpha` (the opacity's series and exponential both taken
+/// and one selected, no branch) and `buffer-lean` (both, with
+/// `incremental`) keep the image up to rounding. `stepped` (each plane's
+/// texture coordinate the first's plus k steps, `march_post_stepped`),
+/// `buffer-stepped` and `buffer-stepped-lean` (with `buffer-mul` and
+/// `buffer-select-alpha`) also keep it up to rounding.
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
 /// leaves too few resident to hide the volume's latency).
-pub const ABLATIONS: [&str; 10] = [
+pub const ABLATIONS: [&str; 20] = [
     "no-tf",
     "no-opacity-correction",
     "no-compositing",
@@ -85,6 +97,16 @@ pub const ABLATIONS: [&str; 10] = [
     "tf-workgroup",
     "incremental",
     "buffer-incremental",
+    "two-planes",
+    "buffer-two-planes",
+    "buffer-prefetch",
+    "buffer-one-load",
+    "buffer-mul",
+    "buffer-select-alpha",
+    "buffer-lean",
+    "stepped",
+    "buffer-stepped",
+    "buffer-stepped-lean",
 ];
 
 /// The source patch of ablation `name`, or None for an unknown name. Each
@@ -118,6 +140,23 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "            let depth = first + f32(k) * delta;\n            let t = (depth - d_origin) / cosv;",
         "            let t = t_first + f32(k) * delta_ray;",
     );
+    const TWO: (&str, &str) = (
+        "const TWO_PLANES: bool = false;",
+        "const TWO_PLANES: bool = true;",
+    );
+    const MUL: (&str, &str) = (
+        "let u = (value - frame.tf.x) / (frame.tf.y - frame.tf.x);",
+        "let u = (value - frame.tf.x) * (1.0 / (frame.tf.y - frame.tf.x));",
+    );
+    const SELECT_ALPHA: (&str, &str) = (
+        "    if (x < 0.03) {\n        return x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0)));\n    }\n    return 1.0 - exp(-x);",
+        "    return select(1.0 - exp(-x), x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0))), x < 0.03);",
+    );
+    const STEPPED: (&str, &str) = (
+        "const STEPPED: bool = false;",
+        "const STEPPED: bool = true;",
+    );
+    let buffer = |more: &[(&'static str, &'static str)]| [TableRead::Buffer.patch(), more].concat();
     Some(match name {
         "no-tf" => vec![TF],
         "no-opacity-correction" => vec![OPACITY],
@@ -128,7 +167,17 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "tf-buffer" => TableRead::Buffer.patch().to_vec(),
         "tf-workgroup" => TableRead::Workgroup.patch().to_vec(),
         "incremental" => vec![STEP_ONCE, STEP],
-        "buffer-incremental" => [TableRead::Buffer.patch(), &[STEP_ONCE, STEP]].concat(),
+        "buffer-incremental" => buffer(&[STEP_ONCE, STEP]),
+        "two-planes" => vec![TWO],
+        "buffer-two-planes" => buffer(&[TWO]),
+        "buffer-prefetch" => buffer(&[PREFETCH]),
+        "buffer-one-load" => buffer(&[ONE_LOAD]),
+        "buffer-mul" => buffer(&[MUL]),
+        "buffer-select-alpha" => buffer(&[SELECT_ALPHA]),
+        "buffer-lean" => buffer(&[MUL, SELECT_ALPHA, STEP_ONCE, STEP]),
+        "stepped" => vec![STEPPED],
+        "buffer-stepped" => buffer(&[STEPPED]),
+        "buffer-stepped-lean" => buffer(&[STEPPED, MUL, SELECT_ALPHA]),
         _ => return None,
     })
 }
