@@ -160,8 +160,7 @@ const STEPPED: bool = false;
 // are folded into one affine map per ray, so a sample costs three fused
 // multiply-adds instead of the ray parameter's division, the world point
 // and the map (about a dozen instructions). Same planes, same order as the
-// general loop; the coordinates differ from it by rounding only. Reads the
-// one volume texture (not the paged or chunked sources).
+// general loop; the coordinates differ from it by rounding only.
 fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
                       k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
                       skip: bool, thr: f32) -> vec4<f32> {
@@ -195,7 +194,7 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
         if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
         if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
         if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
-        let s = textureSampleLevel(volume_tex, volume_smp, tc, lod_at(first + kf * delta));
+        let s = sample_coord(tc, lod_at(first + kf * delta));
         let c = classify_post(s, clamp(t_out - t, 0.0, delta_ray));
         acc = acc + (1.0 - acc.a) * c;
         if (acc.a >= thr) {

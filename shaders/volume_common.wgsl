@@ -118,7 +118,13 @@ fn lod_at(depth: f32) -> f32 {
 }
 
 fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
-    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);
+    return sample_coord(tex_coord(p), lod);
+}
+
+// The volume at texture coordinate t, for marches that step coordinates
+// themselves. The paged and chunked sources replace this function.
+fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
+    return textureSampleLevel(volume_tex, volume_smp, t, lod);
 }
 
 // Opacity of optical depth x: 1 - exp(-x), with a series where the

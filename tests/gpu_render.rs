@@ -536,6 +536,17 @@ fn the_two_plane_march_draws_the_same_image() {
 }
 
 #[test]
+fn the_stepped_march_draws_the_same_image_to_rounding() {
+    // `perf --ablate stepped` times a march whose texture coordinates are
+    // the first plane's plus k steps. Its coordinates differ from the
+    // product's by f32 rounding (about 1e-7 of the box), which moves a
+    // sample of this 48³ sphere by well under 1e-5; 1e-5 still catches a
+    // plane off by one (a whole slab of opacity, about 1e-2 here).
+    march_variant_draws_the_image_within("stepped", 1e-5);
+    march_variant_draws_the_image_within("buffer-stepped-lean", 1e-5);
+}
+
+#[test]
 fn every_table_read_draws_the_same_image() {
     // The compute march may read the table from its texture, a storage
     // buffer or workgroup memory (`TableRead`, chosen per device). All hold
@@ -566,19 +577,33 @@ fn every_table_read_draws_the_same_image() {
 
 /// The compute march patched by ablation `name` against the product.
 fn march_variant_draws_the_same_image(name: &str) {
+    march_variant_draws_the_image_within(name, 1e-6);
+}
+
+/// [`march_variant_draws_the_same_image`] to `tol`.
+fn march_variant_draws_the_image_within(name: &str, tol: f64) {
     use volscope::render::renderer::{ablation_patch, apply_patch};
     let patch = ablation_patch(name).unwrap();
     let patched = volscope::render::VolumeRenderer::with_compute_patch(ctx(), [8, 8], &|s| {
         apply_patch(&s, &patch).expect("the switch is in the source once")
     })
     .expect("patched pipelines");
-    march_draws_the_product_image(name, &patched);
+    march_draws_the_product_image_within(name, &patched, tol);
 }
 
 /// `fetching` draws what the texture-reading product draws, with skipping
 /// on (a sphere leaves most bricks empty) and off, and from inside the
 /// volume (a partial first slab).
 fn march_draws_the_product_image(name: &str, fetching: &volscope::render::VolumeRenderer) {
+    march_draws_the_product_image_within(name, fetching, 1e-6);
+}
+
+/// [`march_draws_the_product_image`] to `tol`.
+fn march_draws_the_product_image_within(
+    name: &str,
+    fetching: &volscope::render::VolumeRenderer,
+    tol: f64,
+) {
     use volscope::render::renderer::{Scene, TableRead};
     use volscope::render::{read_target, Target, TfTextures, VolumeRenderer, VolumeTexture};
     let c = ctx();
@@ -626,7 +651,7 @@ fn march_draws_the_product_image(name: &str, fetching: &volscope::render::Volume
             &want,
             64,
             64,
-            1e-6,
+            tol,
         );
     }
 }

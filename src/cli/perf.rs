@@ -254,8 +254,9 @@ pub fn run(a: PerfArgs) -> Result<()> {
     let n_shapes = renderers.len();
     // Which table read the product rows use (ablation rows read the texture).
     let adapter = format!(
-        "{adapter}; table read {}",
-        renderers[0].1.table_read().name()
+        "{adapter}; table read {}; march {}",
+        renderers[0].1.table_read().name(),
+        renderers[0].1.march().name()
     );
     let mut ablated = Vec::new();
     if a.ablate {

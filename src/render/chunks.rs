@@ -1,6 +1,6 @@
 //! Volumes past the GPU's 3D texture limit, at full resolution: each mip
 //! level is cut into a grid of chunks that each fit the limit, every chunk
-//! its own 3D texture, and the compute path's `sample_volume` picks the
+//! its own 3D texture, and the compute path's `sample_coord` picks the
 //! chunk that owns a sample and reads it there (the rest of the march, every
 //! mode and classification, is unchanged).
 //!
@@ -249,10 +249,10 @@ impl ChunkTextures {
 }
 
 /// The compute source for a volume of `n` chunks: the chunk bindings
-/// (group 2) and a `sample_volume` that reads through them in place of the
+/// (group 2) and a `sample_coord` that reads through them in place of the
 /// single texture's.
 pub fn chunked_source(source: &str, n: usize) -> String {
-    let single = "fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);\n}";
+    let single = "fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, t, lod);\n}";
     let mut s =
         String::from(
             "struct Chunks { levels: vec4<u32>, e: array<vec4<u32>, 32> };\n@group(2) @binding(0) var<uniform> chunk_table: Chunks;\n",
@@ -429,8 +429,7 @@ fn sample_level(t: vec3<f32>, l: u32) -> vec4<f32> {
     return chunk_sample(i, (x - start + vec3<f32>(0.5)) / size);
 }
 
-fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
-    let t = tex_coord(p);
+fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
     let levels = chunk_table.levels.x;
     let l = clamp(lod, 0.0, f32(levels - 1u));
     let l0 = u32(floor(l));

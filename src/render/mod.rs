@@ -26,6 +26,7 @@ pub mod camera {
 pub mod context;
 pub mod cpu_slicer;
 pub mod fog_pass;
+pub mod march;
 pub mod mode;
 pub mod paging;
 pub mod plane;

@@ -704,13 +704,13 @@ pub fn gpu_page_table(entries: &[u32], slots: [u32; 3]) -> Vec<u32> {
 /// The compute source reading through the pool in place of the single
 /// texture.
 pub fn paged_source(source: &str) -> String {
-    let single = "fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, tex_coord(p), lod);\n}";
+    let single = "fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, t, lod);\n}";
     source
         .replace(single, PAGED_SAMPLE)
         .replace("textureDimensions(volume_tex, 0)", "paging.e[1u].xyz")
 }
 
-/// The paged `sample_volume`: entries are level << 27 | slot z << 18 |
+/// The paged `sample_coord`: entries are level << 27 | slot z << 18 |
 /// y << 9 | x ([`gpu_page_table`]).
 pub const PAGED_SAMPLE: &str = r#"
 struct Paging { info: vec4<u32>, slots: vec4<u32>, e: array<vec4<u32>, 32> };
@@ -747,8 +747,7 @@ fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
     return vec4<f32>(0.0);
 }
 
-fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
-    let t = tex_coord(p);
+fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
     let levels = paging.info.x;
     let l = clamp(lod, 0.0, f32(levels - 1u));
     let l0 = u32(floor(l));

@@ -3,6 +3,7 @@
 
 use super::bricks::BRICK;
 use super::camera::{Camera, View};
+pub use super::march::March;
 use super::promote::{plan_blend, Blend, Resolve};
 use super::slicer::{raster_margin, slice_triangles, SlicePlan};
 pub use super::table_read::TableRead;
@@ -140,22 +141,7 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
         "            let depth = first + f32(k) * delta;\n            let t = (depth - d_origin) / cosv;",
         "            let t = t_first + f32(k) * delta_ray;",
     );
-    const TWO: (&str, &str) = (
-        "const TWO_PLANES: bool = false;",
-        "const TWO_PLANES: bool = true;",
-    );
-    const MUL: (&str, &str) = (
-        "let u = (value - frame.tf.x) / (frame.tf.y - frame.tf.x);",
-        "let u = (value - frame.tf.x) * (1.0 / (frame.tf.y - frame.tf.x));",
-    );
-    const SELECT_ALPHA: (&str, &str) = (
-        "    if (x < 0.03) {\n        return x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0)));\n    }\n    return 1.0 - exp(-x);",
-        "    return select(1.0 - exp(-x), x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0))), x < 0.03);",
-    );
-    const STEPPED: (&str, &str) = (
-        "const STEPPED: bool = false;",
-        "const STEPPED: bool = true;",
-    );
+    use super::march::{MUL, SELECT_ALPHA, STEPPED, TWO_PLANES as TWO};
     let buffer = |more: &[(&'static str, &'static str)]| [TableRead::Buffer.patch(), more].concat();
     Some(match name {
         "no-tf" => vec![TF],
@@ -328,6 +314,10 @@ struct ComputeKit {
     output_layout: wgpu::BindGroupLayout,
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
+    /// The source `module` was built from (table read and any patch
+    /// applied): the chunked and paged marches are derived from it, so an
+    /// ablation reaches them too.
+    source: String,
 }
 
 /// The compute pipeline of `module` with the overrides of `key` set.
@@ -374,6 +364,7 @@ pub struct VolumeRenderer {
         std::sync::Mutex<std::collections::HashMap<(usize, SpecKey), wgpu::ComputePipeline>>,
     workgroup: [u32; 2],
     table: TableRead,
+    march: March,
     resolve: Resolve,
     /// The brick flags last uploaded, with their buffer: the flags are
     /// memoised per transfer function (`bricks.rs`), so while they stay the
@@ -498,13 +489,36 @@ impl VolumeRenderer {
     }
 
     /// Pipelines whose compute march reads the table as `table` says.
+    /// The march is this device's measured form, or `$VOLSCOPE_MARCH`'s
+    /// ([`March::for_device`]).
     pub fn with_table(
         ctx: &GpuContext,
         wg: [u32; 2],
         table: TableRead,
     ) -> Result<Self, RenderError> {
+        Self::with_march(ctx, wg, table, March::for_device(&ctx.info)?)
+    }
+
+    /// Pipelines whose compute march reads the table as `table` says and
+    /// takes the form `march`.
+    pub fn with_march(
+        ctx: &GpuContext,
+        wg: [u32; 2],
+        table: TableRead,
+        march: March,
+    ) -> Result<Self, RenderError> {
         table.check(ctx)?;
-        Self::build(ctx, wg, table, &|s| s)
+        let mut r = Self::build(ctx, wg, table, &|s| {
+            apply_patch(&s, march.patch()).unwrap_or_else(|| {
+                log::warn!(
+                    "the {} march does not apply to this source; it takes the general loop",
+                    march.name()
+                );
+                s
+            })
+        })?;
+        r.march = march;
+        Ok(r)
     }
 
     /// [`Self::with_workgroup`] with the compute source passed through
@@ -522,6 +536,11 @@ impl VolumeRenderer {
     /// Where this renderer's compute march reads the table.
     pub fn table_read(&self) -> TableRead {
         self.table
+    }
+
+    /// The form of this renderer's post-classified march.
+    pub fn march(&self) -> March {
+        self.march
     }
 
     fn build(
@@ -632,11 +651,10 @@ impl VolumeRenderer {
                         },
                     ],
                 });
+                let source = patch(with_table(compute_source_with(f, wg), table));
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("slice_compute.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(
-                        patch(with_table(compute_source_with(f, wg), table)).into(),
-                    ),
+                    source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
                 });
                 let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("compute"),
@@ -658,6 +676,7 @@ impl VolumeRenderer {
                     output_layout: l1,
                     module,
                     layout: pl,
+                    source,
                 });
             }
             (layout, raster, raster_module, raster_layout, compute)
@@ -673,6 +692,7 @@ impl VolumeRenderer {
                 specialised: Default::default(),
                 workgroup: wg,
                 table,
+                march: March::General,
                 resolve: Resolve::new(ctx)?,
                 brick_buffer: Default::default(),
                 chunked: Default::default(),
@@ -723,12 +743,12 @@ impl VolumeRenderer {
             let mut kits = self.chunked.lock().unwrap_or_else(|p| p.into_inner());
             kits.entry((f, n))
                 .or_insert_with(|| {
-                    let src = with_table(compute_source_with(format, self.workgroup), self.table);
+                    let src = &self.compute[f].source;
                     let out = &self.compute[f].output_layout;
                     std::sync::Arc::new(if n == PAGED {
-                        super::chunks::ChunkKit::paged(&ctx.device, &self.layout, out, &src)
+                        super::chunks::ChunkKit::paged(&ctx.device, &self.layout, out, src)
                     } else {
-                        super::chunks::ChunkKit::new(&ctx.device, &self.layout, out, &src, n)
+                        super::chunks::ChunkKit::new(&ctx.device, &self.layout, out, src, n)
                     })
                 })
                 .clone()

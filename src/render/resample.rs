@@ -88,38 +88,140 @@ pub fn resample_with(
     ch: usize,
     to: Dims,
 ) -> Vec<f32> {
-    let wx = axis_weights(from.w as usize, to.w as usize);
-    let wy = axis_weights(from.h as usize, to.h as usize);
-    let wz = axis_weights(from.d as usize, to.d as usize);
+    let w = Weights::new(from, to);
     let (ow, oh) = (to.w as usize, to.h as usize);
-    let iw = from.w as usize;
     let mut out = vec![0.0f32; ow * oh * to.d as usize * ch];
     out.par_chunks_mut(ow * oh * ch)
         .enumerate()
-        .for_each(|(z, plane)| {
-            let mut line = vec![0.0f32; iw * ch];
-            let mut acc = vec![0.0f32; iw * ch];
-            for (y, orow) in plane.chunks_exact_mut(ow * ch).enumerate() {
-                acc.fill(0.0);
-                for &(k, a) in &wz[z] {
-                    for &(j, b) in &wy[y] {
-                        row(from.voxel_index(0, j as u32, k as u32), iw, &mut line);
-                        let w = a * b;
-                        for (s, &v) in acc.iter_mut().zip(&line) {
-                            *s += w * v;
-                        }
-                    }
-                }
-                for (o, wxs) in orow.chunks_exact_mut(ch).zip(&wx) {
-                    for &(i, c) in wxs {
-                        for (oc, &ac) in o.iter_mut().zip(&acc[i * ch..(i + 1) * ch]) {
-                            *oc += c * ac;
-                        }
+        .for_each(|(z, plane)| w.plane(&row, from, ch, z, plane));
+    out
+}
+
+/// [`resample_with`] with each output plane encoded as soon as it is
+/// summed: `encode(values, out)` writes a plane's f32 values as its bytes,
+/// `bytes_per_value` each. Only the encoded level is kept; an f32 copy of
+/// level 1 of a u8 volume would be half the volume's bytes (32 GiB for a
+/// 4096³ u8 file), four times level 1's texels.
+pub fn resample_encoded(
+    row: impl Fn(usize, usize, &mut [f32]) + Sync,
+    from: Dims,
+    ch: usize,
+    to: Dims,
+    bytes_per_value: usize,
+    encode: impl Fn(&[f32], &mut [u8]) + Sync,
+) -> Vec<u8> {
+    let w = Weights::new(from, to);
+    let per_plane = to.w as usize * to.h as usize * ch;
+    let mut out = vec![0u8; per_plane * to.d as usize * bytes_per_value];
+    out.par_chunks_mut(per_plane * bytes_per_value)
+        .enumerate()
+        .for_each_init(
+            || vec![0.0f32; per_plane],
+            |plane, (z, bytes)| {
+                plane.fill(0.0);
+                w.plane(&row, from, ch, z, plane);
+                encode(plane, bytes);
+            },
+        );
+    out
+}
+
+/// `count` levels of the mip chain below a level of `dims` read through
+/// `row`, each encoded as it is built ([`resample_encoded`]) and the next
+/// built from it, decoded a row at a time by `decode(bytes, out)`. The
+/// levels are held only as texels. A level below the first is the box
+/// mean of the stored (rounded) texels of the one above, which is what a
+/// GPU's own mip generation averages too; for 8-bit texels that adds at
+/// most half a step per level to the f32 chain's values.
+pub fn encoded_chain(
+    row: impl Fn(usize, usize, &mut [f32]) + Sync,
+    dims: Dims,
+    ch: usize,
+    count: usize,
+    bytes_per_value: usize,
+    encode: impl Fn(&[f32], &mut [u8]) + Sync,
+    decode: impl Fn(&[u8], &mut [f32]) + Sync,
+) -> Vec<Vec<u8>> {
+    let count = count.min(dims.full_mip_count().saturating_sub(1) as usize);
+    let mut out: Vec<Vec<u8>> = Vec::with_capacity(count);
+    if count == 0 {
+        return out;
+    }
+    out.push(resample_encoded(
+        row,
+        dims,
+        ch,
+        dims.mip(1),
+        bytes_per_value,
+        &encode,
+    ));
+    for l in 2..=count as u32 {
+        let prev = out.last().map(Vec::as_slice).unwrap_or_default();
+        let b = ch * bytes_per_value;
+        let row = |f: usize, n: usize, o: &mut [f32]| decode(&prev[f * b..(f + n) * b], o);
+        let next = resample_encoded(
+            row,
+            dims.mip(l - 1),
+            ch,
+            dims.mip(l),
+            bytes_per_value,
+            &encode,
+        );
+        out.push(next);
+    }
+    out
+}
+
+/// The per-axis weights of one resampling, and the plane loop that
+/// [`resample_with`] and [`resample_encoded`] share.
+struct Weights {
+    x: Vec<Vec<(usize, f32)>>,
+    y: Vec<Vec<(usize, f32)>>,
+    z: Vec<Vec<(usize, f32)>>,
+}
+
+impl Weights {
+    fn new(from: Dims, to: Dims) -> Self {
+        Self {
+            x: axis_weights(from.w as usize, to.w as usize),
+            y: axis_weights(from.h as usize, to.h as usize),
+            z: axis_weights(from.d as usize, to.d as usize),
+        }
+    }
+
+    /// Output plane `z` into `plane` (zeroed, ow·oh·ch values).
+    fn plane(
+        &self,
+        row: &(impl Fn(usize, usize, &mut [f32]) + Sync),
+        from: Dims,
+        ch: usize,
+        z: usize,
+        plane: &mut [f32],
+    ) {
+        let iw = from.w as usize;
+        let ow = self.x.len();
+        let mut line = vec![0.0f32; iw * ch];
+        let mut acc = vec![0.0f32; iw * ch];
+        for (y, orow) in plane.chunks_exact_mut(ow * ch).enumerate() {
+            acc.fill(0.0);
+            for &(k, a) in &self.z[z] {
+                for &(j, b) in &self.y[y] {
+                    row(from.voxel_index(0, j as u32, k as u32), iw, &mut line);
+                    let w = a * b;
+                    for (s, &v) in acc.iter_mut().zip(&line) {
+                        *s += w * v;
                     }
                 }
             }
-        });
-    out
+            for (o, wxs) in orow.chunks_exact_mut(ch).zip(&self.x) {
+                for &(i, c) in wxs {
+                    for (oc, &ac) in o.iter_mut().zip(&acc[i * ch..(i + 1) * ch]) {
+                        *oc += c * ac;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// The full mip chain below `level0` (levels 1.. down to 1×1×1), each level
@@ -186,6 +288,49 @@ mod tests {
         for (a, b) in got.iter().zip(&want) {
             assert!((a - b).abs() < 1e-4, "{a} vs {b}");
         }
+    }
+
+    #[test]
+    fn the_encoded_chain_is_the_f32_chain_to_a_step_per_level() {
+        // 9×6×5 (odd sizes, three levels below): 8-bit levels built from
+        // the level above's stored texels are within half a step per level
+        // of the f32 chain, and exactly its rounding at level 1.
+        let d = Dims::new(9, 6, 5);
+        let v: Vec<f32> = (0..9 * 6 * 5)
+            .map(|i| ((i * 37) % 23) as f32 / 22.0)
+            .collect();
+        let want = mip_chain(&v, d, 1);
+        let enc = |x: &[f32], o: &mut [u8]| {
+            for (b, &y) in o.iter_mut().zip(x) {
+                *b = (y.clamp(0.0, 1.0) * 255.0).round() as u8;
+            }
+        };
+        let dec = |b: &[u8], o: &mut [f32]| {
+            for (y, &x) in o.iter_mut().zip(b) {
+                *y = x as f32 / 255.0;
+            }
+        };
+        let row = |f: usize, n: usize, o: &mut [f32]| o.copy_from_slice(&v[f..f + n]);
+        let got = encoded_chain(row, d, 1, 99, 1, enc, dec);
+        assert_eq!(got.len(), want.len());
+        assert_eq!(got.len(), 3);
+        for (l, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert_eq!(g.len(), w.len(), "level {}", l + 1);
+            let worst = g
+                .iter()
+                .zip(w)
+                .map(|(&b, &x)| (b as f32 - x * 255.0).abs())
+                .fold(0.0f32, f32::max);
+            assert!(
+                worst <= 0.5 * (l + 1) as f32 + 1e-3,
+                "level {}: {worst} steps",
+                l + 1
+            );
+        }
+        let l1: Vec<u8> = want[0].iter().map(|&x| (x * 255.0).round() as u8).collect();
+        assert_eq!(got[0], l1);
+        // Fewer levels when asked.
+        assert_eq!(encoded_chain(row, d, 1, 1, 1, enc, dec).len(), 1);
     }
 
     #[test]

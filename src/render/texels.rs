@@ -47,16 +47,33 @@ impl Enc {
     }
 
     pub(crate) fn put(self, out: &mut Vec<u8>, x: f32) {
+        let mut b = [0u8; 4];
+        let n = self.bytes();
+        self.put_into(&mut b[..n], x);
+        out.extend_from_slice(&b[..n]);
+    }
+
+    /// `x` into `o`, which is [`Self::bytes`] long.
+    fn put_into(self, o: &mut [u8], x: f32) {
         match self {
-            Enc::Unorm8 => out.push((x.clamp(0.0, 1.0) * 255.0).round() as u8),
-            Enc::Snorm8 => out.push((x.clamp(-1.0, 1.0) * 127.0).round() as i8 as u8),
+            Enc::Unorm8 => o[0] = (x.clamp(0.0, 1.0) * 255.0).round() as u8,
+            Enc::Snorm8 => o[0] = (x.clamp(-1.0, 1.0) * 127.0).round() as i8 as u8,
             Enc::Unorm16 => {
-                out.extend_from_slice(&((x.clamp(0.0, 1.0) * 65535.0).round() as u16).to_le_bytes())
+                o.copy_from_slice(&((x.clamp(0.0, 1.0) * 65535.0).round() as u16).to_le_bytes())
             }
-            Enc::Snorm16 => out
-                .extend_from_slice(&((x.clamp(-1.0, 1.0) * 32767.0).round() as i16).to_le_bytes()),
-            Enc::F16 => out.extend_from_slice(&f16::from_f32(x).to_bits().to_le_bytes()),
-            Enc::F32 => out.extend_from_slice(&x.to_le_bytes()),
+            Enc::Snorm16 => {
+                o.copy_from_slice(&((x.clamp(-1.0, 1.0) * 32767.0).round() as i16).to_le_bytes())
+            }
+            Enc::F16 => o.copy_from_slice(&f16::from_f32(x).to_bits().to_le_bytes()),
+            Enc::F32 => o.copy_from_slice(&x.to_le_bytes()),
+        }
+    }
+
+    /// `x` encoded into `out` ([`Self::bytes`] per value), in this thread:
+    /// for callers that already split the work.
+    pub(crate) fn encode_into(self, x: &[f32], out: &mut [u8]) {
+        for (o, &y) in out.chunks_exact_mut(self.bytes()).zip(x) {
+            self.put_into(o, y);
         }
     }
 

@@ -306,20 +306,23 @@ impl PreparedVolume {
                 });
             out
         };
-        // Levels 1.. of level 0's mip chain, level 1 straight from the
-        // samples (no f32 copy of level 0, four times its bytes) and the
-        // rest from level 1: one builder for the single texture, chunks and
-        // the pool, so that they hold the same texels.
-        let chain_from_samples = || -> Vec<Vec<f32>> {
-            if d.full_mip_count() < 2 {
-                return Vec::new();
-            }
+        // Levels 1..=count of level 0's mip chain as texels, level 1
+        // straight from the samples (no f32 copy of level 0, four times its
+        // bytes, nor of level 1) and each next one from the one above: one
+        // builder for the single texture, chunks and the pool, so that they
+        // hold the same texels.
+        let chain_from_samples = |count: usize| -> Vec<Vec<u8>> {
             let ch = tex_ch as usize;
             let r = texels.reader(&v.levels[0]);
-            let l1 = super::resample::resample_with(|f, n, o| r.read_run(f, n, o), d, ch, d.mip(1));
-            let mut chain = super::resample::mip_chain(&l1, d.mip(1), ch);
-            chain.insert(0, l1);
-            chain
+            super::resample::encoded_chain(
+                |f, n, o| r.read_run(f, n, o),
+                d,
+                ch,
+                count,
+                enc.bytes(),
+                |x, o| enc.encode_into(x, o),
+                |b, o| enc.decode(b, o),
+            )
         };
         let encode_f32 = |x: &[f32]| -> Vec<u8> { enc.encode(x) };
         let n0 = d.voxel_count().ok_or_else(|| {
@@ -392,7 +395,7 @@ impl PreparedVolume {
                     encode_level(&v.levels[0], n0)
                 }];
                 if opts.mips {
-                    fl.extend(chain_from_samples().iter().map(|l| encode_f32(l)));
+                    fl.extend(chain_from_samples(usize::MAX));
                 }
                 let msg = format!(
                     "{why}: bricked into {} chunks of up to {}^3 at full resolution ({} level(s)); the GPU plane pass (render --plane) and the scene preview read a copy downsampled to {tex_dims}",
@@ -414,9 +417,6 @@ impl PreparedVolume {
                     encode_level(&v.levels[0], n0)
                 }];
                 let want = pages.level_count().max(2) as u32;
-                let t = std::time::Instant::now();
-                let mut chain = chain_from_samples();
-                log::debug!("mip chain from the samples: {:?}", t.elapsed());
                 // The single-texture copy: the first level within an
                 // eighth of the budget and the 3D limit (levels past the
                 // pinned one are kept only for it).
@@ -431,10 +431,9 @@ impl PreparedVolume {
                     .find(|&l| fits_copy(l))
                     .unwrap_or(d.full_mip_count() - 1)
                     .max(1);
-                chain.truncate((want - 1).max(copy_level) as usize);
                 let t = std::time::Instant::now();
-                fl.extend(chain.iter().map(|l| encode_f32(l)));
-                log::debug!("mip chain encoded: {:?}", t.elapsed());
+                fl.extend(chain_from_samples((want - 1).max(copy_level) as usize));
+                log::debug!("mip chain from the samples: {:?}", t.elapsed());
                 tex_dims = d.mip(copy_level);
                 levels.push(fl[copy_level as usize].clone());
                 fl.truncate(pages.level_count());
@@ -512,14 +511,14 @@ impl PreparedVolume {
                         levels.push(encode_level(s, n));
                     }
                 } else {
-                    let chain = chain_from_samples();
+                    let chain = chain_from_samples(usize::MAX);
                     if !chain.is_empty() {
                         notes.push(format!(
                             "built {} mip levels on the CPU (the file has none)",
                             chain.len()
                         ));
                     }
-                    levels.extend(chain.iter().map(|l| encode_f32(l)));
+                    levels.extend(chain);
                 }
             }
         }
