@@ -167,7 +167,10 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
     let first = frame.slices.x;
     let delta = frame.slices.y;
     let delta_ray = delta / cosv;
-    let t0 = (first - d_origin) / cosv;
+    // Steps count from the ray's first plane inside the box, whose point
+    // is computed as the general loop computes it, so that the rounding a
+    // step adds stays small.
+    let t0 = (first + f32(k_lo) * delta - d_origin) / cosv;
     let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
     let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
     let dtc = dir * delta_ray * a;
@@ -179,7 +182,7 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
         if (i32(k) > k_hi) {
             break;
         }
-        let kf = f32(k);
+        let kf = f32(k - k_lo);
         let t = t0 + kf * delta_ray;
         if (skip && t >= busy_until) {
             let b = brick_at(origin + dir * t, origin, dir);
@@ -194,7 +197,7 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
         if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
         if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
         if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
-        let s = sample_coord(tc, lod_at(first + kf * delta));
+        let s = sample_coord(tc, lod_at(first + f32(k) * delta));
         let c = classify_post(s, clamp(t_out - t, 0.0, delta_ray));
         acc = acc + (1.0 - acc.a) * c;
         if (acc.a >= thr) {

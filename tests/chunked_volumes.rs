@@ -249,3 +249,48 @@ fn every_table_read_draws_the_same_chunked_image() {
         assert!(worst <= 1e-6, "table {}: max {worst}", t.name());
     }
 }
+
+/// How far a stepped march's image may be from the general loop's (see
+/// every_form_of_the_march_draws_the_same_chunked_image).
+const STEPPED_TOL: f64 = 1e-3;
+
+#[test]
+fn every_form_of_the_march_draws_the_same_chunked_image() {
+    // The chunked march is derived from the patched one-texture source, so
+    // each form of the post-classified march ($VOLSCOPE_MARCH) reaches it
+    // and draws the general loop's image, in one texture and in chunks.
+    // Two planes per iteration sample the same coordinates: the same image.
+    // Stepped coordinates differ from the general loop's by f32 rounding,
+    // but the sampler keeps a coordinate's fraction to 1/256 texel (8 bits,
+    // on lavapipe as on most GPUs), so a rounding difference can move a
+    // sample's weights by a whole 1/256. On this fixture's steep waves,
+    // where neighbouring texels differ by up to about 0.3, that changes a
+    // few pixels by up to 5.2e-4 (with the general loop's coordinates in
+    // the stepped loop the images are identical). A plane too many or too
+    // few would add or drop a slab, about 0.1 of opacity here, far past
+    // STEPPED_TOL.
+    use volscope::render::renderer::{March, TableRead};
+    let (one, chunked) = textures(false);
+    let s = RenderSettings {
+        path: RenderPath::Compute,
+        ..RenderSettings::default()
+    };
+    let cam = Camera::default();
+    let general =
+        VolumeRenderer::with_march(ctx(), [8, 8], TableRead::Texture, March::General).unwrap();
+    for (name, vt) in [("one texture", one), ("chunked", chunked)] {
+        let (want, _) = draw_with(&general, vt, &s, &cam);
+        assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
+        for m in March::ALL {
+            let r = VolumeRenderer::with_march(ctx(), [8, 8], TableRead::Texture, m).unwrap();
+            let (got, _) = draw_with(&r, vt, &s, &cam);
+            let (worst, _) = compare(&got, &want);
+            eprintln!("{name}, march {}: max {worst:.2e}", m.name());
+            assert!(
+                worst <= STEPPED_TOL,
+                "{name}, march {}: max {worst}",
+                m.name()
+            );
+        }
+    }
+}
