@@ -82,7 +82,12 @@ pub fn compute_source_with(f: TargetFormat, wg: [u32; 2]) -> String {
 /// `incremental`) keep the image up to rounding. `stepped` (each plane's
 /// texture coordinate the first's plus k steps, `march_post_stepped`),
 /// `buffer-stepped` and `buffer-stepped-lean` (with `buffer-mul` and
-/// `buffer-select-alpha`) also keep it up to rounding.
+/// `buffer-select-alpha`) also keep it up to rounding. On the H100 at
+/// 256³ and 512³ (bench/results/h100-run18), against `tf-buffer`'s 0.42
+/// and 0.47 ms: buffer-stepped-lean 0.38 / 0.46 (NVIDIA's product since,
+/// [`super::march::March`]), buffer-stepped 0.39 / 0.46, buffer-two-planes
+/// 0.40 / 0.47, buffer-prefetch 0.51 / 0.55, buffer-mul and
+/// buffer-select-alpha alone 0.42–0.43 / 0.47.
 /// Measured and dropped (bench/results/h200-run6): two f32 fetches per
 /// lookup (0.94 ms at 256³, 1024², 512 slices, against 0.63 ms for one),
 /// and the table in workgroup memory as f16 (5.9 ms: 32 KiB per workgroup
