@@ -3,9 +3,10 @@
 //! the same image, the stepped ones to the rounding of their texture
 //! coordinates (tests/gpu_render.rs, tests/chunked_volumes.rs, whose
 //! STEPPED_TOL says why that can reach 5e-4); they differ in how
-//! much work and latency a sample costs, which differs by device, so the
-//! form is chosen per device from measurements (`volscope perf --ablate`)
-//! and `$VOLSCOPE_MARCH` overrides the choice. Pre-integrated, lit and
+//! much work and latency a sample costs, which could differ by device, so
+//! the form is chosen from measurements per device (`volscope perf
+//! --ablate`, `$VOLSCOPE_MARCH` in `perf`'s sweep; stepped-lean won on both
+//! devices measured) and `$VOLSCOPE_MARCH` overrides the choice. Pre-integrated, lit and
 //! projection marches always take the general loop.
 
 use super::RenderError;
@@ -90,22 +91,19 @@ impl March {
         })
     }
 
-    /// The fastest form measured on this kind of device; the general loop
-    /// where nothing was measured.
+    /// The fastest form measured: stepped-lean on every device measured,
+    /// and so on every device (a sample's coordinate is three fused
+    /// multiply-adds instead of about a dozen instructions, which no device
+    /// should mind).
     ///
     /// NVIDIA (H100, `bench/results/h100-run18`, 1024², 512 slices, the
-    /// table in a storage buffer, 8×8): stepped-lean took 0.38 ms at 256³
-    /// and 0.45 at 512³ against the general loop's 0.41 and 0.47, the same
-    /// rmse; stepped 0.39 and 0.46, two planes 0.41 and 0.47. On lavapipe
-    /// (64³, 128², 128 slices, one run) stepping was not faster (10.5 ms
-    /// against 9.0–10.1 for the general loop), so it keeps the general loop.
-    pub fn measured_for(info: &wgpu::AdapterInfo) -> Self {
-        const NVIDIA: u32 = 0x10de;
-        if info.vendor == NVIDIA && info.device_type != wgpu::DeviceType::Cpu {
-            Self::SteppedLean
-        } else {
-            Self::General
-        }
+    /// table in a storage buffer, 8×8): 0.38 ms at 256³ and 0.45 at 512³
+    /// against the general loop's 0.41 and 0.47, the same rmse; stepped
+    /// 0.39 and 0.46, two planes 0.41 and 0.47. lavapipe (2 cores, 128³,
+    /// 256², 256 slices, five alternating runs each): median 52.9 ms
+    /// against 61.8, the same rmse 1.81e-3.
+    pub fn measured_for(_info: &wgpu::AdapterInfo) -> Self {
+        Self::SteppedLean
     }
 
     /// The source lines this form replaces in the compute source.
@@ -135,15 +133,18 @@ mod tests {
     }
 
     #[test]
-    fn nvidia_steps_its_coordinates_and_the_rest_take_the_general_loop() {
+    fn every_device_steps_its_coordinates() {
         let info = |vendor, ty| wgpu::AdapterInfo {
             vendor,
             ..wgpu::AdapterInfo::new(ty, wgpu::Backend::Vulkan)
         };
         let gpu = wgpu::DeviceType::DiscreteGpu;
-        assert_eq!(March::measured_for(&info(0x10de, gpu)), March::SteppedLean);
-        let lavapipe = info(0x10005, wgpu::DeviceType::Cpu);
-        assert_eq!(March::measured_for(&lavapipe), March::General);
-        assert_eq!(March::measured_for(&info(0x1002, gpu)), March::General);
+        for i in [
+            info(0x10de, gpu),
+            info(0x10005, wgpu::DeviceType::Cpu),
+            info(0x1002, gpu),
+        ] {
+            assert_eq!(March::measured_for(&i), March::SteppedLean);
+        }
     }
 }
