@@ -8,7 +8,7 @@
 #
 # Environment: VOLSCOPE (the binary; default target/release/volscope),
 # SIZE (1024), DIMS (256,512), SLICES (256,512,1024), FRAMES (10),
-# ERROR_SIZE (128), WORKGROUPS (8x8), PEERS ("vtk_volume pygfx_volume"),
+# ERROR_SIZE (128), WORKGROUPS (the device's own), PEERS ("vtk_volume pygfx_volume"),
 # PERF_ARGS (more `volscope perf` arguments, e.g. --ablate), BRICKED (set:
 # bricked rows at the largest size, see below),
 # MODES_N (128) and MODES_SIZE (512) for modes.py. A peer that does not import is skipped with a message.
@@ -21,7 +21,8 @@ dims=${DIMS:-256,512}
 frames=${FRAMES:-10}
 mkdir -p "$out"
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
-"$bin" perf --size "$size" --workgroups "${WORKGROUPS:-8x8}" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
+wg=(); [ -n "${WORKGROUPS:-}" ] && wg=(--workgroups "$WORKGROUPS")
+"$bin" perf --size "$size" "${wg[@]}" --dims "$dims" --slices "${SLICES:-256,512,1024}" \
     --frames "$frames" --error-size "${ERROR_SIZE:-128}" --out "$out" \
     --save-volumes "$out/volumes" ${PERF_ARGS:-} || exit 1
 if [ -n "${BRICKED:-}" ]; then

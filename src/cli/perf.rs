@@ -59,8 +59,8 @@ pub struct PerfArgs {
     pub save_volumes: Option<PathBuf>,
     /// Compute workgroup shapes to compare, e.g. 8x8,16x16 (the first is
     /// used for the main sweep; the others add rows at the middle slice
-    /// count).
-    #[arg(long, value_delimiter = ',', default_value = "8x8")]
+    /// count). Default: the device's own (8x16 on NVIDIA, else 8x8).
+    #[arg(long, value_delimiter = ',')]
     pub workgroups: Vec<String>,
     /// GPU adapter name (substring); default: the first one found.
     #[arg(long)]
@@ -249,7 +249,9 @@ pub fn run(a: PerfArgs) -> Result<()> {
         renderers.push((w.clone(), VolumeRenderer::with_workgroup(&ctx, wg)?));
     }
     if renderers.is_empty() {
-        renderers.push(("8x8".into(), VolumeRenderer::new(&ctx)?));
+        let r = VolumeRenderer::new(&ctx)?;
+        let [x, y] = r.workgroup();
+        renderers.push((format!("{x}x{y}"), r));
     }
     let n_shapes = renderers.len();
     // Which table read the product rows use (ablation rows read the texture).
@@ -260,7 +262,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
     );
     let mut ablated = Vec::new();
     if a.ablate {
-        let wg = parse_wg(a.workgroups.first().map_or("8x8", |s| s.as_str()))?;
+        let wg = renderers[0].1.workgroup();
         for name in crate::render::renderer::ABLATIONS {
             let patch = crate::render::renderer::ablation_patch(name)
                 .with_context(|| format!("ablation {name}"))?;
@@ -277,13 +279,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
                 crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
             })?;
             ablated.push(name);
-            renderers.push((
-                a.workgroups
-                    .first()
-                    .map_or("8x8", |s| s.as_str())
-                    .to_string(),
-                r,
-            ));
+            renderers.push((renderers[0].0.clone(), r));
         }
     }
     let timer = GpuTimer::new(&ctx);

@@ -200,13 +200,29 @@ pub fn apply_patch(source: &str, patch: &[(&str, &str)]) -> Option<String> {
     Some(s)
 }
 
-/// Pixels per compute workgroup (x, y). 8×8 keeps neighbouring rays, which
-/// read neighbouring texels, in one workgroup; `volscope perf
-/// --workgroups` measures other shapes. On the H100 16×16 was faster for
-/// 1024³ in one texture (0.89 against 1.11 ms) but slower from a brick
-/// pool (1.70 against 1.06) and even at 256³ and 512³
-/// (`bench/results/h100-run15`, `h100-run14`), so 8×8 stays everywhere.
+/// Pixels per compute workgroup (x, y) where nothing else was measured.
+/// 8×8 keeps neighbouring rays, which read neighbouring texels, in one
+/// workgroup; `volscope perf --workgroups` measures other shapes.
 pub const DEFAULT_WORKGROUP: [u32; 2] = [8, 8];
+
+/// The workgroup shape measured fastest on this kind of device.
+///
+/// NVIDIA: 8×16 (two warps a column of 16 rays). With the stepped march
+/// (H100, `bench/results/h100-run19`, 1024², 512 slices) it took 0.38,
+/// 0.45 and 1.09 ms at 256³, 512³ and 1024³ against 8×8's 0.38, 0.46 and
+/// 1.12; with the general loop (run 18) 0.41 and 0.45 against 0.42 and
+/// 0.46. From a pool holding all of 1024³ it was 1.07 against 0.99 ms
+/// with skipping and 1.03 against 1.09 without (run 19): even. 16×8 was
+/// faster at 1024³ alone (0.94 ms); 16×16 was slower from a pool (1.70
+/// against 1.06, run 15). Elsewhere 8×8 ([`DEFAULT_WORKGROUP`]).
+pub fn measured_workgroup(info: &wgpu::AdapterInfo) -> [u32; 2] {
+    const NVIDIA: u32 = 0x10de;
+    if info.vendor == NVIDIA && info.device_type != wgpu::DeviceType::Cpu {
+        [8, 16]
+    } else {
+        DEFAULT_WORKGROUP
+    }
+}
 
 fn idx(f: TargetFormat) -> usize {
     match f {
@@ -482,7 +498,12 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
 impl VolumeRenderer {
     /// Build every pipeline this device supports.
     pub fn new(ctx: &GpuContext) -> Result<Self, RenderError> {
-        Self::with_workgroup(ctx, DEFAULT_WORKGROUP)
+        Self::with_workgroup(ctx, measured_workgroup(&ctx.info))
+    }
+
+    /// Pixels per compute workgroup (x, y).
+    pub fn workgroup(&self) -> [u32; 2] {
+        self.workgroup
     }
 
     /// Pipelines whose compute path runs `wg` = (x, y) pixels per
@@ -529,7 +550,8 @@ impl VolumeRenderer {
     /// [`Self::with_workgroup`] with the compute source passed through
     /// `patch` first: `volscope perf --ablate` removes pieces of the march
     /// this way to see what each costs ([`ablation_patch`]). The table is
-    /// read from its texture, which the patches are written against.
+    /// read from its texture and the march is the general loop, which the
+    /// patches are written against, whatever this device's product uses.
     pub fn with_compute_patch(
         ctx: &GpuContext,
         wg: [u32; 2],
