@@ -173,19 +173,27 @@ pub fn ablation_patch(name: &str) -> Option<Vec<(&'static str, &'static str)>> {
     })
 }
 
-/// `source` with `table`'s lines replaced. The lines are in the compute
-/// source once each (a unit test in table_read.rs checks it).
-fn with_table(source: String, table: TableRead) -> String {
-    match apply_patch(&source, table.patch()) {
-        Some(s) => s,
-        None => {
-            log::warn!(
-                "the {} table read does not apply to this source; it reads the texture",
-                table.name()
-            );
+/// `source` with `table`'s and `march`'s lines replaced. Their lines are
+/// in the compute source once each (unit tests in table_read.rs and
+/// march.rs check it); should one not apply, the source keeps that line
+/// and says so: the texture read, or the general loop.
+fn with_forms(source: String, table: TableRead, march: March) -> String {
+    let apply = |source: String, patch: &[(&str, &str)], what: String| {
+        apply_patch(&source, patch).unwrap_or_else(|| {
+            log::warn!("{what} does not apply to this source");
             source
-        }
-    }
+        })
+    };
+    let s = apply(
+        source,
+        table.patch(),
+        format!("the {} table read (it reads the texture)", table.name()),
+    );
+    apply(
+        s,
+        march.patch(),
+        format!("the {} march (it takes the general loop)", march.name()),
+    )
 }
 
 /// Apply an ablation's replacements (None if a line is not found once).
@@ -534,17 +542,7 @@ impl VolumeRenderer {
         march: March,
     ) -> Result<Self, RenderError> {
         table.check(ctx)?;
-        let mut r = Self::build(ctx, wg, table, &|s| {
-            apply_patch(&s, march.patch()).unwrap_or_else(|| {
-                log::warn!(
-                    "the {} march does not apply to this source; it takes the general loop",
-                    march.name()
-                );
-                s
-            })
-        })?;
-        r.march = march;
-        Ok(r)
+        Self::build(ctx, wg, table, march, &|s| s)
     }
 
     /// [`Self::with_workgroup`] with the compute source passed through
@@ -557,7 +555,7 @@ impl VolumeRenderer {
         wg: [u32; 2],
         patch: &dyn Fn(String) -> String,
     ) -> Result<Self, RenderError> {
-        Self::build(ctx, wg, TableRead::Texture, patch)
+        Self::build(ctx, wg, TableRead::Texture, March::General, patch)
     }
 
     /// Where this renderer's compute march reads the table.
@@ -574,6 +572,7 @@ impl VolumeRenderer {
         ctx: &GpuContext,
         wg: [u32; 2],
         table: TableRead,
+        march: March,
         patch: &dyn Fn(String) -> String,
     ) -> Result<Self, RenderError> {
         let lim = &ctx.limits;
@@ -678,7 +677,7 @@ impl VolumeRenderer {
                         },
                     ],
                 });
-                let source = patch(with_table(compute_source_with(f, wg), table));
+                let source = patch(with_forms(compute_source_with(f, wg), table, march));
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("slice_compute.wgsl"),
                     source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
@@ -719,7 +718,7 @@ impl VolumeRenderer {
                 specialised: Default::default(),
                 workgroup: wg,
                 table,
-                march: March::General,
+                march,
                 resolve: Resolve::new(ctx)?,
                 brick_buffer: Default::default(),
                 chunked: Default::default(),

@@ -91,15 +91,12 @@ impl Loader for MetaImageLoader {
             .filter(|_| h.binary && !h.compressed && (!big_endian || h.elem.size() == 1));
         let detached = match &h.data_file {
             DataFile::Local => None,
-            DataFile::File(name) => {
-                let file = elements::data_path(path, name);
-                let min = if map_as.is_some() {
-                    opts.map_min
-                } else {
-                    u64::MAX
-                };
-                Some(io::map_named_lazy(&file, min)?)
-            }
+            DataFile::File(name) => Some(elements::open_data_file(
+                path,
+                name,
+                map_as.is_some(),
+                opts.map_min,
+            )?),
         };
         let backing = map_as.and(detached.as_ref().unwrap_or(&bytes).backing());
         let all = dims

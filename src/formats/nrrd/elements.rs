@@ -311,6 +311,20 @@ pub fn data_path(header: &Path, name: &str) -> PathBuf {
     }
 }
 
+/// The detached data file `name` a header at `header` names, with I/O
+/// errors naming it: mapped without being read from `map_min` bytes on
+/// when its bytes can be the samples (`mappable`), else read (NRRD and
+/// MetaImage both).
+pub fn open_data_file(
+    header: &Path,
+    name: &str,
+    mappable: bool,
+    map_min: u64,
+) -> Result<super::super::io::FileBytes> {
+    let min = if mappable { map_min } else { u64::MAX };
+    super::super::io::map_named_lazy(&data_path(header, name), min)
+}
+
 /// Skip `lines` newline-terminated lines at the start of `data`.
 pub fn skip_lines(data: &[u8], lines: u64) -> Result<&[u8]> {
     let mut rest = data;

@@ -86,16 +86,13 @@ impl Loader for NrrdLoader {
                 && layout.component.is_none()
                 && (!be || h.elem.size() == 1)
         });
-        let detached = match (&h.data_file, map_as) {
-            (Some(name), _) if h.data_files.is_empty() => {
-                let file = elements::data_path(path, name);
-                let min = if map_as.is_some() {
-                    opts.map_min
-                } else {
-                    u64::MAX
-                };
-                Some(io::map_named_lazy(&file, min)?)
-            }
+        let detached = match &h.data_file {
+            Some(name) if h.data_files.is_empty() => Some(elements::open_data_file(
+                path,
+                name,
+                map_as.is_some(),
+                opts.map_min,
+            )?),
             _ => None,
         };
         let source = detached.as_ref().unwrap_or(&bytes);
