@@ -379,7 +379,11 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
     h.state_mut().set_gpu_budget(Some(1 << 20), Some(8));
     drop_files(&mut h, &[f.as_path()]);
     let mut states = Vec::new();
-    for _ in 0..400 {
+    // Until streaming completes: the preparation runs on a worker thread,
+    // which on a loaded machine (the whole suite at once) can take longer
+    // than a fixed count of frames allowed.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::time::Instant::now() < deadline {
         h.step();
         if let Some(s) = h.state().stream_status() {
             states.push(s);
