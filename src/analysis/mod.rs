@@ -12,6 +12,7 @@ mod field;
 mod finding;
 mod layout;
 mod noise;
+mod sparse_grids;
 mod storage;
 mod symmetry;
 mod tiling;
@@ -101,6 +102,8 @@ pub fn check(v: &Volume, o: &CheckOptions) -> Report {
     lap("symmetry");
     f.extend(tiling::check(v, expect));
     lap("tiling");
+    f.extend(sparse_grids::check(v));
+    lap("fog and level-set checks");
     match expect {
         Expect::Vector => f.extend(vectors::check(v)),
         Expect::Attenuation => f.extend(falloff::check(v)),

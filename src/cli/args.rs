@@ -49,6 +49,19 @@ pub struct InputArgs {
     /// DICOM: show patient-identifying fields (name, ID, birth date...).
     #[arg(long)]
     pub show_phi: bool,
+    /// VDB/NanoVDB: the grid to load, by name (the first of that name) or
+    /// 0-based index (`info` lists them). Default: the first fog volume,
+    /// else the first float grid.
+    #[arg(long)]
+    pub grid: Option<String>,
+    /// VTK: the point or cell array to load by name. Default: the first
+    /// point array, else the first cell array.
+    #[arg(long)]
+    pub array: Option<String>,
+    /// HDF5: the dataset to load by path (`info` lists them). Default: the
+    /// largest dataset of three or more dimensions.
+    #[arg(long)]
+    pub dataset: Option<String>,
 }
 
 impl InputArgs {
@@ -63,6 +76,9 @@ impl InputArgs {
         o.component = self.component;
         o.series = self.series.clone();
         o.show_phi = self.show_phi;
+        o.grid = self.grid.clone();
+        o.array = self.array.clone();
+        o.dataset = self.dataset.clone();
         if self.dims.is_some() || self.sample_type.is_some() || self.channels.is_some() {
             // Flags override what the name says, each on its own.
             let named = crate::formats::raw::layout_from_name(&self.file);

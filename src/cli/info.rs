@@ -145,7 +145,7 @@ fn finite(x: f64) -> serde_json::Value {
 /// The `--json` document. Field names are stable (see README).
 pub fn to_json(v: &Volume) -> serde_json::Value {
     let d = v.dims();
-    json!({
+    let mut doc = json!({
         "format": v.format,
         "dims": [d.w, d.h, d.d],
         "channels": v.channels,
@@ -167,9 +167,28 @@ pub fn to_json(v: &Volume) -> serde_json::Value {
             "min": finite(s.min), "max": finite(s.max), "mean": finite(s.mean),
             "nan": s.nan, "inf": s.inf,
         })).collect::<Vec<_>>(),
+        "index_origin": v.source.index_origin,
+        "active_voxels": v.source.active_voxels,
+        "active_stats": v.source.active_stats.map(|a| json!({
+            "min": finite(a.min), "max": finite(a.max), "mean": finite(a.mean),
+        })),
         "metadata": v.metadata.iter().map(|(k, val)| (k.clone(), json!(val))).collect::<serde_json::Map<_, _>>(),
         "warnings": v.warnings,
-    })
+    });
+    let s = &v.source;
+    if !s.contents.is_empty() {
+        doc[s.contents_kind] = json!(s.contents);
+    }
+    if let Some((i, name)) = &s.chosen {
+        let (index_key, name_key) = match s.contents_kind {
+            "grids" => ("grid_index", "grid"),
+            "datasets" => ("dataset_index", "dataset"),
+            _ => ("array_index", "array"),
+        };
+        doc[index_key] = json!(i);
+        doc[name_key] = json!(name);
+    }
+    doc
 }
 
 /// The human-readable description.
@@ -235,6 +254,7 @@ pub fn describe(v: &Volume) -> String {
             row[3]
         );
     }
+    describe_source(v, &mut s);
     let _ = writeln!(s, "mips:      {}", v.mip_levels());
     let _ = writeln!(
         s,
@@ -267,4 +287,49 @@ pub fn describe(v: &Volume) -> String {
         let _ = writeln!(s, "warning:   {w}");
     }
     s
+}
+
+/// Index origin, active voxels, and the file's other grids, datasets or
+/// arrays, one line each with the chosen one marked.
+fn describe_source(v: &Volume, s: &mut String) {
+    use std::fmt::Write;
+    let src = &v.source;
+    if let Some(o) = src.index_origin {
+        let _ = writeln!(
+            s,
+            "index:     voxel 0 is the file's ({}, {}, {})",
+            o[0], o[1], o[2]
+        );
+    }
+    if let Some(n) = src.active_voxels {
+        let _ = write!(s, "active:    {n} voxels");
+        if let Some(a) = src.active_stats {
+            let _ = write!(s, ", min {:.6} max {:.6} mean {:.6}", a.min, a.max, a.mean);
+        }
+        let _ = writeln!(s);
+    }
+    if src.contents.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "{}:", src.contents_kind);
+    for (i, item) in src.contents.iter().enumerate() {
+        let mark = if src.chosen.as_ref().is_some_and(|c| c.0 == i) {
+            '*'
+        } else {
+            ' '
+        };
+        let fields = item
+            .as_object()
+            .map(|o| {
+                o.iter()
+                    .map(|(k, val)| match val {
+                        serde_json::Value::String(t) => format!("{k} {t}"),
+                        other => format!("{k} {other}"),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default();
+        let _ = writeln!(s, " {mark}{i:>3}  {fields}");
+    }
 }

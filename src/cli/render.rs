@@ -65,9 +65,10 @@ pub struct RenderArgs {
     #[arg(long, default_value = "auto")]
     target: String,
     /// Transfer function: a preset (grey, marble, hot, spike, ct, ct-bone,
-    /// ct-soft-tissue, ct-lung, ct-angio, ct-skin, mr-default, mr-angio) or
-    /// a JSON file. The ct presets are in HU.
-    #[arg(long, default_value = "grey")]
+    /// ct-soft-tissue, ct-lung, ct-angio, ct-skin, mr-default, mr-angio,
+    /// density) or a JSON file. The ct presets are in HU. Default: density
+    /// for a fog volume, else grey.
+    #[arg(long, default_value = "auto")]
     tf: String,
     /// Transfer-function value domain LO,HI (default: the channel's range;
     /// the ct preset's is -1024,3071).
@@ -184,8 +185,8 @@ pub struct ModeArgs {
     /// angiogram, else composite.
     #[arg(long)]
     pub mode: Option<String>,
-    /// Iso-value for --mode iso, in the units of --range (default: the
-    /// middle of the transfer function's domain).
+    /// Iso-value for --mode iso, in the units of --range (default: 0 for
+    /// a level set, else the middle of the transfer function's domain).
     #[arg(long, allow_hyphen_values = true)]
     pub iso: Option<f64>,
     /// Depth cueing of --mode mip: the maximum of u·exp(-K·d), d the depth
@@ -265,6 +266,8 @@ impl ModeArgs {
         let iso = match self.iso {
             Some(x) if x.is_finite() => x,
             Some(x) => bail!("--iso {x}: expected a finite number"),
+            // A level set's surface is its zero crossing.
+            None if crate::volume::kind::is_level_set(v) => 0.0,
             None => 0.5 * (tf.domain[0] as f64 + tf.domain[1] as f64),
         };
         Ok((
@@ -331,11 +334,16 @@ fn parse_channel(s: &str) -> Result<ChannelMode> {
 
 /// The transfer function: a preset or a JSON file, over the right domain.
 fn load_tf(a: &RenderArgs, v: &Volume, mode: ChannelMode) -> Result<TransferFunction> {
-    let is_file = a.tf.ends_with(".json") || Path::new(&a.tf).is_file();
+    let name = match a.tf.as_str() {
+        "auto" if crate::volume::kind::is_fog(v) => "density",
+        "auto" => "grey",
+        n => n,
+    };
+    let is_file = name.ends_with(".json") || Path::new(name).is_file();
     let mut tf = if is_file {
-        TransferFunction::load(Path::new(&a.tf)).with_context(|| a.tf.clone())?
+        TransferFunction::load(Path::new(name)).with_context(|| name.to_string())?
     } else {
-        tf::preset(&a.tf)?
+        tf::preset(name)?
     };
     if let Some(r) = &a.range {
         let [lo, hi] = parse_pair(r, "--range")?;

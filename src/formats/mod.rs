@@ -19,11 +19,13 @@ pub mod image_out;
 pub mod io;
 pub mod ktx2;
 pub mod metaimage;
+pub mod mrc;
 pub mod nifti;
 pub mod nrrd;
 pub mod options;
 pub mod raw;
 pub mod samples;
+pub mod sparse;
 pub mod stack;
 pub mod uastc;
 pub mod writers;
@@ -58,8 +60,10 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
         &ktx2::Ktx2Loader,
         &nrrd::NrrdLoader,
         &nifti::NiftiLoader,
+        &nifti::pair::PairLoader,
         &dicom::DicomLoader,
         &metaimage::MetaImageLoader,
+        &mrc::MrcLoader,
         &stack::ImageLoader,
         &raw::RawLoader,
     ]

@@ -57,6 +57,16 @@ pub struct LoadOptions {
     /// not count against `max_bytes`, so a volume past memory opens. From
     /// `$VOLSCOPE_MAP_MIN` (K/M/G), else [`DEFAULT_MAP_MIN`].
     pub map_min: u64,
+    /// VDB and NanoVDB: the grid to load, by name (the first of that
+    /// name) or by 0-based index. Default: the first fog volume, else the
+    /// first float grid.
+    pub grid: Option<String>,
+    /// VTK: the array to load by name. Default: the first point array,
+    /// else the first cell array.
+    pub array: Option<String>,
+    /// HDF5: the dataset to load by path. Default: the largest dataset of
+    /// three or more dimensions.
+    pub dataset: Option<String>,
 }
 
 /// Level-0 data from this size on is mapped (see [`LoadOptions::map_min`]):
@@ -78,6 +88,9 @@ impl Default for LoadOptions {
                 .ok()
                 .and_then(|s| parse_size(&s))
                 .unwrap_or(DEFAULT_MAP_MIN),
+            grid: None,
+            array: None,
+            dataset: None,
         }
     }
 }

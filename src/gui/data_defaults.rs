@@ -2,7 +2,8 @@
 //! an angiogram opens in MIP over a vessel window, a CT in Hounsfield units
 //! composites through the CT bone table, anything else composites through
 //! the transfer function fitted to its range. The iso-value starts at bone
-//! for CT and mid-range otherwise.
+//! for CT, at the surface (0) for a level set, and mid-range otherwise. A
+//! fog volume composites through the density table.
 
 use crate::gui::state::ViewState;
 use crate::gui::tf_model;
@@ -23,6 +24,8 @@ pub fn apply(view: &mut ViewState, v: &Volume, name: &str, range: (f32, f32)) {
     view.render.mode = RenderMode::default_for(v, Some(name));
     view.render.mode_params.iso = if ct {
         BONE_ISO_HU
+    } else if kind::is_level_set(v) {
+        0.0
     } else {
         0.5 * (range.0 as f64 + range.1 as f64)
     };
@@ -35,6 +38,10 @@ pub fn apply(view: &mut ViewState, v: &Volume, name: &str, range: (f32, f32)) {
         }
     } else if ct {
         if let Some(t) = tf_model::preset_over("ct-bone", view.tf.range) {
+            view.tf = t;
+        }
+    } else if kind::is_fog(v) {
+        if let Some(t) = tf_model::preset_over("density", [range.0.min(0.0), range.1]) {
             view.tf = t;
         }
     }

@@ -60,7 +60,7 @@ impl Default for TransferFunction {
 }
 
 /// Names of the built-in presets.
-pub const PRESETS: [&str; 12] = [
+pub const PRESETS: [&str; 13] = [
     "grey",
     "fire",
     "cool-warm",
@@ -73,6 +73,7 @@ pub const PRESETS: [&str; 12] = [
     "ct-skin",
     "mr-default",
     "mr-angio",
+    "density",
 ];
 
 /// A preset to replace a transfer function over `range`: the CT tables

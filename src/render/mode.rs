@@ -79,9 +79,12 @@ impl RenderMode {
     }
 
     /// The mode a volume opens in: `mip` for an angiogram (what its
-    /// metadata or file name says), else `composite`.
+    /// metadata or file name says), `iso` for a level set (its surface is
+    /// the zero crossing), else `composite`.
     pub fn default_for(v: &crate::volume::Volume, file_name: Option<&str>) -> Self {
-        if crate::volume::kind::is_angiogram(v, file_name) {
+        if crate::volume::kind::is_level_set(v) {
+            Self::Iso
+        } else if crate::volume::kind::is_angiogram(v, file_name) {
             Self::Mip
         } else {
             Self::Composite

@@ -53,7 +53,7 @@ impl MedicalPreset {
 }
 
 /// Every medical preset.
-pub const MEDICAL: [MedicalPreset; 7] = [
+pub const MEDICAL: [MedicalPreset; 8] = [
     MedicalPreset {
         name: "ct-bone",
         scale: Scale::Hounsfield,
@@ -172,6 +172,21 @@ pub const MEDICAL: [MedicalPreset; 7] = [
         ],
         opacity: &[(0.0, 0.0), (0.35, 0.0), (0.6, 0.3), (1.0, 0.7)],
         about: "bright inflow (TOF) and contrast MRA: only the brightest third, the vessels",
+    },
+    // Not medical, but the same kind of table: a fog volume's density (VDB
+    // smoke, clouds) over its own range. Zero is empty space, so it stays
+    // clear; thin wisps are faint grey and the core a dense warm white,
+    // as smoke is shaded in a DCC's viewport.
+    MedicalPreset {
+        name: "density",
+        scale: Scale::Relative,
+        colour: &[
+            (0.0, [0.35, 0.37, 0.4]),
+            (0.3, [0.7, 0.7, 0.72]),
+            (1.0, [1.0, 0.97, 0.92]),
+        ],
+        opacity: &[(0.0, 0.0), (0.02, 0.0), (0.2, 0.04), (1.0, 0.3)],
+        about: "a fog volume's density (smoke, clouds): empty space clear, the core dense",
     },
 ];
 

@@ -19,6 +19,7 @@ pub fn preset_names() -> &'static [&'static str] {
         "ct-skin",
         "mr-default",
         "mr-angio",
+        "density",
     ]
 }
 

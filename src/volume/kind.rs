@@ -36,6 +36,22 @@ pub fn is_ct_hu(v: &Volume) -> bool {
     })
 }
 
+/// True when the file says the volume is a level set (a signed distance,
+/// zero on the surface): a VDB or NanoVDB grid of class "level set".
+pub fn is_level_set(v: &Volume) -> bool {
+    v.metadata
+        .iter()
+        .any(|(k, val)| k == "class" && val == "level set")
+}
+
+/// True when the file says the volume is a fog volume (a density, zero
+/// outside): a VDB or NanoVDB grid of class "fog volume".
+pub fn is_fog(v: &Volume) -> bool {
+    v.metadata
+        .iter()
+        .any(|(k, val)| k == "class" && val == "fog volume")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,12 +10,14 @@ mod coords;
 pub mod kind;
 mod samples;
 mod semantics;
+mod source;
 mod stats;
 
 pub use buf::{Backing, Buf};
 pub use coords::{nearest_rotation, Dims, Frame, Grid};
 pub use samples::{SampleType, Samples};
 pub use semantics::{BcFormat, ChannelSemantics, Compressed};
+pub use source::{ActiveStats, SourceFacts};
 pub use stats::ChannelStats;
 
 use std::sync::OnceLock;
@@ -47,6 +49,9 @@ pub struct Volume {
     pub warnings: Vec<String>,
     /// Metadata worth showing (modality, units, description), key then value.
     pub metadata: Vec<(String, String)>,
+    /// Where voxel 0 sits in the file's own indices, and what else the
+    /// file holds.
+    pub source: SourceFacts,
     stats: OnceLock<Vec<ChannelStats>>,
 }
 
@@ -118,6 +123,7 @@ impl Volume {
             format: String::new(),
             warnings: Vec::new(),
             metadata: Vec::new(),
+            source: SourceFacts::default(),
             stats: OnceLock::new(),
         })
     }

@@ -45,6 +45,21 @@ pub struct Header {
     pub descrip: String,
     /// `xyzt_units`.
     pub xyzt_units: u8,
+    /// The header of a `.hdr`/`.img` pair: the data is in the image file,
+    /// from `vox_offset` (usually 0).
+    pub pair: bool,
+    /// An Analyze 7.5 header (a pair without NIfTI's magic): no qform,
+    /// sform, scaling or units; placed as nibabel's `AnalyzeImage` places it.
+    pub analyze: bool,
+}
+
+/// Which kind of file a header is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A single `.nii`: magic `n+1` / `n+2`.
+    Single,
+    /// The `.hdr` of a pair: magic `ni1` / `ni2`, or none (Analyze 7.5).
+    Pair,
 }
 
 /// Header version and byte order told by `sizeof_hdr`, if it is NIfTI's.
@@ -123,8 +138,13 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(&b[..end]).trim().to_string()
 }
 
-/// Parse a header of `version` in the given byte order from `head`.
+/// Parse a single-file header of `version` in the given byte order.
 pub fn parse(head: &[u8], version: u8, big_endian: bool) -> Result<Header> {
+    parse_kind(head, version, big_endian, Kind::Single)
+}
+
+/// Parse a header of `version` from a single file or a pair's `.hdr`.
+pub fn parse_kind(head: &[u8], version: u8, big_endian: bool, kind: Kind) -> Result<Header> {
     let need = if version == 1 { N1_LEN } else { N2_LEN };
     if head.len() < need {
         return Err(FormatError::Truncated {
@@ -134,13 +154,13 @@ pub fn parse(head: &[u8], version: u8, big_endian: bool) -> Result<Header> {
         });
     }
     if version == 1 {
-        parse1(&head[..N1_LEN], big_endian)
+        parse1(&head[..N1_LEN], big_endian, kind)
     } else {
-        parse2(&head[..N2_LEN], big_endian)
+        parse2(&head[..N2_LEN], big_endian, kind)
     }
 }
 
-fn parse1(b: &[u8], be: bool) -> Result<Header> {
+fn parse1(b: &[u8], be: bool, kind: Kind) -> Result<Header> {
     let f = Fields { b, be };
     // The crate tells byte order from dim[0] alone; check it first so that
     // a bad dim[0] is reported as such, not as a byte-swapped header.
@@ -150,19 +170,30 @@ fn parse1(b: &[u8], be: bool) -> Result<Header> {
             "NIfTI dim[0] = {dim0}: the number of dimensions must be 1 to 7"
         )));
     }
-    match &b[344..348] {
-        b"n+1\0" => {}
-        b"ni1\0" => {
-            return Err(FormatError::Unsupported(
-                "NIfTI-1 header/image pairs (.hdr + .img); use a single-file .nii".into(),
+    let mut analyze = false;
+    let patched;
+    let b = match (&b[344..348], kind) {
+        (b"n+1\0", Kind::Single) | (b"ni1\0", Kind::Pair) => b,
+        (b"ni1\0", Kind::Single) => {
+            return Err(FormatError::invalid(
+                "this is the header of a NIfTI-1 .hdr/.img pair (magic \"ni1\"), not a single-file .nii: name it .hdr",
             ))
         }
-        m => {
+        (_, Kind::Pair) => {
+            // Analyze 7.5: dim, datatype, pixdim and vox_offset sit where
+            // NIfTI-1 has them; give the crate its magic to read them.
+            analyze = true;
+            let mut c = b.to_vec();
+            c[344..348].copy_from_slice(b"n+1\0");
+            patched = c;
+            &patched
+        }
+        (m, Kind::Single) => {
             return Err(FormatError::invalid(format!(
                 "NIfTI-1 magic is {m:?}, not \"n+1\\0\""
             )))
         }
-    }
+    };
     let h = ::nifti::NiftiHeader::from_reader(b)
         .map_err(|e| FormatError::invalid(format!("NIfTI-1 header: {e}")))?;
     let mut raw = [0i64; 8];
@@ -172,6 +203,9 @@ fn parse1(b: &[u8], be: bool) -> Result<Header> {
     }
     let dims = check_dims(&raw)?;
     let row = |r: [f32; 4]| r.map(f64::from);
+    // Analyze keeps other fields (orient, originator, history) where
+    // NIfTI has its transforms, scaling and units.
+    let nifti = |x: f64| if analyze { 0.0 } else { x };
     Ok(Header {
         version: 1,
         big_endian: h.endianness == ::nifti::Endianness::Big,
@@ -179,30 +213,33 @@ fn parse1(b: &[u8], be: bool) -> Result<Header> {
         datatype: h.datatype,
         pixdim: h.pixdim.map(f64::from),
         vox_offset: h.vox_offset as f64,
-        slope: h.scl_slope as f64,
-        inter: h.scl_inter as f64,
-        qform_code: h.qform_code as i32,
-        sform_code: h.sform_code as i32,
+        slope: nifti(h.scl_slope as f64),
+        inter: nifti(h.scl_inter as f64),
+        qform_code: if analyze { 0 } else { h.qform_code as i32 },
+        sform_code: if analyze { 0 } else { h.sform_code as i32 },
         quatern: [h.quatern_b, h.quatern_c, h.quatern_d].map(f64::from),
         qoffset: [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from),
         srow: [row(h.srow_x), row(h.srow_y), row(h.srow_z)],
         descrip: text(&h.descrip),
-        xyzt_units: h.xyzt_units,
+        xyzt_units: if analyze { 0 } else { h.xyzt_units },
+        pair: kind == Kind::Pair,
+        analyze,
     })
 }
 
-fn parse2(b: &[u8], be: bool) -> Result<Header> {
+fn parse2(b: &[u8], be: bool, kind: Kind) -> Result<Header> {
     let f = Fields { b, be };
-    match &b[4..8] {
-        b"n+2\0" => {}
-        b"ni2\0" => {
-            return Err(FormatError::Unsupported(
-                "NIfTI-2 header/image pairs (.hdr + .img); use a single-file .nii".into(),
+    match (&b[4..8], kind) {
+        (b"n+2\0", Kind::Single) | (b"ni2\0", Kind::Pair) => {}
+        (b"ni2\0", Kind::Single) => {
+            return Err(FormatError::invalid(
+                "this is the header of a NIfTI-2 .hdr/.img pair (magic \"ni2\"), not a single-file .nii: name it .hdr",
             ))
         }
-        m => {
+        (m, _) => {
             return Err(FormatError::invalid(format!(
-                "NIfTI-2 magic is {m:?}, not \"n+2\\0\""
+                "NIfTI-2 magic is {m:?}, not \"{}\\0\"",
+                if kind == Kind::Pair { "ni2" } else { "n+2" }
             )))
         }
     }
@@ -233,5 +270,7 @@ fn parse2(b: &[u8], be: bool) -> Result<Header> {
         srow: [row(400), row(432), row(464)],
         descrip: text(&b[240..320]),
         xyzt_units: f.i32(500) as u8,
+        pair: kind == Kind::Pair,
+        analyze: false,
     })
 }

@@ -12,10 +12,14 @@
 //! warning.
 //!
 //! Integers are physical values here (scanner units), so volumes load with
-//! `normalized = false`. Header/image pairs (`.hdr` + `.img`) are not read. The writer is in
+//! `normalized = false`. Header/image pairs (`.hdr` + `.img`, Analyze 7.5
+//! too) are read by [`pair`] with the same rules. The writer is in
 //! [`write`].
 
 mod header;
+pub mod pair;
+#[cfg(test)]
+mod pair_tests;
 #[cfg(test)]
 mod tests;
 mod write;
@@ -123,6 +127,9 @@ fn qform_columns(h: &Header) -> [[f64; 3]; 3] {
 
 /// World placement of a NIfTI volume (see the module doc for the rule).
 fn grid_of(h: &Header, dims: Dims, warnings: &mut Vec<String>) -> Grid {
+    if h.analyze {
+        return analyze_grid(h, dims);
+    }
     let finite = |m: &[[f64; 4]; 3]| m.iter().flatten().all(|x| x.is_finite());
     if h.sform_code > 0
         && finite(&h.srow)
@@ -147,6 +154,29 @@ fn grid_of(h: &Header, dims: Dims, warnings: &mut Vec<String>) -> Grid {
         }
     });
     Grid::axis_aligned(dims, spacing, [0.0; 3])
+}
+
+/// nibabel's `AnalyzeImage` placement (`shape_zoom_affine` with its x
+/// flip): the pixdim diagonal, x negated (Analyze is radiological), with
+/// the volume's centre at the world origin.
+fn analyze_grid(h: &Header, dims: Dims) -> Grid {
+    let n = [dims.w, dims.h, dims.d];
+    let zoom = [1, 2, 3].map(|a| {
+        let p = h.pixdim[a];
+        if a <= h.dims.len() && p.is_finite() && p != 0.0 {
+            p
+        } else {
+            1.0
+        }
+    });
+    let z = [-zoom[0], zoom[1], zoom[2]];
+    let cols = [0, 1, 2].map(|a| {
+        let mut c = [0.0; 3];
+        c[a] = z[a];
+        c
+    });
+    let origin = [0, 1, 2].map(|a| -((n[a] as f64 - 1.0) / 2.0) * z[a]);
+    Grid::from_columns(dims, cols, origin, Frame::Ras)
 }
 
 /// The first `n` bytes of a gzip stream (fewer if it is shorter).
@@ -243,7 +273,11 @@ fn load_with(
         _ => opts.check_size(what, all_bytes)?,
     };
     let frame_bytes = total / frames;
-    let min_offset = if h.version == 1 { 352.0 } else { 544.0 };
+    let min_offset = match (h.pair, h.version) {
+        (true, _) => 0.0,
+        (false, 1) => 352.0,
+        _ => 544.0,
+    };
     if !(h.vox_offset.is_finite() && h.vox_offset >= 0.0 && h.vox_offset < 1e15) {
         return Err(FormatError::invalid(format!(
             "NIfTI vox_offset {} is not a valid byte offset",

@@ -1,0 +1,244 @@
+//! What OpenVDB and NanoVDB grids share once read: which grid to open,
+//! how `info` lists them, and the dense volume of a grid's active box.
+//!
+//! A sparse grid's integer coordinates can be negative; volscope indexes
+//! from 0, so voxel 0 is the box minimum (`index_origin`) and the volume's
+//! world transform is the grid's composed with that offset.
+
+use super::{FormatError, Result};
+use crate::volume::{ActiveStats, Dims, Frame, Grid, Samples, SourceFacts, Volume};
+use serde_json::json;
+
+/// One grid of a file, as `info` lists it and as the choice rule needs it.
+#[derive(Debug, Clone)]
+pub struct GridSummary {
+    /// The grid's name (names repeat in real files).
+    pub name: String,
+    /// Value type as the format names it ("float", "Fp8", "vec3s"...).
+    pub value_type: String,
+    /// "fog volume", "level set", "staggered" or "unknown".
+    pub class: String,
+    /// Active voxels, tiles counted by the voxels they cover.
+    pub active_voxels: u64,
+    /// Inclusive active (or index) bounding box; None when empty.
+    pub bbox: Option<([i32; 3], [i32; 3])>,
+    /// The value where no node exists.
+    pub background: Vec<f32>,
+    /// World size of one voxel.
+    pub voxel_size: [f64; 3],
+    /// The transform's kind ("UniformScaleTranslateMap"...).
+    pub map: String,
+    /// Row-major world = M · [i, j, k, 1] for the grid's own coordinates.
+    pub world_from_index: [[f64; 4]; 4],
+    /// A float grid (float, half, double or a quantised float).
+    pub is_float: bool,
+    /// A points grid: particles, not voxels.
+    pub is_points: bool,
+}
+
+impl GridSummary {
+    /// The object `info --json` lists under `grids`.
+    pub fn to_json(&self) -> serde_json::Value {
+        json!({
+            "name": self.name,
+            "type": self.value_type,
+            "class": self.class,
+            "active_voxels": self.active_voxels,
+            "bbox": self.bbox.map(|(a, b)| [a, b]),
+            "background": self.background,
+            "voxel_size": self.voxel_size,
+            "map": self.map,
+        })
+    }
+}
+
+/// The grid to open: `choice` is a name (the first grid of that name) or a
+/// 0-based index; without it, the first fog volume, else the first float
+/// grid, else the first grid (whose load then says what is wrong with it).
+pub fn pick(grids: &[GridSummary], choice: Option<&str>) -> Result<usize> {
+    let list = || {
+        grids
+            .iter()
+            .enumerate()
+            .map(|(i, g)| format!("{i} {}", g.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if grids.is_empty() {
+        return Err(FormatError::invalid("the file holds no grids"));
+    }
+    if let Some(c) = choice {
+        if let Some(i) = grids.iter().position(|g| g.name == c) {
+            return Ok(i);
+        }
+        return match c.parse::<usize>() {
+            Ok(i) if i < grids.len() => Ok(i),
+            _ => Err(FormatError::invalid(format!(
+                "--grid {c}: no grid of that name or index (the file has {})",
+                list()
+            ))),
+        };
+    }
+    let usable = |g: &&GridSummary| g.active_voxels > 0 && !g.is_points;
+    if let Some(i) = grids
+        .iter()
+        .position(|g| usable(&g) && g.class == "fog volume")
+    {
+        return Ok(i);
+    }
+    if let Some(i) = grids.iter().position(|g| usable(&g) && g.is_float) {
+        return Ok(i);
+    }
+    Ok(grids.iter().position(|g| usable(&g)).unwrap_or(0))
+}
+
+/// The dense box of one grid, as read.
+pub struct DenseBox {
+    /// The grid's coordinates of voxel 0.
+    pub min: [i32; 3],
+    /// Voxels along x, y, z.
+    pub dims: [u32; 3],
+    /// 1 or 3.
+    pub channels: u8,
+    /// x fastest, channels interleaved.
+    pub values: Vec<f32>,
+    /// Over active voxels.
+    pub active_stats: Option<(f64, f64, f64)>,
+}
+
+/// The volume of grid `index` of `grids`, from its dense box.
+pub fn to_volume(
+    format: &str,
+    grids: &[GridSummary],
+    index: usize,
+    dense: DenseBox,
+    extra: Vec<(String, String)>,
+) -> Result<Volume> {
+    let g = &grids[index];
+    let [w, h, d] = dense.dims;
+    let dims = Dims::new(w, h, d);
+    let m = g.world_from_index;
+    let min = dense.min.map(f64::from);
+    let cols = [0, 1, 2].map(|c| [m[0][c], m[1][c], m[2][c]]);
+    let origin =
+        [0, 1, 2].map(|r| m[r][0] * min[0] + m[r][1] * min[1] + m[r][2] * min[2] + m[r][3]);
+    let grid = Grid::from_columns(dims, cols, origin, Frame::None);
+    let mut v = Volume::with_levels(
+        grid,
+        dense.channels,
+        vec![Samples::F32(dense.values.into())],
+    )?;
+    v.normalized = false;
+    v.format = format.into();
+    v.metadata.push(("grid".into(), g.name.clone()));
+    v.metadata.push(("value type".into(), g.value_type.clone()));
+    v.metadata.push(("class".into(), g.class.clone()));
+    v.metadata.push((
+        "background".into(),
+        g.background
+            .iter()
+            .map(|b| b.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+    ));
+    if !g.map.is_empty() {
+        v.metadata.push(("transform".into(), g.map.clone()));
+    }
+    v.metadata.extend(extra);
+    if grids.len() > 1 {
+        v.warnings.push(format!(
+            "the file holds {} grids; showing {} \"{}\" (choose with --grid NAME|N)",
+            grids.len(),
+            index,
+            g.name
+        ));
+    }
+    v.source = SourceFacts {
+        index_origin: Some(dense.min.map(i64::from)),
+        active_voxels: Some(g.active_voxels),
+        active_stats: dense
+            .active_stats
+            .map(|(min, max, mean)| ActiveStats { min, max, mean }),
+        chosen: Some((index, g.name.clone())),
+        contents_kind: "grids",
+        contents: grids.iter().map(GridSummary::to_json).collect(),
+    };
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn g(name: &str, class: &str, float: bool, active: u64) -> GridSummary {
+        GridSummary {
+            name: name.into(),
+            value_type: if float { "float" } else { "int32" }.into(),
+            class: class.into(),
+            active_voxels: active,
+            bbox: Some(([0; 3], [1; 3])),
+            background: vec![0.0],
+            voxel_size: [1.0; 3],
+            map: String::new(),
+            world_from_index: [
+                [1.0, 0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ],
+            is_float: float,
+            is_points: false,
+        }
+    }
+
+    #[test]
+    fn the_default_is_the_first_fog_volume_else_the_first_float_grid() {
+        let grids = [
+            g("mask", "unknown", false, 5),
+            g("heat", "unknown", true, 5),
+            g("density", "fog volume", true, 5),
+        ];
+        assert_eq!(pick(&grids, None).unwrap(), 2);
+        assert_eq!(pick(&grids[..2], None).unwrap(), 1);
+        // An empty fog grid is passed over.
+        let grids = [
+            g("density", "fog volume", true, 0),
+            g("heat", "unknown", true, 5),
+        ];
+        assert_eq!(pick(&grids, None).unwrap(), 1);
+    }
+
+    #[test]
+    fn a_name_picks_the_first_of_that_name_and_a_number_an_index() {
+        let grids = [
+            g("density", "fog volume", true, 5),
+            g("density", "fog volume", true, 7),
+        ];
+        assert_eq!(pick(&grids, Some("density")).unwrap(), 0);
+        assert_eq!(pick(&grids, Some("1")).unwrap(), 1);
+        let e = pick(&grids, Some("7")).unwrap_err().to_string();
+        assert!(e.contains("0 density, 1 density"), "{e}");
+    }
+
+    #[test]
+    fn voxel_zero_is_the_box_minimum_in_world_space() {
+        let mut s = g("d", "fog volume", true, 8);
+        s.world_from_index = [
+            [0.5, 0.0, 0.0, 4.0],
+            [0.0, 0.5, 0.0, 0.0],
+            [0.0, 0.0, 0.5, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        let dense = DenseBox {
+            min: [-2, 0, 4],
+            dims: [2, 2, 2],
+            channels: 1,
+            values: vec![0.0; 8],
+            active_stats: None,
+        };
+        let v = to_volume("vdb", &[s], 0, dense, Vec::new()).unwrap();
+        assert_eq!(v.source.index_origin, Some([-2, 0, 4]));
+        assert_eq!(v.grid.world_from_voxel([0.0; 3]), [3.0, 0.0, 2.0]);
+        assert_eq!(v.grid.world_from_voxel([1.0, 1.0, 1.0]), [3.5, 0.5, 2.5]);
+    }
+}
