@@ -20,6 +20,7 @@ pub mod io;
 pub mod ktx2;
 pub mod metaimage;
 pub mod mrc;
+pub mod nanovdb;
 pub mod nifti;
 pub mod nrrd;
 pub mod options;
@@ -28,6 +29,7 @@ pub mod samples;
 pub mod sparse;
 pub mod stack;
 pub mod uastc;
+pub mod vtk;
 pub mod writers;
 
 pub use error::{human_bytes, FileError, FormatError, Result};
@@ -64,6 +66,8 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
         &dicom::DicomLoader,
         &metaimage::MetaImageLoader,
         &mrc::MrcLoader,
+        &nanovdb::NanoVdbLoader,
+        &vtk::VtkLoader,
         &stack::ImageLoader,
         &raw::RawLoader,
     ]

@@ -56,9 +56,10 @@ impl Loader for NiftiLoader {
     }
     fn claims_name(&self, path: &Path) -> bool {
         name_is_nifti(path)
-            || path
+            || (path
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
+                && !pair::is_pair_name(path))
     }
     fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
         let bytes = io::map_file_lazy(path, opts.map_min)?;

@@ -29,6 +29,11 @@ fn split(path: &Path) -> Option<(String, bool, bool)> {
     Some((name[..base.len() - 4].to_string(), header, gz))
 }
 
+/// True when the name is a pair's (`.hdr`, `.img`, either with `.gz`).
+pub fn is_pair_name(path: &Path) -> bool {
+    split(path).is_some()
+}
+
 /// The partner files to look for, most likely first: the same case and
 /// compression as `path`, then the others.
 fn partners(path: &Path, want_header: bool) -> Vec<PathBuf> {

@@ -1,0 +1,117 @@
+//! NanoVDB files written by Debian's nanovdb_convert and python3-openvdb
+//! (tests/data/nanovdb, made by make_nanovdb_fixtures.sh) against what
+//! NanoVDB's own headers read there (expected.json, from
+//! nvdb_expected.cpp): probes, active counts and statistics, geometry,
+//! and the refusals. The real corpus is checked by `scripts/conformance
+//! ../shared/data/real-formats`.
+
+use super::*;
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nanovdb")
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+fn ints(v: &serde_json::Value) -> Vec<i64> {
+    v.as_array().unwrap().iter().map(|x| x.as_i64().unwrap()).collect()
+}
+
+#[test]
+fn every_grid_reads_as_nanovdb_reads_it() {
+    let text = std::fs::read_to_string(dir().join("expected.json")).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let files = doc["files"].as_array().unwrap();
+    assert_eq!(files.len(), 6);
+    let mut read = 0;
+    for f in files {
+        let name = f["file"].as_str().unwrap();
+        for (n, g) in f["grids"].as_array().unwrap().iter().enumerate() {
+            let opts = LoadOptions {
+                grid: Some(n.to_string()),
+                ..LoadOptions::default()
+            };
+            let r = NanoVdbLoader.load(&dir().join(name), &opts);
+            if g.get("empty").is_some() {
+                let e = r.unwrap_err().to_string();
+                assert!(e.contains("empty"), "{name} {n}: {e}");
+                continue;
+            }
+            if g.get("refused").is_some() {
+                assert!(r.is_err(), "{name} {n}: read a grid NanoVDB's types do not cover here");
+                continue;
+            }
+            let v = r.unwrap_or_else(|e| panic!("{name} grid {n}: {e}"));
+            read += 1;
+            let bb = g["index_bbox"].as_array().unwrap();
+            let lo = ints(&bb[0]);
+            let hi = ints(&bb[1]);
+            assert_eq!(v.source.index_origin.unwrap().to_vec(), lo, "{name} {n}");
+            let dims: Vec<u32> = (0..3).map(|a| (hi[a] - lo[a] + 1) as u32).collect();
+            assert_eq!(v.dims().to_array().to_vec(), dims, "{name} {n}");
+            assert_eq!(v.source.active_voxels, Some(g["active_voxel_count"].as_u64().unwrap()));
+            let st = &g["stats"];
+            let a = v.source.active_stats.unwrap();
+            assert_eq!(a.min, num(&st["min"]), "{name} {n}");
+            assert_eq!(a.max, num(&st["max"]), "{name} {n}");
+            assert!((a.mean - num(&st["mean"])).abs() <= 1e-9 * num(&st["mean"]).abs().max(1.0));
+            for p in g["probes"].as_array().unwrap() {
+                let ijk = ints(&p["ijk"]);
+                let v_ijk: Vec<i64> = (0..3).map(|a| ijk[a] - lo[a]).collect();
+                if (0..3).any(|a| v_ijk[a] < 0 || v_ijk[a] >= dims[a] as i64) {
+                    continue;
+                }
+                let want: Vec<f64> = match &p["value"] {
+                    serde_json::Value::Array(xs) => xs.iter().map(num).collect(),
+                    x => vec![num(x)],
+                };
+                for (c, w) in want.iter().enumerate() {
+                    let got = v.value(v_ijk[0] as u32, v_ijk[1] as u32, v_ijk[2] as u32, c as u8);
+                    assert_eq!(got, *w as f32, "{name} grid {n} at {ijk:?} channel {c}");
+                }
+            }
+            let m = &g["world_from_index"];
+            let w0 = v.grid.world_from_voxel([0.0; 3]);
+            for r in 0..3 {
+                let row: Vec<f64> = m[r].as_array().unwrap().iter().map(num).collect();
+                let want = row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
+                assert!((w0[r] - want).abs() < 1e-9, "{name} {n}: world {w0:?}");
+            }
+        }
+    }
+    assert_eq!(read, 14);
+}
+
+#[test]
+fn a_grid_is_picked_by_name_and_the_default_is_the_first_fog_volume() {
+    let p = dir().join("mixed_zip.nvdb");
+    let v = NanoVdbLoader.load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(v.source.chosen.as_ref().unwrap().1, "density");
+    assert!(crate::volume::kind::is_fog(&v));
+    let o = LoadOptions {
+        grid: Some("velocity".into()),
+        ..LoadOptions::default()
+    };
+    let v = NanoVdbLoader.load(&p, &o).unwrap();
+    assert_eq!(v.channels, 3);
+    let o = LoadOptions {
+        grid: Some("nope".into()),
+        ..LoadOptions::default()
+    };
+    let e = NanoVdbLoader.load(&p, &o).unwrap_err().to_string();
+    assert!(e.contains("labels") && e.contains("velocity"), "{e}");
+}
+
+#[test]
+fn cut_files_are_errors() {
+    let bytes = std::fs::read(dir().join("sphere_fp4_zip.nvdb")).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("cut.nvdb");
+    for k in 0..100 {
+        std::fs::write(&p, &bytes[..bytes.len() * k / 100]).unwrap();
+        assert!(NanoVdbLoader.load(&p, &LoadOptions::default()).is_err(), "cut at {k}%");
+    }
+}
