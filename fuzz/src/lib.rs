@@ -52,6 +52,26 @@ pub fn load_as(ext: &str, data: &[u8]) {
     let _ = formats::load(&p, &opts);
 }
 
+/// Load `data` as a `.hdr`/`.img` pair: the header is the first 348 bytes
+/// (540 when they start with NIfTI-2's size), the image the rest.
+pub fn load_pair(data: &[u8]) {
+    let n = if data.get(..4) == Some(&540i32.to_le_bytes()) || data.get(..4) == Some(&540i32.to_be_bytes()) {
+        540
+    } else {
+        348
+    };
+    let (h, i) = data.split_at(n.min(data.len()));
+    let d = work_dir();
+    if std::fs::write(d.join("pair.hdr"), h).is_err() || std::fs::write(d.join("pair.img"), i).is_err() {
+        return;
+    }
+    let opts = LoadOptions {
+        max_bytes: 64 << 20,
+        ..Default::default()
+    };
+    let _ = formats::load(&d.join("pair.hdr"), &opts);
+}
+
 /// Parse `data` as transfer-function JSON with both loaders (the GUI's
 /// `Load TF` and the CLI's `--tf`). A function that loads must be usable:
 /// its tables are built and must hold finite values in range.

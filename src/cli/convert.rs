@@ -70,7 +70,50 @@ pub fn run(a: ConvertArgs) -> Result<()> {
         v.sample_type(),
         v.channels
     );
+    match written_error(&v, &output) {
+        Ok(line) => println!("{line}"),
+        Err(e) => eprintln!(
+            "note: {} was not read back to measure its error: {e:#}",
+            output.display()
+        ),
+    }
     Ok(())
+}
+
+/// The written file read back and compared with the source, as a shader
+/// reads both: the max and RMS error per channel, so that a bake to a
+/// texture format (8-bit, block-compressed, clamped to [0, 1]) says what it
+/// cost.
+fn written_error(v: &Volume, path: &std::path::Path) -> Result<String> {
+    let back = formats::load(path, &formats::LoadOptions::default())?;
+    let d = crate::analysis::diff(v, &back)?;
+    let names = ["R", "G", "B", "A"];
+    let per: Vec<String> = d
+        .channels
+        .iter()
+        .enumerate()
+        .map(|(c, ch)| format!("{} max {:.4e} rms {:.4e}", names[c], ch.max, ch.rms))
+        .collect();
+    let (lo, hi) = v
+        .stats()
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.min), hi.max(s.max))
+        });
+    use crate::volume::SampleType as T;
+    let signed = matches!(back.sample_type(), T::I8 | T::I16);
+    let clipped = !back.sample_type().is_float()
+        && back.normalized
+        && (hi > 1.0 || lo < if signed { -1.0 } else { 0.0 });
+    Ok(format!(
+        "error against the source: {}{}",
+        per.join(", "),
+        if clipped {
+            format!(" (the source spans [{lo:.6}, {hi:.6}]; the written texture holds [0, 1] or [-1, 1], so values outside are clamped)")
+        } else {
+            String::new()
+        }
+    ))
 }
 
 /// The path a write goes to: for raw output, a name that carries the layout

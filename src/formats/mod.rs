@@ -11,6 +11,7 @@
 pub mod astc;
 pub mod atlas;
 pub mod bc;
+pub mod blosc;
 pub mod dds;
 pub mod dicom;
 pub mod error;
@@ -29,6 +30,7 @@ pub mod samples;
 pub mod sparse;
 pub mod stack;
 pub mod uastc;
+pub mod vdb;
 pub mod vtk;
 pub mod writers;
 
@@ -67,6 +69,7 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
         &metaimage::MetaImageLoader,
         &mrc::MrcLoader,
         &nanovdb::NanoVdbLoader,
+        &vdb::VdbLoader,
         &vtk::VtkLoader,
         &stack::ImageLoader,
         &raw::RawLoader,

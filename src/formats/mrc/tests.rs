@@ -71,9 +71,10 @@ fn columns_along_y_are_transposed_to_x_fastest() {
     }
     // Index origin in x, y, z order: nrstart (rows run along X), ncstart.
     assert_eq!(v.source.index_origin, Some([-7, 5, 1]));
-    // Voxel size = cell / sampling; voxel 0 at (start · size) since origin is 0.
-    assert_eq!(v.grid.spacing, [1.5, 4.0, 2.0]);
-    assert_eq!(v.grid.origin, [-10.5, 20.0, 2.0]);
+    // Voxel size = cell / sampling along X, Y, Z (30/10, 40/20, 80/40);
+    // voxel 0 at (start · size), the origin being 0.
+    assert_eq!(v.grid.spacing, [3.0, 2.0, 2.0]);
+    assert_eq!(v.grid.origin, [-21.0, 10.0, 2.0]);
     assert!(!v.normalized);
 }
 

@@ -94,17 +94,6 @@ fn inflate(grid: &FileGrid<'_>, size: usize, want: usize) -> Result<Vec<u8>, Nan
     Ok(out)
 }
 
-/// The decoded size of the Blosc frame `chunk`, if its header is consistent with it.
-fn blosc_frame_size(chunk: &[u8]) -> Option<usize> {
-    let mut nbytes = 0usize;
-    // SAFETY: the pointer and length describe `chunk`, which stays borrowed for the
-    // call; c-blosc reads at most `chunk.len()` bytes and writes only `nbytes`.
-    let status = unsafe {
-        blosc_src::blosc_cbuffer_validate(chunk.as_ptr().cast(), chunk.len(), &mut nbytes)
-    };
-    (status == 0).then_some(nbytes)
-}
-
 fn unblosc(grid: &FileGrid<'_>, size: usize, want: usize) -> Result<Vec<u8>, NanoVdbError> {
     let mut out = Vec::new();
     let mut at = 0usize;
@@ -120,7 +109,7 @@ fn unblosc(grid: &FileGrid<'_>, size: usize, want: usize) -> Result<Vec<u8>, Nan
                 ))
             })?;
         at += 8 + frame.len();
-        let frame_size = blosc_frame_size(frame).ok_or_else(|| {
+        let frame_size = crate::formats::blosc::decoded_size(frame).ok_or_else(|| {
             invalid(format!(
                 "BLOSC chunk at payload byte {} has an inconsistent header",
                 at - frame.len()
@@ -149,24 +138,8 @@ fn unblosc(grid: &FileGrid<'_>, size: usize, want: usize) -> Result<Vec<u8>, Nan
             ))
         })?;
         out.resize(start + chunk_len, 0);
-        let dest = &mut out[start..];
-        // SAFETY: `frame` passed `blosc_cbuffer_validate`, so c-blosc reads within it;
-        // `dest` is `chunk_len` writable bytes and c-blosc never writes past `destsize`.
-        // One internal thread keeps the call free of shared state.
-        let n = unsafe {
-            blosc_src::blosc_decompress_ctx(
-                frame.as_ptr().cast(),
-                dest.as_mut_ptr().cast(),
-                dest.len(),
-                1,
-            )
-        };
-        if usize::try_from(n).ok() != Some(chunk_len) {
-            return Err(invalid(format!(
-                "BLOSC chunk of grid '{}' failed to decompress (status {n})",
-                grid.name
-            )));
-        }
+        crate::formats::blosc::decode_into(frame, &mut out[start..])
+            .map_err(|e| invalid(format!("BLOSC chunk of grid '{}': {e}", grid.name)))?;
     }
     Ok(out)
 }

@@ -125,7 +125,10 @@ fn summary(i: &GridInfo) -> GridSummary {
         voxel_size: i.voxel_size,
         map: String::new(),
         world_from_index: i.world_from_index,
-        is_float: matches!(t, "Float" | "Double" | "Half" | "Fp4" | "Fp8" | "Fp16" | "FpN"),
+        is_float: matches!(
+            t,
+            "Float" | "Double" | "Half" | "Fp4" | "Fp8" | "Fp16" | "FpN"
+        ),
         is_points: matches!(i.class.as_str(), "POINT_INDEX" | "POINT_DATA"),
     }
 }

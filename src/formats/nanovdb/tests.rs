@@ -17,7 +17,11 @@ fn num(v: &serde_json::Value) -> f64 {
 }
 
 fn ints(v: &serde_json::Value) -> Vec<i64> {
-    v.as_array().unwrap().iter().map(|x| x.as_i64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_i64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -41,7 +45,10 @@ fn every_grid_reads_as_nanovdb_reads_it() {
                 continue;
             }
             if g.get("refused").is_some() {
-                assert!(r.is_err(), "{name} {n}: read a grid NanoVDB's types do not cover here");
+                assert!(
+                    r.is_err(),
+                    "{name} {n}: read a grid NanoVDB's types do not cover here"
+                );
                 continue;
             }
             let v = r.unwrap_or_else(|e| panic!("{name} grid {n}: {e}"));
@@ -52,11 +59,16 @@ fn every_grid_reads_as_nanovdb_reads_it() {
             assert_eq!(v.source.index_origin.unwrap().to_vec(), lo, "{name} {n}");
             let dims: Vec<u32> = (0..3).map(|a| (hi[a] - lo[a] + 1) as u32).collect();
             assert_eq!(v.dims().to_array().to_vec(), dims, "{name} {n}");
-            assert_eq!(v.source.active_voxels, Some(g["active_voxel_count"].as_u64().unwrap()));
+            assert_eq!(
+                v.source.active_voxels,
+                Some(g["active_voxel_count"].as_u64().unwrap())
+            );
             let st = &g["stats"];
             let a = v.source.active_stats.unwrap();
-            assert_eq!(a.min, num(&st["min"]), "{name} {n}");
-            assert_eq!(a.max, num(&st["max"]), "{name} {n}");
+            // The values are f32 (the JSON prints them to 17 digits, which
+            // serde_json reads back to within one f64 step): compare as f32.
+            assert_eq!(a.min as f32, num(&st["min"]) as f32, "{name} {n}");
+            assert_eq!(a.max as f32, num(&st["max"]) as f32, "{name} {n}");
             assert!((a.mean - num(&st["mean"])).abs() <= 1e-9 * num(&st["mean"]).abs().max(1.0));
             for p in g["probes"].as_array().unwrap() {
                 let ijk = ints(&p["ijk"]);
@@ -77,7 +89,8 @@ fn every_grid_reads_as_nanovdb_reads_it() {
             let w0 = v.grid.world_from_voxel([0.0; 3]);
             for r in 0..3 {
                 let row: Vec<f64> = m[r].as_array().unwrap().iter().map(num).collect();
-                let want = row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
+                let want =
+                    row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
                 assert!((w0[r] - want).abs() < 1e-9, "{name} {n}: world {w0:?}");
             }
         }
@@ -112,6 +125,9 @@ fn cut_files_are_errors() {
     let p = tmp.path().join("cut.nvdb");
     for k in 0..100 {
         std::fs::write(&p, &bytes[..bytes.len() * k / 100]).unwrap();
-        assert!(NanoVdbLoader.load(&p, &LoadOptions::default()).is_err(), "cut at {k}%");
+        assert!(
+            NanoVdbLoader.load(&p, &LoadOptions::default()).is_err(),
+            "cut at {k}%"
+        );
     }
 }

@@ -77,8 +77,9 @@ fn pairs_read_as_nibabel_reads_them_from_either_file() {
             let st = &v.stats()[0];
             assert_eq!(st.min, f(&e["min"]), "{name}");
             assert_eq!(st.max, f(&e["max"]), "{name}");
+            // numpy sums float32 data in float32: its mean is good to ~1e-7.
             assert!(
-                (st.mean - f(&e["mean"])).abs() < 1e-9 * f(&e["mean"]).abs().max(1.0),
+                (st.mean - f(&e["mean"])).abs() < 1e-6 * f(&e["mean"]).abs().max(1.0),
                 "{name}"
             );
         }

@@ -318,7 +318,8 @@ fn hostile_headers_get_specific_errors() {
                 h[344..348].copy_from_slice(b"ni1\0");
                 h
             },
-            |e| matches!(e, FormatError::Unsupported(m) if m.contains(".hdr")),
+            // A pair's header in a single file: read as a pair when named .hdr.
+            |e| matches!(e, FormatError::Invalid(m) if m.contains(".hdr")),
         ),
         (
             b"not a nifti file at all".to_vec(),

@@ -225,7 +225,12 @@ fn samples_of(data: &Scalar, comps: usize, one: Option<usize>) -> (Samples, Opti
         }
     }
     fn wide<T: Copy + Into<f64>>(v: &[T], comps: usize, one: Option<usize>) -> Samples {
-        Samples::F32(take(v, comps, one).into_iter().map(|x| x.into() as f32).collect())
+        Samples::F32(
+            take(v, comps, one)
+                .into_iter()
+                .map(|x| x.into() as f32)
+                .collect(),
+        )
     }
     match data {
         Scalar::U8(v) => (Samples::U8(take(v, comps, one).into()), None),

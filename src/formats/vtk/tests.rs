@@ -12,7 +12,11 @@ fn dir() -> PathBuf {
 }
 
 fn arr_f64(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -26,16 +30,26 @@ fn every_array_reads_as_vtk_reads_it() {
         let origin = arr_f64(&e["origin"]);
         let spacing = arr_f64(&e["spacing"]);
         let ext = arr_f64(&e["extent"]);
-        let dir_m: Vec<Vec<f64>> = e["direction"].as_array().unwrap().iter().map(arr_f64).collect();
+        let dir_m: Vec<Vec<f64>> = e["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(arr_f64)
+            .collect();
         for a in e["arrays"].as_array().unwrap() {
             let aname = a["name"].as_str().unwrap();
             let opts = LoadOptions {
                 array: Some(aname.into()),
                 ..LoadOptions::default()
             };
-            let v = VtkLoader.load(&dir().join(name), &opts).unwrap_or_else(|err| panic!("{name} {aname}: {err}"));
+            let v = VtkLoader
+                .load(&dir().join(name), &opts)
+                .unwrap_or_else(|err| panic!("{name} {aname}: {err}"));
             let cell = a["association"] == "cell";
-            let want: Vec<u32> = pdims.iter().map(|&n| if cell && n > 1 { n - 1 } else { n }).collect();
+            let want: Vec<u32> = pdims
+                .iter()
+                .map(|&n| if cell && n > 1 { n - 1 } else { n })
+                .collect();
             assert_eq!(v.dims().to_array().to_vec(), want, "{name} {aname}");
             let comps = a["components"].as_u64().unwrap() as usize;
             assert_eq!(v.channels as usize, comps.min(4), "{name} {aname}");
@@ -55,17 +69,32 @@ fn every_array_reads_as_vtk_reads_it() {
                 .collect();
             let w0 = v.grid.world_from_voxel([0.0; 3]);
             for r in 0..3 {
-                let want: f64 = origin[r] + (0..3).map(|c| dir_m[r][c] * spacing[c] * shift[c]).sum::<f64>();
-                assert!((w0[r] - want).abs() < 1e-9, "{name} {aname}: world[{r}] {} != {want}", w0[r]);
+                let want: f64 = origin[r]
+                    + (0..3)
+                        .map(|c| dir_m[r][c] * spacing[c] * shift[c])
+                        .sum::<f64>();
+                assert!(
+                    (w0[r] - want).abs() < 1e-9,
+                    "{name} {aname}: world[{r}] {} != {want}",
+                    w0[r]
+                );
             }
-            assert_eq!(v.source.index_origin, Some([ext[0] as i64, ext[2] as i64, ext[4] as i64]));
+            assert_eq!(
+                v.source.index_origin,
+                Some([ext[0] as i64, ext[2] as i64, ext[4] as i64])
+            );
         }
     }
 }
 
 #[test]
 fn the_default_array_is_the_first_point_array() {
-    let v = VtkLoader.load(&dir().join("legacy_ascii_cell_lut.vtk"), &LoadOptions::default()).unwrap();
+    let v = VtkLoader
+        .load(
+            &dir().join("legacy_ascii_cell_lut.vtk"),
+            &LoadOptions::default(),
+        )
+        .unwrap();
     assert_eq!(v.source.chosen.as_ref().unwrap().1, "pts");
     let e = VtkLoader
         .load(
@@ -88,7 +117,10 @@ fn cut_files_are_errors_and_flipped_bits_never_panic() {
     // Every cut before the appended data's end loses samples.
     for k in 0..90 {
         std::fs::write(&p, &bytes[..bytes.len() * k / 100]).unwrap();
-        assert!(VtkLoader.load(&p, &LoadOptions::default()).is_err(), "cut at {k}%");
+        assert!(
+            VtkLoader.load(&p, &LoadOptions::default()).is_err(),
+            "cut at {k}%"
+        );
     }
     let mut rng = 0x2545F4914F6CDD1Du64;
     let mut refused = 0;

@@ -1,0 +1,5 @@
+#![no_main]
+//! Fuzz the vti loader through the registry.
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    volscope_fuzz::load_as("vti", data);
+});
