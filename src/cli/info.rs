@@ -322,6 +322,7 @@ fn describe_source(v: &Volume, s: &mut String) {
             .as_object()
             .map(|o| {
                 o.iter()
+                    .filter(|(_, val)| !val.is_null())
                     .map(|(k, val)| match val {
                         serde_json::Value::String(t) => format!("{k} {t}"),
                         other => format!("{k} {other}"),

@@ -16,6 +16,7 @@ pub mod dds;
 pub mod dicom;
 pub mod error;
 pub mod etc1s;
+pub mod hdf5;
 pub mod image_out;
 pub mod io;
 pub mod ktx2;
@@ -71,6 +72,7 @@ pub fn loaders() -> &'static [&'static dyn Loader] {
         &nanovdb::NanoVdbLoader,
         &vdb::VdbLoader,
         &vtk::VtkLoader,
+        &hdf5::Hdf5Loader,
         &stack::ImageLoader,
         &raw::RawLoader,
     ]

@@ -134,7 +134,8 @@ pub struct DatasetInfo {
     /// Chunk extent for a chunked dataset.
     pub chunks: Option<Vec<u64>>,
     /// The compressing filter ("gzip", "lzf", "szip", "blosc", ...), if any.
-    /// Unlike h5py this also names compressors h5py reports as None.
+    /// Unlike h5py, which calls every other compressor "unknown", this names
+    /// it.
     pub compression: Option<String>,
     /// The whole filter pipeline in order ("shuffle", "gzip", "fletcher32").
     pub filters: Vec<String>,
@@ -309,7 +310,9 @@ pub fn bdv_levels(list: &[DatasetInfo]) -> Option<Vec<String>> {
 }
 
 /// Run `f`, turning a panic inside the decoding crate into an error. The
-/// crate was not seen to panic on damaged files; this is the last line.
+/// crate panics on a few damaged files (a global heap size it trusts, behind
+/// string attributes, which [`attrs`] contains per attribute); this is the
+/// last line for anything else.
 fn guard<T>(f: impl FnOnce() -> Result<T, Hdf5Error>) -> Result<T, Hdf5Error> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
         Err(Hdf5Error::Invalid(
