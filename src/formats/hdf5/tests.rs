@@ -70,7 +70,9 @@ fn every_numeric_dataset_reads_as_h5py_reads_it() {
                 assert!(open(file, Some(path), 0).is_err(), "{file} {path}");
                 continue;
             };
-            if shape.is_empty() || shape.len() > 4 {
+            // A 0-D dataset opens as one voxel; two unnamed leading axes
+            // (a 5-D array) cannot be told apart.
+            if shape.len() > 4 {
                 assert!(
                     open(file, Some(path), 0).is_err(),
                     "{file} {path}: a {}-D dataset",
