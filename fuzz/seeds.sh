@@ -12,7 +12,7 @@ corpus="$root/fuzz/corpus"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name tf_json session_ron; do
+for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name tf_json session_ron vdb nanovdb vti vtk hdf5 mrc analyze_pair; do
   mkdir -p "$corpus/$t"
 done
 
@@ -70,4 +70,24 @@ done
 mkdir -p "$corpus/mesh_gltf" "$corpus/mesh_obj"
 python3 "$root/scripts/make-torus-glb.py" "$corpus/mesh_gltf/torus.glb"
 printf 'v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nvt 0 0\nvt 1 0\nvn 0 0 -1\nf 1/1/1 2/2/1 3/1/1\nf 1 3 4\n' >"$corpus/mesh_obj/quad.obj"
+# The formats outside textures and medical files: the project's fixtures
+# (files written by OpenVDB, NanoVDB's tools, VTK, h5py and nibabel), and
+# small MRC maps converted here; a pair is its header then its image.
+mkdir -p "$corpus/vdb" "$corpus/nanovdb" "$corpus/vti" "$corpus/vtk" "$corpus/hdf5" "$corpus/mrc" "$corpus/analyze_pair"
+cp "$data"/vdb/*.vdb "$corpus/vdb/"
+cp "$data"/nanovdb/*.nvdb "$corpus/nanovdb/"
+for f in "$data"/nanovdb/*.nvdb.gz; do gunzip -c "$f" >"$corpus/nanovdb/$(basename "$f" .gz)"; done
+cp "$data"/vtk/*.vti "$corpus/vti/"
+cp "$data"/vtk/*.vtk "$corpus/vtk/"
+cp "$data"/hdf5/*.h5 "$corpus/hdf5/"
+for f in "$data"/pairs/*.hdr; do cat "$f" "${f%.hdr}.img" >"$corpus/analyze_pair/$(basename "$f" .hdr)"; done
+python3 - "$corpus/mrc" <<'PY'
+import struct, sys
+for n, (nc, nr, ns, mode, m) in enumerate([(4, 3, 2, 2, (2, 1, 3)), (3, 3, 3, 0, (1, 2, 3)), (2, 4, 2, 1, (3, 1, 2)), (5, 2, 1, 6, (1, 2, 3))]):
+    h = bytearray(1024)
+    struct.pack_into("<3ii3i3i3f3f3i", h, 0, nc, nr, ns, mode, 0, -1, 2, nc, nr, ns, nc, nr, ns, 90, 90, 90, *m)
+    h[208:212] = b"MAP "; h[212:214] = b"DD"
+    size = {0: 1, 1: 2, 2: 4, 6: 2}[mode]
+    open(f"{sys.argv[1]}/m{n}.mrc", "wb").write(bytes(h) + bytes((i * 7) % 256 for i in range(nc * nr * ns * size)))
+PY
 for t in "$corpus"/*; do echo "$(basename "$t"): $(ls "$t" | wc -l) seeds"; done

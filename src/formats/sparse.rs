@@ -9,6 +9,21 @@ use super::{FormatError, Result};
 use crate::volume::{ActiveStats, Dims, Frame, Grid, Samples, SourceFacts, Volume};
 use serde_json::json;
 
+/// A grid whose dense box is over the memory cap: the box, and the cube
+/// of f32 voxels the cap would hold, so the user knows how far off it is.
+pub fn too_large(dims: [u64; 3], needed: u64, cap: u64) -> FormatError {
+    let per_voxel = (needed / dims.iter().product::<u64>().max(1)).max(4);
+    let side = ((cap / per_voxel) as f64).cbrt().floor() as u64;
+    FormatError::TooLarge {
+        what: format!(
+            "the grid's dense {}x{}x{} box (the cap holds about {side}³ voxels of it)",
+            dims[0], dims[1], dims[2]
+        ),
+        needed,
+        cap,
+    }
+}
+
 /// One grid of a file, as `info` lists it and as the choice rule needs it.
 #[derive(Debug, Clone)]
 pub struct GridSummary {
@@ -48,6 +63,7 @@ impl GridSummary {
             "background": self.background,
             "voxel_size": self.voxel_size,
             "map": self.map,
+            "world_from_index": self.world_from_index,
         })
     }
 }
@@ -145,6 +161,18 @@ pub fn to_volume(
         v.metadata.push(("transform".into(), g.map.clone()));
     }
     v.metadata.extend(extra);
+    let t = g.value_type.to_ascii_lowercase();
+    if t.starts_with("int") || t.starts_with("uint") {
+        v.warnings.push(format!(
+            "{} values are held as f32, which is exact only up to 16777216 (2^24) in magnitude",
+            g.value_type
+        ));
+    } else if t.starts_with("double") || t.starts_with("vec3d") {
+        v.warnings.push(format!(
+            "{} values are held as f32 (about 7 significant digits, range ±3.4e38)",
+            g.value_type
+        ));
+    }
     if grids.len() > 1 {
         v.warnings.push(format!(
             "the file holds {} grids; showing {} \"{}\" (choose with --grid NAME|N)",
@@ -218,6 +246,41 @@ mod tests {
         assert_eq!(pick(&grids, Some("1")).unwrap(), 1);
         let e = pick(&grids, Some("7")).unwrap_err().to_string();
         assert!(e.contains("0 density, 1 density"), "{e}");
+    }
+
+    #[test]
+    fn integer_and_double_grids_say_they_are_held_as_f32() {
+        let dense = || DenseBox {
+            min: [0; 3],
+            dims: [1, 1, 1],
+            channels: 1,
+            values: vec![0.0],
+            active_stats: None,
+        };
+        let v = to_volume(
+            "vdb",
+            &[g("labels", "unknown", false, 1)],
+            0,
+            dense(),
+            Vec::new(),
+        )
+        .unwrap();
+        assert!(
+            v.warnings
+                .iter()
+                .any(|w| w.contains("int32") && w.contains("2^24")),
+            "{:?}",
+            v.warnings
+        );
+        let v = to_volume(
+            "vdb",
+            &[g("d", "fog volume", true, 1)],
+            0,
+            dense(),
+            Vec::new(),
+        )
+        .unwrap();
+        assert!(v.warnings.is_empty(), "{:?}", v.warnings);
     }
 
     #[test]

@@ -35,11 +35,7 @@ impl From<NanoVdbError> for FormatError {
     fn from(e: NanoVdbError) -> Self {
         match e {
             NanoVdbError::Unsupported(s) => FormatError::Unsupported(s),
-            NanoVdbError::TooLarge { dims, needed, cap } => FormatError::TooLarge {
-                what: format!("the grid's dense {}x{}x{} box", dims[0], dims[1], dims[2]),
-                needed,
-                cap,
-            },
+            NanoVdbError::TooLarge { dims, needed, cap } => sparse::too_large(dims, needed, cap),
             other => FormatError::Invalid(other.to_string()),
         }
     }

@@ -42,14 +42,7 @@ impl From<VdbError> for FormatError {
     fn from(e: VdbError) -> Self {
         match e {
             VdbError::Unsupported(s) => FormatError::Unsupported(s),
-            VdbError::TooLarge { dims, needed, cap } => FormatError::TooLarge {
-                what: format!(
-                    "the grid's dense {}x{}x{} active box",
-                    dims[0], dims[1], dims[2]
-                ),
-                needed,
-                cap,
-            },
+            VdbError::TooLarge { dims, needed, cap } => sparse::too_large(dims, needed, cap),
             other => FormatError::Invalid(other.to_string()),
         }
     }

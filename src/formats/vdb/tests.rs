@@ -60,7 +60,9 @@ fn every_grid_reads_as_openvdb_reads_it() {
             if g["active_voxel_count"].as_u64().unwrap() > 1 << 30 {
                 let e = r.unwrap_err().to_string();
                 assert!(
-                    e.contains("4096x4096x4096") && e.contains("memory cap"),
+                    e.contains("4096x4096x4096")
+                        && e.contains("memory cap")
+                        && e.contains("about 645³"),
                     "{name}: {e}"
                 );
                 continue;
