@@ -28,6 +28,7 @@ pub mod nrrd;
 pub mod options;
 pub mod raw;
 pub mod samples;
+pub mod scalar;
 pub mod sparse;
 pub mod stack;
 pub mod uastc;

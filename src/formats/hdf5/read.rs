@@ -67,59 +67,7 @@ impl From<CrateError> for Hdf5Error {
 }
 
 /// The values of one dataset in C order (slowest axis first), native-endian.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Scalar {
-    U8(Vec<u8>),
-    I8(Vec<i8>),
-    U16(Vec<u16>),
-    I16(Vec<i16>),
-    U32(Vec<u32>),
-    I32(Vec<i32>),
-    U64(Vec<u64>),
-    I64(Vec<i64>),
-    F32(Vec<f32>),
-    F64(Vec<f64>),
-}
-
-impl Scalar {
-    /// Number of values.
-    pub fn len(&self) -> usize {
-        match self {
-            Scalar::U8(v) => v.len(),
-            Scalar::I8(v) => v.len(),
-            Scalar::U16(v) => v.len(),
-            Scalar::I16(v) => v.len(),
-            Scalar::U32(v) => v.len(),
-            Scalar::I32(v) => v.len(),
-            Scalar::U64(v) => v.len(),
-            Scalar::I64(v) => v.len(),
-            Scalar::F32(v) => v.len(),
-            Scalar::F64(v) => v.len(),
-        }
-    }
-
-    /// Whether there are no values (an empty or null dataspace).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Value `i` (flat C-order index) widened to f64; 64-bit integers above
-    /// 2^53 round.
-    pub fn get_f64(&self, i: usize) -> Option<f64> {
-        Some(match self {
-            Scalar::U8(v) => f64::from(*v.get(i)?),
-            Scalar::I8(v) => f64::from(*v.get(i)?),
-            Scalar::U16(v) => f64::from(*v.get(i)?),
-            Scalar::I16(v) => f64::from(*v.get(i)?),
-            Scalar::U32(v) => f64::from(*v.get(i)?),
-            Scalar::I32(v) => f64::from(*v.get(i)?),
-            Scalar::U64(v) => *v.get(i)? as f64,
-            Scalar::I64(v) => *v.get(i)? as f64,
-            Scalar::F32(v) => f64::from(*v.get(i)?),
-            Scalar::F64(v) => *v.get(i)?,
-        })
-    }
-}
+pub use crate::formats::scalar::Scalar;
 
 /// What the listing knows about one dataset, without reading its values.
 #[derive(Debug, Clone, PartialEq)]
