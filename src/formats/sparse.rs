@@ -194,6 +194,61 @@ pub fn to_volume(
     Ok(v)
 }
 
+/// Checks shared by the VDB and NanoVDB tests against their reference
+/// readers' JSON: probes in the grid's own coordinates and the world
+/// point of voxel 0.
+#[cfg(test)]
+pub(crate) mod reference {
+    use crate::volume::Volume;
+    use serde_json::Value;
+
+    /// A JSON number, or a bool as 0 or 1.
+    pub fn num(v: &Value) -> f64 {
+        match v {
+            Value::Bool(b) => *b as u8 as f64,
+            x => x.as_f64().unwrap(),
+        }
+    }
+
+    /// A JSON array of integers.
+    pub fn ints(v: &Value) -> Vec<i64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_i64().unwrap())
+            .collect()
+    }
+
+    /// Every probe inside the box reads the reference's value (channels
+    /// in turn for vectors), and voxel 0 sits where `world` puts the box
+    /// minimum `lo`.
+    pub fn probes_and_world(v: &Volume, probes: &Value, world: &Value, lo: &[i64], what: &str) {
+        let dims = v.dims().to_array();
+        for p in probes.as_array().unwrap() {
+            let ijk = ints(&p["ijk"]);
+            let at: Vec<i64> = (0..3).map(|a| ijk[a] - lo[a]).collect();
+            if (0..3).any(|a| at[a] < 0 || at[a] >= dims[a] as i64) {
+                continue;
+            }
+            let want: Vec<f64> = match &p["value"] {
+                Value::Array(xs) => xs.iter().map(num).collect(),
+                x => vec![num(x)],
+            };
+            for (c, w) in want.iter().enumerate() {
+                let got = v.value(at[0] as u32, at[1] as u32, at[2] as u32, c as u8);
+                assert_eq!(got, *w as f32, "{what} at {ijk:?} channel {c}");
+            }
+        }
+        let w0 = v.grid.world_from_voxel([0.0; 3]);
+        for r in 0..3 {
+            let row: Vec<f64> = world[r].as_array().unwrap().iter().map(num).collect();
+            let want =
+                row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
+            assert!((w0[r] - want).abs() < 1e-9, "{what}: world {w0:?}");
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

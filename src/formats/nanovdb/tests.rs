@@ -6,22 +6,11 @@
 //! ../shared/data/real-formats`.
 
 use super::*;
+use crate::formats::sparse::reference::{ints, num, probes_and_world};
 use std::path::PathBuf;
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nanovdb")
-}
-
-fn num(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap()
-}
-
-fn ints(v: &serde_json::Value) -> Vec<i64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_i64().unwrap())
-        .collect()
 }
 
 #[test]
@@ -70,29 +59,13 @@ fn every_grid_reads_as_nanovdb_reads_it() {
             assert_eq!(a.min as f32, num(&st["min"]) as f32, "{name} {n}");
             assert_eq!(a.max as f32, num(&st["max"]) as f32, "{name} {n}");
             assert!((a.mean - num(&st["mean"])).abs() <= 1e-9 * num(&st["mean"]).abs().max(1.0));
-            for p in g["probes"].as_array().unwrap() {
-                let ijk = ints(&p["ijk"]);
-                let v_ijk: Vec<i64> = (0..3).map(|a| ijk[a] - lo[a]).collect();
-                if (0..3).any(|a| v_ijk[a] < 0 || v_ijk[a] >= dims[a] as i64) {
-                    continue;
-                }
-                let want: Vec<f64> = match &p["value"] {
-                    serde_json::Value::Array(xs) => xs.iter().map(num).collect(),
-                    x => vec![num(x)],
-                };
-                for (c, w) in want.iter().enumerate() {
-                    let got = v.value(v_ijk[0] as u32, v_ijk[1] as u32, v_ijk[2] as u32, c as u8);
-                    assert_eq!(got, *w as f32, "{name} grid {n} at {ijk:?} channel {c}");
-                }
-            }
-            let m = &g["world_from_index"];
-            let w0 = v.grid.world_from_voxel([0.0; 3]);
-            for r in 0..3 {
-                let row: Vec<f64> = m[r].as_array().unwrap().iter().map(num).collect();
-                let want =
-                    row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
-                assert!((w0[r] - want).abs() < 1e-9, "{name} {n}: world {w0:?}");
-            }
+            probes_and_world(
+                &v,
+                &g["probes"],
+                &g["world_from_index"],
+                &lo,
+                &format!("{name} grid {n}"),
+            );
         }
     }
     assert_eq!(read, 14);

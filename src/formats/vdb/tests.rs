@@ -6,25 +6,11 @@
 //! corpus is checked by `scripts/conformance ../shared/data/real-formats`.
 
 use super::*;
+use crate::formats::sparse::reference::{ints, num, probes_and_world};
 use std::path::PathBuf;
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/vdb")
-}
-
-fn num(v: &serde_json::Value) -> f64 {
-    match v {
-        serde_json::Value::Bool(b) => *b as u8 as f64,
-        x => x.as_f64().unwrap(),
-    }
-}
-
-fn ints(v: &serde_json::Value) -> Vec<i64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_i64().unwrap())
-        .collect()
 }
 
 #[test]
@@ -85,29 +71,13 @@ fn every_grid_reads_as_openvdb_reads_it() {
                     "{name} {n}"
                 );
             }
-            for p in g["probes"].as_array().unwrap() {
-                let ijk = ints(&p["ijk"]);
-                let at: Vec<i64> = (0..3).map(|a| ijk[a] - lo[a]).collect();
-                if (0..3).any(|a| at[a] < 0 || at[a] >= dims[a] as i64) {
-                    continue;
-                }
-                let want: Vec<f64> = match &p["value"] {
-                    serde_json::Value::Array(xs) => xs.iter().map(num).collect(),
-                    x => vec![num(x)],
-                };
-                for (c, w) in want.iter().enumerate() {
-                    let got = v.value(at[0] as u32, at[1] as u32, at[2] as u32, c as u8);
-                    assert_eq!(got, *w as f32, "{name} grid {n} at {ijk:?} channel {c}");
-                }
-            }
-            let m = &g["world_from_voxel"];
-            let w0 = v.grid.world_from_voxel([0.0; 3]);
-            for r in 0..3 {
-                let row: Vec<f64> = m[r].as_array().unwrap().iter().map(num).collect();
-                let want =
-                    row[0] * lo[0] as f64 + row[1] * lo[1] as f64 + row[2] * lo[2] as f64 + row[3];
-                assert!((w0[r] - want).abs() < 1e-9, "{name} {n}: world {w0:?}");
-            }
+            probes_and_world(
+                &v,
+                &g["probes"],
+                &g["world_from_voxel"],
+                &lo,
+                &format!("{name} grid {n}"),
+            );
         }
     }
     assert!(read >= 10, "{read} grids read");
