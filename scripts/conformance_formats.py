@@ -246,6 +246,23 @@ def check_sparse(r, e, lines_why):
     return used
 
 
+# ---------------------------------------------------------------- dense formats
+
+
+def open_dense(r, e, dims, probes, why):
+    """volscope's `info` of a dense entry with its probes, or None (with
+    the reason in `why`) when it is refused or its dims differ."""
+    info, bad = r.info([], [v for v, _ in probes])
+    if bad:
+        why.append(bad)
+        return None
+    check_common(info, e["format"], why)
+    if info["dims"] != dims:
+        why.append(f"dims {info['dims']} != {dims}")
+        return None
+    return info
+
+
 # ---------------------------------------------------------------- MRC
 
 
@@ -263,13 +280,8 @@ def check_mrc(r, e, why):
     for p in e["probes"]:
         v = [p["xyz_grid_index"][a] - origin[a] for a in range(3)]
         probes.append((v, p["value"]))
-    info, bad = r.info([], [v for v, _ in probes])
-    if bad:
-        why.append(bad)
-        return "exact"
-    check_common(info, e["format"], why)
-    if info["dims"] != dims:
-        why.append(f"dims {info['dims']} != {dims}")
+    info = open_dense(r, e, dims, probes, why)
+    if info is None:
         return "exact"
     if info.get("index_origin") != origin:
         why.append(f"index_origin {info.get('index_origin')} != {origin}")
@@ -300,13 +312,8 @@ def check_vtk(r, e, why):
     probes = []
     for p in e.get("probes") or []:
         probes.append((p["ijk"], p["value"]))
-    info, bad = r.info([], [v for v, _ in probes])
-    if bad:
-        why.append(bad)
-        return "exact"
-    check_common(info, e["format"], why)
-    if info["dims"] != dims:
-        why.append(f"dims {info['dims']} != {dims}")
+    info = open_dense(r, e, dims, probes, why)
+    if info is None:
         return "exact"
     comps = arr["components"]
     if info["channels"] != comps:
@@ -337,13 +344,8 @@ def check_hdf5(r, e, why):
         return "exact"
     dims = list(reversed(pick["shape"]))[:3]
     probes = [(p["ijk"], p["value"]) for p in pick.get("probes", [])]
-    info, bad = r.info([], [v for v, _ in probes])
-    if bad:
-        why.append(bad)
-        return "exact"
-    check_common(info, e["format"], why)
-    if info["dims"] != dims:
-        why.append(f"dims {info['dims']} != {dims}")
+    info = open_dense(r, e, dims, probes, why)
+    if info is None:
         return "exact"
     rel = F32_REL if pick["dtype"] in ("float64", "int32", "int64", "uint32", "uint64") else 0.0
     check_stats(info, pick["stats"], why, rel)
