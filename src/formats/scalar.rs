@@ -56,3 +56,44 @@ impl Scalar {
         })
     }
 }
+
+/// Which of an array's values a volume takes, in what order: one frame, one
+/// component, the axes brought to x fastest. Written once per reader and
+/// applied to whichever element type the file holds.
+pub trait Pick {
+    /// The values of `v` the volume holds, in volscope's order.
+    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T>;
+}
+
+/// Every value, in the file's order.
+pub struct All;
+
+impl Pick for All {
+    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        v.to_vec()
+    }
+}
+
+impl Scalar {
+    /// The picked values as samples: 8- and 16-bit integers and f32 as they
+    /// are, wider types as f32, with what that widening loses, if anything.
+    pub fn to_samples(&self, p: &impl Pick) -> (crate::volume::Samples, Option<String>) {
+        use super::nrrd::elements::Elem;
+        use crate::volume::Samples;
+        fn f32s<T: Copy>(v: Vec<T>, f: impl Fn(T) -> f32) -> Samples {
+            Samples::F32(v.into_iter().map(f).collect())
+        }
+        match self {
+            Scalar::U8(v) => (Samples::U8(p.pick(v).into()), None),
+            Scalar::I8(v) => (Samples::I8(p.pick(v).into()), None),
+            Scalar::U16(v) => (Samples::U16(p.pick(v).into()), None),
+            Scalar::I16(v) => (Samples::I16(p.pick(v).into()), None),
+            Scalar::F32(v) => (Samples::F32(p.pick(v).into()), None),
+            Scalar::U32(v) => (f32s(p.pick(v), |x| x as f32), Elem::U32.widening_warning()),
+            Scalar::I32(v) => (f32s(p.pick(v), |x| x as f32), Elem::I32.widening_warning()),
+            Scalar::U64(v) => (f32s(p.pick(v), |x| x as f32), Elem::U64.widening_warning()),
+            Scalar::I64(v) => (f32s(p.pick(v), |x| x as f32), Elem::I64.widening_warning()),
+            Scalar::F64(v) => (f32s(p.pick(v), |x| x as f32), Elem::F64.widening_warning()),
+        }
+    }
+}

@@ -26,10 +26,11 @@ mod tests;
 mod types;
 
 use super::nrrd::elements::{pick_frame, Elem};
+use super::scalar::Pick;
 use super::{FormatError, LoadOptions, Loader, Result};
 use crate::volume::{ChannelSemantics, Dims, Grid, Samples, SourceFacts, Volume};
 use axes::Plan;
-use read::{DatasetInfo, Hdf5Error, Hdf5File, Scalar};
+use read::{DatasetInfo, Hdf5Error, Hdf5File};
 use serde_json::json;
 use std::path::Path;
 
@@ -140,23 +141,16 @@ fn pick(list: &[DatasetInfo], want: Option<&str>) -> Result<usize> {
     })
 }
 
-/// Frame `t` (component `one`) of `values` as samples: 8- and 16-bit
-/// integers and f32 as they are, wider types as f32.
-fn samples(values: &Scalar, plan: &Plan, t: usize, one: usize) -> Samples {
-    fn f32s<T: Copy>(v: Vec<T>, f: impl Fn(T) -> f32) -> Samples {
-        Samples::F32(v.into_iter().map(f).collect())
-    }
-    match values {
-        Scalar::U8(v) => Samples::U8(plan.gather(v, t, one).into()),
-        Scalar::I8(v) => Samples::I8(plan.gather(v, t, one).into()),
-        Scalar::U16(v) => Samples::U16(plan.gather(v, t, one).into()),
-        Scalar::I16(v) => Samples::I16(plan.gather(v, t, one).into()),
-        Scalar::F32(v) => Samples::F32(plan.gather(v, t, one).into()),
-        Scalar::U32(v) => f32s(plan.gather(v, t, one), |x| x as f32),
-        Scalar::I32(v) => f32s(plan.gather(v, t, one), |x| x as f32),
-        Scalar::U64(v) => f32s(plan.gather(v, t, one), |x| x as f32),
-        Scalar::I64(v) => f32s(plan.gather(v, t, one), |x| x as f32),
-        Scalar::F64(v) => f32s(plan.gather(v, t, one), |x| x as f32),
+/// Frame `t` (component `one`) of a dataset, channels interleaved, x fastest.
+struct Frame<'a> {
+    plan: &'a Plan,
+    t: usize,
+    one: usize,
+}
+
+impl Pick for Frame<'_> {
+    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        self.plan.gather(v, self.t, self.one)
     }
 }
 
@@ -190,7 +184,11 @@ fn load_dataset(
         ));
     }
     let (_, values) = file.read(&d.path, opts.max_bytes)?;
-    let level0 = samples(&values, &plan, frame, opts.component);
+    let (level0, widened) = values.to_samples(&Frame {
+        plan: &plan,
+        t: frame,
+        one: opts.component,
+    });
     drop(values);
     let dims = Dims::new(plan.dims[0], plan.dims[1], plan.dims[2]);
     let (spacing, unit) = spacing_of(d);
@@ -213,7 +211,7 @@ fn load_dataset(
         ChannelSemantics::default_for(plan.channels as u8)
     };
     v.format = "hdf5".into();
-    warnings.extend(elem.widening_warning());
+    warnings.extend(widened);
     v.warnings = warnings;
     v.metadata.push(("dataset".into(), d.path.clone()));
     v.metadata.push(("type".into(), d.dtype.clone()));
@@ -301,7 +299,15 @@ fn bdv_mips(
             break;
         }
         match file.read(path, opts.max_bytes) {
-            Ok((_, values)) => out.push(samples(&values, &plan, 0, 0)),
+            Ok((_, values)) => out.push(
+                values
+                    .to_samples(&Frame {
+                        plan: &plan,
+                        t: 0,
+                        one: 0,
+                    })
+                    .0,
+            ),
             Err(e) => {
                 warnings.push(format!(
                     "BigDataViewer level {n} ({path}) was not read: {e}"

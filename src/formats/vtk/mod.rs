@@ -19,10 +19,10 @@ mod payload;
 mod tests;
 mod xml;
 
-use super::nrrd::elements::Elem;
+use super::scalar::{All, Pick};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Frame, Grid, Samples, SourceFacts, Volume};
-use parse::{Array, Association, ImageData, Scalar, VtkError};
+use crate::volume::{ChannelSemantics, Dims, Frame, Grid, SourceFacts, Volume};
+use parse::{Array, Association, ImageData, VtkError};
 use serde_json::json;
 use std::path::Path;
 
@@ -138,7 +138,10 @@ fn to_volume(img: ImageData, opts: &LoadOptions) -> Result<Volume> {
         ));
         (1, Some(opts.component))
     };
-    let (samples, widened) = samples_of(&a.data, comps, pick_comp);
+    let (samples, widened) = match pick_comp {
+        None => a.data.to_samples(&All),
+        Some(one) => a.data.to_samples(&Component { comps, one }),
+    };
     if let Some(w) = widened {
         warnings.push(w);
     }
@@ -215,39 +218,18 @@ fn metadata(img: &ImageData, a: &Array, meta: &mut Vec<(String, String)>) {
     }
 }
 
-/// The samples of `data` (`comps` per tuple), or of one component of it,
-/// and what widening to f32 lost, if anything.
-fn samples_of(data: &Scalar, comps: usize, one: Option<usize>) -> (Samples, Option<String>) {
-    fn take<T: Copy>(v: &[T], comps: usize, one: Option<usize>) -> Vec<T> {
-        match one {
-            None => v.to_vec(),
-            Some(c) => v.iter().skip(c).step_by(comps).copied().collect(),
-        }
-    }
-    fn wide<T: Copy + Into<f64>>(v: &[T], comps: usize, one: Option<usize>) -> Samples {
-        Samples::F32(
-            take(v, comps, one)
-                .into_iter()
-                .map(|x| x.into() as f32)
-                .collect(),
-        )
-    }
-    match data {
-        Scalar::U8(v) => (Samples::U8(take(v, comps, one).into()), None),
-        Scalar::I8(v) => (Samples::I8(take(v, comps, one).into()), None),
-        Scalar::U16(v) => (Samples::U16(take(v, comps, one).into()), None),
-        Scalar::I16(v) => (Samples::I16(take(v, comps, one).into()), None),
-        Scalar::F32(v) => (Samples::F32(take(v, comps, one).into()), None),
-        Scalar::U32(v) => (wide(v, comps, one), Elem::U32.widening_warning()),
-        Scalar::I32(v) => (wide(v, comps, one), Elem::I32.widening_warning()),
-        Scalar::F64(v) => (wide(v, comps, one), Elem::F64.widening_warning()),
-        Scalar::U64(v) => (
-            Samples::F32(take(v, comps, one).into_iter().map(|x| x as f32).collect()),
-            Elem::U64.widening_warning(),
-        ),
-        Scalar::I64(v) => (
-            Samples::F32(take(v, comps, one).into_iter().map(|x| x as f32).collect()),
-            Elem::I64.widening_warning(),
-        ),
+/// One component of tuples of `comps` values.
+struct Component {
+    comps: usize,
+    one: usize,
+}
+
+impl Pick for Component {
+    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        v.iter()
+            .skip(self.one)
+            .step_by(self.comps)
+            .copied()
+            .collect()
     }
 }
