@@ -369,6 +369,11 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
                 });
             } else {
                 check_fits(tag, len as u64, d.len() - pos)?;
+                // Explicit VR decoders give FFFE tags no VR (read as UN);
+                // implicit ones look them up, and group length (FFFE,0000)
+                // is UL there.
+                let read_as = if implicit { implicit_vr(tag) } else { *b"UN" };
+                check_whole_values(tag, read_as, len)?;
                 pos += len as usize;
             }
             continue;
@@ -464,14 +469,7 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
         }
         check_fits(tag, len as u64, remaining)?;
         let read_as = if implicit { implicit_vr(tag) } else { vr };
-        let size = value_size(read_as);
-        if len % size != 0 {
-            return Err(FormatError::invalid(format!(
-                "{} has VR {} and a length of {len} bytes, not a multiple of {size}: the file is damaged",
-                name_of(tag),
-                String::from_utf8_lossy(&read_as)
-            )));
-        }
+        check_whole_values(tag, read_as, len)?;
         if top_level && tag == Tag(0x7FE0, 0x0010) {
             found.pixels = Some(Some(len as u64));
         }
@@ -485,6 +483,21 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             pos += len as usize;
         }
     }
+}
+
+/// dicom-parser reads `len / size` whole values of a numeric VR but counts
+/// `len` bytes as read, so a remainder puts it out of step with the file
+/// (and with this walk); such an element is refused here.
+fn check_whole_values(tag: Tag, read_as: [u8; 2], len: u32) -> Result<()> {
+    let size = value_size(read_as);
+    if len % size != 0 {
+        return Err(FormatError::invalid(format!(
+            "{} has VR {} and a length of {len} bytes, not a multiple of {size}: the file is damaged",
+            name_of(tag),
+            String::from_utf8_lossy(&read_as)
+        )));
+    }
+    Ok(())
 }
 
 fn pop_until(stack: &mut Vec<Frame>, want: impl Fn(Kind) -> bool) {
@@ -610,6 +623,17 @@ mod tests {
         f.extend_from_slice(&[0x28, 0x00, 0x11, 0x00, 2, 0, 0, 0, 1, 0]);
         let e = scan(&f, &LoadOptions::default()).unwrap_err();
         assert!(e.to_string().contains("multiple of 2"), "{e}");
+        // A bare implicit data set (the fuzz find): (FFFE,0000) at the top
+        // level is a group length, UL, so its 2 bytes would desync the parser.
+        let bare: [u8; 41] = [
+            0x08, 0, 0x19, 0, 0, 0, 0, 0, 0xff, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0xfe,
+            0xff, 0, 0, 2, 0, 0, 0, 0xfe, 0, 2, 0, 0, 0, 0xfe, 0xff, 0,
+        ];
+        let mut f = file("1.2.840.10008.1.2", &[]);
+        f.extend_from_slice(&bare);
+        let e = scan(&f, &LoadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("(FFFE,0000)"), "{e}");
+        assert!(e.to_string().contains("multiple of 4"), "{e}");
         // Whole multiples are fine.
         let f = file(EXPLICIT_LE, &[el(0x0028, 0x0103, b"US", &[0, 0])]);
         scan(&f, &LoadOptions::default()).unwrap();
