@@ -16,6 +16,12 @@ file's own convention. Each checker here brings those to volscope's:
 - VTK: point index i fastest; cell arrays open as a volume of cells whose
   centres sit half a spacing inside the points.
 - HDF5: the largest dataset of three or more dimensions, shape reversed.
+- Zarr: the array's shape reversed (fastest axis first), a 1-D or 2-D
+  array padded with 1s; for OME-Zarr the axes by name (t, c, z, y, x when
+  NGFF 0.1-0.3 names none), `c` as channels, every level listed, and the
+  world placement of level 0 from the manifest's matrix (rows in the
+  axes' order) or, where the manifest leaves it null (0.6-dev), composed
+  here from the JSON it quotes (`multiscales_raw`).
 
 Only the Python standard library is used.
 """
@@ -34,6 +40,8 @@ FORMAT_NAMES = {
     "VTK ImageData (.vti)": "vti",
     "VTK legacy STRUCTURED_POINTS (.vtk)": "vtk",
     "HDF5": "hdf5",
+    "Zarr (plain array, not OME)": "zarr",
+    "OME-Zarr": "ome-zarr",
 }
 
 
@@ -355,7 +363,107 @@ def check_hdf5(r, e, why):
     return "exact"
 
 
+# ---------------------------------------------------------------- Zarr
+
+UNIT_SYMBOLS = {"nanometer": "nm", "micrometer": "µm", "millimeter": "mm", "angstrom": "Å", "meter": "m"}
+
+
+def zarr_axes(e, n):
+    """Axis names of an n-D entry, slowest first."""
+    names = (e.get("dims") or {}).get("axes")
+    if names:
+        return names
+    raw = e.get("multiscales_raw") or {}
+    if raw.get("coordinateSystems"):
+        return [a["name"] for a in raw["coordinateSystems"][-1]["axes"]][-n:]
+    return ["t", "c", "z", "y", "x"][-n:]
+
+
+def check_zarr(r, e, why):
+    shape = e["dims"]["shape"]
+    n = len(shape)
+    names = zarr_axes(e, n) if e["format"] == "OME-Zarr" else ["t", "c", "z", "y", "x"][-n:] if n > 3 else ["z", "y", "x"][-n:]
+    size = dict(zip(names, shape))
+    dims = [size.get(a, 1) for a in ("x", "y", "z")]
+    comps = size.get("c", 1)
+    pos = {a: i for i, a in enumerate(names)}
+
+    def vox(ai):
+        return [ai[pos[a]] if a in pos else 0 for a in ("x", "y", "z")]
+
+    probes = {}
+    for p in e.get("probes") or []:
+        ai = p["array_index"]
+        if "t" in pos and ai[pos["t"]] != 0:
+            continue
+        v = tuple(vox(ai))
+        c = ai[pos["c"]] if "c" in pos else 0
+        probes.setdefault(v, {})[c] = p["value"]
+    plist = [(list(v), [cs.get(c) for c in range(max(cs) + 1)]) for v, cs in probes.items()]
+    info = open_dense(r, e, dims, [(v, w) for v, w in plist], why)
+    if info is None:
+        return "exact"
+    if info["channels"] != comps:
+        why.append(f"channels {info['channels']} != {comps}")
+        return "exact"
+    f64 = e["dtype"] in ("float64", "int32", "int64", "uint32", "uint64", ">f8", "<f8")
+    rel = F32_REL if f64 else 0.0
+    by = {tuple(p["ijk"]): p for p in info.get("probes", [])}
+    for v, want in plist:
+        got = by.get(tuple(v))
+        if got is None:
+            why.append(f"probe {v} not printed")
+            continue
+        vals = values_of(info, got)
+        for c, w in enumerate(want):
+            if w is not None and not close(vals[c], w, 0.0, rel):
+                why.append(f"probe {v} channel {c}: {vals[c]} != {w}")
+    check_stats(info, e["stats"], why, rel)
+    if e["format"] != "OME-Zarr":
+        return "within f32 rounding of float64" if f64 else "exact"
+    levels = [x.get("shape") for x in (info.get("levels") or [])]
+    if levels != e["dims"]["levels"]:
+        why.append(f"levels {levels} != {e['dims']['levels']}")
+    m = e.get("world_from_voxel")
+    raw = e.get("multiscales_raw") or {}
+    spatial = [a for a in names if a in ("x", "y", "z")]
+    if m:
+        rows = m["axes_rows"]
+        mat = m["matrix"]
+
+        def want_world(v):
+            idx = [v[("x", "y", "z").index(a)] for a in rows]
+            idx += [0] * (3 - len(idx))
+            phys = mat_apply(mat, idx)
+            return [phys[rows.index(a)] if a in rows else 0.0 for a in ("x", "y", "z")]
+
+        check_affine(info, want_world, why)
+    elif raw.get("coordinateSystems"):
+        seq = raw["datasets"][0]["coordinateTransformations"][0]["transformations"]
+        sc = next(t["scale"] for t in seq if t["type"] == "scale")
+        tr = next((t["translation"] for t in seq if t["type"] == "translation"), [0] * len(sc))
+        aff = raw["coordinateTransformations"][0]["affine"]
+
+        def want_world(v):
+            idx = [v[("x", "y", "z").index(a)] for a in spatial]
+            phys = [sc[i] * idx[i] + tr[i] for i in range(len(idx))]
+            world = [sum(aff[r][c] * phys[c] for c in range(3)) + aff[r][3] for r in range(3)]
+            return [world[spatial.index(a)] for a in ("x", "y", "z")]
+
+        check_affine(info, want_world, why)
+    axes = raw.get("axes") or []
+    units = {a.get("unit") for a in axes if a.get("type") == "space" and a.get("unit")}
+    if len(units) == 1:
+        u = units.pop()
+        got = (info.get("metadata") or {}).get("space units")
+        if got not in (u, UNIT_SYMBOLS.get(u)):
+            why.append(f"space units {got!r} != {u!r}")
+    return "within f32 rounding of float64" if f64 else "exact"
+
+
 CHECKERS = {
+    "Zarr (plain array, not OME)": check_zarr,
+    "OME-Zarr": check_zarr,
     "OpenVDB": "sparse",
     "NanoVDB": "sparse",
     "MRC/CCP4": check_mrc,
@@ -374,9 +482,8 @@ def check_entry(run, binary, root, e):
     fmt = e["format"]
     checker = CHECKERS.get(fmt)
     if checker is None:
-        # Zarr and OME-Zarr have no checker yet: what volscope says is the reason.
         info, bad = r.info([])
-        return "FAIL", bad or "no checker for this format yet"
+        return "FAIL", bad or f"no checker for the format {fmt!r}"
     if checker == "sparse":
         used = check_sparse(r, e, why)
     else:

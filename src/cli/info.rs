@@ -183,6 +183,7 @@ pub fn to_json(v: &Volume) -> serde_json::Value {
         let (index_key, name_key) = match s.contents_kind {
             "grids" => ("grid_index", "grid"),
             "datasets" => ("dataset_index", "dataset"),
+            "levels" => ("level_index", "level"),
             _ => ("array_index", "array"),
         };
         doc[index_key] = json!(i);

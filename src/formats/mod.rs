@@ -10,6 +10,7 @@
 
 pub mod astc;
 pub mod atlas;
+pub mod axes;
 pub mod bc;
 pub mod blosc;
 pub mod dds;
@@ -35,6 +36,7 @@ pub mod uastc;
 pub mod vdb;
 pub mod vtk;
 pub mod writers;
+pub mod zarr;
 
 pub use error::{human_bytes, FileError, FormatError, Result};
 pub use options::{AtlasLayout, LoadOptions, RawLayout};
@@ -112,6 +114,9 @@ pub fn load_with_progress(
 }
 
 fn load_inner(path: &Path, opts: &LoadOptions, progress: dicom::Progress<'_>) -> Result<Volume> {
+    if let Some(dir) = zarr::store_dir_of(path) {
+        return finish(zarr::load_dir(dir, opts)?, "zarr");
+    }
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
         if dicom::dir_has_dicom(path) {

@@ -1,5 +1,5 @@
 //! Numeric arrays as a file stores them, before they become samples: the
-//! element types HDF5 datasets and VTK arrays hold, kept at their own
+//! element types HDF5 datasets, VTK arrays and Zarr arrays hold, kept at their own
 //! width so that a reader can check sizes and a loader choose what to hold
 //! them as (8- and 16-bit integers and f32 as they are, the rest as f32).
 
@@ -14,6 +14,7 @@ pub enum Scalar {
     I32(Vec<i32>),
     U64(Vec<u64>),
     I64(Vec<i64>),
+    F16(Vec<half::f16>),
     F32(Vec<f32>),
     F64(Vec<f64>),
 }
@@ -30,6 +31,7 @@ impl Scalar {
             Scalar::I32(v) => v.len(),
             Scalar::U64(v) => v.len(),
             Scalar::I64(v) => v.len(),
+            Scalar::F16(v) => v.len(),
             Scalar::F32(v) => v.len(),
             Scalar::F64(v) => v.len(),
         }
@@ -51,6 +53,7 @@ impl Scalar {
             Scalar::I32(v) => f64::from(*v.get(i)?),
             Scalar::U64(v) => *v.get(i)? as f64,
             Scalar::I64(v) => *v.get(i)? as f64,
+            Scalar::F16(v) => f64::from(*v.get(i)?),
             Scalar::F32(v) => f64::from(*v.get(i)?),
             Scalar::F64(v) => *v.get(i)?,
         })
@@ -88,6 +91,7 @@ impl Scalar {
             Scalar::I8(v) => (Samples::I8(p.pick(v).into()), None),
             Scalar::U16(v) => (Samples::U16(p.pick(v).into()), None),
             Scalar::I16(v) => (Samples::I16(p.pick(v).into()), None),
+            Scalar::F16(v) => (Samples::F16(p.pick(v).into()), None),
             Scalar::F32(v) => (Samples::F32(p.pick(v).into()), None),
             Scalar::U32(v) => (f32s(p.pick(v), |x| x as f32), Elem::U32.widening_warning()),
             Scalar::I32(v) => (f32s(p.pick(v), |x| x as f32), Elem::I32.widening_warning()),

@@ -18,7 +18,6 @@
 //! where they halve each axis. `element_size_um` gives the spacing in µm.
 
 mod attrs;
-mod axes;
 pub mod layout;
 pub mod read;
 #[cfg(test)]
@@ -29,7 +28,7 @@ use super::nrrd::elements::{pick_frame, Elem};
 use super::scalar::Pick;
 use super::{FormatError, LoadOptions, Loader, Result};
 use crate::volume::{ChannelSemantics, Dims, Grid, Samples, SourceFacts, Volume};
-use axes::Plan;
+use super::axes::{self, Plan};
 use read::{DatasetInfo, Hdf5Error, Hdf5File};
 use serde_json::json;
 use std::path::Path;

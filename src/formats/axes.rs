@@ -1,8 +1,10 @@
-//! What each axis of an HDF5 dataset is (x, y, z, a channel or time), and
-//! the gather that brings its values to volscope's order: channels
-//! interleaved, then x fastest, then y, then z.
+//! What each axis of a stored n-D array is (x, y, z, a channel or time),
+//! and the gather that brings its values to volscope's order: channels
+//! interleaved, then x fastest, then y, then z. HDF5 datasets and Zarr
+//! arrays share it.
 //!
-//! Named axes (DIMENSION_LABELS, vigra `axistags`) are used by name, at
+//! Named axes (HDF5 DIMENSION_LABELS, vigra `axistags`, Zarr dimension
+//! names and NGFF axes) are used by name, at
 //! any position. Unnamed ones follow the tomography and microscopy habit:
 //! the last three axes are z, y, x (slowest first), any before them time;
 //! a 2-D dataset is y, x and a 1-D one x.

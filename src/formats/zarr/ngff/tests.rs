@@ -1,0 +1,974 @@
+use super::*;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/real-formats");
+
+fn image(attrs: &Value, zarr_format: u8) -> Image {
+    match parse_attributes(attrs, zarr_format) {
+        Ok(Node::Image(img)) => img,
+        other => panic!("expected an image, got {other:?}"),
+    }
+}
+
+fn first(attrs: &Value, zarr_format: u8) -> Multiscale {
+    image(attrs, zarr_format).multiscales.remove(0)
+}
+
+fn err(attrs: &Value, zarr_format: u8) -> NgffError {
+    match parse_attributes(attrs, zarr_format) {
+        Err(e) => e,
+        Ok(n) => panic!("expected an error, got {n:?}"),
+    }
+}
+
+fn names(axes: &[Axis]) -> Vec<&str> {
+    axes.iter().map(|a| a.name.as_str()).collect()
+}
+
+fn close(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
+}
+
+fn assert_matrix(got: [[f64; 4]; 4], want: [[f64; 4]; 4]) {
+    for r in 0..4 {
+        assert!(close(&got[r], &want[r]), "row {r}: {got:?} vs {want:?}");
+    }
+}
+
+/// A minimal 0.4 multiscale around the given axes and per-dataset transforms.
+fn v04(axes: Value, transforms: Value) -> Value {
+    json!({"multiscales": [{"version": "0.4", "axes": axes,
+        "datasets": [{"path": "0", "coordinateTransformations": transforms}]}]})
+}
+
+fn yx() -> Value {
+    json!([{"name": "y", "type": "space"}, {"name": "x", "type": "space"}])
+}
+
+#[test]
+fn v01_has_no_axes_and_takes_the_last_n_defaults() {
+    let attrs = json!({"multiscales": [{"version": "0.1",
+        "datasets": [{"path": "0"}, {"path": "1"}]}]});
+    let mut ms = first(&attrs, 2);
+    assert_eq!(ms.version, Version::V0_1);
+    assert!(ms.axes.is_empty() && ms.levels[0].scale.is_empty());
+    assert!(ms.warnings.is_empty(), "{:?}", ms.warnings);
+    assert_eq!(ms.world_affine(0), None);
+    let mut three = ms.clone();
+    ms.resolve_ndim(5).unwrap();
+    assert_eq!(names(&ms.axes), ["t", "c", "z", "y", "x"]);
+    assert_eq!(ms.axes[0].kind, AxisKind::Time);
+    assert_eq!(ms.axes[1].kind, AxisKind::Channel);
+    assert_eq!(ms.levels[1].scale, vec![1.0; 5]);
+    assert_eq!(ms.levels[1].translation, vec![0.0; 5]);
+    three.resolve_ndim(3).unwrap();
+    assert_eq!(names(&three.axes), ["z", "y", "x"]);
+    assert!(three.clone().resolve_ndim(6).is_err());
+    assert!(three.resolve_ndim(4).is_err(), "now 3 axes are known");
+    assert_eq!(names(&default_axes(2)), ["y", "x"]);
+    assert_eq!(names(&default_axes(4)), ["c", "z", "y", "x"]);
+    assert_eq!(default_axes(9).len(), 5);
+}
+
+#[test]
+fn v02_two_d() {
+    let attrs = json!({"multiscales": [{"version": "0.2", "name": "n",
+        "datasets": [{"path": "0"}]}]});
+    let mut ms = first(&attrs, 2);
+    assert_eq!(
+        (ms.version.clone(), ms.name.as_deref()),
+        (Version::V0_2, Some("n"))
+    );
+    ms.resolve_ndim(2).unwrap();
+    assert_eq!(names(&ms.axes), ["y", "x"]);
+    let w = ms.world_affine(0).unwrap();
+    assert_matrix(
+        w,
+        [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+    );
+}
+
+#[test]
+fn v03_string_axes_infer_kinds() {
+    let attrs = json!({"multiscales": [{"version": "0.3", "axes": ["t", "c", "y", "x"],
+        "datasets": [{"path": "0"}, {"path": "1"}]}]});
+    let mut ms = first(&attrs, 2);
+    assert_eq!(ms.version, Version::V0_3);
+    let kinds: Vec<_> = ms.axes.iter().map(|a| a.kind.clone()).collect();
+    use AxisKind::*;
+    assert_eq!(kinds, [Time, Channel, Space, Space]);
+    assert_eq!(
+        ms.levels[1].scale,
+        vec![1.0; 4],
+        "≤0.3: no implied downsampling"
+    );
+    ms.resolve_ndim(4).unwrap();
+    assert!(ms.resolve_ndim(5).is_err());
+}
+
+#[test]
+fn v04_composes_dataset_and_global_transforms() {
+    let attrs = json!({
+        "multiscales": [{
+            "version": "0.4", "name": "img",
+            "axes": [
+                {"name": "t", "type": "time", "unit": "millisecond"},
+                {"name": "c", "type": "channel"},
+                {"name": "z", "type": "space", "unit": "micrometer"},
+                {"name": "y", "type": "space", "unit": "micrometer"},
+                {"name": "x", "type": "space", "unit": "micrometer"}
+            ],
+            "datasets": [
+                {"path": "0", "coordinateTransformations": [
+                    {"type": "scale", "scale": [1, 1, 0.5, 0.5, 0.5]},
+                    {"type": "translation", "translation": [0, 0, 1, 2, 3]}]},
+                {"path": "1", "coordinateTransformations": [
+                    {"type": "scale", "scale": [1, 1, 0.5, 1, 1]}]}
+            ],
+            "coordinateTransformations": [{"type": "scale", "scale": [0.1, 1, 2, 1, 1]},
+                {"type": "translation", "translation": [5, 0, 0, 0, 0]}]
+        }],
+        "omero": {"channels": [
+            {"label": "DAPI", "color": "0000FF", "active": true,
+             "window": {"start": 10, "end": 500, "min": 0, "max": 65535}},
+            {"color": "#ff8000", "window": {"start": 1, "end": 2}},
+            {"label": ["bad"], "color": "FF00", "active": "yes", "window": 7},
+            null
+        ]}
+    });
+    let img = image(&attrs, 2);
+    let ms = &img.multiscales[0];
+    assert_eq!(ms.version, Version::V0_4);
+    assert!(ms.warnings.is_empty(), "{:?}", ms.warnings);
+    assert_eq!(ms.axes[0].unit.as_deref(), Some("millisecond"));
+    assert_eq!(ms.axes[1].unit, None);
+    assert!(close(&ms.levels[0].scale, &[0.1, 1.0, 1.0, 0.5, 0.5]));
+    assert!(close(&ms.levels[0].translation, &[5.0, 0.0, 2.0, 2.0, 3.0]));
+    assert!(close(&ms.levels[1].scale, &[0.1, 1.0, 1.0, 1.0, 1.0]));
+    assert!(close(&ms.levels[1].translation, &[5.0, 0.0, 0.0, 0.0, 0.0]));
+    assert_eq!(ms.spatial_axes(), [2, 3, 4]);
+    // x, y, z order: x = 0.5 i + 3, y = 0.5 j + 2, z = 1 k + 2.
+    assert_matrix(
+        ms.world_affine(0).unwrap(),
+        [
+            [0.5, 0.0, 0.0, 3.0],
+            [0.0, 0.5, 0.0, 2.0],
+            [0.0, 0.0, 1.0, 2.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+    );
+    assert_eq!(ms.world_affine(2), None);
+    let ch = &img.omero.as_ref().unwrap().channels;
+    assert_eq!(ch.len(), 4, "malformed channels keep their index");
+    assert_eq!(ch[0].label.as_deref(), Some("DAPI"));
+    assert_eq!(ch[0].color, Some([0, 0, 255]));
+    assert_eq!(ch[0].active, Some(true));
+    let win = Window {
+        start: 10.0,
+        end: 500.0,
+        min: 0.0,
+        max: 65535.0,
+    };
+    assert_eq!(ch[0].window, Some(win));
+    assert_eq!(ch[1].color, Some([255, 128, 0]));
+    assert_eq!(
+        ch[1].window.as_ref().map(|w| (w.min, w.max)),
+        Some((1.0, 2.0))
+    );
+    let empty = Channel {
+        label: None,
+        color: None,
+        window: None,
+        active: None,
+    };
+    assert_eq!(ch[2], empty);
+    assert_eq!(ch[3], empty);
+    assert!(img.labels.is_empty());
+}
+
+#[test]
+fn v05_reads_under_ome() {
+    let attrs = json!({"ome": {"version": "0.5", "multiscales": [{"axes": yx(),
+        "datasets": [{"path": "s0", "coordinateTransformations": [
+            {"type": "scale", "scale": [2, 3]}]}]}],
+        "omero": {"channels": [{"label": "a"}]}}});
+    let img = image(&attrs, 3);
+    let ms = &img.multiscales[0];
+    assert_eq!(
+        (ms.version.clone(), ms.version_text.as_str()),
+        (Version::V0_5, "0.5")
+    );
+    assert_eq!(ms.levels[0].scale, [2.0, 3.0]);
+    assert!(ms.warnings.is_empty(), "{:?}", ms.warnings);
+    assert_eq!(img.omero.unwrap().channels[0].label.as_deref(), Some("a"));
+    // The same keys in the wrong place for the format are read, with a warning.
+    let ms = first(&attrs, 2);
+    assert!(
+        ms.warnings.iter().any(|w| w.contains("Zarr v2")),
+        "{:?}",
+        ms.warnings
+    );
+    let top = attrs["ome"].clone();
+    let ms = first(&top, 3);
+    assert!(
+        ms.warnings.iter().any(|w| w.contains("Zarr v3")),
+        "{:?}",
+        ms.warnings
+    );
+}
+
+/// RFC-5 layout: physical axes from the datasets' output system, a sequence with rotation.
+fn rfc5(global: Value) -> Value {
+    let zyx = json!([{"name": "z", "type": "space", "unit": "micrometer"},
+        {"name": "y", "type": "space", "unit": "micrometer"},
+        {"name": "x", "type": "space", "unit": "micrometer"}]);
+    json!({"ome": {"version": "0.6.dev2", "multiscales": [{
+        "coordinateSystems": [{"name": "world", "axes": zyx}, {"name": "physical", "axes": zyx}],
+        "datasets": [
+            {"path": "s0", "coordinateTransformations": [{"type": "scale", "scale": [4, 2, 1],
+                "input": "s0", "output": "physical"}]},
+            {"path": "s1", "coordinateTransformations": [{"type": "sequence",
+                "input": "s1", "output": "physical", "transformations": [
+                    {"type": "scale", "scale": [4, 4, 2]},
+                    {"type": "translation", "translation": [0, 0.5, 0.5]}]}]}],
+        "coordinateTransformations": global}]}})
+}
+
+#[test]
+fn v06_sequence_with_rotation_stays_separate() {
+    // Rotation by 90° about z (in z,y,x order: y' = -x, x' = y), then a shift along z.
+    let global = json!([{"type": "sequence", "input": "physical", "output": "world",
+        "transformations": [
+            {"type": "rotation", "rotation": [[1, 0, 0], [0, 0, -1], [0, 1, 0]]},
+            {"type": "translation", "translation": [10, 0, 0]}]}]);
+    let ms = first(&rfc5(global), 3);
+    assert_eq!(ms.version, Version::V0_6Dev);
+    assert_eq!(ms.coordinate_system.as_deref(), Some("physical"));
+    assert!(ms.warnings.is_empty(), "{:?}", ms.warnings);
+    assert_eq!(ms.levels[0].scale, [4.0, 2.0, 1.0]);
+    assert_eq!(ms.levels[1].scale, [4.0, 4.0, 2.0]);
+    assert_eq!(ms.levels[1].translation, [0.0, 0.5, 0.5]);
+    let af = ms.affine.as_ref().unwrap();
+    assert_eq!(af.output, "world");
+    assert_eq!(af.matrix[1], [0.0, 0.0, -1.0, 0.0]);
+    assert_eq!(af.matrix[0], [1.0, 0.0, 0.0, 10.0]);
+    // Level 1: x' = y_phys = 4 j + 0.5; y' = -x_phys = -(2 i + 0.5); z' = 4 k + 10.
+    assert_matrix(
+        ms.world_affine(1).unwrap(),
+        [
+            [0.0, 4.0, 0.0, 0.5],
+            [-2.0, 0.0, 0.0, -0.5],
+            [0.0, 0.0, 4.0, 10.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+    );
+}
+
+#[test]
+fn v06_diagonal_global_folds_into_levels() {
+    let global = json!([{"type": "scale", "scale": [10, 10, 10],
+        "input": "physical", "output": "world"},
+        {"type": "scale", "scale": [7, 7, 7], "input": "elsewhere", "output": "other"}]);
+    let ms = first(&rfc5(global), 3);
+    assert_eq!(ms.affine, None);
+    assert_eq!(ms.levels[0].scale, [40.0, 20.0, 10.0]);
+    assert_eq!(ms.levels[1].translation, [0.0, 5.0, 5.0]);
+    assert!(
+        ms.warnings.iter().any(|w| w.contains("off the chain")),
+        "{:?}",
+        ms.warnings
+    );
+}
+
+#[test]
+fn v06_refusals() {
+    for ty in [
+        "displacements",
+        "coordinates",
+        "bijection",
+        "byDimension",
+        "mapAxis",
+        "inverseOf",
+    ] {
+        let e = first_err(rfc5(
+            json!([{"type": ty, "input": "physical", "output": "world"}]),
+        ));
+        let text = e.to_string();
+        assert!(
+            matches!(e, NgffError::Unsupported { .. }) && text.contains(ty),
+            "{text}"
+        );
+    }
+    let e = first_err(rfc5(
+        json!([{"type": "affine", "path": "coordinateTransformations/a",
+        "input": "physical", "output": "world"}]),
+    ));
+    assert!(e.to_string().contains("path"), "{e}");
+    // Per-level rotation is outside the 0.6 multiscale rules.
+    let mut attrs = rfc5(json!([]));
+    attrs["ome"]["multiscales"][0]["datasets"][0]["coordinateTransformations"] =
+        json!([{"type": "rotation", "rotation": [[0, 1, 0], [1, 0, 0], [0, 0, 1]]}]);
+    assert!(matches!(first_err(attrs), NgffError::Unsupported { .. }));
+    // A world map coupling a channel with space cannot be shown as a spatial affine.
+    let cyx = json!([{"name": "c", "type": "channel"}, {"name": "y", "type": "space"},
+        {"name": "x", "type": "space"}]);
+    let attrs = json!({"ome": {"version": "0.6", "multiscales": [{
+        "coordinateSystems": [{"name": "w", "axes": cyx}, {"name": "p", "axes": cyx}],
+        "datasets": [{"path": "0", "coordinateTransformations": [
+            {"type": "identity", "input": "0", "output": "p"}]}],
+        "coordinateTransformations": [{"type": "affine", "input": "p", "output": "w",
+            "affine": [[1, 0, 0, 0], [0, 1, 2, 3], [0.5, 4, 5, 6]]}]}]}});
+    let e = first_err(attrs.clone());
+    assert!(e.to_string().contains("mixing"), "{e}");
+    let mut fine = attrs;
+    fine["ome"]["multiscales"][0]["coordinateTransformations"][0]["affine"][2][0] = json!(0);
+    let ms = first(&fine, 3);
+    assert_eq!(ms.affine.as_ref().unwrap().matrix[1], [0.0, 1.0, 2.0, 3.0]);
+    // c, y, x -> x, y: x' = 5 i + 4 j + 6, y' = 2 i + 1 j + 3.
+    assert_matrix(
+        ms.world_affine(0).unwrap(),
+        [
+            [5.0, 4.0, 0.0, 6.0],
+            [2.0, 1.0, 0.0, 3.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+    );
+}
+
+fn first_err(attrs: Value) -> NgffError {
+    err(&attrs, 3)
+}
+
+#[test]
+fn versions() {
+    let cases = [
+        ("0.4", Version::V0_4, false),
+        ("0.4-dev-spatialdata", Version::V0_4, true),
+        ("0.5-dev", Version::V0_5, true),
+        ("0.6", Version::V0_6Dev, false),
+        ("0.6.dev1", Version::V0_6Dev, false),
+        ("0.45", Version::Other("0.45".into()), true),
+        ("1.0", Version::Other("1.0".into()), true),
+        ("", Version::Other(String::new()), true),
+    ];
+    for (text, want, warns) in cases {
+        let (v, w) = Version::parse(text);
+        assert_eq!((v, w.is_some()), (want, warns), "{text}");
+    }
+    let attrs = json!({"multiscales": [{"axes": yx(), "datasets": [{"path": "0",
+        "coordinateTransformations": [{"type": "scale", "scale": [1, 1]}]}]}]});
+    let ms = first(&attrs, 2);
+    assert!(matches!(ms.version, Version::Other(_)));
+    assert_eq!(
+        ms.levels[0].scale,
+        [1.0, 1.0],
+        "layout inferred from the fields"
+    );
+}
+
+#[test]
+fn field_errors_name_the_field() {
+    let s = |scale: Value| json!([{"type": "scale", "scale": scale}]);
+    let cases: Vec<(Value, &str)> = vec![
+        (
+            v04(json!("yx"), s(json!([1, 1]))),
+            "multiscales[0].axes: expected a list",
+        ),
+        (
+            v04(yx(), s(json!([1, 1, 1]))),
+            "scale: has 3 values, expected 2",
+        ),
+        (v04(yx(), s(json!([1, 0]))), "scale[1]: is zero"),
+        (
+            v04(yx(), s(json!([1, "2"]))),
+            "scale[1]: expected a number, found a string",
+        ),
+        (
+            v04(
+                json!([{"name": "t", "type": "time"}, {"name": "t2", "type": "time"},
+            {"name": "y", "type": "space"}, {"name": "x", "type": "space"}]),
+                s(json!([1, 1, 1, 1])),
+            ),
+            "more than one time axis",
+        ),
+        (
+            v04(
+                json!([{"name": "c", "type": "channel"}, {"name": "d", "type": "channel"},
+            {"name": "y", "type": "space"}, {"name": "x", "type": "space"}]),
+                s(json!([1, 1, 1, 1])),
+            ),
+            "more than one channel axis",
+        ),
+        (
+            v04(
+                json!([{"name": "c", "type": "channel"}, {"name": "x", "type": "space"}]),
+                s(json!([1, 1])),
+            ),
+            "has 1 space axes",
+        ),
+        (
+            v04(
+                json!([{"name": "a", "type": "space"}, {"name": "b", "type": "space"},
+            {"name": "c", "type": "space"}, {"name": "d", "type": "space"}]),
+                s(json!([1, 1, 1, 1])),
+            ),
+            "has 4 space axes",
+        ),
+        (
+            v04(
+                json!([{"name": "x", "type": "space"}, {"name": "x", "type": "space"}]),
+                s(json!([1, 1])),
+            ),
+            "axis name 'x' repeats",
+        ),
+        (
+            v04(json!([{"type": "space"}, {"name": "x"}]), s(json!([1, 1]))),
+            "axes[0].name: missing",
+        ),
+        (
+            v04(
+                json!([{"name": "y", "unit": 3}, {"name": "x"}]),
+                s(json!([1, 1])),
+            ),
+            "unit: expected a string",
+        ),
+        (
+            v04(yx(), json!([{"type": "scale", "path": "s.bin"}])),
+            "parameters in an array",
+        ),
+        (
+            v04(yx(), json!({"type": "scale"})),
+            "coordinateTransformations: expected a list",
+        ),
+        (v04(yx(), json!([{"scale": [1, 1]}])), "[0].type: missing"),
+        (
+            json!({"multiscales": [{"version": "0.4", "axes": yx()}]}),
+            "datasets: missing",
+        ),
+        (
+            json!({"multiscales": [{"version": "0.4", "datasets": []}]}),
+            "datasets: is empty",
+        ),
+        (json!({"multiscales": []}), "multiscales: is empty"),
+        (json!({"multiscales": {}}), "multiscales: expected a list"),
+        (
+            json!({"multiscales": [{"version": 4, "datasets": [{"path": "0"}]}]}),
+            "version: expected a string",
+        ),
+        (
+            json!({"multiscales": [{"datasets": [{"path": 0}]}]}),
+            "datasets[0].path: expected a string",
+        ),
+        (
+            json!({"bioformats2raw.layout": "3"}),
+            "bioformats2raw.layout: expected an integer",
+        ),
+        (json!({"ome": []}), "ome: expected an object"),
+        (json!([]), "attributes: expected an object"),
+    ];
+    for (attrs, want) in cases {
+        let text = err(&attrs, 2).to_string();
+        assert!(text.contains(want), "{text:?} lacks {want:?}");
+    }
+    let e = parse_attributes(&json!({}), 4).unwrap_err().to_string();
+    assert!(e.contains("zarr_format"), "{e}");
+    let big = json!([{"type": "scale", "scale": [1e300, 1e300]}]);
+    let mut attrs = v04(yx(), big.clone());
+    attrs["multiscales"][0]["coordinateTransformations"] = big;
+    let e = err(&attrs, 2).to_string();
+    assert!(e.contains("overflows"), "{e}");
+}
+
+#[test]
+fn tolerated_quirks_warn() {
+    let attrs = v04(
+        json!([{"name": "y"}, {"name": "x", "type": "space"}]),
+        json!([
+        {"type": "scale", "scale": [1, 1]}]),
+    );
+    let ms = first(&attrs, 2);
+    assert_eq!(ms.axes[0].kind, AxisKind::Space);
+    assert!(
+        ms.warnings[0].contains("axes[0]: no type"),
+        "{:?}",
+        ms.warnings
+    );
+    let attrs = v04(
+        json!([{"name": "x", "type": "space"}, {"name": "c", "type": "channel"},
+        {"name": "y", "type": "SPACE"}]),
+        json!([{"type": "scale", "scale": [1, 1, 1]}]),
+    );
+    let ms = first(&attrs, 2);
+    assert_eq!(ms.axes[2].kind, AxisKind::Space);
+    assert!(ms.warnings[0].contains("not ordered"), "{:?}", ms.warnings);
+    let attrs = json!({"multiscales": [{"version": "0.4", "axes": yx(),
+        "datasets": [{"path": "0"}]}]});
+    let ms = first(&attrs, 2);
+    assert_eq!(ms.levels[0].scale, [1.0, 1.0]);
+    assert!(
+        ms.warnings[0].contains("missing; scale 1 assumed"),
+        "{:?}",
+        ms.warnings
+    );
+    let attrs = json!({"multiscales": [{"version": "0.4", "datasets": [{"path": "0"}]}]});
+    assert!(first(&attrs, 2).warnings[0].contains("no axes"));
+}
+
+#[test]
+fn node_kinds() {
+    let n = |v: Value, f| parse_attributes(&v, f).unwrap();
+    assert_eq!(n(json!({"plate": {"rows": []}}), 2), Node::Plate);
+    assert_eq!(
+        n(json!({"ome": {"version": "0.5", "well": {}}}), 3),
+        Node::Well
+    );
+    assert_eq!(
+        n(json!({"labels": ["cells", 3, "nuclei"]}), 2),
+        Node::Labels(vec!["cells".into(), "nuclei".into()])
+    );
+    let labels = json!({"ome": {"version": "0.5", "labels": ["a"]}});
+    assert_eq!(n(labels.clone(), 3), Node::Labels(vec!["a".into()]));
+    assert_eq!(parse_labels(&labels), ["a"]);
+    assert!(parse_labels(&json!({"labels": "a"})).is_empty());
+    let b2r = json!({"ome": {"version": "0.6.dev2", "bioformats2raw.layout": 3}});
+    let want = Node::Bioformats2Raw {
+        layout: 3,
+        series: vec![],
+    };
+    assert_eq!(n(b2r, 3), want);
+    let b2r = json!({"bioformats2raw.layout": 3, "series": ["0", "1"]});
+    let want = Node::Bioformats2Raw {
+        layout: 3,
+        series: vec!["0".into(), "1".into()],
+    };
+    assert_eq!(n(b2r, 2), want);
+    assert_eq!(
+        parse_series(&json!({"ome": {"series": ["0", "2"]}})),
+        ["0", "2"]
+    );
+    assert_eq!(n(json!({}), 2), Node::NotNgff);
+    assert_eq!(
+        n(json!({"_ARRAY_DIMENSIONS": ["y", "x"]}), 2),
+        Node::NotNgff
+    );
+}
+
+#[test]
+fn units_and_factors() {
+    assert_eq!(unit_symbol("micrometer"), "µm");
+    assert_eq!(unit_symbol("nanometer"), "nm");
+    assert_eq!(unit_symbol("angstrom"), "Å");
+    assert_eq!(unit_symbol("millimeter"), "mm");
+    assert_eq!(unit_symbol("second"), "s");
+    assert_eq!(unit_symbol("furlong"), "furlong");
+    let f = level_factors(&[vec![10, 10], vec![5, 5], vec![2, 2]]);
+    assert_eq!(f, [vec![1.0, 1.0], vec![2.0, 2.0], vec![5.0, 5.0]]);
+    let f = level_factors(&[vec![3, 64, 64], vec![3, 32, 32], vec![0, 16]]);
+    assert_eq!(
+        f,
+        [vec![1.0, 1.0, 1.0], vec![1.0, 2.0, 2.0], vec![1.0, 4.0]]
+    );
+    assert!(level_factors(&[]).is_empty());
+}
+
+#[test]
+fn hostile_json_never_panics() {
+    let huge: Vec<Value> = (0..200_000).map(|i| json!(i)).collect();
+    let axes: Vec<Value> = (0..100_000)
+        .map(|i| json!({"name": i.to_string()}))
+        .collect();
+    let datasets: Vec<Value> = (0..20_000)
+        .map(|i| json!({"path": i.to_string()}))
+        .collect();
+    let mut deep = json!({"type": "scale", "scale": [1, 1]});
+    for _ in 0..100 {
+        deep = json!({"type": "sequence", "transformations": [deep]});
+    }
+    let values = vec![
+        Value::Null,
+        json!(1),
+        json!("multiscales"),
+        json!([{}]),
+        json!({"multiscales": null}),
+        json!({"multiscales": [null]}),
+        json!({"multiscales": [[]]}),
+        json!({"multiscales": [{"datasets": "0"}]}),
+        json!({"multiscales": [{"datasets": [null]}]}),
+        json!({"multiscales": [{"axes": 5, "datasets": [{"path": "0"}]}]}),
+        json!({"multiscales": [{"axes": [null, null], "datasets": [{"path": "0"}]}]}),
+        json!({"multiscales": [{"axes": axes, "datasets": [{"path": "0"}]}]}),
+        json!({"multiscales": [{"datasets": [{"path": "0",
+            "coordinateTransformations": [{"type": "scale", "scale": huge}]}]}]}),
+        json!({"multiscales": [{"datasets": [{"path": "0",
+            "coordinateTransformations": [{"type": "affine", "affine": [[1]]}]}]}]}),
+        json!({"multiscales": [{"datasets": [{"path": "0",
+            "coordinateTransformations": [{"type": "rotation", "rotation": []}]}]}]}),
+        json!({"multiscales": [{"datasets": [{"path": "0",
+            "coordinateTransformations": [null, 3, {"type": null}]}]}]}),
+        json!({"multiscales": [{"datasets": datasets}], "omero": huge}),
+        v04(yx(), json!([deep])),
+        v04(
+            yx(),
+            json!([{"type": "affine", "affine": [[1, 0, 0], [0, 1]]}]),
+        ),
+        v04(yx(), json!([{"type": "sequence", "transformations": []}])),
+        v04(
+            yx(),
+            json!([{"type": "sequence", "transformations": {"a": 1}}]),
+        ),
+        json!({"multiscales": [{"version": "0.6", "coordinateSystems": [],
+            "datasets": [{"path": "0"}]}]}),
+        json!({"multiscales": [{"version": "0.6", "coordinateSystems": [{"name": 1}],
+            "datasets": [{"path": "0"}]}]}),
+        json!({"multiscales": [{"version": "0.6",
+            "coordinateSystems": [{"name": "a", "axes": yx()}],
+            "datasets": [{"path": "0", "coordinateTransformations": [{"type": "identity",
+                "output": {"name": [1]}, "input": 7}]}],
+            "coordinateTransformations": [{"type": "affine", "output": "nowhere",
+                "affine": [[0, 1, 0], [1, 0, 0]]}, "junk"]}]}),
+        json!({"multiscales": [{"axes": yx(), "datasets": [{"path": "0"}]}],
+            "omero": {"channels": [1, "x", null, {"color": 5, "window": {"start": "a"},
+                "label": {}, "active": 1}, {"color": "ééé"}, {"color": "+1+1+1"}]}}),
+        json!({"ome": {"version": ["0.5"], "multiscales": []}}),
+        json!({"ome": {"multiscales": [{"datasets": [{"path": "0"}]}], "omero": 5}}),
+        json!({"bioformats2raw.layout": -1}),
+        json!({"labels": {"a": 1}}),
+    ];
+    for v in &values {
+        for format in [2, 3] {
+            if let Ok(Node::Image(mut img)) = parse_attributes(v, format) {
+                for ms in &mut img.multiscales {
+                    let _ = ms.world_affine(0);
+                    let _ = ms.resolve_ndim(3);
+                    let _ = ms.world_affine(0);
+                }
+            }
+        }
+        let _ = (parse_labels(v), parse_series(v));
+    }
+    let deep_err = err(&v04(yx(), json!([deep_sequence(20)])), 2).to_string();
+    assert!(deep_err.contains("nested deeper"), "{deep_err}");
+}
+
+fn deep_sequence(depth: usize) -> Value {
+    let mut v = json!({"type": "identity"});
+    for _ in 0..depth {
+        v = json!({"type": "sequence", "transformations": [v]});
+    }
+    v
+}
+
+// ---- the real-formats corpus ----
+
+fn read_json(path: &Path) -> Value {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A group's attributes and Zarr format, as a store reader would hand them over.
+fn group_attrs(dir: &Path) -> (Value, u8) {
+    let v3 = dir.join("zarr.json");
+    if v3.exists() {
+        let meta = read_json(&v3);
+        return (meta.get("attributes").cloned().unwrap_or(json!({})), 3);
+    }
+    let zattrs = dir.join(".zattrs");
+    (
+        if zattrs.exists() {
+            read_json(&zattrs)
+        } else {
+            json!({})
+        },
+        2,
+    )
+}
+
+fn array_shape(dir: &Path) -> Vec<u64> {
+    let meta = dir.join(".zarray");
+    let meta = if meta.exists() {
+        read_json(&meta)
+    } else {
+        read_json(&dir.join("zarr.json"))
+    };
+    meta["shape"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect()
+}
+
+fn f64s(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// Scale and translation of each dataset per ome-zarr-py's `coordinateTransformations`
+/// (or the raw JSON's): lists of plain scale/translation steps, sequences flattened.
+fn expected_levels(transforms: &[Value], n: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
+    fn walk(t: &Value, s: &mut [f64], tr: &mut [f64]) {
+        match t["type"].as_str().unwrap() {
+            "scale" => {
+                for (i, k) in f64s(&t["scale"]).into_iter().enumerate() {
+                    (s[i], tr[i]) = (s[i] * k, tr[i] * k);
+                }
+            }
+            "translation" => {
+                for (i, k) in f64s(&t["translation"]).into_iter().enumerate() {
+                    tr[i] += k;
+                }
+            }
+            "sequence" => t["transformations"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .for_each(|x| walk(x, s, tr)),
+            other => panic!("test walker: {other}"),
+        }
+    }
+    let level = |list: &Value| {
+        let (mut s, mut t) = (vec![1.0; n], vec![0.0; n]);
+        list.as_array()
+            .unwrap()
+            .iter()
+            .for_each(|x| walk(x, &mut s, &mut t));
+        (s, t)
+    };
+    transforms.iter().map(level).collect()
+}
+
+fn expected_axes(axes: &Value) -> Vec<(String, String, Option<String>)> {
+    let one = |a: &Value| {
+        let s = |k: &str| a[k].as_str().map(str::to_string);
+        (s("name").unwrap(), s("type").unwrap(), s("unit"))
+    };
+    axes.as_array().unwrap().iter().map(one).collect()
+}
+
+fn our_axes(axes: &[Axis]) -> Vec<(String, String, Option<String>)> {
+    let kind = |k: &AxisKind| match k {
+        AxisKind::Space => "space".to_string(),
+        AxisKind::Time => "time".to_string(),
+        AxisKind::Channel => "channel".to_string(),
+        AxisKind::Other(s) => s.clone(),
+    };
+    axes.iter()
+        .map(|a| (a.name.clone(), kind(&a.kind), a.unit.clone()))
+        .collect()
+}
+
+/// The store root an entry lives in: the nearest enclosing folder named `*.zarr`.
+fn store_root(file: &Path) -> PathBuf {
+    let named = |p: &&Path| p.extension().is_some_and(|e| e == "zarr");
+    file.ancestors().find(named).unwrap_or(file).to_path_buf()
+}
+
+/// Opens an entry as a viewer would: the store root, then series "0" for bioformats2raw.
+fn open_image(root: &Path) -> (PathBuf, Image) {
+    let (attrs, format) = group_attrs(root);
+    match parse_attributes(&attrs, format).unwrap() {
+        Node::Image(img) => (root.to_path_buf(), img),
+        Node::Bioformats2Raw { layout, series } => {
+            println!("  bioformats2raw layout {layout}, series listed: {series:?}; probing 0");
+            let series0 = root.join(series.first().map_or("0", String::as_str));
+            let (attrs, format) = group_attrs(&series0);
+            (series0, image(&attrs, format))
+        }
+        other => panic!("{}: {other:?}", root.display()),
+    }
+}
+
+#[test]
+fn real_formats_corpus() {
+    let base = Path::new(CORPUS);
+    if !base.join("manifest.json").exists() {
+        println!("skipping: {CORPUS} is absent");
+        return;
+    }
+    let manifest = read_json(&base.join("manifest.json"));
+    let entries = manifest["entries"].as_array().unwrap();
+    let ome: Vec<&Value> = entries
+        .iter()
+        .filter(|e| e["file"].as_str().is_some_and(|f| f.contains("ome-zarr/")))
+        .collect();
+    assert_eq!(ome.len(), 5);
+    for entry in ome {
+        let file = base.join(entry["file"].as_str().unwrap());
+        println!("{}", file.display());
+        let (image_dir, img) = open_image(&store_root(&file));
+        assert_eq!(
+            image_dir, file,
+            "the entry is the image reached from its store root"
+        );
+        let mut ms = img.multiscales[0].clone();
+        println!("  {:?} warnings {:?}", ms.version, ms.warnings);
+        let shapes: Vec<Vec<u64>> = ms
+            .levels
+            .iter()
+            .map(|l| array_shape(&image_dir.join(&l.path)))
+            .collect();
+        ms.resolve_ndim(shapes[0].len()).unwrap();
+        let dims = &entry["dims"];
+        let want_shapes: Vec<Vec<u64>> = serde_json::from_value(dims["levels"].clone()).unwrap();
+        assert_eq!(shapes, want_shapes);
+        let n = shapes[0].len();
+        let node = entry["ome_zarr_py"]["nodes"].get(0);
+        // ome-zarr-py is the reference where it read the file; it fails on the SpatialData
+        // version string and reports default t,c,z,y,x axes for the 3-D 0.6 store (both
+        // noted in the manifest), so those two are checked against the stored JSON.
+        let trusted = node.filter(|n| n["axes"].as_array().map(Vec::len) == Some(ms.axes.len()));
+        let raw = &entry["multiscales_raw"];
+        let (axes, transforms) = match trusted {
+            Some(node) => {
+                assert_eq!(node["n_levels"].as_u64(), Some(ms.levels.len() as u64));
+                assert_eq!(node["level_shapes"], json!(shapes));
+                let t = node["coordinateTransformations"].as_array().cloned();
+                (node["axes"].clone(), t)
+            }
+            None if raw.get("coordinateSystems").is_some() => {
+                let cs = raw["coordinateSystems"].as_array().unwrap();
+                let out = &raw["datasets"][0]["coordinateTransformations"][0]["output"];
+                let sys = cs.iter().find(|c| &c["name"] == out).unwrap();
+                let t = raw["datasets"].as_array().unwrap();
+                (
+                    sys["axes"].clone(),
+                    Some(
+                        t.iter()
+                            .map(|d| d["coordinateTransformations"].clone())
+                            .collect(),
+                    ),
+                )
+            }
+            None => {
+                let t = raw["datasets"].as_array().unwrap();
+                (
+                    raw["axes"].clone(),
+                    Some(
+                        t.iter()
+                            .map(|d| d["coordinateTransformations"].clone())
+                            .collect(),
+                    ),
+                )
+            }
+        };
+        assert_eq!(our_axes(&ms.axes), expected_axes(&axes));
+        let want = match transforms {
+            Some(t) => expected_levels(&t, n),
+            None => vec![(vec![1.0; n], vec![0.0; n]); shapes.len()],
+        };
+        assert_eq!(want.len(), ms.levels.len());
+        for (lv, (s, t)) in ms.levels.iter().zip(&want) {
+            assert!(close(&lv.scale, s), "{}: {:?} vs {s:?}", lv.path, lv.scale);
+            assert!(
+                close(&lv.translation, t),
+                "{}: {:?} vs {t:?}",
+                lv.path,
+                lv.translation
+            );
+        }
+        println!("  levels {:?}", ms.levels);
+        println!("  shape factors {:?}", level_factors(&shapes));
+        let world = ms.world_affine(0).unwrap();
+        println!("  world_affine(0) {world:?}");
+        // The manifest's matrix is in array-axis order of the space axes; ours is x, y, z.
+        if let Some(m) = entry["world_from_voxel"]["matrix"].as_array() {
+            let m: Vec<Vec<f64>> = m.iter().map(f64s).collect();
+            let k = ms.spatial_axes().len();
+            for p in 0..k {
+                for q in 0..k {
+                    assert_eq!(world[k - 1 - p][k - 1 - q], m[p][q]);
+                }
+                assert_eq!(world[k - 1 - p][3], m[p][3]);
+            }
+        }
+        check_store_specifics(&file, &ms, &img, raw);
+    }
+}
+
+#[allow(
+    clippy::approx_constant,
+    reason = "the store writes 1/√2 rounded to 0.7071"
+)]
+fn check_store_specifics(file: &Path, ms: &Multiscale, img: &Image, raw: &Value) {
+    let name = file.to_string_lossy();
+    if name.ends_with("ng_anisotropic_rotation_0.6.ome.zarr") {
+        assert_eq!(ms.version_text, "0.6.dev1");
+        assert_eq!(ms.coordinate_system.as_deref(), Some("physical"));
+        assert_eq!(ms.levels[0].scale, [2.0, 0.5, 0.25]);
+        let af = ms.affine.as_ref().expect("physical -> world affine");
+        assert_eq!(af.output, "world");
+        let want: Vec<Vec<f64>> = raw["coordinateTransformations"][0]["affine"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(f64s)
+            .collect();
+        assert_eq!(af.matrix, want);
+        let r = 0.7071;
+        assert_matrix(
+            ms.world_affine(0).unwrap(),
+            [
+                [0.25, 0.0, 0.0, 0.0],
+                [0.0, -0.5 * r, 2.0 * r, 0.0],
+                [0.0, -0.5 * r, -2.0 * r, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ],
+        );
+    } else if name.ends_with("viv_blobs_image_v04.ome.zarr") {
+        assert_eq!(ms.version, Version::V0_4);
+        assert!(ms
+            .warnings
+            .iter()
+            .any(|w| w.contains("0.4-dev-spatialdata")));
+        assert_eq!(ms.name.as_deref(), Some("/images/blobs_image"));
+        let labels: Vec<_> = img
+            .omero
+            .as_ref()
+            .unwrap()
+            .channels
+            .iter()
+            .map(|c| c.label.clone())
+            .collect();
+        assert_eq!(
+            labels,
+            [Some("0".into()), Some("1".into()), Some("2".into())]
+        );
+    } else if name.ends_with("data.zarr/0") {
+        assert_eq!(ms.version, Version::V0_1);
+        assert!(ms.warnings.is_empty());
+    } else {
+        assert!(ms.warnings.is_empty(), "{:?}", ms.warnings);
+        assert_eq!(ms.name.as_deref(), Some("image"));
+        assert_eq!(ms.levels[2].path, "scale2/image");
+    }
+}
+
+#[test]
+fn real_formats_plain_zarr_groups_are_not_ngff() {
+    let dir = Path::new(CORPUS).join("ome-zarr");
+    if !dir.exists() {
+        println!("skipping: {} is absent", dir.display());
+        return;
+    }
+    for store in ["wk_simple_zarr3_dataset", "wk_simple_zarr_dataset"] {
+        let (attrs, format) = group_attrs(&dir.join(store));
+        assert_eq!(
+            parse_attributes(&attrs, format).unwrap(),
+            Node::NotNgff,
+            "{store}"
+        );
+    }
+    // Level subgroups of the neuroglancer stores carry only xarray dimension names.
+    let (attrs, format) = group_attrs(&dir.join("ng_simple_0.4.ome.zarr/scale0"));
+    assert_eq!(parse_attributes(&attrs, format).unwrap(), Node::NotNgff);
+}
