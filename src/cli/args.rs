@@ -62,6 +62,15 @@ pub struct InputArgs {
     /// largest dataset of three or more dimensions.
     #[arg(long)]
     pub dataset: Option<String>,
+    /// Zarr over HTTP: keep fetched chunks in DIR between runs (up to
+    /// 2 GiB, oldest first out). Without it they are kept in memory only.
+    #[arg(long, value_name = "DIR")]
+    pub cache: Option<std::path::PathBuf>,
+    /// OME-Zarr: the multiscale level to open (0, full resolution, by
+    /// default; `info` lists the levels). A level past the last opens the
+    /// coarsest.
+    #[arg(long, default_value_t = 0)]
+    pub level: usize,
 }
 
 impl InputArgs {
@@ -79,6 +88,8 @@ impl InputArgs {
         o.grid = self.grid.clone();
         o.array = self.array.clone();
         o.dataset = self.dataset.clone();
+        o.cache = self.cache.clone();
+        o.level = self.level;
         if self.dims.is_some() || self.sample_type.is_some() || self.channels.is_some() {
             // Flags override what the name says, each on its own.
             let named = crate::formats::raw::layout_from_name(&self.file);

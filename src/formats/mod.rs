@@ -114,6 +114,9 @@ pub fn load_with_progress(
 }
 
 fn load_inner(path: &Path, opts: &LoadOptions, progress: dicom::Progress<'_>) -> Result<Volume> {
+    if let Some(url) = path.to_str().filter(|s| zarr::is_url(s)) {
+        return finish(zarr::load_url(url, opts)?, "zarr");
+    }
     if let Some(dir) = zarr::store_dir_of(path) {
         return finish(zarr::load_dir(dir, opts)?, "zarr");
     }

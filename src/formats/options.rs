@@ -67,6 +67,13 @@ pub struct LoadOptions {
     /// HDF5: the dataset to load by path. Default: the largest dataset of
     /// three or more dimensions.
     pub dataset: Option<String>,
+    /// Zarr over HTTP: a folder for fetched chunks, kept between runs
+    /// (bounded to 2 GiB, oldest out first). None: memory only.
+    pub cache: Option<std::path::PathBuf>,
+    /// Zarr multiscale images: the level to open as the volume (0, the
+    /// default, is full resolution; past the last is the coarsest). A viewer
+    /// opens the coarsest first and refines.
+    pub level: usize,
 }
 
 /// Level-0 data from this size on is mapped (see [`LoadOptions::map_min`]):
@@ -91,6 +98,8 @@ impl Default for LoadOptions {
             grid: None,
             array: None,
             dataset: None,
+            cache: None,
+            level: 0,
         }
     }
 }

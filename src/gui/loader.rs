@@ -1,11 +1,16 @@
 //! Background loading: one load at a time on a worker thread, its result
 //! sent back over a channel. The UI keeps showing the current volume until
 //! a load succeeds; a failure comes back as one line of text.
+//!
+//! A multiscale Zarr image (a folder or a URL) comes coarse to fine: the
+//! coarsest level first, so the first image appears after a few small
+//! fetches, then each finer level as it arrives, until full resolution. A
+//! new request stops the refinement after the level in flight.
 
 use super::document::Document;
 use crate::formats::{LoadOptions, RawLayout};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::Instant;
@@ -30,6 +35,8 @@ pub struct Loaded {
     pub request: LoadRequest,
     /// The document, or the error in words.
     pub result: Result<Document, String>,
+    /// A finer level of the same image follows.
+    pub more: bool,
 }
 
 /// Runs loads on a worker thread, one at a time; a request made while one
@@ -42,6 +49,8 @@ pub struct BackgroundLoader {
     repaint: Option<egui::Context>,
     /// Files read and files in all, for loads that report it (DICOM series).
     progress: Arc<[AtomicUsize; 2]>,
+    /// Set by a new request: the running refinement stops after its level.
+    cancel: Arc<AtomicBool>,
 }
 
 impl Default for BackgroundLoader {
@@ -54,6 +63,7 @@ impl Default for BackgroundLoader {
             queued: None,
             repaint: None,
             progress: Arc::new([AtomicUsize::new(0), AtomicUsize::new(0)]),
+            cancel: Arc::new(AtomicBool::new(false)),
         }
     }
 }
@@ -70,6 +80,7 @@ impl BackgroundLoader {
     /// Start (or queue) a load.
     pub fn request(&mut self, req: LoadRequest) {
         if self.running.is_some() {
+            self.cancel.store(true, Ordering::Relaxed);
             self.queued = Some(req);
         } else {
             self.spawn(req);
@@ -85,6 +96,8 @@ impl BackgroundLoader {
             p.store(0, Ordering::Relaxed);
         }
         let progress = Arc::clone(&self.progress);
+        self.cancel = Arc::new(AtomicBool::new(false));
+        let cancel = Arc::clone(&self.cancel);
         let spawned = std::thread::Builder::new()
             .name("volscope-load".into())
             .spawn(move || {
@@ -92,13 +105,52 @@ impl BackgroundLoader {
                     progress[0].store(done, Ordering::Relaxed);
                     progress[1].store(total, Ordering::Relaxed);
                 };
-                let result = load_document_with_progress(&req, &report);
-                let _ = tx.send(Loaded {
-                    request: req,
-                    result,
-                });
-                if let Some(ctx) = ctx {
-                    ctx.request_repaint();
+                let send = |request: LoadRequest, result, more| {
+                    let _ = tx.send(Loaded {
+                        request,
+                        result,
+                        more,
+                    });
+                    if let Some(ctx) = &ctx {
+                        ctx.request_repaint();
+                    }
+                };
+                if !multiscale_candidate(&req.path) {
+                    let result = load_document_with_progress(&req, &report, 0);
+                    send(req, result, false);
+                    return;
+                }
+                // Coarsest first; `levels` is how many the image has.
+                let first = load_document_with_progress(&req, &report, usize::MAX);
+                let (levels, shown) = match &first {
+                    Ok(d) => (
+                        d.volume.source.contents.len(),
+                        d.volume.source.chosen.as_ref().map_or(0, |c| c.0),
+                    ),
+                    Err(_) => (0, 0),
+                };
+                let is_levels = first
+                    .as_ref()
+                    .is_ok_and(|d| d.volume.source.contents_kind == "levels");
+                let mut more = is_levels && shown > 0;
+                send(req.clone(), first, more);
+                let mut level = shown;
+                while more && level > 0 && levels > 0 {
+                    if cancel.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    level -= 1;
+                    let step = LoadRequest {
+                        reload: true,
+                        ..req.clone()
+                    };
+                    let result = load_document_with_progress(&step, &report, level);
+                    more = result.is_ok() && level > 0;
+                    send(step, result, more);
+                }
+                if more {
+                    // Stopped early: tell the UI the load is over.
+                    send(req, Err("superseded by a newer request".into()), false);
                 }
             });
         if let Err(e) = spawned {
@@ -107,17 +159,21 @@ impl BackgroundLoader {
                 let _ = self.tx.send(Loaded {
                     request,
                     result: Err(format!("could not start a loading thread: {e}")),
+                    more: false,
                 });
             }
         }
     }
 
-    /// A finished load, if any; starts the queued one.
+    /// A finished load (or level of one), if any; when the last arrives,
+    /// starts the queued request.
     pub fn poll(&mut self) -> Option<Loaded> {
         let done = self.rx.try_recv().ok()?;
-        self.running = None;
-        if let Some(q) = self.queued.take() {
-            self.spawn(q);
+        if !done.more {
+            self.running = None;
+            if let Some(q) = self.queued.take() {
+                self.spawn(q);
+            }
         }
         Some(done)
     }
@@ -137,21 +193,33 @@ impl BackgroundLoader {
     }
 }
 
-/// Load synchronously (the worker's body).
-pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
-    load_document_with_progress(req, &|_, _| {})
+/// Whether `p` may be a multiscale image, loaded coarse to fine: a Zarr
+/// store folder or a URL.
+fn multiscale_candidate(p: &std::path::Path) -> bool {
+    p.to_str().is_some_and(crate::formats::zarr::is_url)
+        || crate::formats::zarr::store_dir_of(p).is_some()
 }
 
-/// [`load_document`], reporting (files read, files in all) for DICOM series.
+/// Load synchronously at full resolution.
+pub fn load_document(req: &LoadRequest) -> Result<Document, String> {
+    load_document_with_progress(req, &|_, _| {}, 0)
+}
+
+/// [`load_document`] of multiscale `level` (0 = full resolution), reporting
+/// (files read, files in all) for DICOM series.
 pub fn load_document_with_progress(
     req: &LoadRequest,
     progress: &(dyn Fn(usize, usize) + Sync),
+    level: usize,
 ) -> Result<Document, String> {
     let t = Instant::now();
-    check_openable(&req.path)?;
+    if !req.path.to_str().is_some_and(crate::formats::zarr::is_url) {
+        check_openable(&req.path)?;
+    }
     let opts = LoadOptions {
         raw: req.raw,
         component: req.component,
+        level,
         ..LoadOptions::default()
     };
     let v = crate::formats::load_with_progress(&req.path, &opts, progress)

@@ -24,11 +24,11 @@ pub mod read;
 mod tests;
 mod types;
 
+use super::axes::{self, Plan};
 use super::nrrd::elements::{pick_frame, Elem};
 use super::scalar::Pick;
 use super::{FormatError, LoadOptions, Loader, Result};
 use crate::volume::{ChannelSemantics, Dims, Grid, Samples, SourceFacts, Volume};
-use super::axes::{self, Plan};
 use read::{DatasetInfo, Hdf5Error, Hdf5File};
 use serde_json::json;
 use std::path::Path;

@@ -7,16 +7,13 @@
 //! exceed the size the chunk's shape says, so a hostile header cannot make
 //! the decoder allocate more than the chunk.
 
-// inventory 0.3's submit! names target_os = "qnx", which this toolchain does not list.
-#![allow(unexpected_cfgs)]
-
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 use std::sync::Arc;
 use zarrs::array::codec::api::{
-    BytesToBytesCodecTraits, Codec, CodecError, CodecMetadataOptions, CodecOptions,
-    CodecPluginV2, CodecPluginV3, CodecTraits, CodecTraitsV2, CodecTraitsV3,
-    PartialDecoderCapability, PartialEncoderCapability, RecommendedConcurrency,
+    BytesToBytesCodecTraits, Codec, CodecError, CodecMetadataOptions, CodecOptions, CodecPluginV2,
+    CodecPluginV3, CodecTraits, CodecTraitsV2, CodecTraitsV3, PartialDecoderCapability,
+    PartialEncoderCapability, RecommendedConcurrency,
 };
 use zarrs::array::{ArrayBytesRaw, BytesRepresentation};
 use zarrs::metadata::v2::MetadataV2;
@@ -126,7 +123,9 @@ impl BytesToBytesCodecTraits for Lz4Codec {
         _options: &CodecOptions,
     ) -> Result<ArrayBytesRaw<'a>, CodecError> {
         let Some((head, body)) = encoded_value.split_first_chunk::<4>() else {
-            return Err(CodecError::Other("lz4: a chunk shorter than its 4-byte size".into()));
+            return Err(CodecError::Other(
+                "lz4: a chunk shorter than its 4-byte size".into(),
+            ));
         };
         let stored = i32::from_le_bytes(*head);
         let size = usize::try_from(stored)

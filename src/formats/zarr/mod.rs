@@ -8,9 +8,12 @@
 //! (at most 4) or components and `t` frames, as for HDF5 ([`super::axes`]).
 //! A 1-D array opens as w×1×1 and a 2-D one as w×h×1.
 
+pub mod http;
+mod image;
 pub mod lz4;
 pub mod ngff;
 mod node;
+mod open;
 mod read;
 #[cfg(test)]
 mod tests;
@@ -58,7 +61,9 @@ impl From<ZarrError> for FormatError {
     fn from(e: ZarrError) -> Self {
         match e {
             ZarrError::Unsupported(s) => FormatError::Unsupported(s),
-            ZarrError::TooLarge { what, needed, cap } => FormatError::TooLarge { what, needed, cap },
+            ZarrError::TooLarge { what, needed, cap } => {
+                FormatError::TooLarge { what, needed, cap }
+            }
             ZarrError::Store(s) => FormatError::Io(std::io::Error::other(s)),
             other => FormatError::Invalid(other.to_string()),
         }
@@ -94,16 +99,128 @@ pub fn load_dir(dir: &Path, opts: &LoadOptions) -> Result<Volume> {
     load_store(&store, opts)
 }
 
-/// Load the node at the root of `store`.
+/// Whether `name` is a URL volscope opens as a Zarr store.
+pub fn is_url(name: &str) -> bool {
+    ["http://", "https://", "file://"]
+        .iter()
+        .any(|p| name.len() > p.len() && name[..p.len()].eq_ignore_ascii_case(p))
+}
+
+/// Bytes the disk cache of `--cache` may hold.
+const DISK_CACHE_BYTES: u64 = 2 << 30;
+
+/// Load the store at `url`: a `file://` URL as its folder, `http(s)://`
+/// through [`http::HttpStore`], which fetches only the keys the load asks
+/// for. What was fetched goes in `metadata`.
+pub fn load_url(url: &str, opts: &LoadOptions) -> Result<Volume> {
+    if url[..7].eq_ignore_ascii_case("file://") {
+        let path = std::path::PathBuf::from(&url[7..]);
+        return match store_dir_of(&path) {
+            Some(dir) => load_dir(dir, opts),
+            None => Err(FormatError::invalid(format!(
+                "{} holds no zarr.json, .zarray or .zgroup",
+                path.display()
+            ))),
+        };
+    }
+    let mut store = http::HttpStore::new(url.trim_end_matches('/'))
+        .map_err(|e| FormatError::invalid(e.to_string()))?;
+    if let Some(dir) = &opts.cache {
+        store = store
+            .with_disk_cache(dir, DISK_CACHE_BYTES)
+            .map_err(|e| FormatError::Io(std::io::Error::other(e.to_string())))?;
+    }
+    let store = Arc::new(store);
+    let dyn_store: ReadableStorage = store.clone();
+    let mut v = load_store(&dyn_store, opts)?;
+    let s = store.stats();
+    v.metadata.push((
+        "fetched".into(),
+        format!(
+            "{} requests, {} bytes, {} retries, {} cache hits",
+            s.requests,
+            s.bytes_fetched,
+            s.retries,
+            s.memory_hits + s.disk_hits
+        ),
+    ));
+    Ok(v)
+}
+
+/// Load the node at the root of `store`: an array, an OME-NGFF image, or
+/// the first image of a bioformats2raw layout.
 pub fn load_store(store: &ReadableStorage, opts: &LoadOptions) -> Result<Volume> {
     let Some(root) = node::at(store, "")? else {
         return Err(FormatError::invalid(
             "no zarr.json, .zarray or .zgroup at the root of the store",
         ));
     };
-    match root.kind {
-        Kind::Array => load_array(store, "/", &root, opts),
-        Kind::Group => Err(FormatError::Unsupported(
+    if root.kind == Kind::Array {
+        return load_array(store, "/", &root, opts);
+    }
+    load_group(store, "", &root, opts, Vec::new(), 0)
+}
+
+fn load_group(
+    store: &ReadableStorage,
+    path: &str,
+    g: &Node,
+    opts: &LoadOptions,
+    mut notes: Vec<String>,
+    depth: usize,
+) -> Result<Volume> {
+    let parsed = ngff::parse_attributes(&g.attrs, g.format)
+        .map_err(|e| FormatError::invalid(format!("OME-NGFF metadata: {e}")))?;
+    match parsed {
+        ngff::Node::Image(mut img) => {
+            if let Some(l) = node::at(store, &image::join(path, "labels"))? {
+                img.labels = ngff::parse_labels(&l.attrs);
+            }
+            image::load(
+                store,
+                &format!("/{}", path.trim_matches('/')),
+                g,
+                img,
+                opts,
+                notes,
+            )
+        }
+        ngff::Node::Bioformats2Raw { series, .. } if depth == 0 => {
+            let series = image::series(store, path, series)?;
+            let Some(first) = series.first() else {
+                return Err(FormatError::invalid(
+                    "a bioformats2raw layout with no images (no series 0)",
+                ));
+            };
+            if series.len() > 1 {
+                notes.push(format!(
+                    "a bioformats2raw layout of {} images ({}); showing {first}: open the store's folder {first}, {}, … for the others",
+                    series.len(),
+                    series.join(", "),
+                    series[1]
+                ));
+            }
+            let child = image::join(path, first);
+            let n = node::at(store, &child)?.ok_or_else(|| {
+                FormatError::invalid(format!("series {first} is not in the store"))
+            })?;
+            load_group(
+                store,
+                child.trim_start_matches('/'),
+                &n,
+                opts,
+                notes,
+                depth + 1,
+            )
+        }
+        ngff::Node::Labels(names) => Err(FormatError::Unsupported(format!(
+            "an OME-NGFF labels group ({}): open one of its label images",
+            names.join(", ")
+        ))),
+        ngff::Node::Plate | ngff::Node::Well => Err(FormatError::Unsupported(
+            "an OME-NGFF plate or well (open one of its field images)".into(),
+        )),
+        _ => Err(FormatError::Unsupported(
             "a Zarr group that is not an OME-NGFF image (open one of its arrays)".into(),
         )),
     }
@@ -136,23 +253,78 @@ fn roles_of(shape: &[u64], names: Option<&[String]>) -> Result<Vec<Role>> {
 }
 
 fn load_array(store: &ReadableStorage, path: &str, n: &Node, opts: &LoadOptions) -> Result<Volume> {
-    let array = Array::open(store.clone(), path)
-        .map_err(|e| FormatError::invalid(format!("the Zarr array: {e}")))?;
+    let mut notes = Vec::new();
+    let array = open::array(store, path, &mut notes)?;
     let shape = array.shape().to_vec();
-    let names: Option<Vec<String>> = array.dimension_names().as_ref().map(|v| {
-        v.iter()
-            .map(|d| d.as_deref().unwrap_or("").to_lowercase())
-            .collect()
-    });
-    let roles = roles_of(&shape, names.as_deref())?;
-    let plan = Plan::new(&shape, &roles)?;
-    let mut warnings = Vec::new();
-    let frame = pick_frame(shape.len(), plan.frames as u64, opts.frame, &mut warnings)? as usize;
-    let values = read::read(&array, None, opts.max_bytes, "the Zarr array")?;
-    let mut v = to_volume(&values, &plan, frame, opts, &mut warnings)?;
+    let names: Vec<String> = array
+        .dimension_names()
+        .as_ref()
+        .map(|v| {
+            v.iter()
+                .map(|d| d.as_deref().unwrap_or("").to_lowercase())
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut v = load_levels(
+        store,
+        &[path.to_string()],
+        &[shape],
+        &names,
+        opts,
+        &mut notes,
+    )?;
     v.format = "zarr".into();
-    v.warnings.extend(warnings);
+    v.warnings.extend(notes);
     describe_array(&mut v, &array, n);
+    Ok(v)
+}
+
+/// Level 0 of `paths` (whose shapes are `shapes`, axes named `names` or
+/// placed by position), then each coarser level as a mip while it halves
+/// every axis as volscope's chain does; the rest are listed, not read.
+fn load_levels(
+    store: &ReadableStorage,
+    paths: &[String],
+    shapes: &[Vec<u64>],
+    names: &[String],
+    opts: &LoadOptions,
+    notes: &mut Vec<String>,
+) -> Result<Volume> {
+    let roles = roles_of(&shapes[0], Some(names).filter(|n| !n.is_empty()))?;
+    let plan = Plan::new(&shapes[0], &roles)?;
+    let frame = pick_frame(shapes[0].len(), plan.frames as u64, opts.frame, notes)? as usize;
+    let a0 = open::array(store, &paths[0], &mut Vec::new())?;
+    let values = read::read(
+        &a0,
+        None,
+        opts.max_bytes,
+        &format!("the Zarr array {}", paths[0]),
+    )?;
+    let mut v = to_volume(&values, &plan, frame, opts, notes)?;
+    drop(values);
+    let dims = v.grid.dims;
+    let mut budget = opts.max_bytes.saturating_sub(v.levels[0].byte_len() as u64);
+    for (n, p) in paths.iter().enumerate().skip(1) {
+        let plan_n = Plan::new(&shapes[n], &roles)?;
+        if plan_n.dims != dims.mip(n as u32).to_array() {
+            if n == 1 || v.levels.len() == n {
+                notes.push(format!(
+                    "level {n} ({p}) is {:?}, not half of the level above: it and the levels after it are listed, not used as mips",
+                    plan_n.dims
+                ));
+            }
+            break;
+        }
+        let values = read::read(
+            &open::array(store, p, &mut Vec::new())?,
+            None,
+            budget,
+            &format!("level {n} ({p})"),
+        )?;
+        let lv = to_volume(&values, &plan_n, frame, opts, &mut Vec::new())?;
+        budget = budget.saturating_sub(lv.levels[0].byte_len() as u64);
+        v.levels.extend(lv.levels);
+    }
     Ok(v)
 }
 
@@ -200,10 +372,22 @@ fn describe_array<S: ?Sized + zarrs::storage::ReadableStorageTraits + 'static>(
     n: &Node,
 ) {
     let meta = serde_json::to_value(array.metadata()).unwrap_or(Value::Null);
-    v.metadata.push(("zarr format".into(), n.format.to_string()));
-    v.metadata.push(("type".into(), array.data_type().to_string()));
-    v.metadata.push(("shape".into(), format!("{:?}", array.shape())));
-    for k in ["chunks", "chunk_grid", "compressor", "filters", "codecs", "order", "fill_value", "dimension_separator"] {
+    v.metadata
+        .push(("zarr format".into(), n.format.to_string()));
+    v.metadata
+        .push(("type".into(), array.data_type().to_string()));
+    v.metadata
+        .push(("shape".into(), format!("{:?}", array.shape())));
+    for k in [
+        "chunks",
+        "chunk_grid",
+        "compressor",
+        "filters",
+        "codecs",
+        "order",
+        "fill_value",
+        "dimension_separator",
+    ] {
         if let Some(x) = meta.get(k).filter(|x| !x.is_null()) {
             v.metadata.push((k.replace('_', " "), compact(x)));
         }
@@ -215,7 +399,9 @@ fn describe_array<S: ?Sized + zarrs::storage::ReadableStorageTraits + 'static>(
     v.source = SourceFacts {
         contents_kind: "arrays",
         chosen: Some((0, "/".into())),
-        contents: vec![json!({"path": "/", "shape": array.shape(), "dtype": array.data_type().to_string()})],
+        contents: vec![
+            json!({"path": "/", "shape": array.shape(), "dtype": array.data_type().to_string()}),
+        ],
         ..SourceFacts::default()
     };
 }

@@ -48,7 +48,9 @@ fn check(store: &str, names: &[&str]) -> Volume {
         if names.first() == Some(&"t") && index[0] != 0 {
             continue;
         }
-        let want = p["value"].as_f64().unwrap_or_else(|| p["value"].as_bool().unwrap() as u8 as f64);
+        let want = p["value"]
+            .as_f64()
+            .unwrap_or_else(|| p["value"].as_bool().unwrap() as u8 as f64);
         assert_eq!(at(&v, &index, names), want, "{store} at {index:?}");
     }
     v
@@ -73,16 +75,31 @@ fn plain_arrays_read_as_zarr_python_reads_them() {
 #[test]
 fn statistics_match_zarr_python() {
     let doc = expected();
-    for store in ["v3_u16_sharded.zarr", "v2_i16_lz4.zarr", "v3_f32_be_transpose.zarr"] {
+    for store in [
+        "v3_u16_sharded.zarr",
+        "v2_i16_lz4.zarr",
+        "v3_f32_be_transpose.zarr",
+    ] {
         let v = open(store).unwrap();
         let s = &doc[store]["stats"];
         let d = v.data();
         let n = d.len();
         let vals: Vec<f64> = (0..n).map(|i| d.get(i, false) as f64).collect();
         let mean = vals.iter().sum::<f64>() / n as f64;
-        assert_eq!(vals.iter().cloned().fold(f64::MAX, f64::min), s["min"].as_f64().unwrap(), "{store}");
-        assert_eq!(vals.iter().cloned().fold(f64::MIN, f64::max), s["max"].as_f64().unwrap(), "{store}");
-        assert!((mean - s["mean"].as_f64().unwrap()).abs() < 1e-9 * mean.abs().max(1.0), "{store}");
+        assert_eq!(
+            vals.iter().cloned().fold(f64::MAX, f64::min),
+            s["min"].as_f64().unwrap(),
+            "{store}"
+        );
+        assert_eq!(
+            vals.iter().cloned().fold(f64::MIN, f64::max),
+            s["max"].as_f64().unwrap(),
+            "{store}"
+        );
+        assert!(
+            (mean - s["mean"].as_f64().unwrap()).abs() < 1e-9 * mean.abs().max(1.0),
+            "{store}"
+        );
     }
 }
 
@@ -110,4 +127,58 @@ fn a_shape_past_the_cap_is_refused_before_reading() {
     };
     let e = crate::formats::load(&dir().join("v3_u16_sharded.zarr"), &o).unwrap_err();
     assert!(matches!(e.error, FormatError::TooLarge { .. }), "{e}");
+}
+
+#[test]
+fn an_ngff_05_image_has_levels_units_channels_and_its_omero_window() {
+    let v = check("ome_v05_czyx.ome.zarr", &["c", "z", "y", "x"]);
+    assert_eq!(v.format, "ome-zarr");
+    assert_eq!(v.dims(), Dims::new(12, 8, 4));
+    assert_eq!(v.channels, 2);
+    // Level 1 halves y and x only: listed, not a mip.
+    assert_eq!(v.levels.len(), 1);
+    assert_eq!(v.source.contents.len(), 2);
+    assert_eq!(v.source.contents[1]["shape"], json!([2, 4, 4, 6]));
+    // world = scale · index + translation, x fastest: (0.25, 0.5, 2.0), z at 10.
+    let m = v.grid.world_from_voxel_matrix();
+    assert_eq!([m[0][0], m[1][1], m[2][2]], [0.25, 0.5, 2.0]);
+    assert_eq!([m[0][3], m[1][3], m[2][3]], [0.0, 0.0, 10.0]);
+    let meta = |k: &str| {
+        v.metadata
+            .iter()
+            .find(|(a, _)| a == k)
+            .map(|(_, b)| b.clone())
+    };
+    assert_eq!(meta("space units").as_deref(), Some("µm"));
+    assert_eq!(meta("channel names").as_deref(), Some("DAPI, GFP"));
+    assert_eq!(meta("channel colours").as_deref(), Some("#0000FF, #00FF00"));
+    assert_eq!(meta("window").as_deref(), Some("center 110 width 180"));
+    assert_eq!(meta("labels").as_deref(), Some("nuclei"));
+}
+
+#[test]
+fn an_ngff_04_time_series_opens_frame_0_with_halving_levels_as_mips() {
+    let v = check("ome_v04_tzyx.ome.zarr", &["t", "z", "y", "x"]);
+    assert_eq!(v.dims(), Dims::new(10, 10, 10));
+    // 10 -> 5 halves; 5 -> 2 is volscope's own 5 >> 1 = 2 too.
+    assert_eq!(v.levels.len(), 3);
+    let doc = expected();
+    let full = &doc["ome_v04_tzyx.ome.zarr"];
+    assert_eq!(full["levels"][2], json!([2, 2, 2, 2]));
+    let m = v.grid.world_from_voxel_matrix();
+    assert_eq!([m[0][0], m[1][1], m[2][2]], [3.0, 3.0, 3.0]);
+    let o = LoadOptions {
+        frame: 1,
+        ..LoadOptions::default()
+    };
+    let v1 = crate::formats::load(&dir().join("ome_v04_tzyx.ome.zarr"), &o).unwrap();
+    assert_ne!(v1.data().get(0, false), v.data().get(0, false));
+}
+
+#[test]
+fn a_bioformats2raw_layout_opens_its_first_image_and_lists_the_rest() {
+    let v = check("bf2raw.zarr", &["z", "y", "x"]);
+    assert_eq!(v.dims(), Dims::new(5, 4, 3));
+    let w = v.warnings.join("\n");
+    assert!(w.contains("2 images (0, 1)"), "{w}");
 }

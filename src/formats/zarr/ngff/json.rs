@@ -81,4 +81,3 @@ pub(super) fn system_ref(t: &Value, key: &str) -> Option<String> {
     let name = v.get("name").unwrap_or(v).as_str();
     name.map(str::to_string)
 }
-

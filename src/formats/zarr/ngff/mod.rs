@@ -302,7 +302,6 @@ fn check_axes(axes: &[Axis], field: &str, w: &mut Vec<String>) -> Result<()> {
     Ok(())
 }
 
-
 fn parse_systems(v: &Value, field: &str, w: &mut Vec<String>) -> Result<Vec<System>> {
     let mut systems = Vec::new();
     for (i, s) in list(v, field)?.iter().enumerate() {
