@@ -199,7 +199,11 @@ fn metadata_that_lies_or_asks_too_much_is_refused() {
         (array("[100000,100000,100000]", "uint16", bytes), "cap"),
         // A codec volscope does not know.
         (
-            array("[8,8,8]", "uint16", r#"[{"name":"bytes"},{"name":"made.up"}]"#),
+            array(
+                "[8,8,8]",
+                "uint16",
+                r#"[{"name":"bytes"},{"name":"made.up"}]"#,
+            ),
             "made.up",
         ),
         // A data type volscope does not show.

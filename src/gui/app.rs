@@ -67,6 +67,7 @@ pub struct VolscopeApp {
     pub(super) recent: Vec<PathBuf>,
     pub(super) files: Vec<PathBuf>,
     pub(super) raw_dialog: Option<RawDialog>,
+    pub(super) url_dialog: Option<panels::url_dialog::UrlDialog>,
     pub(super) export_dialog: Option<ExportDialog>,
     /// The settings of the last export, repeated by F12.
     pub(super) last_export: Option<ExportSettings>,
@@ -136,6 +137,7 @@ impl VolscopeApp {
             recent: Vec::new(),
             files: Vec::new(),
             raw_dialog: None,
+            url_dialog: None,
             export_dialog: None,
             last_export: None,
             window_px: ([512, 512], [1024, 768]),
@@ -760,6 +762,11 @@ impl VolscopeApp {
         panels::help::show(ui.ctx(), &mut self.show_help);
         super::views::ruler_overlay::profile_window(ui.ctx(), &self.doc, &self.view, &mut out);
         if let Some(d) = &mut self.raw_dialog {
+            if let Some(c) = d.show(ui.ctx()) {
+                out.push(c);
+            }
+        }
+        if let Some(d) = &mut self.url_dialog {
             if let Some(c) = d.show(ui.ctx()) {
                 out.push(c);
             }

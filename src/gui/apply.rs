@@ -92,6 +92,8 @@ impl VolscopeApp {
                 }
             }
             Command::CloseRawDialog => self.raw_dialog = None,
+            Command::OpenUrlDialog => self.url_dialog = Some(Default::default()),
+            Command::CloseUrlDialog => self.url_dialog = None,
             Command::SetCrosshair(c) => {
                 let n = self.doc.volume.dims().to_array();
                 self.view.crosshair = [0, 1, 2].map(|a| c[a].min(n[a] - 1));
@@ -400,6 +402,7 @@ impl VolscopeApp {
     }
 
     fn open(&mut self, p: PathBuf) {
+        self.url_dialog = None;
         if session::is_session_file(&p) {
             self.apply(Command::OpenSession(Some(p)));
             return;
@@ -515,6 +518,19 @@ impl VolscopeApp {
             self.view.channel = super::state::ChannelView::Rgba;
         }
         let range = doc.range(ch);
+        let (old, new) = (
+            self.doc.volume.dims().to_array(),
+            doc.volume.dims().to_array(),
+        );
+        if same_file && old != new {
+            // A finer level of the same image (or the file grew): keep the
+            // crosshair on the same place, not the same index.
+            self.view.crosshair = [0, 1, 2].map(|a| {
+                let f =
+                    (self.view.crosshair[a] as f64 + 0.5) * new[a] as f64 / old[a].max(1) as f64;
+                (f - 0.5).floor().clamp(0.0, (new[a] - 1) as f64) as u32
+            });
+        }
         self.view.fit_to(doc.volume.dims(), range, same_file);
         if !same_file {
             // Negative values are a warning sign in a texture (a bx2 vector

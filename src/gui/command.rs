@@ -33,6 +33,10 @@ pub enum Command {
     NextFile(i32),
     /// Close the raw layout dialog.
     CloseRawDialog,
+    /// Show File → Open URL….
+    OpenUrlDialog,
+    /// Close it.
+    CloseUrlDialog,
     /// Move the crosshair to a voxel (the slice views follow).
     SetCrosshair([u32; 3]),
     /// Move one slice view's slice by a number of slices.

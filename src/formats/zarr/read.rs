@@ -104,6 +104,35 @@ pub fn read<S: ?Sized + ReadableStorageTraits + 'static>(
         });
     }
     let err = |e: zarrs::array::ArrayError| ZarrError::Read(format!("{what}: {e}"));
+    fetch_pool().install(|| retrieve(array, subset, elem, err))
+}
+
+/// Threads chunks are fetched and decoded on. zarrs runs one chunk per
+/// rayon thread, so on the machine's own pool a 2-core machine would have
+/// 2 requests in flight; over HTTP the wait is latency, not CPU, and 16
+/// keep the store's own limit of requests in flight busy.
+fn fetch_pool() -> &'static rayon::ThreadPool {
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(cores.max(16))
+            .thread_name(|i| format!("volscope-zarr-{i}"))
+            .build()
+            .unwrap_or_else(|_| {
+                rayon::ThreadPoolBuilder::new()
+                    .build()
+                    .expect("a thread pool")
+            })
+    })
+}
+
+fn retrieve<S: ?Sized + ReadableStorageTraits + 'static>(
+    array: &Array<S>,
+    subset: &ArraySubset,
+    elem: Elem,
+    err: impl Fn(zarrs::array::ArrayError) -> ZarrError,
+) -> Result<Scalar, ZarrError> {
     Ok(match elem {
         Elem::Bool => Scalar::U8(
             array

@@ -16,6 +16,13 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             {
                 out.push(Command::OpenDialog);
             }
+            if ui
+                .button("Open URL…")
+                .on_hover_text("Open a Zarr or OME-Zarr store over HTTP, coarse to fine")
+                .clicked()
+            {
+                out.push(Command::OpenUrlDialog);
+            }
             ui.menu_button("Open recent", |ui| {
                 if p.recent.is_empty() {
                     ui.weak("No recent files");

@@ -17,6 +17,7 @@ pub mod render_panel;
 pub mod scene_panel;
 pub mod status_bar;
 pub mod tf_panel;
+pub mod url_dialog;
 pub mod volume_panel;
 
 use super::command::Command;
