@@ -36,9 +36,11 @@ fn loading_a_series_reports_files_read() {
         reload: false,
         component: 0,
     };
-    let d = load_document_with_progress(&req, &|done, total| {
-        seen.lock().unwrap().push((done, total))
-    })
+    let d = load_document_with_progress(
+        &req,
+        &|done, total| seen.lock().unwrap().push((done, total)),
+        0,
+    )
     .expect("the series loads");
     assert_eq!(d.volume.dims().to_array(), [16, 16, 8]);
     let seen = seen.into_inner().unwrap();

@@ -490,7 +490,7 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
 /// (and with this walk); such an element is refused here.
 fn check_whole_values(tag: Tag, read_as: [u8; 2], len: u32) -> Result<()> {
     let size = value_size(read_as);
-    if len % size != 0 {
+    if !len.is_multiple_of(size) {
         return Err(FormatError::invalid(format!(
             "{} has VR {} and a length of {len} bytes, not a multiple of {size}: the file is damaged",
             name_of(tag),

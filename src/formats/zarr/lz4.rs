@@ -60,7 +60,7 @@ impl CodecTraitsV3 for Lz4Codec {
 
 impl CodecTraitsV2 for Lz4Codec {
     fn create(metadata: &MetadataV2) -> Result<Codec, PluginCreateError> {
-        from_config(metadata.configuration().clone().into())
+        from_config(metadata.configuration().clone())
     }
 }
 
