@@ -10,7 +10,7 @@ runs=${1:-1000000}
 secs=${2:-3600}
 shift 2 2>/dev/null || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(raw_name tf_json session_ron nrrd metaimage nifti dds ktx2 image stack_tiff exr dicom mesh_gltf mesh_obj vdb nanovdb mrc vti vtk hdf5 analyze_pair)
+[ ${#targets[@]} -gt 0 ] || targets=(raw_name tf_json session_ron nrrd metaimage nifti dds ktx2 image stack_tiff exr dicom mesh_gltf mesh_obj vdb nanovdb mrc vti vtk hdf5 analyze_pair zarr_json zarray zattrs)
 mkdir -p fuzz/logs
 echo "| target | executions | cov | ft | seconds | result |"
 echo "|---|---|---|---|---|---|"

@@ -12,7 +12,7 @@ corpus="$root/fuzz/corpus"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name tf_json session_ron vdb nanovdb vti vtk hdf5 mrc analyze_pair; do
+for t in dds ktx2 nrrd nifti metaimage image stack_tiff exr dicom raw_name tf_json session_ron vdb nanovdb vti vtk hdf5 mrc analyze_pair zarr_json zarray zattrs; do
   mkdir -p "$corpus/$t"
 done
 
@@ -91,3 +91,15 @@ for n, (nc, nr, ns, mode, m) in enumerate([(4, 3, 2, 2, (2, 1, 3)), (3, 3, 3, 0,
     open(f"{sys.argv[1]}/m{n}.mrc", "wb").write(bytes(h) + bytes((i * 7) % 256 for i in range(nc * nr * ns * size)))
 PY
 for t in "$corpus"/*; do echo "$(basename "$t"): $(ls "$t" | wc -l) seeds"; done
+
+# Zarr metadata: every zarr.json, .zarray and .zattrs of the fixtures.
+n=0
+while IFS= read -r f; do
+  n=$((n + 1))
+  case $(basename "$f") in
+    zarr.json) cp "$f" "$corpus/zarr_json/m$n.json" ;;
+    .zarray) cp "$f" "$corpus/zarray/m$n.json" ;;
+    .zattrs) cp "$f" "$corpus/zattrs/m$n.json" ;;
+  esac
+done < <(find "$root/tests/data/zarr" -name zarr.json -o -name .zarray -o -name .zattrs)
+

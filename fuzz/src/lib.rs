@@ -72,6 +72,41 @@ pub fn load_pair(data: &[u8]) {
     let _ = formats::load(&d.join("pair.hdr"), &opts);
 }
 
+/// Load a Zarr store folder whose metadata document `name` (`zarr.json`,
+/// `.zarray` or `.zattrs`) is `data`. Beside it sit a valid group or
+/// array header where the fuzzed one needs one, and a small valid array
+/// `0` (v3 and v2), so that multiscales metadata naming level "0" reaches
+/// the NGFF image code and the chunk reads.
+pub fn load_zarr(name: &str, data: &[u8]) {
+    const V3_ARRAY: &str = r#"{"zarr_format":3,"node_type":"array","shape":[2,3,4],"data_type":"uint8","chunk_grid":{"name":"regular","configuration":{"chunk_shape":[2,3,4]}},"chunk_key_encoding":{"name":"default"},"fill_value":0,"codecs":[{"name":"bytes"}]}"#;
+    const V2_ARRAY: &str = r#"{"zarr_format":2,"shape":[2,3,4],"chunks":[2,3,4],"dtype":"|u1","compressor":null,"fill_value":0,"order":"C","filters":null}"#;
+    let d = work_dir().join("store.zarr");
+    let _ = std::fs::remove_dir_all(&d);
+    if std::fs::create_dir_all(d.join("0")).is_err() {
+        return;
+    }
+    let level: &[(&str, &[u8])] = if name == "zarr.json" {
+        &[("0/zarr.json", V3_ARRAY.as_bytes()), ("0/c/0/0/0", &[7; 24])]
+    } else {
+        &[("0/.zarray", V2_ARRAY.as_bytes()), ("0/0.0.0", &[7; 24])]
+    };
+    let _ = std::fs::create_dir_all(d.join("0/c/0/0"));
+    for (k, v) in level {
+        let _ = std::fs::write(d.join(k), v);
+    }
+    if name == ".zattrs" {
+        let _ = std::fs::write(d.join(".zgroup"), br#"{"zarr_format":2}"#);
+    }
+    if std::fs::write(d.join(name), data).is_err() {
+        return;
+    }
+    let opts = LoadOptions {
+        max_bytes: 64 << 20,
+        ..Default::default()
+    };
+    let _ = formats::load(&d, &opts);
+}
+
 /// Parse `data` as transfer-function JSON with both loaders (the GUI's
 /// `Load TF` and the CLI's `--tf`). A function that loads must be usable:
 /// its tables are built and must hold finite values in range.

@@ -1,0 +1,5 @@
+#![no_main]
+//! Fuzz a Zarr store's `.zarray` (the rest of the store valid) through the registry.
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    volscope_fuzz::load_zarr(".zarray", data);
+});
