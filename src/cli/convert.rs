@@ -12,9 +12,9 @@ use std::path::PathBuf;
 pub struct ConvertArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Output file (or folder, for PNG/EXR stacks).
+    /// Output file (or folder, for PNG/EXR stacks and `.ome.zarr` stores).
     output: PathBuf,
-    /// Writer: raw, nrrd, mha, dds, ktx2, png, exr, atlas-png, atlas-exr (default: by extension).
+    /// Writer: raw, nrrd, mha, dds, ktx2, png, exr, atlas-png, atlas-exr, ome-zarr (default: by extension; `.zarr` is ome-zarr).
     #[arg(long)]
     format: Option<String>,
     /// Compress where the format can: NRRD gzip, KTX2 zstd, MetaImage zlib.
@@ -26,10 +26,78 @@ pub struct ConvertArgs {
     /// Atlas output: ROWSxCOLS (default: near-square).
     #[arg(long = "out-atlas")]
     out_atlas: Option<String>,
+    /// OME-Zarr: chunk edge in voxels.
+    #[arg(long, default_value_t = 64)]
+    chunk: u32,
+    /// OME-Zarr: pyramid levels (default: until the coarsest fits one chunk).
+    #[arg(long)]
+    levels: Option<u32>,
+    /// OME-Zarr: shard edge in chunks (default: no sharding).
+    #[arg(long)]
+    shard: Option<u32>,
+    /// OME-Zarr: zstd, blosc or gzip.
+    #[arg(long, default_value = "zstd")]
+    codec: String,
+}
+
+/// Whether the output is an OME-Zarr store.
+fn is_zarr(a: &ConvertArgs) -> bool {
+    a.format
+        .as_deref()
+        .is_some_and(|f| f.eq_ignore_ascii_case("ome-zarr"))
+        || a.output.to_str().is_some_and(|s| {
+            s.trim_end_matches('/')
+                .to_ascii_lowercase()
+                .ends_with(".zarr")
+        })
+}
+
+/// `convert IN OUT.ome.zarr`: refused before the load when OUT is
+/// something other than a store it may replace.
+fn run_zarr(a: ConvertArgs) -> Result<()> {
+    use crate::formats::zarr::write;
+    let codec = write::Codec::parse(&a.codec)
+        .ok_or_else(|| anyhow!("--codec {}: expected zstd, blosc or gzip", a.codec))?;
+    if a.chunk == 0 || a.shard == Some(0) || a.levels == Some(0) {
+        return Err(anyhow!("--chunk, --shard and --levels must be at least 1"));
+    }
+    let out = &a.output;
+    if out.exists() && crate::formats::zarr::store_dir_of(out).is_none() {
+        return Err(anyhow!(
+            "{} exists and is not a Zarr store: refusing to replace it",
+            out.display()
+        ));
+    }
+    let v = a.input.load()?;
+    let o = write::WriteOptions {
+        chunk: a.chunk,
+        levels: a.levels,
+        shard: a.shard,
+        codec,
+    };
+    let warnings = write::write(&v, out, &o).map_err(|e| anyhow!("{}: {e}", out.display()))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "wrote {} ({} {} {}ch, OME-NGFF 0.5)",
+        out.display(),
+        v.dims(),
+        v.sample_type(),
+        v.channels
+    );
+    match written_error(&v, out) {
+        Ok(line) => println!("{line}"),
+        Err(e) => eprintln!("note: {} was not read back: {e:#}", out.display()),
+    }
+    Ok(())
 }
 
 /// Run `convert`.
 pub fn run(a: ConvertArgs) -> Result<()> {
+    if is_zarr(&a) {
+        return run_zarr(a);
+    }
     let v = a.input.load()?;
     let bc = match a.bc.as_deref().map(str::to_ascii_lowercase).as_deref() {
         None => None,
@@ -85,7 +153,12 @@ pub fn run(a: ConvertArgs) -> Result<()> {
 /// texture format (8-bit, block-compressed, clamped to [0, 1]) says what it
 /// cost.
 fn written_error(v: &Volume, path: &std::path::Path) -> Result<String> {
-    let back = formats::load(path, &formats::LoadOptions::default())?;
+    let mut back = formats::load(path, &formats::LoadOptions::default())?;
+    if back.format == "ome-zarr" {
+        // A store holds values, not a texture's normalization: read them
+        // back the way the source reads them.
+        back.normalized = v.normalized;
+    }
     let d = crate::analysis::diff(v, &back)?;
     let names = ["R", "G", "B", "A"];
     let per: Vec<String> = d

@@ -17,6 +17,7 @@ mod open;
 mod read;
 #[cfg(test)]
 mod tests;
+pub mod write;
 
 use super::axes::{self, Plan, Role};
 use super::nrrd::elements::pick_frame;
