@@ -68,7 +68,8 @@ pub struct LoadOptions {
     /// three or more dimensions.
     pub dataset: Option<String>,
     /// Zarr over HTTP: a folder for fetched chunks, kept between runs
-    /// (bounded to 2 GiB, oldest out first). None: memory only.
+    /// (bounded to 2 GiB, oldest out first; `--cache DIR`, or
+    /// `$VOLSCOPE_CACHE` for the viewer). None: memory only.
     pub cache: Option<std::path::PathBuf>,
     /// Zarr multiscale images: the level to open as the volume (0, the
     /// default, is full resolution; past the last is the coarsest). A viewer
@@ -98,7 +99,9 @@ impl Default for LoadOptions {
             grid: None,
             array: None,
             dataset: None,
-            cache: None,
+            cache: std::env::var_os("VOLSCOPE_CACHE")
+                .filter(|s| !s.is_empty())
+                .map(std::path::PathBuf::from),
             level: 0,
         }
     }

@@ -124,7 +124,13 @@ impl TestServer {
     /// # Panics
     /// Panics if no port can be bound (this is a test helper).
     pub fn start(root: &Path, faults: Faults) -> Self {
-        let listener = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
+        Self::start_on(root, faults, 0)
+    }
+
+    /// [`TestServer::start`] on a given port (0: the OS picks), so that
+    /// URLs, and the caches keyed by them, stay the same between runs.
+    pub fn start_on(root: &Path, faults: Faults, port: u16) -> Self {
+        let listener = TcpListener::bind(("127.0.0.1", port)).expect("bind a port on 127.0.0.1");
         let shared = Arc::new(Shared {
             root: root.canonicalize().unwrap_or_else(|_| root.to_owned()),
             addr: listener.local_addr().expect("local address"),
