@@ -28,6 +28,10 @@ fn main() {
     println!("{}", server.url());
     loop {
         std::thread::sleep(std::time::Duration::from_secs(1));
-        println!("requests {} bytes {}", server.requests(), server.bytes_sent());
+        println!(
+            "requests {} bytes {}",
+            server.requests(),
+            server.bytes_sent()
+        );
     }
 }

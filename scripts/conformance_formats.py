@@ -137,6 +137,8 @@ def check_probes(info, probes, why, rel=0.0):
         vals = values_of(info, got)
         wants = want if isinstance(want, list) else [want]
         for c, w in enumerate(wants):
+            if w is None:
+                continue  # a channel the manifest has no probe of
             if c >= len(vals) or not close(vals[c], w, 0.0, rel):
                 why.append(f"probe {list(ijk)} channel {c}: {vals[c] if c < len(vals) else None} != {w}")
                 break
@@ -408,16 +410,7 @@ def check_zarr(r, e, why):
         return "exact"
     f64 = e["dtype"] in ("float64", "int32", "int64", "uint32", "uint64", ">f8", "<f8")
     rel = F32_REL if f64 else 0.0
-    by = {tuple(p["ijk"]): p for p in info.get("probes", [])}
-    for v, want in plist:
-        got = by.get(tuple(v))
-        if got is None:
-            why.append(f"probe {v} not printed")
-            continue
-        vals = values_of(info, got)
-        for c, w in enumerate(want):
-            if w is not None and not close(vals[c], w, 0.0, rel):
-                why.append(f"probe {v} channel {c}: {vals[c]} != {w}")
+    check_probes(info, plist, why, rel)
     check_stats(info, e["stats"], why, rel)
     if e["format"] != "OME-Zarr":
         return "within f32 rounding of float64" if f64 else "exact"

@@ -9,6 +9,7 @@
 //! the last three axes are z, y, x (slowest first), any before them time;
 //! a 2-D dataset is y, x and a 1-D one x.
 
+use crate::formats::scalar::Pick;
 use crate::formats::{FormatError, Result};
 
 /// The role of one stored axis.
@@ -134,6 +135,24 @@ impl Plan {
             }
         }
         out
+    }
+}
+
+/// Frame `t` (component `one`) of an array laid out by `plan`, channels
+/// interleaved, x fastest: the pick HDF5 and Zarr readers hand to
+/// [`crate::formats::scalar::Scalar::to_samples`].
+pub struct FramePick<'a> {
+    /// The layout.
+    pub plan: &'a Plan,
+    /// Time point.
+    pub t: usize,
+    /// Component, when the channel axis has more than 4 entries.
+    pub one: usize,
+}
+
+impl Pick for FramePick<'_> {
+    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        self.plan.gather(v, self.t, self.one)
     }
 }
 

@@ -24,9 +24,8 @@ pub mod read;
 mod tests;
 mod types;
 
-use super::axes::{self, Plan};
+use super::axes::{self, FramePick, Plan};
 use super::nrrd::elements::{pick_frame, Elem};
-use super::scalar::Pick;
 use super::{FormatError, LoadOptions, Loader, Result};
 use crate::volume::{ChannelSemantics, Dims, Grid, Samples, SourceFacts, Volume};
 use read::{DatasetInfo, Hdf5Error, Hdf5File};
@@ -140,19 +139,6 @@ fn pick(list: &[DatasetInfo], want: Option<&str>) -> Result<usize> {
     })
 }
 
-/// Frame `t` (component `one`) of a dataset, channels interleaved, x fastest.
-struct Frame<'a> {
-    plan: &'a Plan,
-    t: usize,
-    one: usize,
-}
-
-impl Pick for Frame<'_> {
-    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
-        self.plan.gather(v, self.t, self.one)
-    }
-}
-
 fn load_dataset(
     file: &Hdf5File,
     list: &[DatasetInfo],
@@ -183,7 +169,7 @@ fn load_dataset(
         ));
     }
     let (_, values) = file.read(&d.path, opts.max_bytes)?;
-    let (level0, widened) = values.to_samples(&Frame {
+    let (level0, widened) = values.to_samples(&FramePick {
         plan: &plan,
         t: frame,
         one: opts.component,
@@ -300,7 +286,7 @@ fn bdv_mips(
         match file.read(path, opts.max_bytes) {
             Ok((_, values)) => out.push(
                 values
-                    .to_samples(&Frame {
+                    .to_samples(&FramePick {
                         plan: &plan,
                         t: 0,
                         one: 0,

@@ -19,9 +19,9 @@ mod read;
 mod tests;
 pub mod write;
 
-use super::axes::{self, Plan, Role};
+use super::axes::{self, FramePick, Plan, Role};
 use super::nrrd::elements::pick_frame;
-use super::scalar::{Pick, Scalar};
+use super::scalar::Scalar;
 use super::{FormatError, LoadOptions, Result};
 use crate::volume::{ChannelSemantics, Dims, Grid, SourceFacts, Volume};
 use node::{Kind, Node};
@@ -227,19 +227,6 @@ fn load_group(
     }
 }
 
-/// Frame `t` (component `one`) of an array, channels interleaved, x fastest.
-struct Frame<'a> {
-    plan: &'a Plan,
-    t: usize,
-    one: usize,
-}
-
-impl Pick for Frame<'_> {
-    fn pick<T: Copy>(&self, v: &[T]) -> Vec<T> {
-        self.plan.gather(v, self.t, self.one)
-    }
-}
-
 /// Axis roles from names when every name is one volscope knows, else by
 /// position (the last three axes z, y, x).
 fn roles_of(shape: &[u64], names: Option<&[String]>) -> Result<Vec<Role>> {
@@ -349,7 +336,7 @@ fn to_volume(
             plan.components, opts.component
         ));
     }
-    let (samples, widened) = values.to_samples(&Frame {
+    let (samples, widened) = values.to_samples(&FramePick {
         plan,
         t,
         one: opts.component,
