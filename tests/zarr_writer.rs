@@ -163,14 +163,13 @@ fn zarr_python_and_ome_zarr_read_what_volscope_writes() {
             .map(std::path::PathBuf::from)
             .unwrap_or(asked);
         let info: Value = serde_json::from_str(&ok(&["info", "--json", input])).unwrap();
-        let script = format!(
-            r#"
+        let script = r#"
 import json, sys, numpy as np, zarr
 from ome_zarr.io import parse_url
 from ome_zarr.reader import Reader
 info = json.loads(sys.argv[1])
 w, h, d = info["dims"]; ch = info["channels"]
-dt = {{"u8": np.uint8, "u16": "<u2", "i16": "<i2", "f32": "<f4"}}[info["sample_type"]]
+dt = {"u8": np.uint8, "u16": "<u2", "i16": "<i2", "f32": "<f4"}[info["sample_type"]]
 src = np.fromfile(sys.argv[3], dtype=dt).reshape(d, h, w, ch)
 src = np.moveaxis(src, 3, 0) if ch > 1 else src[..., 0]
 g = zarr.open_group(sys.argv[2], mode="r")
@@ -188,12 +187,11 @@ assert ct[1][0]["scale"] == lead + [2 * x for x in want], ct[1]
 assert ct[1][1]["translation"] == ([0.0] if ch > 1 else []) + [org[2 - i] + want[i] / 2 for i in range(3)], ct[1]
 assert [a.name if hasattr(a, "name") else a["name"] for a in m["axes"]] == (["c"] if ch > 1 else []) + ["z", "y", "x"]
 print("ok", a.shape, len(nodes[0].data))
-"#
-        );
+"#;
         let out = Command::new(&py)
             .args([
                 "-c",
-                &script,
+                script,
                 &serde_json::to_string(&info).unwrap(),
                 &o,
                 &raw.to_string_lossy(),
