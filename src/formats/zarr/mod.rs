@@ -124,14 +124,8 @@ pub fn load_url(url: &str, opts: &LoadOptions) -> Result<Volume> {
             ))),
         };
     }
-    let mut store = http::HttpStore::new(url.trim_end_matches('/'))
-        .map_err(|e| FormatError::invalid(e.to_string()))?;
-    if let Some(dir) = &opts.cache {
-        store = store
-            .with_disk_cache(dir, DISK_CACHE_BYTES)
-            .map_err(|e| FormatError::Io(std::io::Error::other(e.to_string())))?;
-    }
-    let store = Arc::new(store);
+    let store = http_store(url.trim_end_matches('/'), opts)?;
+    let before = store.stats();
     let dyn_store: ReadableStorage = store.clone();
     let mut v = load_store(&dyn_store, opts)?;
     let s = store.stats();
@@ -139,13 +133,37 @@ pub fn load_url(url: &str, opts: &LoadOptions) -> Result<Volume> {
         "fetched".into(),
         format!(
             "{} requests, {} bytes, {} retries, {} cache hits",
-            s.requests,
-            s.bytes_fetched,
-            s.retries,
-            s.memory_hits + s.disk_hits
+            s.requests - before.requests,
+            s.bytes_fetched - before.bytes_fetched,
+            s.retries - before.retries,
+            (s.memory_hits + s.disk_hits) - (before.memory_hits + before.disk_hits)
         ),
     ));
     Ok(v)
+}
+
+/// The store of `url`: the one the last load of the same URL (and cache
+/// folder) used, so that a viewer refining level by level reads what it
+/// already has from the store's memory cache instead of the network.
+fn http_store(url: &str, opts: &LoadOptions) -> Result<Arc<http::HttpStore>> {
+    type Last = Option<(String, Option<std::path::PathBuf>, Arc<http::HttpStore>)>;
+    static LAST: std::sync::Mutex<Last> = std::sync::Mutex::new(None);
+    let mut last = LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((u, c, s)) = last.as_ref() {
+        if u == url && c == &opts.cache {
+            return Ok(s.clone());
+        }
+    }
+    let mut store =
+        http::HttpStore::new(url).map_err(|e| FormatError::invalid(e.to_string()))?;
+    if let Some(dir) = &opts.cache {
+        store = store
+            .with_disk_cache(dir, DISK_CACHE_BYTES)
+            .map_err(|e| FormatError::Io(std::io::Error::other(e.to_string())))?;
+    }
+    let store = Arc::new(store);
+    *last = Some((url.to_string(), opts.cache.clone(), store.clone()));
+    Ok(store)
 }
 
 /// Load the node at the root of `store`: an array, an OME-NGFF image, or
@@ -268,8 +286,13 @@ fn load_array(store: &ReadableStorage, path: &str, n: &Node, opts: &LoadOptions)
 }
 
 /// Level 0 of `paths` (whose shapes are `shapes`, axes named `names` or
-/// placed by position), then each coarser level as a mip while it halves
+/// placed by position), and each coarser level as a mip while it halves
 /// every axis as volscope's chain does; the rest are listed, not read.
+///
+/// The mips are read first, coarsest first, and level 0 last: a viewer
+/// refining level by level has just read them, and over HTTP they are
+/// still in the store's memory cache, which level 0 (the largest by far)
+/// would otherwise push out before they are asked for again.
 fn load_levels(
     store: &ReadableStorage,
     paths: &[String],
@@ -282,6 +305,35 @@ fn load_levels(
     let plan = Plan::new(&shapes[0], &roles)?;
     let frame = pick_frame(shapes[0].len(), plan.frames as u64, opts.frame, notes)? as usize;
     let a0 = open::array(store, &paths[0], &mut Vec::new())?;
+    let dims = Dims::new(plan.dims[0], plan.dims[1], plan.dims[2]);
+    let mut mips = 0;
+    for (n, p) in paths.iter().enumerate().skip(1) {
+        let plan_n = Plan::new(&shapes[n], &roles)?;
+        if plan_n.dims != dims.mip(n as u32).to_array() {
+            notes.push(format!(
+                "level {n} ({p}) is {:?}, not half of the level above: it and the levels after it are listed, not used as mips",
+                plan_n.dims
+            ));
+            break;
+        }
+        mips = n;
+    }
+    let level0_bytes = read::elements(&shapes[0]).saturating_mul(read::elem_of(&a0)?.size());
+    let mut budget = opts.max_bytes.saturating_sub(level0_bytes);
+    let mut coarse = Vec::with_capacity(mips);
+    for n in (1..=mips).rev() {
+        let p = &paths[n];
+        let values = read::read(
+            &open::array(store, p, &mut Vec::new())?,
+            None,
+            budget,
+            &format!("level {n} ({p})"),
+        )?;
+        let plan_n = Plan::new(&shapes[n], &roles)?;
+        let lv = to_volume(&values, &plan_n, frame, opts, &mut Vec::new())?;
+        budget = budget.saturating_sub(lv.levels[0].byte_len() as u64);
+        coarse.extend(lv.levels);
+    }
     let values = read::read(
         &a0,
         None,
@@ -290,29 +342,7 @@ fn load_levels(
     )?;
     let mut v = to_volume(&values, &plan, frame, opts, notes)?;
     drop(values);
-    let dims = v.grid.dims;
-    let mut budget = opts.max_bytes.saturating_sub(v.levels[0].byte_len() as u64);
-    for (n, p) in paths.iter().enumerate().skip(1) {
-        let plan_n = Plan::new(&shapes[n], &roles)?;
-        if plan_n.dims != dims.mip(n as u32).to_array() {
-            if n == 1 || v.levels.len() == n {
-                notes.push(format!(
-                    "level {n} ({p}) is {:?}, not half of the level above: it and the levels after it are listed, not used as mips",
-                    plan_n.dims
-                ));
-            }
-            break;
-        }
-        let values = read::read(
-            &open::array(store, p, &mut Vec::new())?,
-            None,
-            budget,
-            &format!("level {n} ({p})"),
-        )?;
-        let lv = to_volume(&values, &plan_n, frame, opts, &mut Vec::new())?;
-        budget = budget.saturating_sub(lv.levels[0].byte_len() as u64);
-        v.levels.extend(lv.levels);
-    }
+    v.levels.extend(coarse.into_iter().rev());
     Ok(v)
 }
 
