@@ -12,7 +12,9 @@ use serde_json::json;
 /// A grid whose dense box is over the memory cap: the box, and the cube
 /// of f32 voxels the cap would hold, so the user knows how far off it is.
 pub fn too_large(dims: [u64; 3], needed: u64, cap: u64) -> FormatError {
-    let per_voxel = (needed / dims.iter().product::<u64>().max(1)).max(4);
+    // A hostile box's sides can multiply past u64 (a fuzz find).
+    let voxels = dims.iter().fold(1u64, |a, &n| a.saturating_mul(n));
+    let per_voxel = (needed / voxels.max(1)).max(4);
     let side = ((cap / per_voxel) as f64).cbrt().floor() as u64;
     FormatError::TooLarge {
         what: format!(
@@ -252,6 +254,15 @@ pub(crate) mod reference {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_box_whose_voxel_count_overflows_still_gets_its_message() {
+        // A fuzz find: the sides' product overflowed u64.
+        let e = too_large([1 << 30, 1 << 30, 1 << 30], u64::MAX, 64 << 20);
+        let s = e.to_string();
+        assert!(s.contains("1073741824x1073741824x1073741824"), "{s}");
+        assert!(s.contains("the cap holds about"), "{s}");
+    }
 
     fn g(name: &str, class: &str, float: bool, active: u64) -> GridSummary {
         GridSummary {
