@@ -148,14 +148,15 @@ pub fn load_url(url: &str, opts: &LoadOptions) -> Result<Volume> {
 fn http_store(url: &str, opts: &LoadOptions) -> Result<Arc<http::HttpStore>> {
     type Last = Option<(String, Option<std::path::PathBuf>, Arc<http::HttpStore>)>;
     static LAST: std::sync::Mutex<Last> = std::sync::Mutex::new(None);
-    let mut last = LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let mut last = LAST
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     if let Some((u, c, s)) = last.as_ref() {
         if u == url && c == &opts.cache {
             return Ok(s.clone());
         }
     }
-    let mut store =
-        http::HttpStore::new(url).map_err(|e| FormatError::invalid(e.to_string()))?;
+    let mut store = http::HttpStore::new(url).map_err(|e| FormatError::invalid(e.to_string()))?;
     if let Some(dir) = &opts.cache {
         store = store
             .with_disk_cache(dir, DISK_CACHE_BYTES)
