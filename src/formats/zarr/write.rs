@@ -192,21 +192,20 @@ fn write_into(
         let bytes = json!({"name": "bytes", "configuration": {"endian": "little"}});
         let (grid, codecs) = match o.shard {
             Some(s) if s > 1 => {
+                // S chunks per spatial edge, cut to the level and rounded up
+                // to whole chunks; one channel per shard, as per chunk.
+                let lead = usize::from(ch > 1);
                 let outer: Vec<u64> = inner
                     .iter()
                     .zip(&shape)
-                    .map(|(&c, &n)| {
-                        if c == 1 && ch > 1 && c < n {
+                    .enumerate()
+                    .map(|(a, (&c, &n))| {
+                        if a < lead {
                             1
                         } else {
-                            (c * s as u64).min(n.max(c))
+                            (c * s as u64).min(n).div_ceil(c) * c
                         }
                     })
-                    .collect();
-                let outer: Vec<u64> = outer
-                    .iter()
-                    .zip(&inner)
-                    .map(|(&s, &c)| s.div_ceil(c) * c)
                     .collect();
                 (
                     outer,
