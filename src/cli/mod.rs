@@ -17,6 +17,7 @@ mod samples;
 mod scene;
 mod scene_fog;
 mod scene_sweep;
+mod stream;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -489,7 +489,11 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         bail!("-o {}: the image must be .png or .exr", a.output.display());
     }
     let t_load = Instant::now();
-    let v = a.input.load()?;
+    let streamed = super::stream::open(&a.input, a.limits.stream)?;
+    let (v, regions) = match streamed {
+        Some((v, r)) => (v, Some(r)),
+        None => (a.input.load()?, None),
+    };
     let load_ms = t_load.elapsed().as_secs_f64() * 1e3;
     let mode = match &a.channel {
         Some(c) => parse_channel(c)?,
@@ -620,15 +624,18 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
     }
     let t0 = Instant::now();
     let v = std::sync::Arc::new(v);
-    let vt = VolumeTexture::new_shared(
-        &ctx,
-        &v,
-        UploadOptions {
-            mips: filter == Filter::Quadrilinear,
-            premultiply: mode == ChannelMode::Rgba,
-            use_bc: true,
-        },
-    )?;
+    let upload = UploadOptions {
+        mips: filter == Filter::Quadrilinear,
+        premultiply: mode == ChannelMode::Rgba,
+        use_bc: true,
+    };
+    let vt = match regions {
+        Some(r) => {
+            let half = crate::view::grid_half_extent(r.level0_grid());
+            VolumeTexture::streamed(&ctx, &v, r, upload, half)?
+        }
+        None => VolumeTexture::new_shared(&ctx, &v, upload)?,
+    };
     for n in &vt.notes {
         eprintln!("volscope: {n}");
     }
@@ -637,7 +644,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
     let out = Target::new(&ctx, a.width, a.height, target)?;
     let mut summary = serde_json::json!({
         "input": a.input.file.display().to_string(),
-        "dims": v.dims().to_string(),
+        "dims": vt.dims.to_string(),
         "adapter": ctx.describe(),
         "tf": { "name": tf.name, "domain": tf.domain },
         "settings": settings,
@@ -690,7 +697,15 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         let mut first_ms = None;
         if let (Some(n), Some(p)) = (a.progressive, &vt.paged) {
             p.set_max_loads(n);
-            r.render(&ctx, scene, &mut tables, &out, None)?;
+            let mut info = r.render(&ctx, scene, &mut tables, &out, None)?;
+            // An asynchronous source draws nothing until its coarsest
+            // bricks arrive: the first image is the first frame with them.
+            while info.stream.is_some_and(|s| s.resident == 0) {
+                if !p.wait_for_bricks(std::time::Duration::from_secs(60)) {
+                    break;
+                }
+                info = r.render(&ctx, scene, &mut tables, &out, None)?;
+            }
             ctx.wait()?;
             first_ms = Some(t_frames.elapsed().as_secs_f64() * 1e3);
         }

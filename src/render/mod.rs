@@ -17,6 +17,7 @@
 //! Pixel conventions: row 0 of every image is the top; camera azimuth 0,
 //! elevation 0 looks down −z with +y up and +x to the right.
 
+pub mod brick_source;
 pub mod bricks;
 pub mod chunks;
 /// The camera, shared with the reference (it lives in [`crate::view`]).

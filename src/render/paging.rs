@@ -24,11 +24,13 @@
 //! needs. The cost is the page-table read per sample, which only the paged
 //! pipelines carry.
 
+use super::brick_source::{BrickSource, MemoryBricks, SourceProgress};
 use super::residency::{BrickTree, Plan, Residency, Want};
 use super::texels::TexelEncoder;
 use super::{GpuContext, RenderError};
 use crate::view::camera::View;
 use crate::volume::{Dims, Volume};
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
@@ -138,6 +140,23 @@ impl PageLayout {
         max_3d: u32,
         mips: bool,
     ) -> Result<Self, String> {
+        let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
+            .map(|l| dims.mip(l).to_array())
+            .collect();
+        Self::plan_levels(&levels, texel_bytes, cfg, max_3d, mips)
+    }
+
+    /// [`Self::plan`] for levels of these sizes, level 0 first, with any
+    /// factors between them (a store's multiscale). Errors when the
+    /// coarsest level given needs more slots than a quarter of the pool,
+    /// since the pinned level is always resident.
+    pub fn plan_levels(
+        levels: &[[u32; 3]],
+        texel_bytes: usize,
+        cfg: StreamConfig,
+        max_3d: u32,
+        mips: bool,
+    ) -> Result<Self, String> {
         let b = cfg.brick.max(4);
         let slot = cfg.slot_bytes(texel_bytes);
         // At most 511 slots an axis: the shader's page entries hold a
@@ -151,11 +170,8 @@ impl PageLayout {
                 human(16 * slot)
             ));
         }
-        let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
-            .map(|l| dims.mip(l).to_array())
-            .collect();
         let pinned_max = |c: usize| if mips { 0 } else { (c / 4).max(1) };
-        let tree = BrickTree::new(&levels, b, pinned_max(cap));
+        let tree = BrickTree::new(levels, b, pinned_max(cap));
         // No more slots than the tree has bricks: a volume the budget holds
         // whole gets a pool of its own size, not of the budget's.
         let want = cap.min(tree.count().max(16));
@@ -175,8 +191,16 @@ impl PageLayout {
         let tree = if mips || capacity >= cap / 4 * 4 || capacity >= tree.count() {
             tree
         } else {
-            BrickTree::new(&levels, b, pinned_max(capacity))
+            BrickTree::new(levels, b, pinned_max(capacity))
         };
+        if tree.pinned_count() > capacity {
+            return Err(format!(
+                "the coarsest level ({:?}) is {} bricks of {b}^3, more than the {capacity} a GPU budget of {} holds",
+                tree.levels[tree.pinned()].dims,
+                tree.pinned_count(),
+                human(cfg.budget)
+            ));
+        }
         Ok(Self { tree, slots })
     }
 
@@ -254,7 +278,7 @@ pub fn wants(
     let voxel = (0..3)
         .map(|a| 2.0 * half[a] / n[a])
         .fold(f64::INFINITY, f64::min);
-    let pinned = tree.pinned() as u8;
+    let scales: Vec<f32> = (0..tree.levels.len()).map(|l| tree.scale(l)).collect();
     let [gx, gy, gz] = l0.grid.map(|g| g as usize);
     let mut out = vec![None; gx * gy * gz];
     out.par_chunks_mut(gx.max(1))
@@ -263,7 +287,7 @@ pub fn wants(
             let (y, z) = ((row % gy) as u32, (row / gy) as u32);
             for (x, w) in wants.iter_mut().enumerate() {
                 let (lo, hi) = tree.texels0([x as u32, y, z]);
-                *w = want_of(view, half, n, voxel, pinned, clip, lo, hi, occupied, full);
+                *w = want_of(view, half, n, voxel, &scales, clip, lo, hi, occupied, full);
             }
         });
     out
@@ -275,7 +299,7 @@ fn want_of(
     half: [f64; 3],
     n: [f64; 3],
     voxel: f64,
-    pinned: u8,
+    scales: &[f32],
     clip: [[f64; 3]; 2],
     lo: [u32; 3],
     hi: [u32; 3],
@@ -329,10 +353,13 @@ fn want_of(
         view.pixel_footprint * depth_min.max(view.near).max(1e-9)
     };
     let pixels = (voxel / pixel.max(1e-12)) as f32;
+    // The coarsest level whose texels span at most a pixel (2^l level-0
+    // texels for a halving chain: floor(log2(1 / pixels))).
     let level = if full || pixels >= 1.0 {
         0
     } else {
-        ((1.0 / pixels).log2().floor() as u8).min(pinned)
+        let span = 1.0 / pixels;
+        scales.iter().rposition(|&s| s <= span).unwrap_or(0) as u8
     };
     Some(Want { level, pixels })
 }
@@ -352,6 +379,8 @@ pub struct StreamStatus {
     pub coarser_than_wanted: usize,
     /// Pool bytes on the GPU.
     pub pool_bytes: u64,
+    /// What the brick source has fetched.
+    pub source: SourceProgress,
 }
 
 impl StreamStatus {
@@ -371,6 +400,12 @@ impl StreamStatus {
         if self.pending > 0 {
             s += &format!(", {} loading", self.pending);
         }
+        if self.source.bytes > 0 {
+            s += &format!(", {} fetched", human(self.source.bytes));
+        }
+        if self.source.failed > 0 {
+            s += &format!(", {} could not be read", self.source.failed);
+        }
         if self.coarser_than_wanted > 0 {
             s += &format!(
                 ", {} shown coarser than wanted (budget full)",
@@ -381,16 +416,18 @@ impl StreamStatus {
     }
 }
 
-/// A streamed volume on the GPU: the pool, the page table and the CPU
-/// levels the bricks come from.
+/// A streamed volume on the GPU: the pool, the page table and the source
+/// its bricks come from ([`super::brick_source`]).
 #[derive(Debug)]
 pub struct PagedVolume {
     /// The layout.
     pub layout: PageLayout,
-    levels: Arc<Vec<Vec<u8>>>,
-    /// Level 0 read from the shared volume and encoded brick by brick
-    /// (`levels[0]` is then empty).
-    level0: Option<(Arc<Volume>, TexelEncoder)>,
+    source: Arc<dyn BrickSource>,
+    /// Bricks that arrived from an asynchronous source and wait for a
+    /// frame to load them (at most what the view still misses).
+    staged: Mutex<HashMap<usize, Vec<u8>>>,
+    /// The last brick that could not be read, and how many failed.
+    failure: Mutex<Option<String>>,
     texel_bytes: usize,
     pool: wgpu::Texture,
     /// A view of the pool.
@@ -424,6 +461,31 @@ impl PagedVolume {
                 levels.len()
             )));
         }
+        if let Some((v, te)) = &level0 {
+            let n = layout.tree.levels[0]
+                .dims
+                .iter()
+                .map(|&x| x as usize)
+                .product::<usize>();
+            if v.levels.first().map(|s| s.len()) != Some(n * te.src_ch) {
+                return Err(RenderError::Invalid(
+                    "the shared volume's level 0 is not the size the pool was planned for".into(),
+                ));
+            }
+        }
+        let source = Arc::new(MemoryBricks::new(levels, level0, texel_bytes));
+        Self::with_source(ctx, layout, source, format, texel_bytes)
+    }
+
+    /// Create the pool for `layout` of `format`, its bricks asked of
+    /// `source`.
+    pub fn with_source(
+        ctx: &GpuContext,
+        layout: PageLayout,
+        source: Arc<dyn BrickSource>,
+        format: wgpu::TextureFormat,
+        texel_bytes: usize,
+    ) -> Result<Self, RenderError> {
         let p = layout.pool_texels();
         let pool = ctx.scoped("creating the brick pool", || {
             ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -443,12 +505,15 @@ impl PagedVolume {
         })?;
         let pool_view = pool.create_view(&Default::default());
         let count = layout.tree.count();
-        let table = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("page table"),
-            size: (count.max(1) * 4) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        // Every entry starts as "nothing resident": the shader then reads
+        // zero until the pinned level arrives.
+        let table = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("page table"),
+                contents: bytemuck::cast_slice(&vec![super::residency::NONE; count.max(1)]),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            });
         let params = ctx
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -457,22 +522,11 @@ impl PagedVolume {
                 usage: wgpu::BufferUsages::UNIFORM,
             });
         let state = Mutex::new(Residency::new(layout.tree.clone(), layout.capacity()));
-        if let Some((v, te)) = &level0 {
-            let n = layout.tree.levels[0]
-                .dims
-                .iter()
-                .map(|&x| x as usize)
-                .product::<usize>();
-            if v.levels.first().map(|s| s.len()) != Some(n * te.src_ch) {
-                return Err(RenderError::Invalid(
-                    "the shared volume's level 0 is not the size the pool was planned for".into(),
-                ));
-            }
-        }
         Ok(Self {
             layout,
-            levels,
-            level0,
+            source,
+            staged: Mutex::new(HashMap::new()),
+            failure: Mutex::new(None),
             texel_bytes,
             pool,
             pool_view,
@@ -519,7 +573,24 @@ impl PagedVolume {
         *self.last.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Decide and upload the bricks for a frame that `wants` these.
+    /// The last brick that could not be read, if any.
+    pub fn failure(&self) -> Option<String> {
+        self.failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
+    }
+
+    /// Wait up to `timeout` for a brick of an asynchronous source to
+    /// arrive (a headless still waiting for full resolution); false when
+    /// none came or none is on its way.
+    pub fn wait_for_bricks(&self, timeout: std::time::Duration) -> bool {
+        self.source.wait(timeout)
+    }
+
+    /// Decide and upload the bricks for a frame that `wants` these: the
+    /// ones at hand now; the others are asked of the source, and a later
+    /// frame loads them when they have arrived.
     pub fn update(
         &self,
         ctx: &GpuContext,
@@ -527,13 +598,38 @@ impl PagedVolume {
     ) -> Result<StreamStatus, RenderError> {
         let max = self.max_loads.load(std::sync::atomic::Ordering::Relaxed);
         let mut st = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        let plan: Plan = st.update(wants, max);
+        let mut staged = self.staged.lock().unwrap_or_else(|p| p.into_inner());
+        let now = self.source.immediate();
+        for (node, got) in self.source.take() {
+            match got {
+                Ok(t) => {
+                    staged.insert(node, t);
+                }
+                Err(e) => {
+                    log::warn!("{e}");
+                    *self.failure.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                }
+            }
+        }
+        let plan: Plan = if now {
+            st.update(wants, max)
+        } else {
+            st.update_ready(wants, max, &|n| staged.contains_key(&n))
+        };
         if !plan.loads.is_empty() {
             ctx.scoped("streaming bricks", || {
-                let mut staging = Vec::new();
+                let mut texels = Vec::new();
                 let per = slot_bytes(self.layout.tree.brick, self.texel_bytes);
                 for (k, &(node, slot)) in plan.loads.iter().enumerate() {
-                    self.write_brick(ctx, &st.tree, node, slot, &mut staging);
+                    let t = match staged.remove(&node) {
+                        Some(t) => t,
+                        None => {
+                            self.source.read_now(&st.tree, node, &mut texels);
+                            std::mem::take(&mut texels)
+                        }
+                    };
+                    self.write_slot(ctx, slot, &t);
+                    texels = t;
                     // Free the staging copies every 128 MiB of bricks.
                     if (k as u64 + 1).is_multiple_of((128u64 << 20).div_ceil(per)) {
                         ctx.flush_uploads();
@@ -544,6 +640,18 @@ impl PagedVolume {
                     .write_buffer(&self.table, 0, bytemuck::cast_slice(&table));
             })?;
         }
+        if !now {
+            // Keep only what the view still misses; ask for the rest.
+            let missing: std::collections::HashSet<usize> = plan.missing.iter().copied().collect();
+            staged.retain(|n, _| missing.contains(n));
+            let ask: Vec<usize> = plan
+                .missing
+                .iter()
+                .copied()
+                .filter(|n| !staged.contains_key(n))
+                .collect();
+            self.source.want(&st.tree, &ask);
+        }
         let s = StreamStatus {
             resident: st.resident(),
             capacity: st.capacity,
@@ -551,59 +659,20 @@ impl PagedVolume {
             uploaded: plan.loads.len(),
             coarser_than_wanted: plan.coarser_than_wanted,
             pool_bytes: self.pool_bytes(),
+            source: self.source.progress(),
         };
         *self.last.lock().unwrap_or_else(|p| p.into_inner()) = s;
         Ok(s)
     }
 
-    /// Gather brick `node` (with its clamped high-side apron) and copy it
-    /// into `slot`.
-    fn write_brick(
-        &self,
-        ctx: &GpuContext,
-        tree: &BrickTree,
-        node: usize,
-        slot: u32,
-        staging: &mut Vec<u8>,
-    ) {
-        let (l, c) = tree.locate(node);
-        let lv = tree.levels[l];
-        let b = tree.brick;
-        let e = (b + 1) as usize;
-        let tb = self.texel_bytes;
-        let d = lv.dims.map(|n| n as usize);
-        let data = &self.levels[l];
-        let start = c.map(|v| (v * b) as usize);
-        staging.clear();
-        staging.resize(e * e * e * tb, 0);
-        let row_in = d[0] * tb;
-        for z in 0..e {
-            let sz = (start[2] + z).min(d[2] - 1);
-            for y in 0..e {
-                let sy = (start[1] + y).min(d[1] - 1);
-                let src_row = (sz * d[1] + sy) * row_in;
-                let dst_row = (z * e + y) * e * tb;
-                let run = e.min(d[0] - start[0]);
-                let from = src_row + start[0] * tb;
-                let dst = staging.get_mut(dst_row..dst_row + run * tb);
-                match (&self.level0, dst) {
-                    (Some((v, te)), Some(dst)) if l == 0 => {
-                        let first = (sz * d[1] + sy) * d[0] + start[0];
-                        te.encode_run(&v.levels[0], first, run, dst);
-                    }
-                    (_, Some(dst)) => {
-                        if let Some(src) = data.get(from..from + run * tb) {
-                            dst.copy_from_slice(src);
-                        }
-                    }
-                    (_, None) => {}
-                }
-                // Past the volume's edge: the edge texel again (clamp).
-                for x in run..e {
-                    let (a, bb) = (dst_row + (run - 1) * tb, dst_row + x * tb);
-                    staging.copy_within(a..a + tb, bb);
-                }
-            }
+    /// Copy a brick's texels (with its apron) into `slot`.
+    fn write_slot(&self, ctx: &GpuContext, slot: u32, texels: &[u8]) {
+        let b = self.layout.tree.brick;
+        let e = b + 1;
+        let tb = self.texel_bytes as u32;
+        if texels.len() != (e * e * e * tb) as usize {
+            log::warn!("a brick of {} bytes, not {}", texels.len(), e * e * e * tb);
+            return;
         }
         let sg = self.layout.slots;
         let s = [slot % sg[0], (slot / sg[0]) % sg[1], slot / (sg[0] * sg[1])];
@@ -612,22 +681,22 @@ impl PagedVolume {
                 texture: &self.pool,
                 mip_level: 0,
                 origin: wgpu::Origin3d {
-                    x: s[0] * (b + 1),
-                    y: s[1] * (b + 1),
-                    z: s[2] * (b + 1),
+                    x: s[0] * e,
+                    y: s[1] * e,
+                    z: s[2] * e,
                 },
                 aspect: wgpu::TextureAspect::All,
             },
-            staging,
+            texels,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some((e * tb) as u32),
-                rows_per_image: Some(e as u32),
+                bytes_per_row: Some(e * tb),
+                rows_per_image: Some(e),
             },
             wgpu::Extent3d {
-                width: e as u32,
-                height: e as u32,
-                depth_or_array_layers: e as u32,
+                width: e,
+                height: e,
+                depth_or_array_layers: e,
             },
         );
     }

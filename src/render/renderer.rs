@@ -409,6 +409,10 @@ pub struct VolumeRenderer {
         std::sync::Mutex<std::collections::HashMap<(usize, usize, SpecKey), wgpu::ComputePipeline>>,
 }
 
+/// How long a still waits for the next brick of a streamed source before
+/// it gives up (a server that stopped answering).
+const BRICK_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// The chunk count that stands for the paged kit in the kit maps.
 const PAGED: usize = usize::MAX;
 
@@ -874,15 +878,35 @@ impl VolumeRenderer {
         }
         let mut out = self.render(ctx, scene, tables, target, timer);
         let mut frames = 1;
-        while let Ok(info) = &out {
-            match info.stream {
-                Some(st) if !st.complete() && frames < 256 => {
-                    log::info!("{}", st.describe());
-                    out = self.render(ctx, scene, tables, target, timer);
-                    frames += 1;
-                }
-                _ => break,
+        let mut idle = 0;
+        while let (Ok(info), Some(p)) = (&out, paged) {
+            let Some(st) = info.stream.filter(|st| !st.complete()) else {
+                break;
+            };
+            log::info!("{}", st.describe());
+            if let Some(e) = p.failure() {
+                out = Err(RenderError::Invalid(format!(
+                    "a brick could not be read: {e}"
+                )));
+                break;
             }
+            // Nothing new to draw: wait for a brick of an asynchronous
+            // source instead of drawing the same frame again.
+            if st.uploaded == 0 && !p.wait_for_bricks(BRICK_WAIT) {
+                idle += 1;
+                if idle >= 2 {
+                    if st.source.in_flight > 0 {
+                        out = Err(RenderError::Invalid(format!(
+                            "no brick arrived in {} s ({})",
+                            BRICK_WAIT.as_secs(),
+                            st.describe()
+                        )));
+                    }
+                    break;
+                }
+            }
+            out = self.render(ctx, scene, tables, target, timer);
+            frames += 1;
         }
         if let (Some(p), Some((full, loads))) = (paged, was) {
             p.set_full_resolution(full);

@@ -107,8 +107,25 @@ impl BrickTree {
     pub fn parent(&self, n: usize) -> Option<usize> {
         let (l, c) = self.locate(n);
         let up = self.levels.get(l + 1)?;
-        let p = [0, 1, 2].map(|a| (c[a] / 2).min(up.grid[a] - 1));
+        let down = self.levels[l];
+        let p = [0, 1, 2].map(|a| self.parent_index(down, *up, a, c[a]));
         Some(self.node(l + 1, p))
+    }
+
+    /// Along axis `a`, the brick of level `up` that holds brick `c` of the
+    /// finer level `down`: `c / 2` where `up` halves `down` (volscope's
+    /// chain, and the odd last child goes to the last parent), else the one
+    /// that holds the brick's first texel, for a pyramid of other factors
+    /// (xy-only, or 10 → 5 → 2). The page table only needs the parent to be
+    /// *a* coarser brick: the shader reads each level's own entry for the
+    /// sample ([`super::paging`]).
+    fn parent_index(&self, down: Level, up: Level, a: usize, c: u32) -> u32 {
+        let last = up.grid[a] - 1;
+        if halves(down.dims[a], up.dims[a]) {
+            return (c / 2).min(last);
+        }
+        let texel = c as u64 * self.brick as u64 * up.dims[a] as u64 / down.dims[a].max(1) as u64;
+        ((texel / self.brick as u64) as u32).min(last)
     }
 
     /// The children of node `n` (none at level 0).
@@ -120,6 +137,19 @@ impl BrickTree {
         let down = self.levels[l - 1];
         let up = self.levels[l];
         let range = |a: usize| {
+            if !halves(down.dims[a], up.dims[a]) {
+                // The children are a run, since the parent index grows with
+                // the child's: find its ends from the rule itself.
+                let from = (c[a] as u64 * down.dims[a] as u64 / up.dims[a].max(1) as u64)
+                    .saturating_sub(1) as u32;
+                let start = (from..down.grid[a])
+                    .find(|&k| self.parent_index(down, up, a, k) >= c[a])
+                    .unwrap_or(down.grid[a]);
+                let end = (start..down.grid[a])
+                    .find(|&k| self.parent_index(down, up, a, k) > c[a])
+                    .unwrap_or(down.grid[a]);
+                return start..end;
+            }
             let lo = 2 * c[a];
             // The last parent also takes any odd child past 2·grid.
             let hi = if c[a] + 1 == up.grid[a] {
@@ -140,6 +170,22 @@ impl BrickTree {
         out
     }
 
+    /// How many level-0 texels one texel of level `l` spans, along the
+    /// axis it spans fewest: 2^l for a halving chain. The view's level
+    /// choice and the refinement order use it, so a pyramid of other
+    /// factors (xy-only) picks the level whose texels cover about a pixel.
+    pub fn scale(&self, l: usize) -> f32 {
+        let (d0, dl) = (self.levels[0].dims, self.levels[l].dims);
+        if (1..=l)
+            .all(|k| (0..3).all(|a| halves(self.levels[k - 1].dims[a], self.levels[k].dims[a])))
+        {
+            return (1u64 << l.min(63)) as f32;
+        }
+        (0..3)
+            .map(|a| d0[a].max(1) as f32 / dl[a].max(1) as f32)
+            .fold(f32::INFINITY, f32::min)
+    }
+
     /// The level-0 texel range [lo, hi) brick `c` of level 0 owns.
     pub fn texels0(&self, c: [u32; 3]) -> ([u32; 3], [u32; 3]) {
         let d = self.levels[0].dims;
@@ -147,6 +193,12 @@ impl BrickTree {
         let hi = [0, 1, 2].map(|a| ((c[a] + 1) * self.brick).min(d[a]));
         (lo, hi)
     }
+}
+
+/// Whether a level of `up` texels halves one of `down` as volscope's mip
+/// chain does (n / 2, at least 1).
+fn halves(down: u32, up: u32) -> bool {
+    up == (down / 2).max(1)
 }
 
 /// What the view wants of one level-0 brick.
@@ -182,6 +234,10 @@ pub struct Plan {
     pub loads: Vec<(usize, u32)>,
     /// Target bricks still missing after these loads.
     pub pending: usize,
+    /// The missing target bricks whose texels the source has not given
+    /// yet, most wanted first (parents before children): what to ask it
+    /// for next.
+    pub missing: Vec<usize>,
     /// Bricks in the target.
     pub target: usize,
     /// Level-0 bricks wanted at a finer level than the target holds (the
@@ -261,7 +317,7 @@ impl Residency {
         let mut heap = BinaryHeap::new();
         let split = |i: usize, l: usize, heap: &mut BinaryHeap<Prio>| {
             if (level[i] as usize) < l {
-                heap.push(Prio(pixels[i] * (1u64 << l) as f32, i));
+                heap.push(Prio(pixels[i] * t.scale(l), i));
             }
         };
         for &i in &out {
@@ -310,8 +366,22 @@ impl Residency {
 
     /// Choose the target for `wants` and up to `max_loads` uploads (the
     /// pinned bricks are always loaded at once, so the first image has the
-    /// whole volume).
+    /// whole volume), every brick's texels being at hand.
     pub fn update(&mut self, wants: &[Option<Want>], max_loads: usize) -> Plan {
+        self.update_ready(wants, max_loads, &|_| true)
+    }
+
+    /// [`Self::update`] where only the bricks for which `ready` holds can
+    /// be loaded now (a source that fetches them asynchronously): the
+    /// others stay out of the pool, listed in [`Plan::missing`], and the
+    /// page table keeps pointing at their coarser ancestors until they
+    /// arrive.
+    pub fn update_ready(
+        &mut self,
+        wants: &[Option<Want>],
+        max_loads: usize,
+        ready: &dyn Fn(usize) -> bool,
+    ) -> Plan {
         self.frame += 1;
         let (target, coarser_than_wanted) = self.target(wants);
         let mut in_target = vec![false; self.tree.count()];
@@ -328,6 +398,11 @@ impl Residency {
         let mut victims: Option<(Vec<u32>, usize)> = None;
         for &i in &target {
             if self.slot[i] != NONE {
+                continue;
+            }
+            if !ready(i) {
+                plan.pending += 1;
+                plan.missing.push(i);
                 continue;
             }
             if plan.loads.len() >= max_loads && i < pinned_first {

@@ -634,6 +634,16 @@ impl PreparedVolume {
         opts: UploadOptions,
         borrow: (bool, bool),
     ) -> Result<Self, RenderError> {
+        Self::for_device_streaming(v, ctx, opts, borrow, ctx.stream)
+    }
+
+    fn for_device_streaming(
+        v: &Volume,
+        ctx: &GpuContext,
+        opts: UploadOptions,
+        borrow: (bool, bool),
+        stream: StreamConfig,
+    ) -> Result<Self, RenderError> {
         let features = ctx.device.features();
         let filterable = |f: wgpu::TextureFormat| {
             f.guaranteed_format_features(features)
@@ -644,7 +654,7 @@ impl PreparedVolume {
             ctx.caps,
             ctx.limits.max_texture_dimension_3d,
             max_chunks(&ctx.limits),
-            ctx.stream,
+            stream,
         );
         Self::build(v, limits, &filterable, opts, borrow)
     }
@@ -987,6 +997,90 @@ impl VolumeTexture {
             notes: p.notes.clone(),
             chunks,
             paged,
+        })
+    }
+
+    /// A volume read from `reader` region by region and drawn through a
+    /// brick pool whose bricks arrive asynchronously: `coarse` is its
+    /// coarsest level loaded whole (the single texture the plane and
+    /// scene passes read, and the texel encoding every brick shares), and
+    /// `half_extent` the world box of level 0. Nothing of level 0 is read
+    /// until a frame asks for its bricks.
+    pub fn streamed(
+        ctx: &GpuContext,
+        coarse: &Volume,
+        reader: Arc<dyn crate::volume::regions::RegionReader>,
+        opts: UploadOptions,
+        half_extent: [f64; 3],
+    ) -> Result<Self, RenderError> {
+        // The coarse level is one texture: `--stream` streams the levels
+        // below it, not the coarse copy itself.
+        let whole = StreamConfig {
+            force: false,
+            ..ctx.stream
+        };
+        let p = PreparedVolume::for_device_streaming(coarse, ctx, opts, (false, false), whole)?;
+        let te = p.texels.ok_or_else(|| {
+            RenderError::Invalid("a block-compressed volume cannot be streamed".into())
+        })?;
+        if p.full.is_some() {
+            return Err(RenderError::Invalid(format!(
+                "the coarsest level of {} ({}) is itself past this GPU's limits",
+                reader.name(),
+                coarse.grid.dims
+            )));
+        }
+        let levels = reader.levels().to_vec();
+        let d0 = levels
+            .first()
+            .copied()
+            .ok_or_else(|| RenderError::Invalid(format!("{} has no levels", reader.name())))?;
+        let tb = te.texel_bytes();
+        let layout = PageLayout::plan_levels(
+            &levels,
+            tb,
+            ctx.stream,
+            ctx.limits.max_texture_dimension_3d,
+            false,
+        )
+        .map_err(RenderError::Invalid)?;
+        let note = format!(
+            "{}: streamed from {} levels ({} to {}) through a pool of {} bricks of {}^3 ({})",
+            reader.name(),
+            layout.level_count(),
+            Dims::new(d0[0], d0[1], d0[2]),
+            {
+                let p = layout.tree.levels[layout.tree.pinned()].dims;
+                Dims::new(p[0], p[1], p[2])
+            },
+            layout.capacity(),
+            layout.tree.brick,
+            super::paging::human(layout.pool_bytes(tb))
+        );
+        let brick = layout.tree.brick;
+        let source = Arc::new(super::brick_source::RegionBricks::new(reader, te, brick));
+        let paged = PagedVolume::with_source(ctx, layout, source, p.format, tb)?;
+        let texture = p.upload(ctx)?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut notes = p.notes.clone();
+        notes.push(note);
+        let d0 = Dims::new(d0[0], d0[1], d0[2]);
+        Ok(Self {
+            texture,
+            view,
+            format: p.format,
+            dims: d0,
+            source_dims: d0,
+            mip_levels: p.levels.len() as u32,
+            channels: p.channels,
+            source_channels: p.source_channels,
+            premultiplied: p.premultiplied,
+            half_extent,
+            box_axes: crate::view::box_axes(coarse),
+            bricks: None,
+            notes,
+            chunks: None,
+            paged: Some(paged),
         })
     }
 

@@ -19,9 +19,15 @@ fn sanitize_spacing(s: [f64; 3]) -> [f64; 3] {
 /// Half extent of the volume's box in world units (reference voxels: the
 /// smallest voxel spacing is one unit), centred on the origin.
 pub fn world_half_extent(v: &Volume) -> [f64; 3] {
-    let s = sanitize_spacing(v.grid.spacing);
+    grid_half_extent(&v.grid)
+}
+
+/// [`world_half_extent`] of a volume placed by `g` (one streamed from a
+/// store, whose level 0 is never loaded whole).
+pub fn grid_half_extent(g: &crate::volume::Grid) -> [f64; 3] {
+    let s = sanitize_spacing(g.spacing);
     let min = s[0].min(s[1]).min(s[2]);
-    let d = v.dims().to_array();
+    let d = g.dims.to_array();
     [0, 1, 2].map(|a| 0.5 * d[a] as f64 * s[a] / min)
 }
 

@@ -8,6 +8,7 @@
 mod buf;
 mod coords;
 pub mod kind;
+pub mod regions;
 mod samples;
 mod semantics;
 mod source;

@@ -101,10 +101,10 @@ pub fn grids(bytes: &[u8]) -> Result<Vec<FileGrid<'_>>, NanoVdbError> {
             }
         };
         pos += HEADER_SIZE;
-        if count * META_SIZE > bytes.len() - pos {
+        if count * META_SIZE > bytes.len().saturating_sub(pos) {
             return Err(invalid(format!(
                 "segment lists {count} grids but only {} bytes follow",
-                bytes.len() - pos
+                bytes.len().saturating_sub(pos)
             )));
         }
         let mut metas = Vec::with_capacity(count);
@@ -115,7 +115,9 @@ pub fn grids(bytes: &[u8]) -> Result<Vec<FileGrid<'_>>, NanoVdbError> {
             let grid_class = u32_at(bytes, pos + 36, "grid class")?;
             let name_size = u32_at(bytes, pos + 136, "grid name size")? as usize;
             pos += META_SIZE;
-            if name_size > bytes.len() - pos {
+            // The names between the records can use up the bytes the
+            // record count was checked against, so `pos` may be past the end.
+            if name_size > bytes.len().saturating_sub(pos) {
                 return Err(invalid(format!(
                     "grid name of {name_size} bytes runs past the end at byte {pos}"
                 )));
@@ -150,4 +152,31 @@ pub fn grids(bytes: &[u8]) -> Result<Vec<FileGrid<'_>>, NanoVdbError> {
         return Err(NanoVdbError::Empty("the file holds no grids".into()));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A segment of two grid records whose first name uses up bytes the
+    /// record count was checked against: the second record's fields up to
+    /// its name size are there, its end is past the file's.
+    #[test]
+    fn names_that_use_up_the_records_bytes_are_refused() {
+        let mut b = Vec::new();
+        b.extend_from_slice(b"NanoVDB0");
+        b.extend_from_slice(&((MAJOR_VERSION << 21) | (1 << 10)).to_le_bytes());
+        b.extend_from_slice(&2u16.to_le_bytes()); // grids
+        b.extend_from_slice(&0u16.to_le_bytes()); // codec none
+        let mut meta = vec![0u8; META_SIZE];
+        meta[136..140].copy_from_slice(&100u32.to_le_bytes());
+        b.extend_from_slice(&meta);
+        b.extend_from_slice(&[b'a'; 100]);
+        let mut second = vec![0u8; 148];
+        second[136..140].copy_from_slice(&4u32.to_le_bytes());
+        b.extend_from_slice(&second);
+        assert!(b.len() >= HEADER_SIZE + 2 * META_SIZE);
+        let e = grids(&b).err().expect("a refusal").to_string();
+        assert!(e.contains("runs past the end"), "{e}");
+    }
 }

@@ -21,7 +21,7 @@ pub fn join(path: &str, child: &str) -> String {
 
 /// The names volscope's axis roles read: `c` for a channel axis, `t` for
 /// time, the space axes by their own names.
-fn role_names(ms: &Multiscale) -> std::result::Result<Vec<String>, ZarrError> {
+pub(super) fn role_names(ms: &Multiscale) -> std::result::Result<Vec<String>, ZarrError> {
     ms.axes
         .iter()
         .map(|a| match &a.kind {
@@ -105,7 +105,7 @@ pub fn load(
 /// Level `level`'s placement. The multiscale's own map is used where its space
 /// axes are stored z, y, x (or y, x), the order it assumes; otherwise each
 /// named axis gets its scale and translation.
-fn grid_of(
+pub(super) fn grid_of(
     ms: &Multiscale,
     level: usize,
     dims: crate::volume::Dims,

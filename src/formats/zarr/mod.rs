@@ -15,6 +15,7 @@ pub mod ngff;
 mod node;
 mod open;
 mod read;
+pub mod regions;
 #[cfg(test)]
 mod tests;
 pub mod write;
