@@ -733,6 +733,8 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
                 "pool_bytes": st.pool_bytes,
                 "frames": frames,
                 "coarser_than_wanted": st.coarser_than_wanted,
+                "bricks_fetched": st.source.arrived,
+                "bytes_fetched": st.source.bytes,
             });
         }
         if let Some((e, n)) = info.empty_bricks {

@@ -385,3 +385,168 @@ impl Drop for RegionBricks {
         self.workers.clear();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::texels::Enc;
+    use crate::volume::Buf;
+
+    /// Levels held in memory, read a region at a time: the reader a store
+    /// would be, with a region that fails on demand.
+    struct Levels {
+        dims: Vec<[u32; 3]>,
+        data: Vec<Vec<u16>>,
+        fail_at: Option<(usize, [u32; 3])>,
+        delay: Duration,
+    }
+
+    impl RegionReader for Levels {
+        fn levels(&self) -> &[[u32; 3]] {
+            &self.dims
+        }
+        fn read(&self, level: usize, lo: [u32; 3], size: [u32; 3]) -> Result<Samples, String> {
+            std::thread::sleep(self.delay);
+            if self.fail_at == Some((level, lo)) {
+                return Err(format!("chunk of level {level} at {lo:?}: HTTP 500"));
+            }
+            let d = self.dims[level];
+            let mut out = Vec::new();
+            for z in lo[2]..lo[2] + size[2] {
+                for y in lo[1]..lo[1] + size[1] {
+                    for x in lo[0]..lo[0] + size[0] {
+                        out.push(self.data[level][((z * d[1] + y) * d[0] + x) as usize]);
+                    }
+                }
+            }
+            Ok(Samples::U16(Buf::from(out)))
+        }
+        fn name(&self) -> String {
+            "levels in memory".into()
+        }
+    }
+
+    fn levels(fail_at: Option<(usize, [u32; 3])>) -> Levels {
+        // An xy-only pyramid with odd sizes.
+        let dims = vec![[21, 13, 9], [10, 6, 9], [5, 3, 9]];
+        let data = dims
+            .iter()
+            .enumerate()
+            .map(|(l, d)| {
+                (0..d[0] * d[1] * d[2])
+                    .map(|i| (i * 37 + l as u32 * 1000) as u16)
+                    .collect()
+            })
+            .collect();
+        Levels {
+            dims,
+            data,
+            fail_at,
+            delay: Duration::ZERO,
+        }
+    }
+
+    fn encoder() -> TexelEncoder {
+        TexelEncoder {
+            enc: Enc::Unorm16,
+            tex_ch: 1,
+            src_ch: 1,
+            premultiply: false,
+            normalized: true,
+            srgb: false,
+            identity: true,
+        }
+    }
+
+    /// Wait for `n` arrivals.
+    fn collect(src: &RegionBricks, n: usize) -> Vec<Arrival> {
+        let mut got = Vec::new();
+        while got.len() < n {
+            assert!(src.wait(Duration::from_secs(20)), "no brick in 20 s");
+            got.extend(src.take());
+        }
+        got
+    }
+
+    #[test]
+    fn bricks_read_region_by_region_are_the_bricks_of_the_levels_in_memory() {
+        let lv = levels(None);
+        let tree = BrickTree::new(&lv.dims, 4, 0);
+        let bytes: Vec<Vec<u8>> = lv
+            .data
+            .iter()
+            .map(|d| d.iter().flat_map(|v| v.to_le_bytes()).collect())
+            .collect();
+        let memory = MemoryBricks::new(Arc::new(bytes), None, 2);
+        let regions = RegionBricks::new(Arc::new(lv), encoder(), 4);
+        let all: Vec<usize> = (0..tree.count()).collect();
+        regions.want(&tree, &all);
+        let got = collect(&regions, all.len());
+        assert_eq!(got.len(), tree.count());
+        for (node, texels) in got {
+            let mut want = Vec::new();
+            memory.read(&tree, node, &mut want);
+            assert_eq!(
+                texels.unwrap(),
+                want,
+                "brick {node} ({:?})",
+                tree.locate(node)
+            );
+        }
+        let p = regions.progress();
+        assert_eq!(
+            (p.arrived, p.failed, p.in_flight),
+            (tree.count() as u64, 0, 0)
+        );
+        // The apron of a brick at the level's high edge repeats the edge
+        // texel: brick (5, 3, 2) of level 0 owns x 20 only.
+        let mut t = Vec::new();
+        memory.read(&tree, tree.node(0, [5, 3, 2]), &mut t);
+        let at = |x: usize| u16::from_le_bytes([t[2 * x], t[2 * x + 1]]);
+        assert!((1..5).all(|x| at(x) == at(0)));
+    }
+
+    #[test]
+    fn a_brick_that_cannot_be_read_arrives_as_its_error_and_the_others_still_come() {
+        let tree = BrickTree::new(&levels(None).dims, 4, 0);
+        let src = RegionBricks::new(Arc::new(levels(Some((0, [4, 0, 0])))), encoder(), 4);
+        let wanted = [
+            tree.node(0, [0, 0, 0]),
+            tree.node(0, [1, 0, 0]),
+            tree.node(1, [0, 0, 0]),
+        ];
+        src.want(&tree, &wanted);
+        let got = collect(&src, 3);
+        let bad: Vec<&Arrival> = got.iter().filter(|a| a.1.is_err()).collect();
+        assert_eq!(bad.len(), 1);
+        assert_eq!(bad[0].0, tree.node(0, [1, 0, 0]));
+        assert!(bad[0].1.as_ref().unwrap_err().contains("HTTP 500"));
+        assert_eq!(src.progress().failed, 1);
+    }
+
+    #[test]
+    fn a_new_want_replaces_the_queue_and_nothing_in_flight_means_no_wait() {
+        let tree = BrickTree::new(&levels(None).dims, 4, 0);
+        // Slow reads, as over a network, so the second want comes while
+        // the first is still queued.
+        let slow = Levels {
+            delay: Duration::from_millis(50),
+            ..levels(None)
+        };
+        let src = RegionBricks::new(Arc::new(slow), encoder(), 4);
+        assert!(
+            !src.wait(Duration::from_millis(1)),
+            "nothing asked, nothing to wait for"
+        );
+        src.want(&tree, &(0..tree.count()).collect::<Vec<_>>());
+        // The view moved: only two bricks are wanted now.
+        src.want(&tree, &[0, 1]);
+        let mut got = Vec::new();
+        while src.wait(Duration::from_secs(20)) {
+            got.extend(src.take());
+        }
+        // Those two, and whatever had already started when the want changed.
+        assert!(got.iter().any(|a| a.0 == 0) && got.iter().any(|a| a.0 == 1));
+        assert!(got.len() <= 2 + WORKERS, "{} arrived", got.len());
+    }
+}

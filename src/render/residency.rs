@@ -171,7 +171,7 @@ impl BrickTree {
     }
 
     /// How many level-0 texels one texel of level `l` spans, along the
-    /// axis it spans fewest: 2^l for a halving chain. The view's level
+    /// axis it spans most: 2^l for a halving chain. The view's level
     /// choice and the refinement order use it, so a pyramid of other
     /// factors (xy-only) picks the level whose texels cover about a pixel.
     pub fn scale(&self, l: usize) -> f32 {
@@ -183,7 +183,7 @@ impl BrickTree {
         }
         (0..3)
             .map(|a| d0[a].max(1) as f32 / dl[a].max(1) as f32)
-            .fold(f32::INFINITY, f32::min)
+            .fold(1.0, f32::max)
     }
 
     /// The level-0 texel range [lo, hi) brick `c` of level 0 owns.
@@ -598,5 +598,65 @@ mod tests {
         let none = vec![None; right.len()];
         let p = r.update(&none, 1000);
         assert_eq!((p.loads.len(), p.target), (0, t.pinned_count()));
+    }
+
+    /// Levels of an xy-only pyramid with odd sizes, as OME-Zarr writers
+    /// make them: z never halves, and x goes 75 → 37 → 18.
+    fn xy_only() -> BrickTree {
+        BrickTree::new(&[[75, 64, 20], [37, 32, 20], [18, 16, 20]], 8, 0)
+    }
+
+    #[test]
+    fn a_pyramid_of_other_factors_links_every_brick_to_one_parent_and_back() {
+        let t = xy_only();
+        assert_eq!(t.levels.len(), 3);
+        let mut seen = vec![0; t.count()];
+        for n in 0..t.count() {
+            if let Some(p) = t.parent(n) {
+                assert!(t.children(p).contains(&n), "{n} not among {p}'s children");
+            }
+            for k in t.children(n) {
+                seen[k] += 1;
+                assert_eq!(t.parent(k), Some(n));
+            }
+        }
+        let first = t.levels[t.pinned()].first as usize;
+        assert!(seen[..first].iter().all(|&s| s == 1), "{seen:?}");
+        // A parent holds its child's first texel: brick 5 of level 0 along x
+        // (texels 40..48) is in texel 19.7 of level 1, brick 2.
+        let p = t.parent(t.node(0, [5, 0, 0])).unwrap();
+        assert_eq!(t.locate(p), (1, [2, 0, 0]));
+        // z is not coarsened, so the level's texels span 2 and 4 along x.
+        assert!((t.scale(1) - 75.0 / 37.0).abs() < 1e-6, "{}", t.scale(1));
+        assert!((t.scale(2) - 75.0 / 18.0).abs() < 1e-6);
+        assert_eq!(tree().scale(3), 8.0);
+    }
+
+    #[test]
+    fn bricks_not_yet_arrived_stay_out_and_the_table_points_at_their_ancestors() {
+        let t = xy_only();
+        let wants = all_wanted(&t);
+        let mut r = Residency::new(t.clone(), t.count());
+        let pinned_first = t.levels[t.pinned()].first as usize;
+        // Only the pinned level has arrived.
+        let p = r.update_ready(&wants, usize::MAX, &|n| n >= pinned_first);
+        assert_eq!(p.loads.len(), t.pinned_count());
+        assert!(p.loads.iter().all(|&(n, _)| n >= pinned_first));
+        assert!(!p.missing.is_empty());
+        assert_eq!(p.pending, p.missing.len());
+        // Parents are asked for before their children.
+        let pos = |n: usize| p.missing.iter().position(|&m| m == n);
+        for &m in &p.missing {
+            if let Some(parent) = t.parent(m).filter(|&q| q < pinned_first) {
+                assert!(pos(parent) < pos(m), "{parent} after {m}");
+            }
+        }
+        let pt = r.page_table();
+        assert!(pt[..pinned_first]
+            .iter()
+            .all(|&e| e >> 27 == t.pinned() as u32));
+        // Once everything has arrived, every wanted brick is at level 0.
+        while r.update(&wants, usize::MAX).pending > 0 {}
+        assert!(r.page_table()[..wants.len()].iter().all(|&e| e >> 27 == 0));
     }
 }
