@@ -85,11 +85,12 @@ const VIEW: [&str; 6] = [
     "120",
 ];
 
-/// Bricks of 8³ in a budget of about 1000 (1458 bytes each): level 0's
-/// 512 are more than the quarter of the pool a pinned level may take, so
-/// the pinned level is 32³ (64 bricks) and level 0 streams; and the pool
-/// holds both, so a still is level 0 wherever the view wants it.
-const BUDGET: [&str; 4] = ["--gpu-budget", "1.5M", "--brick", "8"];
+/// Bricks of 8³ in a budget of about 1000 (2916 bytes each: the u16
+/// values are not normalized, so the texels are f32): level 0's 512 are
+/// more than the quarter of the pool a pinned level may take, so the
+/// pinned level is 32³ (64 bricks) and level 0 streams; and the pool holds
+/// both, so a still is level 0 wherever the view wants it.
+const BUDGET: [&str; 4] = ["--gpu-budget", "3M", "--brick", "8"];
 
 fn render(target: &str, out: &Path, extra: &[&str]) -> (Vec<u8>, Value) {
     let mut args = vec!["render", target, "-o", out.to_str().unwrap()];
