@@ -489,10 +489,9 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         bail!("-o {}: the image must be .png or .exr", a.output.display());
     }
     let t_load = Instant::now();
-    let streamed = super::stream::open(&a.input, a.limits.stream)?;
-    let (v, regions) = match streamed {
-        Some((v, r)) => (v, Some(r)),
-        None => (a.input.load()?, None),
+    let v = match super::stream::open(&a.input, a.limits.stream)? {
+        Some(v) => v,
+        None => a.input.load()?,
     };
     let load_ms = t_load.elapsed().as_secs_f64() * 1e3;
     let mode = match &a.channel {
@@ -629,11 +628,8 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         premultiply: mode == ChannelMode::Rgba,
         use_bc: true,
     };
-    let vt = match regions {
-        Some(r) => {
-            let half = crate::view::grid_half_extent(r.level0_grid());
-            VolumeTexture::streamed(&ctx, &v, r, upload, half)?
-        }
+    let vt = match v.streamed {
+        Some(_) => VolumeTexture::streamed(&ctx, &v, upload)?,
         None => VolumeTexture::new_shared(&ctx, &v, upload)?,
     };
     for n in &vt.notes {
@@ -698,9 +694,9 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         if let (Some(n), Some(p)) = (a.progressive, &vt.paged) {
             p.set_max_loads(n);
             let mut info = r.render(&ctx, scene, &mut tables, &out, None)?;
-            // An asynchronous source draws nothing until its coarsest
-            // bricks arrive: the first image is the first frame with them.
-            while info.stream.is_some_and(|s| s.resident == 0) {
+            // An asynchronous source draws nothing until its pinned
+            // bricks arrive: the first image is the first frame with all.
+            while info.stream.is_some_and(|s| !s.coarse_ready) {
                 if !p.wait_for_bricks(std::time::Duration::from_secs(60)) {
                     break;
                 }

@@ -751,10 +751,19 @@ impl Bridge {
             rendered: true,
             stream,
         };
-        if stream.is_some_and(|s| !s.complete()) {
-            // Refine over the next frames while the view is still.
+        if let Some(s) = stream.filter(|s| s.uploaded > 0) {
+            log::info!("3D view: {}", s.describe());
+        }
+        if let Some(s) = stream.filter(|s| !s.complete()) {
+            // Refine over the next frames while the view is still; while
+            // the bricks are on their way from a store, look again soon
+            // instead of drawing the same frame at once.
             self.last = None;
-            ctx.request_repaint();
+            if s.uploaded == 0 && s.source.in_flight > 0 {
+                ctx.request_repaint_after(std::time::Duration::from_millis(40));
+            } else {
+                ctx.request_repaint();
+            }
         } else {
             self.last = Some((key, info));
         }
@@ -826,6 +835,13 @@ impl Gpu {
                 premultiply,
                 use_bc: true,
             };
+            if vol.streamed.is_some() {
+                // Only the coarse level is uploaded now; the pool's bricks
+                // arrive over the next frames from the store's workers.
+                let t = VolumeTexture::streamed(&self.ctx, vol, opts)?;
+                self.install(key, t);
+                return Ok(true);
+            }
             match background {
                 Some((w, bytes)) if in_background(vol, bytes) => {
                     self.pending =

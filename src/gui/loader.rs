@@ -120,6 +120,13 @@ impl BackgroundLoader {
                     send(req, result, false);
                     return;
                 }
+                // A multiscale over HTTP streams: its coarsest level is the
+                // document, and the 3D view fetches the finer levels' bricks
+                // as it needs them.
+                if let Some(result) = streamed_document(&req) {
+                    send(req, result, false);
+                    return;
+                }
                 // Coarsest first; `levels` is how many the image has.
                 let first = load_document_with_progress(&req, &report, usize::MAX);
                 let (levels, shown) = match &first {
@@ -198,6 +205,30 @@ impl BackgroundLoader {
 fn multiscale_candidate(p: &std::path::Path) -> bool {
     p.to_str().is_some_and(crate::formats::zarr::is_url)
         || crate::formats::zarr::store_dir_of(p).is_some()
+}
+
+/// The document of a multiscale store over HTTP(S), streamed
+/// ([`crate::formats::zarr::regions::open_streamed`]); None for anything
+/// else, which loads level by level.
+fn streamed_document(req: &LoadRequest) -> Option<Result<Document, String>> {
+    let name = req.path.to_str()?;
+    let http = crate::formats::zarr::is_url(name) && !name[..7].eq_ignore_ascii_case("file://");
+    if !http {
+        return None;
+    }
+    let t = Instant::now();
+    let opts = LoadOptions {
+        component: req.component,
+        ..LoadOptions::default()
+    };
+    let v = match crate::formats::zarr::regions::open_streamed(name, &opts) {
+        Ok(Some(v)) => v,
+        Ok(None) => return None,
+        Err(e) => return Some(Err(format!("{name}: {e}"))),
+    };
+    let mut d = Document::new(v, Some(&req.path), req.raw);
+    d.load_secs = t.elapsed().as_secs_f64();
+    Some(Ok(d))
 }
 
 /// Load synchronously at full resolution.

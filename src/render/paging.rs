@@ -143,19 +143,21 @@ impl PageLayout {
         let levels: Vec<[u32; 3]> = (0..dims.full_mip_count())
             .map(|l| dims.mip(l).to_array())
             .collect();
-        Self::plan_levels(&levels, texel_bytes, cfg, max_3d, mips)
+        Self::plan_levels(&levels, texel_bytes, cfg, max_3d, mips, usize::MAX)
     }
 
     /// [`Self::plan`] for levels of these sizes, level 0 first, with any
-    /// factors between them (a store's multiscale). Errors when the
-    /// coarsest level given needs more slots than a quarter of the pool,
-    /// since the pinned level is always resident.
+    /// factors between them (a store's multiscale), pinning the finest
+    /// level of at most `pin` bricks (and of at most a quarter of the
+    /// pool). Errors when the coarsest level given needs more slots than
+    /// the pool has, since the pinned level is always resident.
     pub fn plan_levels(
         levels: &[[u32; 3]],
         texel_bytes: usize,
         cfg: StreamConfig,
         max_3d: u32,
         mips: bool,
+        pin: usize,
     ) -> Result<Self, String> {
         let b = cfg.brick.max(4);
         let slot = cfg.slot_bytes(texel_bytes);
@@ -170,7 +172,7 @@ impl PageLayout {
                 human(16 * slot)
             ));
         }
-        let pinned_max = |c: usize| if mips { 0 } else { (c / 4).max(1) };
+        let pinned_max = |c: usize| if mips { 0 } else { (c / 4).clamp(1, pin.max(1)) };
         let tree = BrickTree::new(levels, b, pinned_max(cap));
         // No more slots than the tree has bricks: a volume the budget holds
         // whole gets a pool of its own size, not of the budget's.
@@ -381,6 +383,9 @@ pub struct StreamStatus {
     pub pool_bytes: u64,
     /// What the brick source has fetched.
     pub source: SourceProgress,
+    /// Every brick of the pinned level is resident: the whole volume is
+    /// drawn, coarsely at worst (a store's first image).
+    pub coarse_ready: bool,
 }
 
 impl StreamStatus {
@@ -660,6 +665,11 @@ impl PagedVolume {
             coarser_than_wanted: plan.coarser_than_wanted,
             pool_bytes: self.pool_bytes(),
             source: self.source.progress(),
+            coarse_ready: {
+                let t = &st.tree;
+                let first = t.levels[t.pinned()].first as usize;
+                (first..first + t.pinned_count()).all(|n| st.slot(n).is_some())
+            },
         };
         *self.last.lock().unwrap_or_else(|p| p.into_inner()) = s;
         Ok(s)

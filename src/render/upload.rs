@@ -101,6 +101,12 @@ use super::paging::{PageLayout, PagedVolume, StreamConfig};
 pub use crate::view::world_half_extent;
 use std::sync::Arc;
 
+/// Bricks of the level a store's pool pins: the first image waits for
+/// all of them, so it is a coarse level (64 bricks of 32³ are 128³) even
+/// when the budget could hold level 0 whole, and the view refines from
+/// there as finer bricks arrive.
+const STREAMED_PIN: usize = 64;
+
 fn bc_wgpu(f: BcFormat) -> wgpu::TextureFormat {
     use wgpu::TextureFormat as F;
     match f {
@@ -1000,19 +1006,24 @@ impl VolumeTexture {
         })
     }
 
-    /// A volume read from `reader` region by region and drawn through a
-    /// brick pool whose bricks arrive asynchronously: `coarse` is its
-    /// coarsest level loaded whole (the single texture the plane and
-    /// scene passes read, and the texel encoding every brick shares), and
-    /// `half_extent` the world box of level 0. Nothing of level 0 is read
-    /// until a frame asks for its bricks.
+    /// A volume read region by region from the store `coarse` stands in
+    /// for ([`Volume::streamed`]) and drawn through a brick pool whose
+    /// bricks arrive asynchronously: `coarse`, its coarsest level loaded
+    /// whole, is the single texture the plane and scene passes read and
+    /// gives the texel encoding every brick shares; the box is level 0's.
+    /// Nothing of level 0 is read until a frame asks for its bricks.
     pub fn streamed(
         ctx: &GpuContext,
         coarse: &Volume,
-        reader: Arc<dyn crate::volume::regions::RegionReader>,
         opts: UploadOptions,
-        half_extent: [f64; 3],
     ) -> Result<Self, RenderError> {
+        let Some(from) = coarse.streamed.as_ref() else {
+            return Err(RenderError::Invalid(
+                "the volume is not streamed from a store".into(),
+            ));
+        };
+        let reader = Arc::clone(&from.reader);
+        let half_extent = crate::view::grid_half_extent(&from.level0);
         // The coarse level is one texture: `--stream` streams the levels
         // below it, not the coarse copy itself.
         let whole = StreamConfig {
@@ -1042,6 +1053,7 @@ impl VolumeTexture {
             ctx.stream,
             ctx.limits.max_texture_dimension_3d,
             false,
+            STREAMED_PIN,
         )
         .map_err(RenderError::Invalid)?;
         let note = format!(

@@ -53,6 +53,10 @@ pub struct Volume {
     /// Where voxel 0 sits in the file's own indices, and what else the
     /// file holds.
     pub source: SourceFacts,
+    /// Set when this volume is the coarsest level of a larger one read
+    /// region by region from a store: the 3D view streams the finer levels'
+    /// bricks from it, and `grid` is level 0's box at these dims.
+    pub streamed: Option<regions::Streamed>,
     stats: OnceLock<Vec<ChannelStats>>,
 }
 
@@ -125,6 +129,7 @@ impl Volume {
             warnings: Vec::new(),
             metadata: Vec::new(),
             source: SourceFacts::default(),
+            streamed: None,
             stats: OnceLock::new(),
         })
     }

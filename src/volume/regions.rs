@@ -2,7 +2,8 @@
 //! store on disk or over HTTP), for a streamed brick pool that asks for
 //! the bricks a view needs instead of holding the whole volume in memory.
 
-use super::Samples;
+use super::{Grid, Samples};
+use std::sync::Arc;
 
 /// A multiscale volume whose levels are read region by region.
 ///
@@ -27,4 +28,22 @@ pub trait RegionReader: Send + Sync {
 
     /// What the reader reads, for messages ("http://…/image.ome.zarr").
     fn name(&self) -> String;
+}
+
+/// The store a coarse [`super::Volume`] stands in for.
+#[derive(Clone)]
+pub struct Streamed {
+    /// Its levels, read a region at a time.
+    pub reader: Arc<dyn RegionReader>,
+    /// Level 0's placement (its dims are the finest level's).
+    pub level0: Grid,
+}
+
+impl std::fmt::Debug for Streamed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Streamed")
+            .field("reader", &self.reader.name())
+            .field("levels", &self.reader.levels())
+            .finish()
+    }
 }

@@ -253,3 +253,39 @@ pub fn open(name: &str, opts: &LoadOptions) -> Result<ZarrRegions> {
     let store: ReadableStorage = Arc::new(fs);
     ZarrRegions::open(&store, name, opts, None)
 }
+
+/// The coarsest level of the multiscale store `name`, loaded whole, with
+/// the store's levels attached to stream the rest from
+/// ([`crate::volume::Volume::streamed`]); None for a store of one level.
+pub fn open_streamed(name: &str, opts: &LoadOptions) -> Result<Option<crate::volume::Volume>> {
+    let regions = open(name, opts)?;
+    if regions.level_count() < 2 {
+        return Ok(None);
+    }
+    let mut o = opts.clone();
+    o.level = usize::MAX;
+    let mut coarse = if super::is_url(name) {
+        super::load_url(name, &o)?
+    } else {
+        let path = std::path::Path::new(name);
+        let dir = super::store_dir_of(path)
+            .ok_or_else(|| FormatError::invalid(format!("{name} is not a Zarr store")))?;
+        super::load_dir(dir, &o)?
+    };
+    coarse.grid = regions.grid_for(coarse.grid.dims);
+    let level0 = regions.level0_grid().clone();
+    coarse.metadata.push((
+        "streamed".into(),
+        format!(
+            "level 0 is {}; the 3D view fetches its bricks as it needs them, the rest shows level {} ({})",
+            level0.dims,
+            regions.level_count() - 1,
+            coarse.grid.dims
+        ),
+    ));
+    coarse.streamed = Some(crate::volume::regions::Streamed {
+        reader: Arc::new(regions),
+        level0,
+    });
+    Ok(Some(coarse))
+}

@@ -60,6 +60,13 @@ pub fn show(ui: &mut egui::Ui, s: &Status<'_>) -> bool {
                     .text(format!("{} / {} bricks", st.resident, st.capacity)),
             )
             .on_hover_text(st.describe());
+            if st.source.bytes > 0 {
+                ui.label(format!(
+                    "{} fetched",
+                    crate::formats::human_bytes(st.source.bytes)
+                ))
+                .on_hover_text("Bytes fetched from the store for this volume");
+            }
         }
         ui.separator();
         ui.label(s.adapter)

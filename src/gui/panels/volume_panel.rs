@@ -65,12 +65,29 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                 v.format.clone(),
                 "The file format that read it",
             );
-            row(
-                ui,
-                "Dims",
-                format!("{} × {} × {}", d.w, d.h, d.d),
-                "Voxels along x, y, z",
-            );
+            match &v.streamed {
+                Some(st) => {
+                    let l0 = st.level0.dims;
+                    row(
+                        ui,
+                        "Dims",
+                        format!("{} × {} × {} (streamed)", l0.w, l0.h, l0.d),
+                        "Voxels along x, y, z of full resolution: the 3D view fetches its bricks as it needs them",
+                    );
+                    row(
+                        ui,
+                        "Shown whole",
+                        format!("{} × {} × {}", d.w, d.h, d.d),
+                        "The coarsest level, read whole: the slices, the histogram and the probe read it",
+                    );
+                }
+                None => row(
+                    ui,
+                    "Dims",
+                    format!("{} × {} × {}", d.w, d.h, d.d),
+                    "Voxels along x, y, z",
+                ),
+            }
             let ty = match &v.compressed {
                 Some(c) => format!("{} (decoded to {})", c.format.name(), v.sample_type()),
                 None => v.sample_type().to_string(),
