@@ -172,7 +172,13 @@ impl PageLayout {
                 human(16 * slot)
             ));
         }
-        let pinned_max = |c: usize| if mips { 0 } else { (c / 4).clamp(1, pin.max(1)) };
+        let pinned_max = |c: usize| {
+            if mips {
+                0
+            } else {
+                (c / 4).clamp(1, pin.max(1))
+            }
+        };
         let tree = BrickTree::new(levels, b, pinned_max(cap));
         // No more slots than the tree has bricks: a volume the budget holds
         // whole gets a pool of its own size, not of the budget's.

@@ -238,6 +238,10 @@ fn accept_loop(shared: &Arc<Shared>, listener: TcpListener) {
             // kill() ran before this connection was registered.
             let _ = stream.shutdown(Shutdown::Both);
         }
+        // The head and the body are two writes: without TCP_NODELAY the
+        // body waits for the client's delayed ACK of the head (40 ms on
+        // Linux) on every keep-alive request, as real servers avoid.
+        let _ = stream.set_nodelay(true);
         let s = shared.clone();
         let handle = std::thread::spawn(move || {
             let _ = serve_connection(&s, &stream);

@@ -4,6 +4,7 @@
 
 use super::ZarrError;
 use crate::formats::scalar::Scalar;
+use zarrs::array::chunk_cache::{ChunkCache, ChunkCacheDecodedLruSizeLimit};
 use zarrs::array::data_type as dt;
 use zarrs::array::{Array, ArraySubset};
 use zarrs::storage::ReadableStorageTraits;
@@ -107,6 +108,9 @@ pub fn read<S: ?Sized + ReadableStorageTraits + 'static>(
     fetch_pool().install(|| retrieve(array, subset, elem, err))
 }
 
+/// Threads chunks are fetched on (at least).
+const FETCH_THREADS: usize = 16;
+
 /// Threads chunks are fetched and decoded on. zarrs runs one chunk per
 /// rayon thread, so on the machine's own pool a 2-core machine would have
 /// 2 requests in flight; over HTTP the wait is latency, not CPU, and 16
@@ -116,7 +120,7 @@ fn fetch_pool() -> &'static rayon::ThreadPool {
     POOL.get_or_init(|| {
         let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
         rayon::ThreadPoolBuilder::new()
-            .num_threads(cores.max(16))
+            .num_threads(cores.max(FETCH_THREADS))
             .thread_name(|i| format!("volscope-zarr-{i}"))
             .build()
             .unwrap_or_else(|_| {
@@ -127,8 +131,60 @@ fn fetch_pool() -> &'static rayon::ThreadPool {
     })
 }
 
-fn retrieve<S: ?Sized + ReadableStorageTraits + 'static>(
-    array: &Array<S>,
+/// Where subsets are read from: the array, or a chunk cache over it.
+trait Source {
+    fn get<T: zarrs::array::ElementOwned>(
+        &self,
+        subset: &ArraySubset,
+    ) -> Result<Vec<T>, zarrs::array::ArrayError>;
+}
+
+impl<S: ?Sized + ReadableStorageTraits + 'static> Source for Array<S> {
+    fn get<T: zarrs::array::ElementOwned>(
+        &self,
+        subset: &ArraySubset,
+    ) -> Result<Vec<T>, zarrs::array::ArrayError> {
+        self.retrieve_array_subset(subset)
+    }
+}
+
+impl Source for ChunkCacheDecodedLruSizeLimit {
+    fn get<T: zarrs::array::ElementOwned>(
+        &self,
+        subset: &ArraySubset,
+    ) -> Result<Vec<T>, zarrs::array::ArrayError> {
+        // As many chunks at once as the fetch pool has threads: over HTTP
+        // the wait is latency, and zarrs' default is one per core.
+        let options = zarrs::array::CodecOptions::default().with_concurrent_target(FETCH_THREADS);
+        ChunkCache::retrieve_array_subset(self, subset, &options)
+    }
+}
+
+/// [`read`] of a region through `cache`, which keeps the decoded chunks
+/// of its array: bricks of a streamed view share chunks (a 64³ chunk holds
+/// eight 32³ bricks and the aprons of their neighbours), and concurrent
+/// reads of one chunk are fetched and decoded once.
+pub fn read_cached(
+    cache: &ChunkCacheDecodedLruSizeLimit,
+    region: &ArraySubset,
+    max_bytes: u64,
+    what: &str,
+) -> Result<Scalar, ZarrError> {
+    let elem = elem_of(&*cache.array())?;
+    let needed = elements(region.shape()).saturating_mul(elem.size());
+    if needed > max_bytes || needed > usize::MAX as u64 / 2 {
+        return Err(ZarrError::TooLarge {
+            what: format!("{what} of shape {:?} ({elem:?})", region.shape()),
+            needed,
+            cap: max_bytes,
+        });
+    }
+    let err = |e: zarrs::array::ArrayError| ZarrError::Read(format!("{what}: {e}"));
+    fetch_pool().install(|| retrieve(cache, region, elem, err))
+}
+
+fn retrieve(
+    array: &impl Source,
     subset: &ArraySubset,
     elem: Elem,
     err: impl Fn(zarrs::array::ArrayError) -> ZarrError,
@@ -136,22 +192,22 @@ fn retrieve<S: ?Sized + ReadableStorageTraits + 'static>(
     Ok(match elem {
         Elem::Bool => Scalar::U8(
             array
-                .retrieve_array_subset::<Vec<bool>>(subset)
+                .get::<bool>(subset)
                 .map_err(err)?
                 .into_iter()
                 .map(u8::from)
                 .collect(),
         ),
-        Elem::U8 => Scalar::U8(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::I8 => Scalar::I8(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::U16 => Scalar::U16(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::I16 => Scalar::I16(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::U32 => Scalar::U32(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::I32 => Scalar::I32(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::U64 => Scalar::U64(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::I64 => Scalar::I64(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::F16 => Scalar::F16(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::F32 => Scalar::F32(array.retrieve_array_subset(subset).map_err(err)?),
-        Elem::F64 => Scalar::F64(array.retrieve_array_subset(subset).map_err(err)?),
+        Elem::U8 => Scalar::U8(array.get(subset).map_err(err)?),
+        Elem::I8 => Scalar::I8(array.get(subset).map_err(err)?),
+        Elem::U16 => Scalar::U16(array.get(subset).map_err(err)?),
+        Elem::I16 => Scalar::I16(array.get(subset).map_err(err)?),
+        Elem::U32 => Scalar::U32(array.get(subset).map_err(err)?),
+        Elem::I32 => Scalar::I32(array.get(subset).map_err(err)?),
+        Elem::U64 => Scalar::U64(array.get(subset).map_err(err)?),
+        Elem::I64 => Scalar::I64(array.get(subset).map_err(err)?),
+        Elem::F16 => Scalar::F16(array.get(subset).map_err(err)?),
+        Elem::F32 => Scalar::F32(array.get(subset).map_err(err)?),
+        Elem::F64 => Scalar::F64(array.get(subset).map_err(err)?),
     })
 }

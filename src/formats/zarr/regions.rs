@@ -13,14 +13,20 @@ use crate::formats::{FormatError, LoadOptions, Result};
 use crate::volume::regions::RegionReader;
 use crate::volume::{Dims, Grid, Samples};
 use std::sync::Arc;
-use zarrs::array::{Array, ArraySubset};
-use zarrs::storage::{ReadableStorage, ReadableStorageTraits};
+use zarrs::array::chunk_cache::{ChunkCache, ChunkCacheDecodedLruSizeLimit};
+use zarrs::array::ArraySubset;
+use zarrs::storage::ReadableStorage;
+
+/// Decoded chunk bytes kept per level: 128 MiB holds 256 chunks of 64³
+/// u16, the chunks under a view's band of bricks.
+const CHUNK_CACHE_BYTES: u64 = 128 << 20;
 
 /// The levels of one image of a store, read a region at a time.
 pub struct ZarrRegions {
     grid0: Grid,
     name: String,
-    arrays: Vec<Array<dyn ReadableStorageTraits>>,
+    /// Each level's decoded chunks, kept for the bricks that share them.
+    caches: Vec<ChunkCacheDecodedLruSizeLimit>,
     roles: Vec<Role>,
     levels: Vec<[u32; 3]>,
     frame: usize,
@@ -67,10 +73,14 @@ impl ZarrRegions {
             Some(ms) => super::image::grid_of(ms, 0, d0, &names, &mut notes),
             None => Grid::unit(d0),
         };
+        let caches = arrays
+            .into_iter()
+            .map(|a| ChunkCacheDecodedLruSizeLimit::new(Arc::new(a), CHUNK_CACHE_BYTES))
+            .collect();
         Ok(Self {
             grid0,
             name: name.to_string(),
-            arrays,
+            caches,
             roles,
             levels,
             frame: opts.frame.min(frames.saturating_sub(1)),
@@ -191,10 +201,11 @@ impl RegionReader for ZarrRegions {
         lo: [u32; 3],
         size: [u32; 3],
     ) -> std::result::Result<Samples, String> {
-        let a = self
-            .arrays
+        let cache = self
+            .caches
             .get(level)
             .ok_or_else(|| format!("{}: no level {level}", self.name))?;
+        let a = ChunkCache::array(cache);
         let shape = a.shape();
         let ranges: Vec<std::ops::Range<u64>> = self
             .roles
@@ -213,7 +224,7 @@ impl RegionReader for ZarrRegions {
             a.path()
         );
         let values =
-            read::read(a, Some(&subset), self.max_bytes, &what).map_err(|e| e.to_string())?;
+            read::read_cached(cache, &subset, self.max_bytes, &what).map_err(|e| e.to_string())?;
         let plan = Plan::new(subset.shape(), &self.roles).map_err(|e| e.to_string())?;
         let (samples, _) = values.to_samples(&FramePick {
             plan: &plan,
