@@ -34,6 +34,10 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
+/// Bricks of an asynchronous source a frame loads at least, when they
+/// have arrived (about 140 MiB of f32 bricks of 32³).
+const ASYNC_LOADS_PER_FRAME: usize = 1024;
+
 /// Budget and brick size for streaming.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StreamConfig {
@@ -611,6 +615,12 @@ impl PagedVolume {
         let mut st = self.state.lock().unwrap_or_else(|p| p.into_inner());
         let mut staged = self.staged.lock().unwrap_or_else(|p| p.into_inner());
         let now = self.source.immediate();
+        // Bricks from a store arrive at the network's pace, not the
+        // frame's: a frame loads all that came, up to a bound, so that a
+        // slow frame (a large view on a software GPU) does not hold them
+        // back. In the viewer, 128 a frame made a 512³ store take 37
+        // frames, 30 s, on lavapipe.
+        let max = if now { max } else { max.max(ASYNC_LOADS_PER_FRAME) };
         for (node, got) in self.source.take() {
             match got {
                 Ok(t) => {
