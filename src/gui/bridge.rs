@@ -759,8 +759,11 @@ impl Bridge {
             // the bricks are on their way from a store, look again soon
             // instead of drawing the same frame at once.
             self.last = None;
-            if s.uploaded == 0 && s.source.in_flight > 0 {
-                ctx.request_repaint_after(std::time::Duration::from_millis(40));
+            // A frame costs a software GPU far more CPU than the bricks
+            // do: while more are on their way, draw a few times a second.
+            if s.source.in_flight > 0 {
+                let after = if s.uploaded == 0 { 40 } else { 250 };
+                ctx.request_repaint_after(std::time::Duration::from_millis(after));
             } else {
                 ctx.request_repaint();
             }

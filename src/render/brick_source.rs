@@ -56,6 +56,13 @@ pub trait BrickSource: Send + Sync + std::fmt::Debug {
     /// Progress so far.
     fn progress(&self) -> SourceProgress;
 
+    /// Wait until every brick asked for has arrived or `timeout` passes;
+    /// false on timeout. A still waits so, and draws once, instead of
+    /// drawing a frame per handful of bricks.
+    fn wait_idle(&self, _timeout: Duration) -> bool {
+        true
+    }
+
     /// Whether the source answers at once (memory, a mapped file): the
     /// pool then reads each brick through [`Self::read_now`] as it loads
     /// it, and nothing is staged.
@@ -231,11 +238,12 @@ impl std::fmt::Debug for RegionBricks {
     }
 }
 
-/// Bricks read at once. Each worker reads one region; a region of an
-/// HTTP store is a few chunk or shard-range requests that the store runs
-/// in parallel itself, so 8 keep its connections busy without queueing
-/// far more than the view needs.
-const WORKERS: usize = 8;
+/// Bricks read at once. Each worker reads one region, a few chunk or
+/// shard-range requests; neighbouring bricks, which the queue holds next
+/// to each other, share chunks (eight 32³ bricks to a 64³ chunk) and wait
+/// for the same fetch, so it takes several times the store's 8 requests
+/// in flight to keep them all busy.
+const WORKERS: usize = 32;
 
 impl RegionBricks {
     /// Read bricks of `brick`³ (and the apron) from `reader`, encoded by
@@ -319,6 +327,18 @@ fn read_brick(s: &Shared, level: usize, c: [u32; 3]) -> Result<Vec<u8>, String> 
     Ok(out)
 }
 
+/// Bricks the workers start together should need different chunks: the
+/// queue holds neighbours side by side (most wanted first), and
+/// neighbours share chunks, so the workers would all wait on one fetch.
+/// Within each run of 64, bricks of even and odd coordinates are taken in
+/// turn (eight classes, each brick two bricks from the next of its class),
+/// which keeps the order of the runs, coarse first.
+fn spread(todo: &mut [(usize, usize, [u32; 3])]) {
+    for run in todo.chunks_mut(64) {
+        run.sort_by_key(|&(_, l, c)| (l, c[0] & 1, c[1] & 1, c[2] & 1));
+    }
+}
+
 impl BrickSource for RegionBricks {
     fn want(&self, tree: &BrickTree, nodes: &[usize]) {
         let mut q = self.shared.queue.lock().unwrap_or_else(|p| p.into_inner());
@@ -331,6 +351,7 @@ impl BrickSource for RegionBricks {
             let (l, c) = tree.locate(n);
             q.todo.push_back((n, l, c));
         }
+        spread(q.todo.make_contiguous());
         self.shared.work.notify_all();
     }
 
@@ -359,6 +380,16 @@ impl BrickSource for RegionBricks {
             .wait_timeout_while(q, timeout, |q| q.done.is_empty())
             .unwrap_or_else(|p| p.into_inner());
         !q.done.is_empty()
+    }
+
+    fn wait_idle(&self, timeout: Duration) -> bool {
+        let q = self.shared.queue.lock().unwrap_or_else(|p| p.into_inner());
+        let (q, _) = self
+            .shared
+            .done
+            .wait_timeout_while(q, timeout, |q| !(q.busy.is_empty() && q.todo.is_empty()))
+            .unwrap_or_else(|p| p.into_inner());
+        q.busy.is_empty() && q.todo.is_empty()
     }
 
     fn progress(&self) -> SourceProgress {

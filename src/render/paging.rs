@@ -603,6 +603,12 @@ impl PagedVolume {
         self.source.wait(timeout)
     }
 
+    /// Wait up to `timeout` until every brick asked of the source has
+    /// arrived (true), so that one frame loads them all.
+    pub fn wait_for_all_bricks(&self, timeout: std::time::Duration) -> bool {
+        self.source.wait_idle(timeout)
+    }
+
     /// Decide and upload the bricks for a frame that `wants` these: the
     /// ones at hand now; the others are asked of the source, and a later
     /// frame loads them when they have arrived.
@@ -620,7 +626,11 @@ impl PagedVolume {
         // slow frame (a large view on a software GPU) does not hold them
         // back. In the viewer, 128 a frame made a 512³ store take 37
         // frames, 30 s, on lavapipe.
-        let max = if now { max } else { max.max(ASYNC_LOADS_PER_FRAME) };
+        let max = if now {
+            max
+        } else {
+            max.max(ASYNC_LOADS_PER_FRAME)
+        };
         for (node, got) in self.source.take() {
             match got {
                 Ok(t) => {
@@ -839,7 +849,10 @@ fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
         }
         l = el;
     }
-    return vec4<f32>(0.0);
+    // Nothing resident here yet (a store's pinned bricks still on their
+    // way): the single texture's copy of the volume, so the first frame
+    // is the whole volume, coarse.
+    return textureSampleLevel(volume_tex, volume_smp, t, 0.0);
 }
 
 fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {

@@ -890,6 +890,12 @@ impl VolumeRenderer {
                 )));
                 break;
             }
+            // A still needs only its last frame: wait for every brick
+            // asked for (a frame on a software GPU costs more CPU than
+            // decoding them), then draw once to load them all.
+            if st.source.in_flight > 0 {
+                p.wait_for_all_bricks(BRICK_WAIT);
+            }
             // Nothing new to draw: wait for a brick of an asynchronous
             // source instead of drawing the same frame again.
             if st.uploaded == 0 && !p.wait_for_bricks(BRICK_WAIT) {
