@@ -930,7 +930,10 @@ mod tests {
     fn the_paged_source_parses_and_replaces_the_single_texture_read() {
         let src = crate::render::renderer::compute_source(crate::render::TargetFormat::Rgba8);
         let c = paged_source(&src);
-        assert!(!c.contains("textureSampleLevel(volume_tex"));
+        // The single texture is read only where nothing is resident yet.
+        assert_eq!(c.matches("textureSampleLevel(volume_tex").count(), 1);
+        assert!(c.contains("return textureSampleLevel(volume_tex, volume_smp, t, 0.0);"));
+        assert!(c.contains("fn sample_level(t: vec3<f32>, want: u32)"));
         assert!(!c.contains("textureDimensions(volume_tex"));
         assert!(naga::front::wgsl::parse_str(&c).is_ok());
     }
