@@ -3,19 +3,9 @@
 //! and a binary glTF written here byte by byte), and clear errors for
 //! broken meshes.
 
+mod cli_common;
+use cli_common::volscope;
 use std::path::Path;
-use std::process::Command;
-
-fn volscope(args: &[&str]) -> std::process::Output {
-    let xdg = std::env::temp_dir().join("volscope-xdg");
-    let _ = std::fs::create_dir_all(&xdg);
-    Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", xdg)
-        .env("VOLSCOPE_ADAPTER", "llvmpipe")
-        .output()
-        .unwrap()
-}
 
 fn json(args: &[&str]) -> serde_json::Value {
     let o = volscope(args);

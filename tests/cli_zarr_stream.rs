@@ -5,31 +5,11 @@
 //! whole; a view of part of the volume fetches part of the store; a chunk
 //! that fails mid-stream fails the render with its name.
 
+mod cli_common;
+use cli_common::{ok, volscope};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
 use volscope_testserve::{Action, Faults, Rule, TestServer};
-
-fn volscope(args: &[&str]) -> Output {
-    let xdg = std::env::temp_dir().join("volscope-xdg");
-    let _ = std::fs::create_dir_all(&xdg);
-    Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", xdg)
-        .env("VOLSCOPE_ADAPTER", "llvmpipe")
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = volscope(args);
-    assert!(
-        o.status.success(),
-        "volscope {args:?} failed: {}\n(the GPU tests need a Vulkan adapter: install mesa-vulkan-drivers)",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A 64³ u16 turbulence volume written as OME-Zarr by volscope's writer:
 /// chunks of 16³, levels 64³, 32³ and 16³.
@@ -60,18 +40,8 @@ fn store(dir: &Path) {
 
 /// The pixels and the summary of a PNG `render` wrote.
 fn read_png(p: &Path) -> (Vec<u8>, Value) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0u8; r.output_buffer_size().unwrap()];
-    r.next_frame(&mut buf).unwrap();
-    let text = r
-        .info()
-        .uncompressed_latin1_text
-        .iter()
-        .find(|t| t.keyword == "volscope-render")
-        .map(|t| t.text.clone())
-        .expect("the render summary");
-    (buf, serde_json::from_str(&text).unwrap())
+    let (px, text) = cli_common::read_png(p);
+    (px, serde_json::from_str(&text).expect("the render summary"))
 }
 
 /// The display range is fixed: a streamed render's default range is the
@@ -125,7 +95,9 @@ fn a_served_multiscale_renders_from_its_bricks_as_its_folder_loaded_whole() {
         ],
     );
     let s = &j["stream"];
-    assert!(s["frames"].as_u64().unwrap() > 1, "{j}");
+    // Level 0's 512 bricks and the pinned level's 64 came from the store.
+    assert_eq!(s["bricks_fetched"], 576, "{j}");
+    assert_eq!(s["resident"], s["capacity"], "{j}");
     assert_eq!(s["coarser_than_wanted"], 0, "{j}");
     assert!(s["bytes_fetched"].as_u64().unwrap() > 0, "{j}");
     assert!(

@@ -1,8 +1,9 @@
 //! `volscope render` end to end on lavapipe: PNG with its tEXt settings,
 //! EXR with its header attribute, planes, and clear errors.
 
+mod cli_common;
+use cli_common::{ok, read_png, volscope};
 use std::path::Path;
-use std::process::Command;
 
 fn write_sphere(dir: &Path, n: usize) -> std::path::PathBuf {
     let mut b = Vec::with_capacity(n * n * n * 4);
@@ -18,28 +19,6 @@ fn write_sphere(dir: &Path, n: usize) -> std::path::PathBuf {
     let p = dir.join("sphere.raw");
     std::fs::write(&p, b).unwrap();
     p
-}
-
-fn volscope(args: &[&str]) -> std::process::Output {
-    let xdg = std::env::temp_dir().join("volscope-xdg");
-    let _ = std::fs::create_dir_all(&xdg);
-    let out = Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", xdg)
-        .env("VOLSCOPE_ADAPTER", "llvmpipe")
-        .output()
-        .unwrap();
-    out
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = volscope(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        o.status.success(),
-        "volscope {args:?} failed: {err}\n(the GPU tests need a Vulkan adapter: install mesa-vulkan-drivers)"
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 #[test]
@@ -200,21 +179,6 @@ fn bad_arguments_say_what_is_wrong() {
         !o.status.success() && err.contains("no GPU adapter's name contains 'no-such-gpu'"),
         "{err}"
     );
-}
-
-fn read_png(p: &Path) -> (Vec<u8>, String) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0u8; r.output_buffer_size().unwrap()];
-    r.next_frame(&mut buf).unwrap();
-    let text = r
-        .info()
-        .uncompressed_latin1_text
-        .iter()
-        .find(|t| t.keyword == "volscope-render")
-        .map(|t| t.text.clone())
-        .unwrap_or_default();
-    (buf, text)
 }
 
 /// `--gpu-budget` under the volume's size streams it; the image written is

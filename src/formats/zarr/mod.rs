@@ -260,11 +260,12 @@ fn roles_of(shape: &[u64], names: Option<&[String]>) -> Result<Vec<Role>> {
     axes::roles(shape, names)
 }
 
-fn load_array(store: &ReadableStorage, path: &str, n: &Node, opts: &LoadOptions) -> Result<Volume> {
-    let mut notes = Vec::new();
-    let array = open::array(store, path, &mut notes)?;
-    let shape = array.shape().to_vec();
-    let names: Vec<String> = array
+/// The array's dimension names, lower case ("" for an unnamed one; none
+/// when it names none).
+fn dimension_names<S: ?Sized + zarrs::storage::ReadableStorageTraits + 'static>(
+    array: &Array<S>,
+) -> Vec<String> {
+    array
         .dimension_names()
         .as_ref()
         .map(|v| {
@@ -272,7 +273,14 @@ fn load_array(store: &ReadableStorage, path: &str, n: &Node, opts: &LoadOptions)
                 .map(|d| d.as_deref().unwrap_or("").to_lowercase())
                 .collect()
         })
-        .unwrap_or_default();
+        .unwrap_or_default()
+}
+
+fn load_array(store: &ReadableStorage, path: &str, n: &Node, opts: &LoadOptions) -> Result<Volume> {
+    let mut notes = Vec::new();
+    let array = open::array(store, path, &mut notes)?;
+    let shape = array.shape().to_vec();
+    let names = dimension_names(&array);
     let mut v = load_levels(
         store,
         &[path.to_string()],

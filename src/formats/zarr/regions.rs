@@ -137,15 +137,7 @@ fn image_levels(
         };
         if n.kind == Kind::Array {
             let a = open::array(store, &path, &mut Vec::new())?;
-            let names = a
-                .dimension_names()
-                .as_ref()
-                .map(|v| {
-                    v.iter()
-                        .map(|d| d.as_deref().unwrap_or("").to_lowercase())
-                        .collect()
-                })
-                .unwrap_or_default();
+            let names = super::dimension_names(&a);
             return Ok((vec![format!("/{path}")], names, None));
         }
         match ngff::parse_attributes(&n.attrs, n.format)
