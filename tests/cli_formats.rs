@@ -6,14 +6,8 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn volscope(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod cli_common;
+use cli_common::{ok, volscope};
 
 fn data(p: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -24,13 +18,7 @@ fn data(p: &str) -> String {
 }
 
 fn json(args: &[&str]) -> Value {
-    let out = volscope(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    serde_json::from_str(&ok(args)).unwrap()
 }
 
 #[test]

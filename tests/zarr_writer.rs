@@ -6,24 +6,9 @@
 
 use serde_json::Value;
 use std::path::Path;
+mod cli_common;
+use cli_common::{ok, volscope};
 use std::process::Command;
-
-fn volscope(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = volscope(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn fixture(p: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
