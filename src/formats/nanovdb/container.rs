@@ -176,7 +176,7 @@ mod tests {
         second[136..140].copy_from_slice(&4u32.to_le_bytes());
         b.extend_from_slice(&second);
         assert!(b.len() >= HEADER_SIZE + 2 * META_SIZE);
-        let e = grids(&b).err().expect("a refusal").to_string();
+        let e = grids(&b).expect_err("a refusal").to_string();
         assert!(e.contains("runs past the end"), "{e}");
     }
 }

@@ -100,11 +100,9 @@ impl ZarrRegions {
         let g = &self.grid0;
         let (d0, d) = (g.dims.to_array(), dims.to_array());
         let f = [0, 1, 2].map(|a| d0[a] as f64 / d[a].max(1) as f64);
-        let mut out = g.clone();
+        let mut out = *g;
         out.dims = dims;
-        for a in 0..3 {
-            out.spacing[a] = g.spacing[a] * f[a];
-        }
+        out.spacing = [0, 1, 2].map(|a| g.spacing[a] * f[a]);
         // Voxel centres move so the box's corner stays where it was.
         let centre = [0, 1, 2].map(|a| 0.5 * (f[a] - 1.0));
         out.origin = g.world_from_voxel(centre);
@@ -276,7 +274,7 @@ pub fn open_streamed(name: &str, opts: &LoadOptions) -> Result<Option<crate::vol
         super::load_dir(dir, &o)?
     };
     coarse.grid = regions.grid_for(coarse.grid.dims);
-    let level0 = regions.level0_grid().clone();
+    let level0 = *regions.level0_grid();
     coarse.metadata.push((
         "streamed".into(),
         format!(
