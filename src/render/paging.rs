@@ -396,6 +396,11 @@ pub struct StreamStatus {
     /// Every brick of the pinned level is resident: the whole volume is
     /// drawn, coarsely at worst (a store's first image).
     pub coarse_ready: bool,
+    /// Bricks resident and in all of the first 8 levels (level 0 first);
+    /// levels past `levels` are (0, 0).
+    pub per_level: [(u32, u32); 8],
+    /// Levels the pool streams.
+    pub levels: u8,
 }
 
 impl StreamStatus {
@@ -417,6 +422,12 @@ impl StreamStatus {
         }
         if self.source.bytes > 0 {
             s += &format!(", {} fetched", human(self.source.bytes));
+        }
+        if self.levels > 1 {
+            let per: Vec<String> = (0..(self.levels as usize).min(8))
+                .map(|l| format!("{l}: {}/{}", self.per_level[l].0, self.per_level[l].1))
+                .collect();
+            s += &format!("; by level {}", per.join(", "));
         }
         if self.source.failed > 0 {
             s += &format!(", {} could not be read", self.source.failed);
@@ -691,6 +702,14 @@ impl PagedVolume {
             coarser_than_wanted: plan.coarser_than_wanted,
             pool_bytes: self.pool_bytes(),
             source: self.source.progress(),
+            per_level: {
+                let mut out = [(0, 0); 8];
+                for (o, (held, n)) in out.iter_mut().zip(st.resident_per_level()) {
+                    *o = (held as u32, n as u32);
+                }
+                out
+            },
+            levels: st.tree.levels.len().min(255) as u8,
             coarse_ready: {
                 let t = &st.tree;
                 let first = t.levels[t.pinned()].first as usize;

@@ -445,6 +445,24 @@ impl Residency {
         plan
     }
 
+    /// Bricks resident and bricks in all, per level (level 0 first): what
+    /// the viewer shows of a volume still refining.
+    pub fn resident_per_level(&self) -> Vec<(usize, usize)> {
+        self.tree
+            .levels
+            .iter()
+            .map(|lv| {
+                let first = lv.first as usize;
+                let n = lv.grid.iter().map(|&g| g as usize).product::<usize>();
+                let held = self.slot[first..first + n]
+                    .iter()
+                    .filter(|&&s| s != NONE)
+                    .count();
+                (held, n)
+            })
+            .collect()
+    }
+
     /// The page table: per node, the finest resident brick at or above it
     /// as (level << 27 | slot), or [`NONE`] when nothing above it is
     /// resident yet.
@@ -655,6 +673,11 @@ mod tests {
         assert!(pt[..pinned_first]
             .iter()
             .all(|&e| e >> 27 == t.pinned() as u32));
+        let per = r.resident_per_level();
+        assert_eq!(per.len(), 3);
+        assert_eq!(per[2], (t.pinned_count(), t.pinned_count()));
+        assert_eq!(per[0].0, 0);
+        assert_eq!(per[0].1, t.levels[0].grid.iter().product::<u32>() as usize);
         // Once everything has arrived, every wanted brick is at level 0.
         while r.update(&wants, usize::MAX).pending > 0 {}
         assert!(r.page_table()[..wants.len()].iter().all(|&e| e >> 27 == 0));
