@@ -694,10 +694,11 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         if let (Some(n), Some(p)) = (a.progressive, &vt.paged) {
             p.set_max_loads(n);
             let mut info = r.render(&ctx, scene, &mut tables, &out, None)?;
-            // An asynchronous source draws nothing until its pinned
-            // bricks arrive: the first image is the first frame with all.
+            // An asynchronous source's first frames show only the coarse
+            // copy: the first image is the first frame with the whole
+            // pinned level in.
             while info.stream.is_some_and(|s| !s.coarse_ready) {
-                if !p.wait_for_bricks(std::time::Duration::from_secs(60)) {
+                if !p.wait_for_bricks(crate::render::renderer::BRICK_WAIT) {
                     break;
                 }
                 info = r.render(&ctx, scene, &mut tables, &out, None)?;

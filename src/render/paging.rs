@@ -452,7 +452,8 @@ pub struct PagedVolume {
     /// Bricks that arrived from an asynchronous source and wait for a
     /// frame to load them (at most what the view still misses).
     staged: Mutex<HashMap<usize, Vec<u8>>>,
-    /// The last brick that could not be read, and how many failed.
+    /// Why the last brick that could not be read failed (the count is in
+    /// the source's progress).
     failure: Mutex<Option<String>>,
     texel_bytes: usize,
     pool: wgpu::Texture,
@@ -532,7 +533,7 @@ impl PagedVolume {
         let pool_view = pool.create_view(&Default::default());
         let count = layout.tree.count();
         // Every entry starts as "nothing resident": the shader then reads
-        // zero until the pinned level arrives.
+        // the single texture's copy until the pinned level arrives.
         let table = ctx
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -694,6 +695,7 @@ impl PagedVolume {
                 .collect();
             self.source.want(&st.tree, &ask);
         }
+        let per_level = st.resident_per_level();
         let s = StreamStatus {
             resident: st.resident(),
             capacity: st.capacity,
@@ -704,17 +706,14 @@ impl PagedVolume {
             source: self.source.progress(),
             per_level: {
                 let mut out = [(0, 0); 8];
-                for (o, (held, n)) in out.iter_mut().zip(st.resident_per_level()) {
+                for (o, &(held, n)) in out.iter_mut().zip(&per_level) {
                     *o = (held as u32, n as u32);
                 }
                 out
             },
             levels: st.tree.levels.len().min(255) as u8,
-            coarse_ready: {
-                let t = &st.tree;
-                let first = t.levels[t.pinned()].first as usize;
-                (first..first + t.pinned_count()).all(|n| st.slot(n).is_some())
-            },
+            // The pinned level is the last: all of its bricks are in.
+            coarse_ready: per_level.last().is_some_and(|&(held, n)| held == n),
         };
         *self.last.lock().unwrap_or_else(|p| p.into_inner()) = s;
         Ok(s)

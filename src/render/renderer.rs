@@ -411,7 +411,7 @@ pub struct VolumeRenderer {
 
 /// How long a still waits for the next brick of a streamed source before
 /// it gives up (a server that stopped answering).
-const BRICK_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
+pub const BRICK_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
 
 /// The chunk count that stands for the paged kit in the kit maps.
 const PAGED: usize = usize::MAX;
