@@ -2,7 +2,7 @@
 // through the transfer function's colour or a window/level grey ramp.
 // Output is premultiplied linear RGBA; outside the slice it is 0.
 
-// Keep in sync with PlaneUniforms in src/render/plane.rs (144 bytes).
+// Keep in sync with PlaneUniforms in src/render/plane.rs (240 bytes).
 struct Plane {
     origin: vec4<f32>,     // texture coordinate at the slice's (0, 0)
     axis_u: vec4<f32>,     // texture step across the slice's width
@@ -12,7 +12,10 @@ struct Plane {
     rect: vec4<f32>,       // x0, y0, width, height of the slice in pixels
     tf: vec4<f32>,         // lo, hi, table size, unused
     window: vec4<f32>,     // lo, hi, 1 = window/level, unused
-    modes: vec4<u32>,      // channel mode, flags, channels, unused
+    modes: vec4<u32>,      // channel mode, flags, texture channels, volume channels
+    mix_colour: mat4x4<f32>, // column i: linear RGB of channel i (mode 8)
+    mix_lo: vec4<f32>,     // per channel: window low end
+    mix_inv: vec4<f32>,    // per channel: 1 / window width
 };
 
 @group(0) @binding(0) var<uniform> plane: Plane;
@@ -71,6 +74,16 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         }
         let a = clamp(s.a, 0.0, 1.0);
         return vec4<f32>(rgb * a, a);
+    }
+    if (m == 8u) {
+        // Channels in their colours, added (src/render/mix.rs), as a
+        // fluorescence viewer shows a plane.
+        var rgb = vec3<f32>(0.0);
+        for (var i = 0u; i < clamp(plane.modes.w, 1u, 4u); i = i + 1u) {
+            let w = unit((s[i] - plane.mix_lo[i]) * plane.mix_inv[i]);
+            rgb = rgb + w * plane.mix_colour[i].rgb;
+        }
+        return vec4<f32>(min(rgb, vec3<f32>(1.0)), 1.0);
     }
     var scalar = s[min(m, 3u)];
     if (m == 4u) {

@@ -2,7 +2,7 @@
 // the frame block, the volume and table bindings, sampling and
 // classification. One classification for both paths, so they agree.
 
-// Keep in sync with FrameUniforms in src/render/uniforms.rs (400 bytes).
+// Keep in sync with FrameUniforms in src/render/uniforms.rs (496 bytes).
 struct Frame {
     clip_from_world: mat4x4<f32>,
     world_from_clip: mat4x4<f32>,
@@ -16,13 +16,16 @@ struct Frame {
     view: vec4<f32>,       // width, height, lod scale, termination
     modes: vec4<u32>,      // channel mode, classify, filter, flags
     bricks: vec4<u32>,     // bricks per axis, brick edge
-    mode: vec4<u32>,       // render mode, light kind, mode flags
+    mode: vec4<u32>,       // render mode, light kind, mode flags, source channels
     mode_params: vec4<f32>, // iso, depth cue k, Levoy gradient, box diagonal
     light: vec4<f32>,      // fixed light direction (box frame), shininess
     material: vec4<f32>,   // ambient, diffuse, specular
     surface: vec4<f32>,    // fixed iso-surface colour
     clip_lo: vec4<f32>,    // drawn part of the box, low corner (world)
     clip_hi: vec4<f32>,    // and high corner
+    mix_colour: mat4x4<f32>, // column i: linear RGB of channel i (mode 8)
+    mix_lo: vec4<f32>,     // per channel: window low end
+    mix_inv: vec4<f32>,    // per channel: 1 / window width
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -153,6 +156,9 @@ fn scalar_of(s: vec4<f32>) -> f32 {
     if (m == 4u) {
         return dot(s.rgb, LUMA);
     }
+    if (m == 8u) {
+        return max_mix_weight(s);
+    }
     if (m >= 6u) {
         // Vectors: opacity from A when there are four channels, else |v|.
         if (((flags() >> 8u) & 7u) == 4u) {
@@ -161,6 +167,42 @@ fn scalar_of(s: vec4<f32>) -> f32 {
         return length(vector_of(s));
     }
     return s[min(m, 3u)];
+}
+
+// Channel i's value as its window's fraction in [0, 1]; NaN reads as 0.
+fn mix_weight(s: vec4<f32>, i: u32) -> f32 {
+    let w = (s[i] - frame.mix_lo[i]) * frame.mix_inv[i];
+    if (is_nan(w)) {
+        return 0.0;
+    }
+    return clamp(w, 0.0, 1.0);
+}
+
+// The volume's own channels: a padded fourth texture channel is not one.
+fn mix_channels() -> u32 {
+    return clamp(frame.mode.w, 1u, 4u);
+}
+
+fn max_mix_weight(s: vec4<f32>) -> f32 {
+    var w = 0.0;
+    for (var i = 0u; i < mix_channels(); i = i + 1u) {
+        w = max(w, mix_weight(s, i));
+    }
+    return w;
+}
+
+// Every channel a medium of its own (src/render/mix.rs): extinction adds,
+// emission is the extinction-weighted mean of the channel colours.
+fn classify_mix(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
+    var tau = 0.0;
+    var e = vec3<f32>(0.0);
+    for (var i = 0u; i < mix_channels(); i = i + 1u) {
+        let t = tf_lookup(mix_weight(s, i)).a;
+        tau = tau + t;
+        e = e + t * frame.mix_colour[i].rgb;
+    }
+    let alpha = alpha_of_depth(tau * delta_ray);
+    return vec4<f32>(select(vec3<f32>(0.0), e / tau, tau > 0.0) * alpha, alpha);
 }
 
 fn vector_of(s: vec4<f32>) -> vec3<f32> {
@@ -226,6 +268,9 @@ fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
         }
         let alpha = alpha_of_depth(depth_of_alpha(a) * delta_ray);
         return vec4<f32>(rgb * alpha, alpha);
+    }
+    if (m == 8u) {
+        return classify_mix(s, delta_ray);
     }
     let e = tf_lookup(tf_u(scalar_of(s)));
     let alpha = alpha_of_depth(e.a * delta_ray);

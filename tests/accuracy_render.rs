@@ -513,6 +513,7 @@ fn orthogonal_planes_at_texel_centres_are_exact() {
         tile: 0,
         channel: ChannelMode::R,
         window: Some([0.0, 1.0]),
+        mix: Default::default(),
     };
     let mut checked = 0usize;
     for axis in 0..3usize {

@@ -148,6 +148,7 @@ fn planes_show_the_voxels() {
                 tile: 0,
                 channel: volscope::render::ChannelMode::R,
                 window,
+                mix: Default::default(),
             },
             &target,
         )
@@ -188,6 +189,7 @@ fn planes_show_the_voxels() {
                 tile: 0,
                 channel: volscope::render::ChannelMode::R,
                 window: None,
+                mix: Default::default(),
             },
             &target,
         )

@@ -328,7 +328,8 @@ fn parse_channel(s: &str) -> Result<ChannelMode> {
         "rgba" | "colour" | "color" => ChannelMode::Rgba,
         "bx2" => ChannelMode::Bx2,
         "vector" | "snorm" => ChannelMode::Vector,
-        o => bail!("--channel {o}: expected r, g, b, a, luminance, rgba, bx2 or vector"),
+        "mix" | "channels" => ChannelMode::Mix,
+        o => bail!("--channel {o}: expected r, g, b, a, luminance, rgba, bx2, vector or mix"),
     })
 }
 
@@ -378,7 +379,8 @@ fn default_domain(v: &Volume, mode: ChannelMode) -> [f32; 2] {
         ChannelMode::Bx2 | ChannelMode::Vector if v.channels == 4 => {
             ch(3).map_or((0.0, 1.0), |s| (s.min, s.max))
         }
-        ChannelMode::Bx2 | ChannelMode::Vector => (0.0, 1.0),
+        // The transfer function sees each channel's window fraction.
+        ChannelMode::Bx2 | ChannelMode::Vector | ChannelMode::Mix => (0.0, 1.0),
     };
     if !(lo.is_finite() && hi.is_finite()) {
         return [0.0, 1.0];
@@ -558,6 +560,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         mode: render_mode,
         params: mode_params,
         clip: a.clip.as_deref().map(parse_clip).transpose()?,
+        mix: render::ChannelMix::for_volume(&v),
     };
     if let Some(why) = settings.mode.unavailable_for(settings.channel) {
         bail!(
@@ -675,6 +678,7 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
                 tile: a.tile,
                 channel: mode,
                 window,
+                mix: settings.mix,
             },
             &out,
         )?;

@@ -30,6 +30,7 @@ pub fn channel_mode(v: &Volume, c: ChannelView) -> render::ChannelMode {
         ChannelView::G | ChannelView::B | ChannelView::A => M::R,
         ChannelView::Luminance if v.channels >= 3 => M::Luminance,
         ChannelView::Luminance => M::R,
+        ChannelView::Rgba if M::default_for(v) == M::Mix => M::Mix,
         ChannelView::Rgba => match v.semantics {
             ChannelSemantics::Bx2Vector if v.channels >= 3 => M::Bx2,
             ChannelSemantics::SnormVector if v.channels >= 3 => M::Vector,
@@ -145,6 +146,10 @@ pub fn settings(view: &ViewState, vol: &Volume, slices: u32) -> render::RenderSe
         },
         params: view.render.mode_params,
         clip: view.render.clip,
+        mix: match channel_mode(vol, view.channel) {
+            render::ChannelMode::Mix => render::ChannelMix::for_volume(vol),
+            _ => render::ChannelMix::default(),
+        },
         ..render::RenderSettings::default()
     }
 }

@@ -6,6 +6,7 @@
 
 use super::state::{AddressMode, Axis, ChannelView, Mapping};
 use super::tf_model::TransferFunction;
+use crate::render::ChannelMix;
 use crate::volume::{ChannelSemantics, Volume};
 use egui::{Color32, ColorImage};
 
@@ -135,6 +136,7 @@ pub fn voxel_colour(
     p: &SliceParams,
     lut: &[[u8; 4]],
     alpha_max: f32,
+    mix: Option<&ChannelMix>,
     vals: [f32; 4],
 ) -> Color32 {
     let used: &[f32] = match (p.channel.single(), vol.channels) {
@@ -163,6 +165,7 @@ pub fn voxel_colour(
             }
             m => grey(window(m, x)),
         },
+        None if mix.is_some() => mix_colour(vol, mix, vals),
         None => {
             let m = match p.mapping {
                 Mapping::Tf => Mapping::WindowLevel {
@@ -185,6 +188,20 @@ pub fn voxel_colour(
     }
 }
 
+/// Channels in their colours, added, as the 3D view's mix shows them.
+fn mix_colour(vol: &Volume, mix: Option<&ChannelMix>, vals: [f32; 4]) -> Color32 {
+    let m = mix.copied().unwrap_or_default();
+    let mut rgb = [0.0f64; 3];
+    for c in 0..vol.channels.min(4) as usize {
+        let w = m.weight(c, vals[c] as f64);
+        for (k, x) in rgb.iter_mut().enumerate() {
+            *x += w * m.colours[c][k] as f64;
+        }
+    }
+    let [r, g, b] = rgb.map(|x| crate::render::mix::linear_to_srgb8(x as f32));
+    Color32::from_rgb(r, g, b)
+}
+
 /// Render the slice (all tiles) as an image, row 0 at the top.
 pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
     let (w, h) = slice_size(vol, p.normal);
@@ -200,6 +217,8 @@ pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
         Vec::new()
     };
     let alpha_max = p.tf.opacity.iter().map(|s| s.a).fold(0.0f32, f32::max);
+    let mix = (super::scene::channel_mode(vol, p.channel) == crate::render::ChannelMode::Mix)
+        .then(|| ChannelMix::for_volume(vol));
     // One tile is computed, the others are looked up through the address modes.
     let mut tile = Vec::with_capacity((w * h) as usize);
     for v in 0..h {
@@ -210,6 +229,7 @@ pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
                 p,
                 &lut,
                 alpha_max,
+                mix.as_ref(),
                 voxel_values(vol, ijk),
             ));
         }

@@ -9,7 +9,7 @@
 //! one slab further on, so the ring of neighbours consulted grows with the
 //! slab length. Skipping an empty brick therefore changes no pixel.
 
-use super::ChannelMode;
+use super::{ChannelMix, ChannelMode};
 use crate::tf::TransferFunction;
 use crate::volume::Dims;
 use rayon::prelude::*;
@@ -42,6 +42,7 @@ pub struct BrickGrid {
 struct Memo {
     tf: TransferFunction,
     mode: ChannelMode,
+    mix: ChannelMix,
     ring: u32,
     flags: Arc<Vec<u32>>,
 }
@@ -206,29 +207,46 @@ impl BrickGrid {
             ChannelMode::Vector if self.channels == 4 => 3,
             ChannelMode::Bx2 => 5,
             ChannelMode::Vector => 6,
+            // Decided per channel in `compute_occupancy`.
+            ChannelMode::Mix => 0,
         }
     }
 
     /// One flag per brick (1 = may contribute, 0 = skip) for this transfer
-    /// function and mode, consulting `ring` bricks around each.
-    pub fn occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Arc<Vec<u32>> {
+    /// function and mode (and the channels' windows in
+    /// [`ChannelMode::Mix`]), consulting `ring` bricks around each.
+    pub fn occupancy(
+        &self,
+        tf: &TransferFunction,
+        mode: ChannelMode,
+        mix: &ChannelMix,
+        ring: u32,
+    ) -> Arc<Vec<u32>> {
         let mut memo = self.memo.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(m) = memo.as_ref() {
-            if m.mode == mode && m.ring == ring && m.tf == *tf {
+            if m.mode == mode && m.ring == ring && m.tf == *tf && m.mix == *mix {
                 return Arc::clone(&m.flags);
             }
         }
-        let flags = Arc::new(self.compute_occupancy(tf, mode, ring));
+        let flags = Arc::new(self.compute_occupancy(tf, mode, mix, ring));
         *memo = Some(Memo {
             tf: tf.clone(),
             mode,
+            mix: *mix,
             ring,
             flags: Arc::clone(&flags),
         });
         flags
     }
 
-    fn compute_occupancy(&self, tf: &TransferFunction, mode: ChannelMode, ring: u32) -> Vec<u32> {
+    fn compute_occupancy(
+        &self,
+        tf: &TransferFunction,
+        mode: ChannelMode,
+        mix: &ChannelMix,
+        ring: u32,
+    ) -> Vec<u32> {
+        let channels = (self.channels as usize).clamp(1, 4);
         let s = self.scalar_for(mode);
         let vector_len = matches!(s, 5 | 6);
         let [bx, by, bz] = self.dims;
@@ -236,6 +254,7 @@ impl BrickGrid {
         let r = ring as i64;
         let brick = |i: u32, j: u32, k: u32| -> u32 {
             let (mut lo, mut hi, mut nan) = (f32::INFINITY, f32::NEG_INFINITY, false);
+            let (mut clo, mut chi) = ([f32::INFINITY; 4], [f32::NEG_INFINITY; 4]);
             for dk in -r..=r {
                 for dj in -r..=r {
                     for di in -r..=r {
@@ -253,6 +272,10 @@ impl BrickGrid {
                         nan |= self.nan[b];
                         lo = lo.min(self.ranges[b][s].0);
                         hi = hi.max(self.ranges[b][s].1);
+                        for c in 0..channels {
+                            clo[c] = clo[c].min(self.ranges[b][c].0);
+                            chi[c] = chi[c].max(self.ranges[b][c].1);
+                        }
                     }
                 }
             }
@@ -262,6 +285,12 @@ impl BrickGrid {
                 false
             } else if mode == ChannelMode::Rgba {
                 hi > 0.0
+            } else if mode == ChannelMode::Mix {
+                // A window's weight is monotonic in the value.
+                (0..channels).any(|c| {
+                    let w = |x: f32| mix.weight(c, x as f64);
+                    tf.max_tau_over(w(clo[c]), w(chi[c])) > 0.0
+                })
             } else {
                 // Interpolated vectors can be shorter than any texel.
                 let lo = if vector_len { 0.0 } else { lo };
@@ -352,13 +381,25 @@ mod tests {
         let g = BrickGrid::build(&t, d, 1);
         assert_eq!(g.dims, [2, 1, 1]);
         let tf = preset("grey").unwrap(); // τ(0) = 0
-        assert_eq!(*g.occupancy(&tf, ChannelMode::R, 0), vec![0, 1]);
+        assert_eq!(
+            *g.occupancy(&tf, ChannelMode::R, &ChannelMix::default(), 0),
+            vec![0, 1]
+        );
         // With one ring the left brick sees its neighbour's range.
-        assert_eq!(*g.occupancy(&tf, ChannelMode::R, 1), vec![1, 1]);
+        assert_eq!(
+            *g.occupancy(&tf, ChannelMode::R, &ChannelMix::default(), 1),
+            vec![1, 1]
+        );
         // A spike at 0.5 lies inside [0, 1]: never empty with pre-integration's range.
         let spike = preset("spike").unwrap();
-        assert_eq!(*g.occupancy(&spike, ChannelMode::R, 1), vec![1, 1]);
-        assert_eq!(*g.occupancy(&spike, ChannelMode::R, 0), vec![0, 1]);
+        assert_eq!(
+            *g.occupancy(&spike, ChannelMode::R, &ChannelMix::default(), 1),
+            vec![1, 1]
+        );
+        assert_eq!(
+            *g.occupancy(&spike, ChannelMode::R, &ChannelMix::default(), 0),
+            vec![0, 1]
+        );
     }
 
     #[test]
@@ -368,7 +409,12 @@ mod tests {
         t[3] = f32::NAN;
         let g = BrickGrid::build(&t, d, 1);
         assert_eq!(
-            *g.occupancy(&preset("grey").unwrap(), ChannelMode::R, 0),
+            *g.occupancy(
+                &preset("grey").unwrap(),
+                ChannelMode::R,
+                &ChannelMix::default(),
+                0
+            ),
             vec![1]
         );
     }

@@ -25,6 +25,8 @@ pub struct CpuVolume {
     pub dims: Dims,
     /// Channels per texel (1, 2 or 4).
     pub channels: usize,
+    /// The volume's own channels (a padded fourth texel channel is not one).
+    pub source_channels: usize,
     /// Shader-visible values.
     pub texels: Vec<f32>,
     /// RGB holds colour × A.
@@ -41,6 +43,7 @@ impl CpuVolume {
         Some(Self {
             dims: p.dims,
             channels: p.channels as usize,
+            source_channels: p.source_channels as usize,
             texels: p.texels_f32(0)?,
             premultiplied: p.premultiplied,
             half_extent,
@@ -154,7 +157,30 @@ impl Ctx<'_> {
                 let v = self.vector_of(s);
                 v.length()
             }
+            ChannelMode::Mix => (0..self.mix_channels())
+                .map(|c| self.s.mix.weight(c, s[c]))
+                .fold(0.0, f64::max),
         }
+    }
+
+    fn mix_channels(&self) -> usize {
+        self.vol.source_channels.clamp(1, 4)
+    }
+
+    /// [`super::mix`]: extinction adds, emission is the extinction-weighted
+    /// mean of the channel colours.
+    fn post_mix(&self, s: [f64; 4], delta_ray: f64) -> [f64; 4] {
+        let (mut tau, mut e) = (0.0, [0.0; 3]);
+        for c in 0..self.mix_channels() {
+            let t = lookup_1d(self.tables.table, self.s.mix.weight(c, s[c]))[3];
+            tau += t;
+            for (k, e) in e.iter_mut().enumerate() {
+                *e += t * self.s.mix.colours[c][k] as f64;
+            }
+        }
+        let alpha = slab_alpha(tau * delta_ray);
+        let k = if tau > 0.0 { alpha / tau } else { 0.0 };
+        [e[0] * k, e[1] * k, e[2] * k, alpha]
     }
 
     fn vector_of(&self, s: [f64; 4]) -> DVec3 {
@@ -190,6 +216,9 @@ impl Ctx<'_> {
             };
             let alpha = slab_alpha(-(-a).ln_1p() * delta_ray);
             return [rgb[0] * alpha, rgb[1] * alpha, rgb[2] * alpha, alpha];
+        }
+        if self.s.channel == ChannelMode::Mix {
+            return self.post_mix(s, delta_ray);
         }
         let e = lookup_1d(self.tables.table, self.tf_u(self.scalar_of(s)));
         let alpha = slab_alpha(e[3] * delta_ray);
@@ -478,6 +507,7 @@ mod tests {
         let vol = CpuVolume {
             dims: Dims { w: n, h: n, d: n },
             channels: 1,
+            source_channels: 1,
             texels: vec![0.5; (n * n * n) as usize],
             premultiplied: false,
             half_extent: [8.0; 3],

@@ -28,6 +28,7 @@ pub mod context;
 pub mod cpu_slicer;
 pub mod fog_pass;
 pub mod march;
+pub mod mix;
 pub mod mode;
 pub mod paging;
 pub mod plane;
@@ -50,6 +51,7 @@ pub mod upload;
 
 pub use camera::Camera;
 pub use context::{Caps, ContextOptions, GpuContext};
+pub use mix::ChannelMix;
 pub use mode::{Light, ModeParams, RenderMode};
 pub use plane::{PlaneRenderer, PlaneSettings, PlaneView};
 pub use readback::{read_target, Target};
@@ -187,6 +189,9 @@ pub enum ChannelMode {
     Bx2,
     /// A vector stored as is (snorm), shown like [`ChannelMode::Bx2`].
     Vector,
+    /// Each channel in its own colour through its own window, added
+    /// ([`mix`]); the transfer function gives each channel's opacity.
+    Mix,
 }
 
 impl ChannelMode {
@@ -202,6 +207,7 @@ impl ChannelMode {
             Self::Rgba => 5,
             Self::Bx2 => 6,
             Self::Vector => 7,
+            Self::Mix => 8,
         }
     }
 
@@ -211,9 +217,14 @@ impl ChannelMode {
         self.code() <= 4
     }
 
-    /// The mode a volume's semantics suggest.
+    /// The mode a volume's semantics suggest: scalar channels (two to
+    /// four) that the file gives colours are shown in them.
     pub fn default_for(v: &crate::volume::Volume) -> Self {
         use crate::volume::ChannelSemantics as S;
+        let coloured = v.channel_display.iter().any(|d| d.colour.is_some());
+        if v.semantics == S::Scalar && v.channels >= 2 && coloured {
+            return Self::Mix;
+        }
         match v.semantics {
             S::Scalar => Self::R,
             S::ColourOpacity if v.channels == 4 => Self::Rgba,
@@ -295,6 +306,9 @@ pub struct RenderSettings {
     /// to one vessel for MIP). None: the whole box.
     #[serde(default)]
     pub clip: Option<[[f64; 3]; 2]>,
+    /// The channels' colours and windows of [`ChannelMode::Mix`].
+    #[serde(default)]
+    pub mix: ChannelMix,
 }
 
 impl Default for RenderSettings {
@@ -313,6 +327,7 @@ impl Default for RenderSettings {
             mode: RenderMode::Composite,
             params: ModeParams::default(),
             clip: None,
+            mix: ChannelMix::default(),
         }
     }
 }

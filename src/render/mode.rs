@@ -106,6 +106,7 @@ impl RenderMode {
         match (self, channel) {
             (Self::Composite, _) => None,
             (_, C::Rgba) => Some("colour+opacity voxels carry no scalar to project, threshold or shade; use composite"),
+            (_, C::Mix) => Some("channels mixed in their colours carry no one scalar to project, threshold or shade; use composite, or one channel (R/G/B/A)"),
             (Self::Shaded, C::Bx2 | C::Vector) => None,
             (_, C::Bx2 | C::Vector) => Some("vector volumes are coloured by direction; a projection or iso-surface of |v| hides it (use channel R/G/B/A for one component)"),
             _ => None,

@@ -56,9 +56,11 @@ pub struct PlaneSettings {
     pub channel: ChannelMode,
     /// Window/level as (lo, hi) of a grey ramp, instead of the transfer function.
     pub window: Option<[f32; 2]>,
+    /// The channels' colours and windows of [`ChannelMode::Mix`].
+    pub mix: super::ChannelMix,
 }
 
-/// Keep in sync with `struct Plane` in shaders/plane.wgsl (144 bytes).
+/// Keep in sync with `struct Plane` in shaders/plane.wgsl (240 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct PlaneUniforms {
@@ -71,9 +73,12 @@ pub struct PlaneUniforms {
     tf: [f32; 4],
     window: [f32; 4],
     modes: [u32; 4],
+    mix_colour: [[f32; 4]; 4],
+    mix_lo: [f32; 4],
+    mix_inv: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<PlaneUniforms>() == 144);
+const _: () = assert!(std::mem::size_of::<PlaneUniforms>() == 240);
 
 /// Long-lived plane pipelines.
 #[derive(Debug)]
@@ -227,6 +232,7 @@ impl PlaneRenderer {
                 flags |= 2 << a;
             }
         }
+        let (mix_colour, mix_lo, mix_inv) = s.mix.uniform_rows();
         let u = PlaneUniforms {
             origin,
             axis_u,
@@ -249,7 +255,15 @@ impl PlaneRenderer {
                 Some([lo, hi]) => [lo, hi, 1.0, 0.0],
                 None => [0.0, 1.0, 0.0, 0.0],
             },
-            modes: [s.channel.code(), flags, volume.channels as u32, 0],
+            modes: [
+                s.channel.code(),
+                flags,
+                volume.channels as u32,
+                volume.source_channels as u32,
+            ],
+            mix_colour,
+            mix_lo,
+            mix_inv,
         };
         let pipe = self
             .pipelines

@@ -144,6 +144,7 @@ impl Probe {
         let vol = CpuVolume {
             dims,
             channels: 1,
+            source_channels: 1,
             texels,
             premultiplied: false,
             half_extent: world_half_extent(volume),

@@ -1324,7 +1324,7 @@ impl VolumeRenderer {
         } else {
             1
         };
-        let occ = bricks.occupancy(&tables.tf, s.channel, ring);
+        let occ = bricks.occupancy(&tables.tf, s.channel, &s.mix, ring);
         let empty = occ.iter().filter(|b| **b == 0).count();
         let total = occ.len();
         // With nothing to skip the per-brick test is pure cost (measured on

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::DMat4;
 
 /// Frame constants. Keep in sync with `struct Frame` in
-/// shaders/volume_common.wgsl (field order, types and the 400-byte size).
+/// shaders/volume_common.wgsl (field order, types and the 496-byte size).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct FrameUniforms {
@@ -43,7 +43,7 @@ pub struct FrameUniforms {
     pub bricks: [u32; 4],
     /// x = render mode, y = light (0 headlight, 1 fixed), z = bit 0 fixed
     /// surface colour, bit 1 gradient-modulated opacity, bit 2 iso writes its
-    /// depth; w unused.
+    /// depth; w = the volume's own channels (the texture may pad them).
     pub mode: [u32; 4],
     /// x = iso-value, y = depth-cue k, z = gradient magnitude of full
     /// opacity (Levoy), w = box diagonal (world).
@@ -59,9 +59,15 @@ pub struct FrameUniforms {
     pub clip_lo: [f32; 4],
     /// High corner of the drawn part of the box (world); w unused.
     pub clip_hi: [f32; 4],
+    /// Column i = linear RGB of channel i in [`super::ChannelMode::Mix`].
+    pub mix_colour: [[f32; 4]; 4],
+    /// Per channel: the low end of its window.
+    pub mix_lo: [f32; 4],
+    /// Per channel: 1 / the window's width.
+    pub mix_inv: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 400);
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 496);
 
 fn mat(m: &DMat4) -> [[f32; 4]; 4] {
     m.to_cols_array_2d().map(|c| c.map(|x| x as f32))
@@ -149,6 +155,7 @@ impl FrameUniforms {
         let surface = p.surface.unwrap_or([1.0; 3]);
         let diag = 2.0 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
         let [clo, chi] = clip_world(s.clip, h);
+        let (mix_colour, mix_lo, mix_inv) = s.mix.uniform_rows();
         Self {
             clip_from_world: mat(&v.clip_from_world),
             world_from_clip: mat(&v.world_from_clip),
@@ -199,7 +206,12 @@ impl FrameUniforms {
                 flags,
             ],
             bricks: [b[0], b[1], b[2], super::bricks::BRICK],
-            mode: [s.mode.code(), light_kind, mode_flags, 0],
+            mode: [
+                s.mode.code(),
+                light_kind,
+                mode_flags,
+                f.volume.source_channels as u32,
+            ],
             mode_params: [
                 p.iso as f32,
                 p.depth_cue as f32,
@@ -216,6 +228,9 @@ impl FrameUniforms {
             surface: [surface[0], surface[1], surface[2], 0.0],
             clip_lo: [clo[0] as f32, clo[1] as f32, clo[2] as f32, 0.0],
             clip_hi: [chi[0] as f32, chi[1] as f32, chi[2] as f32, 0.0],
+            mix_colour,
+            mix_lo,
+            mix_inv,
         }
     }
 }

@@ -17,7 +17,7 @@ mod stats;
 pub use buf::{Backing, Buf};
 pub use coords::{nearest_rotation, Dims, Frame, Grid};
 pub use samples::{SampleType, Samples};
-pub use semantics::{BcFormat, ChannelSemantics, Compressed};
+pub use semantics::{BcFormat, ChannelDisplay, ChannelSemantics, Compressed};
 pub use source::{ActiveStats, SourceFacts};
 pub use stats::ChannelStats;
 
@@ -57,6 +57,9 @@ pub struct Volume {
     /// region by region from a store: the 3D view streams the finer levels'
     /// bricks from it, and `grid` is level 0's box at these dims.
     pub streamed: Option<regions::Streamed>,
+    /// How the file asks for each channel to be shown (OME-Zarr `omero`),
+    /// channel order; empty when it says nothing.
+    pub channel_display: Vec<ChannelDisplay>,
     stats: OnceLock<Vec<ChannelStats>>,
 }
 
@@ -130,6 +133,7 @@ impl Volume {
             metadata: Vec::new(),
             source: SourceFacts::default(),
             streamed: None,
+            channel_display: Vec::new(),
             stats: OnceLock::new(),
         })
     }

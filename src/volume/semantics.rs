@@ -38,6 +38,18 @@ impl ChannelSemantics {
     }
 }
 
+/// One channel's display as a file names it: microscopy files give each
+/// channel a name (the stain or fluorophore), a colour and a window.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ChannelDisplay {
+    /// "DAPI", "GFP"...
+    pub name: Option<String>,
+    /// sRGB-encoded colour, each in [0, 1].
+    pub colour: Option<[f32; 3]>,
+    /// (value shown black, value at full colour), in the file's values.
+    pub window: Option<[f64; 2]>,
+}
+
 /// A block-compression format (Direct3D BC1-BC7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum BcFormat {

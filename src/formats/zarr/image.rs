@@ -223,6 +223,27 @@ fn omero(v: &mut Volume, o: &ngff::Omero) {
         v.metadata
             .push(("channel colours".into(), colours.join(", ")));
     }
+    // Colours and windows go to the display where each omero channel is one
+    // of the volume's channels (a c axis of at most 4, de-interleaved).
+    if o.channels.len() == v.channels as usize {
+        v.channel_display = o
+            .channels
+            .iter()
+            .map(|c| crate::volume::ChannelDisplay {
+                name: c.label.clone(),
+                colour: c.color.map(|rgb| rgb.map(|x| x as f32 / 255.0)),
+                window: c
+                    .window
+                    .as_ref()
+                    .filter(|w| w.end > w.start && w.start.is_finite() && w.end.is_finite())
+                    .map(|w| [w.start, w.end]),
+            })
+            .collect();
+        // Stains are independent measures, not colour and opacity.
+        if v.channel_display.iter().any(|d| d.colour.is_some()) {
+            v.semantics = crate::volume::ChannelSemantics::Scalar;
+        }
+    }
     let shown = o
         .channels
         .iter()

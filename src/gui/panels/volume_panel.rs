@@ -165,7 +165,32 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             ui.end_row();
             let names = ["R", "G", "B", "A"];
             for (i, st) in v.stats().iter().enumerate() {
-                ui.label(names.get(i).copied().unwrap_or("?"));
+                let short = names.get(i).copied().unwrap_or("?");
+                // A file's own channel name ("DAPI") in its own colour.
+                match v.channel_display.get(i) {
+                    Some(d) if d.name.is_some() || d.colour.is_some() => {
+                        let text = d.name.clone().unwrap_or_else(|| short.to_string());
+                        ui.horizontal(|ui| {
+                            if let Some(rgb) = d.colour {
+                                let [r, g, b] = rgb.map(|c| (c * 255.0).round() as u8);
+                                let (rect, _) = ui.allocate_exact_size(
+                                    egui::vec2(10.0, 10.0),
+                                    egui::Sense::hover(),
+                                );
+                                ui.painter().rect_filled(
+                                    rect,
+                                    2.0,
+                                    egui::Color32::from_rgb(r, g, b),
+                                );
+                            }
+                            ui.label(text)
+                                .on_hover_text(format!("channel {short}, as the file names it"));
+                        });
+                    }
+                    _ => {
+                        ui.label(short);
+                    }
+                }
                 ui.monospace(fmt_value(st.min as f32));
                 ui.monospace(fmt_value(st.max as f32));
                 ui.monospace(fmt_value(st.mean as f32));
