@@ -105,10 +105,19 @@ fn every_wgsl_file_validates_as_composed() {
 #[test]
 fn uniform_blocks_match_their_rust_mirrors() {
     // naga's layout of `struct Frame` / `struct Plane` must equal the Rust
-    // structs' sizes (the Rust side asserts 400, 144 and 288 at compile time).
+    // structs' sizes (the Rust side asserts each at compile time).
+    let size = |n: usize| n as u32;
     for (src, name, size) in [
-        (raster_source(), "Frame", 400u32),
-        (PLANE_WGSL.to_string(), "Plane", 144),
+        (
+            raster_source(),
+            "Frame",
+            size(std::mem::size_of::<volscope::render::uniforms::FrameUniforms>()),
+        ),
+        (
+            PLANE_WGSL.to_string(),
+            "Plane",
+            size(std::mem::size_of::<volscope::render::plane::PlaneUniforms>()),
+        ),
         (SCENE_WGSL.to_string(), "Scene", 288),
         (FOG_WGSL.to_string(), "Fog", 240),
     ] {

@@ -565,7 +565,7 @@ fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
         let occupied = |t: &VolumeTexture| {
             t.bricks
                 .as_ref()
-                .map(|g| g.occupancy(&tf(), s.channel, 1).to_vec())
+                .map(|g| g.occupancy(&tf(), s.channel, &s.mix, 1).to_vec())
         };
         assert!(occupied(&a).is_some());
         assert_eq!(occupied(&a), occupied(&b));

@@ -192,8 +192,8 @@ pub fn voxel_colour(
 fn mix_colour(vol: &Volume, mix: Option<&ChannelMix>, vals: [f32; 4]) -> Color32 {
     let m = mix.copied().unwrap_or_default();
     let mut rgb = [0.0f64; 3];
-    for c in 0..vol.channels.min(4) as usize {
-        let w = m.weight(c, vals[c] as f64);
+    for (c, &v) in vals.iter().enumerate().take(vol.channels.min(4) as usize) {
+        let w = m.weight(c, v as f64);
         for (k, x) in rgb.iter_mut().enumerate() {
             *x += w * m.colours[c][k] as f64;
         }

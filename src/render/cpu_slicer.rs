@@ -171,8 +171,8 @@ impl Ctx<'_> {
     /// mean of the channel colours.
     fn post_mix(&self, s: [f64; 4], delta_ray: f64) -> [f64; 4] {
         let (mut tau, mut e) = (0.0, [0.0; 3]);
-        for c in 0..self.mix_channels() {
-            let t = lookup_1d(self.tables.table, self.s.mix.weight(c, s[c]))[3];
+        for (c, &v) in s.iter().enumerate().take(self.mix_channels()) {
+            let t = lookup_1d(self.tables.table, self.s.mix.weight(c, v))[3];
             tau += t;
             for (k, e) in e.iter_mut().enumerate() {
                 *e += t * self.s.mix.colours[c][k] as f64;

@@ -60,7 +60,7 @@ impl ChannelMix {
             let window = d
                 .and_then(|d| d.window)
                 .map(|[lo, hi]| [lo / scale, hi / scale]);
-            let window = window.or_else(|| stats.get(c).map(|s| [s.min as f64, s.max as f64]));
+            let window = window.or_else(|| stats.get(c).map(|s| [s.min, s.max]));
             if let Some([lo, hi]) = window.filter(|[lo, hi]| hi > lo) {
                 m.windows[c] = [lo as f32, hi as f32];
             }
