@@ -1,17 +1,17 @@
 // Compute path: each invocation marches one pixel's ray through the same
 // view-aligned planes as the raster path (same sample points, same
 // classification), front to back in f32, with early ray termination and
-// empty-space skipping over min/max bricks. Prepended with
-// volume_common.wgsl and volume_modes.wgsl; TARGET_FORMAT is replaced by
-// the storage format.
+// empty-space skipping over min/max bricks. Composed after
+// volume_common.wgsl, a volume source, a target declaration
+// (target_rgba8.wgsl ...: out_image) and volume_modes.wgsl
+// (src/render/wgsl.rs).
 
-@group(1) @binding(0) var out_image: texture_storage_2d<TARGET_FORMAT, write>;
 @group(1) @binding(1) var<storage, read> brick_busy: array<u32>;
 
 // The brick holding p: x is the ray parameter where the ray leaves it,
 // y is 1 when the brick is busy (something to draw) and 0 when empty.
 fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
-    let dims = vec3<f32>(textureDimensions(volume_tex, 0));
+    let dims = vec3<f32>(volume_dims());
     let t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * dims;
     let b = frame.bricks.w;
     let nb = frame.bricks.xyz;
@@ -30,137 +30,14 @@ fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(min(far.x, far.y), far.z), busy);
 }
 
-// Whether the post-classified march fetches plane k + 1's sample before
-// plane k's table lookup (see march_post_prefetch); `volscope perf
-// --ablate` flips it to measure both on a device.
-const PREFETCH: bool = false;
-
-// The post-classified, unlit composite march with the next plane's volume
-// fetch issued before this plane's table lookup, so the two dependent
-// reads of one sample overlap with the other sample's. Same planes, same
-// samples, same order as the general loop in cs_main: the image is the
-// same; only the latency the loop waits on changes.
-fn march_post_prefetch(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
-                       k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
-                       skip: bool, thr: f32) -> vec4<f32> {
-    let first = frame.slices.x;
-    let delta = frame.slices.y;
-    let fwd = frame.forward.xyz;
-    let delta_ray = delta / cosv;
-    var acc = acc_in;
-    var k = k_lo;
-    var busy_until = -1.0;
-    var have_next = false;
-    var s_next = vec4<f32>(0.0);
-    loop {
-        if (i32(k) > k_hi) {
-            break;
-        }
-        let t = (first + f32(k) * delta - d_origin) / cosv;
-        let p = origin + dir * t;
-        if (skip && t >= busy_until) {
-            let b = brick_at(p, origin, dir);
-            if (b.y == 0.0) {
-                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
-                k = max(k + 1u, u32(max(k_next, 0.0)));
-                have_next = false;
-                continue;
-            }
-            busy_until = b.x;
-        }
-        var s: vec4<f32>;
-        if (have_next) {
-            s = s_next;
-        } else {
-            s = sample_volume(p, lod_at(dot(p - frame.eye.xyz, fwd)));
-        }
-        have_next = i32(k) + 1 <= k_hi;
-        if (have_next) {
-            let t1 = (first + f32(k + 1u) * delta - d_origin) / cosv;
-            let p1 = origin + dir * t1;
-            s_next = sample_volume(p1, lod_at(dot(p1 - frame.eye.xyz, fwd)));
-        }
-        let len = clamp(t_out - t, 0.0, delta_ray);
-        let c = classify_post(s, len);
-        acc = acc + (1.0 - acc.a) * c;
-        if (acc.a >= thr) {
-            break;
-        }
-        k = k + 1u;
-    }
-    return acc;
-}
-
-// Whether the post-classified march takes two planes per iteration (see
-// march_post_pairs); `volscope perf --ablate two-planes` flips it.
-const TWO_PLANES: bool = false;
-
-// The post-classified, unlit composite march taking two planes per loop
-// iteration: both volume fetches are issued before either table lookup, so
-// each invocation keeps two independent fetch-lookup chains in flight
-// instead of one. Same planes, same samples, same order as the general loop
-// in cs_main. The second plane is taken only inside the brick the first
-// was tested in; past it the next iteration tests the next brick. The
-// second fetch is made even when the plane is not taken (the sampler
-// clamps), so the two fetches are not split by a branch.
-fn march_post_pairs(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
-                    k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
-                    skip: bool, thr: f32) -> vec4<f32> {
-    let first = frame.slices.x;
-    let delta = frame.slices.y;
-    let fwd = frame.forward.xyz;
-    let delta_ray = delta / cosv;
-    var acc = acc_in;
-    var k = k_lo;
-    var busy_until = -1.0;
-    loop {
-        if (i32(k) > k_hi) {
-            break;
-        }
-        let t = (first + f32(k) * delta - d_origin) / cosv;
-        let p = origin + dir * t;
-        if (skip && t >= busy_until) {
-            let b = brick_at(p, origin, dir);
-            if (b.y == 0.0) {
-                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
-                k = max(k + 1u, u32(max(k_next, 0.0)));
-                continue;
-            }
-            busy_until = b.x;
-        }
-        let t1 = (first + f32(k + 1u) * delta - d_origin) / cosv;
-        let p1 = origin + dir * t1;
-        let s0 = sample_volume(p, lod_at(dot(p - frame.eye.xyz, fwd)));
-        let s1 = sample_volume(p1, lod_at(dot(p1 - frame.eye.xyz, fwd)));
-        let c0 = classify_post(s0, clamp(t_out - t, 0.0, delta_ray));
-        acc = acc + (1.0 - acc.a) * c0;
-        if (acc.a >= thr) {
-            break;
-        }
-        if (i32(k) + 1 > k_hi || (skip && t1 >= busy_until)) {
-            k = k + 1u;
-            continue;
-        }
-        let c1 = classify_post(s1, clamp(t_out - t1, 0.0, delta_ray));
-        acc = acc + (1.0 - acc.a) * c1;
-        if (acc.a >= thr) {
-            break;
-        }
-        k = k + 2u;
-    }
-    return acc;
-}
-
-// Whether the post-classified march steps texture coordinates (see
-// march_post_stepped); `volscope perf --ablate stepped` flips it.
-const STEPPED: bool = false;
-
-// The post-classified, unlit composite march with each plane's texture
+// The post-classified, unlit composite march, with each plane's texture
 // coordinate the first plane's plus k steps: tex_coord's scale and offset
 // are folded into one affine map per ray, so a sample costs three fused
 // multiply-adds instead of the ray parameter's division, the world point
-// and the map (about a dozen instructions). Same planes, same order as the
-// general loop; the coordinates differ from it by rounding only.
+// and the map (about a dozen instructions; bench/results/h100-run18 and
+// docs/speed-work.md have what it saved). Same planes, same order as the
+// general loop in cs_main, which the pre-integrated and lit marches take;
+// the coordinates differ from it by rounding only.
 fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
                       k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
                       skip: bool, thr: f32) -> vec4<f32> {
@@ -198,8 +75,19 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
         if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
         if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
         let s = sample_coord(tc, lod_at(first + f32(k) * delta));
-        let c = classify_post(s, clamp(t_out - t, 0.0, delta_ray));
-        acc = acc + (1.0 - acc.a) * c;
+        var c: vec4<f32>;
+        if ((ABLATE & 8u) != 0u) {
+            c = vec4<f32>(s.r * 1e-3);
+        } else {
+            c = classify_post(s, clamp(t_out - t, 0.0, delta_ray));
+        }
+        if ((ABLATE & 4u) != 0u) {
+            // Scaled so that the sum never reaches the termination
+            // threshold: the loop runs its full length, as the product's.
+            acc = acc + c * 1e-6;
+        } else {
+            acc = acc + (1.0 - acc.a) * c;
+        }
         if (acc.a >= thr) {
             break;
         }
@@ -208,10 +96,12 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
     return acc;
 }
 
-// Invocations in a workgroup (set with the shape; see compute_source_with).
-const WG_THREADS: u32 = 64u;
+// Pixels per workgroup, set per device (renderer::measured_workgroup);
+// `volscope perf --workgroups` measures others.
+override WG_X: u32 = 8u;
+override WG_Y: u32 = 8u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WG_X, WG_Y, 1)
 fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = u32(frame.view.x);
     let h = u32(frame.view.y);
@@ -281,18 +171,8 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
             }
         }
-        if (STEPPED && !preint && !lit) {
+        if (!preint && !lit) {
             acc = march_post_stepped(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
-            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
-            return;
-        }
-        if (TWO_PLANES && !preint && !lit) {
-            acc = march_post_pairs(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
-            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
-            return;
-        }
-        if (PREFETCH && !preint && !lit) {
-            acc = march_post_prefetch(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
             textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
             return;
         }

@@ -1,6 +1,8 @@
-// Shared by slice_raster.wgsl and slice_compute.wgsl (prepended to each):
-// the frame block, the volume and table bindings, sampling and
-// classification. One classification for both paths, so they agree.
+// Shared by slice_raster.wgsl and slice_compute.wgsl (composed before each,
+// then a volume source: source_texture.wgsl, source_paged.wgsl or
+// source_chunks.wgsl): the frame block, the volume and table bindings,
+// sampling and classification. One classification for both paths, so they
+// agree.
 
 // Keep in sync with FrameUniforms in src/render/uniforms.rs (496 bytes).
 struct Frame {
@@ -38,7 +40,17 @@ struct Frame {
 // the load/store path, not the texture unit, which the volume's own
 // trilinear fetch keeps busy (`volscope perf --ablate tf-buffer`).
 @group(0) @binding(5) var<storage, read> tf_pairs: array<vec4<u32>>;
-const TABLE_IN_BUFFER: bool = false;
+// Read the pairs from tf_pairs rather than tf_table: set per device
+// (src/render/table_read.rs).
+override TABLE_IN_BUFFER: bool = false;
+
+// Pieces of the post-classified march replaced by something almost free,
+// which only `volscope perf --ablate` sets (src/cli/perf_ablate.rs): bit 0
+// the table lookup (no-tf), bit 1 the opacity correction 1 - e^(-x) (as x),
+// bit 2 the "over" compositing (a scaled sum that never terminates), bit 3
+// classification altogether (the sample's red). The image is then not the
+// product; the time shows what the piece costs.
+override ABLATE: u32 = 0u;
 
 // Pipeline-overridable copies of the frame block's channel mode (modes.x),
 // classification (modes.y), filter (modes.z), flags (modes.w) and
@@ -120,24 +132,17 @@ fn lod_at(depth: f32) -> f32 {
     return max(log2(max(px, 1e-8)), 0.0);
 }
 
+// The volume at world point p; `sample_coord` is the volume source's.
 fn sample_volume(p: vec3<f32>, lod: f32) -> vec4<f32> {
     return sample_coord(tex_coord(p), lod);
 }
 
-// The volume at texture coordinate t, for marches that step coordinates
-// themselves. The paged and chunked sources replace this function.
-fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
-    return textureSampleLevel(volume_tex, volume_smp, t, lod);
-}
-
 // Opacity of optical depth x: 1 - exp(-x), with a series where the
 // subtraction would cancel (WGSL has no expm1). The series' first omitted
-// term, x^5/120, is below 2e-10 at the switch point x = 0.03.
+// term, x^5/120, is below 2e-10 at the switch point x = 0.03. Both are
+// taken and one selected: no branch per sample.
 fn alpha_of_depth(x: f32) -> f32 {
-    if (x < 0.03) {
-        return x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0)));
-    }
-    return 1.0 - exp(-x);
+    return select(1.0 - exp(-x), x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0))), x < 0.03);
 }
 
 // Optical depth of opacity a: −ln(1 − a), with a series where 1 − a would
@@ -214,7 +219,8 @@ fn vector_of(s: vec4<f32>) -> vec3<f32> {
 
 // Normalized transfer-function coordinate; NaN maps to 0.
 fn tf_u(value: f32) -> f32 {
-    let u = (value - frame.tf.x) / (frame.tf.y - frame.tf.x);
+    // A reciprocal, not a division per sample.
+    let u = (value - frame.tf.x) * (1.0 / (frame.tf.y - frame.tf.x));
     if (is_nan(u)) {
         return 0.0;
     }
@@ -272,8 +278,19 @@ fn classify_post(s: vec4<f32>, delta_ray: f32) -> vec4<f32> {
     if (m == 8u) {
         return classify_mix(s, delta_ray);
     }
-    let e = tf_lookup(tf_u(scalar_of(s)));
-    let alpha = alpha_of_depth(e.a * delta_ray);
+    var e: vec4<f32>;
+    if ((ABLATE & 1u) != 0u) {
+        let u = tf_u(scalar_of(s));
+        e = vec4<f32>(vec3<f32>(u), 0.05 * u);
+    } else {
+        e = tf_lookup(tf_u(scalar_of(s)));
+    }
+    var alpha: f32;
+    if ((ABLATE & 2u) != 0u) {
+        alpha = min(e.a * delta_ray, 1.0);
+    } else {
+        alpha = alpha_of_depth(e.a * delta_ray);
+    }
     if (m >= 6u) {
         let v = vector_of(s);
         let len = length(v);

@@ -33,7 +33,7 @@ fn scalar_at(p: vec3<f32>, lod: f32) -> f32 {
 
 // One texel in world units per axis (tiling shrinks texels on screen).
 fn texel_world() -> vec3<f32> {
-    let dims = vec3<f32>(textureDimensions(volume_tex, 0));
+    let dims = vec3<f32>(volume_dims());
     return 2.0 * frame.box_half.xyz / (dims * frame.tex_scale.xyz);
 }
 

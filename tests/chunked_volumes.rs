@@ -224,8 +224,8 @@ fn the_slice_path_hands_a_chunked_volume_to_the_compute_path() {
 #[test]
 fn every_table_read_draws_the_same_chunked_image() {
     // The chunked march gets the same table read as the one-texture march
-    // (renderer::with_table patches the source before the chunks do). The
-    // bits read are the same, so the image is too.
+    // (the override TABLE_IN_BUFFER of every compute pipeline). The bits
+    // read are the same, so the image is too.
     use volscope::render::renderer::TableRead;
     let (_, chunked) = textures(false);
     let s = RenderSettings {
@@ -236,61 +236,39 @@ fn every_table_read_draws_the_same_chunked_image() {
     let texture = VolumeRenderer::with_table(ctx(), [8, 8], TableRead::Texture).unwrap();
     let (want, _) = draw_with(&texture, chunked, &s, &cam);
     assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
-    for t in [TableRead::Buffer, TableRead::Workgroup] {
-        let Ok(r) = VolumeRenderer::with_table(ctx(), [8, 8], t) else {
-            // Refused only where the device lacks the workgroup memory
-            // (tests/gpu_render.rs checks the refusal).
-            assert_eq!(t, TableRead::Workgroup);
-            continue;
-        };
-        let (got, _) = draw_with(&r, chunked, &s, &cam);
-        let (worst, _) = compare(&got, &want);
-        eprintln!("chunked, table {}: max {worst:.2e}", t.name());
-        assert!(worst <= 1e-6, "table {}: max {worst}", t.name());
-    }
+    let r = VolumeRenderer::with_table(ctx(), [8, 8], TableRead::Buffer).unwrap();
+    let (got, _) = draw_with(&r, chunked, &s, &cam);
+    let (worst, _) = compare(&got, &want);
+    eprintln!("chunked, table buffer: max {worst:.2e}");
+    assert!(worst <= 1e-6, "table buffer: max {worst}");
 }
 
-/// How far a stepped march's image may be from the general loop's (see
-/// every_form_of_the_march_draws_the_same_chunked_image).
-const STEPPED_TOL: f64 = 1e-3;
+/// How far the chunked march's image may be from the one texture's (see
+/// the_chunked_march_draws_the_one_textures_image).
+const CHUNK_TOL: f64 = 1e-3;
 
 #[test]
-fn every_form_of_the_march_draws_the_same_chunked_image() {
-    // The chunked march is derived from the patched one-texture source, so
-    // each form of the post-classified march ($VOLSCOPE_MARCH) reaches it
-    // and draws the general loop's image, in one texture and in chunks.
-    // Two planes per iteration sample the same coordinates: the same image.
-    // Stepped coordinates differ from the general loop's by f32 rounding,
-    // but the sampler keeps a coordinate's fraction to 1/256 texel (8 bits,
-    // on lavapipe as on most GPUs), so a rounding difference can move a
+fn the_chunked_march_draws_the_one_textures_image() {
+    // The same stepped march reads chunks instead of the one texture: the
+    // same planes, at texel coordinates relative to each chunk's first
+    // texel. Those differ from the one texture's by f32 rounding, but the
+    // sampler keeps a coordinate's fraction to 1/256 texel (8 bits, on
+    // lavapipe as on most GPUs), so a rounding difference can move a
     // sample's weights by a whole 1/256. On this fixture's steep waves,
     // where neighbouring texels differ by up to about 0.3, that changes a
-    // few pixels by up to 5.2e-4 (with the general loop's coordinates in
-    // the stepped loop the images are identical). A plane too many or too
-    // few would add or drop a slab, about 0.1 of opacity here, far past
-    // STEPPED_TOL.
-    use volscope::render::renderer::{March, TableRead};
+    // few pixels by up to about 5e-4. A plane too many or too few would add
+    // or drop a slab, about 0.1 of opacity here, far past CHUNK_TOL.
     let (one, chunked) = textures(false);
     let s = RenderSettings {
         path: RenderPath::Compute,
         ..RenderSettings::default()
     };
     let cam = Camera::default();
-    let general =
-        VolumeRenderer::with_march(ctx(), [8, 8], TableRead::Texture, March::General).unwrap();
-    for (name, vt) in [("one texture", one), ("chunked", chunked)] {
-        let (want, _) = draw_with(&general, vt, &s, &cam);
-        assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
-        for m in March::ALL {
-            let r = VolumeRenderer::with_march(ctx(), [8, 8], TableRead::Texture, m).unwrap();
-            let (got, _) = draw_with(&r, vt, &s, &cam);
-            let (worst, _) = compare(&got, &want);
-            eprintln!("{name}, march {}: max {worst:.2e}", m.name());
-            assert!(
-                worst <= STEPPED_TOL,
-                "{name}, march {}: max {worst}",
-                m.name()
-            );
-        }
-    }
+    let r = VolumeRenderer::new(ctx()).unwrap();
+    let (want, _) = draw_with(&r, one, &s, &cam);
+    assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
+    let (got, _) = draw_with(&r, chunked, &s, &cam);
+    let (worst, _) = compare(&got, &want);
+    eprintln!("chunked against one texture: max {worst:.2e}");
+    assert!(worst <= CHUNK_TOL, "max {worst}");
 }

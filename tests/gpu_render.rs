@@ -517,78 +517,18 @@ fn flipped_and_oblique_volumes_render_where_their_affine_puts_them() {
 }
 
 #[test]
-fn the_prefetching_march_draws_the_same_image() {
-    // `perf --ablate prefetch` times a march that fetches the next plane's
-    // sample before this plane's table lookup. It must sample the same
-    // points in the same order, so the image may differ only by f32
-    // reordering.
-    march_variant_draws_the_same_image("prefetch");
-}
-
-#[test]
-fn the_two_plane_march_draws_the_same_image() {
-    // `perf --ablate two-planes` times a march that takes two planes per
-    // iteration, skipping the second where it leaves the tested brick or
-    // the ray ends. Same points, same order: the image may differ only by
-    // f32 reordering, with the table in its texture or in a buffer.
-    march_variant_draws_the_same_image("two-planes");
-    march_variant_draws_the_same_image("buffer-two-planes");
-}
-
-#[test]
-fn the_stepped_march_draws_the_same_image_to_rounding() {
-    // `perf --ablate stepped` times a march whose texture coordinates are
-    // the first plane's plus k steps. Its coordinates differ from the
-    // product's by f32 rounding (about 1e-7 of the box), which moves a
-    // sample of this 48³ sphere by well under 1e-5; 1e-5 still catches a
-    // plane off by one (a whole slab of opacity, about 1e-2 here).
-    march_variant_draws_the_image_within("stepped", 1e-5);
-    march_variant_draws_the_image_within("buffer-stepped-lean", 1e-5);
-}
-
-#[test]
 fn every_table_read_draws_the_same_image() {
-    // The compute march may read the table from its texture, a storage
-    // buffer or workgroup memory (`TableRead`, chosen per device). All hold
-    // the same f16 bits, so the image is the same. A device without the
-    // workgroup memory must refuse that choice with an error.
+    // The compute march may read the table from its texture or from a
+    // storage buffer (`TableRead`, chosen per device, the override
+    // TABLE_IN_BUFFER). Both hold the same f16 bits, so the image is the
+    // same.
     use volscope::render::renderer::TableRead;
     use volscope::render::VolumeRenderer;
-    for t in [TableRead::Buffer, TableRead::Workgroup] {
-        match VolumeRenderer::with_table(ctx(), [8, 8], t) {
-            Ok(r) => march_draws_the_product_image(t.name(), &r),
-            Err(e) => {
-                let have = ctx().limits.max_compute_workgroup_storage_size;
-                assert!(t == TableRead::Workgroup, "{}: {e}", t.name());
-                assert!(
-                    have < volscope::render::table_read::TF_WORKGROUP_BYTES,
-                    "{e}"
-                );
-                eprintln!("{}: {e}", t.name());
-            }
-        }
-    }
-    // Over 8x8 the workgroup copy loops; a wider workgroup copies fewer
-    // entries each.
-    if let Ok(r) = VolumeRenderer::with_table(ctx(), [16, 16], TableRead::Workgroup) {
-        march_draws_the_product_image("workgroup 16x16", &r);
-    }
-}
-
-/// The compute march patched by ablation `name` against the product.
-fn march_variant_draws_the_same_image(name: &str) {
-    march_variant_draws_the_image_within(name, 1e-6);
-}
-
-/// [`march_variant_draws_the_same_image`] to `tol`.
-fn march_variant_draws_the_image_within(name: &str, tol: f64) {
-    use volscope::render::renderer::{ablation_patch, apply_patch};
-    let patch = ablation_patch(name).unwrap();
-    let patched = volscope::render::VolumeRenderer::with_compute_patch(ctx(), [8, 8], &|s| {
-        apply_patch(&s, &patch).expect("the switch is in the source once")
-    })
-    .expect("patched pipelines");
-    march_draws_the_product_image_within(name, &patched, tol);
+    let r = VolumeRenderer::with_table(ctx(), [8, 8], TableRead::Buffer).expect("buffer");
+    march_draws_the_product_image("buffer", &r);
+    // Other workgroup shapes (the override WG_X, WG_Y) draw it too.
+    let r = VolumeRenderer::with_table(ctx(), [16, 4], TableRead::Buffer).expect("16x4");
+    march_draws_the_product_image("buffer 16x4", &r);
 }
 
 /// `fetching` draws what the texture-reading product draws, with skipping

@@ -1,14 +1,10 @@
 //! Every shader under shaders/ parsed and validated with naga, as the
 //! pipelines compose them; no GPU needed.
 
-use volscope::render::chunks::chunked_source;
 use volscope::render::fog_pass::FOG_WGSL;
 use volscope::render::probe::PROBE_WGSL;
-use volscope::render::renderer::{
-    ablation_patch, apply_patch, compute_source, compute_source_with, raster_source, TableRead,
-    ABLATIONS, COMMON_WGSL, MODES_WGSL,
-};
 use volscope::render::scene_pass::SCENE_WGSL;
+use volscope::render::wgsl::{self, VolumeSource, COMMON, MODES, SOURCE_TEXTURE};
 use volscope::render::{plane::PLANE_WGSL, TargetFormat};
 
 fn validate(name: &str, src: &str) {
@@ -40,65 +36,57 @@ fn every_wgsl_file_validates_as_composed() {
             "scene.wgsl",
             "slice_compute.wgsl",
             "slice_raster.wgsl",
+            "source_chunks.wgsl",
+            "source_paged.wgsl",
+            "source_texture.wgsl",
+            "target_rgba16f.wgsl",
+            "target_rgba32f.wgsl",
+            "target_rgba8.wgsl",
             "texel_probe.wgsl",
             "volume_common.wgsl",
             "volume_modes.wgsl"
         ],
         "a shader file was added or removed: validate it here"
     );
-    validate("volume_common.wgsl", COMMON_WGSL);
-    validate("slice_raster.wgsl", &raster_source());
-    validate("volume_modes.wgsl", &format!("{COMMON_WGSL}\n{MODES_WGSL}"));
+    validate("volume_common.wgsl", &format!("{COMMON}\n{SOURCE_TEXTURE}"));
+    validate("slice_raster.wgsl", &wgsl::raster());
+    validate(
+        "volume_modes.wgsl",
+        &format!("{COMMON}\n{SOURCE_TEXTURE}\n{MODES}"),
+    );
+    // Every compute module the renderer composes: each target format over
+    // one texture, the brick pool, and 1, 3 and 34 chunks.
     for f in TargetFormat::ALL {
-        validate(
-            &format!("slice_compute.wgsl ({})", f.wgsl()),
-            &compute_source(f),
-        );
+        for source in [
+            VolumeSource::Texture,
+            VolumeSource::Paged,
+            VolumeSource::Chunks(1),
+            VolumeSource::Chunks(3),
+            VolumeSource::Chunks(34),
+        ] {
+            validate(
+                &format!("slice_compute.wgsl ({}, {source:?})", f.wgsl()),
+                &wgsl::compute(f, source),
+            );
+        }
     }
     validate("plane.wgsl", PLANE_WGSL);
     validate("fog.wgsl", FOG_WGSL);
-    // The streamed march through the brick pool.
-    validate(
-        "slice_compute.wgsl (paged)",
-        &volscope::render::paging::paged_source(&compute_source(TargetFormat::Rgba32f)),
-    );
-    // The chunked march for volumes past the 3D limit (1, 3 and 34 chunks).
-    for n in [1, 3, 34] {
-        validate(
-            &format!("slice_compute.wgsl ({n} chunks)"),
-            &chunked_source(&compute_source(TargetFormat::Rgba32f), n),
-        );
-    }
-    // Every ablation of `volscope perf --ablate` finds its lines and still
-    // validates.
-    for name in ABLATIONS {
-        let patch = ablation_patch(name).unwrap();
-        let src = apply_patch(&compute_source(TargetFormat::Rgba32f), &patch)
-            .unwrap_or_else(|| panic!("{name}: a replaced line is not in the source once"));
-        validate(&format!("slice_compute.wgsl ({name})"), &src);
-    }
-    // Every table read, in the one-texture, paged and chunked marches.
-    for t in TableRead::ALL {
-        let src = apply_patch(&compute_source(TargetFormat::Rgba32f), t.patch())
-            .unwrap_or_else(|| panic!("{}: a replaced line is not in the source once", t.name()));
-        validate(&format!("slice_compute.wgsl (table {})", t.name()), &src);
-        validate(
-            &format!("slice_compute.wgsl (paged, table {})", t.name()),
-            &volscope::render::paging::paged_source(&src),
-        );
-        validate(
-            &format!("slice_compute.wgsl (3 chunks, table {})", t.name()),
-            &chunked_source(&src, 3),
-        );
-    }
     validate("scene.wgsl", SCENE_WGSL);
     validate("texel_probe.wgsl", PROBE_WGSL);
-    // Other workgroup shapes, as `volscope perf --workgroups` builds them.
-    for wg in [[16, 16], [32, 8]] {
-        validate(
-            &format!("slice_compute.wgsl ({wg:?})"),
-            &compute_source_with(TargetFormat::Rgba32f, wg),
-        );
+}
+
+#[test]
+fn no_shader_source_is_edited_before_it_runs() {
+    // Composition only: every module is whole files joined in order, so
+    // each file's text is in the module as written.
+    let m = wgsl::compute(TargetFormat::Rgba16f, VolumeSource::Paged);
+    for file in [COMMON, wgsl::SOURCE_PAGED, MODES, wgsl::COMPUTE] {
+        assert!(m.contains(file));
+    }
+    let r = wgsl::raster();
+    for file in [COMMON, SOURCE_TEXTURE, wgsl::RASTER] {
+        assert!(r.contains(file));
     }
 }
 
@@ -109,7 +97,7 @@ fn uniform_blocks_match_their_rust_mirrors() {
     let size = |n: usize| n as u32;
     for (src, name, size) in [
         (
-            raster_source(),
+            wgsl::raster(),
             "Frame",
             size(std::mem::size_of::<volscope::render::uniforms::FrameUniforms>()),
         ),

@@ -573,13 +573,12 @@ fn bricks_encoded_from_the_shared_volume_draw_what_the_copy_draws() {
 }
 
 #[test]
-fn every_form_of_the_march_draws_the_same_streamed_image() {
-    // The paged march is derived from the patched one-texture source, so
-    // each form of the post-classified march ($VOLSCOPE_MARCH) reaches it.
-    // Once every brick the view wants is resident, each form draws the
-    // general loop's image to the rounding of its texture coordinates
-    // (1e-3: see tests/chunked_volumes.rs, STEPPED_TOL, for why).
-    use volscope::render::renderer::{March, TableRead};
+fn every_table_read_draws_the_same_streamed_image() {
+    // The paged march takes the table read of the one-texture march (the
+    // override TABLE_IN_BUFFER of every compute pipeline). Once every
+    // brick the view wants is resident, the table in a storage buffer
+    // draws the texture read's image: the same f16 bits.
+    use volscope::render::renderer::TableRead;
     let _one = ONE_VIEW.lock().unwrap_or_else(|p| p.into_inner());
     let vt = streamed();
     let s = settings(RenderMode::Composite, Filter::Trilinear, Classify::Post);
@@ -587,13 +586,10 @@ fn every_form_of_the_march_draws_the_same_streamed_image() {
     let frames = converge(&vt, &s, &cam);
     let want = &frames.last().unwrap().0;
     assert!(want.iter().any(|p| p[3] > 0.05), "the volume is drawn");
-    for m in March::ALL {
-        let r = volscope::render::VolumeRenderer::with_march(ctx(), [8, 8], TableRead::Texture, m)
-            .unwrap();
-        let (got, st) = draw_by(&r, &vt, &s, &cam);
-        assert!(st.is_some_and(|st| st.complete()), "{}: {st:?}", m.name());
-        let (worst, _) = compare(&got, want);
-        eprintln!("streamed, march {}: max {worst:.2e}", m.name());
-        assert!(worst <= 1e-3, "march {}: max {worst}", m.name());
-    }
+    let r = volscope::render::VolumeRenderer::with_table(ctx(), [8, 8], TableRead::Buffer).unwrap();
+    let (got, st) = draw_by(&r, &vt, &s, &cam);
+    assert!(st.is_some_and(|st| st.complete()), "{st:?}");
+    let (worst, _) = compare(&got, want);
+    eprintln!("streamed, table buffer: max {worst:.2e}");
+    assert!(worst <= 1e-6, "max {worst}");
 }

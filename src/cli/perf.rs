@@ -238,6 +238,17 @@ fn reference_image(
     )
 }
 
+/// The pieces of the post-classified march `--ablate` replaces by
+/// something almost free, as the bits of ABLATE in volume_common.wgsl: the
+/// table lookup, the opacity correction, the "over" compositing, and all
+/// classification (the loop only samples and sums).
+const ABLATIONS: [(&str, u32); 4] = [
+    ("no-tf", 1),
+    ("no-opacity-correction", 2),
+    ("no-compositing", 4),
+    ("sample-only", 12),
+];
+
 /// Run the sweep.
 pub fn run(a: PerfArgs) -> Result<()> {
     let mut ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
@@ -254,30 +265,15 @@ pub fn run(a: PerfArgs) -> Result<()> {
         renderers.push((format!("{x}x{y}"), r));
     }
     let n_shapes = renderers.len();
-    // Which table read the product rows use (ablation rows read the texture).
     let adapter = format!(
-        "{adapter}; table read {}; march {}",
-        renderers[0].1.table_read().name(),
-        renderers[0].1.march().name()
+        "{adapter}; table read {}",
+        renderers[0].1.table_read().name()
     );
     let mut ablated = Vec::new();
     if a.ablate {
-        let wg = renderers[0].1.workgroup();
-        for name in crate::render::renderer::ABLATIONS {
-            let patch = crate::render::renderer::ablation_patch(name)
-                .with_context(|| format!("ablation {name}"))?;
-            let src = crate::render::renderer::compute_source_with(TargetFormat::Rgba16f, wg);
-            crate::render::renderer::apply_patch(&src, &patch)
-                .with_context(|| format!("ablation {name}: its lines are not in the source"))?;
-            if name == "tf-workgroup" {
-                if let Err(e) = crate::render::renderer::TableRead::Workgroup.check(&ctx) {
-                    println!("ablation {name} not run: {e}");
-                    continue;
-                }
-            }
-            let r = VolumeRenderer::with_compute_patch(&ctx, wg, &|src| {
-                crate::render::renderer::apply_patch(&src, &patch).unwrap_or(src)
-            })?;
+        let (wg, table) = (renderers[0].1.workgroup(), renderers[0].1.table_read());
+        for (name, bits) in ABLATIONS {
+            let r = VolumeRenderer::with_constants(&ctx, wg, table, vec![("ABLATE", bits.into())])?;
             ablated.push(name);
             renderers.push((renderers[0].0.clone(), r));
         }

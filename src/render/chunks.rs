@@ -248,34 +248,6 @@ impl ChunkTextures {
     }
 }
 
-/// The compute source for a volume of `n` chunks: the chunk bindings
-/// (group 2) and a `sample_coord` that reads through them in place of the
-/// single texture's.
-pub fn chunked_source(source: &str, n: usize) -> String {
-    let single = "fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, t, lod);\n}";
-    let mut s =
-        String::from(
-            "struct Chunks { levels: vec4<u32>, e: array<vec4<u32>, 32> };\n@group(2) @binding(0) var<uniform> chunk_table: Chunks;\n",
-        );
-    for i in 0..n {
-        s += &format!(
-            "@group(2) @binding({}) var chunk_{i}: texture_3d<f32>;\n",
-            i + 1
-        );
-    }
-    s += "fn chunk_sample(i: u32, t: vec3<f32>) -> vec4<f32> {\n    switch i {\n";
-    for i in 0..n {
-        s += &format!(
-            "        case {i}u: {{ return textureSampleLevel(chunk_{i}, volume_smp, t, 0.0); }}\n"
-        );
-    }
-    s += "        default: { return vec4<f32>(0.0); }\n    }\n}\n";
-    s += CHUNKED_SAMPLE;
-    source
-        .replace(single, &s)
-        .replace("textureDimensions(volume_tex, 0)", "chunk_table.e[1u].xyz")
-}
-
 /// A uniform buffer at `binding` of a compute-only group.
 pub fn compute_uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -316,47 +288,45 @@ pub struct ChunkKit {
 }
 
 impl ChunkKit {
-    /// Build it from the compute `source` of the format, for `n` chunks.
+    /// The kit of target format `f` reading `source`: chunk textures, or
+    /// the brick pool ([`super::paging`]: the paging block, the pool and
+    /// the page table).
     pub fn new(
         dev: &wgpu::Device,
         frame: &wgpu::BindGroupLayout,
         output: &wgpu::BindGroupLayout,
-        source: &str,
-        n: usize,
+        f: super::TargetFormat,
+        source: super::wgsl::VolumeSource,
     ) -> Self {
-        let mut entries = vec![compute_uniform_entry(0)];
-        entries.extend((0..n).map(|i| compute_texture_3d_entry(i as u32 + 1)));
+        use super::wgsl::VolumeSource as S;
+        let (entries, labels) = match source {
+            S::Chunks(n) => {
+                let mut e = vec![compute_uniform_entry(0)];
+                e.extend((0..n).map(|i| compute_texture_3d_entry(i as u32 + 1)));
+                (
+                    e,
+                    [
+                        "volume chunks",
+                        "slice_compute.wgsl (chunked)",
+                        "compute (chunked)",
+                    ],
+                )
+            }
+            S::Paged | S::Texture => (
+                super::paging::paged_layout_entries(),
+                [
+                    "brick pool",
+                    "slice_compute.wgsl (paged)",
+                    "compute (paged)",
+                ],
+            ),
+        };
         Self::assemble(
             dev,
             [frame, output],
             &entries,
-            [
-                "volume chunks",
-                "slice_compute.wgsl (chunked)",
-                "compute (chunked)",
-            ],
-            chunked_source(source, n),
-        )
-    }
-
-    /// The kit of the paged pipelines ([`super::paging`]): group 2 holds
-    /// the paging block, the brick pool and the page table.
-    pub fn paged(
-        dev: &wgpu::Device,
-        frame: &wgpu::BindGroupLayout,
-        output: &wgpu::BindGroupLayout,
-        source: &str,
-    ) -> Self {
-        Self::assemble(
-            dev,
-            [frame, output],
-            &super::paging::paged_layout_entries(),
-            [
-                "brick pool",
-                "slice_compute.wgsl (paged)",
-                "compute (paged)",
-            ],
-            super::paging::paged_source(source),
+            labels,
+            super::wgsl::compute(f, source),
         )
     }
 
@@ -412,36 +382,6 @@ impl ChunkKit {
     }
 }
 
-const CHUNKED_SAMPLE: &str = r#"
-// Level l at texture coordinate t, read from the chunk that owns it (see
-// src/render/chunks.rs): clamp as clamp-to-edge does, find the chunk, and
-// sample it at the same texel coordinate relative to its first texel.
-fn sample_level(t: vec3<f32>, l: u32) -> vec4<f32> {
-    let g = chunk_table.e[2u * l];
-    let d = chunk_table.e[2u * l + 1u];
-    let n = vec3<f32>(d.xyz);
-    let owned = f32(d.w);
-    let x = clamp(t * n - vec3<f32>(0.5), vec3<f32>(0.0), n - vec3<f32>(1.0));
-    let c = min(vec3<u32>(floor(x / owned)), g.xyz - vec3<u32>(1u));
-    let start = vec3<f32>(c) * owned;
-    let size = min(vec3<f32>(owned + 1.0), n - start);
-    let i = g.w + c.x + g.x * (c.y + g.y * c.z);
-    return chunk_sample(i, (x - start + vec3<f32>(0.5)) / size);
-}
-
-fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
-    let levels = chunk_table.levels.x;
-    let l = clamp(lod, 0.0, f32(levels - 1u));
-    let l0 = u32(floor(l));
-    let f = l - f32(l0);
-    let a = sample_level(t, l0);
-    if (f <= 0.0 || l0 + 1u >= levels) {
-        return a;
-    }
-    return mix(a, sample_level(t, l0 + 1u), f);
-}
-"#;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -478,15 +418,5 @@ mod tests {
         // A volume within the limit is one chunk per level.
         let small = ChunkLayout::plan(Dims::new(40, 30, 20), 1, 64).unwrap();
         assert_eq!(small.count(), 1);
-    }
-
-    #[test]
-    fn the_chunked_source_replaces_the_single_texture_read() {
-        let src = crate::render::renderer::compute_source(crate::render::TargetFormat::Rgba8);
-        let c = chunked_source(&src, 3);
-        assert!(!c.contains("textureSampleLevel(volume_tex"));
-        assert!(!c.contains("textureDimensions(volume_tex"));
-        assert!(c.contains("var chunk_2: texture_3d<f32>"));
-        assert!(naga::front::wgsl::parse_str(&c).is_ok());
     }
 }

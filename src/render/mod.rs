@@ -27,10 +27,10 @@ pub mod camera {
 pub mod context;
 pub mod cpu_slicer;
 pub mod fog_pass;
-pub mod march;
 pub mod mix;
 pub mod mode;
 pub mod paging;
+pub mod pipelines;
 pub mod plane;
 pub mod probe;
 pub mod promote;
@@ -48,6 +48,7 @@ pub mod texels;
 pub mod timing;
 pub mod uniforms;
 pub mod upload;
+pub mod wgsl;
 
 pub use camera::Camera;
 pub use context::{Caps, ContextOptions, GpuContext};

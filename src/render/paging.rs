@@ -824,68 +824,6 @@ pub fn gpu_page_table(entries: &[u32], slots: [u32; 3]) -> Vec<u32> {
         .collect()
 }
 
-/// The compute source reading through the pool in place of the single
-/// texture.
-pub fn paged_source(source: &str) -> String {
-    let single = "fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {\n    return textureSampleLevel(volume_tex, volume_smp, t, lod);\n}";
-    source
-        .replace(single, PAGED_SAMPLE)
-        .replace("textureDimensions(volume_tex, 0)", "paging.e[1u].xyz")
-}
-
-/// The paged `sample_coord`: entries are level << 27 | slot z << 18 |
-/// y << 9 | x ([`gpu_page_table`]).
-pub const PAGED_SAMPLE: &str = r#"
-struct Paging { info: vec4<u32>, slots: vec4<u32>, e: array<vec4<u32>, 32> };
-@group(2) @binding(0) var<uniform> paging: Paging;
-@group(2) @binding(1) var brick_pool: texture_3d<f32>;
-@group(2) @binding(2) var<storage, read> page_table: array<u32>;
-
-// Level `want` at texture coordinate t, from the finest resident brick
-// (see src/render/paging.rs).
-fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
-    let b = f32(paging.info.y);
-    let levels = paging.info.x;
-    var l = want;
-    for (var i = 0u; i < 16u; i++) {
-        let g = paging.e[2u * l];
-        let n = vec3<f32>(paging.e[2u * l + 1u].xyz);
-        let x = clamp(t * n - vec3<f32>(0.5), vec3<f32>(0.0), n - vec3<f32>(1.0));
-        let c = min(vec3<u32>(floor(x / b)), g.xyz - vec3<u32>(1u));
-        let entry = page_table[g.w + c.x + g.x * (c.y + g.y * c.z)];
-        let el = entry >> 27u;
-        if (el == l) {
-            let slot = vec3<u32>(entry & 511u, (entry >> 9u) & 511u, (entry >> 18u) & 511u);
-            let sg = paging.slots.xyz;
-            let origin = vec3<f32>(slot) * (b + 1.0);
-            let local = x - vec3<f32>(c) * b;
-            let pool = vec3<f32>(sg) * (b + 1.0);
-            return textureSampleLevel(brick_pool, volume_smp, (origin + local + vec3<f32>(0.5)) / pool, 0.0);
-        }
-        if (el <= l || el >= levels) {
-            break;
-        }
-        l = el;
-    }
-    // Nothing resident here yet (a store's pinned bricks still on their
-    // way): the single texture's copy of the volume, so the first frame
-    // is the whole volume, coarse.
-    return textureSampleLevel(volume_tex, volume_smp, t, 0.0);
-}
-
-fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
-    let levels = paging.info.x;
-    let l = clamp(lod, 0.0, f32(levels - 1u));
-    let l0 = u32(floor(l));
-    let f = l - f32(l0);
-    let a = sample_level(t, l0);
-    if (f <= 0.0 || l0 + 1u >= levels) {
-        return a;
-    }
-    return mix(a, sample_level(t, l0 + 1u), f);
-}
-"#;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -942,17 +880,5 @@ mod tests {
         };
         let e = PageLayout::plan(d, 1, tiny, 4096, false).unwrap_err();
         assert!(e.contains("holds 2 bricks"), "{e}");
-    }
-
-    #[test]
-    fn the_paged_source_parses_and_replaces_the_single_texture_read() {
-        let src = crate::render::renderer::compute_source(crate::render::TargetFormat::Rgba8);
-        let c = paged_source(&src);
-        // The single texture is read only where nothing is resident yet.
-        assert_eq!(c.matches("textureSampleLevel(volume_tex").count(), 1);
-        assert!(c.contains("return textureSampleLevel(volume_tex, volume_smp, t, 0.0);"));
-        assert!(c.contains("fn sample_level(t: vec3<f32>, want: u32)"));
-        assert!(!c.contains("textureDimensions(volume_tex"));
-        assert!(naga::front::wgsl::parse_str(&c).is_ok());
     }
 }

@@ -1,0 +1,4 @@
+// The compute path's output image as rgba32float: composed before
+// slice_compute.wgsl, one file per target format (a storage texture's
+// format cannot be an override).
+@group(1) @binding(0) var out_image: texture_storage_2d<rgba32float, write>;
