@@ -33,6 +33,7 @@ fn every_wgsl_file_validates_as_composed() {
         [
             "fog.wgsl",
             "plane.wgsl",
+            "resolve.wgsl",
             "scene.wgsl",
             "slice_compute.wgsl",
             "slice_raster.wgsl",
@@ -74,6 +75,7 @@ fn every_wgsl_file_validates_as_composed() {
     validate("fog.wgsl", FOG_WGSL);
     validate("scene.wgsl", SCENE_WGSL);
     validate("texel_probe.wgsl", PROBE_WGSL);
+    validate("resolve.wgsl", volscope::render::promote::RESOLVE_WGSL);
 }
 
 #[test]

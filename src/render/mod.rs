@@ -27,6 +27,7 @@ pub mod camera {
 pub mod context;
 pub mod cpu_slicer;
 pub mod fog_pass;
+mod frame_bricks;
 pub mod mix;
 pub mod mode;
 pub mod paging;

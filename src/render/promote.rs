@@ -34,23 +34,8 @@ pub fn blend_capacity(f: TargetFormat) -> u32 {
     }
 }
 
-const RESOLVE_WGSL: &str = r#"
-// Copy an Rgba32Float image into the target, one texel per pixel.
-@group(0) @binding(0) var src: texture_2d<f32>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    // One triangle over the whole target: (-1,-1), (3,-1), (-1,3).
-    let x = f32((i << 1u) & 2u);
-    let y = f32(i & 2u);
-    return vec4<f32>(x * 2.0 - 1.0, y * 2.0 - 1.0, 0.0, 1.0);
-}
-
-@fragment
-fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
-    return textureLoad(src, vec2<i32>(pos.xy), 0);
-}
-"#;
+/// The copy of the f32 scratch target into the target.
+pub const RESOLVE_WGSL: &str = include_str!("../../shaders/resolve.wgsl");
 
 /// The copy from the f32 scratch target into a narrower one.
 #[derive(Debug)]
