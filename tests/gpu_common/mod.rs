@@ -11,7 +11,7 @@ use volscope::render::{
     read_target, Camera, ContextOptions, GpuContext, PreparedVolume, RenderSettings, Target,
     TargetFormat, TfTextures, UploadOptions, VolumeRenderer, VolumeTexture,
 };
-use volscope::tf::TransferFunction;
+use volscope::tf::{ColourPoint, OpacityPoint, TransferFunction};
 use volscope::volume::{Dims, Samples, Volume};
 
 /// The test device: the CPU Vulkan adapter (lavapipe) when present. A
@@ -366,4 +366,55 @@ pub fn upload_wave(
     )
     .unwrap();
     VolumeTexture::from_prepared(c, &p, world_half_extent(v)).unwrap()
+}
+
+// ---- shared by the accuracy tests ----
+
+pub const LSB: f64 = 1.0 / 255.0;
+
+pub fn tf_const(tau: f32, rgb: [f32; 3]) -> TransferFunction {
+    TransferFunction {
+        name: "const".into(),
+        domain: [0.0, 1.0],
+        colour: vec![ColourPoint { x: 0.0, rgb }],
+        opacity: vec![OpacityPoint { x: 0.0, tau }],
+    }
+}
+
+pub fn face_on_ortho() -> Camera {
+    Camera {
+        azimuth_deg: 0.0,
+        elevation_deg: 0.0,
+        ortho: true,
+        ..Camera::default()
+    }
+}
+
+pub fn reference_image(
+    v: &volscope::volume::Volume,
+    tf: &TransferFunction,
+    cam: &Camera,
+    w: u32,
+) -> Vec<[f64; 4]> {
+    volscope::reference::render(
+        &volscope::reference::RefVolume::from_volume(v),
+        tf,
+        cam,
+        w,
+        w,
+        &volscope::reference::RefOptions::default(),
+    )
+}
+
+/// Largest error over the centre `r`×`r` pixels of a `w`-wide image.
+pub fn centre_error(got: &[[f32; 4]], want: [f64; 4], w: usize, r: usize) -> f64 {
+    let mut e: f64 = 0.0;
+    for y in (w - r) / 2..(w + r) / 2 {
+        for x in (w - r) / 2..(w + r) / 2 {
+            for c in 0..4 {
+                e = e.max((got[y * w + x][c] as f64 - want[c]).abs());
+            }
+        }
+    }
+    e
 }

@@ -19,6 +19,8 @@
 pub mod elements;
 mod header;
 #[cfg(test)]
+mod header_tests;
+#[cfg(test)]
 mod tests;
 
 use super::{io, FormatError, LoadOptions, Loader, Result};

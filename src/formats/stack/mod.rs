@@ -42,6 +42,8 @@ mod write;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tiff_tests;
 
 pub use write::write_stack;
 

@@ -447,4 +447,6 @@ pub fn parse_series(attrs: &Value) -> Vec<String> {
 }
 
 #[cfg(test)]
+mod error_tests;
+#[cfg(test)]
 mod tests;
