@@ -4,6 +4,8 @@
 pub mod box_occlusion;
 pub mod ray_debugger;
 pub mod ruler_overlay;
+mod slice_geometry;
+mod slice_overlay;
 pub mod slice_view;
 pub mod volume_view;
 

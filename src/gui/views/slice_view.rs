@@ -5,10 +5,13 @@
 //! probe also reads A, B and A − B, and the difference mode draws |A − B| as
 //! a heat map with its scale.
 
+use super::slice_geometry::aspect;
+pub use super::slice_geometry::{effective_zoom, Geometry};
+use super::slice_overlay::{draw_heat_legend, draw_letters, tile_image};
 use crate::gui::command::Command;
-use crate::gui::compare::{heat_colour, heat_slice, CompareMode, CompareProbe, Comparison};
+use crate::gui::compare::{heat_slice, CompareMode, CompareProbe, Comparison};
 use crate::gui::document::Document;
-use crate::gui::orientation::{self, Orientation};
+use crate::gui::orientation;
 use crate::gui::probe::{fmt_value, probe, Probe};
 use crate::gui::slice::{self, Arrow, SliceParams};
 use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
@@ -29,105 +32,6 @@ pub fn axis_colour(axis: usize) -> Color32 {
         Color32::from_rgb(90, 200, 90),
         Color32::from_rgb(90, 140, 255),
     ][axis.min(2)]
-}
-
-/// Maps in-plane texel coordinates to screen points. For textures the XZ
-/// and YZ views are flipped so that z points up and the XY view keeps row 0
-/// at the top, as texture viewers show it; medical volumes are laid out by
-/// their anatomy (see [`crate::gui::orientation`]).
-#[derive(Debug, Clone, Copy)]
-pub struct Geometry {
-    /// Screen position of the view centre.
-    pub centre_screen: Pos2,
-    /// Texel coordinate shown at the view centre.
-    pub centre_tex: [f32; 2],
-    /// Points per texel along u and v (spacing-corrected).
-    pub scale: Vec2,
-    /// v grows upwards on screen.
-    pub flip: bool,
-    /// u grows to the left on screen.
-    pub flip_u: bool,
-}
-
-impl Geometry {
-    fn sign(&self) -> f32 {
-        if self.flip {
-            -1.0
-        } else {
-            1.0
-        }
-    }
-    fn sign_u(&self) -> f32 {
-        if self.flip_u {
-            -1.0
-        } else {
-            1.0
-        }
-    }
-    /// The geometry of a view laid out as `o` says.
-    pub fn oriented(
-        centre_screen: Pos2,
-        centre_tex: [f32; 2],
-        scale: Vec2,
-        o: &Orientation,
-    ) -> Self {
-        Self {
-            centre_screen,
-            centre_tex,
-            scale,
-            flip: o.v_up,
-            flip_u: o.flip_u,
-        }
-    }
-    /// Screen point of texel coordinate (x, y).
-    pub fn screen(&self, x: f32, y: f32) -> Pos2 {
-        self.centre_screen
-            + Vec2::new(
-                self.sign_u() * (x - self.centre_tex[0]) * self.scale.x,
-                self.sign() * (y - self.centre_tex[1]) * self.scale.y,
-            )
-    }
-    /// Texel coordinate of a screen point.
-    pub fn texel(&self, p: Pos2) -> (f32, f32) {
-        let d = p - self.centre_screen;
-        (
-            self.centre_tex[0] + self.sign_u() * d.x / self.scale.x,
-            self.centre_tex[1] + self.sign() * d.y / self.scale.y,
-        )
-    }
-    /// The texel-space offset of a screen-space offset.
-    pub fn delta(&self, d: Vec2) -> Vec2 {
-        Vec2::new(
-            self.sign_u() * d.x / self.scale.x,
-            self.sign() * d.y / self.scale.y,
-        )
-    }
-}
-
-/// Spacing aspect of the two in-plane axes, normalised so the smaller is 1.
-fn aspect(doc: &Document, axis: Axis) -> Vec2 {
-    let s = doc.volume.grid.spacing;
-    let (a, b) = axis.plane();
-    let (sa, sb) = (s[a].abs().max(1e-9), s[b].abs().max(1e-9));
-    let m = sa.min(sb);
-    Vec2::new((sa / m) as f32, (sb / m) as f32)
-}
-
-/// Zoom actually used (fit when the state says 0).
-pub fn effective_zoom(zoom: &SliceZoom, rect: Rect, tex: [u32; 2], asp: Vec2) -> (f32, [f32; 2]) {
-    let fit = ((rect.width() / (tex[0] as f32 * asp.x))
-        .min(rect.height() / (tex[1] as f32 * asp.y))
-        * 0.95)
-        .max(1e-3);
-    let ppt = if zoom.points_per_texel > 0.0 {
-        zoom.points_per_texel
-    } else {
-        fit
-    };
-    let centre = zoom
-        .centre
-        .unwrap_or([tex[0] as f32 / 2.0, tex[1] as f32 / 2.0]);
-    (ppt, centre)
 }
 
 /// A slice view and what it caches.
@@ -567,119 +471,5 @@ impl SliceView {
             );
             painter.arrow(o, v, stroke);
         }
-    }
-}
-
-/// Repeat one tile of a slice image as the view's tiling asks (the same
-/// lookup through the address modes as [`slice::render_slice`]).
-fn tile_image(tile: ColorImage, p: &SliceParams) -> ColorImage {
-    let tiles = p.tiles.clamp(1, 8);
-    if tiles == 1 {
-        return tile;
-    }
-    let (w, h) = (tile.size[0] as u32, tile.size[1] as u32);
-    let (au, av) = p.normal.plane();
-    let (tw, th) = (w * tiles, h * tiles);
-    let mut pixels = Vec::with_capacity((tw * th) as usize);
-    for y in 0..th {
-        let v = p.address[av].apply(y as i64, h);
-        for x in 0..tw {
-            let u = p.address[au].apply(x as i64, w);
-            pixels.push(tile.pixels[(v * w + u) as usize]);
-        }
-    }
-    ColorImage::new([tw as usize, th as usize], pixels)
-}
-
-/// The heat map's colour bar in the view's top-right corner: black (A = B)
-/// to white (the largest |A − B|), with the scale in value units and file
-/// steps.
-fn draw_heat_legend(painter: &egui::Painter, rect: Rect, c: &Comparison) {
-    let (bar_w, bar_h) = (210.0, 10.0);
-    let top_right = rect.right_top() + Vec2::new(-10.0, 8.0);
-    let bar = Rect::from_min_size(top_right - Vec2::new(bar_w, 0.0), Vec2::new(bar_w, bar_h));
-    let back = bar
-        .expand2(Vec2::new(6.0, 4.0))
-        .with_max_y(bar.bottom() + 34.0);
-    painter.rect_filled(back, 3.0, Color32::from_black_alpha(190));
-    let steps = 56;
-    for s in 0..steps {
-        let t0 = s as f32 / steps as f32;
-        let x0 = bar.left() + t0 * bar_w;
-        let seg = Rect::from_min_max(
-            Pos2::new(x0, bar.top()),
-            Pos2::new(x0 + bar_w / steps as f32 + 0.5, bar.bottom()),
-        );
-        painter.rect_filled(seg, 0.0, heat_colour((s as f32 + 0.5) / steps as f32));
-    }
-    painter.rect_stroke(
-        bar,
-        0.0,
-        Stroke::new(1.0, Color32::from_gray(160)),
-        egui::StrokeKind::Outside,
-    );
-    let font = FontId::monospace(10.0);
-    let col = Color32::from_gray(230);
-    painter.text(
-        bar.left_bottom() + Vec2::new(0.0, 2.0),
-        Align2::LEFT_TOP,
-        "0",
-        font.clone(),
-        col,
-    );
-    painter.text(
-        bar.right_bottom() + Vec2::new(0.0, 2.0),
-        Align2::RIGHT_TOP,
-        crate::gui::probe::fmt_value(c.max),
-        font.clone(),
-        col,
-    );
-    painter.text(
-        bar.center_bottom() + Vec2::new(0.0, 14.0),
-        Align2::CENTER_TOP,
-        format!("|A-B| max {}", c.scale_text()),
-        font,
-        col,
-    );
-}
-
-/// The anatomical letters at the view's edges, and the obliquity of a
-/// volume whose axes are not the patient's (the letters are then the
-/// nearest ones).
-fn draw_letters(painter: &egui::Painter, rect: Rect, o: &Orientation) {
-    let Some([l, r, t, b]) = o.letters else {
-        return;
-    };
-    let font = FontId::proportional(15.0);
-    let col = Color32::from_rgb(250, 210, 90);
-    let m = 6.0;
-    for (c, pos, align) in [
-        (
-            l,
-            rect.left_center() + Vec2::new(m, 0.0),
-            Align2::LEFT_CENTER,
-        ),
-        (
-            r,
-            rect.right_center() - Vec2::new(m, 0.0),
-            Align2::RIGHT_CENTER,
-        ),
-        (t, rect.center_top() + Vec2::new(0.0, m), Align2::CENTER_TOP),
-        (
-            b,
-            rect.center_bottom() - Vec2::new(0.0, m + 14.0),
-            Align2::CENTER_BOTTOM,
-        ),
-    ] {
-        painter.text(pos, align, c.to_string(), font.clone(), col);
-    }
-    if let Some(deg) = o.oblique_degrees {
-        painter.text(
-            rect.right_top() + Vec2::new(-m, m),
-            Align2::RIGHT_TOP,
-            format!("oblique {deg:.1}°"),
-            FontId::proportional(12.0),
-            col,
-        );
     }
 }

@@ -1,0 +1,107 @@
+//! Where a slice's texels land on screen: the oriented mapping of a slice
+//! view (and of an exported one), and the zoom that fits a slice to its
+//! rectangle.
+
+use crate::gui::document::Document;
+use crate::gui::orientation::Orientation;
+use crate::gui::state::{Axis, SliceZoom};
+use egui::{Pos2, Rect, Vec2};
+
+/// Maps in-plane texel coordinates to screen points. For textures the XZ
+/// and YZ views are flipped so that z points up and the XY view keeps row 0
+/// at the top, as texture viewers show it; medical volumes are laid out by
+/// their anatomy (see [`crate::gui::orientation`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Geometry {
+    /// Screen position of the view centre.
+    pub centre_screen: Pos2,
+    /// Texel coordinate shown at the view centre.
+    pub centre_tex: [f32; 2],
+    /// Points per texel along u and v (spacing-corrected).
+    pub scale: Vec2,
+    /// v grows upwards on screen.
+    pub flip: bool,
+    /// u grows to the left on screen.
+    pub flip_u: bool,
+}
+
+impl Geometry {
+    pub(super) fn sign(&self) -> f32 {
+        if self.flip {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+    fn sign_u(&self) -> f32 {
+        if self.flip_u {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+    /// The geometry of a view laid out as `o` says.
+    pub fn oriented(
+        centre_screen: Pos2,
+        centre_tex: [f32; 2],
+        scale: Vec2,
+        o: &Orientation,
+    ) -> Self {
+        Self {
+            centre_screen,
+            centre_tex,
+            scale,
+            flip: o.v_up,
+            flip_u: o.flip_u,
+        }
+    }
+    /// Screen point of texel coordinate (x, y).
+    pub fn screen(&self, x: f32, y: f32) -> Pos2 {
+        self.centre_screen
+            + Vec2::new(
+                self.sign_u() * (x - self.centre_tex[0]) * self.scale.x,
+                self.sign() * (y - self.centre_tex[1]) * self.scale.y,
+            )
+    }
+    /// Texel coordinate of a screen point.
+    pub fn texel(&self, p: Pos2) -> (f32, f32) {
+        let d = p - self.centre_screen;
+        (
+            self.centre_tex[0] + self.sign_u() * d.x / self.scale.x,
+            self.centre_tex[1] + self.sign() * d.y / self.scale.y,
+        )
+    }
+    /// The texel-space offset of a screen-space offset.
+    pub fn delta(&self, d: Vec2) -> Vec2 {
+        Vec2::new(
+            self.sign_u() * d.x / self.scale.x,
+            self.sign() * d.y / self.scale.y,
+        )
+    }
+}
+
+/// Spacing aspect of the two in-plane axes, normalised so the smaller is 1.
+pub(super) fn aspect(doc: &Document, axis: Axis) -> Vec2 {
+    let s = doc.volume.grid.spacing;
+    let (a, b) = axis.plane();
+    let (sa, sb) = (s[a].abs().max(1e-9), s[b].abs().max(1e-9));
+    let m = sa.min(sb);
+    Vec2::new((sa / m) as f32, (sb / m) as f32)
+}
+
+/// Zoom actually used (fit when the state says 0).
+pub fn effective_zoom(zoom: &SliceZoom, rect: Rect, tex: [u32; 2], asp: Vec2) -> (f32, [f32; 2]) {
+    let fit = ((rect.width() / (tex[0] as f32 * asp.x))
+        .min(rect.height() / (tex[1] as f32 * asp.y))
+        * 0.95)
+        .max(1e-3);
+    let ppt = if zoom.points_per_texel > 0.0 {
+        zoom.points_per_texel
+    } else {
+        fit
+    };
+    let centre = zoom
+        .centre
+        .unwrap_or([tex[0] as f32 / 2.0, tex[1] as f32 / 2.0]);
+    (ppt, centre)
+}
