@@ -30,6 +30,7 @@ pub mod fog_pass;
 mod frame_bricks;
 pub mod mix;
 pub mod mode;
+mod page_layout;
 pub mod paging;
 pub mod pipelines;
 pub mod plane;

@@ -1,4 +1,5 @@
 use super::*;
+use crate::volume::Dims;
 
 #[test]
 fn page_entries_hold_the_slot_position_in_the_pool_grid() {
