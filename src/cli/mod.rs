@@ -14,6 +14,7 @@ mod info;
 mod perf;
 mod perf_report;
 mod render;
+mod render_options;
 mod render_reference;
 mod samples;
 mod scene;
@@ -87,7 +88,7 @@ impl ViewerArgs {
         }
         let range = match &self.range {
             Some(r) => {
-                let [lo, hi] = render::parse_pair(r, "--range")?;
+                let [lo, hi] = render_options::parse_pair(r, "--range")?;
                 if lo >= hi {
                     bail!("--range {r}: LO must be below HI");
                 }
@@ -100,7 +101,11 @@ impl ViewerArgs {
             iso: self.iso,
             tf: self.tf.clone(),
             range,
-            clip: self.clip.as_deref().map(render::parse_clip).transpose()?,
+            clip: self
+                .clip
+                .as_deref()
+                .map(render_options::parse_clip)
+                .transpose()?,
         })
     }
 }

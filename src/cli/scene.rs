@@ -303,7 +303,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let effect = Effect {
         usage,
         placement,
-        address: super::render::parse_address(&a.address)?,
+        address: super::render_options::parse_address(&a.address)?,
         octant: crate::scene::octant_bake(&v.metadata),
         bump: a.bump.unwrap_or(bump0),
         k: a.k,
