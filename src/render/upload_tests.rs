@@ -1,5 +1,7 @@
 use super::*;
+use crate::render::Caps;
 use crate::volume::{Grid, SampleType};
+use crate::volume::{Samples, Volume};
 use half::f16;
 
 fn all_filterable(_: wgpu::TextureFormat) -> bool {
