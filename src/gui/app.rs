@@ -25,6 +25,11 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+#[path = "app_inspect.rs"]
+mod inspect;
+#[path = "app_workers.rs"]
+mod workers;
+
 /// How the app starts.
 #[derive(Debug, Clone, Default)]
 pub struct AppConfig {
@@ -225,221 +230,6 @@ impl VolscopeApp {
         app
     }
 
-    /// The document on screen.
-    pub fn document(&self) -> &Document {
-        &self.doc
-    }
-
-    /// The view state.
-    pub fn view(&self) -> &ViewState {
-        &self.view
-    }
-
-    /// True while a load runs (a comparison volume's included).
-    pub fn is_loading(&self) -> bool {
-        self.loader.busy().is_some() || self.compare_worker.busy()
-    }
-
-    /// The A/B comparison, if one is loaded.
-    pub fn comparison(&self) -> Option<&Comparison> {
-        self.compare.as_ref()
-    }
-
-    /// The document the slice and 3D views show: B while comparing in B
-    /// mode, else A.
-    pub fn shown_document(&self) -> &Document {
-        match &self.compare {
-            Some(c) if c.mode == CompareMode::B => &c.b,
-            _ => &self.doc,
-        }
-    }
-
-    /// The image a slice view last drew (one texel per pixel, all tiles).
-    pub fn slice_image(&self, axis: Axis) -> Option<&ColorImage> {
-        self.slices[axis.index()].image()
-    }
-
-    /// The log.
-    pub fn log(&self) -> &Log {
-        &self.log
-    }
-
-    /// The last screenshot or exported image written.
-    pub fn last_screenshot(&self) -> Option<&Path> {
-        self.last_screenshot.as_deref()
-    }
-
-    /// The export dialog, if open.
-    pub fn export_dialog(&self) -> Option<&ExportDialog> {
-        self.export_dialog.as_ref()
-    }
-
-    /// The export dialog's fields, if open (tests fill them in).
-    pub fn export_dialog_mut(&mut self) -> Option<&mut ExportDialog> {
-        self.export_dialog.as_mut()
-    }
-
-    /// The settings of the last export.
-    pub fn last_export(&self) -> Option<&ExportSettings> {
-        self.last_export.as_ref()
-    }
-
-    /// The raw-layout dialog, if open.
-    pub fn raw_dialog(&self) -> Option<&RawDialog> {
-        self.raw_dialog.as_ref()
-    }
-
-    /// The TF editor's widget state (tests aim at its rects).
-    pub fn tf_editor(&self) -> &TfEditor {
-        &self.tf_editor
-    }
-
-    /// Screen rects of the visible views in the last frame.
-    pub fn view_rects(&self) -> &[(ViewId, egui::Rect)] {
-        &self.view_rects
-    }
-
-    /// The generation of the transfer-function tables in use.
-    pub fn tables_generation(&self) -> u64 {
-        self.tables.generation
-    }
-
-    /// The 3D view's last frame, if one was drawn.
-    pub fn last_3d_frame(&self) -> Option<super::bridge::FrameInfo> {
-        self.volume_view.last_frame
-    }
-
-    /// The ray debugger's trace of the 3D view's pixel under the pointer.
-    pub fn ray_debug(&self) -> Option<&super::views::ray_debugger::RayDebug> {
-        self.volume_view.ray.as_ref()
-    }
-
-    /// The last 3D image, read back from the GPU (or the CPU copy).
-    pub fn last_3d_image(&self) -> Option<ColorImage> {
-        self.bridge.read_last_image()
-    }
-
-    /// True while the 3D view is still improving its frame: moving, or
-    /// waiting for a pre-integration table computed in the background.
-    pub fn is_refining(&self) -> bool {
-        self.volume_view.reduced
-            || self.bridge.preint_pending()
-            || self.bridge.preparing().is_some()
-            || self.stream_status().is_some_and(|s| !s.complete())
-    }
-
-    /// True when the last 3D frame was pre-integrated.
-    pub fn last_3d_preintegrated(&self) -> bool {
-        self.bridge.last_preintegrated()
-    }
-
-    /// Frames laid out so far.
-    pub fn frames(&self) -> u64 {
-        self.frames
-    }
-
-    /// Mark the 3D view's GPU device as lost, as a driver reset would; the
-    /// next frame rebuilds the renderer (test hook for the recovery path).
-    pub fn simulate_gpu_device_loss(&mut self) {
-        self.bridge.simulate_device_loss();
-    }
-
-    /// Report the window's own GPU device as lost (test hook): the next
-    /// frame saves the session and restarts as [`Restarter`] says.
-    pub fn simulate_window_device_loss(&mut self, why: &str) {
-        self.bridge.simulate_window_device_loss(why);
-    }
-
-    /// Record restarts instead of replacing the process (tests).
-    pub fn record_restarts(&mut self) {
-        self.restarter = Restarter::Record(Vec::new());
-    }
-
-    /// The session files restarts were recorded on (see
-    /// [`Self::record_restarts`]).
-    pub fn recorded_restarts(&self) -> &[PathBuf] {
-        match &self.restarter {
-            Restarter::Record(p) => p,
-            Restarter::Exec => &[],
-        }
-    }
-
-    /// Times the 3D renderer was rebuilt after a device loss.
-    pub fn gpu_recoveries(&self) -> u32 {
-        self.bridge.recoveries()
-    }
-
-    /// Cap the 3D texture size below the device's (None: the device's
-    /// limit); larger volumes are downsampled on upload, with a message.
-    pub fn set_gpu_max_texture_3d(&mut self, n: Option<u32>) {
-        self.bridge.set_max_texture_3d(n);
-    }
-
-    /// Stream volumes over `bytes` of GPU memory (None: the default), as on
-    /// a GPU with less memory (tests; `$VOLSCOPE_GPU_BUDGET` otherwise).
-    pub fn set_gpu_budget(&mut self, bytes: Option<u64>, brick: Option<u32>) {
-        self.bridge.set_gpu_budget(bytes, brick);
-    }
-
-    /// Prepare 3D-view volumes over `bytes` (level 0) on a worker thread
-    /// (tests lower the 32 MiB default to reach that path with small
-    /// volumes).
-    pub fn set_background_upload_bytes(&mut self, bytes: u64) {
-        self.bridge.set_background_upload_bytes(bytes);
-    }
-
-    /// How long the 3D view's volume has been preparing on a worker thread,
-    /// while it is.
-    pub fn preparing_3d(&self) -> Option<std::time::Duration> {
-        self.bridge.preparing()
-    }
-
-    /// A streamed volume's state after the last 3D frame.
-    pub fn stream_status(&self) -> Option<crate::render::paging::StreamStatus> {
-        self.volume_view.last_frame.and_then(|f| f.stream)
-    }
-
-    /// Why the GPU 3D path is off, if it is.
-    pub fn gpu_error(&self) -> Option<&str> {
-        self.bridge.gpu_error()
-    }
-
-    /// The GPU adapter's name and backend.
-    pub fn adapter_name(&self) -> &str {
-        self.bridge.adapter_name()
-    }
-
-    /// Smoothed CPU time per frame, milliseconds.
-    pub fn frame_ms(&self) -> f32 {
-        self.frame_ms
-    }
-
-    /// The probe under the pointer in the last frame.
-    pub fn probe(&self) -> Option<&Probe> {
-        self.probe.as_ref()
-    }
-
-    /// The slice index a slice view shows (from the image it last drew).
-    pub fn slice_shown(&self, axis: Axis) -> Option<u32> {
-        self.slices[axis.index()].shown_index()
-    }
-
-    /// Show an in-memory volume (a baked or generated one) as if loaded.
-    pub fn show_volume(&mut self, volume: crate::volume::Volume) {
-        let d = Document::new(volume, None, None);
-        self.apply_document(d);
-    }
-
-    /// Recent files.
-    pub fn recent(&self) -> &[PathBuf] {
-        &self.recent
-    }
-
-    /// The file list.
-    pub fn files(&self) -> &[PathBuf] {
-        &self.files
-    }
-
     /// Show a toast. The icons are plain text: the bundled fonts have no emoji.
     /// Long text is wrapped inside the window and cut to a few lines (the
     /// log keeps it whole); a burst of errors becomes one counting toast.
@@ -479,53 +269,6 @@ impl VolscopeApp {
         }
     }
 
-    /// Put everything that arrived from the workers in place.
-    fn poll_workers(&mut self, out: &mut Vec<Command>) {
-        if let Some(done) = self.loader.poll() {
-            self.finish_load(done);
-        }
-        if let Some(done) = self.compare_worker.poll() {
-            self.finish_compare(done);
-        }
-        if let Some(t) = self.tf_worker.poll() {
-            self.tables = t;
-        }
-        while let Ok((path, img)) = self.shot_rx.try_recv() {
-            match super::screenshot::save_png_atomic(&img, &path) {
-                Ok(()) => {
-                    self.log
-                        .push(Level::Info, format!("screenshot saved: {}", path.display()));
-                    self.notify(Level::Info, format!("Saved {}", path.display()));
-                    self.last_screenshot = Some(path);
-                }
-                Err(e) => {
-                    let msg = format!("screenshot failed: {e:#}");
-                    self.notify(Level::Error, msg.clone());
-                    self.log.push(Level::Error, msg);
-                }
-            }
-        }
-        // Reload when the file changes on disk.
-        if self.last_watch.elapsed() > Duration::from_secs(1) {
-            self.last_watch = Instant::now();
-            if let (Some(p), Some(m)) = (&self.doc.path, self.doc.modified) {
-                if self.loader.busy().is_none()
-                    && super::document::modified_time(p).is_some_and(|now| now != m)
-                {
-                    self.log
-                        .push(Level::Info, format!("{} changed on disk", p.display()));
-                    out.push(Command::Reload);
-                }
-            }
-        }
-        if self.doc.path.is_some() {
-            self.ctx.request_repaint_after(Duration::from_secs(1));
-        }
-        if self.loader.busy().is_some() {
-            self.ctx.request_repaint_after(Duration::from_millis(100));
-        }
-    }
-
     fn update_title(&mut self) {
         let t = match &self.doc.path {
             Some(_) => format!("{} — volscope", self.doc.name),
@@ -552,32 +295,6 @@ impl VolscopeApp {
             view: self.view.clone(),
             recent: self.recent.clone(),
             files: self.files.clone(),
-        }
-    }
-
-    /// Write the autosave when the session changed (at most once a second);
-    /// a failure is reported once, not every frame.
-    fn autosave_tick(&mut self, ctx: &egui::Context) {
-        if self.autosave.is_none() {
-            return;
-        }
-        let now = ctx.input(|i| i.time);
-        let session = self.session();
-        let Some(a) = &mut self.autosave else {
-            return;
-        };
-        match a.tick(now, &session) {
-            Ok(Tick::Later(wait)) => ctx.request_repaint_after(Duration::from_secs_f64(wait)),
-            Ok(_) => self.autosave_failed = false,
-            Err(e) if !self.autosave_failed => {
-                self.autosave_failed = true;
-                let msg = format!(
-                    "cannot autosave the session to {}: {e:#}",
-                    a.path().display()
-                );
-                self.log.push(Level::Warning, msg);
-            }
-            Err(_) => {}
         }
     }
 
