@@ -133,38 +133,15 @@ pub enum Filter {
     Quadrilinear,
 }
 
-/// Texture address mode of one axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Address {
-    /// Clamp to the edge texel.
-    #[default]
-    Clamp,
-    /// Wrap around.
-    Repeat,
-    /// Mirror at every integer.
-    Mirror,
-    /// Mirror once about 0, then clamp (Direct3D MIRROR_ONCE). wgpu has no
-    /// such mode, so the shader takes |t| and the sampler clamps.
-    MirrorOnce,
-}
+pub use crate::view::address::Address;
 
-impl Address {
-    /// The sampler's address mode (mirror-once clamps; its shaders take |t|).
-    pub fn wgpu(self) -> wgpu::AddressMode {
-        match self {
-            Self::Clamp | Self::MirrorOnce => wgpu::AddressMode::ClampToEdge,
-            Self::Repeat => wgpu::AddressMode::Repeat,
-            Self::Mirror => wgpu::AddressMode::MirrorRepeat,
-        }
-    }
-
-    /// Bit a of the result set where axis a mirrors once: what the shaders
-    /// test before sampling.
-    pub fn mirror_once_bits(address: &[Address; 3]) -> u32 {
-        (0..3)
-            .filter(|&a| address[a] == Self::MirrorOnce)
-            .fold(0, |b, a| b | 1 << a)
+/// The sampler's address mode of `a` (mirror-once clamps; its shaders take
+/// |t|).
+pub fn address_mode(a: Address) -> wgpu::AddressMode {
+    match a {
+        Address::Clamp | Address::MirrorOnce => wgpu::AddressMode::ClampToEdge,
+        Address::Repeat => wgpu::AddressMode::Repeat,
+        Address::Mirror => wgpu::AddressMode::MirrorRepeat,
     }
 }
 

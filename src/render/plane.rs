@@ -285,9 +285,9 @@ impl PlaneRenderer {
             };
             let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("plane"),
-                address_mode_u: s.address[0].wgpu(),
-                address_mode_v: s.address[1].wgpu(),
-                address_mode_w: s.address[2].wgpu(),
+                address_mode_u: super::address_mode(s.address[0]),
+                address_mode_v: super::address_mode(s.address[1]),
+                address_mode_w: super::address_mode(s.address[2]),
                 mag_filter: f,
                 min_filter: f,
                 ..Default::default()

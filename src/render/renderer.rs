@@ -132,9 +132,9 @@ fn sampler(ctx: &GpuContext, s: &RenderSettings) -> wgpu::Sampler {
     };
     ctx.device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("volume"),
-        address_mode_u: s.address[0].wgpu(),
-        address_mode_v: s.address[1].wgpu(),
-        address_mode_w: s.address[2].wgpu(),
+        address_mode_u: super::address_mode(s.address[0]),
+        address_mode_v: super::address_mode(s.address[1]),
+        address_mode_w: super::address_mode(s.address[2]),
         mag_filter: f,
         min_filter: f,
         mipmap_filter: m,

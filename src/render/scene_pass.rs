@@ -259,9 +259,9 @@ impl ScenePass {
             });
             let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("scene volume"),
-                address_mode_u: effect.address[0].wgpu(),
-                address_mode_v: effect.address[1].wgpu(),
-                address_mode_w: effect.address[2].wgpu(),
+                address_mode_u: super::address_mode(effect.address[0]),
+                address_mode_v: super::address_mode(effect.address[1]),
+                address_mode_w: super::address_mode(effect.address[2]),
                 mag_filter: wgpu::FilterMode::Linear,
                 min_filter: wgpu::FilterMode::Linear,
                 ..Default::default()

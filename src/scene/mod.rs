@@ -216,7 +216,7 @@ pub struct Effect {
     /// The volume's placement.
     pub placement: Placement,
     /// Address mode per axis.
-    pub address: [crate::render::Address; 3],
+    pub address: [crate::view::address::Address; 3],
     /// The volume's (s, t, r) covers [0, 1]³ of volume space (an octant
     /// bake, mirrored once) instead of [−1, 1]³.
     pub octant: bool,
@@ -247,7 +247,7 @@ impl Default for Effect {
         Self {
             usage: Use::LightVector,
             placement: Placement::default(),
-            address: [crate::render::Address::Clamp; 3],
+            address: [crate::view::address::Address::Clamp; 3],
             octant: false,
             albedo: [0.8, 0.8, 0.8],
             ambient: 0.1,

@@ -3,7 +3,7 @@
 //! mirror-once (|t|, then clamped) per axis. The scene's f64 twin reads the
 //! texture through this, so it sees what the shader sees.
 
-use crate::render::Address;
+use crate::view::address::Address;
 use crate::volume::Volume;
 
 /// The two texels and the weight of the second along one axis of n texels.

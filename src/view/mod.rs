@@ -6,6 +6,7 @@
 //! checks beyond this contract: `reference/` imports nothing from
 //! `render/`. No GPU and no UI here.
 
+pub mod address;
 pub mod camera;
 
 use crate::volume::Volume;

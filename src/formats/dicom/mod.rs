@@ -14,6 +14,7 @@
 //! what both share.
 
 mod bare;
+mod files;
 pub mod geometry;
 pub mod header;
 pub mod metadata;

@@ -16,13 +16,11 @@ use super::{at_file, build, pixels, Placement, Progress};
 use crate::volume::{Dims, Volume};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Folders deeper than this below the one given are not searched.
-const MAX_DEPTH: usize = 4;
-/// More files than this in one folder tree is refused, not scanned.
-const MAX_FILES: usize = 100_000;
+pub use super::files::{collect_files, dir_has_dicom, is_dicom_file};
+use super::files::{expand, name};
 
 /// One series found among the files, for listing and picking.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -53,130 +51,6 @@ impl std::fmt::Display for SeriesInfo {
             self.size.1
         )
     }
-}
-
-/// True when a file looks like DICOM: a .dcm/.dicom name, or "DICM" at
-/// byte 128 (files named for another format are not opened). DICOMDIR
-/// index files are not images and are left out.
-pub fn is_dicom_file(path: &Path) -> bool {
-    if path
-        .file_name()
-        .is_some_and(|n| n.eq_ignore_ascii_case("DICOMDIR"))
-    {
-        return false;
-    }
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("dcm") || e.eq_ignore_ascii_case("dicom"))
-    {
-        return true;
-    }
-    // Files of the other formats a volume folder holds are not opened.
-    const OTHERS: [&str; 16] = [
-        "png", "exr", "tif", "tiff", "jpg", "jpeg", "bmp", "raw", "nrrd", "nhdr", "nii", "gz",
-        "mha", "mhd", "dds", "ktx2",
-    ];
-    if path
-        .extension()
-        .is_some_and(|e| OTHERS.iter().any(|o| e.eq_ignore_ascii_case(o)))
-    {
-        return false;
-    }
-    super::super::io::read_head(path, 4096)
-        .map(|h| h.get(128..132) == Some(b"DICM") || super::bare::sniff(&h))
-        .unwrap_or(false)
-}
-
-/// The DICOM files in a folder and its subfolders (a few levels down, as
-/// exported from a CD or PACS), sorted by path. Hidden entries and links to
-/// folders are skipped.
-pub fn collect_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    let mut seen = 0usize;
-    walk(dir, 0, &mut out, &mut seen)?;
-    out.sort();
-    Ok(out)
-}
-
-fn walk(dir: &Path, depth: usize, out: &mut Vec<PathBuf>, seen: &mut usize) -> Result<()> {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)?.filter_map(|e| e.ok()).collect();
-    entries.sort_by_key(|e| e.file_name());
-    for e in entries {
-        if e.file_name().to_string_lossy().starts_with('.') {
-            continue;
-        }
-        let Ok(ft) = e.file_type() else { continue };
-        let p = e.path();
-        if ft.is_dir() {
-            if depth < MAX_DEPTH {
-                walk(&p, depth + 1, out, seen)?;
-            }
-        } else if p.is_file() {
-            *seen += 1;
-            if *seen > MAX_FILES {
-                return Err(FormatError::invalid(format!(
-                    "more than {MAX_FILES} files below {}: pick the series folder itself",
-                    dir.display()
-                )));
-            }
-            if is_dicom_file(&p) {
-                out.push(p);
-            }
-        }
-    }
-    Ok(())
-}
-
-/// True when a folder (or a subfolder, a few levels down) holds a DICOM file.
-pub fn dir_has_dicom(dir: &Path) -> bool {
-    fn any(dir: &Path, depth: usize, budget: &mut usize) -> bool {
-        let Ok(rd) = std::fs::read_dir(dir) else {
-            return false;
-        };
-        let mut subdirs = Vec::new();
-        for e in rd.filter_map(|e| e.ok()) {
-            if *budget == 0 {
-                return false;
-            }
-            *budget -= 1;
-            if e.file_name().to_string_lossy().starts_with('.') {
-                continue;
-            }
-            let Ok(ft) = e.file_type() else { continue };
-            let p = e.path();
-            if ft.is_dir() {
-                subdirs.push(p);
-            } else if p.is_file() && is_dicom_file(&p) {
-                return true;
-            }
-        }
-        depth < MAX_DEPTH && subdirs.iter().any(|d| any(d, depth + 1, budget))
-    }
-    let mut budget = 10_000;
-    any(dir, 0, &mut budget)
-}
-
-/// Files given, with folders among them replaced by the DICOM files in them.
-fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    for p in paths {
-        if p.is_dir() {
-            out.extend(collect_files(p)?);
-        } else {
-            out.push(p.clone());
-        }
-    }
-    out.sort();
-    out.dedup();
-    Ok(out)
-}
-
-/// The name of a file in messages.
-pub fn name(p: &Path) -> String {
-    p.file_name().map_or_else(
-        || p.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
 }
 
 struct Entry {
@@ -364,8 +238,52 @@ fn stack(
 ) -> Result<Volume> {
     s.sort_by(|a, b| a.path.cmp(&b.path));
     let first = s[0].h.clone();
-    pixels::check_supported(&first).map_err(|e| at_file(e, &name(&s[0].path)))?;
-    for e in &s {
+    let (iop, mut warnings) = check_slices(&s, &first)?;
+    let nrm = iop
+        .as_ref()
+        .and_then(geometry::normal)
+        .unwrap_or([0.0, 0.0, 1.0]);
+    let (s, placed) = order_slices(s, nrm, opts, &mut warnings)?;
+    let z_spacing = slice_spacing(&s, &first, placed.as_deref(), &mut warnings);
+    if let Some(w) = drift(&s, &first, nrm) {
+        warnings.push(w);
+    }
+    let depth = u32::try_from(s.len()).map_err(|_| FormatError::invalid("too many slices"))?;
+    let dims = Dims::new(first.cols, first.rows, depth);
+    opts.check_size(
+        || format!("a series of {} slices of {}", s.len(), first.describe()),
+        dims.byte_count(first.samples as u8, 4),
+    )?;
+    let raw = read_slices(&s, &first, opts, progress, total)?;
+    let rescale: Vec<Rescale> = s.iter().map(|e| file_rescale(&e.h)).collect();
+    let (a, b) = (s[0].h.position, s[s.len() - 1].h.position);
+    build(
+        &first,
+        raw,
+        Placement {
+            dims,
+            rescale,
+            z_spacing,
+            origin: a.unwrap_or([0.0; 3]),
+            step: match (&placed, a, b) {
+                (Some(_), Some(a), Some(b)) => super::multiframe::step_between(a, b, s.len()),
+                _ => None,
+            },
+            orientation: iop,
+            pixel_spacing: first.pixel_spacing,
+            window: first.window,
+            warnings,
+        },
+        opts,
+    )
+}
+
+/// The slices one volume can hold: single frames of one layout and one
+/// orientation. Returns the orientation (None, with a warning, where the
+/// first file has none).
+fn check_slices(s: &[Entry], first: &Header) -> Result<(Option<[f64; 6]>, Vec<String>)> {
+    pixels::check_supported(first).map_err(|e| at_file(e, &name(&s[0].path)))?;
+    for e in s {
         if e.h.frames > 1 {
             return Err(FormatError::Unsupported(format!(
                 "a series of multi-frame files ({} has {} frames; open each file on its own)",
@@ -373,7 +291,7 @@ fn stack(
                 e.h.frames
             )));
         }
-        if !same_layout(&first, &e.h) {
+        if !same_layout(first, &e.h) {
             return Err(FormatError::invalid(format!(
                 "the slices of this series differ in size or type: {} is {} {}, {} is {} {}",
                 name(&s[0].path),
@@ -385,59 +303,67 @@ fn stack(
             )));
         }
     }
-    let mut warnings = Vec::new();
-    let iop = match first.orientation {
-        Some(o) => Some(o),
-        None => {
-            warnings.push(format!(
-                "{} has no ImageOrientationPatient: slices taken as axial",
-                name(&s[0].path)
-            ));
-            None
-        }
+    let Some(o) = first.orientation else {
+        let w = format!(
+            "{} has no ImageOrientationPatient: slices taken as axial",
+            name(&s[0].path)
+        );
+        return Ok((None, vec![w]));
     };
-    if let Some(o) = &iop {
-        for e in &s {
-            if let Some(p) = &e.h.orientation {
-                if o.iter().zip(p).any(|(a, b)| (a - b).abs() > 1e-3) {
-                    return Err(FormatError::invalid(format!(
-                        "the slices do not share one orientation: {} is {}, {} is {}",
-                        name(&s[0].path),
-                        geometry::describe(o),
-                        name(&e.path),
-                        geometry::describe(p)
-                    )));
-                }
+    for e in s {
+        if let Some(p) = &e.h.orientation {
+            if o.iter().zip(p).any(|(a, b)| (a - b).abs() > 1e-3) {
+                return Err(FormatError::invalid(format!(
+                    "the slices do not share one orientation: {} is {}, {} is {}",
+                    name(&s[0].path),
+                    geometry::describe(&o),
+                    name(&e.path),
+                    geometry::describe(p)
+                )));
             }
         }
     }
-    let nrm = iop
-        .as_ref()
-        .and_then(geometry::normal)
-        .unwrap_or([0.0, 0.0, 1.0]);
-    let mut placed = if let Some(missing) = s.iter().find(|e| e.h.position.is_none()) {
+    Ok((Some(o), Vec::new()))
+}
+
+/// The slices in order along the normal `nrm`, one volume of a 4D series
+/// kept, with each one's position along it; by InstanceNumber, and no
+/// positions, where a file has no ImagePositionPatient.
+fn order_slices(
+    mut s: Vec<Entry>,
+    nrm: [f64; 3],
+    opts: &LoadOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<Entry>, Option<Vec<f64>>)> {
+    if let Some(missing) = s.iter().find(|e| e.h.position.is_none()) {
         warnings.push(format!(
             "{} has no ImagePositionPatient: slices ordered by InstanceNumber, z spacing from the header",
             name(&missing.path)
         ));
         s.sort_by_key(|e| e.h.instance.unwrap_or(i64::MAX));
-        None
-    } else {
-        let key = |e: &Entry| e.h.position.map_or(0.0, |p| dot(p, nrm));
-        s.sort_by(|a, b| {
-            key(a)
-                .total_cmp(&key(b))
-                .then(a.h.instance.cmp(&b.h.instance))
-        });
-        Some(s.iter().map(key).collect::<Vec<f64>>())
-    };
-    if let Some(z) = &placed {
-        let (kept, z2, w) = one_volume(std::mem::take(&mut s), z, opts)?;
-        s = kept;
-        warnings.extend(w);
-        placed = Some(z2);
+        return Ok((s, None));
     }
-    let z_spacing = match &placed {
+    let key = |e: &Entry| e.h.position.map_or(0.0, |p| dot(p, nrm));
+    s.sort_by(|a, b| {
+        key(a)
+            .total_cmp(&key(b))
+            .then(a.h.instance.cmp(&b.h.instance))
+    });
+    let z: Vec<f64> = s.iter().map(key).collect();
+    let (kept, z, w) = one_volume(s, &z, opts)?;
+    warnings.extend(w);
+    Ok((kept, Some(z)))
+}
+
+/// The spacing between slices: from their positions where they have them,
+/// else from the header's SpacingBetweenSlices or SliceThickness.
+fn slice_spacing(
+    s: &[Entry],
+    first: &Header,
+    placed: Option<&[f64]>,
+    warnings: &mut Vec<String>,
+) -> f64 {
+    match placed {
         Some(z) => {
             let names: Vec<String> = s.iter().map(|e| name(&e.path)).collect();
             match geometry::spacing(z, &|i| names[i].clone()) {
@@ -453,40 +379,49 @@ fn stack(
             .or(first.slice_thickness)
             .filter(|t| *t > 0.0)
             .unwrap_or(1.0),
-    };
-    if let (Some(a), Some(b)) = (s[0].h.position, s[s.len() - 1].h.position) {
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let along = dot(d, nrm);
-        let side = [
-            d[0] - along * nrm[0],
-            d[1] - along * nrm[1],
-            d[2] - along * nrm[2],
-        ];
-        let drift = dot(side, side).sqrt();
-        let px = first.pixel_spacing.map_or(1.0, |p| p[0].min(p[1]));
-        if drift > 0.5 * px {
-            warnings.push(format!(
-                "slice positions drift {} mm sideways from {} to {} (gantry tilt?): the volume is shown unsheared",
-                geometry::num(drift),
-                name(&s[0].path),
-                name(&s[s.len() - 1].path)
-            ));
-        }
     }
+}
+
+/// A warning where the positions drift sideways by more than half a pixel
+/// from the first slice to the last (a gantry tilt the volume does not
+/// shear for).
+fn drift(s: &[Entry], first: &Header, nrm: [f64; 3]) -> Option<String> {
+    let (a, b) = (s[0].h.position?, s[s.len() - 1].h.position?);
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let along = dot(d, nrm);
+    let side = [
+        d[0] - along * nrm[0],
+        d[1] - along * nrm[1],
+        d[2] - along * nrm[2],
+    ];
+    let drift = dot(side, side).sqrt();
+    let px = first.pixel_spacing.map_or(1.0, |p| p[0].min(p[1]));
+    (drift > 0.5 * px).then(|| {
+        format!(
+            "slice positions drift {} mm sideways from {} to {} (gantry tilt?): the volume is shown unsheared",
+            geometry::num(drift),
+            name(&s[0].path),
+            name(&s[s.len() - 1].path)
+        )
+    })
+}
+
+/// Each slice's pixels, read once, in parallel, joined in order.
+fn read_slices(
+    s: &[Entry],
+    first: &Header,
+    opts: &LoadOptions,
+    progress: Progress<'_>,
+    total: usize,
+) -> Result<Raw> {
     let frame_len = first.frame_samples().unwrap_or(0) as usize;
-    let depth = u32::try_from(s.len()).map_err(|_| FormatError::invalid("too many slices"))?;
-    let dims = Dims::new(first.cols, first.rows, depth);
-    opts.check_size(
-        || format!("a series of {} slices of {}", s.len(), first.describe()),
-        dims.byte_count(first.samples as u8, 4),
-    )?;
     let done = AtomicUsize::new(s.len().min(total / 2));
     let slabs: Vec<Result<Raw>> = s
         .par_iter()
         .map(|e| {
             let r = (|| {
                 let (obj, h) = header::open(&e.path, opts, false)?;
-                if !same_layout(&first, &h) {
+                if !same_layout(first, &h) {
                     return Err(FormatError::invalid("the file changed while it was read"));
                 }
                 let raw = pixels::decode(&obj, &h, opts)?;
@@ -515,27 +450,7 @@ fn stack(
             ));
         }
     }
-    let rescale: Vec<Rescale> = s.iter().map(|e| file_rescale(&e.h)).collect();
-    let window = first.window;
-    build(
-        &first,
-        raw,
-        Placement {
-            dims,
-            rescale,
-            z_spacing,
-            origin: s[0].h.position.unwrap_or([0.0; 3]),
-            step: match (&placed, s[0].h.position, s[s.len() - 1].h.position) {
-                (Some(_), Some(a), Some(b)) => super::multiframe::step_between(a, b, s.len()),
-                _ => None,
-            },
-            orientation: iop,
-            pixel_spacing: first.pixel_spacing,
-            window,
-            warnings,
-        },
-        opts,
-    )
+    Ok(raw)
 }
 
 /// Keep one volume of a series whose positions repeat: a 4D series (the
