@@ -40,16 +40,9 @@ fn sample_level(t: vec3<f32>, want: u32) -> vec4<f32> {
     return textureSampleLevel(volume_tex, volume_smp, t, 0.0);
 }
 
-fn sample_coord(t: vec3<f32>, lod: f32) -> vec4<f32> {
-    let levels = paging.info.x;
-    let l = clamp(lod, 0.0, f32(levels - 1u));
-    let l0 = u32(floor(l));
-    let f = l - f32(l0);
-    let a = sample_level(t, l0);
-    if (f <= 0.0 || l0 + 1u >= levels) {
-        return a;
-    }
-    return mix(a, sample_level(t, l0 + 1u), f);
+// Its mip levels, for source_levels.wgsl's sample_coord.
+fn level_count() -> u32 {
+    return paging.info.x;
 }
 
 // Level 0's size in texels: brick skipping and gradients work in it.

@@ -74,6 +74,16 @@ const FACE_ON: [&str; 8] = [
     "64",
 ];
 
+/// `volscope render STORE -o OUT` face-on with `extra`: its pixels and
+/// summary.
+fn render(store: &str, out: &Path, extra: &[&str]) -> (Vec<u8>, String) {
+    let mut args = vec!["render", store, "-o", out.to_str().unwrap()];
+    args.extend(FACE_ON);
+    args.extend(extra);
+    ok(&args);
+    read_png(out)
+}
+
 /// Mean RGB over the left and the right half of an RGB8 image 64 wide.
 fn halves(px: &[u8]) -> [[f64; 3]; 2] {
     let mut sum = [[0.0; 3]; 2];
@@ -101,11 +111,7 @@ fn the_files_channel_colours_are_the_default_display() {
     );
     assert_eq!(meta("channel colours").as_deref(), Some("#0000FF, #00FF00"));
 
-    let out = dir.path().join("mix.png");
-    let mut args = vec!["render", root, "-o", out.to_str().unwrap()];
-    args.extend(FACE_ON);
-    ok(&args);
-    let (px, text) = read_png(&out);
+    let (px, text) = render(root, &dir.path().join("mix.png"), &[]);
     let summary: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(summary["settings"]["channel"], "mix", "{summary}");
     let [l, r] = halves(&px);
@@ -115,18 +121,8 @@ fn the_files_channel_colours_are_the_default_display() {
     assert!(r[1] > 4.0 && r[1] > 4.0 * (r[0] + r[2]), "right {r:?}");
 
     // One channel still goes through the transfer function, in grey.
-    let one = dir.path().join("r.png");
-    let mut args = vec![
-        "render",
-        root,
-        "-o",
-        one.to_str().unwrap(),
-        "--channel",
-        "r",
-    ];
-    args.extend(FACE_ON);
-    ok(&args);
-    let [l, _] = halves(&read_png(&one).0);
+    let (px, _) = render(root, &dir.path().join("r.png"), &["--channel", "r"]);
+    let [l, _] = halves(&px);
     assert!((l[0] - l[2]).abs() < 1.0 && l[0] > 4.0, "grey {l:?}");
 
     // The slice through both balls shows them in the same colours. Slice
@@ -134,18 +130,7 @@ fn the_files_channel_colours_are_the_default_display() {
     // DAPI's brightest voxel is 100 + 900·(1 − 0.866/3.5) = 777: 0.752 of
     // its window, sRGB 225 (less between texel centres). GFP's window ends
     // at 600, so it saturates.
-    let plane = dir.path().join("plane.png");
-    let mut args = vec![
-        "render",
-        root,
-        "-o",
-        plane.to_str().unwrap(),
-        "--plane",
-        "z=7",
-    ];
-    args.extend(FACE_ON);
-    ok(&args);
-    let (px, _) = read_png(&plane);
+    let (px, _) = render(root, &dir.path().join("plane.png"), &["--plane", "z=7"]);
     let peak = |c: usize| px.chunks(3).map(|p| p[c]).max().unwrap();
     assert!((205..=226).contains(&peak(2)), "DAPI peak {}", peak(2));
     assert_eq!(peak(1), 255, "GFP saturates");

@@ -38,6 +38,7 @@ fn every_wgsl_file_validates_as_composed() {
             "slice_compute.wgsl",
             "slice_raster.wgsl",
             "source_chunks.wgsl",
+            "source_levels.wgsl",
             "source_paged.wgsl",
             "source_texture.wgsl",
             "target_rgba16f.wgsl",
@@ -83,7 +84,13 @@ fn no_shader_source_is_edited_before_it_runs() {
     // Composition only: every module is whole files joined in order, so
     // each file's text is in the module as written.
     let m = wgsl::compute(TargetFormat::Rgba16f, VolumeSource::Paged);
-    for file in [COMMON, wgsl::SOURCE_PAGED, MODES, wgsl::COMPUTE] {
+    for file in [
+        COMMON,
+        wgsl::SOURCE_PAGED,
+        wgsl::SOURCE_LEVELS,
+        MODES,
+        wgsl::COMPUTE,
+    ] {
         assert!(m.contains(file));
     }
     let r = wgsl::raster();

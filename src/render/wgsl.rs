@@ -19,6 +19,8 @@ pub const SOURCE_TEXTURE: &str = include_str!("../../shaders/source_texture.wgsl
 pub const SOURCE_PAGED: &str = include_str!("../../shaders/source_paged.wgsl");
 /// The same over chunk textures ([`super::chunks`]).
 pub const SOURCE_CHUNKS: &str = include_str!("../../shaders/source_chunks.wgsl");
+/// `sample_coord` of the two sources above, which read level by level.
+pub const SOURCE_LEVELS: &str = include_str!("../../shaders/source_levels.wgsl");
 /// The raster path's vertex and fragment stages.
 pub const RASTER: &str = include_str!("../../shaders/slice_raster.wgsl");
 /// Projections, the iso-surface and lighting of the compute path.
@@ -53,13 +55,16 @@ pub fn raster() -> String {
 
 /// The compute module for target format `f` reading `source`.
 pub fn compute(f: TargetFormat, source: VolumeSource) -> String {
-    let chunks;
+    let levelled;
     let source = match source {
         VolumeSource::Texture => SOURCE_TEXTURE,
-        VolumeSource::Paged => SOURCE_PAGED,
+        VolumeSource::Paged => {
+            levelled = format!("{SOURCE_PAGED}\n{SOURCE_LEVELS}");
+            &levelled
+        }
         VolumeSource::Chunks(n) => {
-            chunks = format!("{}\n{SOURCE_CHUNKS}", chunk_bindings(n));
-            &chunks
+            levelled = format!("{}\n{SOURCE_CHUNKS}\n{SOURCE_LEVELS}", chunk_bindings(n));
+            &levelled
         }
     };
     [COMMON, source, target(f), MODES, COMPUTE].join("\n")
