@@ -255,41 +255,15 @@ const ABLATIONS: [(&str, u32); 4] = [
 pub fn run(a: PerfArgs) -> Result<()> {
     let mut ctx = super::bench::open_for_bench(&a.out, &a.adapter)?;
     a.limits.apply(&mut ctx);
-    let adapter = ctx.describe();
-    let mut renderers = Vec::new();
-    for w in &a.workgroups {
-        let wg = parse_wg(w)?;
-        renderers.push((w.clone(), VolumeRenderer::with_workgroup(&ctx, wg)?));
-    }
-    if renderers.is_empty() {
-        let r = VolumeRenderer::new(&ctx)?;
-        let [x, y] = r.workgroup();
-        renderers.push((format!("{x}x{y}"), r));
-    }
-    let n_shapes = renderers.len();
+    let (renderers, n_shapes, ablated) = renderers_for(&a, &ctx)?;
     let adapter = format!(
-        "{adapter}; table read {}",
+        "{}; table read {}",
+        ctx.describe(),
         renderers[0].1.table_read().name()
     );
-    let mut ablated = Vec::new();
-    if a.ablate {
-        let (wg, table) = (renderers[0].1.workgroup(), renderers[0].1.table_read());
-        for (name, bits) in ABLATIONS {
-            let r = VolumeRenderer::with_constants(&ctx, wg, table, vec![("ABLATE", bits.into())])?;
-            ablated.push(name);
-            renderers.push((renderers[0].0.clone(), r));
-        }
-    }
     let timer = GpuTimer::new(&ctx);
     let timing = if timer.is_some() { "timestamp" } else { "wall" };
     let tf = tf::preset(&a.tf)?;
-    // What `volscope render --target auto` picks: f32 where it can blend.
-    let target_format = if ctx.caps.f32_blendable {
-        TargetFormat::Rgba32f
-    } else {
-        TargetFormat::Rgba16f
-    };
-    let camera = Camera::default();
     // The TF as used, for the peer scripts (domain in normalized units).
     std::fs::write(a.out.join("tf.json"), serde_json::to_string_pretty(&tf)?)?;
     let mut o = std::io::stdout();
@@ -299,59 +273,7 @@ pub fn run(a: PerfArgs) -> Result<()> {
     let mut peaks: Vec<Peak> = Vec::new();
     let t_start = Instant::now();
     for &n in &a.dims {
-        let t = Instant::now();
-        let v = bake::bake(
-            Kind::Turbulence,
-            &BakeOptions {
-                size: Some(n),
-                ..BakeOptions::default()
-            },
-            None,
-        )
-        .with_context(|| format!("baking turbulence at {n}³"))?;
-        let _ = writeln!(
-            o,
-            "baked turbulence {n}³ in {:.1} s",
-            t.elapsed().as_secs_f64()
-        );
-        if let Some(dir) = &a.save_volumes {
-            std::fs::create_dir_all(dir)?;
-            let p = dir.join(format!("turbulence_{n}x{n}x{n}_u8.raw"));
-            crate::formats::writers::save(&v, &p, &crate::formats::writers::SaveOptions::default())
-                .with_context(|| format!("writing {}", p.display()))?;
-        }
-        let v = std::sync::Arc::new(v);
-        let vt = VolumeTexture::new_shared(
-            &ctx,
-            &v,
-            UploadOptions {
-                mips: false,
-                premultiply: false,
-                use_bc: true,
-            },
-        )?;
-        let chunks = vt.chunks.as_ref().map_or(0, |c| c.views.len());
-        let pool = vt.paged.as_ref().map_or(0, |p| p.layout.capacity());
-        if pool > 0 {
-            let _ = writeln!(
-                o,
-                "note: {n}³ streams through a pool of {pool} bricks ({})",
-                vt.notes.join("; ")
-            );
-        }
-        if chunks > 0 {
-            let _ = writeln!(
-                o,
-                "note: {n}³ is drawn from {chunks} chunks at full resolution"
-            );
-        }
-        if vt.dims != v.dims() {
-            let _ = writeln!(
-                o,
-                "note: {n}³ was shrunk to {:?} to fit this device",
-                vt.dims
-            );
-        }
+        let (v, vt) = baked(&a, &ctx, n, &mut o)?;
         let pr = probe::texel_rate(&ctx, &vt, a.size, a.size, 512, a.frames)?;
         let _ = writeln!(
             o,
@@ -364,138 +286,26 @@ pub fn run(a: PerfArgs) -> Result<()> {
             a.size,
             pr.steps
         );
-        probes.push((n, pr));
         // Peak resident set so far, after this volume's bake, preparation
         // and upload, so that memory is reported beside the speed.
         peaks.push((n, crate::formats::options::status_bytes("VmHWM")));
+        let sweep = Sweep::new(&a, &ctx, &v, &vt, &tf, n, pr.samples_per_s)?;
         let mut tables = TfTextures::new(&ctx, &tf)?;
-        let want = if a.error_size > 0 {
-            Some(reference_image(
-                &v,
-                &tf,
-                &camera,
-                a.error_size,
-                &a.out,
-                &format!("turbulence{n}-{}", a.tf),
-            )?)
-        } else {
-            None
-        };
-        let big = Target::new(&ctx, a.size, a.size, target_format)?;
-        let small = if a.error_size > 0 {
-            Some(Target::new(
-                &ctx,
-                a.error_size,
-                a.error_size,
-                target_format,
-            )?)
-        } else {
-            None
-        };
-        let mut configs = Vec::new();
-        let paths: &[RenderPath] = if chunks > 0 || pool > 0 {
-            &[RenderPath::Compute]
-        } else {
-            &[RenderPath::Raster, RenderPath::Compute]
-        };
-        for &path in paths {
-            for classify in [Classify::Post, Classify::Preint] {
-                for &s in &a.slices {
-                    configs.push((path, classify, s, 1.0f32, true, 0usize));
-                    if path == RenderPath::Compute {
-                        configs.push((path, classify, s, 0.99, true, 0));
-                    }
-                }
-            }
-        }
-        // Empty-space skipping off, and the other workgroup shapes, at the
-        // middle slice count.
-        let mid = a.slices.get(a.slices.len() / 2).copied().unwrap_or(512);
-        for wi in n_shapes..renderers.len() {
-            configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
-        }
-        for wi in 0..n_shapes {
-            if wi > 0 {
-                configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
-                configs.push((RenderPath::Compute, Classify::Preint, mid, 1.0, true, wi));
-            }
-            configs.push((RenderPath::Compute, Classify::Post, mid, 1.0, false, wi));
-        }
-        for (path, classify, s, term, skip, wi) in configs {
-            let (wg_name, renderer) = &renderers[wi];
-            let settings = RenderSettings {
-                path,
-                classify,
-                slices: Some(s),
-                termination: term,
-                skip_empty: skip,
-                ..RenderSettings::default()
-            };
-            let scene = Scene {
-                volume: &vt,
-                camera: &camera,
-                settings: &settings,
-            };
-            let (ms, timing_kind, wall_ms, info) = time_frames(
-                &ctx,
-                renderer,
-                scene,
-                &mut tables,
-                &big,
-                timer.as_ref(),
-                a.frames,
-            )?;
-            let samples = useful_samples(&info.view, vt.half_extent, info.plan.delta);
-            let sps = samples as f64 / (ms * 1e-3).max(1e-12);
-            let frac = sps / pr.samples_per_s;
-            let (rmse, max_lsb) = match (&small, &want) {
-                (Some(t), Some(w)) => {
-                    renderer.render(&ctx, scene, &mut tables, t, None)?;
-                    ctx.wait()?;
-                    let m = compare(&read_target(&ctx, t)?, w);
-                    (m.rmse, m.max_lsb)
-                }
-                _ => (f64::NAN, f64::NAN),
-            };
-            let row = PerfRow {
-                dims: n,
-                path: format!("{path:?}").to_lowercase(),
-                classify: format!("{classify:?}").to_lowercase(),
-                slices: s,
-                termination: term,
-                skip_empty: skip && path == RenderPath::Compute,
-                workgroup: if path == RenderPath::Compute {
-                    wg_name.clone()
-                } else {
-                    "-".into()
-                },
-                ms,
-                timing: timing_kind.into(),
-                wall_ms,
-                delta: info.plan.delta,
-                samples,
-                samples_per_s: sps,
-                fraction_of_texel_rate: frac,
-                bound: bound(path, frac, term),
-                rmse,
-                max_lsb,
-                chunks,
-                pool,
-                ablation: if wi >= n_shapes {
-                    ablated[wi - n_shapes].to_string()
-                } else {
-                    String::new()
-                },
-            };
+        for c in configs(&a, &sweep, n_shapes, renderers.len()) {
+            let (wg_name, renderer) = &renderers[c.shape];
+            let ablation = c.shape.checked_sub(n_shapes).map_or("", |i| ablated[i]);
+            let row = sweep.measure(renderer, wg_name, ablation, &mut tables, timer.as_ref(), c)?;
             let _ = writeln!(
                 o,
-                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={chunks} pool={pool}{}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
-                row.path, row.classify, s, term, row.skip_empty, row.workgroup,
+                "{n}³ {:7} {:6} N={:4} term={:.2} skip={} wg={} chunks={} pool={}{}: {:9.2} ms  {:7.2} G samples/s  {:5.1}% of probe  rmse {:.2e}  max {:.1} LSB",
+                row.path, row.classify, row.slices, row.termination, row.skip_empty, row.workgroup,
+                row.chunks, row.pool,
                 if row.ablation.is_empty() { String::new() } else { format!(" ablation={}", row.ablation) },
-                ms, sps * 1e-9, frac * 100.0, rmse, max_lsb
+                row.ms, row.samples_per_s * 1e-9, row.fraction_of_texel_rate * 100.0, row.rmse, row.max_lsb
             );
             rows.push(row);
         }
+        probes.push((n, pr));
     }
     let secs = t_start.elapsed().as_secs_f64();
     write_outputs(&a, &rows, (&probes, &peaks), &adapter, timing, secs)?;
@@ -506,6 +316,268 @@ pub fn run(a: PerfArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// Renderers with the name of their workgroup shape.
+type Renderers = Vec<(String, VolumeRenderer)>;
+
+/// The renderers of the sweep: one per workgroup shape asked for (else the
+/// device's own), then one per ablation of `--ablate`; with the number of
+/// shapes and the ablations' names.
+fn renderers_for(a: &PerfArgs, ctx: &GpuContext) -> Result<(Renderers, usize, Vec<&'static str>)> {
+    let mut renderers = Vec::new();
+    for w in &a.workgroups {
+        let wg = parse_wg(w)?;
+        renderers.push((w.clone(), VolumeRenderer::with_workgroup(ctx, wg)?));
+    }
+    if renderers.is_empty() {
+        let r = VolumeRenderer::new(ctx)?;
+        let [x, y] = r.workgroup();
+        renderers.push((format!("{x}x{y}"), r));
+    }
+    let n_shapes = renderers.len();
+    let mut ablated = Vec::new();
+    if a.ablate {
+        let (wg, table) = (renderers[0].1.workgroup(), renderers[0].1.table_read());
+        for (name, bits) in ABLATIONS {
+            let r = VolumeRenderer::with_constants(ctx, wg, table, vec![("ABLATE", bits.into())])?;
+            ablated.push(name);
+            renderers.push((renderers[0].0.clone(), r));
+        }
+    }
+    Ok((renderers, n_shapes, ablated))
+}
+
+/// Turbulence baked at `n`³ (and saved for the peers with
+/// `--save-volumes`), uploaded, with what the upload did said.
+fn baked(
+    a: &PerfArgs,
+    ctx: &GpuContext,
+    n: u32,
+    o: &mut impl Write,
+) -> Result<(std::sync::Arc<Volume>, VolumeTexture)> {
+    let t = Instant::now();
+    let v = bake::bake(
+        Kind::Turbulence,
+        &BakeOptions {
+            size: Some(n),
+            ..BakeOptions::default()
+        },
+        None,
+    )
+    .with_context(|| format!("baking turbulence at {n}³"))?;
+    let _ = writeln!(
+        o,
+        "baked turbulence {n}³ in {:.1} s",
+        t.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = &a.save_volumes {
+        std::fs::create_dir_all(dir)?;
+        let p = dir.join(format!("turbulence_{n}x{n}x{n}_u8.raw"));
+        crate::formats::writers::save(&v, &p, &crate::formats::writers::SaveOptions::default())
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    let v = std::sync::Arc::new(v);
+    let upload = UploadOptions {
+        mips: false,
+        premultiply: false,
+        use_bc: true,
+    };
+    let vt = VolumeTexture::new_shared(ctx, &v, upload)?;
+    if let Some(p) = &vt.paged {
+        let pool = p.layout.capacity();
+        let _ = writeln!(
+            o,
+            "note: {n}³ streams through a pool of {pool} bricks ({})",
+            vt.notes.join("; ")
+        );
+    }
+    if let Some(c) = &vt.chunks {
+        let chunks = c.views.len();
+        let _ = writeln!(
+            o,
+            "note: {n}³ is drawn from {chunks} chunks at full resolution"
+        );
+    }
+    if vt.dims != v.dims() {
+        let _ = writeln!(
+            o,
+            "note: {n}³ was shrunk to {:?} to fit this device",
+            vt.dims
+        );
+    }
+    Ok((v, vt))
+}
+
+/// One row's configuration; `shape` indexes the renderers.
+#[derive(Clone, Copy)]
+struct Config {
+    path: RenderPath,
+    classify: Classify,
+    slices: u32,
+    termination: f32,
+    skip: bool,
+    shape: usize,
+}
+
+/// Every path and classification at every slice count (the compute path
+/// also with early termination), then, at the middle slice count, the
+/// other workgroup shapes, the ablations and skipping off.
+fn configs(a: &PerfArgs, s: &Sweep<'_>, n_shapes: usize, n_renderers: usize) -> Vec<Config> {
+    let c = |path, classify, slices, termination, skip, shape| Config {
+        path,
+        classify,
+        slices,
+        termination,
+        skip,
+        shape,
+    };
+    let mut out = Vec::new();
+    let paths: &[RenderPath] = if s.chunks > 0 || s.pool > 0 {
+        &[RenderPath::Compute]
+    } else {
+        &[RenderPath::Raster, RenderPath::Compute]
+    };
+    for &path in paths {
+        for classify in [Classify::Post, Classify::Preint] {
+            for &n in &a.slices {
+                out.push(c(path, classify, n, 1.0f32, true, 0usize));
+                if path == RenderPath::Compute {
+                    out.push(c(path, classify, n, 0.99, true, 0));
+                }
+            }
+        }
+    }
+    let mid = a.slices.get(a.slices.len() / 2).copied().unwrap_or(512);
+    for wi in n_shapes..n_renderers {
+        out.push(c(RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
+    }
+    for wi in 0..n_shapes {
+        if wi > 0 {
+            out.push(c(RenderPath::Compute, Classify::Post, mid, 1.0, true, wi));
+            out.push(c(RenderPath::Compute, Classify::Preint, mid, 1.0, true, wi));
+        }
+        out.push(c(RenderPath::Compute, Classify::Post, mid, 1.0, false, wi));
+    }
+    out
+}
+
+/// One volume's rows: its texture, the targets, the reference image for
+/// the error and the probe's rate.
+struct Sweep<'a> {
+    ctx: &'a GpuContext,
+    vt: &'a VolumeTexture,
+    camera: Camera,
+    big: Target,
+    small: Option<(Target, Vec<[f64; 4]>)>,
+    frames: u32,
+    dims: u32,
+    probe_rate: f64,
+    chunks: usize,
+    pool: usize,
+}
+
+impl<'a> Sweep<'a> {
+    fn new(
+        a: &PerfArgs,
+        ctx: &'a GpuContext,
+        v: &Volume,
+        vt: &'a VolumeTexture,
+        tf: &crate::tf::TransferFunction,
+        n: u32,
+        probe_rate: f64,
+    ) -> Result<Self> {
+        // What `volscope render --target auto` picks: f32 where it can blend.
+        let format = if ctx.caps.f32_blendable {
+            TargetFormat::Rgba32f
+        } else {
+            TargetFormat::Rgba16f
+        };
+        let camera = Camera::default();
+        let small = if a.error_size > 0 {
+            let name = format!("turbulence{n}-{}", a.tf);
+            let want = reference_image(v, tf, &camera, a.error_size, &a.out, &name)?;
+            let t = Target::new(ctx, a.error_size, a.error_size, format)?;
+            Some((t, want))
+        } else {
+            None
+        };
+        Ok(Self {
+            ctx,
+            vt,
+            camera,
+            big: Target::new(ctx, a.size, a.size, format)?,
+            small,
+            frames: a.frames,
+            dims: n,
+            probe_rate,
+            chunks: vt.chunks.as_ref().map_or(0, |c| c.views.len()),
+            pool: vt.paged.as_ref().map_or(0, |p| p.layout.capacity()),
+        })
+    }
+
+    /// Time configuration `c` and measure its error.
+    fn measure(
+        &self,
+        renderer: &VolumeRenderer,
+        wg_name: &str,
+        ablation: &str,
+        tables: &mut TfTextures,
+        timer: Option<&GpuTimer>,
+        c: Config,
+    ) -> Result<PerfRow> {
+        let ctx = self.ctx;
+        let settings = RenderSettings {
+            path: c.path,
+            classify: c.classify,
+            slices: Some(c.slices),
+            termination: c.termination,
+            skip_empty: c.skip,
+            ..RenderSettings::default()
+        };
+        let scene = Scene {
+            volume: self.vt,
+            camera: &self.camera,
+            settings: &settings,
+        };
+        let (ms, timing_kind, wall_ms, info) =
+            time_frames(ctx, renderer, scene, tables, &self.big, timer, self.frames)?;
+        let samples = useful_samples(&info.view, self.vt.half_extent, info.plan.delta);
+        let sps = samples as f64 / (ms * 1e-3).max(1e-12);
+        let frac = sps / self.probe_rate;
+        let (rmse, max_lsb) = match &self.small {
+            Some((t, w)) => {
+                renderer.render(ctx, scene, tables, t, None)?;
+                ctx.wait()?;
+                let m = compare(&read_target(ctx, t)?, w);
+                (m.rmse, m.max_lsb)
+            }
+            None => (f64::NAN, f64::NAN),
+        };
+        let compute = c.path == RenderPath::Compute;
+        Ok(PerfRow {
+            dims: self.dims,
+            path: format!("{:?}", c.path).to_lowercase(),
+            classify: format!("{:?}", c.classify).to_lowercase(),
+            slices: c.slices,
+            termination: c.termination,
+            skip_empty: c.skip && compute,
+            workgroup: if compute { wg_name.into() } else { "-".into() },
+            ms,
+            timing: timing_kind.into(),
+            wall_ms,
+            delta: info.plan.delta,
+            samples,
+            samples_per_s: sps,
+            fraction_of_texel_rate: frac,
+            bound: bound(c.path, frac, c.termination),
+            rmse,
+            max_lsb,
+            chunks: self.chunks,
+            pool: self.pool,
+            ablation: ablation.to_string(),
+        })
+    }
 }
 
 #[cfg(test)]
