@@ -235,30 +235,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         vec![32, 64, 128, 256, 384, 512, 1024, 2048]
     };
     let cases = cases(&a)?;
-    let mut configs = Vec::new();
-    for path in [RenderPath::Raster, RenderPath::Compute] {
-        for classify in [Classify::Post, Classify::Preint] {
-            for target in TargetFormat::ALL {
-                if path == RenderPath::Raster
-                    && target == TargetFormat::Rgba32f
-                    && !ctx.caps.f32_blendable
-                {
-                    continue;
-                }
-                let terms: &[f32] =
-                    if path == RenderPath::Compute && target == TargetFormat::Rgba16f {
-                        &[1.0, 0.99]
-                    } else {
-                        &[1.0]
-                    };
-                for &term in terms {
-                    for &n in &slices {
-                        configs.push((path, classify, target, term, n));
-                    }
-                }
-            }
-        }
-    }
+    let configs = configs(&ctx, &slices);
     let bar = indicatif::ProgressBar::new((configs.len() * cases.len()) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} ({elapsed})")
@@ -279,47 +256,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
             },
         )?;
         let mut tables = TfTextures::new(&ctx, &c.tf)?;
-        for &(path, classify, target, term, n) in &configs {
+        for &cfg in &configs {
+            let (path, classify, target, _, n) = cfg;
             bar.set_message(format!("{} {path:?} {classify:?} {target:?} {n}", c.name));
-            let s = RenderSettings {
-                path,
-                classify,
-                slices: Some(n),
-                termination: term,
-                ..RenderSettings::default()
+            let frame = Frame {
+                ctx: &ctx,
+                renderer: &renderer,
+                timer: timer.as_ref(),
+                size: a.size,
+                frames: a.frames,
             };
-            let out = Target::new(&ctx, a.size, a.size, target)?;
-            let scene = Scene {
-                volume: &vt,
-                camera: &c.camera,
-                settings: &s,
-            };
-            let (ms, row_timing) = time_frames(
-                &ctx,
-                &renderer,
-                scene,
-                &mut tables,
-                &out,
-                timer.as_ref(),
-                a.frames,
-            )?;
-            let px = read_target(&ctx, &out)?;
-            let m = compare(&px, &want);
-            rows.push(Row {
-                case: c.name.clone(),
-                path: format!("{path:?}").to_lowercase(),
-                classify: format!("{classify:?}").to_lowercase(),
-                target: format!("{target:?}").to_lowercase(),
-                slices: n,
-                termination: term,
-                mode: "composite".into(),
-                gpu_ms: ms,
-                timing: row_timing.into(),
-                rmse: m.rmse,
-                max_lsb: m.max_lsb,
-                alpha_max: m.alpha_max_abs,
-                nan: m.nan,
-            });
+            rows.push(frame.row(c, &vt, &mut tables, &want, cfg)?);
             bar.inc(1);
         }
         bar.set_message(format!("{}: modes", c.name));
@@ -342,16 +289,123 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     let secs = t_start.elapsed().as_secs_f64();
-    write_csv(&a.out.join("bench.csv"), &rows)?;
+    write_outputs(&a, &rows, &adapter, timing, secs)
+}
+
+/// A row's path, classification, target, early termination and slices.
+type Config = (RenderPath, Classify, TargetFormat, f32, u32);
+
+/// Every path, classification and target at every slice count; the
+/// compute path into RGBA16F also with early termination.
+fn configs(ctx: &GpuContext, slices: &[u32]) -> Vec<Config> {
+    let mut configs = Vec::new();
+    for path in [RenderPath::Raster, RenderPath::Compute] {
+        for classify in [Classify::Post, Classify::Preint] {
+            for target in TargetFormat::ALL {
+                if path == RenderPath::Raster
+                    && target == TargetFormat::Rgba32f
+                    && !ctx.caps.f32_blendable
+                {
+                    continue;
+                }
+                let terms: &[f32] =
+                    if path == RenderPath::Compute && target == TargetFormat::Rgba16f {
+                        &[1.0, 0.99]
+                    } else {
+                        &[1.0]
+                    };
+                for &term in terms {
+                    for &n in slices {
+                        configs.push((path, classify, target, term, n));
+                    }
+                }
+            }
+        }
+    }
+    configs
+}
+
+/// What every composite row is drawn and timed with.
+struct Frame<'a> {
+    ctx: &'a GpuContext,
+    renderer: &'a VolumeRenderer,
+    timer: Option<&'a GpuTimer>,
+    size: u32,
+    frames: u32,
+}
+
+impl Frame<'_> {
+    /// Case `c` drawn as `cfg` says, timed and held to `want`.
+    fn row(
+        &self,
+        c: &Case,
+        vt: &VolumeTexture,
+        tables: &mut TfTextures,
+        want: &[[f64; 4]],
+        (path, classify, target, term, n): Config,
+    ) -> Result<Row> {
+        let ctx = self.ctx;
+        let s = RenderSettings {
+            path,
+            classify,
+            slices: Some(n),
+            termination: term,
+            ..RenderSettings::default()
+        };
+        let out = Target::new(ctx, self.size, self.size, target)?;
+        let scene = Scene {
+            volume: vt,
+            camera: &c.camera,
+            settings: &s,
+        };
+        let (ms, row_timing) = time_frames(
+            ctx,
+            self.renderer,
+            scene,
+            tables,
+            &out,
+            self.timer,
+            self.frames,
+        )?;
+        let px = read_target(ctx, &out)?;
+        let m = compare(&px, want);
+        Ok(Row {
+            case: c.name.clone(),
+            path: format!("{path:?}").to_lowercase(),
+            classify: format!("{classify:?}").to_lowercase(),
+            target: format!("{target:?}").to_lowercase(),
+            slices: n,
+            termination: term,
+            mode: "composite".into(),
+            gpu_ms: ms,
+            timing: row_timing.into(),
+            rmse: m.rmse,
+            max_lsb: m.max_lsb,
+            alpha_max: m.alpha_max_abs,
+            nan: m.nan,
+        })
+    }
+}
+
+/// bench.csv, bench.json, pareto.svg and summary.md, and the findings
+/// printed.
+fn write_outputs(
+    a: &BenchArgs,
+    rows: &[Row],
+    adapter: &str,
+    timing: &str,
+    secs: f64,
+) -> Result<()> {
+    write_csv(&a.out.join("bench.csv"), rows)?;
     std::fs::write(
         a.out.join("bench.json"),
         serde_json::to_string_pretty(&serde_json::json!({
             "adapter": adapter, "timing": timing, "size": a.size, "rows": rows,
         }))?,
     )?;
-    pareto(&a.out.join("pareto.svg"), &rows)?;
-    let findings = findings(&rows);
-    let md = summary(&rows, &adapter, timing, a.size, secs, &findings);
+    pareto(&a.out.join("pareto.svg"), rows)?;
+    let findings = findings(rows);
+    let md = summary(rows, adapter, timing, a.size, secs, &findings);
     std::fs::write(a.out.join("summary.md"), &md)?;
     let mut o = std::io::stdout();
     for f in &findings {
