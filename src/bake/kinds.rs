@@ -3,15 +3,27 @@
 
 use super::*;
 
+/// What every kind's bake is given.
+#[derive(Clone, Copy)]
+pub(super) struct Job<'a> {
+    pub(super) opts: &'a BakeOptions,
+    pub(super) n: u32,
+    pub(super) format: TexelFormat,
+    pub(super) progress: Progress<'a>,
+}
+
+/// The volume's metadata, key then value.
+type Meta = Vec<(String, String)>;
+
 /// The chapter's sphere, or its octant for mirror-once: its own bytes in
 /// R8, else 1 − d² in the format asked for.
-pub(super) fn bake_sphere(
-    kind: Kind,
-    n: u32,
-    format: TexelFormat,
-    meta: &mut Vec<(String, String)>,
-    progress: Progress,
-) -> Samples {
+pub(super) fn bake_sphere(kind: Kind, job: &Job, meta: &mut Meta) -> Samples {
+    let Job {
+        n,
+        format,
+        progress,
+        ..
+    } = *job;
     let octant = kind == Kind::SphereOctant;
     if octant {
         meta[1].1 = "[0,1]^3 (one octant; mirror-once gives [-1,1]^3)".into();
@@ -30,14 +42,13 @@ pub(super) fn bake_sphere(
 }
 
 /// Noise, turbulence and marble, which share the lattice and its options.
-pub(super) fn bake_noise(
-    kind: Kind,
-    opts: &BakeOptions,
-    n: u32,
-    format: TexelFormat,
-    meta: &mut Vec<(String, String)>,
-    progress: Progress,
-) -> Result<Samples, BakeError> {
+pub(super) fn bake_noise(kind: Kind, job: &Job, meta: &mut Meta) -> Result<Samples, BakeError> {
+    let Job {
+        opts,
+        n,
+        format,
+        progress,
+    } = *job;
     let p = turbulence_params(opts, kind)?;
     let noise = opts.seed.map_or_else(Noise::reference, Noise::seeded);
     meta.push(("frequency".into(), opts.frequency.to_string()));
@@ -66,13 +77,13 @@ pub(super) fn bake_noise(
 }
 
 /// The specular lookup table (N·H, |H| or H·H, exponent).
-pub(super) fn bake_specular(
-    opts: &BakeOptions,
-    n: u32,
-    format: TexelFormat,
-    meta: &mut Vec<(String, String)>,
-    progress: Progress,
-) -> Result<Samples, BakeError> {
+pub(super) fn bake_specular(job: &Job, meta: &mut Meta) -> Result<Samples, BakeError> {
+    let Job {
+        opts,
+        n,
+        format,
+        progress,
+    } = *job;
     if !(opts.kmax.is_finite() && (1.0..=1e6).contains(&opts.kmax)) {
         return Err(BakeError::Option(format!(
             "--kmax {}: give an exponent from 1 to 1e6",
@@ -95,13 +106,13 @@ pub(super) fn bake_specular(
 }
 
 /// The tube light's light vectors and attenuation.
-pub(super) fn bake_tube_light(
-    opts: &BakeOptions,
-    n: u32,
-    format: TexelFormat,
-    meta: &mut Vec<(String, String)>,
-    progress: Progress,
-) -> Result<Samples, BakeError> {
+pub(super) fn bake_tube_light(job: &Job, meta: &mut Meta) -> Result<Samples, BakeError> {
+    let Job {
+        opts,
+        n,
+        format,
+        progress,
+    } = *job;
     let r = radius(opts, 0.5)?;
     for (name, p) in [("--a", opts.a), ("--b", opts.b)] {
         if p.iter().any(|c| !c.is_finite()) {
@@ -123,13 +134,13 @@ pub(super) fn bake_tube_light(
 }
 
 /// A point light's attenuation.
-pub(super) fn bake_point_light(
-    opts: &BakeOptions,
-    n: u32,
-    format: TexelFormat,
-    meta: &mut Vec<(String, String)>,
-    progress: Progress,
-) -> Result<Samples, BakeError> {
+pub(super) fn bake_point_light(job: &Job, meta: &mut Meta) -> Result<Samples, BakeError> {
+    let Job {
+        opts,
+        n,
+        format,
+        progress,
+    } = *job;
     let r = radius(opts, 1.0)?;
     if !(opts.falloff_k.is_finite() && opts.falloff_k >= 0.0) {
         return Err(BakeError::Option(format!(

@@ -283,15 +283,19 @@ pub fn bake(kind: Kind, opts: &BakeOptions, progress: Progress) -> Result<Volume
         ),
         ("texel format".to_string(), format.name().to_string()),
     ];
-    use kinds::{bake_noise, bake_point_light, bake_specular, bake_sphere, bake_tube_light};
+    use kinds::{bake_noise, bake_point_light, bake_specular, bake_sphere, bake_tube_light, Job};
+    let job = Job {
+        opts,
+        n,
+        format,
+        progress,
+    };
     let samples = match kind {
-        Kind::Sphere | Kind::SphereOctant => bake_sphere(kind, n, format, &mut meta, progress),
-        Kind::Noise | Kind::Turbulence | Kind::Marble => {
-            bake_noise(kind, opts, n, format, &mut meta, progress)?
-        }
-        Kind::SpecularLut => bake_specular(opts, n, format, &mut meta, progress)?,
-        Kind::TubeLight => bake_tube_light(opts, n, format, &mut meta, progress)?,
-        Kind::PointLight => bake_point_light(opts, n, format, &mut meta, progress)?,
+        Kind::Sphere | Kind::SphereOctant => bake_sphere(kind, &job, &mut meta),
+        Kind::Noise | Kind::Turbulence | Kind::Marble => bake_noise(kind, &job, &mut meta)?,
+        Kind::SpecularLut => bake_specular(&job, &mut meta)?,
+        Kind::TubeLight => bake_tube_light(&job, &mut meta)?,
+        Kind::PointLight => bake_point_light(&job, &mut meta)?,
         Kind::MarschnerLobb => {
             meta[2].1 = "grid points x = -1 + 2i/(N-1), faces included".into();
             meta.push((
