@@ -6,22 +6,10 @@
 //! limit must end with exit code 1 and an error naming the file, or 0 for
 //! a flip that left the file readable; never a panic (101) or a signal.
 
+mod hostile_common;
+use hostile_common::info;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-/// Address-space limit for the child, in KiB (about 3.8 GiB).
-const VMEM_KB: u64 = 4_000_000;
-
-fn info(path: &Path) -> Output {
-    let script = format!("ulimit -v {VMEM_KB}; exec \"$0\" info \"$@\"");
-    Command::new("bash")
-        .arg("-c")
-        .arg(script)
-        .arg(env!("CARGO_BIN_EXE_volscope"))
-        .arg(path)
-        .output()
-        .expect("run bash")
-}
+use std::process::Output;
 
 fn fixtures() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
@@ -129,7 +117,7 @@ fn damaged_files_of_the_new_formats_get_an_error_under_the_memory_cap() {
             if name.ends_with(".img") && !gz {
                 std::fs::copy(&pair_hdr, dir.join(pair_hdr.file_name().unwrap())).unwrap();
             }
-            let out = info(&p);
+            let out = info(&p, &[]);
             let read = check(&out, &p, &what);
             runs += 1;
             refused += !read as u32;

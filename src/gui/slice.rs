@@ -165,7 +165,7 @@ pub fn voxel_colour(
             }
             m => grey(window(m, x)),
         },
-        None if mix.is_some() => mix_colour(vol, mix, vals),
+        None if let Some(m) = mix => mix_colour(vol, m, vals),
         None => {
             let m = match p.mapping {
                 Mapping::Tf => Mapping::WindowLevel {
@@ -189,8 +189,7 @@ pub fn voxel_colour(
 }
 
 /// Channels in their colours, added, as the 3D view's mix shows them.
-fn mix_colour(vol: &Volume, mix: Option<&ChannelMix>, vals: [f32; 4]) -> Color32 {
-    let m = mix.copied().unwrap_or_default();
+fn mix_colour(vol: &Volume, m: &ChannelMix, vals: [f32; 4]) -> Color32 {
     let mut rgb = [0.0f64; 3];
     for (c, &v) in vals.iter().enumerate().take(vol.channels.min(4) as usize) {
         let w = m.weight(c, v as f64);

@@ -247,6 +247,12 @@ impl BrickGrid {
         ring: u32,
     ) -> Vec<u32> {
         let channels = (self.channels as usize).clamp(1, 4);
+        // The mix windows each channel apart, so it needs each one's range.
+        let windowed = if mode == ChannelMode::Mix {
+            channels
+        } else {
+            0
+        };
         let s = self.scalar_for(mode);
         let vector_len = matches!(s, 5 | 6);
         let [bx, by, bz] = self.dims;
@@ -272,7 +278,7 @@ impl BrickGrid {
                         nan |= self.nan[b];
                         lo = lo.min(self.ranges[b][s].0);
                         hi = hi.max(self.ranges[b][s].1);
-                        for c in 0..channels {
+                        for c in 0..windowed {
                             clo[c] = clo[c].min(self.ranges[b][c].0);
                             chi[c] = chi[c].max(self.ranges[b][c].1);
                         }
@@ -287,7 +293,7 @@ impl BrickGrid {
                 hi > 0.0
             } else if mode == ChannelMode::Mix {
                 // A window's weight is monotonic in the value.
-                (0..channels).any(|c| {
+                (0..windowed).any(|c| {
                     let w = |x: f32| mix.weight(c, x as f64);
                     tf.max_tau_over(w(clo[c]), w(chi[c])) > 0.0
                 })

@@ -55,7 +55,7 @@ impl ChannelMix {
         for c in 0..(v.channels as usize).min(4) {
             let d = v.channel_display.get(c);
             if let Some(rgb) = d.and_then(|d| d.colour) {
-                m.colours[c] = rgb.map(srgb_to_linear);
+                m.colours[c] = rgb.map(super::texels::srgb_to_linear);
             }
             let window = d
                 .and_then(|d| d.window)
@@ -103,24 +103,10 @@ fn norm_max(t: SampleType) -> f64 {
     }
 }
 
-/// sRGB-encoded 8-bit colour (as files write `#RRGGBB`) to linear.
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Linear to sRGB-encoded 8-bit, clamped to [0, 1] first.
+/// Linear to sRGB-encoded 8-bit, clamped to [0, 1] first, as
+/// [`super::readback::to_srgb8`] encodes an image.
 pub fn linear_to_srgb8(c: f32) -> u8 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    let s = if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
+    (super::readback::linear_to_srgb(c) * 255.0 + 0.5) as u8
 }
 
 #[cfg(test)]

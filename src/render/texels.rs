@@ -132,7 +132,7 @@ impl Enc {
 }
 
 /// sRGB transfer function decode.
-fn srgb_to_linear(c: f32) -> f32 {
+pub(crate) fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
         c / 12.92
     } else {
