@@ -6,9 +6,9 @@
 
 use std::path::PathBuf;
 use volscope::formats::RawLayout;
-use volscope::gui::session::Session;
-use volscope::gui::state::{Mapping, RenderPath, ViewId};
-use volscope::gui::tf_model;
+use volscope::session::state::{Mapping, RenderPath, ViewId};
+use volscope::session::tf_model;
+use volscope::session::Session;
 use volscope::volume::{Dims, SampleType};
 
 fn main() -> anyhow::Result<()> {
@@ -53,7 +53,7 @@ fn main() -> anyhow::Result<()> {
     s.view.tf = tf_model::preset("bone").expect("bone");
     sessions.push(s.clone());
     s.raw = None;
-    s.view.maximised = Some(ViewId::Slice(volscope::gui::state::Axis::X));
+    s.view.maximised = Some(ViewId::Slice(volscope::session::state::Axis::X));
     s.view.camera.perspective = false;
     sessions.push(s);
     for (i, s) in sessions.iter().enumerate() {

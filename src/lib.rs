@@ -29,6 +29,10 @@
 //!   so the fuzz targets reach the readers).
 //! - [`scene`]: a baked volume applied to geometry as the chapter's
 //!   shaders apply it, with the f64 twin (texture and analytic) of each use.
+//! - [`session`]: what is shown, apart from the window: the saved view
+//!   state and session file, and what draws them without a window (the
+//!   headless render, the slice image, the exported picture). Below both
+//!   [`gui`] and [`cli`]; no egui.
 //! - [`cli`]: the command-line edge; it and [`gui`] use `anyhow`.
 //! - [`gui`]: the eframe viewer (`volscope` or `volscope FILE`): views,
 //!   panels, and the one bridge to the renderer.
@@ -58,6 +62,7 @@ pub mod render {
     pub use mode::{Light, ModeParams, RenderMode};
 }
 pub mod scene;
+pub mod session;
 pub mod tf;
 pub mod view;
 pub mod volume;

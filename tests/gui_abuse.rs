@@ -429,10 +429,10 @@ fn a_volume_over_the_gpu_budget_streams_and_refines_while_the_view_is_still() {
 
 #[test]
 fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_settings() {
-    use volscope::gui::camera::OrbitCamera;
     use volscope::gui::command::Command;
-    use volscope::gui::state::Layout;
     use volscope::gui::AppConfig;
+    use volscope::session::camera::OrbitCamera;
+    use volscope::session::state::Layout;
     let dir = tempfile::tempdir().unwrap();
     let good = write_ramp(dir.path(), 16, 12, 8);
     let mut h = harness(dir.path(), SIZE);
@@ -457,7 +457,7 @@ fn a_lost_window_device_restarts_on_a_saved_session_with_the_same_volume_and_set
     h.step();
     let restarts = h.state().recorded_restarts().to_vec();
     assert_eq!(restarts.len(), 1, "one restart, not one per frame");
-    let saved = volscope::gui::session::Session::load(&restarts[0]).expect("the restart session");
+    let saved = volscope::session::Session::load(&restarts[0]).expect("the restart session");
     assert_eq!(saved.file.as_deref(), Some(good.as_path()));
     assert_eq!(
         saved.view, before.view,

@@ -7,8 +7,8 @@ use egui::{Key, Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use gui_common::*;
 use volscope::gui::command::Command;
-use volscope::gui::state::{Axis, ViewId};
-use volscope::gui::tf_model;
+use volscope::session::state::{Axis, ViewId};
+use volscope::session::tf_model;
 
 const SIZE: [f32; 2] = [1440.0, 900.0];
 

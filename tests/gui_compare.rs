@@ -11,8 +11,8 @@ use gui_common::*;
 use std::path::{Path, PathBuf};
 use volscope::bake::{bake, BakeOptions, Kind};
 use volscope::gui::compare::CompareMode;
-use volscope::gui::state::{Axis, ViewId};
 use volscope::gui::VolscopeApp;
+use volscope::session::state::{Axis, ViewId};
 use volscope::volume::Samples;
 
 const SIZE: [f32; 2] = [1440.0, 900.0];

@@ -63,7 +63,7 @@ fn the_slice_views_start_with_the_files_window() {
     assert_eq!(h.state().document().file_window(), Some((40.0, 400.0)));
     assert_eq!(
         h.state().view().mapping,
-        volscope::gui::state::Mapping::WindowLevel {
+        volscope::session::state::Mapping::WindowLevel {
             window: 400.0,
             level: 40.0
         }

@@ -13,10 +13,10 @@ use std::path::Path;
 use std::process::Command as Process;
 use volscope::formats::image_out;
 use volscope::gui::command::Command;
-use volscope::gui::export::{ExportFormat, ExportSettings, ExportSize, ExportViews};
-use volscope::gui::session::Session;
-use volscope::gui::state::{Layout, RenderPath, ViewId};
 use volscope::gui::{tf_model, VolscopeApp};
+use volscope::session::compose::{ExportFormat, ExportSettings, ExportSize, ExportViews};
+use volscope::session::state::{Layout, RenderPath, ViewId};
+use volscope::session::Session;
 
 const SIZE: [f32; 2] = [1200.0, 800.0];
 
@@ -328,7 +328,7 @@ fn rect_of(h: &Harness<'_, VolscopeApp>, id: ViewId) -> egui::Rect {
 
 #[test]
 fn switching_layout_moves_the_views() {
-    use volscope::gui::state::Axis;
+    use volscope::session::state::Axis;
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), SIZE);
     h.step();

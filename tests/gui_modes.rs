@@ -10,9 +10,9 @@ use egui::{Key, Modifiers, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use gui_common::*;
-use volscope::gui::state::{Axis, Mapping, ViewId};
 use volscope::gui::VolscopeApp;
 use volscope::render::RenderMode;
+use volscope::session::state::{Axis, Mapping, ViewId};
 
 const SIZE: [f32; 2] = [1440.0, 900.0];
 

@@ -7,8 +7,8 @@ mod gui_common;
 
 use egui_kittest::kittest::Queryable;
 use gui_common::*;
-use volscope::gui::orientation::{self, Convention};
-use volscope::gui::state::Axis;
+use volscope::session::orientation::{self, Convention};
+use volscope::session::state::Axis;
 
 const SIZE: [f32; 2] = [1440.0, 900.0];
 
@@ -62,7 +62,7 @@ fn the_display_convention_flips_anatomical_slices_and_is_saved() {
     assert_ne!(neuro.flip_u, radio.flip_u);
     // Saved with the session.
     let ron = ron::to_string(&view).unwrap();
-    let back: volscope::gui::state::ViewState = ron::from_str(&ron).unwrap();
+    let back: volscope::session::state::ViewState = ron::from_str(&ron).unwrap();
     assert_eq!(back.convention, Convention::Neurological);
 }
 
@@ -87,7 +87,7 @@ fn a_tensor_file_steps_through_its_components() {
 
 #[test]
 fn ct_window_presets_by_key_and_the_overlay_starts_off_for_physical_data() {
-    use volscope::gui::state::{Mapping, ViewId};
+    use volscope::session::state::{Mapping, ViewId};
     let dir = tempfile::tempdir().unwrap();
     let f = write_nrrd(dir.path(), "ct.nrrd", 1);
     let mut h = harness(dir.path(), SIZE);

@@ -12,7 +12,7 @@ use egui::{Pos2, Vec2};
 use gui_common::*;
 use std::time::Instant;
 use volscope::gui::command::Command;
-use volscope::gui::state::ViewId;
+use volscope::session::state::ViewId;
 
 #[test]
 #[ignore]

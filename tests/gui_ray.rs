@@ -9,9 +9,9 @@ mod gui_common;
 use egui::Pos2;
 use egui_kittest::kittest::Queryable;
 use gui_common::*;
-use volscope::gui::state::ViewId;
 use volscope::gui::views::HEADER;
 use volscope::reference::{integrate_ray, RefOptions, RefVolume};
+use volscope::session::state::ViewId;
 
 #[test]
 fn hovering_the_3d_view_traces_the_pixel_ray() {

@@ -218,7 +218,7 @@ fn the_preview_probes_both_images_and_takes_the_ab_keys_and_ctrl_drag() {
         .state()
         .view_rects()
         .iter()
-        .find(|(v, _)| *v == volscope::gui::state::ViewId::Volume)
+        .find(|(v, _)| *v == volscope::session::state::ViewId::Volume)
         .map(|(_, r)| *r)
         .expect("3D view");
     h.hover_at(r.center());

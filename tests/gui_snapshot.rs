@@ -39,7 +39,7 @@ fn main_layout_light_vectors_with_arrows() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), [1280.0, 800.0]);
     h.state_mut()
-        .show_volume(volscope::gui::default_volume::tube_light_volume());
+        .show_volume(volscope::session::default_volume::tube_light_volume());
     for _ in 0..4 {
         h.step();
     }
@@ -51,11 +51,11 @@ fn main_layout_light_vectors_with_arrows() {
 #[test]
 fn light_vectors_xz_maximised_with_probe() {
     use volscope::gui::command::Command;
-    use volscope::gui::state::{Axis, ViewId};
+    use volscope::session::state::{Axis, ViewId};
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), [1280.0, 800.0]);
     h.state_mut()
-        .show_volume(volscope::gui::default_volume::tube_light_volume());
+        .show_volume(volscope::session::default_volume::tube_light_volume());
     h.state_mut()
         .apply(Command::Maximise(Some(ViewId::Slice(Axis::Y))));
     h.step();
@@ -74,7 +74,7 @@ fn light_vectors_xz_maximised_with_probe() {
 #[test]
 fn texel_values_are_printed_when_zoomed_in() {
     use volscope::gui::command::Command;
-    use volscope::gui::state::{Axis, SliceZoom, ViewId};
+    use volscope::session::state::{Axis, SliceZoom, ViewId};
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path(), [1280.0, 800.0]);
     h.state_mut()

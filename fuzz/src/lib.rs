@@ -115,7 +115,7 @@ pub fn parse_tf_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(tf) = volscope::gui::tf_model::TransferFunction::from_json(text) {
+    if let Ok(tf) = volscope::session::tf_model::TransferFunction::from_json(text) {
         for c in tf.lut(16) {
             assert!(c.iter().all(|v| (0.0..=1.0).contains(v)), "{c:?}");
         }
@@ -137,7 +137,7 @@ pub fn parse_session(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(s) = volscope::gui::session::Session::from_ron(text) {
+    if let Ok(s) = volscope::session::Session::from_ron(text) {
         if let Err(e) = s.view.check_usable() {
             panic!("session loaded with an unusable view: {e}");
         }

@@ -72,7 +72,7 @@ struct ViewerArgs {
 }
 
 impl ViewerArgs {
-    fn start_view(&self) -> anyhow::Result<crate::gui::start_view::StartView> {
+    fn start_view(&self) -> anyhow::Result<crate::session::start_view::StartView> {
         use anyhow::{anyhow, bail};
         let mode = match &self.mode {
             Some(m) => Some(crate::render::RenderMode::parse(m).ok_or_else(|| {
@@ -81,10 +81,10 @@ impl ViewerArgs {
             None => None,
         };
         if let Some(t) = &self.tf {
-            if crate::gui::tf_model::preset(t).is_none() {
+            if crate::session::tf_model::preset(t).is_none() {
                 bail!(
                     "--tf {t}: no such preset ({})",
-                    crate::gui::tf_model::PRESETS.join(", ")
+                    crate::session::tf_model::PRESETS.join(", ")
                 );
             }
         }
@@ -98,7 +98,7 @@ impl ViewerArgs {
             }
             None => None,
         };
-        Ok(crate::gui::start_view::StartView {
+        Ok(crate::session::start_view::StartView {
             mode,
             iso: self.iso,
             tf: self.tf.clone(),

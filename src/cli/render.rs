@@ -170,9 +170,9 @@ fn publish(path: &Path) {
 /// Run `render`.
 pub fn run(mut a: RenderArgs) -> Result<()> {
     if let Some(s) = &a.size {
-        [a.width, a.height] = crate::gui::export::parse_size(s).context("--size")?;
+        [a.width, a.height] = crate::session::compose::parse_size(s).context("--size")?;
     }
-    if a.session || crate::gui::session::is_session_file(&a.input.file) {
+    if a.session || crate::session::is_session_file(&a.input.file) {
         return run_session(&a, [a.width, a.height]);
     }
     let ext = a

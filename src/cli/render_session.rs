@@ -7,10 +7,10 @@ use anyhow::{anyhow, bail, Context, Result};
 use std::io::Write;
 
 /// Render a session as the viewer's export would: same volume, view and
-/// renderer code path ([`crate::gui::scene`], [`crate::gui::export`]).
+/// renderer code path ([`crate::session::headless`], [`crate::session::compose`]).
 pub(super) fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
-    use crate::gui::export::{self, ExportFormat, ExportViews};
-    use crate::gui::session::{self, Session};
+    use crate::session::compose::{self as export, ExportFormat, ExportViews};
+    use crate::session::{self, Session};
     let format = ExportFormat::of_path(&a.output)
         .ok_or_else(|| anyhow!("-o {}: the image must be .png or .exr", a.output.display()))?;
     let views = match a.views.to_ascii_lowercase().as_str() {
@@ -29,7 +29,7 @@ pub(super) fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
                 .map_err(anyhow::Error::from)
                 .with_context(|| format!("session {}", spath.display()))?
         }
-        None => crate::gui::default_volume::default_volume(),
+        None => crate::session::default_volume::default_volume(),
     };
     let mut view = s.view.clone();
     let n = vol.dims().to_array();
@@ -40,7 +40,7 @@ pub(super) fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
     })?;
     a.limits.apply(&mut ctx);
     log::info!("rendering on {}", ctx.describe());
-    let mut hr = crate::gui::scene::Headless::new(ctx, &vol, &view)?;
+    let mut hr = crate::session::headless::Headless::new(ctx, &vol, &view)?;
     for n in hr.notes() {
         eprintln!("volscope: {n}");
     }

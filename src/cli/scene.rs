@@ -226,7 +226,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
         return Ok(());
     }
     let file = a.file.clone().context("a volume file is needed")?;
-    let [w, h] = crate::gui::export::parse_size(&a.size).context("--size")?;
+    let [w, h] = crate::session::compose::parse_size(&a.size).context("--size")?;
     let ext = a
         .output
         .extension()

@@ -6,16 +6,15 @@
 //! state and return [`command::Command`]s, which [`app::VolscopeApp`]
 //! applies after layout (`apply.rs`). Loads and transfer-function tables are
 //! computed on worker threads. [`bridge`] is the only module that reaches
-//! the 3D renderer; the renderer never imports egui. [`scene`] turns a view
-//! state into the renderer's camera and settings, and [`export`] composes
-//! offscreen images from it, shared with `volscope render --session`.
+//! the 3D renderer; the renderer never imports egui. What is shown (the view
+//! state, the session, the headless render and the exported picture) lives
+//! in [`crate::session`], below this module and the CLI.
 //!
 //! Errors are `anyhow` at this edge and are shown once: as a toast and in
 //! the log panel. A failed load keeps the current volume on screen.
 //!
-//! Without the `app` feature only the serialisable model is built (view
-//! state, camera, transfer function, sessions and their limits), so the
-//! session and transfer-function parsers can be fuzzed without egui.
+//! Without the `app` feature only the toast model is built here; the
+//! serialisable model is [`crate::session`].
 
 #[cfg(feature = "app")]
 pub mod app;
@@ -25,20 +24,14 @@ mod apply;
 pub mod autosave;
 #[cfg(feature = "app")]
 pub mod bridge;
-pub mod camera;
 #[cfg(feature = "app")]
 pub mod command;
 #[cfg(feature = "app")]
 pub mod compare;
 #[cfg(feature = "app")]
 pub mod cpu_raycast;
-pub mod data_defaults;
-#[cfg(feature = "app")]
-pub mod default_volume;
 #[cfg(feature = "app")]
 pub mod document;
-#[cfg(feature = "app")]
-pub mod export;
 #[cfg(feature = "app")]
 pub mod gpu;
 #[cfg(feature = "app")]
@@ -47,7 +40,6 @@ mod input;
 pub mod loader;
 #[cfg(feature = "app")]
 pub mod log;
-pub mod orientation;
 #[cfg(feature = "app")]
 pub mod panels;
 #[cfg(feature = "app")]
@@ -56,23 +48,12 @@ pub mod probe;
 pub mod quality;
 #[cfg(feature = "app")]
 pub mod restart;
-pub mod ruler;
-#[cfg(feature = "app")]
-pub mod scene;
 #[cfg(feature = "app")]
 pub mod scene_preview;
-pub mod scene_state;
 #[cfg(feature = "app")]
 pub mod screenshot;
-pub mod session;
-#[cfg(feature = "app")]
-pub mod slice;
-pub mod start_view;
-pub mod state;
-pub mod state_limits;
 #[cfg(feature = "app")]
 pub mod tf_editor;
-pub mod tf_model;
 #[cfg(feature = "app")]
 pub mod tf_worker;
 pub mod toast_burst;
@@ -82,6 +63,13 @@ pub mod views;
 pub mod volume_upload;
 pub mod wl_presets;
 
+pub use crate::session;
+pub use crate::session::{
+    camera, data_defaults, orientation, ruler, scene_state, start_view, state, state_limits,
+    tf_model,
+};
+#[cfg(feature = "app")]
+pub use crate::session::{compose as export, default_volume, headless as scene, slice};
 #[cfg(feature = "app")]
 pub use app::{AppConfig, VolscopeApp};
 

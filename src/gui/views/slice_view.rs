@@ -5,8 +5,6 @@
 //! probe also reads A, B and A − B, and the difference mode draws |A − B| as
 //! a heat map with its scale.
 
-use super::slice_geometry::aspect;
-pub use super::slice_geometry::{effective_zoom, Geometry};
 use super::slice_overlay::{draw_heat_legend, draw_letters, tile_image};
 use crate::gui::command::Command;
 use crate::gui::compare::{heat_slice, CompareMode, CompareProbe, Comparison};
@@ -15,24 +13,15 @@ use crate::gui::orientation;
 use crate::gui::probe::{fmt_value, probe, Probe};
 use crate::gui::slice::{self, Arrow, SliceParams};
 use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
+use crate::session::slice_geometry::aspect;
+pub use crate::session::slice_geometry::{axis_colour, effective_zoom, Geometry, NEAREST_ABOVE};
 use egui::{
     Align2, Color32, ColorImage, FontId, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions,
     Vec2,
 };
 
-/// Points per texel above which texels are always drawn nearest-neighbour.
-pub const NEAREST_ABOVE: f32 = 4.0;
 /// Points per texel above which texel values are printed.
 pub const VALUES_ABOVE: f32 = 44.0;
-
-/// Colour of an axis' crosshair line and header (x red, y green, z blue).
-pub fn axis_colour(axis: usize) -> Color32 {
-    [
-        Color32::from_rgb(230, 80, 80),
-        Color32::from_rgb(90, 200, 90),
-        Color32::from_rgb(90, 140, 255),
-    ][axis.min(2)]
-}
 
 /// A slice view and what it caches.
 pub struct SliceView {
@@ -108,7 +97,10 @@ impl SliceView {
                 ),
                 &params,
             ),
-            None => slice::render_slice(&doc.volume, &params),
+            None => {
+                let img = slice::render_slice(&doc.volume, &params);
+                ColorImage::new(img.size, img.pixels)
+            }
         };
         let opts = if nearest {
             TextureOptions::NEAREST
@@ -152,7 +144,7 @@ impl SliceView {
         let (w, h) = slice::slice_size(vol, axis);
         let tiles = view.tiles.clamp(1, 8);
         let tex = [w * tiles, h * tiles];
-        let asp = aspect(doc, axis);
+        let asp = aspect(&doc.volume, axis);
         let zoom = view.zoom[ai];
         let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
         let orient = orientation::of(&vol.grid, axis, view.convention);

@@ -2,9 +2,9 @@
 //! (`volscope FILE --mode mip --tf ct-angio`): applied once, over the
 //! defaults the data chose, when that volume arrives.
 
-use crate::gui::state::ViewState;
-use crate::gui::tf_model;
 use crate::render::RenderMode;
+use crate::session::state::ViewState;
+use crate::session::tf_model;
 
 /// Overrides for the first volume shown.
 #[derive(Debug, Clone, Default, PartialEq)]

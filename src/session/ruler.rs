@@ -5,7 +5,7 @@
 //! for anisotropic, flipped and oblique grids), and the profile samples the
 //! slice bilinearly, as the slice view's linear filter shows it.
 
-use crate::gui::state::Axis;
+use crate::session::state::Axis;
 use crate::volume::Volume;
 use serde::{Deserialize, Serialize};
 

@@ -331,11 +331,11 @@ pub struct ViewState {
     /// Show the histogram on a log scale.
     pub log_histogram: bool,
     /// The distance ruler on a slice view, with its line profile.
-    pub ruler: Option<crate::gui::ruler::Ruler>,
+    pub ruler: Option<crate::session::ruler::Ruler>,
     /// The scene preview (the volume applied to geometry).
-    pub scene: crate::gui::scene_state::SceneState,
+    pub scene: crate::session::scene_state::SceneState,
     /// How slice views of medical volumes put the patient's sides on screen.
-    pub convention: crate::gui::orientation::Convention,
+    pub convention: crate::session::orientation::Convention,
 }
 
 impl Default for ViewState {

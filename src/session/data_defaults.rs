@@ -5,9 +5,9 @@
 //! for CT, at the surface (0) for a level set, and mid-range otherwise. A
 //! fog volume composites through the density table.
 
-use crate::gui::state::ViewState;
-use crate::gui::tf_model;
 use crate::render::RenderMode;
+use crate::session::state::ViewState;
+use crate::session::tf_model;
 use crate::volume::{kind, Volume};
 
 /// The HU window an angiogram's MIP opens with: contrast-filled vessels

@@ -8,7 +8,7 @@
 //! layout: s to the right, t down in the XY view, r up in XZ and YZ, and no
 //! letters.
 
-use crate::gui::state::Axis;
+use crate::session::state::Axis;
 use crate::volume::Grid;
 use serde::{Deserialize, Serialize};
 

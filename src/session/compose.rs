@@ -9,15 +9,17 @@
 //! on the window's device, or on a headless one for the CLI), so the
 //! viewer and `volscope render --session` compose the same picture.
 
-use super::scene::Rendered;
-use super::session::Session;
+use super::headless::Rendered;
+use super::layout::layout;
 use super::slice::{self, SliceParams};
+use super::slice_geometry::{self as geometry, Geometry};
 use super::state::{Axis, Filter, SliceZoom, ViewId, ViewState};
-use super::views::{self, slice_view};
+use super::Session;
 use crate::formats::image_out;
 use crate::volume::Volume;
 use anyhow::{bail, Context as _, Result};
-use egui::{Pos2, Rect, Vec2};
+use ecolor::linear_f32_from_gamma_u8 as linear;
+use emath::{Pos2, Rect, Vec2};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -143,8 +145,7 @@ pub struct Picture {
 /// The 3D view's background as linear RGB: the colour the view is filled
 /// with on screen (sRGB 20, 20, 26), so a PNG looks like the window.
 pub fn background() -> [f32; 3] {
-    let l = egui::ecolor::linear_f32_from_gamma_u8;
-    [l(20), l(20), l(26)]
+    [linear(20), linear(20), linear(26)]
 }
 
 /// Compose the picture of `views` at `size` pixels; `render3d` draws the 3D
@@ -170,7 +171,7 @@ pub fn compose(
     let mut px = vec![[0.0f32; 4]; (w * h) as usize];
     let mut render = None;
     let area = Rect::from_min_size(Pos2::ZERO, Vec2::new(w as f32, h as f32));
-    for (id, rect) in views::layout(area, view.layout, None) {
+    for (id, rect) in layout(area, view.layout, None) {
         let x0 = rect.min.x.round().max(0.0) as u32;
         let y0 = rect.min.y.round().max(0.0) as u32;
         let x1 = (rect.max.x.round() as u32).min(w);
@@ -211,29 +212,25 @@ pub fn slice_cell(vol: &Volume, view: &ViewState, axis: Axis, size: [u32; 2]) ->
     let tiles = view.tiles.clamp(1, 8);
     let tex = [sw * tiles, sh * tiles];
     let (pa, pb) = axis.plane();
-    let s = vol.grid.spacing;
-    let (sa, sb) = (s[pa].abs().max(1e-9), s[pb].abs().max(1e-9));
-    let m = sa.min(sb);
-    let asp = Vec2::new((sa / m) as f32, (sb / m) as f32);
+    let asp = geometry::aspect(vol, axis);
     let rect = Rect::from_min_size(Pos2::ZERO, Vec2::new(w as f32, h as f32));
-    let (ppt, centre) = slice_view::effective_zoom(&SliceZoom::default(), rect, tex, asp);
-    let geo = slice_view::Geometry::oriented(
+    let (ppt, centre) = geometry::effective_zoom(&SliceZoom::default(), rect, tex, asp);
+    let geo = Geometry::oriented(
         rect.center(),
         centre,
         Vec2::new(ppt * asp.x, ppt * asp.y),
-        &crate::gui::orientation::of(&vol.grid, axis, view.convention),
+        &super::orientation::of(&vol.grid, axis, view.convention),
     );
     let nearest =
-        view.filter == Filter::Nearest || geo.scale.x.min(geo.scale.y) >= slice_view::NEAREST_ABOVE;
+        view.filter == Filter::Nearest || geo.scale.x.min(geo.scale.y) >= geometry::NEAREST_ABOVE;
     let [iw, ih] = img.size;
     let lin: Vec<[f32; 4]> = img
         .pixels
         .iter()
         .map(|c| {
             let [r, g, b, a] = c.to_srgba_unmultiplied();
-            let l = egui::ecolor::linear_f32_from_gamma_u8;
             let a = a as f32 / 255.0;
-            [l(r) * a, l(g) * a, l(b) * a, a]
+            [linear(r) * a, linear(g) * a, linear(b) * a, a]
         })
         .collect();
     let at = |x: i64, y: i64| -> [f32; 4] {
@@ -270,9 +267,8 @@ pub fn slice_cell(vol: &Volume, view: &ViewState, axis: Axis, size: [u32; 2]) ->
     }
     // The crosshair: the other two views' slices, in their axes' colours.
     let line = |out: &mut Vec<[f32; 4]>, axis_of: usize, vertical: bool, at_px: f32| {
-        let c = slice_view::axis_colour(axis_of);
-        let l = egui::ecolor::linear_f32_from_gamma_u8;
-        let (col, k) = ([l(c.r()), l(c.g()), l(c.b())], 0.8f32);
+        let c = geometry::axis_colour(axis_of);
+        let (col, k) = ([linear(c.r()), linear(c.g()), linear(c.b())], 0.8f32);
         let lo = geo.screen(0.0, 0.0);
         let hi = geo.screen(tex[0] as f32, tex[1] as f32);
         let i = at_px.floor() as i64;

@@ -2,15 +2,28 @@
 //! view (and of an exported one), and the zoom that fits a slice to its
 //! rectangle.
 
-use crate::gui::document::Document;
-use crate::gui::orientation::Orientation;
-use crate::gui::state::{Axis, SliceZoom};
-use egui::{Pos2, Rect, Vec2};
+use super::orientation::Orientation;
+use super::state::{Axis, SliceZoom};
+use crate::volume::Volume;
+use ecolor::Color32;
+use emath::{Pos2, Rect, Vec2};
+
+/// Points per texel above which texels are always drawn nearest-neighbour.
+pub const NEAREST_ABOVE: f32 = 4.0;
+
+/// Colour of an axis' crosshair line and header (x red, y green, z blue).
+pub fn axis_colour(axis: usize) -> Color32 {
+    [
+        Color32::from_rgb(230, 80, 80),
+        Color32::from_rgb(90, 200, 90),
+        Color32::from_rgb(90, 140, 255),
+    ][axis.min(2)]
+}
 
 /// Maps in-plane texel coordinates to screen points. For textures the XZ
 /// and YZ views are flipped so that z points up and the XY view keeps row 0
 /// at the top, as texture viewers show it; medical volumes are laid out by
-/// their anatomy (see [`crate::gui::orientation`]).
+/// their anatomy (see [`super::orientation`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Geometry {
     /// Screen position of the view centre.
@@ -26,7 +39,7 @@ pub struct Geometry {
 }
 
 impl Geometry {
-    pub(super) fn sign(&self) -> f32 {
+    pub fn sign(&self) -> f32 {
         if self.flip {
             -1.0
         } else {
@@ -81,8 +94,8 @@ impl Geometry {
 }
 
 /// Spacing aspect of the two in-plane axes, normalised so the smaller is 1.
-pub(super) fn aspect(doc: &Document, axis: Axis) -> Vec2 {
-    let s = doc.volume.grid.spacing;
+pub fn aspect(vol: &Volume, axis: Axis) -> Vec2 {
+    let s = vol.grid.spacing;
     let (a, b) = axis.plane();
     let (sa, sb) = (s[a].abs().max(1e-9), s[b].abs().max(1e-9));
     let m = sa.min(sb);

@@ -160,8 +160,8 @@ fn sanitise_camera(c: &mut OrbitCamera) {
 
 /// A session's scene preview: a placement that cannot be inverted (a zero
 /// or non-finite scale) or a shape nobody knows falls back to the default.
-fn sanitise_scene(s: &mut crate::gui::scene_state::SceneState) {
-    let d = crate::gui::scene_state::SceneState::default();
+fn sanitise_scene(s: &mut crate::session::scene_state::SceneState) {
+    let d = crate::session::scene_state::SceneState::default();
     let p = &s.placement;
     let finite = p
         .translate
@@ -234,7 +234,7 @@ fn sanitise_render(r: &mut RenderSettings) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gui::tf_model::OpacityStop;
+    use crate::session::tf_model::OpacityStop;
 
     #[test]
     fn the_default_state_is_usable_and_left_alone() {
@@ -289,7 +289,7 @@ mod tests {
         assert_eq!(v.camera.fov_y, OrbitCamera::default().fov_y);
         assert_eq!(v.camera.target, [0.0; 3]);
         assert_eq!(v.tf, TransferFunction::default());
-        let d = crate::gui::scene_state::SceneState::default();
+        let d = crate::session::scene_state::SceneState::default();
         assert_eq!(
             v.scene.placement, d.placement,
             "a zero scale cannot be inverted"

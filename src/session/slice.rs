@@ -8,7 +8,7 @@ use super::state::{AddressMode, Axis, ChannelView, Mapping};
 use super::tf_model::TransferFunction;
 use crate::render::ChannelMix;
 use crate::volume::{ChannelSemantics, Volume};
-use egui::{Color32, ColorImage};
+use ecolor::Color32;
 
 /// Colour drawn for NaN samples when the overlay is on.
 pub const NAN_COLOUR: Color32 = Color32::from_rgb(255, 0, 255);
@@ -201,8 +201,18 @@ fn mix_colour(vol: &Volume, m: &ChannelMix, vals: [f32; 4]) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
+/// A slice drawn as colours: what a slice view uploads as its texture and
+/// what the export composes. Opaque sRGB colours, row 0 at the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SliceImage {
+    /// Width and height in pixels.
+    pub size: [usize; 2],
+    /// Row-major colours.
+    pub pixels: Vec<Color32>,
+}
+
 /// Render the slice (all tiles) as an image, row 0 at the top.
-pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
+pub fn render_slice(vol: &Volume, p: &SliceParams) -> SliceImage {
     let (w, h) = slice_size(vol, p.normal);
     let tiles = p.tiles.clamp(1, 8);
     let (tw, th) = (w * tiles, h * tiles);
@@ -216,7 +226,7 @@ pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
         Vec::new()
     };
     let alpha_max = p.tf.opacity.iter().map(|s| s.a).fold(0.0f32, f32::max);
-    let mix = (super::scene::channel_mode(vol, p.channel) == crate::render::ChannelMode::Mix)
+    let mix = (super::headless::channel_mode(vol, p.channel) == crate::render::ChannelMode::Mix)
         .then(|| ChannelMix::for_volume(vol));
     // One tile is computed, the others are looked up through the address modes.
     let mut tile = Vec::with_capacity((w * h) as usize);
@@ -234,7 +244,10 @@ pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
         }
     }
     if tiles == 1 {
-        return ColorImage::new([w as usize, h as usize], tile);
+        return SliceImage {
+            size: [w as usize, h as usize],
+            pixels: tile,
+        };
     }
     let mut pixels = Vec::with_capacity((tw * th) as usize);
     for y in 0..th {
@@ -244,7 +257,10 @@ pub fn render_slice(vol: &Volume, p: &SliceParams) -> ColorImage {
             pixels.push(tile[(v * w + u) as usize]);
         }
     }
-    ColorImage::new([tw as usize, th as usize], pixels)
+    SliceImage {
+        size: [tw as usize, th as usize],
+        pixels,
+    }
 }
 
 /// Fold a texel coordinate on the tiled image back into the slice through
