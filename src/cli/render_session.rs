@@ -44,7 +44,7 @@ pub(super) fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
     for n in hr.notes() {
         eprintln!("volscope: {n}");
     }
-    let pic = export::compose(&vol, &view, views, size, &mut |sz| {
+    let pic = export::compose::<anyhow::Error>(&vol, &view, views, size, &mut |sz| {
         Ok(hr.render(&vol, &view, sz)?)
     })?;
     let text = export::settings_text(&pic, &s, &vol, &hr.ctx.describe(), views);

@@ -104,7 +104,7 @@ pub fn newer_session(path: &Path) -> Result<Option<Session>> {
     if modified(&storage).is_some_and(|s| s >= saved) {
         return Ok(None);
     }
-    Session::load(path).map(Some)
+    Ok(Session::load(path).map(Some)?)
 }
 
 #[cfg(test)]

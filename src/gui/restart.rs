@@ -65,7 +65,7 @@ pub fn save(session: &Session, path: &Path) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    session.save(path)
+    Ok(session.save(path)?)
 }
 
 /// Replace this process with volscope on `session`; returns only when

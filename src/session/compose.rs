@@ -16,12 +16,32 @@ use super::slice_geometry::{self as geometry, Geometry};
 use super::state::{Axis, Filter, SliceZoom, ViewId, ViewState};
 use super::Session;
 use crate::formats::image_out;
+use crate::formats::FormatError;
 use crate::volume::Volume;
-use anyhow::{bail, Context as _, Result};
 use ecolor::linear_f32_from_gamma_u8 as linear;
 use emath::{Pos2, Rect, Vec2};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// Why a picture could not be sized or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// Not `WIDTHxHEIGHT`.
+    #[error("size {0}: expected WIDTHxHEIGHT, e.g. 1920x1080")]
+    NotASize(String),
+    /// A side of 0 or over [`MAX_SIDE`].
+    #[error("an image of {0}x{1} pixels: each side must be 1 to {MAX_SIDE}")]
+    SizeOutOfRange(u32, u32),
+    /// The image could not be written.
+    #[error("cannot write {}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: FormatError,
+    },
+}
 
 /// Largest side of an exported image, in pixels.
 pub const MAX_SIDE: u32 = 8192;
@@ -108,23 +128,22 @@ impl Default for ExportSettings {
 
 /// Parse `WxH` (e.g. `1920x1080`) into a size both of whose sides are 1 to
 /// [`MAX_SIDE`].
-pub fn parse_size(s: &str) -> Result<[u32; 2]> {
-    let (w, h) = s
-        .to_ascii_lowercase()
+pub fn parse_size(s: &str) -> Result<[u32; 2], ExportError> {
+    let lower = s.to_ascii_lowercase();
+    match lower
         .split_once('x')
         .map(|(a, b)| (a.trim().parse::<u32>(), b.trim().parse::<u32>()))
-        .with_context(|| format!("size {s}: expected WIDTHxHEIGHT, e.g. 1920x1080"))?;
-    match (w, h) {
-        (Ok(w), Ok(h)) => check_size([w, h]),
-        _ => bail!("size {s}: expected WIDTHxHEIGHT, e.g. 1920x1080"),
+    {
+        Some((Ok(w), Ok(h))) => check_size([w, h]),
+        _ => Err(ExportError::NotASize(s.to_string())),
     }
 }
 
 /// Refuse sizes with a side of 0 or over [`MAX_SIDE`].
-pub fn check_size(size: [u32; 2]) -> Result<[u32; 2]> {
+pub fn check_size(size: [u32; 2]) -> Result<[u32; 2], ExportError> {
     let [w, h] = size;
     if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE {
-        bail!("an image of {w}x{h} pixels: each side must be 1 to {MAX_SIDE}");
+        return Err(ExportError::SizeOutOfRange(w, h));
     }
     Ok(size)
 }
@@ -149,14 +168,14 @@ pub fn background() -> [f32; 3] {
 }
 
 /// Compose the picture of `views` at `size` pixels; `render3d` draws the 3D
-/// view at the size it is given.
-pub fn compose(
+/// view at the size it is given; its error type is the caller's.
+pub fn compose<E: From<ExportError>>(
     vol: &Volume,
     view: &ViewState,
     views: ExportViews,
     size: [u32; 2],
-    render3d: &mut dyn FnMut([u32; 2]) -> Result<Rendered>,
-) -> Result<Picture> {
+    render3d: &mut dyn FnMut([u32; 2]) -> Result<Rendered, E>,
+) -> Result<Picture, E> {
     let [w, h] = check_size(size)?;
     if views == ExportViews::Volume3d {
         let mut r = render3d([w, h])?;
@@ -344,7 +363,12 @@ pub fn read_session(path: &Path) -> Option<Session> {
 }
 
 /// Write `pic` as `format` at `path` (atomically), with `text` embedded.
-pub fn write(path: &Path, format: ExportFormat, pic: &Picture, text: &str) -> Result<()> {
+pub fn write(
+    path: &Path,
+    format: ExportFormat,
+    pic: &Picture,
+    text: &str,
+) -> Result<(), ExportError> {
     let r = match format {
         ExportFormat::Png => {
             let rgb = crate::render::readback::to_srgb8(&pic.px, background());
@@ -352,7 +376,10 @@ pub fn write(path: &Path, format: ExportFormat, pic: &Picture, text: &str) -> Re
         }
         ExportFormat::Exr => image_out::write_exr(path, &pic.px, pic.width, pic.height, text),
     };
-    r.with_context(|| format!("cannot write {}", path.display()))
+    r.map_err(|source| ExportError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 #[cfg(test)]

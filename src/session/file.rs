@@ -3,9 +3,9 @@
 //! the user can save and open (RON, so they can be read and edited by hand).
 
 use super::state::ViewState;
+use crate::formats::FormatError;
 use crate::formats::RawLayout;
 use crate::volume::{Dims, SampleType};
-use anyhow::{Context as _, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -15,6 +15,42 @@ pub const STORAGE_KEY: &str = "volscope-session";
 pub const EXTENSION: &str = "volscope.ron";
 /// Most recent files remembered.
 pub const MAX_RECENT: usize = 10;
+
+/// Why a session could not be read or written. The cause stays attached
+/// (`source`), so the edge shows the whole chain.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// RON could not represent the session.
+    #[error("cannot serialise the session")]
+    Serialise(#[source] ron::Error),
+    /// The text is not a session (`path` when it came from a file).
+    #[error("{}not a volscope session file", .path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
+    NotASession {
+        /// The file it was read from.
+        path: Option<PathBuf>,
+        /// What RON said.
+        #[source]
+        source: ron::error::SpannedError,
+    },
+    /// The file could not be read.
+    #[error("cannot read {}", .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file could not be written.
+    #[error("cannot save {}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: FormatError,
+    },
+}
 
 /// Serialisable form of a raw layout.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -71,46 +107,50 @@ pub struct Session {
 
 impl Session {
     /// Serialise as RON.
-    pub fn to_ron(&self) -> Result<String> {
+    pub fn to_ron(&self) -> Result<String, SessionError> {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
-            .context("cannot serialise the session")
+            .map_err(SessionError::Serialise)
     }
 
     /// Parse RON written by [`Session::to_ron`]. Values out of range (a
     /// hand-edited or damaged file) are repaired, see
     /// [`ViewState::sanitise`].
-    pub fn from_ron(s: &str) -> Result<Self> {
-        let mut session: Self = ron::from_str(s).context("not a volscope session file")?;
+    pub fn from_ron(s: &str) -> Result<Self, SessionError> {
+        let mut session: Self =
+            ron::from_str(s).map_err(|source| SessionError::NotASession { path: None, source })?;
         session.view.sanitise();
         Ok(session)
     }
 
     /// Save to a file (atomically: temporary file, then rename).
-    pub fn save(&self, path: &Path) -> Result<()> {
+    pub fn save(&self, path: &Path) -> Result<(), SessionError> {
         write_atomic(path, self.to_ron()?.as_bytes())
     }
 
     /// Load from a file.
-    pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        Self::from_ron(&text).with_context(|| path.display().to_string())
+    pub fn load(path: &Path) -> Result<Self, SessionError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SessionError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_ron(&text).map_err(|e| match e {
+            SessionError::NotASession { source, .. } => SessionError::NotASession {
+                path: Some(path.to_path_buf()),
+                source,
+            },
+            e => e,
+        })
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same folder
-/// and a rename, so the target is never half written.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("cannot write in {}", dir.display()))?;
-    std::io::Write::write_all(&mut tmp, bytes)?;
-    tmp.persist(path)
-        .with_context(|| format!("cannot save {}", path.display()))?;
-    Ok(())
+/// Write `bytes` to `path` atomically ([`crate::formats::write_atomic`]:
+/// a temporary file in the same folder, then a rename), so a session,
+/// a transfer function or a picture is never half written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SessionError> {
+    crate::formats::write_atomic(path, bytes).map_err(|source| SessionError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Where a session's volume `file` is: as written when it exists (absolute,

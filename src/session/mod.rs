@@ -44,6 +44,6 @@ pub mod state_limits;
 pub mod tf_model;
 
 pub use file::{
-    is_session_file, push_recent, resolve_file, write_atomic, RawSpec, Session, EXTENSION,
-    MAX_RECENT, STORAGE_KEY,
+    is_session_file, push_recent, resolve_file, write_atomic, RawSpec, Session, SessionError,
+    EXTENSION, MAX_RECENT, STORAGE_KEY,
 };
