@@ -110,14 +110,13 @@ fn file_shrinking_during_load_is_handled() {
 fn slice_stack_with_an_odd_slice_is_refused() {
     let dir = tmp();
     let stack = dir.path().join("stack");
-    formats::save(
-        &ramp(8, 8, 3),
-        &stack.join("s.png"),
-        &SaveOptions::default(),
-    )
-    .expect("save");
+    let slices = SaveOptions {
+        stack: true,
+        ..SaveOptions::default()
+    };
+    formats::save(&ramp(8, 8, 3), &stack.join("s.png"), &slices).expect("save");
     let odd = dir.path().join("odd");
-    formats::save(&ramp(4, 4, 1), &odd.join("o.png"), &SaveOptions::default()).expect("save");
+    formats::save(&ramp(4, 4, 1), &odd.join("o.png"), &slices).expect("save");
     let odd_file = std::fs::read_dir(&odd)
         .expect("odd")
         .filter_map(|e| e.ok())

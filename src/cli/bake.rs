@@ -4,6 +4,7 @@
 
 use crate::bake::{self, BakeOptions, Curve, Kind, TexelFormat};
 use crate::formats::{self, SaveOptions};
+use crate::volume::Dims;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use serde_json::json;
@@ -71,6 +72,14 @@ pub struct BakeArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// PNG/EXR: write numbered slices (`OUT_0000.png`, …) instead of one
+    /// atlas image at OUT. A `%04d` in OUT does the same.
+    #[arg(long)]
+    stack: bool,
+    /// Write OUT as asked even where its name says another layout (a raw
+    /// name with another size or type).
+    #[arg(long)]
+    force: bool,
 }
 
 fn parse_kind(s: &str) -> Result<Kind, String> {
@@ -132,7 +141,15 @@ const PROGRESS_VOXELS: u64 = 128 * 128 * 128;
 /// Run `bake`.
 pub fn run(a: BakeArgs) -> Result<()> {
     let opts = a.options();
-    let n = opts.size.unwrap_or(a.kind.default_size()) as u64;
+    let n = opts.size.unwrap_or(a.kind.default_size());
+    let format = opts.format.unwrap_or(a.kind.default_format());
+    let save = SaveOptions {
+        stack: a.stack,
+        ..SaveOptions::default()
+    };
+    let layout = (Dims::new(n, n, n), format.sample_type(), format.channels());
+    let planned = super::output::plan(&a.output, &save, layout, a.force)?;
+    let n = n as u64;
     let bar = (std::io::stderr().is_terminal() && n * n * n >= PROGRESS_VOXELS).then(|| {
         let pb = indicatif::ProgressBar::new(n);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -160,19 +177,21 @@ pub fn run(a: BakeArgs) -> Result<()> {
         pb.finish_and_clear();
     }
     let t1 = Instant::now();
-    let output = super::convert::reopenable(&a.output, None, &v);
-    for w in formats::save_with_warnings(&v, &output, &SaveOptions::default())? {
+    for w in formats::save_with_warnings(&v, &a.output, &save)? {
         eprintln!("warning: {w}");
     }
     let write_secs = t1.elapsed().as_secs_f64();
     let d = v.dims();
     let voxels = d.voxel_count().unwrap_or(0) as f64;
     let rate = voxels / bake_secs.max(1e-9);
-    let format = opts.format.unwrap_or(a.kind.default_format());
+    if let Some(note) = super::output::raw_note(&planned) {
+        eprintln!("{note}");
+    }
     if a.json {
         let j = json!({
             "kind": a.kind.name(),
             "output": a.output.display().to_string(),
+            "written": planned.describe(),
             "dims": [d.w, d.h, d.d],
             "texel_format": format.name(),
             "channels": v.channels,
@@ -189,7 +208,7 @@ pub fn run(a: BakeArgs) -> Result<()> {
             a.kind,
             bake_secs,
             rate / 1e6,
-            a.output.display(),
+            planned.describe(),
             formats::human_bytes(v.bytes_in_memory()),
             write_secs
         );

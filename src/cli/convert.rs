@@ -12,7 +12,8 @@ use std::path::PathBuf;
 pub struct ConvertArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Output file (or folder, for PNG/EXR stacks and `.ome.zarr` stores).
+    /// Output: written exactly (a PNG/EXR is one slice atlas unless
+    /// --stack), or a folder for `.ome.zarr` stores.
     output: PathBuf,
     /// Writer: raw, nrrd, mha, dds, ktx2, png, exr, atlas-png, atlas-exr, ome-zarr (default: by extension; `.zarr` is ome-zarr).
     #[arg(long)]
@@ -23,6 +24,14 @@ pub struct ConvertArgs {
     /// DDS: block-compress with bc1, bc2, bc3, bc4 or bc5.
     #[arg(long)]
     bc: Option<String>,
+    /// PNG/EXR: write numbered slices (`OUT_0000.png`, …) instead of one
+    /// atlas image at OUT. A `%04d` in OUT does the same.
+    #[arg(long)]
+    stack: bool,
+    /// Write OUT as asked even where its name says another layout (a raw
+    /// name with another size or type).
+    #[arg(long)]
+    force: bool,
     /// Atlas output: ROWSxCOLS (default: near-square).
     #[arg(long = "out-atlas")]
     out_atlas: Option<String>,
@@ -86,7 +95,7 @@ fn run_zarr(a: ConvertArgs) -> Result<()> {
         v.sample_type(),
         v.channels
     );
-    match written_error(&v, out) {
+    match written_error(&v, &super::output::Planned::exactly(out)) {
         Ok(line) => println!("{line}"),
         Err(e) => eprintln!("note: {} was not read back: {e:#}", out.display()),
     }
@@ -126,23 +135,28 @@ pub fn run(a: ConvertArgs) -> Result<()> {
         compress: a.compress,
         bc,
         atlas,
+        stack: a.stack,
     };
-    let output = reopenable(&a.output, o.format.as_deref(), &v);
-    for w in formats::save_with_warnings(&v, &output, &o)? {
+    let d = v.dims();
+    let planned = super::output::plan(&a.output, &o, (d, v.sample_type(), v.channels), a.force)?;
+    for w in formats::save_with_warnings(&v, &a.output, &o)? {
         eprintln!("warning: {w}");
     }
     println!(
         "wrote {} ({} {} {}ch)",
-        output.display(),
+        planned.describe(),
         v.dims(),
         v.sample_type(),
         v.channels
     );
-    match written_error(&v, &output) {
+    if let Some(note) = super::output::raw_note(&planned) {
+        eprintln!("{note}");
+    }
+    match written_error(&v, &planned) {
         Ok(line) => println!("{line}"),
         Err(e) => eprintln!(
             "note: {} was not read back to measure its error: {e:#}",
-            output.display()
+            planned.describe()
         ),
     }
     Ok(())
@@ -152,8 +166,8 @@ pub fn run(a: ConvertArgs) -> Result<()> {
 /// reads both: the max and RMS error per channel, so that a bake to a
 /// texture format (8-bit, block-compressed, clamped to [0, 1]) says what it
 /// cost.
-fn written_error(v: &Volume, path: &std::path::Path) -> Result<String> {
-    let mut back = formats::load(path, &formats::LoadOptions::default())?;
+fn written_error(v: &Volume, planned: &super::output::Planned) -> Result<String> {
+    let mut back = formats::load(planned.readable(), &planned.load_options())?;
     if back.format == "ome-zarr" {
         // A store holds values, not a texture's normalization: read them
         // back the way the source reads them.
@@ -187,26 +201,4 @@ fn written_error(v: &Volume, path: &std::path::Path) -> Result<String> {
             String::new()
         }
     ))
-}
-
-/// The path a write goes to: for raw output, a name that carries the layout
-/// (see [`crate::formats::raw::reopenable_path`]); said when it differs.
-pub fn reopenable(path: &std::path::Path, format: Option<&str>, v: &Volume) -> std::path::PathBuf {
-    let is_raw = match format {
-        Some(f) => f.eq_ignore_ascii_case("raw"),
-        None => path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("raw")),
-    };
-    if !is_raw {
-        return path.to_path_buf();
-    }
-    let p = crate::formats::raw::reopenable_path(path, v);
-    if p != path {
-        eprintln!(
-            "note: raw files keep no header; writing {} so that the name says the layout",
-            p.display()
-        );
-    }
-    p
 }

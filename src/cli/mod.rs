@@ -11,6 +11,7 @@ mod convert;
 mod diff;
 mod gpu_limits;
 mod info;
+mod output;
 mod perf;
 mod perf_report;
 mod render;

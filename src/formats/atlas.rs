@@ -14,6 +14,47 @@ use super::{io, AtlasLayout, FormatError, LoadOptions, Result};
 use crate::volume::{Dims, Grid, Samples, Volume};
 use std::path::Path;
 
+/// The PNG text or EXR attribute under which an atlas volscope writes says
+/// its layout, so `-o vol.png` reopens as the volume it was.
+pub const LAYOUT_KEY: &str = "volscope-atlas";
+
+/// The layout as [`LAYOUT_KEY`] holds it: `ROWSxCOLS:SLICES`, then
+/// `:columns` when tiles run down the columns first.
+pub fn layout_text(l: &AtlasLayout) -> String {
+    let mut s = format!("{}x{}", l.rows, l.cols);
+    if let Some(n) = l.slices {
+        s.push_str(&format!(":{n}"));
+    }
+    if l.column_major {
+        s.push_str(":columns");
+    }
+    s
+}
+
+/// Parse [`layout_text`]'s form.
+pub fn parse_layout_text(s: &str) -> Option<AtlasLayout> {
+    let mut parts = s.trim().split(':');
+    let (rows, cols) = parts.next()?.split_once('x')?;
+    let mut l = AtlasLayout {
+        rows: rows.parse().ok()?,
+        cols: cols.parse().ok()?,
+        slices: None,
+        column_major: false,
+    };
+    for p in parts {
+        match p {
+            "columns" => l.column_major = true,
+            n => l.slices = Some(n.parse().ok()?),
+        }
+    }
+    Some(l)
+}
+
+/// The layout a PNG or EXR atlas records under [`LAYOUT_KEY`], if any.
+pub fn recorded_layout(bytes: &[u8]) -> Option<AtlasLayout> {
+    parse_layout_text(&stack::header_text(bytes, LAYOUT_KEY)?)
+}
+
 /// A near-square layout for `d` slices: ⌈√d⌉ columns and as many rows as
 /// needed, row-major.
 pub fn square_layout(d: u32) -> AtlasLayout {
@@ -194,10 +235,11 @@ pub fn encode(v: &Volume, layout: &AtlasLayout, exr: bool) -> Result<Vec<u8>> {
         layout,
         false,
     );
+    let text = layout_text(layout);
     if exr {
-        stack::encode_exr(&shape, &image, v.normalized)
+        stack::encode_exr(&shape, &image, v.normalized, (LAYOUT_KEY, &text))
     } else {
-        stack::encode_png(&shape, image.as_bytes())
+        stack::encode_png(&shape, image.as_bytes(), (LAYOUT_KEY, &text))
     }
 }
 

@@ -111,9 +111,7 @@ pub fn load_raw(path: &Path, l: &RawLayout, opts: &LoadOptions) -> Result<Volume
 pub fn layout_from_name(path: &Path) -> Option<RawLayout> {
     let stem = path.file_stem()?.to_str()?;
     let parts: Vec<&str> = stem.split('_').collect();
-    let pos = parts.iter().rposition(|p| {
-        parse_dims(p).is_some_and(|d| p.matches(['x', 'X']).count() == 2 && d.d > 0)
-    })?;
+    let pos = parts.iter().rposition(|p| is_dims_token(p))?;
     let dims = parse_dims(parts[pos])?;
     let (sample_type, mut channels) = parts.get(pos + 1).and_then(|t| type_token(t))?;
     if let Some(c) = parts
@@ -130,6 +128,11 @@ pub fn layout_from_name(path: &Path) -> Option<RawLayout> {
         channels,
         big_endian: false,
     })
+}
+
+/// `WxHxD` with a nonzero depth: the dims token of the name convention.
+fn is_dims_token(p: &str) -> bool {
+    parse_dims(p).is_some_and(|d| p.matches(['x', 'X']).count() == 2 && d.d > 0)
 }
 
 /// A type token of the name convention: the sample type and channels.
@@ -177,20 +180,40 @@ pub fn convention_name_channels(stem: &str, dims: Dims, ty: SampleType, channels
     format!("{}x{channels}.raw", one.trim_end_matches(".raw"))
 }
 
-/// Where a raw write of `v` asked for at `path` goes so that it reopens as
-/// written: `path` itself when its name already says `v`'s layout, else the
-/// conventional name beside it (`light.raw` → `light_8x8x8_uint8x4.raw`). A
-/// bare `.raw` keeps no layout, so a name without one could not be read back.
-pub fn reopenable_path(path: &Path, v: &Volume) -> std::path::PathBuf {
-    let want = (v.dims(), v.sample_type(), v.channels);
-    if layout_from_name(path).is_some_and(|l| (l.dims, l.sample_type, l.channels) == want) {
-        return path.to_path_buf();
+/// The layout a raw file's name says, when it says one that is not
+/// `want` (dims, sample type, channels), with the conventional name beside
+/// it that would say `want` (`tube_32x32x32_uint8.raw` for a 64³ RGBA8
+/// volume → `tube_64x64x64_uint8x4.raw`). A raw file keeps no header, so a
+/// name that says another layout reopens as another volume.
+pub fn name_disagrees(
+    path: &Path,
+    want: (Dims, SampleType, u8),
+) -> Option<(RawLayout, std::path::PathBuf)> {
+    let said = layout_from_name(path)?;
+    if (said.dims, said.sample_type, said.channels) == want {
+        return None;
     }
+    Some((
+        said,
+        path.with_file_name(conventional_file_name(path, want)),
+    ))
+}
+
+/// `path`'s stem with `want`'s layout in the name, as raw names carry it.
+pub fn conventional_file_name(path: &Path, want: (Dims, SampleType, u8)) -> String {
     let stem = path
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("volume");
-    path.with_file_name(convention_name_channels(stem, want.0, want.1, want.2))
+    // The stem before a layout it already names, so the layout is not said
+    // twice (`tube_32x32x32_uint8` → `tube`).
+    let parts: Vec<&str> = stem.split('_').collect();
+    let base =
+        match layout_from_name(path).and_then(|_| parts.iter().rposition(|p| is_dims_token(p))) {
+            Some(pos) if pos > 0 => parts[..pos].join("_"),
+            _ => stem.to_string(),
+        };
+    convention_name_channels(&base, want.0, want.1, want.2)
 }
 
 /// The conventional file name for one channel: `stem_WxHxD_type.raw`.

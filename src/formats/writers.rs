@@ -18,8 +18,18 @@ pub struct SaveOptions {
     pub compress: bool,
     /// Block-compress DDS output with this format (BC1-BC5).
     pub bc: Option<BcFormat>,
-    /// Write PNG/EXR as a slice atlas with this layout, not as a stack.
+    /// Write PNG/EXR as a slice atlas with this layout (default: a
+    /// near-square one, see [`atlas::square_layout`]).
     pub atlas: Option<AtlasLayout>,
+    /// Write PNG/EXR as numbered slices, one image each, instead of one
+    /// atlas image at the path (also asked by a `%04d` in the path).
+    pub stack: bool,
+}
+
+/// Whether a PNG/EXR write of `path` makes numbered slices rather than one
+/// atlas image at `path` itself.
+pub fn writes_stack(path: &Path, o: &SaveOptions) -> bool {
+    o.atlas.is_none() && (o.stack || stack::is_numbered(path))
 }
 
 /// Writer names accepted by `--format`.
@@ -78,7 +88,12 @@ fn geometry_loss(v: &Volume, fmt: &str, warnings: &mut Vec<String>) {
 
 fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
     if let Some(f) = &o.format {
-        return Ok(f.to_ascii_lowercase());
+        let f = f.to_ascii_lowercase();
+        // `--format png` follows the same rule as a `.png` name.
+        if (f == "png" || f == "exr") && !writes_stack(path, o) {
+            return Ok(format!("atlas-{f}"));
+        }
+        return Ok(f);
     }
     let ext = path
         .extension()
@@ -95,8 +110,8 @@ fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
         {
             "nifti-gz".into()
         }
-        "png" | "exr" if o.atlas.is_some() => format!("atlas-{ext}"),
-        "png" | "exr" => ext,
+        "png" | "exr" if writes_stack(path, o) => ext,
+        "png" | "exr" => format!("atlas-{ext}"),
         "" => {
             return Err(FormatError::invalid(
                 "no extension to pick a writer by: give --format (raw, nrrd, mha, nifti, nifti-gz, dds, ktx2, png, exr, atlas-png, atlas-exr)",

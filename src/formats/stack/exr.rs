@@ -12,7 +12,7 @@
 use super::Shape;
 use crate::formats::{FormatError, LoadOptions, Result};
 use crate::volume::{SampleType, Samples};
-use exr::meta::attribute::SampleType as ExrType;
+use exr::meta::attribute::{AttributeValue, SampleType as ExrType, Text};
 use exr::prelude::{
     AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, ReadChannels,
     ReadLayers, WritableImage,
@@ -273,6 +273,7 @@ pub(in crate::formats) fn encode(
     data: &Samples,
     start: usize,
     normalized: bool,
+    text: &[(&str, &str)],
 ) -> Result<Vec<u8>> {
     let names: &[&str] = match shape.channels {
         1 => &["Y"],
@@ -302,9 +303,15 @@ pub(in crate::formats) fn encode(
         };
         AnyChannel::new(*name, samples)
     });
+    let mut attributes = LayerAttributes::default();
+    for (k, v) in text {
+        if let (Some(k), Some(v)) = (Text::new_or_none(*k), Text::new_or_none(*v)) {
+            attributes.other.insert(k, AttributeValue::Text(v));
+        }
+    }
     let layer = Layer::new(
         (shape.w as usize, shape.h as usize),
-        LayerAttributes::default(),
+        attributes,
         Encoding::FAST_LOSSLESS,
         AnyChannels::sort(channels.collect()),
     );
@@ -315,6 +322,20 @@ pub(in crate::formats) fn encode(
         .to_buffered(&mut out)
         .map_err(map_err)?;
     Ok(out.into_inner())
+}
+
+/// The text attribute `key` of an EXR's first header, if there is one.
+pub(in crate::formats) fn text(bytes: &[u8], key: &str) -> Option<String> {
+    let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).ok()?;
+    let h = meta.headers.first()?;
+    h.own_attributes
+        .other
+        .iter()
+        .find(|(k, _)| k.to_string() == key)
+        .and_then(|(_, v)| match v {
+            AttributeValue::Text(t) => Some(t.to_string()),
+            _ => None,
+        })
 }
 
 fn map_err(e: exr::error::Error) -> FormatError {
@@ -389,7 +410,7 @@ mod tests {
             .chain([f16::INFINITY])
             .collect();
         let data = Samples::F16((vals[..45].to_vec()).into());
-        let bytes = encode(&shape, &data, 0, false).unwrap();
+        let bytes = encode(&shape, &data, 0, false, &[]).unwrap();
         let opts = LoadOptions::default();
         assert_eq!(probe(&bytes, &opts).unwrap(), shape);
         let mut out = vec![f16::ZERO; 45];
@@ -406,7 +427,7 @@ mod tests {
             ty: SampleType::F32,
         };
         let data = Samples::F32((0..4096).map(|i| (i as f32).sin()).collect());
-        let bytes = encode(&shape, &data, 0, false).unwrap();
+        let bytes = encode(&shape, &data, 0, false, &[]).unwrap();
         let mut out = vec![0u8; 4096 * 4];
         let e = decode_into(&bytes[..bytes.len() / 2], &shape, &mut out, false).unwrap_err();
         assert!(matches!(e, FormatError::Invalid(_)), "{e}");

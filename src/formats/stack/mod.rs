@@ -45,7 +45,7 @@ mod tests;
 #[cfg(test)]
 mod tiff_tests;
 
-pub use write::write_stack;
+pub use write::{is_numbered, slice_path, write_stack};
 
 use super::{atlas, io, FormatError, LoadOptions, Loader, Result};
 use crate::volume::{Dims, Grid, SampleType, Samples, Volume};
@@ -77,6 +77,11 @@ impl Loader for ImageLoader {
         }
         let bytes = io::map_file(path)?;
         let kind = Kind::sniff(&bytes).ok_or(FormatError::Incompatible("PNG, EXR or TIFF"))?;
+        // An atlas volscope wrote says its layout, so it opens as a volume.
+        if let Some(layout) = atlas::recorded_layout(&bytes) {
+            drop(bytes);
+            return atlas::load(path, &layout, opts);
+        }
         if kind == Kind::Tiff {
             let probe = tiff::probe(&bytes, opts)?;
             if probe.pages.len() > 1 {
@@ -303,8 +308,21 @@ pub(in crate::formats) fn decode_image(bytes: &[u8], opts: &LoadOptions) -> Resu
 }
 
 /// Encode one PNG image (see [`write_stack`] for the types it takes).
-pub(in crate::formats) fn encode_png(shape: &Shape, data: &[u8]) -> Result<Vec<u8>> {
-    png::encode(shape, data)
+pub(in crate::formats) fn encode_png(
+    shape: &Shape,
+    data: &[u8],
+    text: (&str, &str),
+) -> Result<Vec<u8>> {
+    png::encode_with_text(shape, data, text.0, text.1)
+}
+
+/// The text under `key` in a PNG's or EXR's header, if it has one.
+pub(in crate::formats) fn header_text(bytes: &[u8], key: &str) -> Option<String> {
+    match Kind::sniff(bytes)? {
+        Kind::Png => png::text(bytes, key),
+        Kind::Exr => exr::text(bytes, key),
+        _ => None,
+    }
 }
 
 /// Fail when an image of this shape cannot be written as PNG (not u8/u16).
@@ -317,8 +335,9 @@ pub(in crate::formats) fn encode_exr(
     shape: &Shape,
     data: &Samples,
     normalized: bool,
+    text: (&str, &str),
 ) -> Result<Vec<u8>> {
-    exr::encode(shape, data, 0, normalized)
+    exr::encode(shape, data, 0, normalized, &[text])
 }
 
 /// Apply the format's sample conventions (normalized, sRGB, format name).

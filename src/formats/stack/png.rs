@@ -108,6 +108,44 @@ pub(in crate::formats) fn encode(shape: &Shape, data: &[u8]) -> Result<Vec<u8>> 
     Ok(out)
 }
 
+/// [`encode`], with a `tEXt` chunk `key` = `text` after the header: how a
+/// slice atlas carries its layout (Latin-1 text; `key` 1–79 bytes).
+pub(in crate::formats) fn encode_with_text(
+    shape: &Shape,
+    data: &[u8],
+    key: &str,
+    text: &str,
+) -> Result<Vec<u8>> {
+    let png = encode(shape, data)?;
+    // Signature (8 bytes), then IHDR: length, type, 13 bytes, CRC.
+    const AFTER_IHDR: usize = 8 + 4 + 4 + 13 + 4;
+    let mut body = b"tEXt".to_vec();
+    body.extend_from_slice(key.as_bytes());
+    body.push(0);
+    body.extend_from_slice(text.as_bytes());
+    let mut crc = flate2::Crc::new();
+    crc.update(&body);
+    let mut out = Vec::with_capacity(png.len() + body.len() + 8);
+    out.extend_from_slice(&png[..AFTER_IHDR]);
+    out.extend_from_slice(&((body.len() - 4) as u32).to_be_bytes());
+    out.extend_from_slice(&body);
+    out.extend_from_slice(&crc.sum().to_be_bytes());
+    out.extend_from_slice(&png[AFTER_IHDR..]);
+    Ok(out)
+}
+
+/// The `tEXt` value under `key` in a PNG's header chunks, if there is one.
+pub(in crate::formats) fn text(bytes: &[u8], key: &str) -> Option<String> {
+    let r = ::png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .ok()?;
+    r.info()
+        .uncompressed_latin1_text
+        .iter()
+        .find(|t| t.keyword == key)
+        .map(|t| t.text.clone())
+}
+
 fn map_err(e: ImageError) -> FormatError {
     match e {
         ImageError::IoError(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {

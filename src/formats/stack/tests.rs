@@ -395,8 +395,12 @@ fn atlas_round_trip(v: &Volume, l: AtlasLayout, exr: bool) {
     assert_eq!((back.dims(), back.channels), (v.dims(), v.channels));
     same_bits(back.data(), v.data());
     assert_eq!(back.format, if exr { "atlas-exr" } else { "atlas-png" });
+    // The atlas records its layout, so it opens as the volume unasked.
+    let unasked = ImageLoader.load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!((unasked.dims(), unasked.channels), (v.dims(), v.channels));
+    same_bits(unasked.data(), v.data());
     // Tiles past the last slice are zero: read the image as a flat picture.
-    let flat = ImageLoader.load(&p, &LoadOptions::default()).unwrap();
+    let flat = super::load_files(&[p.clone()], &LoadOptions::default(), false).unwrap();
     let d = v.dims();
     assert_eq!(flat.dims(), Dims::new(d.w * l.cols, d.h * l.rows, 1));
     for k in d.d..l.rows * l.cols {
@@ -525,7 +529,7 @@ fn exr_header_claiming_a_huge_image_hits_the_cap() {
         channels: 1,
         ty: SampleType::F32,
     };
-    let mut b = exr::encode(&shape, &Samples::F32(vec![1.0; 16].into()), 0, false).unwrap();
+    let mut b = exr::encode(&shape, &Samples::F32(vec![1.0; 16].into()), 0, false, &[]).unwrap();
     // dataWindow box2i: xMin, yMin, xMax, yMax.
     let at = find(&b, b"dataWindow\0box2i\0") + 17 + 4;
     b[at + 8..at + 12].copy_from_slice(&999_999_999i32.to_le_bytes());

@@ -44,23 +44,88 @@ pub fn write_stack(v: &Volume, path: &Path, exr: bool) -> Result<()> {
         png::check_encodable(&shape)?;
     }
     let ext = if exr { "exr" } else { "png" };
-    let digits = (d.d.saturating_sub(1)).to_string().len().max(4);
+    match target(path, d.d)? {
+        Target::Beside {
+            dir,
+            prefix,
+            digits,
+        } => {
+            std::fs::create_dir_all(&dir)?;
+            write_beside(v, &shape, &dir, &prefix, ext, digits, exr)
+        }
+        Target::Folder { digits } => write_folder(v, &shape, path, ext, digits, exr),
+    }
+}
+
+/// Where a stack asked for at `path` goes (see the module docs).
+enum Target {
+    /// Numbered files `{prefix}{NNNN}.{ext}` in `dir`.
+    Beside {
+        dir: PathBuf,
+        prefix: String,
+        digits: usize,
+    },
+    /// `slice_NNNN.{ext}` in the folder `path`.
+    Folder { digits: usize },
+}
+
+/// The numbering a stack at `path` of `depth` slices uses: a `%0Nd` (or
+/// `%d`) in the file name says where the number goes and its least width;
+/// `vol.png` numbers `vol_NNNN.png`; another path is a folder.
+fn target(path: &Path, depth: u32) -> Result<Target> {
+    let need = depth.saturating_sub(1).to_string().len().max(4);
     let has_image_ext = path
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("exr"));
-    if has_image_ext {
-        let stem = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .filter(|s| !s.is_empty())
-            .ok_or_else(|| FormatError::invalid("the output file name has no stem to number"))?;
-        let dir = parent_of(path);
-        std::fs::create_dir_all(&dir)?;
-        write_beside(v, &shape, &dir, &format!("{stem}_"), ext, digits, exr)
-    } else {
-        write_folder(v, &shape, path, ext, digits, exr)
+    if !has_image_ext {
+        return Ok(Target::Folder { digits: need });
     }
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| FormatError::invalid("the output file name has no stem to number"))?;
+    let (prefix, digits) = match number_pattern(stem) {
+        Some((prefix, width)) => (prefix.to_string(), width.max(need)),
+        None => (format!("{stem}_"), need),
+    };
+    Ok(Target::Beside {
+        dir: parent_of(path),
+        prefix,
+        digits,
+    })
+}
+
+/// Whether `path` asks for numbered slices by a `%0Nd` or `%d` in its name.
+pub fn is_numbered(path: &Path) -> bool {
+    path.file_stem()
+        .and_then(|s| s.to_str())
+        .is_some_and(|s| number_pattern(s).is_some())
+}
+
+/// `m_%04d` → (`m_`, 4); the pattern must end the stem.
+fn number_pattern(stem: &str) -> Option<(&str, usize)> {
+    let (prefix, rest) = stem.rsplit_once('%')?;
+    let width = rest.strip_suffix('d')?;
+    let width = if width.is_empty() {
+        0
+    } else {
+        width.trim_start_matches('0').parse().ok()?
+    };
+    Some((prefix, width))
+}
+
+/// The file slice `k` of a `depth`-slice stack asked for at `path` is
+/// written to, so a command can say exactly what it wrote.
+pub fn slice_path(path: &Path, depth: u32, k: u32, exr: bool) -> Result<PathBuf> {
+    let ext = if exr { "exr" } else { "png" };
+    Ok(match target(path, depth)? {
+        Target::Beside { prefix, digits, .. } => {
+            path.with_file_name(slice_name(&prefix, k, digits, ext))
+        }
+        Target::Folder { digits } => path.join(slice_name("slice_", k, digits, ext)),
+    })
 }
 
 fn parent_of(path: &Path) -> PathBuf {
@@ -95,7 +160,7 @@ fn write_slices(
         .map(|k| {
             let start = k as usize * n;
             let encoded = if exr {
-                exr::encode(shape, data, start, v.normalized)?
+                exr::encode(shape, data, start, v.normalized, &[])?
             } else {
                 let b = bytes
                     .get(start * size..(start + n) * size)
