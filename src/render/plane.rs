@@ -199,72 +199,7 @@ impl PlaneRenderer {
                 sd[plane.axis.min(2)].saturating_sub(1)
             )));
         }
-        let r = (plane.index as f32 + 0.5) / sd[plane.axis] as f32;
-        let (ua, va) = match plane.axis {
-            0 => (1, 2),
-            1 => (0, 2),
-            _ => (0, 1),
-        };
-        let mut origin = [0.0f32; 4];
-        origin[plane.axis] = r;
-        let mut axis_u = [0.0f32; 4];
-        axis_u[ua] = 1.0;
-        let mut axis_v = [0.0f32; 4];
-        axis_v[va] = 1.0;
-        let h = volume.half_extent;
-        let aspect = h[ua] / h[va];
-        let (w, hh) = (target.width as f64, target.height as f64);
-        let (rw, rh) = if w / hh > aspect {
-            (hh * aspect, hh)
-        } else {
-            (w, w / aspect)
-        };
-        // Tiling repeats the slice within its plane; the index still picks
-        // the slice, so the normal axis is left alone.
-        let (scale, offset) = tex_transform(s.tile);
-        let mut tex_scale = [scale as f32; 4];
-        let mut tex_offset = [offset as f32; 4];
-        tex_scale[plane.axis] = 1.0;
-        tex_offset[plane.axis] = 0.0;
-        let mut flags = volume.premultiplied as u32;
-        for (a, m) in s.address.iter().enumerate() {
-            if *m == Address::MirrorOnce && a != plane.axis {
-                flags |= 2 << a;
-            }
-        }
-        let (mix_colour, mix_lo, mix_inv) = s.mix.uniform_rows();
-        let u = PlaneUniforms {
-            origin,
-            axis_u,
-            axis_v,
-            tex_scale,
-            tex_offset,
-            rect: [
-                ((w - rw) * 0.5) as f32,
-                ((hh - rh) * 0.5) as f32,
-                rw as f32,
-                rh as f32,
-            ],
-            tf: [
-                tables.tf.domain[0],
-                tables.tf.domain[1],
-                tables.table_size as f32,
-                0.0,
-            ],
-            window: match s.window {
-                Some([lo, hi]) => [lo, hi, 1.0, 0.0],
-                None => [0.0, 1.0, 0.0, 0.0],
-            },
-            modes: [
-                s.channel.code(),
-                flags,
-                volume.channels as u32,
-                volume.source_channels as u32,
-            ],
-            mix_colour,
-            mix_lo,
-            mix_inv,
-        };
+        let u = PlaneUniforms::new(volume, tables, plane, s, target);
         let pipe = self
             .pipelines
             .iter()
@@ -273,47 +208,7 @@ impl PlaneRenderer {
             .ok_or_else(|| RenderError::Unsupported("no plane pipeline for this target".into()))?;
         let dev = &ctx.device;
         ctx.scoped("drawing the plane", || {
-            let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("plane"),
-                contents: bytemuck::bytes_of(&u),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let f = if s.filter == Filter::Nearest {
-                wgpu::FilterMode::Nearest
-            } else {
-                wgpu::FilterMode::Linear
-            };
-            let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some("plane"),
-                address_mode_u: super::address_mode(s.address[0]),
-                address_mode_v: super::address_mode(s.address[1]),
-                address_mode_w: super::address_mode(s.address[2]),
-                mag_filter: f,
-                min_filter: f,
-                ..Default::default()
-            });
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("plane"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: ubuf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&volume.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Sampler(&smp),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(&tables.table_view),
-                    },
-                ],
-            });
+            let bg = self.bind_group(dev, volume, tables, s, &u);
             let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("plane"),
             });
@@ -341,6 +236,143 @@ impl PlaneRenderer {
             ctx.queue.submit([enc.finish()]);
         })
     }
+
+    /// The bind group of one draw: the uniforms `u`, the volume with a
+    /// sampler filtering and addressing as `s` says, and the table.
+    fn bind_group(
+        &self,
+        dev: &wgpu::Device,
+        volume: &VolumeTexture,
+        tables: &TfTextures,
+        s: &PlaneSettings,
+        u: &PlaneUniforms,
+    ) -> wgpu::BindGroup {
+        let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("plane"),
+            contents: bytemuck::bytes_of(u),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let f = if s.filter == Filter::Nearest {
+            wgpu::FilterMode::Nearest
+        } else {
+            wgpu::FilterMode::Linear
+        };
+        let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("plane"),
+            address_mode_u: super::address_mode(s.address[0]),
+            address_mode_v: super::address_mode(s.address[1]),
+            address_mode_w: super::address_mode(s.address[2]),
+            mag_filter: f,
+            min_filter: f,
+            ..Default::default()
+        });
+        dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("plane"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubuf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&volume.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&smp),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&tables.table_view),
+                },
+            ],
+        })
+    }
+}
+
+impl PlaneUniforms {
+    /// The uniforms of `plane` (an index within the volume) drawn into
+    /// `target` as `s` says.
+    fn new(
+        volume: &VolumeTexture,
+        tables: &TfTextures,
+        plane: PlaneView,
+        s: &PlaneSettings,
+        target: &Target,
+    ) -> Self {
+        let sd = volume.source_dims.to_array();
+        let r = (plane.index as f32 + 0.5) / sd[plane.axis] as f32;
+        let (ua, va) = match plane.axis {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        let mut origin = [0.0f32; 4];
+        origin[plane.axis] = r;
+        let mut axis_u = [0.0f32; 4];
+        axis_u[ua] = 1.0;
+        let mut axis_v = [0.0f32; 4];
+        axis_v[va] = 1.0;
+        let h = volume.half_extent;
+        // Tiling repeats the slice within its plane; the index still picks
+        // the slice, so the normal axis is left alone.
+        let (scale, offset) = tex_transform(s.tile);
+        let mut tex_scale = [scale as f32; 4];
+        let mut tex_offset = [offset as f32; 4];
+        tex_scale[plane.axis] = 1.0;
+        tex_offset[plane.axis] = 0.0;
+        let mut flags = volume.premultiplied as u32;
+        for (a, m) in s.address.iter().enumerate() {
+            if *m == Address::MirrorOnce && a != plane.axis {
+                flags |= 2 << a;
+            }
+        }
+        let (mix_colour, mix_lo, mix_inv) = s.mix.uniform_rows();
+        Self {
+            origin,
+            axis_u,
+            axis_v,
+            tex_scale,
+            tex_offset,
+            rect: letterbox(h[ua] / h[va], target.width as f64, target.height as f64),
+            tf: [
+                tables.tf.domain[0],
+                tables.tf.domain[1],
+                tables.table_size as f32,
+                0.0,
+            ],
+            window: match s.window {
+                Some([lo, hi]) => [lo, hi, 1.0, 0.0],
+                None => [0.0, 1.0, 0.0, 0.0],
+            },
+            modes: [
+                s.channel.code(),
+                flags,
+                volume.channels as u32,
+                volume.source_channels as u32,
+            ],
+            mix_colour,
+            mix_lo,
+            mix_inv,
+        }
+    }
+}
+
+/// The rectangle (x, y, width, height) of a plane of `aspect` centred in a
+/// `w`×`hh` target, as large as fits.
+fn letterbox(aspect: f64, w: f64, hh: f64) -> [f32; 4] {
+    let (rw, rh) = if w / hh > aspect {
+        (hh * aspect, hh)
+    } else {
+        (w, w / aspect)
+    };
+    [
+        ((w - rw) * 0.5) as f32,
+        ((hh - rh) * 0.5) as f32,
+        rw as f32,
+        rh as f32,
+    ]
 }
 
 #[cfg(test)]

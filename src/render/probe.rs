@@ -56,112 +56,11 @@ pub fn texel_rate(
             "the texel probe needs at least one ray and one step".into(),
         ));
     }
-    let dev = &ctx.device;
-    let (pipeline, bind_group, sums, read) = ctx.scoped("building the texel probe", || {
-        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("texel probe"),
-            source: wgpu::ShaderSource::Wgsl(PROBE_WGSL.into()),
-        });
-        let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("texel probe"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("texel probe"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
-        let sums = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("texel probe sums"),
-            size: u64::from(width) * u64::from(height) * 4,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let read = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("texel probe readback"),
-            size: 4,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let params: [u32; 4] = [width, height, steps, 0];
-        let uniform = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("texel probe params"),
-            size: 16,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        ctx.queue
-            .write_buffer(&uniform, 0, bytemuck::cast_slice(&params));
-        let bind_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("texel probe"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&volume.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: sums.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: uniform.as_entire_binding(),
-                },
-            ],
-        });
-        (pipeline, bind_group, sums, read)
-    })?;
-    let timer = GpuTimer::new(ctx);
-    let dispatch = |timed: bool| -> Result<(f64, &'static str), RenderError> {
-        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("texel probe"),
-        });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("texel probe"),
-                timestamp_writes: timer.as_ref().filter(|_| timed).map(|t| {
-                    wgpu::ComputePassTimestampWrites {
-                        query_set: &t.query_set,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }
-                }),
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
-        }
-        if let Some(t) = timer.as_ref().filter(|_| timed) {
-            t.resolve(&mut enc);
-        }
-        let t0 = Instant::now();
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait()?;
-        let wall = t0.elapsed().as_secs_f64() * 1e3;
-        let ts = match timer.as_ref().filter(|_| timed) {
-            Some(t) => Some(t.read_ms(ctx)?),
-            None => None,
-        };
-        Ok(super::timing::pick_ms(
-            ts,
-            wall,
-            super::timing::is_software(ctx),
-        ))
-    };
+    let probe = Probe::new(ctx, volume, width, height, steps)?;
     let warm = Instant::now();
     let mut warmed = 0;
     while warmed < 3 || warm.elapsed() < WARM_UP {
-        dispatch(false)?;
+        probe.dispatch(ctx, false)?;
         warmed += 1;
         if warmed >= 10_000 {
             break;
@@ -170,26 +69,13 @@ pub fn texel_rate(
     let mut times = Vec::with_capacity(frames.max(1) as usize);
     let mut all_timestamps = true;
     for _ in 0..frames.max(1) {
-        let (ms, kind) = dispatch(true)?;
+        let (ms, kind) = probe.dispatch(ctx, true)?;
         all_timestamps &= kind == "timestamp";
         times.push(ms);
     }
     times.sort_by(f64::total_cmp);
     let ms = times[0];
-    let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("texel probe readback"),
-    });
-    enc.copy_buffer_to_buffer(&sums, 0, &read, 0, 4);
-    ctx.queue.submit([enc.finish()]);
-    let slice = read.slice(..);
-    super::readback::map_read(ctx, &slice)?;
-    let first_sum = {
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        bytemuck::pod_read_unaligned::<f32>(&view[..4])
-    };
-    read.unmap();
+    let first_sum = probe.first_sum(ctx)?;
     let rays = u64::from(width) * u64::from(height);
     Ok(ProbeResult {
         rays,
@@ -198,6 +84,181 @@ pub fn texel_rate(
         samples_per_s: rays as f64 * f64::from(steps) / (ms * 1e-3).max(1e-12),
         timestamp: all_timestamps,
         first_sum,
+    })
+}
+
+/// The probe's pipeline and buffers for one volume and ray count.
+struct Probe {
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    /// One sum per ray.
+    sums: wgpu::Buffer,
+    /// The first ray's sum, mapped for reading.
+    read: wgpu::Buffer,
+    timer: Option<GpuTimer>,
+    width: u32,
+    height: u32,
+}
+
+impl Probe {
+    /// Build the pipeline and buffers for `width`×`height` rays of `steps`
+    /// samples through `volume`.
+    fn new(
+        ctx: &GpuContext,
+        volume: &VolumeTexture,
+        width: u32,
+        height: u32,
+        steps: u32,
+    ) -> Result<Self, RenderError> {
+        let dev = &ctx.device;
+        let (pipeline, bind_group, sums, read) = ctx.scoped("building the texel probe", || {
+            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("texel probe"),
+                source: wgpu::ShaderSource::Wgsl(PROBE_WGSL.into()),
+            });
+            let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("texel probe"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let sums = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("texel probe sums"),
+                size: u64::from(width) * u64::from(height) * 4,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let read = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("texel probe readback"),
+                size: 4,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            let params: [u32; 4] = [width, height, steps, 0];
+            let bind_group = bind_group(ctx, &pipeline, volume, &sums, params);
+            (pipeline, bind_group, sums, read)
+        })?;
+        Ok(Self {
+            pipeline,
+            bind_group,
+            sums,
+            read,
+            timer: GpuTimer::new(ctx),
+            width,
+            height,
+        })
+    }
+
+    /// One dispatch of every ray, waited for: its time and how it was
+    /// taken ([`super::timing::pick_ms`]), from timestamps only when
+    /// `timed`.
+    fn dispatch(&self, ctx: &GpuContext, timed: bool) -> Result<(f64, &'static str), RenderError> {
+        let timer = self.timer.as_ref().filter(|_| timed);
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("texel probe"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("texel probe"),
+                timestamp_writes: timer.map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.query_set,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: Some(1),
+                }),
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        }
+        if let Some(t) = timer {
+            t.resolve(&mut enc);
+        }
+        let t0 = Instant::now();
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait()?;
+        let wall = t0.elapsed().as_secs_f64() * 1e3;
+        let ts = match timer {
+            Some(t) => Some(t.read_ms(ctx)?),
+            None => None,
+        };
+        Ok(super::timing::pick_ms(
+            ts,
+            wall,
+            super::timing::is_software(ctx),
+        ))
+    }
+
+    /// The first ray's sum, read back.
+    fn first_sum(&self, ctx: &GpuContext) -> Result<f32, RenderError> {
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("texel probe readback"),
+            });
+        enc.copy_buffer_to_buffer(&self.sums, 0, &self.read, 0, 4);
+        ctx.queue.submit([enc.finish()]);
+        let slice = self.read.slice(..);
+        super::readback::map_read(ctx, &slice)?;
+        let first_sum = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            bytemuck::pod_read_unaligned::<f32>(&view[..4])
+        };
+        self.read.unmap();
+        Ok(first_sum)
+    }
+}
+
+/// The probe's bind group: `volume` with a linear sampler, the sums and
+/// the parameters (width, height, steps).
+fn bind_group(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    volume: &VolumeTexture,
+    sums: &wgpu::Buffer,
+    params: [u32; 4],
+) -> wgpu::BindGroup {
+    let dev = &ctx.device;
+    let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("texel probe"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let uniform = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("texel probe params"),
+        size: 16,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    ctx.queue
+        .write_buffer(&uniform, 0, bytemuck::cast_slice(&params));
+    dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("texel probe"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&volume.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: sums.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: uniform.as_entire_binding(),
+            },
+        ],
     })
 }
 

@@ -177,6 +177,201 @@ impl ScenePass {
             return Err(RenderError::Invalid("the mesh has no triangles".into()));
         }
         let view = camera.view(SCENE_HALF, width, height);
+        let u = SceneUniforms::new(effect, &view, vt)?;
+        let dev = &ctx.device;
+        let targets = (0..4)
+            .map(|_| Target::new(ctx, width, height, TargetFormat::Rgba32f))
+            .collect::<Result<Vec<_>, _>>()?;
+        let timer = super::timing::GpuTimer::new(ctx);
+        let wall = ctx.scoped("drawing the scene", || {
+            let depth = depth_texture(dev, width, height);
+            let depth_view = depth.create_view(&Default::default());
+            let bg = self.bind_group(dev, vt, effect, &u);
+            let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("scene vertices"),
+                contents: bytemuck::cast_slice(&mesh.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+            let ibuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("scene indices"),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            let mut enc = dev.create_command_encoder(&Default::default());
+            let draw = SceneDraw {
+                targets: &targets,
+                depth: &depth_view,
+                bind_group: &bg,
+                vertices: &vbuf,
+                indices: &ibuf,
+                index_count: mesh.indices.len() as u32,
+            };
+            self.record(&mut enc, &draw, timer.as_ref());
+            if let Some(t) = timer.as_ref() {
+                t.resolve(&mut enc);
+            }
+            let t0 = std::time::Instant::now();
+            ctx.queue.submit([enc.finish()]);
+            t0
+        })?;
+        ctx.wait()?;
+        let wall = wall.elapsed().as_secs_f64() * 1e3;
+        let ts = match timer.as_ref() {
+            Some(t) => Some(t.read_ms(ctx)?),
+            None => None,
+        };
+        let (ms, timing) = super::timing::pick_ms(ts, wall, super::timing::is_software(ctx));
+        let mut read = targets
+            .iter()
+            .map(|t| super::read_target(ctx, t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let tangent = read.pop().unwrap_or_default();
+        let normal = read.pop().unwrap_or_default();
+        let position = read.pop().unwrap_or_default();
+        let colour = read.pop().unwrap_or_default();
+        Ok(SceneImage {
+            colour,
+            position,
+            normal,
+            tangent,
+            eye: view.eye.to_array(),
+            width,
+            height,
+            ms,
+            timing,
+        })
+    }
+
+    /// The bind group of one draw: the uniforms `u`, `vt`'s view and a
+    /// linear sampler addressing as `effect` says.
+    fn bind_group(
+        &self,
+        dev: &wgpu::Device,
+        vt: &VolumeTexture,
+        effect: &Effect,
+        u: &SceneUniforms,
+    ) -> wgpu::BindGroup {
+        let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene"),
+            contents: bytemuck::bytes_of(u),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("scene volume"),
+            address_mode_u: super::address_mode(effect.address[0]),
+            address_mode_v: super::address_mode(effect.address[1]),
+            address_mode_w: super::address_mode(effect.address[2]),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubuf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&vt.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&smp),
+                },
+            ],
+        })
+    }
+
+    /// Records the pass: every target and the depth cleared, the mesh
+    /// drawn, timestamps around it where `timer` is.
+    fn record(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        draw: &SceneDraw,
+        timer: Option<&super::timing::GpuTimer>,
+    ) {
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = draw
+            .targets
+            .iter()
+            .map(|t| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view: &t.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: draw.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timer.map(|t| wgpu::RenderPassTimestampWrites {
+                query_set: &t.query_set,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: Some(1),
+            }),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, draw.bind_group, &[]);
+        pass.set_vertex_buffer(0, draw.vertices.slice(..));
+        pass.set_index_buffer(draw.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..draw.index_count, 0, 0..1);
+    }
+}
+
+/// What one draw of the pass binds and writes.
+struct SceneDraw<'a> {
+    /// Colour, position, normal and tangent.
+    targets: &'a [Target],
+    depth: &'a wgpu::TextureView,
+    bind_group: &'a wgpu::BindGroup,
+    vertices: &'a wgpu::Buffer,
+    indices: &'a wgpu::Buffer,
+    index_count: u32,
+}
+
+/// The depth buffer of a `width`×`height` draw.
+fn depth_texture(dev: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    dev.create_texture(&wgpu::TextureDescriptor {
+        label: Some("scene depth"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Depth32Float,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    })
+}
+
+impl SceneUniforms {
+    /// The uniforms of `effect` seen from `view`; an error where the
+    /// placement cannot be inverted.
+    fn new(
+        effect: &Effect,
+        view: &super::camera::View,
+        vt: &VolumeTexture,
+    ) -> Result<Self, RenderError> {
         let vol_from_world = effect.placement.volume_from_world().ok_or_else(|| {
             RenderError::Invalid("the placement's scale is zero on some axis".into())
         })?;
@@ -184,7 +379,7 @@ impl ScenePass {
         let f = |m: glam::DMat4| m.to_cols_array_2d().map(|c| c.map(|x| x as f32));
         let light = effect.light_position();
         let mirror = Address::mirror_once_bits(&effect.address);
-        let u = SceneUniforms {
+        Ok(Self {
             clip_from_world: f(view.clip_from_world),
             vol_from_world: f(vol_from_world),
             rotation: f(rot),
@@ -220,143 +415,6 @@ impl ScenePass {
                 mirror,
                 u32::from(vt.source_channels >= 3),
             ],
-        };
-        let dev = &ctx.device;
-        let targets = (0..4)
-            .map(|_| Target::new(ctx, width, height, TargetFormat::Rgba32f))
-            .collect::<Result<Vec<_>, _>>()?;
-        let timer = super::timing::GpuTimer::new(ctx);
-        let wall = ctx.scoped("drawing the scene", || {
-            let depth = dev.create_texture(&wgpu::TextureDescriptor {
-                label: Some("scene depth"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Depth32Float,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
-            let depth_view = depth.create_view(&Default::default());
-            let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene"),
-                contents: bytemuck::bytes_of(&u),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene vertices"),
-                contents: bytemuck::cast_slice(&mesh.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
-            let ibuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene indices"),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            });
-            let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some("scene volume"),
-                address_mode_u: super::address_mode(effect.address[0]),
-                address_mode_v: super::address_mode(effect.address[1]),
-                address_mode_w: super::address_mode(effect.address[2]),
-                mag_filter: wgpu::FilterMode::Linear,
-                min_filter: wgpu::FilterMode::Linear,
-                ..Default::default()
-            });
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("scene"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: ubuf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&vt.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Sampler(&smp),
-                    },
-                ],
-            });
-            let mut enc = dev.create_command_encoder(&Default::default());
-            {
-                let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = targets
-                    .iter()
-                    .map(|t| {
-                        Some(wgpu::RenderPassColorAttachment {
-                            view: &t.view,
-                            depth_slice: None,
-                            resolve_target: None,
-                            ops: wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                                store: wgpu::StoreOp::Store,
-                            },
-                        })
-                    })
-                    .collect();
-                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("scene"),
-                    color_attachments: &attachments,
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: timer.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-                        query_set: &t.query_set,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.set_vertex_buffer(0, vbuf.slice(..));
-                pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
-            }
-            if let Some(t) = timer.as_ref() {
-                t.resolve(&mut enc);
-            }
-            let t0 = std::time::Instant::now();
-            ctx.queue.submit([enc.finish()]);
-            t0
-        })?;
-        ctx.wait()?;
-        let wall = wall.elapsed().as_secs_f64() * 1e3;
-        let ts = match timer.as_ref() {
-            Some(t) => Some(t.read_ms(ctx)?),
-            None => None,
-        };
-        let (ms, timing) = super::timing::pick_ms(ts, wall, super::timing::is_software(ctx));
-        let mut read = targets
-            .iter()
-            .map(|t| super::read_target(ctx, t))
-            .collect::<Result<Vec<_>, _>>()?;
-        let tangent = read.pop().unwrap_or_default();
-        let normal = read.pop().unwrap_or_default();
-        let position = read.pop().unwrap_or_default();
-        let colour = read.pop().unwrap_or_default();
-        Ok(SceneImage {
-            colour,
-            position,
-            normal,
-            tangent,
-            eye: view.eye.to_array(),
-            width,
-            height,
-            ms,
-            timing,
         })
     }
 }

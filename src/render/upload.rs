@@ -25,8 +25,12 @@ use super::texels::TexelEncoder;
 use super::RenderError;
 use crate::volume::{BcFormat, Dims};
 
+#[path = "upload_encoding.rs"]
+mod encoding;
 #[path = "upload_levels.rs"]
 mod levels;
+#[path = "upload_over_limit.rs"]
+mod over_limit;
 #[path = "upload_prepare.rs"]
 mod prepare;
 #[path = "volume_texture.rs"]
