@@ -94,81 +94,11 @@ impl BrickGrid {
         let ch = channels as usize;
         let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
         let layer = (bd[0] * bd[1]) as usize;
-        let w = dims.w as usize;
-        let b = BRICK as usize;
         // One layer of bricks (BRICK slices) per task: a 1024³ volume is a
         // billion voxels, half a minute on one core.
         let layers: Vec<(Vec<Ranges>, Vec<bool>)> = (0..bd[2])
             .into_par_iter()
-            .map(|bz| {
-                let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
-                let mut nan = vec![false; layer];
-                let mut line = vec![0.0f32; w * ch];
-                if ch == 1 {
-                    // One channel: every scalar is a function of R alone,
-                    // monotonic on each side of R = 0 (|c|) and R = ½
-                    // (|2c − 1|), so it is taken over R's interval, without
-                    // the seven scalars of each voxel (half the preparation
-                    // time of a streamed volume). Over the interval, |c| and
-                    // |2c − 1| reach 0 and ½ where R crosses them, as
-                    // trilinear samples between the brick's texels do.
-                    let mut r = vec![(f32::INFINITY, f32::NEG_INFINITY); layer];
-                    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
-                        for j in 0..dims.h {
-                            if !row(dims.voxel_index(0, j, k), w, &mut line) {
-                                continue;
-                            }
-                            let first = ((j / BRICK) * bd[0]) as usize;
-                            for (bi, run) in line.chunks(b).enumerate() {
-                                let (mut lo, mut hi) = r[first + bi];
-                                let mut any_nan = false;
-                                for &x in run {
-                                    any_nan |= x.is_nan();
-                                    lo = lo.min(x);
-                                    hi = hi.max(x);
-                                }
-                                r[first + bi] = (lo, hi);
-                                nan[first + bi] |= any_nan;
-                            }
-                        }
-                    }
-                    for (out, &(lo, hi)) in ranges.iter_mut().zip(&r) {
-                        if lo > hi {
-                            continue;
-                        }
-                        for x in [lo, hi, 0.0, 0.5] {
-                            if x < lo || x > hi {
-                                continue;
-                            }
-                            for (o, y) in out.iter_mut().zip(scalars(&[x], 1)) {
-                                o.0 = o.0.min(y);
-                                o.1 = o.1.max(y);
-                            }
-                        }
-                    }
-                    return (ranges, nan);
-                }
-                for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
-                    for j in 0..dims.h {
-                        if !row(dims.voxel_index(0, j, k), w, &mut line) {
-                            continue;
-                        }
-                        for (i, t) in line.chunks_exact(ch).enumerate() {
-                            let bi = ((j / BRICK) * bd[0]) as usize + i / b;
-                            let s = scalars(t, ch);
-                            for (r, x) in ranges[bi].iter_mut().zip(s) {
-                                if x.is_nan() {
-                                    nan[bi] = true;
-                                } else {
-                                    r.0 = r.0.min(x);
-                                    r.1 = r.1.max(x);
-                                }
-                            }
-                        }
-                    }
-                }
-                (ranges, nan)
-            })
+            .map(|bz| layer_ranges(dims, ch, bz, &row))
             .collect();
         let mut ranges = Vec::with_capacity(layer * bd[2] as usize);
         let mut nan = Vec::with_capacity(layer * bd[2] as usize);
@@ -310,6 +240,106 @@ impl BrickGrid {
             .flat_map_iter(|k| (0..by).flat_map(move |j| (0..bx).map(move |i| (i, j, k))))
             .map(|(i, j, k)| brick(i, j, k))
             .collect()
+    }
+}
+
+/// The ranges and NaN flags of the bricks of layer `bz` (BRICK slices)
+/// of a volume of `dims` with `ch` channels, read by `row`.
+fn layer_ranges(
+    dims: Dims,
+    ch: usize,
+    bz: u32,
+    row: &impl Fn(usize, usize, &mut [f32]) -> bool,
+) -> (Vec<Ranges>, Vec<bool>) {
+    let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
+    let layer = (bd[0] * bd[1]) as usize;
+    let w = dims.w as usize;
+    let b = BRICK as usize;
+    let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
+    let mut nan = vec![false; layer];
+    let mut line = vec![0.0f32; w * ch];
+    if ch == 1 {
+        let r = value_ranges(dims, bz, row, &mut line, &mut nan);
+        scalar_ranges_over(&r, &mut ranges);
+        return (ranges, nan);
+    }
+    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
+        for j in 0..dims.h {
+            if !row(dims.voxel_index(0, j, k), w, &mut line) {
+                continue;
+            }
+            for (i, t) in line.chunks_exact(ch).enumerate() {
+                let bi = ((j / BRICK) * bd[0]) as usize + i / b;
+                let s = scalars(t, ch);
+                for (r, x) in ranges[bi].iter_mut().zip(s) {
+                    if x.is_nan() {
+                        nan[bi] = true;
+                    } else {
+                        r.0 = r.0.min(x);
+                        r.1 = r.1.max(x);
+                    }
+                }
+            }
+        }
+    }
+    (ranges, nan)
+}
+
+/// The interval of R in each brick of layer `bz` of a one-channel volume
+/// (rows read by `row` into `line`), NaNs flagged in `nan`.
+fn value_ranges(
+    dims: Dims,
+    bz: u32,
+    row: &impl Fn(usize, usize, &mut [f32]) -> bool,
+    line: &mut [f32],
+    nan: &mut [bool],
+) -> Vec<(f32, f32)> {
+    let w = dims.w as usize;
+    let bricks_x = dims.w.div_ceil(BRICK);
+    let mut r = vec![(f32::INFINITY, f32::NEG_INFINITY); nan.len()];
+    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
+        for j in 0..dims.h {
+            if !row(dims.voxel_index(0, j, k), w, line) {
+                continue;
+            }
+            let first = ((j / BRICK) * bricks_x) as usize;
+            for (bi, run) in line.chunks(BRICK as usize).enumerate() {
+                let (mut lo, mut hi) = r[first + bi];
+                let mut any_nan = false;
+                for &x in run.iter() {
+                    any_nan |= x.is_nan();
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+                r[first + bi] = (lo, hi);
+                nan[first + bi] |= any_nan;
+            }
+        }
+    }
+    r
+}
+
+/// The scalars' ranges of one-channel bricks from R's interval `r` in
+/// each: every scalar is a function of R alone, monotonic on each side of
+/// R = 0 (|c|) and R = ½ (|2c − 1|), so it is taken over R's interval,
+/// without the seven scalars of each voxel (half the preparation time of a
+/// streamed volume). Over the interval, |c| and |2c − 1| reach 0 and ½
+/// where R crosses them, as trilinear samples between the brick's texels
+/// do.
+fn scalar_ranges_over(r: &[(f32, f32)], ranges: &mut [Ranges]) {
+    for (out, &(lo, hi)) in ranges.iter_mut().zip(r) {
+        if lo > hi {
+            continue;
+        }
+        for x in [lo, hi, 0.0, 0.5] {
+            if x < lo || x > hi {
+                continue;
+            }
+            for (o, y) in out.iter_mut().zip(scalars(&[x], 1)) {
+                o.0 = o.0.min(y);
+                o.1 = o.1.max(y);
+            }
+        }
     }
 }
 

@@ -148,6 +148,65 @@ pub const FRAME_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(90
 const NO_ADAPTER_HELP: &str = "on Debian/Ubuntu install a software Vulkan driver with \
      `apt-get install mesa-vulkan-drivers libvulkan1`, or set WGPU_BACKEND=gl to try OpenGL";
 
+/// The adapter to open of `adapters` (found for `backends`): of those
+/// whose name holds the one asked for (`opts.adapter`, else
+/// `VOLSCOPE_ADAPTER`), a discrete GPU first, or the CPU with
+/// `opts.prefer_cpu`; an error naming what was found when none is.
+fn pick_adapter(
+    adapters: Vec<wgpu::Adapter>,
+    opts: &ContextOptions,
+    backends: wgpu::Backends,
+) -> Result<wgpu::Adapter, RenderError> {
+    let wanted_name = opts
+        .adapter
+        .clone()
+        .or_else(|| std::env::var("VOLSCOPE_ADAPTER").ok())
+        .filter(|s| !s.is_empty())
+        .map(|s| s.to_lowercase());
+    let names: Vec<String> = adapters
+        .iter()
+        .map(|a| {
+            let i = a.get_info();
+            format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
+        })
+        .collect();
+    let mut candidates: Vec<wgpu::Adapter> = adapters
+        .into_iter()
+        .filter(|a| {
+            wanted_name
+                .as_ref()
+                .is_none_or(|n| a.get_info().name.to_lowercase().contains(n))
+        })
+        .collect();
+    if candidates.is_empty() {
+        return Err(RenderError::NoAdapter(
+            match (&wanted_name, names.is_empty()) {
+                (_, true) => {
+                    format!("no GPU adapter found for backends {backends:?}: {NO_ADAPTER_HELP}")
+                }
+                (Some(n), false) => format!(
+                    "no GPU adapter's name contains '{n}'; found: {}",
+                    names.join("; ")
+                ),
+                (None, false) => format!("no usable GPU adapter: {NO_ADAPTER_HELP}"),
+            },
+        ));
+    }
+    let rank = |t: wgpu::DeviceType| -> u8 {
+        use wgpu::DeviceType as D;
+        match (t, opts.prefer_cpu) {
+            (D::Cpu, true) => 0,
+            (D::DiscreteGpu, _) => 1,
+            (D::IntegratedGpu, _) => 2,
+            (D::VirtualGpu, _) => 3,
+            (D::Cpu, false) => 4,
+            (D::Other, _) => 5,
+        }
+    };
+    candidates.sort_by_key(|a| rank(a.get_info().device_type));
+    Ok(candidates.swap_remove(0))
+}
+
 impl GpuContext {
     /// Open a headless device. Backends: Vulkan unless `WGPU_BACKEND` says
     /// otherwise.
@@ -162,54 +221,7 @@ impl GpuContext {
         let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
         let adapters = instance.enumerate_adapters(backends).await;
-        let wanted_name = opts
-            .adapter
-            .clone()
-            .or_else(|| std::env::var("VOLSCOPE_ADAPTER").ok())
-            .filter(|s| !s.is_empty())
-            .map(|s| s.to_lowercase());
-        let names: Vec<String> = adapters
-            .iter()
-            .map(|a| {
-                let i = a.get_info();
-                format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
-            })
-            .collect();
-        let mut candidates: Vec<wgpu::Adapter> = adapters
-            .into_iter()
-            .filter(|a| {
-                wanted_name
-                    .as_ref()
-                    .is_none_or(|n| a.get_info().name.to_lowercase().contains(n))
-            })
-            .collect();
-        if candidates.is_empty() {
-            return Err(RenderError::NoAdapter(
-                match (&wanted_name, names.is_empty()) {
-                    (_, true) => {
-                        format!("no GPU adapter found for backends {backends:?}: {NO_ADAPTER_HELP}")
-                    }
-                    (Some(n), false) => format!(
-                        "no GPU adapter's name contains '{n}'; found: {}",
-                        names.join("; ")
-                    ),
-                    (None, false) => format!("no usable GPU adapter: {NO_ADAPTER_HELP}"),
-                },
-            ));
-        }
-        let rank = |t: wgpu::DeviceType| -> u8 {
-            use wgpu::DeviceType as D;
-            match (t, opts.prefer_cpu) {
-                (D::Cpu, true) => 0,
-                (D::DiscreteGpu, _) => 1,
-                (D::IntegratedGpu, _) => 2,
-                (D::VirtualGpu, _) => 3,
-                (D::Cpu, false) => 4,
-                (D::Other, _) => 5,
-            }
-        };
-        candidates.sort_by_key(|a| rank(a.get_info().device_type));
-        let adapter = candidates.swap_remove(0);
+        let adapter = pick_adapter(adapters, opts, backends)?;
         let info = adapter.get_info();
         let features = adapter.features() & Caps::wanted();
         let limits = adapter.limits();

@@ -10,7 +10,6 @@ use super::{GpuContext, RenderError, VolumeTexture};
 use crate::scene::fog::{FogFrame, MAX_SLABS};
 use crate::scene::Effect;
 use bytemuck::{Pod, Zeroable};
-use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 /// The pass's WGSL.
@@ -110,69 +109,112 @@ impl FogPass {
             size: [w, h, FOG_TABLE_SIZE as u32, MAX_SLABS],
         };
         let table = crate::tf::bake_1d(&fog.tf, FOG_TABLE_SIZE);
-        let dev = &ctx.device;
         let bytes = (n * 16) as u64;
-        let (bind_group, out, read) = ctx.scoped("setting up the fog", || {
-            let storage = |label, data: &[u8]| {
-                dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: data,
-                    usage: wgpu::BufferUsages::STORAGE,
-                })
-            };
-            let colour = storage("fog colour", bytemuck::cast_slice(&img.colour));
-            let position = storage("fog position", bytemuck::cast_slice(&img.position));
-            let table = storage("fog table", bytemuck::cast_slice(&table));
-            let uniform = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("fog"),
-                contents: bytemuck::bytes_of(&u),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let out = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("fog out"),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let read = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("fog readback"),
-                size: bytes,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some("fog volume"),
-                mag_filter: wgpu::FilterMode::Linear,
-                min_filter: wgpu::FilterMode::Linear,
-                ..Default::default()
-            });
-            let entries = [
-                uniform.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&vt.view),
-                wgpu::BindingResource::Sampler(&smp),
-                colour.as_entire_binding(),
-                position.as_entire_binding(),
-                table.as_entire_binding(),
-                out.as_entire_binding(),
-            ];
-            let entries: Vec<wgpu::BindGroupEntry> = entries
-                .into_iter()
-                .enumerate()
-                .map(|(i, resource)| wgpu::BindGroupEntry {
-                    binding: i as u32,
-                    resource,
-                })
-                .collect();
-            let bind_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("fog"),
-                layout: &self.pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            });
-            (bind_group, out, read)
+        let io = ctx.scoped("setting up the fog", || {
+            self.bind(&ctx.device, vt, img, &table, &u, bytes)
         })?;
+        let (ms, timing) = self.dispatch(ctx, &io, w, h)?;
+        let slice = io.read.slice(..);
+        super::readback::map_read(ctx, &slice)?;
+        let colour = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&view)
+        };
+        io.read.unmap();
+        Ok(FogImage { colour, ms, timing })
+    }
+
+    /// The buffers of one pass (`img`'s colour and position, the baked
+    /// `table`, the uniforms `u`, an output of `bytes` and its readback)
+    /// bound beside `vt` with a linear sampler.
+    fn bind(
+        &self,
+        dev: &wgpu::Device,
+        vt: &VolumeTexture,
+        img: &SceneImage,
+        table: &[[f32; 4]],
+        u: &FogUniforms,
+        bytes: u64,
+    ) -> FogIo {
+        let storage = |label, data: &[u8]| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: data,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let colour = storage("fog colour", bytemuck::cast_slice(&img.colour));
+        let position = storage("fog position", bytemuck::cast_slice(&img.position));
+        let table = storage("fog table", bytemuck::cast_slice(table));
+        let uniform = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("fog"),
+            contents: bytemuck::bytes_of(u),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let out = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("fog out"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let read = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("fog readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let smp = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("fog volume"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let entries = [
+            uniform.as_entire_binding(),
+            wgpu::BindingResource::TextureView(&vt.view),
+            wgpu::BindingResource::Sampler(&smp),
+            colour.as_entire_binding(),
+            position.as_entire_binding(),
+            table.as_entire_binding(),
+            out.as_entire_binding(),
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = entries
+            .into_iter()
+            .enumerate()
+            .map(|(i, resource)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource,
+            })
+            .collect();
+        let bind_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("fog"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        FogIo {
+            bind_group,
+            out,
+            read,
+            bytes,
+        }
+    }
+
+    /// Runs the pass over `w`×`h` pixels and copies the output to the
+    /// readback buffer, waited for: its time and how it was taken
+    /// ([`super::timing::submit_timed`]).
+    fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        io: &FogIo,
+        w: u32,
+        h: u32,
+    ) -> Result<(f64, &'static str), RenderError> {
         let timer = GpuTimer::new(ctx);
-        let mut enc =
-            dev.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fog") });
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fog") });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("fog"),
@@ -183,31 +225,24 @@ impl FogPass {
                 }),
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
+            pass.set_bind_group(0, &io.bind_group, &[]);
             pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
         }
         if let Some(t) = timer.as_ref() {
             t.resolve(&mut enc);
         }
-        enc.copy_buffer_to_buffer(&out, 0, &read, 0, bytes);
-        let t0 = Instant::now();
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait()?;
-        let wall = t0.elapsed().as_secs_f64() * 1e3;
-        let ts = match timer.as_ref() {
-            Some(t) => Some(t.read_ms(ctx)?),
-            None => None,
-        };
-        let (ms, timing) = super::timing::pick_ms(ts, wall, super::timing::is_software(ctx));
-        let slice = read.slice(..);
-        super::readback::map_read(ctx, &slice)?;
-        let colour = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
-            bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&view)
-        };
-        read.unmap();
-        Ok(FogImage { colour, ms, timing })
+        enc.copy_buffer_to_buffer(&io.out, 0, &io.read, 0, io.bytes);
+        super::timing::submit_timed(ctx, enc, timer.as_ref())
     }
+}
+
+/// What one fog pass binds, writes and reads back.
+struct FogIo {
+    bind_group: wgpu::BindGroup,
+    /// The fogged colour, one `[f32; 4]` per pixel.
+    out: wgpu::Buffer,
+    /// `out` copied for mapping.
+    read: wgpu::Buffer,
+    /// Bytes of `out`.
+    bytes: u64,
 }

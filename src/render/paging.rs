@@ -416,17 +416,7 @@ impl PagedVolume {
         } else {
             max.max(ASYNC_LOADS_PER_FRAME)
         };
-        for (node, got) in self.source.take() {
-            match got {
-                Ok(t) => {
-                    staged.insert(node, t);
-                }
-                Err(e) => {
-                    log::warn!("{e}");
-                    *self.failure.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
-                }
-            }
-        }
+        self.stage_arrived(&mut staged);
         let plan: Plan = if now {
             st.update(wants, max)
         } else {
@@ -434,26 +424,7 @@ impl PagedVolume {
         };
         if !plan.loads.is_empty() {
             ctx.scoped("streaming bricks", || {
-                let mut texels = Vec::new();
-                let per = slot_bytes(self.layout.tree.brick, self.texel_bytes);
-                for (k, &(node, slot)) in plan.loads.iter().enumerate() {
-                    let t = match staged.remove(&node) {
-                        Some(t) => t,
-                        None => {
-                            self.source.read_now(&st.tree, node, &mut texels);
-                            std::mem::take(&mut texels)
-                        }
-                    };
-                    self.write_slot(ctx, slot, &t);
-                    texels = t;
-                    // Free the staging copies every 128 MiB of bricks.
-                    if (k as u64 + 1).is_multiple_of((128u64 << 20).div_ceil(per)) {
-                        ctx.flush_uploads();
-                    }
-                }
-                let table = gpu_page_table(&st.page_table(), self.layout.slots);
-                ctx.queue
-                    .write_buffer(&self.table, 0, bytemuck::cast_slice(&table));
+                self.load(ctx, &st, &mut staged, &plan.loads)
             })?;
         }
         if !now {
@@ -490,6 +461,53 @@ impl PagedVolume {
         };
         *self.last.lock().unwrap_or_else(|p| p.into_inner()) = s;
         Ok(s)
+    }
+
+    /// Moves the bricks the source has delivered into `staged`; a failed
+    /// one is logged and kept as the failure.
+    fn stage_arrived(&self, staged: &mut HashMap<usize, Vec<u8>>) {
+        for (node, got) in self.source.take() {
+            match got {
+                Ok(t) => {
+                    staged.insert(node, t);
+                }
+                Err(e) => {
+                    log::warn!("{e}");
+                    *self.failure.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                }
+            }
+        }
+    }
+
+    /// Writes each (node, slot) of `loads` from `staged`, or read from the
+    /// source now, and then the page table of `st`.
+    fn load(
+        &self,
+        ctx: &GpuContext,
+        st: &Residency,
+        staged: &mut HashMap<usize, Vec<u8>>,
+        loads: &[(usize, u32)],
+    ) {
+        let mut texels = Vec::new();
+        let per = slot_bytes(self.layout.tree.brick, self.texel_bytes);
+        for (k, &(node, slot)) in loads.iter().enumerate() {
+            let t = match staged.remove(&node) {
+                Some(t) => t,
+                None => {
+                    self.source.read_now(&st.tree, node, &mut texels);
+                    std::mem::take(&mut texels)
+                }
+            };
+            self.write_slot(ctx, slot, &t);
+            texels = t;
+            // Free the staging copies every 128 MiB of bricks.
+            if (k as u64 + 1).is_multiple_of((128u64 << 20).div_ceil(per)) {
+                ctx.flush_uploads();
+            }
+        }
+        let table = gpu_page_table(&st.page_table(), self.layout.slots);
+        ctx.queue
+            .write_buffer(&self.table, 0, bytemuck::cast_slice(&table));
     }
 
     /// Copy a brick's texels (with its apron) into `slot`.

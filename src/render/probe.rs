@@ -177,19 +177,7 @@ impl Probe {
         if let Some(t) = timer {
             t.resolve(&mut enc);
         }
-        let t0 = Instant::now();
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait()?;
-        let wall = t0.elapsed().as_secs_f64() * 1e3;
-        let ts = match timer {
-            Some(t) => Some(t.read_ms(ctx)?),
-            None => None,
-        };
-        Ok(super::timing::pick_ms(
-            ts,
-            wall,
-            super::timing::is_software(ctx),
-        ))
+        super::timing::submit_timed(ctx, enc, timer)
     }
 
     /// The first ray's sum, read back.

@@ -41,6 +41,18 @@ struct Pass<'a> {
     timer: Option<&'a GpuTimer>,
 }
 
+/// An error where the mode of `settings` cannot show its channel.
+fn check_mode(settings: &RenderSettings) -> Result<(), RenderError> {
+    if let Some(why) = settings.mode.unavailable_for(settings.channel) {
+        return Err(RenderError::Invalid(format!(
+            "mode {} with channel {:?}: {why}",
+            settings.mode.name(),
+            settings.channel
+        )));
+    }
+    Ok(())
+}
+
 /// Projections and iso-surfaces need the whole ray in one invocation, and
 /// chunks and the pool are read only by the compute march: such frames run
 /// on the compute path whatever was asked, and say so.
@@ -267,13 +279,7 @@ impl VolumeRenderer {
             camera,
             settings,
         } = scene;
-        if let Some(why) = settings.mode.unavailable_for(settings.channel) {
-            return Err(RenderError::Invalid(format!(
-                "mode {} with channel {:?}: {why}",
-                settings.mode.name(),
-                settings.channel
-            )));
-        }
+        check_mode(settings)?;
         let (rerouted, mode_note) = route(volume, settings);
         let settings = rerouted.as_ref().unwrap_or(settings);
         let (view, plan) = Self::plan(volume, camera, settings, target.width, target.height)?;
@@ -305,31 +311,8 @@ impl VolumeRenderer {
                 .as_ref()
                 .and(volume.bricks.as_ref().map(|b| b.dims)),
         });
-        let blend = if settings.path == RenderPath::Raster && promote {
-            plan_blend(target.format, plan.count, ctx.caps.f32_blendable)
-        } else {
-            Blend::InTarget
-        };
-        let scratch = match &blend {
-            Blend::Promote(_) => Some(Target::new(
-                ctx,
-                target.width,
-                target.height,
-                TargetFormat::Rgba32f,
-            )?),
-            _ => None,
-        };
-        let note = match blend {
-            Blend::InTarget => mode_note,
-            Blend::Promote(m) => {
-                log::debug!("{m}");
-                Some(m)
-            }
-            Blend::Overflow(m) => {
-                log::warn!("{m}");
-                Some(m)
-            }
-        };
+        let promote = settings.path == RenderPath::Raster && promote;
+        let (scratch, note) = blend_scratch(ctx, &target, plan.count, promote, mode_note)?;
         let dev = &ctx.device;
         ctx.scoped("drawing the volume", || -> Result<(), RenderError> {
             let frame = self.frame_group(ctx, &uniforms, volume, tables, settings);
@@ -538,4 +521,43 @@ impl VolumeRenderer {
         let wg = self.pipes.workgroup();
         cp.dispatch_workgroups(t.width.div_ceil(wg[0]), t.height.div_ceil(wg[1]), 1);
     }
+}
+
+/// How a frame blends: in the target, or (a raster frame with `promote`
+/// and more `slices` than the target's format blends within 1/255) in an
+/// f32 scratch target, which is made here. The frame's note is the
+/// promotion's or overflow's message, else `mode_note`.
+fn blend_scratch(
+    ctx: &GpuContext,
+    target: &TargetView<'_>,
+    slices: u32,
+    promote: bool,
+    mode_note: Option<String>,
+) -> Result<(Option<Target>, Option<String>), RenderError> {
+    let blend = if promote {
+        plan_blend(target.format, slices, ctx.caps.f32_blendable)
+    } else {
+        Blend::InTarget
+    };
+    let scratch = match &blend {
+        Blend::Promote(_) => Some(Target::new(
+            ctx,
+            target.width,
+            target.height,
+            TargetFormat::Rgba32f,
+        )?),
+        _ => None,
+    };
+    let note = match blend {
+        Blend::InTarget => mode_note,
+        Blend::Promote(m) => {
+            log::debug!("{m}");
+            Some(m)
+        }
+        Blend::Overflow(m) => {
+            log::warn!("{m}");
+            Some(m)
+        }
+    };
+    Ok((scratch, note))
 }

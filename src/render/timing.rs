@@ -62,6 +62,24 @@ impl GpuTimer {
     }
 }
 
+/// Submits `enc` and waits for it: the time of its pass, from `timer`'s
+/// timestamps where there is one, as [`pick_ms`] decides.
+pub fn submit_timed(
+    ctx: &GpuContext,
+    enc: wgpu::CommandEncoder,
+    timer: Option<&GpuTimer>,
+) -> Result<(f64, &'static str), RenderError> {
+    let t0 = std::time::Instant::now();
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait()?;
+    let wall = t0.elapsed().as_secs_f64() * 1e3;
+    let ts = match timer {
+        Some(t) => Some(t.read_ms(ctx)?),
+        None => None,
+    };
+    Ok(pick_ms(ts, wall, is_software(ctx)))
+}
+
 /// The most the wall clock adds to a frame for submitting it and waiting
 /// for it (seen: about 0.5 ms on an H100, less on lavapipe).
 pub const WALL_OVERHEAD_MS: f64 = 1.0;

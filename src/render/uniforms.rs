@@ -124,15 +124,6 @@ impl FrameUniforms {
         let (scale, offset) = tex_transform(s.tile);
         let texel = f.volume.texel_world().max(1e-12);
         let lod_scale = v.pixel_footprint * scale / texel;
-        let mut flags = 0u32;
-        if f.volume.premultiplied {
-            flags |= 1;
-        }
-        flags |= Address::mirror_once_bits(&s.address) << 1;
-        if f.bricks.is_some() {
-            flags |= 16;
-        }
-        flags |= (f.volume.channels as u32 & 7) << 8;
         let h = f.volume.half_extent;
         let b = f.bricks.unwrap_or([0; 3]);
         let p = &s.params;
@@ -142,16 +133,6 @@ impl FrameUniforms {
             super::Light::Headlight => (0, [0.0; 3]),
             super::Light::Fixed(d) => (1, crate::view::to_box_frame(f.volume.box_axes, d)),
         };
-        let mut mode_flags = 0u32;
-        if p.surface.is_some() {
-            mode_flags |= 1;
-        }
-        if p.gradient_opacity.is_some() {
-            mode_flags |= 2;
-        }
-        if p.depth_out {
-            mode_flags |= 4;
-        }
         let surface = p.surface.unwrap_or([1.0; 3]);
         let diag = 2.0 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
         let [clo, chi] = clip_world(s.clip, h);
@@ -192,24 +173,12 @@ impl FrameUniforms {
                 lod_scale as f32,
                 s.termination,
             ],
-            modes: [
-                s.channel.code(),
-                match s.classify {
-                    Classify::Post => 0,
-                    Classify::Preint => 1,
-                },
-                match s.filter {
-                    Filter::Nearest => 0,
-                    Filter::Trilinear => 1,
-                    Filter::Quadrilinear => 2,
-                },
-                flags,
-            ],
+            modes: modes(s, texture_flags(f)),
             bricks: [b[0], b[1], b[2], super::bricks::BRICK],
             mode: [
                 s.mode.code(),
                 light_kind,
-                mode_flags,
+                mode_flags(p),
                 f.volume.source_channels as u32,
             ],
             mode_params: [
@@ -233,4 +202,53 @@ impl FrameUniforms {
             mix_inv,
         }
     }
+}
+
+/// `modes`: channel mode, classification, filter and the texture's
+/// `flags`.
+fn modes(s: &RenderSettings, flags: u32) -> [u32; 4] {
+    [
+        s.channel.code(),
+        match s.classify {
+            Classify::Post => 0,
+            Classify::Preint => 1,
+        },
+        match s.filter {
+            Filter::Nearest => 0,
+            Filter::Trilinear => 1,
+            Filter::Quadrilinear => 2,
+        },
+        flags,
+    ]
+}
+
+/// `modes.w`: bit 0 the texture is premultiplied, bits 1-3 mirror-once
+/// on x/y/z, bit 4 skip empty bricks, bits 8-10 texture channels.
+fn texture_flags(f: &FrameInputs<'_>) -> u32 {
+    let mut flags = 0u32;
+    if f.volume.premultiplied {
+        flags |= 1;
+    }
+    flags |= Address::mirror_once_bits(&f.settings.address) << 1;
+    if f.bricks.is_some() {
+        flags |= 16;
+    }
+    flags |= (f.volume.channels as u32 & 7) << 8;
+    flags
+}
+
+/// `mode.z`: bit 0 fixed surface colour, bit 1 gradient-modulated
+/// opacity, bit 2 iso writes its depth.
+fn mode_flags(p: &super::ModeParams) -> u32 {
+    let mut mode_flags = 0u32;
+    if p.surface.is_some() {
+        mode_flags |= 1;
+    }
+    if p.gradient_opacity.is_some() {
+        mode_flags |= 2;
+    }
+    if p.depth_out {
+        mode_flags |= 4;
+    }
+    mode_flags
 }
