@@ -59,6 +59,15 @@ pub fn check(v: &Volume) -> Vec<Finding> {
     // a half (or octant) meant for mirror-once, and its face there is not a
     // border.
     let mirrored: [bool; 3] = [0, 1, 2].map(|a| c[a] < 0.5 && n3[a] > 1);
+    centre_findings(c, centre, mirrored, &mut out);
+    out.extend(monotonic(&f, c, q));
+    out.extend(border(&f, mirrored, q));
+    out
+}
+
+/// "mirror-part" where the peak `c` sits on the first voxel of an axis,
+/// "centre-offset" where it is off the volume's `centre` on the others.
+fn centre_findings(c: [f64; 3], centre: [f64; 3], mirrored: [bool; 3], out: &mut Vec<Finding>) {
     let off = [0, 1, 2].map(|a| if mirrored[a] { 0.0 } else { c[a] - centre[a] });
     let worst = off.iter().map(|x| x.abs()).fold(0.0, f64::max);
     if mirrored.iter().any(|&m| m) {
@@ -100,6 +109,11 @@ pub fn check(v: &Volume) -> Vec<Finding> {
             }),
         );
     }
+}
+
+/// "non-monotonic" where too many voxels (above the quantum `q`) are
+/// brighter than their neighbour toward the peak `c`.
+fn monotonic(f: &Field, c: [f64; 3], q: f64) -> Option<Finding> {
     // Monotonic: stepping one voxel toward the centre along the dominant
     // axis must not decrease the value (beyond one quantum).
     let (mut bad, mut n) = (0u64, 0u64);
@@ -140,9 +154,15 @@ pub fn check(v: &Volume) -> Vec<Finding> {
         )
         .advise("an attenuation should fall off monotonically: look for a sign error or wrapped values in the baking code");
         fi.voxel = worst_voxel;
-        out.push(fi);
+        return Some(fi);
     }
-    // Borders.
+    None
+}
+
+/// "edge-nonzero" where the border (less the mirror planes) holds more
+/// than the quantum `q`.
+fn border(f: &Field, mirrored: [bool; 3], q: f64) -> Option<Finding> {
+    let n3 = f.dims.to_array();
     let max = f.values().filter(|x| x.is_finite()).fold(0.0, f64::max);
     let mut edge = 0.0;
     let mut edge_voxel = [0u32; 3];
@@ -161,7 +181,7 @@ pub fn check(v: &Volume) -> Vec<Finding> {
         } else {
             Severity::Info
         };
-        out.push(
+        return Some(
             Finding::new(
                 "edge-nonzero",
                 sev,
@@ -173,7 +193,7 @@ pub fn check(v: &Volume) -> Vec<Finding> {
             .advise("with clamp addressing the border value extends to infinity: make the falloff reach 0 inside the volume, or use a border colour of 0"),
         );
     }
-    out
+    None
 }
 
 #[cfg(test)]

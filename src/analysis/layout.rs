@@ -34,57 +34,38 @@ pub fn check(v: &Volume, expect: Expect) -> Vec<Finding> {
     out
 }
 
+/// Largest lag (texels along x) tried between neighbouring rows.
+const MAX_LAG: i64 = 4;
+/// Lags tried, −[`MAX_LAG`] to [`MAX_LAG`].
+const LAGS: usize = (2 * MAX_LAG + 1) as usize;
+
 /// The lag (in texels along x) that best aligns each row with the next one.
 fn shear(f: &Field) -> Option<Finding> {
     let d = f.dims;
     if d.w < 16 || d.h < 4 {
         return None;
     }
-    const L: i64 = 4;
-    const N: usize = (2 * L + 1) as usize;
     // Slices in parallel, rows read a whole row at a time: sample by
     // sample this was most of a 512³ check's time.
     let (counts, pairs) = (0..d.d)
         .into_par_iter()
         .map(|k| {
-            let mut counts = [0u64; N];
+            let mut counts = [0u64; LAGS];
             let mut pairs = 0u64;
             let (mut this, mut next) = (Vec::new(), Vec::new());
             f.row_into(0, k, &mut next);
             for j in 0..d.h - 1 {
                 std::mem::swap(&mut this, &mut next);
                 f.row_into(j + 1, k, &mut next);
-                let mut best = (f64::MAX, 0i64);
-                let mut flat = true;
-                for lag in -L..=L {
-                    let (mut s, mut n) = (0.0, 0u64);
-                    let lo = L as usize;
-                    let hi = d.w as usize - L as usize;
-                    let b = &next[(lo as i64 + lag) as usize..(hi as i64 + lag) as usize];
-                    for (&a, &b) in this[lo..hi].iter().zip(b) {
-                        let e = (a as f64 - b as f64).abs();
-                        if e.is_finite() {
-                            s += e;
-                            n += 1;
-                        }
-                    }
-                    let m = s / n.max(1) as f64;
-                    if m > 0.0 {
-                        flat = false;
-                    }
-                    if m < best.0 - 1e-12 || (m <= best.0 + 1e-12 && lag.abs() < best.1.abs()) {
-                        best = (m, lag);
-                    }
-                }
-                if !flat {
-                    counts[(best.1 + L) as usize] += 1;
+                if let Some(lag) = best_lag(&this, &next, d.w as usize) {
+                    counts[(lag + MAX_LAG) as usize] += 1;
                     pairs += 1;
                 }
             }
             (counts, pairs)
         })
         .reduce(
-            || ([0u64; N], 0),
+            || ([0u64; LAGS], 0),
             |(mut a, pa), (b, pb)| {
                 for (x, y) in a.iter_mut().zip(b) {
                     *x += y;
@@ -98,30 +79,14 @@ fn shear(f: &Field) -> Option<Finding> {
     let (idx, &top) = counts
         .iter()
         .enumerate()
-        .filter(|(i, _)| *i as i64 != L)
+        .filter(|(i, _)| *i as i64 != MAX_LAG)
         .max_by_key(|(_, c)| **c)?;
-    let lag = idx as i64 - L;
+    let lag = idx as i64 - MAX_LAG;
     let share = top as f64 / pairs as f64;
     if share < SHEAR_SHARE {
         return None;
     }
-    // With a wrong pitch the end of one row and the start of the next were
-    // neighbours in the file, so they are as alike as interior neighbours.
-    // Content with slanted structure (a lookup table of s/t) shears too, but
-    // its opposite row ends differ.
-    let (mut across, mut inside, mut n) = (0.0, 0.0, 0u64);
-    for k in 0..d.d {
-        for j in 0..d.h - 1 {
-            let a = (f.at(d.w - 1, j, k) - f.at(0, j + 1, k)).abs();
-            let b = (f.at(d.w / 2, j, k) - f.at(d.w / 2 + 1, j, k)).abs();
-            if a.is_finite() && b.is_finite() {
-                across += a;
-                inside += b;
-                n += 1;
-            }
-        }
-    }
-    if n == 0 || across > 2.0 * f64::max(inside, 1e-300) {
+    if !row_ends_alike(f) {
         return None;
     }
     Some(
@@ -139,6 +104,56 @@ fn shear(f: &Field) -> Option<Finding> {
             d.w
         )),
     )
+}
+
+/// The lag within ±[`MAX_LAG`] that best aligns row `this` with row
+/// `next` (`w` texels each): the least mean absolute difference, the
+/// smaller lag of a tie. None where the rows are alike at every lag.
+fn best_lag(this: &[f32], next: &[f32], w: usize) -> Option<i64> {
+    let mut best = (f64::MAX, 0i64);
+    let mut flat = true;
+    for lag in -MAX_LAG..=MAX_LAG {
+        let (mut s, mut n) = (0.0, 0u64);
+        let lo = MAX_LAG as usize;
+        let hi = w - MAX_LAG as usize;
+        let b = &next[(lo as i64 + lag) as usize..(hi as i64 + lag) as usize];
+        for (&a, &b) in this[lo..hi].iter().zip(b) {
+            let e = (a as f64 - b as f64).abs();
+            if e.is_finite() {
+                s += e;
+                n += 1;
+            }
+        }
+        let m = s / n.max(1) as f64;
+        if m > 0.0 {
+            flat = false;
+        }
+        if m < best.0 - 1e-12 || (m <= best.0 + 1e-12 && lag.abs() < best.1.abs()) {
+            best = (m, lag);
+        }
+    }
+    (!flat).then_some(best.1)
+}
+
+/// With a wrong pitch the end of one row and the start of the next were
+/// neighbours in the file, so they are as alike as interior neighbours.
+/// Content with slanted structure (a lookup table of s/t) shears too, but
+/// its opposite row ends differ.
+fn row_ends_alike(f: &Field) -> bool {
+    let d = f.dims;
+    let (mut across, mut inside, mut n) = (0.0, 0.0, 0u64);
+    for k in 0..d.d {
+        for j in 0..d.h - 1 {
+            let a = (f.at(d.w - 1, j, k) - f.at(0, j + 1, k)).abs();
+            let b = (f.at(d.w / 2, j, k) - f.at(d.w / 2 + 1, j, k)).abs();
+            if a.is_finite() && b.is_finite() {
+                across += a;
+                inside += b;
+                n += 1;
+            }
+        }
+    }
+    !(n == 0 || across > 2.0 * f64::max(inside, 1e-300))
 }
 
 #[cfg(test)]

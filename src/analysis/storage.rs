@@ -300,55 +300,7 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
         lo,
         hi,
     };
-    let signed = ch.lo.iter().any(|&l| l < 0.0);
-    let n = used.len();
-    let prefix = ["R", "RG", "RGBA", "RGBA"][n - 1];
-    let padded = if n == 3 { 4.0 } else { n as f64 };
-    let scale = |s: bool| if needs_scale(&ch, s) { "+scale" } else { "" };
-    let mut opts: Vec<(String, f64, (f64, f64))> = Vec::new();
-    let bc = match n {
-        1 => Some(("BC4", texpresso::Format::Bc4, 0.5)),
-        2 => Some(("BC5", texpresso::Format::Bc5, 1.0)),
-        3 => Some(("BC1", texpresso::Format::Bc1, 0.5)),
-        _ => Some(("BC3", texpresso::Format::Bc3, 1.0)),
-    };
-    if let Some((name, f, bpv)) = bc {
-        opts.push((format!("{name}{}", scale(false)), bpv, measure_bc(&ch, f)));
-    }
-    // BC7 holds up to four 8-bit channels at 1 byte per voxel with far less
-    // error than BC3/BC1 on colour; for one channel BC4 is half its size.
-    if n >= 2 {
-        opts.push((format!("BC7{}", scale(false)), 1.0, measure_bc7(&ch)));
-    }
-    // BC6H: floating-point data of up to three non-negative channels, 1 byte
-    // per voxel, no remapping needed.
-    let float = matches!(
-        v.sample_type(),
-        crate::volume::SampleType::F16 | crate::volume::SampleType::F32
-    );
-    if float && n <= 3 && ch.lo.iter().all(|&l| l >= 0.0) && ch.hi.iter().all(|&h| h <= HALF_MAX) {
-        opts.push(("BC6H".into(), 1.0, measure_bc6h(&ch)));
-    }
-    let (s8, s16) = if signed && !needs_scale(&ch, true) {
-        ("_SNORM", "_SNORM")
-    } else {
-        ("", "")
-    };
-    let sgn = signed && !needs_scale(&ch, true);
-    let l8 = if sgn { 254.0 } else { 255.0 };
-    let l16 = if sgn { 65534.0 } else { 65535.0 };
-    opts.push((
-        format!("{prefix}8{s8}{}", scale(sgn)),
-        padded,
-        measure_uniform(&ch, l8, sgn),
-    ));
-    opts.push((
-        format!("{prefix}16{s16}{}", scale(sgn)),
-        padded * 2.0,
-        measure_uniform(&ch, l16, sgn),
-    ));
-    opts.push((format!("{prefix}16F"), padded * 2.0, measure_half(&ch)));
-    opts.push((format!("{prefix}32F"), padded * 4.0, (0.0, 0.0)));
+    let mut opts = candidates(v, &ch);
     // Smallest first; of equal size (BC5/BC7, BC3/BC7, R16/R16F) the more
     // accurate first, so the advice picks it.
     opts.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.2 .0.total_cmp(&y.2 .0)));
@@ -362,6 +314,68 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
             rms_error: rms,
         })
         .collect();
+    pick_best(&mut a, &used, voxels);
+    a
+}
+
+/// Every format that can hold the used channels `ch` of `v`, with its
+/// bytes per voxel and its (max, rms) error measured by a round trip.
+fn candidates(v: &Volume, ch: &Channels) -> Vec<(String, f64, (f64, f64))> {
+    let n = ch.data.len();
+    let signed = ch.lo.iter().any(|&l| l < 0.0);
+    let prefix = ["R", "RG", "RGBA", "RGBA"][n - 1];
+    let padded = if n == 3 { 4.0 } else { n as f64 };
+    let scale = |s: bool| if needs_scale(ch, s) { "+scale" } else { "" };
+    let mut opts: Vec<(String, f64, (f64, f64))> = Vec::new();
+    let bc = match n {
+        1 => Some(("BC4", texpresso::Format::Bc4, 0.5)),
+        2 => Some(("BC5", texpresso::Format::Bc5, 1.0)),
+        3 => Some(("BC1", texpresso::Format::Bc1, 0.5)),
+        _ => Some(("BC3", texpresso::Format::Bc3, 1.0)),
+    };
+    if let Some((name, f, bpv)) = bc {
+        opts.push((format!("{name}{}", scale(false)), bpv, measure_bc(ch, f)));
+    }
+    // BC7 holds up to four 8-bit channels at 1 byte per voxel with far less
+    // error than BC3/BC1 on colour; for one channel BC4 is half its size.
+    if n >= 2 {
+        opts.push((format!("BC7{}", scale(false)), 1.0, measure_bc7(ch)));
+    }
+    // BC6H: floating-point data of up to three non-negative channels, 1 byte
+    // per voxel, no remapping needed.
+    let float = matches!(
+        v.sample_type(),
+        crate::volume::SampleType::F16 | crate::volume::SampleType::F32
+    );
+    if float && n <= 3 && ch.lo.iter().all(|&l| l >= 0.0) && ch.hi.iter().all(|&h| h <= HALF_MAX) {
+        opts.push(("BC6H".into(), 1.0, measure_bc6h(ch)));
+    }
+    let (s8, s16) = if signed && !needs_scale(ch, true) {
+        ("_SNORM", "_SNORM")
+    } else {
+        ("", "")
+    };
+    let sgn = signed && !needs_scale(ch, true);
+    let l8 = if sgn { 254.0 } else { 255.0 };
+    let l16 = if sgn { 65534.0 } else { 65535.0 };
+    opts.push((
+        format!("{prefix}8{s8}{}", scale(sgn)),
+        padded,
+        measure_uniform(ch, l8, sgn),
+    ));
+    opts.push((
+        format!("{prefix}16{s16}{}", scale(sgn)),
+        padded * 2.0,
+        measure_uniform(ch, l16, sgn),
+    ));
+    opts.push((format!("{prefix}16F"), padded * 2.0, measure_half(ch)));
+    opts.push((format!("{prefix}32F"), padded * 4.0, (0.0, 0.0)));
+    opts
+}
+
+/// The smallest option within the tolerance, and the advice naming it,
+/// its channels (`used`) and the bytes of `voxels` stored so.
+fn pick_best(a: &mut StorageAdvice, used: &[u8], voxels: u64) {
     let best = a.options.iter().find(|o| o.ok).cloned();
     if let Some(b) = &best {
         a.best = Some(b.format.clone());
@@ -387,7 +401,6 @@ pub fn advise(v: &Volume, tolerance: f64, sym: &Symmetry) -> StorageAdvice {
             b.max_error
         );
     }
-    a
 }
 
 #[cfg(test)]

@@ -92,39 +92,7 @@ pub fn measure(v: &Volume) -> Symmetry {
         range = range.max(f.range());
         let slices: Vec<Slice> = (0..d.d)
             .into_par_iter()
-            .map(|k| {
-                let mut sl = Slice::new(bins);
-                let (mut row, mut ym, mut zm) = (Vec::new(), Vec::new(), Vec::new());
-                for j in 0..d.h {
-                    f.row_into(j, k, &mut row);
-                    f.row_into(d.h - 1 - j, k, &mut ym);
-                    f.row_into(j, d.d - 1 - k, &mut zm);
-                    for (i, &x) in row.iter().enumerate() {
-                        let x = x as f64;
-                        let m = [row[row.len() - 1 - i] as f64, ym[i] as f64, zm[i] as f64];
-                        for (a, &y) in m.iter().enumerate() {
-                            let e = (x - y).abs();
-                            if e.is_finite() {
-                                sl.max[a] = sl.max[a].max(e);
-                                sl.sums[a] += e * e;
-                            }
-                        }
-                        // Radial shells of half a voxel about the
-                        // geometric centre.
-                        if x.is_finite() {
-                            let r = ((i as f64 - cx).powi(2)
-                                + (j as f64 - cy).powi(2)
-                                + (k as f64 - cz).powi(2))
-                            .sqrt();
-                            let b = (r * 2.0) as usize;
-                            sl.sum[b] += x;
-                            sl.sq[b] += x * x;
-                            sl.n[b] += 1;
-                        }
-                    }
-                }
-                sl
-            })
+            .map(|k| mirror_slice(&f, k, bins, [cx, cy, cz]))
             .collect();
         let mut sum = vec![0.0; bins];
         let mut sq = vec![0.0; bins];
@@ -156,6 +124,43 @@ pub fn measure(v: &Volume) -> Symmetry {
         s.symmetric[a] = s.mirror_max[a] <= s.tolerance;
     }
     s
+}
+
+/// Slice `k` of `f` against its mirror images along x, y and z, and its
+/// radial shells (`bins` of half a voxel) about the geometric centre
+/// `(cx, cy, cz)`.
+fn mirror_slice(f: &Field, k: u32, bins: usize, [cx, cy, cz]: [f64; 3]) -> Slice {
+    let d = f.dims;
+    let mut sl = Slice::new(bins);
+    let (mut row, mut ym, mut zm) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..d.h {
+        f.row_into(j, k, &mut row);
+        f.row_into(d.h - 1 - j, k, &mut ym);
+        f.row_into(j, d.d - 1 - k, &mut zm);
+        for (i, &x) in row.iter().enumerate() {
+            let x = x as f64;
+            let m = [row[row.len() - 1 - i] as f64, ym[i] as f64, zm[i] as f64];
+            for (a, &y) in m.iter().enumerate() {
+                let e = (x - y).abs();
+                if e.is_finite() {
+                    sl.max[a] = sl.max[a].max(e);
+                    sl.sums[a] += e * e;
+                }
+            }
+            // Radial shells of half a voxel about the
+            // geometric centre.
+            if x.is_finite() {
+                let r =
+                    ((i as f64 - cx).powi(2) + (j as f64 - cy).powi(2) + (k as f64 - cz).powi(2))
+                        .sqrt();
+                let b = (r * 2.0) as usize;
+                sl.sum[b] += x;
+                sl.sq[b] += x * x;
+                sl.n[b] += 1;
+            }
+        }
+    }
+    sl
 }
 
 /// Findings from the measured symmetry.

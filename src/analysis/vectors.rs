@@ -246,57 +246,10 @@ fn agreement_with_attenuation(v: &Volume, a: &Vectors) -> Vec<Finding> {
     if d.w < 3 || d.h < 3 || d.d < 3 {
         return vec![];
     }
-    let mut m = [[0.0f64; 3]; 3];
-    let mut n = 0u64;
-    for k in 1..d.d - 1 {
-        for j in 1..d.h - 1 {
-            for i in 1..d.w - 1 {
-                let g = [
-                    att.at(i + 1, j, k) - att.at(i - 1, j, k),
-                    att.at(i, j + 1, k) - att.at(i, j - 1, k),
-                    att.at(i, j, k + 1) - att.at(i, j, k - 1),
-                ];
-                let gl = len(g);
-                let x = a.v[d.voxel_index(i, j, k)];
-                let xl = len(x);
-                if gl < 1e-9 || xl < ZERO_LENGTH || att.at(i, j, k) <= 0.0 {
-                    continue;
-                }
-                for r in 0..3 {
-                    for c in 0..3 {
-                        m[r][c] += x[r] / xl * g[c] / gl;
-                    }
-                }
-                n += 1;
-            }
-        }
-    }
-    if n == 0 {
+    let Some(m) = mean_alignment(&att, a) else {
         return vec![];
-    }
-    for row in &mut m {
-        for x in row.iter_mut() {
-            *x /= n as f64;
-        }
-    }
-    // Best signed permutation: vector component r matches gradient axis p[r].
-    const PERMS: [[usize; 3]; 6] = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
-    let mut best = (f64::MIN, [0usize; 3], [1.0f64; 3]);
-    for p in PERMS {
-        let signs = [0, 1, 2].map(|r| if m[r][p[r]] >= 0.0 { 1.0 } else { -1.0 });
-        let score: f64 = (0..3).map(|r| m[r][p[r]].abs()).sum();
-        if score > best.0 + 1e-12 {
-            best = (score, p, signs);
-        }
-    }
-    let (score, p, s) = best;
+    };
+    let (score, p, s) = best_permutation(&m);
     let agreement = m[0][0] + m[1][1] + m[2][2];
     let names = ["x", "y", "z"];
     let identity = p == [0, 1, 2];
@@ -349,6 +302,71 @@ fn agreement_with_attenuation(v: &Volume, a: &Vectors) -> Vec<Finding> {
         score,
     )
     .advise(advice)]
+}
+
+/// The mean over interior voxels (attenuation above 0, neither vector nor
+/// gradient zero) of the unit vector times the unit attenuation gradient,
+/// as a matrix: row r, column c is vector component r against gradient
+/// axis c. None where no voxel counts.
+fn mean_alignment(att: &Field, a: &Vectors) -> Option<[[f64; 3]; 3]> {
+    let d = att.dims;
+    let mut m = [[0.0f64; 3]; 3];
+    let mut n = 0u64;
+    for k in 1..d.d - 1 {
+        for j in 1..d.h - 1 {
+            for i in 1..d.w - 1 {
+                let g = [
+                    att.at(i + 1, j, k) - att.at(i - 1, j, k),
+                    att.at(i, j + 1, k) - att.at(i, j - 1, k),
+                    att.at(i, j, k + 1) - att.at(i, j, k - 1),
+                ];
+                let gl = len(g);
+                let x = a.v[d.voxel_index(i, j, k)];
+                let xl = len(x);
+                if gl < 1e-9 || xl < ZERO_LENGTH || att.at(i, j, k) <= 0.0 {
+                    continue;
+                }
+                for r in 0..3 {
+                    for c in 0..3 {
+                        m[r][c] += x[r] / xl * g[c] / gl;
+                    }
+                }
+                n += 1;
+            }
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    for row in &mut m {
+        for x in row.iter_mut() {
+            *x /= n as f64;
+        }
+    }
+    Some(m)
+}
+
+/// The signed axis permutation that fits `m` best: its score (the sum of
+/// the matched entries' magnitudes), the permutation and the signs.
+fn best_permutation(m: &[[f64; 3]; 3]) -> (f64, [usize; 3], [f64; 3]) {
+    // Best signed permutation: vector component r matches gradient axis p[r].
+    const PERMS: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut best = (f64::MIN, [0usize; 3], [1.0f64; 3]);
+    for p in PERMS {
+        let signs = [0, 1, 2].map(|r| if m[r][p[r]] >= 0.0 { 1.0 } else { -1.0 });
+        let score: f64 = (0..3).map(|r| m[r][p[r]].abs()).sum();
+        if score > best.0 + 1e-12 {
+            best = (score, p, signs);
+        }
+    }
+    best
 }
 
 #[cfg(test)]

@@ -176,6 +176,39 @@ fn gltf_import(bytes: &[u8], dir: Option<&Path>) -> Result<Mesh> {
     let g = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes))
         .map_err(|_| MeshError::Gltf("the glTF parser failed on this file".into()))?
         .map_err(|e| MeshError::Gltf(e.to_string()))?;
+    let buffers = gltf_buffers(&g, dir)?;
+    let mut parts = Parts::default();
+    match g.default_scene().or_else(|| g.scenes().next()) {
+        Some(scene) => {
+            let mut stack: Vec<(gltf::Node<'_>, DMat4)> =
+                scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+            let mut seen = 0usize;
+            while let Some((node, parent)) = stack.pop() {
+                seen += 1;
+                if seen > 1 << 20 {
+                    return Err(MeshError::Invalid("the glTF node tree does not end".into()));
+                }
+                let local =
+                    DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+                let m = parent * local;
+                if let Some(mesh) = node.mesh() {
+                    add_mesh(&mut parts, &buffers, mesh, m)?;
+                }
+                stack.extend(node.children().map(|c| (c, m)));
+            }
+        }
+        None => {
+            for mesh in g.meshes() {
+                add_mesh(&mut parts, &buffers, mesh, DMat4::IDENTITY)?;
+            }
+        }
+    }
+    parts.finish()
+}
+
+/// The bytes of every buffer `g` names: its binary chunk, a base64 data
+/// URI, or a file beside the .gltf in `dir`.
+fn gltf_buffers(g: &gltf::Gltf, dir: Option<&Path>) -> Result<Vec<Vec<u8>>> {
     let mut buffers = Vec::new();
     for b in g.buffers() {
         let data = match b.source() {
@@ -215,62 +248,38 @@ fn gltf_import(bytes: &[u8], dir: Option<&Path>) -> Result<Mesh> {
         }
         buffers.push(data);
     }
-    let mut parts = Parts::default();
-    let mut visit = |mesh: gltf::Mesh<'_>, m: DMat4| -> Result<()> {
-        for p in mesh.primitives() {
-            if p.mode() != gltf::mesh::Mode::Triangles {
-                continue;
-            }
-            let r = p.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
-            let pos: Vec<[f32; 3]> = r
-                .read_positions()
-                .ok_or_else(|| MeshError::Invalid("a glTF primitive without positions".into()))?
-                .collect();
-            let n = pos.len();
-            let norm: Option<Vec<[f32; 3]>> = r.read_normals().map(|i| i.collect());
-            let tan: Option<Vec<[f32; 4]>> = r.read_tangents().map(|i| i.collect());
-            let uv: Option<Vec<[f32; 2]>> = r.read_tex_coords(0).map(|i| i.into_f32().collect());
-            let idx: Vec<u32> = match r.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..n as u32).collect(),
-            };
-            parts.push(
-                &pos,
-                norm.as_deref(),
-                tan.as_deref(),
-                uv.as_deref(),
-                &idx,
-                m,
-            )?;
+    Ok(buffers)
+}
+
+/// Adds the triangles of `mesh`, placed by `m`, to `parts`.
+fn add_mesh(parts: &mut Parts, buffers: &[Vec<u8>], mesh: gltf::Mesh<'_>, m: DMat4) -> Result<()> {
+    for p in mesh.primitives() {
+        if p.mode() != gltf::mesh::Mode::Triangles {
+            continue;
         }
-        Ok(())
-    };
-    match g.default_scene().or_else(|| g.scenes().next()) {
-        Some(scene) => {
-            let mut stack: Vec<(gltf::Node<'_>, DMat4)> =
-                scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
-            let mut seen = 0usize;
-            while let Some((node, parent)) = stack.pop() {
-                seen += 1;
-                if seen > 1 << 20 {
-                    return Err(MeshError::Invalid("the glTF node tree does not end".into()));
-                }
-                let local =
-                    DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
-                let m = parent * local;
-                if let Some(mesh) = node.mesh() {
-                    visit(mesh, m)?;
-                }
-                stack.extend(node.children().map(|c| (c, m)));
-            }
-        }
-        None => {
-            for mesh in g.meshes() {
-                visit(mesh, DMat4::IDENTITY)?;
-            }
-        }
+        let r = p.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
+        let pos: Vec<[f32; 3]> = r
+            .read_positions()
+            .ok_or_else(|| MeshError::Invalid("a glTF primitive without positions".into()))?
+            .collect();
+        let n = pos.len();
+        let norm: Option<Vec<[f32; 3]>> = r.read_normals().map(|i| i.collect());
+        let tan: Option<Vec<[f32; 4]>> = r.read_tangents().map(|i| i.collect());
+        let uv: Option<Vec<[f32; 2]>> = r.read_tex_coords(0).map(|i| i.into_f32().collect());
+        let idx: Vec<u32> = match r.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..n as u32).collect(),
+        };
+        parts.push(
+            &pos,
+            norm.as_deref(),
+            tan.as_deref(),
+            uv.as_deref(),
+            &idx,
+            m,
+        )?;
     }
-    parts.finish()
+    Ok(())
 }
 
 /// An OBJ file's faces (triangulated), positions, normals and UVs;

@@ -127,19 +127,7 @@ impl Camera {
         // World to box: the transpose of the orthonormal box-to-world axes.
         let m = glam::DMat3::from_cols_array_2d(&axes).transpose();
         let (eye, forward, right, up) = (m * eye, m * forward, m * right, m * up);
-        let corners = (0..8).map(|i| {
-            DVec3::new(
-                if i & 1 == 0 { -half.x } else { half.x },
-                if i & 2 == 0 { -half.y } else { half.y },
-                if i & 4 == 0 { -half.z } else { half.z },
-            )
-        });
-        let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
-        for c in corners {
-            let d = (c - eye).dot(forward);
-            dmin = dmin.min(d);
-            dmax = dmax.max(d);
-        }
+        let (dmin, dmax) = depth_range(half, eye, forward);
         let near = (dmin - 0.01 * radius).max(1e-3 * radius);
         let far = dmax.max(near * 2.0) + 0.01 * radius;
         let aspect = width.max(1) as f64 / height.max(1) as f64;
@@ -150,7 +138,36 @@ impl Camera {
             eye.extend(1.0),
         );
         let view_from_world = world_from_view.inverse();
-        let (clip_from_view, footprint) = if self.ortho {
+        let (clip_from_view, footprint) = self.projection((near, far), aspect, radius, height);
+        let clip_from_world = clip_from_view * view_from_world;
+        View {
+            eye,
+            forward,
+            right,
+            up,
+            ortho: self.ortho,
+            near,
+            far,
+            box_depth: (dmin, dmax),
+            clip_from_world,
+            world_from_clip: clip_from_world.inverse(),
+            width: width.max(1),
+            height: height.max(1),
+            pixel_footprint: footprint,
+        }
+    }
+
+    /// Clip from view for the clip depths `(near, far)` and an image of
+    /// `aspect` and `height` pixels (a box of `radius`), and the world size
+    /// of one pixel at depth 1 (perspective) or anywhere (ortho).
+    fn projection(
+        &self,
+        (near, far): (f64, f64),
+        aspect: f64,
+        radius: f64,
+        height: u32,
+    ) -> (DMat4, f64) {
+        if self.ortho {
             let h = self.ortho_half_height.max(1e-6) * radius;
             let w = h * aspect;
             (
@@ -174,24 +191,27 @@ impl Camera {
                 ),
                 2.0 / f / height.max(1) as f64,
             )
-        };
-        let clip_from_world = clip_from_view * view_from_world;
-        View {
-            eye,
-            forward,
-            right,
-            up,
-            ortho: self.ortho,
-            near,
-            far,
-            box_depth: (dmin, dmax),
-            clip_from_world,
-            world_from_clip: clip_from_world.inverse(),
-            width: width.max(1),
-            height: height.max(1),
-            pixel_footprint: footprint,
         }
     }
+}
+
+/// The least and greatest depth along `forward` from `eye` of the corners
+/// of a box of half extent `half`.
+fn depth_range(half: DVec3, eye: DVec3, forward: DVec3) -> (f64, f64) {
+    let corners = (0..8).map(|i| {
+        DVec3::new(
+            if i & 1 == 0 { -half.x } else { half.x },
+            if i & 2 == 0 { -half.y } else { half.y },
+            if i & 4 == 0 { -half.z } else { half.z },
+        )
+    });
+    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in corners {
+        let d = (c - eye).dot(forward);
+        dmin = dmin.min(d);
+        dmax = dmax.max(d);
+    }
+    (dmin, dmax)
 }
 
 impl View {
