@@ -7,34 +7,80 @@ use super::compare::{self, CompareDone, CompareMode, Comparison};
 use super::default_volume::default_volume;
 use super::document::Document;
 use super::export::{self, ExportFormat, ExportSettings, ExportSize, ExportViews};
-use super::loader::{needs_raw_layout, LoadRequest, Loaded};
+use super::loader::LoadRequest;
 use super::log::Level;
 use super::panels::export_dialog::ExportDialog;
-use super::panels::raw_dialog::RawDialog;
 use super::session::{self, Session};
 use super::tf_model::TransferFunction;
-use crate::formats::raw::layout_from_name;
+use documents::name_layout_fits;
 use std::path::{Path, PathBuf};
 
-/// True when a raw file's name gives a layout whose size matches the file,
-/// so it can be opened without asking.
-fn name_layout_fits(p: &Path) -> bool {
-    let (Some(l), Ok(m)) = (layout_from_name(p), std::fs::metadata(p)) else {
-        return false;
-    };
-    l.dims.byte_count(l.channels, l.sample_type.size()) == Some(m.len())
-}
+mod documents;
 
-/// Physical data (an anatomical frame, or integers taken at their value):
-/// signed values there are data, not mistakes.
-fn physical(v: &crate::volume::Volume) -> bool {
-    v.grid.frame.is_anatomical()
-        || (!v.normalized && !v.sample_type().is_float() && v.format != "raw")
+/// `p`, or else the file a dialog filtered to `filter` (its name and
+/// extension) chooses: one to read, or with `save_as` one to write,
+/// suggested under that name.
+fn chosen(p: Option<PathBuf>, filter: (&str, &str), save_as: Option<&str>) -> Option<PathBuf> {
+    p.or_else(|| {
+        let dialog = rfd::FileDialog::new().add_filter(filter.0, &[filter.1]);
+        match save_as {
+            Some(name) => dialog.set_file_name(name).save_file(),
+            None => dialog.pick_file(),
+        }
+    })
 }
 
 impl VolscopeApp {
     /// Apply one command.
     pub fn apply(&mut self, c: Command) {
+        match c {
+            Command::Open(_)
+            | Command::OpenMany(_)
+            | Command::OpenRaw(_, _)
+            | Command::OpenDialog
+            | Command::Reload
+            | Command::LoadComponent(_)
+            | Command::LoadDefault
+            | Command::NextFile(_)
+            | Command::CloseRawDialog
+            | Command::OpenUrlDialog
+            | Command::CloseUrlDialog => self.apply_file(c),
+            Command::SetCrosshair(_)
+            | Command::StepSlice(_, _)
+            | Command::SetZoom(_, _)
+            | Command::Maximise(_)
+            | Command::SetLayout(_)
+            | Command::NextLayout
+            | Command::SetView(_)
+            | Command::Camera(_)
+            | Command::SetTf(_)
+            | Command::SetSemantics(_) => self.apply_view(c),
+            Command::LoadTf(_)
+            | Command::SaveTf(_)
+            | Command::SaveSession(_)
+            | Command::OpenSession(_) => self.apply_saved(c),
+            Command::Screenshot(_)
+            | Command::ScreenshotDialog
+            | Command::ExportDialog
+            | Command::CloseExportDialog
+            | Command::Export(_)
+            | Command::ExportAgain => self.apply_image(c),
+            Command::Compare(_)
+            | Command::CompareDialog
+            | Command::SetCompareMode(_)
+            | Command::ToggleAB
+            | Command::ToggleDifference
+            | Command::CloseCompare => self.apply_compare(c),
+            Command::ToggleHelp => self.show_help = !self.show_help,
+            Command::ToggleLog => self.show_log = !self.show_log,
+            Command::ClearRecent => self.recent.clear(),
+            Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+        }
+    }
+
+    /// Opening files: a path, a list, a raw layout, a dialog; reloading, the
+    /// default volume, stepping through the list, and the open dialogs.
+    fn apply_file(&mut self, c: Command) {
         match c {
             Command::Open(p) => self.open(p),
             Command::OpenMany(ps) => {
@@ -94,6 +140,14 @@ impl VolscopeApp {
             Command::CloseRawDialog => self.raw_dialog = None,
             Command::OpenUrlDialog => self.url_dialog = Some(Default::default()),
             Command::CloseUrlDialog => self.url_dialog = None,
+            other => unreachable!("not a file command: {other:?}"),
+        }
+    }
+
+    /// Changes to how the volume is viewed: crosshair, slice, zoom, layout,
+    /// the whole view state, camera, transfer function and semantics.
+    fn apply_view(&mut self, c: Command) {
+        match c {
             Command::SetCrosshair(c) => {
                 let n = self.doc.volume.dims().to_array();
                 self.view.crosshair = [0, 1, 2].map(|a| c[a].min(n[a] - 1));
@@ -138,30 +192,55 @@ impl VolscopeApp {
                     "the volume is in use; semantics not changed",
                 ),
             },
+            other => unreachable!("not a view command: {other:?}"),
+        }
+    }
+
+    /// Transfer functions and sessions read from and written to files, a
+    /// dialog choosing the file where none is given.
+    fn apply_saved(&mut self, c: Command) {
+        match c {
             Command::LoadTf(p) => {
-                let p = p.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("transfer function", &["json"])
-                        .pick_file()
-                });
-                if let Some(p) = p {
+                if let Some(p) = chosen(p, ("transfer function", "json"), None) {
                     self.load_tf(&p);
                 }
             }
             Command::SaveTf(p) => {
-                let p = p.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("transfer function", &["json"])
-                        .set_file_name("transfer-function.json")
-                        .save_file()
-                });
-                if let Some(p) = p {
+                let save_as = Some("transfer-function.json");
+                if let Some(p) = chosen(p, ("transfer function", "json"), save_as) {
                     match session::write_atomic(&p, self.view.tf.to_json().as_bytes()) {
                         Ok(()) => self.info(format!("transfer function saved: {}", p.display())),
                         Err(e) => self.error(format!("cannot save {}: {e}", p.display())),
                     }
                 }
             }
+            Command::SaveSession(p) => {
+                let save_as = Some("session.volscope.ron");
+                if let Some(p) = chosen(p, ("volscope session", "ron"), save_as) {
+                    match self.session().save(&p) {
+                        Ok(()) => self.info(format!("session saved: {}", p.display())),
+                        Err(e) => self.error(format!("{e:#}")),
+                    }
+                }
+            }
+            Command::OpenSession(p) => {
+                if let Some(p) = chosen(p, ("volscope session", "ron"), None) {
+                    match Session::load(&p) {
+                        Ok(mut s) => {
+                            s.file = s.file.take().map(|f| session::resolve_file(&f, &p));
+                            self.restore_session(s, true)
+                        }
+                        Err(e) => self.error(format!("{e:#}")),
+                    }
+                }
+            }
+            other => unreachable!("not a save or load command: {other:?}"),
+        }
+    }
+
+    /// Images: window screenshots and offscreen exports, and their dialogs.
+    fn apply_image(&mut self, c: Command) {
+        match c {
             Command::Screenshot(p) => {
                 let path = p.unwrap_or_else(|| {
                     super::screenshot::next_name(&self.screenshot_dir, &self.doc.name)
@@ -214,39 +293,13 @@ impl VolscopeApp {
                 }
                 None => self.apply(Command::ExportDialog),
             },
-            Command::SaveSession(p) => {
-                let p = p.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("volscope session", &["ron"])
-                        .set_file_name("session.volscope.ron")
-                        .save_file()
-                });
-                if let Some(p) = p {
-                    match self.session().save(&p) {
-                        Ok(()) => self.info(format!("session saved: {}", p.display())),
-                        Err(e) => self.error(format!("{e:#}")),
-                    }
-                }
-            }
-            Command::OpenSession(p) => {
-                let p = p.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("volscope session", &["ron"])
-                        .pick_file()
-                });
-                if let Some(p) = p {
-                    match Session::load(&p) {
-                        Ok(mut s) => {
-                            s.file = s.file.take().map(|f| session::resolve_file(&f, &p));
-                            self.restore_session(s, true)
-                        }
-                        Err(e) => self.error(format!("{e:#}")),
-                    }
-                }
-            }
-            Command::ToggleHelp => self.show_help = !self.show_help,
-            Command::ToggleLog => self.show_log = !self.show_log,
-            Command::ClearRecent => self.recent.clear(),
+            other => unreachable!("not an image command: {other:?}"),
+        }
+    }
+
+    /// The A/B comparison: loading B, switching what is shown, closing it.
+    fn apply_compare(&mut self, c: Command) {
+        match c {
             Command::Compare(p) => self.start_compare(p),
             Command::CompareDialog => {
                 if let Some(p) = rfd::FileDialog::new()
@@ -282,7 +335,7 @@ impl VolscopeApp {
                     self.info(format!("comparison with {} closed", c.b.name));
                 }
             }
-            Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            other => unreachable!("not a comparison command: {other:?}"),
         }
     }
 
@@ -399,198 +452,5 @@ impl VolscopeApp {
         ));
         self.compare = Some(c);
         self.reveal_compare = true;
-    }
-
-    fn open(&mut self, p: PathBuf) {
-        self.url_dialog = None;
-        if session::is_session_file(&p) {
-            self.apply(Command::OpenSession(Some(p)));
-            return;
-        }
-        if crate::mesh::io::is_mesh_file(&p) {
-            self.open_mesh(&p);
-            return;
-        }
-        if !self.files.contains(&p) {
-            self.files = vec![p.clone()];
-        }
-        if needs_raw_layout(&p) && !name_layout_fits(&p) {
-            self.raw_dialog = Some(RawDialog::new(p));
-            return;
-        }
-        self.log
-            .push(Level::Info, format!("loading {}", p.display()));
-        self.loader.request(LoadRequest {
-            path: p,
-            raw: None,
-            reload: false,
-            component: 0,
-        });
-    }
-
-    /// Show a finished load, or report its error and keep the current volume.
-    pub(super) fn finish_load(&mut self, done: Loaded) {
-        match done.result {
-            Ok(doc) => {
-                let same = doc.path == self.doc.path;
-                if let Some(p) = &doc.path {
-                    session::push_recent(&mut self.recent, p);
-                }
-                let verb = if done.request.reload {
-                    "reloaded"
-                } else {
-                    "loaded"
-                };
-                let msg = format!(
-                    "{verb} {} ({} in {:.2} s)",
-                    doc.name,
-                    doc.volume.dims(),
-                    doc.load_secs
-                );
-                for w in &doc.volume.warnings {
-                    self.log.push(Level::Warning, format!("{}: {w}", doc.name));
-                }
-                self.log.push(Level::Info, msg.clone());
-                self.notify(Level::Info, msg);
-                self.show_document(doc, same || done.request.reload);
-                if let Some(v) = self.pending_view.take() {
-                    let n = self.doc.volume.dims().to_array();
-                    self.view = v;
-                    self.fit_camera = false;
-                    self.view.crosshair = [0, 1, 2].map(|a| self.view.crosshair[a].min(n[a] - 1));
-                    self.request_tables();
-                }
-            }
-            Err(e) => {
-                self.pending_view = None;
-                let msg = format!("could not open {}: {e}", done.request.path.display());
-                self.notify(Level::Error, msg.clone());
-                self.log.push(Level::Error, msg);
-            }
-        }
-    }
-
-    /// A mesh for the scene preview: shown at once; a broken one is
-    /// reported and the last geometry stays.
-    fn open_mesh(&mut self, p: &std::path::Path) {
-        match crate::mesh::io::load(p) {
-            Ok(m) => {
-                let name = p.file_name().map_or_else(
-                    || p.display().to_string(),
-                    |n| n.to_string_lossy().into_owned(),
-                );
-                let msg = format!(
-                    "mesh {name}: {} triangles, shown in the scene preview",
-                    m.indices.len() / 3
-                );
-                self.volume_view.scene.mesh = Some((name, std::sync::Arc::new(m)));
-                self.view.scene.geometry = "mesh".into();
-                self.view.scene.enabled = true;
-                self.log.push(Level::Info, msg.clone());
-                self.notify(Level::Info, msg);
-            }
-            Err(e) => {
-                let msg = format!("could not open {}: {e}", p.display());
-                self.notify(Level::Error, msg.clone());
-                self.log.push(Level::Error, msg);
-            }
-        }
-    }
-
-    /// Show a document that came from nowhere on disk.
-    pub(super) fn apply_document(&mut self, doc: Document) {
-        self.show_document(doc, false);
-    }
-
-    fn show_document(&mut self, doc: Document, same_file: bool) {
-        let ch = self
-            .view
-            .channel
-            .single()
-            .unwrap_or(0)
-            .min(doc.volume.channels - 1);
-        if self
-            .view
-            .channel
-            .single()
-            .is_some_and(|c| c >= doc.volume.channels && c != 3)
-        {
-            self.view.channel = super::state::ChannelView::Rgba;
-        }
-        let range = doc.range(ch);
-        let (old, new) = (
-            self.doc.volume.dims().to_array(),
-            doc.volume.dims().to_array(),
-        );
-        if same_file && old != new {
-            // A finer level of the same image (or the file grew): keep the
-            // crosshair on the same place, not the same index.
-            self.view.crosshair = [0, 1, 2].map(|a| {
-                let f =
-                    (self.view.crosshair[a] as f64 + 0.5) * new[a] as f64 / old[a].max(1) as f64;
-                (f - 0.5).floor().clamp(0.0, (new[a] - 1) as f64) as u32
-            });
-        }
-        self.view.fit_to(doc.volume.dims(), range, same_file);
-        if !same_file {
-            // Negative values are a warning sign in a texture (a bx2 vector
-            // baked wrong) but normal in physical data (air in HU, MR phase).
-            self.view.bad_value_overlay = !physical(&doc.volume);
-            super::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
-            self.view.ruler = None;
-            if let Some(s) = self.start.take() {
-                s.apply(&mut self.view);
-            }
-            // The whole box in view, whatever its shape: now if the 3D view
-            // has a size, else once it is laid out.
-            self.fit_camera = true;
-        }
-        self.view.use_file_window(doc.file_window(), same_file);
-        self.doc = doc;
-        if self.fit_camera {
-            self.fit_camera =
-                !super::app::fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
-        }
-        self.request_tables();
-        // A new A: compare it with the same B when the grids still match.
-        if let Some(c) = self.compare.take() {
-            match compare::compare(&self.doc.volume, &c.b) {
-                Ok(r) => {
-                    let mode = c.mode;
-                    let mut n = Comparison::new(&self.doc.volume, c.b, r);
-                    n.mode = mode;
-                    self.compare = Some(n);
-                }
-                Err(e) => {
-                    let msg = format!("comparison closed: {e}");
-                    self.notify(Level::Warning, msg.clone());
-                    self.log.push(Level::Warning, msg);
-                }
-            }
-        }
-    }
-
-    /// Take over a saved session; `open_file` also loads its file.
-    pub fn restore_session(&mut self, mut s: Session, open_file: bool) {
-        if s.view.sanitise() {
-            self.log.push(
-                Level::Warning,
-                "the session held view settings out of range; they were reset",
-            );
-        }
-        self.view = s.view;
-        self.fit_camera = false;
-        self.recent = s.recent;
-        self.files = s.files;
-        self.request_tables();
-        if open_file {
-            if let Some(f) = s.file {
-                self.pending_view = Some(self.view.clone());
-                match s.raw {
-                    Some(r) => self.apply(Command::OpenRaw(f, r.into())),
-                    None => self.open(f),
-                }
-            }
-        }
     }
 }

@@ -9,6 +9,38 @@ use egui::{Key, Modifiers};
 
 /// Turn dropped files and global keys into commands.
 pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
+    dropped_files(ctx, out);
+    if ctx.text_edit_focused() {
+        return;
+    }
+    app_keys(app, ctx, out);
+    // Channel keys act over a slice view only (R resets the 3D camera).
+    let pointer = ctx.input(|i| i.pointer.hover_pos());
+    let over_slice = pointer.is_some_and(|p| {
+        app.view_rects
+            .iter()
+            .any(|(id, r)| matches!(id, ViewId::Slice(_)) && r.contains(p))
+    });
+    let over_3d = pointer.is_some_and(|p| {
+        app.view_rects
+            .iter()
+            .any(|(id, r)| *id == ViewId::Volume && r.contains(p))
+    });
+    compare_keys(app, ctx, over_slice, over_3d, out);
+    if over_slice {
+        slice_keys(app, ctx, out);
+    }
+}
+
+/// True when `k` with exactly `m` was pressed this frame; the press is
+/// consumed, so no widget sees it too.
+fn pressed(ctx: &egui::Context, m: Modifiers, k: Key) -> bool {
+    ctx.input_mut(|i| i.consume_key(m, k))
+}
+
+/// Dropped files: one is opened (compared with, when Shift is held), more
+/// are opened as a list to step through.
+fn dropped_files(ctx: &egui::Context, out: &mut Vec<Command>) {
     let dropped: Vec<_> = ctx.input(|i| {
         i.raw
             .dropped_files
@@ -24,10 +56,13 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
         1 => out.extend(dropped.into_iter().map(Command::Open)),
         _ => out.push(Command::OpenMany(dropped)),
     }
-    if ctx.text_edit_focused() {
-        return;
-    }
-    let key = |m: Modifiers, k: Key| ctx.input_mut(|i| i.consume_key(m, k));
+}
+
+/// The shortcuts that act wherever the pointer is: files, export, layout,
+/// log, help, Esc, the file list and the bad-value overlay. Ctrl+Shift+S
+/// is tested before Ctrl+S because a match with Ctrl also accepts Shift.
+fn app_keys(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
+    let key = |m: Modifiers, k: Key| pressed(ctx, m, k);
     if key(Modifiers::COMMAND, Key::O) {
         out.push(Command::OpenDialog);
     }
@@ -50,15 +85,7 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
         out.push(Command::ToggleHelp);
     }
     if key(Modifiers::NONE, Key::Escape) {
-        if app.raw_dialog.is_some() {
-            out.push(Command::CloseRawDialog);
-        } else if app.export_dialog.is_some() {
-            out.push(Command::CloseExportDialog);
-        } else if app.show_help {
-            out.push(Command::ToggleHelp);
-        } else {
-            out.push(Command::Maximise(None));
-        }
+        out.push(escape(app));
     }
     if key(Modifiers::NONE, Key::OpenBracket) {
         out.push(Command::NextFile(-1));
@@ -71,23 +98,35 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
             v.bad_value_overlay = !v.bad_value_overlay
         });
     }
-    // Channel keys act over a slice view only (R resets the 3D camera).
-    let pointer = ctx.input(|i| i.pointer.hover_pos());
-    let over_slice = pointer.is_some_and(|p| {
-        app.view_rects
-            .iter()
-            .any(|(id, r)| matches!(id, ViewId::Slice(_)) && r.contains(p))
-    });
-    // While comparing, B swaps A and B and D shows the difference; the blue
-    // channel moves to Shift+B (over a slice view). Shift+B is tested first
-    // because a plain-key match also accepts Shift.
-    // Over the scene preview, B swaps the baked and analytic images and D
-    // shows their difference (as the A/B comparison's keys do).
-    let over_3d = pointer.is_some_and(|p| {
-        app.view_rects
-            .iter()
-            .any(|(id, r)| *id == ViewId::Volume && r.contains(p))
-    });
+}
+
+/// What Esc closes: the raw dialog, else the export dialog, else the
+/// shortcut sheet, else the maximised view.
+fn escape(app: &VolscopeApp) -> Command {
+    if app.raw_dialog.is_some() {
+        Command::CloseRawDialog
+    } else if app.export_dialog.is_some() {
+        Command::CloseExportDialog
+    } else if app.show_help {
+        Command::ToggleHelp
+    } else {
+        Command::Maximise(None)
+    }
+}
+
+/// B and D. While comparing, B swaps A and B and D shows the difference;
+/// the blue channel moves to Shift+B (over a slice view). Shift+B is tested
+/// first because a plain-key match also accepts Shift. Over the scene
+/// preview, B swaps the baked and analytic images and D shows their
+/// difference (as the A/B comparison's keys do).
+fn compare_keys(
+    app: &VolscopeApp,
+    ctx: &egui::Context,
+    over_slice: bool,
+    over_3d: bool,
+    out: &mut Vec<Command>,
+) {
+    let key = |m: Modifiers, k: Key| pressed(ctx, m, k);
     if app.compare.is_none() && app.view.scene.enabled && over_3d {
         use crate::gui::scene_preview::Show;
         if key(Modifiers::NONE, Key::B) {
@@ -114,35 +153,39 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
             out.push(Command::ToggleDifference);
         }
     }
-    if over_slice {
-        let keys = [
-            (Key::R, ChannelView::R),
-            (Key::G, ChannelView::G),
-            (Key::B, ChannelView::B),
-            (Key::A, ChannelView::A),
-            (Key::Y, ChannelView::Luminance),
-            (Key::C, ChannelView::Rgba),
-        ];
-        for (k, c) in keys {
-            if key(Modifiers::NONE, k) {
-                edit_view(&app.view, out, |v| v.channel = c);
-            }
+}
+
+/// The keys over a slice view: R, G, B, A, Y and C pick the channel, 1–8
+/// the CT window/level presets.
+fn slice_keys(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
+    let key = |m: Modifiers, k: Key| pressed(ctx, m, k);
+    let keys = [
+        (Key::R, ChannelView::R),
+        (Key::G, ChannelView::G),
+        (Key::B, ChannelView::B),
+        (Key::A, ChannelView::A),
+        (Key::Y, ChannelView::Luminance),
+        (Key::C, ChannelView::Rgba),
+    ];
+    for (k, c) in keys {
+        if key(Modifiers::NONE, k) {
+            edit_view(&app.view, out, |v| v.channel = c);
         }
-        // 1–8: the CT window/level presets.
-        let digits = [
-            Key::Num1,
-            Key::Num2,
-            Key::Num3,
-            Key::Num4,
-            Key::Num5,
-            Key::Num6,
-            Key::Num7,
-            Key::Num8,
-        ];
-        for (k, p) in digits.iter().zip(crate::gui::wl_presets::PRESETS.iter()) {
-            if key(Modifiers::NONE, *k) {
-                edit_view(&app.view, out, |v| v.mapping = p.mapping());
-            }
+    }
+    // 1–8: the CT window/level presets.
+    let digits = [
+        Key::Num1,
+        Key::Num2,
+        Key::Num3,
+        Key::Num4,
+        Key::Num5,
+        Key::Num6,
+        Key::Num7,
+        Key::Num8,
+    ];
+    for (k, p) in digits.iter().zip(crate::gui::wl_presets::PRESETS.iter()) {
+        if key(Modifiers::NONE, *k) {
+            edit_view(&app.view, out, |v| v.mapping = p.mapping());
         }
     }
 }

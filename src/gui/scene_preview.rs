@@ -7,12 +7,12 @@
 use crate::gui::camera::OrbitCamera;
 use crate::mesh::{Mesh, Shape};
 use crate::render::fog_pass::FogPass;
-use crate::render::scene_pass::{ScenePass, SCENE_HALF};
+use crate::render::scene_pass::{SceneImage, ScenePass, SCENE_HALF};
 use crate::render::{Camera, GpuContext, UploadOptions, VolumeTexture};
 use crate::scene::compare::{covered, error_over, heat_over, shade_all, surfaces, SurfaceError};
 use crate::scene::fog::{self, FogFrame, Twin};
-use crate::scene::shade::{from_analytic, from_texture};
-use crate::scene::{analytic_from_metadata, Effect, Use};
+use crate::scene::shade::{from_analytic, from_texture, Surface};
+use crate::scene::{analytic_from_metadata, Analytic, Effect, Use};
 use crate::volume::Volume;
 use egui::{ColorImage, TextureHandle, TextureOptions};
 use std::sync::Arc;
@@ -115,6 +115,65 @@ impl ScenePreview {
                 return Ok((t.id(), *e));
             }
         }
+        self.prepare(gpu, vol, usage)?;
+        let (Some(pass), Some((_, vt))) = (&self.pass, &self.volume) else {
+            return Err("no scene pipeline".into());
+        };
+        let builtin;
+        let mesh: &Mesh = match (state.geometry.as_str(), &self.mesh) {
+            ("mesh", Some((_, m))) => m,
+            (g, _) => {
+                builtin = Shape::parse(g).unwrap_or(Shape::Wall).mesh();
+                &builtin
+            }
+        };
+        let analytic = analytic_from_metadata(&vol.metadata);
+        let effect = effect_for(vol, state, usage, analytic.as_ref());
+        if usage == Use::LightVector && vol.channels < 4 {
+            return Err("the light-vector use needs RGB + A (a tube light)".into());
+        }
+        let img = pass
+            .render(
+                gpu,
+                vt,
+                mesh,
+                &effect,
+                &camera(cam),
+                size[0].max(1),
+                size[1].max(1),
+            )
+            .map_err(|e| e.to_string())?;
+        let s = surfaces(&img.position, &img.normal, &img.tangent);
+        let (baked, exact, mask) = match (&self.fog, usage) {
+            (Some(fog_pass), Use::Fog) => {
+                fog_images(gpu, fog_pass, vt, vol, &img, &s, &effect, &camera(cam))?
+            }
+            _ => (
+                img.colour.clone(),
+                analytic
+                    .as_ref()
+                    .map(|a| shade_all(&effect, &s, img.eye, from_analytic(&effect, a))),
+                covered(&s),
+            ),
+        };
+        let (px, err) = shown_pixels(state.show, &baked, exact.as_deref(), &mask, img.width);
+        self.probe = Some(Probe {
+            width: img.width,
+            baked,
+            analytic: exact,
+        });
+        let rgb = crate::render::readback::to_srgb8(&px, [0.08, 0.08, 0.1]);
+        let image = ColorImage::from_rgb([img.width as usize, img.height as usize], &rgb);
+        let tex = ui.load_texture("scene-preview", image, TextureOptions::LINEAR);
+        let tid = tex.id();
+        self.last = Some((key, tex, err));
+        Ok((tid, err))
+    }
+
+    /// Make the GPU objects this frame needs that are not there yet: the
+    /// scene pass, `vol`'s texture (again when the volume changed) and,
+    /// for fog, the fog pass.
+    fn prepare(&mut self, gpu: &GpuContext, vol: &Volume, usage: Use) -> Result<(), String> {
         if self.pass.is_none() {
             self.pass = Some(ScenePass::new(gpu).map_err(|e| e.to_string())?);
         }
@@ -135,112 +194,100 @@ impl ScenePreview {
         if usage == Use::Fog && self.fog.is_none() {
             self.fog = Some(FogPass::new(gpu).map_err(|e| e.to_string())?);
         }
-        let (Some(pass), Some((_, vt))) = (&self.pass, &self.volume) else {
-            return Err("no scene pipeline".into());
-        };
-        let builtin;
-        let mesh: &Mesh = match (state.geometry.as_str(), &self.mesh) {
-            ("mesh", Some((_, m))) => m,
-            (g, _) => {
-                builtin = Shape::parse(g).unwrap_or(Shape::Wall).mesh();
-                &builtin
-            }
-        };
-        let analytic = analytic_from_metadata(&vol.metadata);
-        let effect = Effect {
-            usage,
-            placement: state.placement,
-            bump: if state.geometry == "wall" {
-                state.bump
-            } else {
-                0.0
-            },
-            octant: crate::scene::octant_bake(&vol.metadata),
-            kmax: analytic.as_ref().map_or(64.0, |a| a.kmax()),
-            albedo: if usage == Use::Fog {
-                fog::FOG_ALBEDO
-            } else {
-                Effect::default().albedo
-            },
-            fog: fog::FogParams {
-                spacing: state.fog_spacing.clamp(0.05, 8.0),
-                ..fog::default_params(vol)
-            },
-            ..Effect::default()
-        };
-        if usage == Use::LightVector && vol.channels < 4 {
-            return Err("the light-vector use needs RGB + A (a tube light)".into());
+        Ok(())
+    }
+}
+
+/// The effect the preview applies: `state`'s placement and use, bump only
+/// on the wall, the fog's albedo and slab spacing for fog, and the
+/// analytic function's largest frequency where the file names one.
+fn effect_for(vol: &Volume, state: &SceneState, usage: Use, analytic: Option<&Analytic>) -> Effect {
+    Effect {
+        usage,
+        placement: state.placement,
+        bump: if state.geometry == "wall" {
+            state.bump
+        } else {
+            0.0
+        },
+        octant: crate::scene::octant_bake(&vol.metadata),
+        kmax: analytic.map_or(64.0, |a| a.kmax()),
+        albedo: if usage == Use::Fog {
+            fog::FOG_ALBEDO
+        } else {
+            Effect::default().albedo
+        },
+        fog: fog::FogParams {
+            spacing: state.fog_spacing.clamp(0.05, 8.0),
+            ..fog::default_params(vol)
+        },
+        ..Effect::default()
+    }
+}
+
+/// The fog's images: the fog pass over the lit surface `img`, the
+/// reference integral through the same slabs, and the pixels the fog
+/// covers.
+#[allow(clippy::too_many_arguments)]
+fn fog_images(
+    gpu: &GpuContext,
+    fog_pass: &FogPass,
+    vt: &VolumeTexture,
+    vol: &Volume,
+    img: &SceneImage,
+    s: &[Option<Surface>],
+    effect: &Effect,
+    cam: &Camera,
+) -> Result<Images, String> {
+    let half = crate::view::world_half_extent(vol);
+    let fogged = fog_pass
+        .apply(gpu, vt, half, img, cam, effect)
+        .map_err(|e| e.to_string())?;
+    let view = cam.view(SCENE_HALF, img.width, img.height);
+    let frame = FogFrame::new(effect, half, &view).ok_or("the placement cannot be inverted")?;
+    let under = shade_all(effect, s, img.eye, from_texture(effect, vol));
+    // 1e-4 per pixel: a quarter of an 8-bit step, and fast
+    // enough to follow the camera.
+    let exact = fog::render(
+        &frame,
+        &view,
+        &fog::ref_volume(vol),
+        &effect.fog,
+        &img.position,
+        &under,
+        Twin::Exact(crate::reference::RefOptions {
+            tol: 1e-4,
+            ..Default::default()
+        }),
+    );
+    let mask = fog::mask(&frame, &view, &img.position);
+    Ok((fogged.colour, Some(exact), mask))
+}
+
+/// The baked image, the exact one (None without a reference) and the
+/// pixels where they are compared.
+type Images = (Vec<[f32; 4]>, Option<Vec<[f64; 4]>>, Vec<bool>);
+
+/// The pixels shown (baked, exact or their difference as `show` says) and
+/// the error over `mask`; without an exact image, the baked one and no
+/// error.
+fn shown_pixels(
+    show: Show,
+    baked: &[[f32; 4]],
+    exact: Option<&[[f64; 4]]>,
+    mask: &[bool],
+    width: u32,
+) -> (Vec<[f32; 4]>, Option<SurfaceError>) {
+    match exact {
+        Some(exact) => {
+            let err = error_over(baked, exact, mask, width);
+            let px = match show {
+                Show::Baked => baked.to_vec(),
+                Show::Analytic => exact.iter().map(|p| p.map(|c| c as f32)).collect(),
+                Show::Difference => heat_over(baked, exact, mask, err.max_lsb.max(1.0)),
+            };
+            (px, Some(err))
         }
-        let img = pass
-            .render(
-                gpu,
-                vt,
-                mesh,
-                &effect,
-                &camera(cam),
-                size[0].max(1),
-                size[1].max(1),
-            )
-            .map_err(|e| e.to_string())?;
-        let s = surfaces(&img.position, &img.normal, &img.tangent);
-        let (baked, exact, mask) = match (&self.fog, usage) {
-            (Some(fog_pass), Use::Fog) => {
-                let cam = camera(cam);
-                let half = crate::view::world_half_extent(vol);
-                let fogged = fog_pass
-                    .apply(gpu, vt, half, &img, &cam, &effect)
-                    .map_err(|e| e.to_string())?;
-                let view = cam.view(SCENE_HALF, img.width, img.height);
-                let frame = FogFrame::new(&effect, half, &view)
-                    .ok_or("the placement cannot be inverted")?;
-                let under = shade_all(&effect, &s, img.eye, from_texture(&effect, vol));
-                // 1e-4 per pixel: a quarter of an 8-bit step, and fast
-                // enough to follow the camera.
-                let exact = fog::render(
-                    &frame,
-                    &view,
-                    &fog::ref_volume(vol),
-                    &effect.fog,
-                    &img.position,
-                    &under,
-                    Twin::Exact(crate::reference::RefOptions {
-                        tol: 1e-4,
-                        ..Default::default()
-                    }),
-                );
-                let mask = fog::mask(&frame, &view, &img.position);
-                (fogged.colour, Some(exact), mask)
-            }
-            _ => (
-                img.colour.clone(),
-                analytic
-                    .as_ref()
-                    .map(|a| shade_all(&effect, &s, img.eye, from_analytic(&effect, a))),
-                covered(&s),
-            ),
-        };
-        let (px, err): (Vec<[f32; 4]>, Option<SurfaceError>) = match &exact {
-            Some(exact) => {
-                let err = error_over(&baked, exact, &mask, img.width);
-                let px = match state.show {
-                    Show::Baked => baked.clone(),
-                    Show::Analytic => exact.iter().map(|p| p.map(|c| c as f32)).collect(),
-                    Show::Difference => heat_over(&baked, exact, &mask, err.max_lsb.max(1.0)),
-                };
-                (px, Some(err))
-            }
-            None => (baked.clone(), None),
-        };
-        self.probe = Some(Probe {
-            width: img.width,
-            baked,
-            analytic: exact,
-        });
-        let rgb = crate::render::readback::to_srgb8(&px, [0.08, 0.08, 0.1]);
-        let image = ColorImage::from_rgb([img.width as usize, img.height as usize], &rgb);
-        let tex = ui.load_texture("scene-preview", image, TextureOptions::LINEAR);
-        let tid = tex.id();
-        self.last = Some((key, tex, err));
-        Ok((tid, err))
+        None => (baked.to_vec(), None),
     }
 }

@@ -47,27 +47,40 @@ impl TfEditor {
         let mut edited = tf.clone();
         let [lo, hi] = tf.range;
         let span = (hi - lo).max(f32::EPSILON);
-        let data_x = |x: f32| (lo + x * span) as f64;
         let norm_x = |v: f64| ((v as f32 - lo) / span).clamp(0.0, 1.0);
+        let (r, pointer, nearest, pressed_on) =
+            self.opacity_plot(ui, tf, histogram_bars(hist, log_scale));
+        self.plot_rect = Some(r.rect);
+        r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Opacity curve"));
+        let r = r.on_hover_text(
+            "Opacity over the histogram. Drag a point to move it, click empty space to add one, right-click a point to delete it.",
+        );
+        let at = pointer.map(|p| (norm_x(p.x), p.y as f32));
+        self.point_edits(&r, PointKind::Opacity, pressed_on, nearest, at, &mut edited);
 
-        let bars: Vec<Bar> = hist
-            .map(|h| {
-                let max = h.counts.iter().copied().max().unwrap_or(1).max(1) as f64;
-                let w = (h.hi - h.lo) as f64 / h.counts.len().max(1) as f64;
-                h.counts
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &c)| {
-                        let y = if log_scale {
-                            (1.0 + c as f64).ln() / (1.0 + max).ln()
-                        } else {
-                            c as f64 / max
-                        };
-                        Bar::new(h.lo as f64 + (i as f64 + 0.5) * w, y).width(w)
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
+        self.colour_bar(ui, &mut edited);
+        self.selected_point(ui, &mut edited);
+        (edited != *tf).then_some(edited)
+    }
+
+    /// The plot: the histogram `bars`, the opacity curve (held flat to the
+    /// range's ends) and its points, the selected one ringed. Returns the
+    /// plot's response, the pointer in plot coordinates, the point under
+    /// the pointer and the point where the button went down.
+    fn opacity_plot(
+        &self,
+        ui: &mut egui::Ui,
+        tf: &TransferFunction,
+        bars: Vec<Bar>,
+    ) -> (
+        egui::Response,
+        Option<PlotPoint>,
+        Option<usize>,
+        Option<usize>,
+    ) {
+        let [lo, hi] = tf.range;
+        let span = (hi - lo).max(f32::EPSILON);
+        let data_x = |x: f32| (lo + x * span) as f64;
         let curve: Vec<[f64; 2]> = tf
             .opacity
             .iter()
@@ -78,12 +91,10 @@ impl TfEditor {
             line_pts.insert(0, [lo as f64, f[1]]);
             line_pts.push([hi as f64, l[1]]);
         }
-        let selected = self.selected;
-        let sel_pt: Vec<[f64; 2]> = match selected {
+        let sel_pt: Vec<[f64; 2]> = match self.selected {
             Some((PointKind::Opacity, i)) => curve.get(i).copied().into_iter().collect(),
             _ => Vec::new(),
         };
-
         let plot = Plot::new("tf-plot")
             .height(130.0)
             .allow_drag(false)
@@ -94,38 +105,10 @@ impl TfEditor {
             .show_x(true)
             .show_y(true)
             .y_axis_min_width(2.0);
-        let drag = self.drag;
-        let resp = plot.show(ui, |pui| {
+        plot.show(ui, |pui| {
             pui.set_plot_bounds_x(lo as f64..=hi as f64);
             pui.set_plot_bounds_y(0.0..=1.05);
-            pui.bar_chart(
-                BarChart::new("histogram", bars)
-                    .color(Color32::from_gray(110))
-                    .allow_hover(false),
-            );
-            pui.line(
-                Line::new("opacity", PlotPoints::from(line_pts))
-                    .color(Color32::from_rgb(255, 200, 80))
-                    .width(1.5)
-                    .allow_hover(false),
-            );
-            pui.points(
-                Points::new("points", PlotPoints::from(curve.clone()))
-                    .radius(4.0)
-                    .shape(MarkerShape::Circle)
-                    .filled(true)
-                    .color(Color32::WHITE)
-                    .allow_hover(false),
-            );
-            if !sel_pt.is_empty() {
-                pui.points(
-                    Points::new("selected", PlotPoints::from(sel_pt))
-                        .radius(6.0)
-                        .filled(false)
-                        .color(Color32::from_rgb(255, 120, 40))
-                        .allow_hover(false),
-                );
-            }
+            plot_items(pui, bars, line_pts, &curve, sel_pt);
             let r = pui.response().clone();
             let pointer = pui.pointer_coordinate();
             let pick = |p: Pos2| {
@@ -145,45 +128,52 @@ impl TfEditor {
             let nearest = r.hover_pos().or(r.interact_pointer_pos()).and_then(pick);
             // A drag picks the point where the button went down.
             let pressed_on = pui.ctx().input(|i| i.pointer.press_origin()).and_then(pick);
-            (r, pointer, nearest, pressed_on, drag)
-        });
-        let (r, pointer, nearest, pressed_on, _) = resp.inner;
-        self.plot_rect = Some(r.rect);
-        r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Opacity curve"));
-        let r = r.on_hover_text(
-            "Opacity over the histogram. Drag a point to move it, click empty space to add one, right-click a point to delete it.",
-        );
+            (r, pointer, nearest, pressed_on)
+        })
+        .inner
+    }
+
+    /// Pointer edits of one kind of point on its widget `r`: a drag that
+    /// starts on a point (`pressed_on`) selects and moves it, a click
+    /// selects the point under the pointer (`nearest`) or adds one in empty
+    /// space, a right-click deletes the point under the pointer. `at` is
+    /// the pointer as the point's (x in 0..1, y).
+    fn point_edits(
+        &mut self,
+        r: &egui::Response,
+        kind: PointKind,
+        pressed_on: Option<usize>,
+        nearest: Option<usize>,
+        at: Option<(f32, f32)>,
+        tf: &mut TransferFunction,
+    ) {
         if r.drag_started() {
-            self.drag = pressed_on.map(|i| (PointKind::Opacity, i));
+            self.drag = pressed_on.map(|i| (kind, i));
             if let Some(d) = self.drag {
                 self.selected = Some(d);
             }
         }
-        if let (Some((PointKind::Opacity, i)), Some(p)) = (self.drag, pointer) {
-            if r.dragged() {
-                edited.move_point(PointKind::Opacity, i, norm_x(p.x), p.y as f32);
+        if let (Some((k, i)), Some((x, y))) = (self.drag, at) {
+            if k == kind && r.dragged() {
+                tf.move_point(kind, i, x, y);
             }
         }
         if r.drag_stopped() {
             self.drag = None;
         }
         if r.clicked() {
-            self.selected = nearest.map(|i| (PointKind::Opacity, i));
-            if let (None, Some(p)) = (nearest, pointer) {
-                let i = edited.add(PointKind::Opacity, norm_x(p.x), p.y as f32);
-                self.selected = Some((PointKind::Opacity, i));
+            self.selected = nearest.map(|i| (kind, i));
+            if let (None, Some((x, y))) = (nearest, at) {
+                let i = tf.add(kind, x, y);
+                self.selected = Some((kind, i));
             }
         }
         if r.secondary_clicked() {
             if let Some(i) = nearest {
-                edited.delete(PointKind::Opacity, i);
+                tf.delete(kind, i);
                 self.selected = None;
             }
         }
-
-        self.colour_bar(ui, &mut edited);
-        self.selected_point(ui, &mut edited);
-        (edited != *tf).then_some(edited)
     }
 
     fn colour_bar(&mut self, ui: &mut egui::Ui, tf: &mut TransferFunction) {
@@ -195,7 +185,33 @@ impl TfEditor {
             "Colour stops. Drag a stop to move it, click the bar to add one, right-click to delete, click a stop to pick its colour.",
         );
         let bar = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, rect.max.y - 8.0));
-        let painter = ui.painter_at(rect);
+        let xs: Vec<f32> = tf
+            .colour
+            .iter()
+            .map(|s| bar.left() + s.x * bar.width())
+            .collect();
+        self.paint_colour_bar(&ui.painter_at(rect), bar, tf, &xs);
+        let pos = r.interact_pointer_pos().or(r.hover_pos());
+        let nearest = pos.and_then(|p| stop_near(&xs, p.x));
+        let origin = ui.input(|i| i.pointer.press_origin());
+        let pressed_on = origin.and_then(|p| stop_near(&xs, p.x));
+        let at = pos.map(|p| {
+            let x = ((p.x - bar.left()) / bar.width().max(1.0)).clamp(0.0, 1.0);
+            (x, 0.0)
+        });
+        self.point_edits(&r, PointKind::Colour, pressed_on, nearest, at, tf);
+    }
+
+    /// The colour bar: the transfer function's colour across `bar`, and
+    /// below it a triangle per stop (at screen x `xs`), the selected one
+    /// outlined in orange.
+    fn paint_colour_bar(
+        &self,
+        painter: &egui::Painter,
+        bar: Rect,
+        tf: &TransferFunction,
+        xs: &[f32],
+    ) {
         let n = (bar.width() as usize).clamp(2, 512);
         for i in 0..n {
             let x0 = bar.left() + bar.width() * i as f32 / n as f32;
@@ -213,11 +229,6 @@ impl TfEditor {
             Stroke::new(1.0, Color32::from_gray(90)),
             StrokeKind::Inside,
         );
-        let xs: Vec<f32> = tf
-            .colour
-            .iter()
-            .map(|s| bar.left() + s.x * bar.width())
-            .collect();
         for (i, &x) in xs.iter().enumerate() {
             let sel = self.selected == Some((PointKind::Colour, i));
             let tip = Pos2::new(x, bar.bottom());
@@ -234,52 +245,6 @@ impl TfEditor {
                     },
                 ),
             ));
-        }
-        let pos = r.interact_pointer_pos().or(r.hover_pos());
-        let nearest = pos.and_then(|p| {
-            xs.iter()
-                .enumerate()
-                .map(|(i, x)| (i, (x - p.x).abs()))
-                .filter(|(_, d)| *d <= PICK_RADIUS)
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(i, _)| i)
-        });
-        let x_of = |p: Pos2| ((p.x - bar.left()) / bar.width().max(1.0)).clamp(0.0, 1.0);
-        if r.drag_started() {
-            let origin = ui.input(|i| i.pointer.press_origin());
-            self.drag = origin
-                .and_then(|p| {
-                    xs.iter()
-                        .enumerate()
-                        .map(|(i, x)| (i, (x - p.x).abs()))
-                        .filter(|(_, d)| *d <= PICK_RADIUS)
-                        .min_by(|a, b| a.1.total_cmp(&b.1))
-                })
-                .map(|(i, _)| (PointKind::Colour, i));
-            if let Some(d) = self.drag {
-                self.selected = Some(d);
-            }
-        }
-        if let (Some((PointKind::Colour, i)), Some(p)) = (self.drag, pos) {
-            if r.dragged() {
-                tf.move_point(PointKind::Colour, i, x_of(p), 0.0);
-            }
-        }
-        if r.drag_stopped() {
-            self.drag = None;
-        }
-        if r.clicked() {
-            self.selected = nearest.map(|i| (PointKind::Colour, i));
-            if let (None, Some(p)) = (nearest, pos) {
-                let i = tf.add(PointKind::Colour, x_of(p), 0.0);
-                self.selected = Some((PointKind::Colour, i));
-            }
-        }
-        if r.secondary_clicked() {
-            if let Some(i) = nearest {
-                tf.delete(PointKind::Colour, i);
-                self.selected = None;
-            }
         }
     }
 
@@ -366,4 +331,76 @@ impl TfEditor {
             }
         });
     }
+}
+
+/// The histogram as bars over its data range, heights scaled to the
+/// tallest (on a log scale when `log_scale`); none without a histogram.
+fn histogram_bars(hist: Option<&Histogram>, log_scale: bool) -> Vec<Bar> {
+    hist.map(|h| {
+        let max = h.counts.iter().copied().max().unwrap_or(1).max(1) as f64;
+        let w = (h.hi - h.lo) as f64 / h.counts.len().max(1) as f64;
+        h.counts
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| {
+                let y = if log_scale {
+                    (1.0 + c as f64).ln() / (1.0 + max).ln()
+                } else {
+                    c as f64 / max
+                };
+                Bar::new(h.lo as f64 + (i as f64 + 0.5) * w, y).width(w)
+            })
+            .collect()
+    })
+    .unwrap_or_default()
+}
+
+/// What the plot draws: the histogram, the opacity line, its points and
+/// the selected point's ring (`sel_pt`, empty when none is selected).
+fn plot_items(
+    pui: &mut egui_plot::PlotUi,
+    bars: Vec<Bar>,
+    line_pts: Vec<[f64; 2]>,
+    curve: &[[f64; 2]],
+    sel_pt: Vec<[f64; 2]>,
+) {
+    pui.bar_chart(
+        BarChart::new("histogram", bars)
+            .color(Color32::from_gray(110))
+            .allow_hover(false),
+    );
+    pui.line(
+        Line::new("opacity", PlotPoints::from(line_pts))
+            .color(Color32::from_rgb(255, 200, 80))
+            .width(1.5)
+            .allow_hover(false),
+    );
+    pui.points(
+        Points::new("points", PlotPoints::from(curve.to_vec()))
+            .radius(4.0)
+            .shape(MarkerShape::Circle)
+            .filled(true)
+            .color(Color32::WHITE)
+            .allow_hover(false),
+    );
+    if !sel_pt.is_empty() {
+        pui.points(
+            Points::new("selected", PlotPoints::from(sel_pt))
+                .radius(6.0)
+                .filled(false)
+                .color(Color32::from_rgb(255, 120, 40))
+                .allow_hover(false),
+        );
+    }
+}
+
+/// The colour stop (at screen x `xs`) nearest to screen x `x`, if one lies
+/// within [`PICK_RADIUS`].
+fn stop_near(xs: &[f32], x: f32) -> Option<usize> {
+    xs.iter()
+        .enumerate()
+        .map(|(i, s)| (i, (s - x).abs()))
+        .filter(|(_, d)| *d <= PICK_RADIUS)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }

@@ -4,7 +4,7 @@
 
 use super::PanelCtx;
 use crate::gui::command::Command;
-use crate::gui::compare::CompareMode;
+use crate::gui::compare::{CompareMode, Comparison};
 use crate::gui::probe::fmt_value;
 
 /// Draw the section.
@@ -49,30 +49,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             }
         }
     });
-    let names = ["R", "G", "B", "A"];
-    egui::Grid::new("compare-stats")
-        .num_columns(4)
-        .striped(true)
-        .show(ui, |ui| {
-            ui.strong("channel");
-            ui.strong("max")
-                .on_hover_text("Largest |A-B|, in the units the probe shows");
-            ui.strong("RMS").on_hover_text("Root mean square of A-B");
-            ui.strong("PSNR")
-                .on_hover_text("20 log10(range / RMS), in dB; inf when identical");
-            ui.end_row();
-            for (i, ch) in c.report.channels.iter().enumerate() {
-                ui.label(names.get(i).copied().unwrap_or("?"));
-                ui.monospace(fmt_value(ch.max as f32));
-                ui.monospace(fmt_value(ch.rms as f32));
-                ui.monospace(if ch.psnr.is_finite() {
-                    format!("{:.1} dB", ch.psnr)
-                } else {
-                    "inf".into()
-                });
-                ui.end_row();
-            }
-        });
+    statistics_table(ui, c);
     ui.label(format!("|A-B| scale: 0 to {}", c.scale_text()))
         .on_hover_text("The heat map runs from black (equal) to white (this value)");
     let worst = c
@@ -105,4 +82,32 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
             out.push(Command::CloseCompare);
         }
     });
+}
+
+/// Per channel: the largest |A-B|, its RMS and the PSNR.
+fn statistics_table(ui: &mut egui::Ui, c: &Comparison) {
+    let names = ["R", "G", "B", "A"];
+    egui::Grid::new("compare-stats")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("channel");
+            ui.strong("max")
+                .on_hover_text("Largest |A-B|, in the units the probe shows");
+            ui.strong("RMS").on_hover_text("Root mean square of A-B");
+            ui.strong("PSNR")
+                .on_hover_text("20 log10(range / RMS), in dB; inf when identical");
+            ui.end_row();
+            for (i, ch) in c.report.channels.iter().enumerate() {
+                ui.label(names.get(i).copied().unwrap_or("?"));
+                ui.monospace(fmt_value(ch.max as f32));
+                ui.monospace(fmt_value(ch.rms as f32));
+                ui.monospace(if ch.psnr.is_finite() {
+                    format!("{:.1} dB", ch.psnr)
+                } else {
+                    "inf".into()
+                });
+                ui.end_row();
+            }
+        });
 }

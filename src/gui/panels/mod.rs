@@ -51,3 +51,19 @@ pub fn edit_view(view: &ViewState, out: &mut Vec<Command>, f: impl FnOnce(&mut V
         out.push(Command::SetView(Box::new(v)));
     }
 }
+
+/// A row of radio buttons after `label`, one per (value, text, tooltip);
+/// a click sets `current` to its value.
+pub fn radio_row<T: PartialEq>(
+    ui: &mut egui::Ui,
+    label: &str,
+    current: &mut T,
+    options: impl IntoIterator<Item = (T, &'static str, &'static str)>,
+) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        for (value, text, tip) in options {
+            ui.radio_value(current, value, text).on_hover_text(tip);
+        }
+    });
+}

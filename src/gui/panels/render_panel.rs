@@ -1,6 +1,6 @@
 //! 3D rendering settings and camera controls.
 
-use super::{edit_view, PanelCtx};
+use super::{edit_view, radio_row, PanelCtx};
 use crate::gui::bridge::TARGETS_LSB;
 use crate::gui::camera::AxisView;
 use crate::gui::command::Command;
@@ -12,13 +12,20 @@ use crate::gui::state_limits as limits;
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
     edit_view(p.view, out, |v| {
         let r = &mut v.render;
-        ui.horizontal(|ui| {
-            ui.label("Path:");
-            ui.radio_value(&mut r.path, RenderPath::Slices, "slices")
-                .on_hover_text("View-aligned slices composited with blending");
-            ui.radio_value(&mut r.path, RenderPath::Compute, "compute")
-                .on_hover_text("Ray marching in a compute shader");
-        });
+        let slices = "View-aligned slices composited with blending";
+        radio_row(
+            ui,
+            "Path:",
+            &mut r.path,
+            [
+                (RenderPath::Slices, "slices", slices),
+                (
+                    RenderPath::Compute,
+                    "compute",
+                    "Ray marching in a compute shader",
+                ),
+            ],
+        );
         super::mode_panel::show(ui, p, r);
         quality(ui, p, r);
         ui.add(

@@ -1,10 +1,11 @@
 //! Where a slice's texels land on screen: the oriented mapping of a slice
-//! view (and of an exported one), and the zoom that fits a slice to its
-//! rectangle.
+//! view (and of an exported one), the zoom that fits a slice to its
+//! rectangle, and a view's placement of its slice in a frame.
 
 use crate::gui::document::Document;
-use crate::gui::orientation::Orientation;
-use crate::gui::state::{Axis, SliceZoom};
+use crate::gui::orientation::{self, Orientation};
+use crate::gui::slice;
+use crate::gui::state::{Axis, SliceZoom, ViewState};
 use egui::{Pos2, Rect, Vec2};
 
 /// Maps in-plane texel coordinates to screen points. For textures the XZ
@@ -104,4 +105,70 @@ pub fn effective_zoom(zoom: &SliceZoom, rect: Rect, tex: [u32; 2], asp: Vec2) ->
         .centre
         .unwrap_or([tex[0] as f32 / 2.0, tex[1] as f32 / 2.0]);
     (ppt, centre)
+}
+
+/// Where the slice lies in its view this frame: its axes, its size in
+/// texels (one tile and all), its zoom and the screen mapping.
+pub(super) struct Placement {
+    pub(super) axis: Axis,
+    /// The normal's index.
+    pub(super) ai: usize,
+    /// The in-plane axes (u, v).
+    pub(super) pa: usize,
+    pub(super) pb: usize,
+    /// One tile's size in texels.
+    pub(super) w: u32,
+    pub(super) h: u32,
+    /// Tiles along each side.
+    pub(super) tiles: u32,
+    /// The whole image's size in texels.
+    pub(super) tex: [u32; 2],
+    /// The texel's shape (spacing).
+    pub(super) asp: Vec2,
+    /// Points per texel, and the texel at the view centre.
+    pub(super) ppt: f32,
+    pub(super) centre: [f32; 2],
+    pub(super) orient: Orientation,
+    pub(super) geo: Geometry,
+    /// The smaller side of a texel on screen, in points.
+    pub(super) texel_pts: f32,
+}
+
+impl Placement {
+    /// The placement of `axis`' slice in `rect` for `view`.
+    pub(super) fn new(doc: &Document, view: &ViewState, axis: Axis, rect: Rect) -> Self {
+        let ai = axis.index();
+        let (pa, pb) = axis.plane();
+        let vol = &doc.volume;
+        let (w, h) = slice::slice_size(vol, axis);
+        let tiles = view.tiles.clamp(1, 8);
+        let tex = [w * tiles, h * tiles];
+        let asp = aspect(doc, axis);
+        let zoom = view.zoom[ai];
+        let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
+        let orient = orientation::of(&vol.grid, axis, view.convention);
+        let geo = Geometry::oriented(
+            rect.center(),
+            centre,
+            Vec2::new(ppt * asp.x, ppt * asp.y),
+            &orient,
+        );
+        let texel_pts = geo.scale.x.min(geo.scale.y);
+        Self {
+            axis,
+            ai,
+            pa,
+            pb,
+            w,
+            h,
+            tiles,
+            tex,
+            asp,
+            ppt,
+            centre,
+            orient,
+            geo,
+            texel_pts,
+        }
+    }
 }

@@ -5,13 +5,12 @@
 //! probe also reads A, B and A − B, and the difference mode draws |A − B| as
 //! a heat map with its scale.
 
-use super::slice_geometry::aspect;
+use super::slice_geometry::Placement;
 pub use super::slice_geometry::{effective_zoom, Geometry};
 use super::slice_overlay::{draw_heat_legend, draw_letters, tile_image};
 use crate::gui::command::Command;
 use crate::gui::compare::{heat_slice, CompareMode, CompareProbe, Comparison};
 use crate::gui::document::Document;
-use crate::gui::orientation;
 use crate::gui::probe::{fmt_value, probe, Probe};
 use crate::gui::slice::{self, Arrow, SliceParams};
 use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
@@ -144,150 +143,136 @@ impl SliceView {
         let diff = compare
             .map(|(_, c)| c)
             .filter(|c| c.mode == CompareMode::Difference);
-        let axis = self.axis;
-        let ai = axis.index();
-        let (pa, pb) = axis.plane();
-        let vol = &doc.volume;
-        let dims = vol.dims().to_array();
-        let (w, h) = slice::slice_size(vol, axis);
-        let tiles = view.tiles.clamp(1, 8);
-        let tex = [w * tiles, h * tiles];
-        let asp = aspect(doc, axis);
-        let zoom = view.zoom[ai];
-        let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
-        let orient = orientation::of(&vol.grid, axis, view.convention);
-        let geo = Geometry::oriented(
-            rect.center(),
-            centre,
-            Vec2::new(ppt * asp.x, ppt * asp.y),
-            &orient,
-        );
-        let texel_pts = geo.scale.x.min(geo.scale.y);
-        let nearest = view.filter == Filter::Nearest || texel_pts >= NEAREST_ABOVE;
+        let pl = Placement::new(doc, view, self.axis, rect);
+        let nearest = view.filter == Filter::Nearest || pl.texel_pts >= NEAREST_ABOVE;
         self.update_texture(ui, doc, view, nearest, diff);
 
-        let id = ui.scope_id().with(("slice-view", axis.view_name()));
+        let id = ui.scope_id().with(("slice-view", pl.axis.view_name()));
         let resp = ui.interact(rect, id, Sense::click_and_drag());
-        let label = format!("{} slice view", axis.view_name());
+        let label = format!("{} slice view", pl.axis.view_name());
         resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, &label));
 
-        // Input.
-        let hover = resp.hover_pos();
-        let slice_index = view.crosshair[ai];
-        let probe_at = |p: Pos2| -> Option<Probe> {
-            let (x, y) = geo.texel(p);
-            if x < 0.0 || y < 0.0 || x >= tex[0] as f32 || y >= tex[1] as f32 {
-                return None;
-            }
-            let u = slice::fold(view.address[pa], x as f64, w);
-            let v = slice::fold(view.address[pb], y as f64, h);
-            let mut str_ = [0.0; 3];
-            str_[pa] = u / w as f64;
-            str_[pb] = v / h as f64;
-            str_[ai] = crate::volume::Grid::texel_centre(slice_index, dims[ai]);
-            let mut p = probe(vol, str_.map(|s| s.clamp(0.0, 1.0)))?;
-            if let Some((a, c)) = compare {
-                p.compare = Some(CompareProbe::at(&a.volume, &c.b.volume, p.ijk));
-            }
-            Some(p)
-        };
-        let probe_here = hover.and_then(probe_at);
-        let ruling = super::ruler_overlay::drag(
-            ui,
-            &resp,
-            |p| geo.texel(p),
-            [w, h],
-            axis,
-            slice_index,
-            view,
-            out,
-        );
-        if !ruling && (resp.clicked() || resp.dragged_by(egui::PointerButton::Primary)) {
-            if let Some(p) = resp.interact_pointer_pos().and_then(probe_at) {
-                let mut c = view.crosshair;
-                c[pa] = p.ijk[pa];
-                c[pb] = p.ijk[pb];
-                if c != view.crosshair {
-                    out.push(Command::SetCrosshair(c));
-                }
-            }
+        let probe_here = resp
+            .hover_pos()
+            .and_then(|p| probe_point(&pl, p, doc, view, compare));
+        pointer_input(ui, &resp, &pl, doc, view, compare, out);
+        if resp.hovered() {
+            self.hover_input(ui, &resp, rect, &pl, out);
         }
-        if resp.dragged_by(egui::PointerButton::Secondary)
-            || resp.dragged_by(egui::PointerButton::Middle)
-        {
-            let d = resp.drag_delta();
+        self.draw(ui, rect, &pl, doc, view, diff);
+        probe_here
+    }
+
+    /// Wheel, pinch and keys over the view: zoom about the pointer (pinch,
+    /// +/−), step through slices (wheel, arrows, Page Up/Down), fit (0).
+    fn hover_input(
+        &mut self,
+        ui: &egui::Ui,
+        resp: &egui::Response,
+        rect: Rect,
+        pl: &Placement,
+        out: &mut Vec<Command>,
+    ) {
+        let axis = pl.axis;
+        let (zoom_delta, scroll, keys) = ui.input(|i| {
+            let up = i.key_pressed(egui::Key::ArrowUp) || i.key_pressed(egui::Key::PageUp);
+            let down = i.key_pressed(egui::Key::ArrowDown) || i.key_pressed(egui::Key::PageDown);
+            let zin = i.key_pressed(egui::Key::Plus) || i.key_pressed(egui::Key::Equals);
+            let zout = i.key_pressed(egui::Key::Minus);
+            let fit = i.key_pressed(egui::Key::Num0);
+            (
+                i.zoom_delta(),
+                super::wheel_lines(i),
+                (up, down, zin, zout, fit),
+            )
+        });
+        let (up, down, zin, zout, fit) = keys;
+        let factor = zoom_delta * if zin { 1.25 } else { 1.0 } * if zout { 0.8 } else { 1.0 };
+        if (factor - 1.0).abs() > 1e-4 {
+            let at = resp.hover_pos().unwrap_or(rect.center());
+            let (tx, ty) = pl.geo.texel(at);
+            let np = (pl.ppt * factor).clamp(0.05, 2000.0);
+            let zoomed = Geometry {
+                scale: Vec2::new(np * pl.asp.x, np * pl.asp.y),
+                ..pl.geo
+            };
+            let off = zoomed.delta(at - rect.center());
             out.push(Command::SetZoom(
                 axis,
                 SliceZoom {
-                    points_per_texel: ppt,
-                    centre: {
-                        let t = geo.delta(d);
-                        Some([centre[0] - t.x, centre[1] - t.y])
-                    },
+                    points_per_texel: np,
+                    centre: Some([tx - off.x, ty - off.y]),
                 },
             ));
+        } else if scroll != 0.0 {
+            // Wheel down (content moving up) goes to the next slice.
+            self.scroll_acc += scroll;
+            let steps = self.scroll_acc.trunc();
+            if steps != 0.0 {
+                self.scroll_acc -= steps;
+                out.push(Command::StepSlice(axis, steps as i32));
+            }
         }
-        if resp.double_clicked() {
+        if up {
+            out.push(Command::StepSlice(axis, 1));
+        }
+        if down {
+            out.push(Command::StepSlice(axis, -1));
+        }
+        if fit {
             out.push(Command::SetZoom(axis, SliceZoom::default()));
         }
-        if resp.hovered() {
-            let (zoom_delta, scroll, keys) = ui.input(|i| {
-                let up = i.key_pressed(egui::Key::ArrowUp) || i.key_pressed(egui::Key::PageUp);
-                let down =
-                    i.key_pressed(egui::Key::ArrowDown) || i.key_pressed(egui::Key::PageDown);
-                let zin = i.key_pressed(egui::Key::Plus) || i.key_pressed(egui::Key::Equals);
-                let zout = i.key_pressed(egui::Key::Minus);
-                let fit = i.key_pressed(egui::Key::Num0);
-                (
-                    i.zoom_delta(),
-                    super::wheel_lines(i),
-                    (up, down, zin, zout, fit),
-                )
-            });
-            let (up, down, zin, zout, fit) = keys;
-            let factor = zoom_delta * if zin { 1.25 } else { 1.0 } * if zout { 0.8 } else { 1.0 };
-            if (factor - 1.0).abs() > 1e-4 {
-                let at = hover.unwrap_or(rect.center());
-                let (tx, ty) = geo.texel(at);
-                let np = (ppt * factor).clamp(0.05, 2000.0);
-                let zoomed = Geometry {
-                    scale: Vec2::new(np * asp.x, np * asp.y),
-                    ..geo
-                };
-                let off = zoomed.delta(at - rect.center());
-                out.push(Command::SetZoom(
-                    axis,
-                    SliceZoom {
-                        points_per_texel: np,
-                        centre: Some([tx - off.x, ty - off.y]),
-                    },
-                ));
-            } else if scroll != 0.0 {
-                // Wheel down (content moving up) goes to the next slice.
-                self.scroll_acc += scroll;
-                let steps = self.scroll_acc.trunc();
-                if steps != 0.0 {
-                    self.scroll_acc -= steps;
-                    out.push(Command::StepSlice(axis, steps as i32));
-                }
-            }
-            if up {
-                out.push(Command::StepSlice(axis, 1));
-            }
-            if down {
-                out.push(Command::StepSlice(axis, -1));
-            }
-            if fit {
-                out.push(Command::SetZoom(axis, SliceZoom::default()));
-            }
-        }
+    }
 
-        // Drawing.
+    /// Paint the view: the slice, the heat legend, texel values, arrows,
+    /// the crosshair, the ruler, the orientation letters and captions.
+    fn draw(
+        &mut self,
+        ui: &egui::Ui,
+        rect: Rect,
+        pl: &Placement,
+        doc: &Document,
+        view: &ViewState,
+        diff: Option<&Comparison>,
+    ) {
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_gray(18));
+        self.draw_image(&painter, pl);
+        if let Some(c) = diff {
+            draw_heat_legend(&painter, rect, c);
+        }
+        if pl.texel_pts >= VALUES_ABOVE && diff.is_none() {
+            self.draw_values(&painter, rect, &pl.geo, doc, view, pl.tex, [pl.w, pl.h]);
+        }
+        if view.arrows {
+            self.draw_arrows(&painter, &pl.geo, doc, view, pl.texel_pts);
+        }
+        draw_crosshair(&painter, pl, view);
+        super::ruler_overlay::draw(
+            &painter,
+            |x, y| pl.geo.screen(x, y),
+            pl.axis,
+            view.crosshair[pl.ai],
+            view,
+            doc,
+        );
+        draw_letters(&painter, rect, &pl.orient);
+        draw_captions(
+            &painter,
+            rect,
+            pl,
+            view,
+            doc.volume.dims().to_array(),
+            diff.is_none(),
+        );
+    }
+
+    /// The slice's texture, and the lines between tiles when tiled.
+    fn draw_image(&self, painter: &egui::Painter, pl: &Placement) {
+        let geo = &pl.geo;
         let img_rect = Rect::from_min_max(
             geo.screen(0.0, 0.0),
-            geo.screen(tex[0] as f32, tex[1] as f32),
+            geo.screen(pl.tex[0] as f32, pl.tex[1] as f32),
         );
         if let Some(t) = &self.texture {
             painter.image(
@@ -297,10 +282,10 @@ impl SliceView {
                 Color32::WHITE,
             );
         }
-        if tiles > 1 {
-            for i in 0..=tiles {
-                let x = geo.screen((i * w) as f32, 0.0).x;
-                let y = geo.screen(0.0, (i * h) as f32).y;
+        if pl.tiles > 1 {
+            for i in 0..=pl.tiles {
+                let x = geo.screen((i * pl.w) as f32, 0.0).x;
+                let y = geo.screen(0.0, (i * pl.h) as f32).y;
                 let s = Stroke::new(1.0, Color32::from_white_alpha(40));
                 painter.line_segment(
                     [
@@ -318,67 +303,6 @@ impl SliceView {
                 );
             }
         }
-        if let Some(c) = diff {
-            draw_heat_legend(&painter, rect, c);
-        }
-        if texel_pts >= VALUES_ABOVE && diff.is_none() {
-            self.draw_values(&painter, rect, &geo, doc, view, tex, [w, h]);
-        }
-        if view.arrows {
-            self.draw_arrows(&painter, &geo, doc, view, texel_pts);
-        }
-        // Crosshair: the other two views' slices.
-        let cx = geo.screen(view.crosshair[pa] as f32 + 0.5, 0.0).x;
-        let cy = geo.screen(0.0, view.crosshair[pb] as f32 + 0.5).y;
-        painter.line_segment(
-            [
-                Pos2::new(cx, geo.screen(0.0, 0.0).y),
-                Pos2::new(cx, geo.screen(0.0, h as f32).y),
-            ],
-            Stroke::new(1.0, axis_colour(pa).gamma_multiply(0.8)),
-        );
-        painter.line_segment(
-            [
-                Pos2::new(geo.screen(0.0, 0.0).x, cy),
-                Pos2::new(geo.screen(w as f32, 0.0).x, cy),
-            ],
-            Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
-        );
-        super::ruler_overlay::draw(
-            &painter,
-            |x, y| geo.screen(x, y),
-            axis,
-            view.crosshair[ai],
-            view,
-            doc,
-        );
-        draw_letters(&painter, rect, &orient);
-        if diff.is_none() {
-            if let Some(wl) = crate::gui::wl_presets::label(&view.mapping) {
-                painter.text(
-                    rect.right_bottom() + Vec2::new(-6.0, -4.0),
-                    Align2::RIGHT_BOTTOM,
-                    wl,
-                    FontId::monospace(11.0),
-                    Color32::from_gray(200),
-                );
-            }
-        }
-        let names = ["x", "y", "z"];
-        painter.text(
-            rect.left_bottom() + Vec2::new(6.0, -4.0),
-            Align2::LEFT_BOTTOM,
-            format!(
-                "{} = {} / {}   {:.0}%",
-                names[ai],
-                view.crosshair[ai],
-                dims[ai],
-                texel_pts * 100.0
-            ),
-            FontId::monospace(11.0),
-            axis_colour(ai),
-        );
-        probe_here
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -472,4 +396,145 @@ impl SliceView {
             painter.arrow(o, v, stroke);
         }
     }
+}
+
+/// The probe at screen point `p` (the texel under it, folded by the
+/// address modes into one tile), with A, B and A − B while comparing.
+fn probe_point(
+    pl: &Placement,
+    p: Pos2,
+    doc: &Document,
+    view: &ViewState,
+    compare: Option<(&Document, &Comparison)>,
+) -> Option<Probe> {
+    let (w, h, ai) = (pl.w, pl.h, pl.ai);
+    let (x, y) = pl.geo.texel(p);
+    if x < 0.0 || y < 0.0 || x >= pl.tex[0] as f32 || y >= pl.tex[1] as f32 {
+        return None;
+    }
+    let u = slice::fold(view.address[pl.pa], x as f64, w);
+    let v = slice::fold(view.address[pl.pb], y as f64, h);
+    let mut str_ = [0.0; 3];
+    str_[pl.pa] = u / w as f64;
+    str_[pl.pb] = v / h as f64;
+    let dims = doc.volume.dims().to_array();
+    str_[ai] = crate::volume::Grid::texel_centre(view.crosshair[ai], dims[ai]);
+    let mut p = probe(&doc.volume, str_.map(|s| s.clamp(0.0, 1.0)))?;
+    if let Some((a, c)) = compare {
+        p.compare = Some(CompareProbe::at(&a.volume, &c.b.volume, p.ijk));
+    }
+    Some(p)
+}
+
+/// Pointer buttons on the view: Shift+drag rules, a click or left drag
+/// moves the crosshair, a right or middle drag pans, a double click fits.
+fn pointer_input(
+    ui: &egui::Ui,
+    resp: &egui::Response,
+    pl: &Placement,
+    doc: &Document,
+    view: &ViewState,
+    compare: Option<(&Document, &Comparison)>,
+    out: &mut Vec<Command>,
+) {
+    let (axis, pa, pb) = (pl.axis, pl.pa, pl.pb);
+    let ruling = super::ruler_overlay::drag(
+        ui,
+        resp,
+        |p| pl.geo.texel(p),
+        [pl.w, pl.h],
+        axis,
+        view.crosshair[pl.ai],
+        view,
+        out,
+    );
+    if !ruling && (resp.clicked() || resp.dragged_by(egui::PointerButton::Primary)) {
+        let at = resp.interact_pointer_pos();
+        if let Some(p) = at.and_then(|p| probe_point(pl, p, doc, view, compare)) {
+            let mut c = view.crosshair;
+            c[pa] = p.ijk[pa];
+            c[pb] = p.ijk[pb];
+            if c != view.crosshair {
+                out.push(Command::SetCrosshair(c));
+            }
+        }
+    }
+    if resp.dragged_by(egui::PointerButton::Secondary)
+        || resp.dragged_by(egui::PointerButton::Middle)
+    {
+        let d = resp.drag_delta();
+        out.push(Command::SetZoom(
+            axis,
+            SliceZoom {
+                points_per_texel: pl.ppt,
+                centre: {
+                    let t = pl.geo.delta(d);
+                    Some([pl.centre[0] - t.x, pl.centre[1] - t.y])
+                },
+            },
+        ));
+    }
+    if resp.double_clicked() {
+        out.push(Command::SetZoom(axis, SliceZoom::default()));
+    }
+}
+
+/// The crosshair: the other two views' slices, each in its axis' colour.
+fn draw_crosshair(painter: &egui::Painter, pl: &Placement, view: &ViewState) {
+    let (geo, pa, pb) = (&pl.geo, pl.pa, pl.pb);
+    let cx = geo.screen(view.crosshair[pa] as f32 + 0.5, 0.0).x;
+    let cy = geo.screen(0.0, view.crosshair[pb] as f32 + 0.5).y;
+    painter.line_segment(
+        [
+            Pos2::new(cx, geo.screen(0.0, 0.0).y),
+            Pos2::new(cx, geo.screen(0.0, pl.h as f32).y),
+        ],
+        Stroke::new(1.0, axis_colour(pa).gamma_multiply(0.8)),
+    );
+    painter.line_segment(
+        [
+            Pos2::new(geo.screen(0.0, 0.0).x, cy),
+            Pos2::new(geo.screen(pl.w as f32, 0.0).x, cy),
+        ],
+        Stroke::new(1.0, axis_colour(pb).gamma_multiply(0.8)),
+    );
+}
+
+/// The window/level preset's name (lower right, when `preset_name`: not
+/// in the difference view) and the slice index of the volume's `dims`
+/// with the zoom (lower left).
+fn draw_captions(
+    painter: &egui::Painter,
+    rect: Rect,
+    pl: &Placement,
+    view: &ViewState,
+    dims: [u32; 3],
+    preset_name: bool,
+) {
+    if preset_name {
+        if let Some(wl) = crate::gui::wl_presets::label(&view.mapping) {
+            painter.text(
+                rect.right_bottom() + Vec2::new(-6.0, -4.0),
+                Align2::RIGHT_BOTTOM,
+                wl,
+                FontId::monospace(11.0),
+                Color32::from_gray(200),
+            );
+        }
+    }
+    let names = ["x", "y", "z"];
+    let ai = pl.ai;
+    painter.text(
+        rect.left_bottom() + Vec2::new(6.0, -4.0),
+        Align2::LEFT_BOTTOM,
+        format!(
+            "{} = {} / {}   {:.0}%",
+            names[ai],
+            view.crosshair[ai],
+            dims[ai],
+            pl.texel_pts * 100.0
+        ),
+        FontId::monospace(11.0),
+        axis_colour(ai),
+    );
 }

@@ -10,6 +10,7 @@ use crate::gui::command::Command;
 use crate::gui::document::Document;
 use crate::gui::state::ViewState;
 use crate::gui::tf_worker::TfTables;
+use crate::render::GpuContext;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 use glam::Vec3;
 use std::time::{Duration, Instant};
@@ -67,117 +68,12 @@ impl VolumeView {
         let id = ui.scope_id().with("volume-view");
         let resp = ui.interact(rect, id, Sense::click_and_drag());
         resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "3D view"));
-        let mut cam = view.camera;
-        let mut moved = false;
-        let ctrl = ui.input(|i| i.modifiers.command);
-        if view.scene.enabled && ctrl && resp.dragged_by(egui::PointerButton::Primary) {
-            // Ctrl+drag in the scene preview moves the volume in the view
-            // plane (the placement's translation), a point per pixel at the
-            // target's depth.
-            let d = resp.drag_delta();
-            let (_, right, up) = cam.basis();
-            let per_px = crate::gui::scene_preview::world_per_point(&cam, rect.height());
-            let shift = (right * d.x - up * d.y) * per_px;
-            crate::gui::panels::edit_view(view, out, |v| {
-                for (t, s) in v.scene.placement.translate.iter_mut().zip(shift.to_array()) {
-                    *t += s as f64;
-                }
-            });
-        } else if resp.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift)
-        {
-            let d = resp.drag_delta();
-            cam.orbit(d.x, d.y);
-            moved = true;
-        } else if resp.dragged_by(egui::PointerButton::Secondary)
-            || resp.dragged_by(egui::PointerButton::Middle)
-            || resp.dragged_by(egui::PointerButton::Primary)
-        {
-            let d = resp.drag_delta();
-            cam.pan(d.x, d.y, rect.height());
-            moved = true;
-        }
-        if resp.hovered() {
-            let (scroll, zoom, keys, shift) = ui.input(|i| {
-                let k = |key| i.key_pressed(key);
-                use egui::Key::*;
-                (
-                    super::wheel_lines(i) * 40.0,
-                    i.zoom_delta(),
-                    [
-                        k(ArrowLeft),
-                        k(ArrowRight),
-                        k(ArrowUp),
-                        k(ArrowDown),
-                        k(Plus) || k(Equals),
-                        k(Minus),
-                        k(R),
-                        k(P),
-                        k(Num1),
-                        k(Num2),
-                        k(Num3),
-                        k(Num4),
-                        k(Num5),
-                        k(Num6),
-                    ],
-                    i.modifiers.shift,
-                )
-            });
-            let step = 20.0;
-            let dirs = [(-step, 0.0), (step, 0.0), (0.0, -step), (0.0, step)];
-            for (on, (dx, dy)) in keys[..4].iter().zip(dirs) {
-                if *on {
-                    if shift {
-                        cam.pan(dx, dy, rect.height());
-                    } else {
-                        cam.orbit(dx * 0.87, dy * 0.87);
-                    }
-                    moved = true;
-                }
-            }
-            let mut factor = zoom * (1.0 + scroll * 0.002).clamp(0.5, 2.0);
-            if keys[4] {
-                factor *= 1.2;
-            }
-            if keys[5] {
-                factor /= 1.2;
-            }
-            if (factor - 1.0).abs() > 1e-4 {
-                cam.zoom(factor);
-                moved = true;
-            }
-            if keys[6] {
-                cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
-                moved = true;
-            }
-            if keys[7] {
-                cam.perspective = !cam.perspective;
-                moved = true;
-            }
-            for (i, v) in AxisView::ALL.iter().enumerate() {
-                if keys[8 + i] {
-                    cam.look_along(*v);
-                    moved = true;
-                }
-            }
-        }
-        if resp.double_clicked() {
-            cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
-            moved = true;
-        }
+        let (cam, moved) = camera_input(ui, &resp, rect, doc, view, out);
         if moved && cam != view.camera {
             out.push(Command::Camera(cam));
             self.last_move = Some(Instant::now());
         }
-
-        let still_for = self
-            .last_move
-            .map_or(f32::MAX, |t| t.elapsed().as_secs_f32());
-        let reduced = resp.dragged() || still_for < REFINE_AFTER_SECS;
-        if reduced && !resp.dragged() {
-            ui.ctx().request_repaint_after(Duration::from_secs_f32(
-                REFINE_AFTER_SECS - still_for + 0.01,
-            ));
-        }
+        let reduced = self.reduced_quality(ui, &resp);
         let ppp = ui.ctx().pixels_per_point();
         let r = view.render;
         let (size, slices) = quality(
@@ -188,70 +84,7 @@ impl VolumeView {
             reduced,
         );
         if view.scene.enabled {
-            let painter = ui.painter_at(rect);
-            painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
-            let text = match bridge.gpu_context() {
-                Some(gpu) => {
-                    match self
-                        .scene
-                        .frame(ui.ctx(), gpu, &doc.volume, &view.scene, &cam, size)
-                    {
-                        Ok((tex, err)) => {
-                            painter.image(
-                                tex,
-                                rect,
-                                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-                                Color32::WHITE,
-                            );
-                            self.scene_error = err;
-                            match err {
-                                Some(e) => format!(
-                                    "scene: {} max {:.2} LSB, rms {:.3} LSB at ({}, {})",
-                                    if view.scene.usage_for(&doc.volume) == crate::scene::Use::Fog {
-                                        "fog slabs vs reference integral"
-                                    } else {
-                                        "baked vs analytic"
-                                    },
-                                    e.max_lsb,
-                                    e.rms_lsb,
-                                    e.worst_pixel[0],
-                                    e.worst_pixel[1]
-                                ),
-                                None => "scene: the file names no analytic function".into(),
-                            }
-                        }
-                        Err(e) => format!("scene: {e}"),
-                    }
-                }
-                None => "scene: needs the GPU path".into(),
-            };
-            // The probe of the preview: both images' values under the pointer.
-            let pointer = ui.input(|i| i.pointer.hover_pos());
-            if let Some(pos) = pointer.filter(|p| rect.contains(*p)) {
-                let rel = (pos - rect.min) / rect.size();
-                let px = [
-                    ((rel.x * size[0] as f32) as u32).min(size[0].saturating_sub(1)),
-                    ((rel.y * size[1] as f32) as u32).min(size[1].saturating_sub(1)),
-                ];
-                if let Some(t) = self.scene.probe(px) {
-                    let r = Rect::from_min_size(
-                        Pos2::new(rect.min.x + 8.0, rect.max.y - 28.0),
-                        Vec2::new(rect.width() - 16.0, 20.0),
-                    );
-                    ui.put(
-                        r,
-                        egui::Label::new(egui::RichText::new(t).color(Color32::from_gray(220))),
-                    );
-                }
-            }
-            let label_rect = Rect::from_min_size(
-                rect.min + Vec2::new(8.0, 24.0),
-                Vec2::new(rect.width() - 16.0, 20.0),
-            );
-            ui.put(
-                label_rect,
-                egui::Label::new(egui::RichText::new(text).color(Color32::from_gray(220))),
-            );
+            self.scene_frame(ui, rect, doc, view, bridge.gpu_context(), &cam, size);
             self.ray = None;
             return;
         }
@@ -270,15 +103,44 @@ impl VolumeView {
         };
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
-        if let Some(info) = bridge.frame(ui.ctx(), &req) {
-            painter.image(
-                info.texture,
-                rect,
-                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-                Color32::WHITE,
-            );
+        self.volume_frame(ui, &painter, rect, bridge, &req);
+        if r.bounding_box {
+            draw_box(&painter, rect, &cam, doc, view);
+        }
+        draw_triad(&painter, rect, &cam, doc);
+        self.ray = ray_under_pointer(ui, &resp, rect, view.tf.range, bridge, &req);
+    }
+
+    /// Whether this frame is drawn at reduced quality: while dragging, and
+    /// for [`REFINE_AFTER_SECS`] after the camera last moved, with a repaint
+    /// asked for when that time is up so the still frame gets refined.
+    fn reduced_quality(&self, ui: &egui::Ui, resp: &egui::Response) -> bool {
+        let still_for = self
+            .last_move
+            .map_or(f32::MAX, |t| t.elapsed().as_secs_f32());
+        let reduced = resp.dragged() || still_for < REFINE_AFTER_SECS;
+        if reduced && !resp.dragged() {
+            ui.ctx().request_repaint_after(Duration::from_secs_f32(
+                REFINE_AFTER_SECS - still_for + 0.01,
+            ));
+        }
+        reduced
+    }
+
+    /// Paint the renderer's frame for `req`, or, while the renderer is
+    /// still being prepared, how long that has taken.
+    fn volume_frame(
+        &mut self,
+        ui: &mut egui::Ui,
+        painter: &egui::Painter,
+        rect: Rect,
+        bridge: &mut Bridge,
+        req: &FrameRequest,
+    ) {
+        if let Some(info) = bridge.frame(ui.ctx(), req) {
+            paint_image(painter, info.texture, rect);
             self.last_frame = Some(info);
-            self.reduced = reduced;
+            self.reduced = req.moving;
         } else if let Some(t) = bridge.preparing() {
             // A label, not painted text, so that screen readers (and the
             // GUI tests) find it.
@@ -289,30 +151,273 @@ impl VolumeView {
                 egui::Label::new(egui::RichText::new(text).color(Color32::from_gray(210))),
             );
         }
-        if r.bounding_box {
-            draw_box(&painter, rect, &cam, doc, view);
-        }
-        draw_triad(&painter, rect, &cam, doc);
-        self.ray = None;
-        let pointer = resp.hover_pos().filter(|p| rect.contains(*p));
-        if let (Some(pos), false) = (
-            pointer,
-            resp.dragged() || ui.input(|i| i.pointer.any_down()),
-        ) {
-            let rel = (pos - rect.min) / rect.size();
-            let pixel = [
-                ((rel.x * size[0] as f32) as u32).min(size[0].saturating_sub(1)),
-                ((rel.y * size[1] as f32) as u32).min(size[1].saturating_sub(1)),
-            ];
-            let d = super::ray_debugger::RayDebug {
-                pixel,
-                trace: bridge.trace_ray(&req, pixel),
-                domain: view.tf.range,
-            };
-            super::ray_debugger::show(ui.ctx(), rect, pos, &d);
-            self.ray = Some(d);
+    }
+
+    /// The scene preview in place of the volume: its image, the probe of
+    /// both images under the pointer, and a line on its error against the
+    /// reference (or why there is none).
+    #[allow(clippy::too_many_arguments)]
+    fn scene_frame(
+        &mut self,
+        ui: &mut egui::Ui,
+        rect: Rect,
+        doc: &Document,
+        view: &ViewState,
+        gpu: Option<&GpuContext>,
+        cam: &OrbitCamera,
+        size: [u32; 2],
+    ) {
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
+        let text = match gpu {
+            Some(gpu) => match self
+                .scene
+                .frame(ui.ctx(), gpu, &doc.volume, &view.scene, cam, size)
+            {
+                Ok((tex, err)) => {
+                    paint_image(&painter, tex, rect);
+                    self.scene_error = err;
+                    scene_error_text(err, &view.scene, &doc.volume)
+                }
+                Err(e) => format!("scene: {e}"),
+            },
+            None => "scene: needs the GPU path".into(),
+        };
+        self.scene_probe(ui, rect, size);
+        let label_rect = Rect::from_min_size(
+            rect.min + Vec2::new(8.0, 24.0),
+            Vec2::new(rect.width() - 16.0, 20.0),
+        );
+        ui.put(
+            label_rect,
+            egui::Label::new(egui::RichText::new(text).color(Color32::from_gray(220))),
+        );
+    }
+
+    /// The probe of the preview: both images' values under the pointer, in
+    /// a label along the view's bottom.
+    fn scene_probe(&self, ui: &mut egui::Ui, rect: Rect, size: [u32; 2]) {
+        let pointer = ui.input(|i| i.pointer.hover_pos());
+        let Some(pos) = pointer.filter(|p| rect.contains(*p)) else {
+            return;
+        };
+        if let Some(t) = self.scene.probe(pixel_at(rect, pos, size)) {
+            let r = Rect::from_min_size(
+                Pos2::new(rect.min.x + 8.0, rect.max.y - 28.0),
+                Vec2::new(rect.width() - 16.0, 20.0),
+            );
+            ui.put(
+                r,
+                egui::Label::new(egui::RichText::new(t).color(Color32::from_gray(220))),
+            );
         }
     }
+}
+
+/// Paint texture `tex` over the whole of `rect`.
+fn paint_image(painter: &egui::Painter, tex: egui::TextureId, rect: Rect) {
+    painter.image(
+        tex,
+        rect,
+        Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+        Color32::WHITE,
+    );
+}
+
+/// The image pixel under `pos` for an image of `size` pixels filling `rect`.
+fn pixel_at(rect: Rect, pos: Pos2, size: [u32; 2]) -> [u32; 2] {
+    let rel = (pos - rect.min) / rect.size();
+    [
+        ((rel.x * size[0] as f32) as u32).min(size[0].saturating_sub(1)),
+        ((rel.y * size[1] as f32) as u32).min(size[1].saturating_sub(1)),
+    ]
+}
+
+/// The scene preview's line on its error: what was compared with what and
+/// how far apart they are, or that there is no analytic reference.
+fn scene_error_text(
+    err: Option<crate::scene::compare::SurfaceError>,
+    scene: &crate::gui::scene_state::SceneState,
+    volume: &crate::volume::Volume,
+) -> String {
+    match err {
+        Some(e) => format!(
+            "scene: {} max {:.2} LSB, rms {:.3} LSB at ({}, {})",
+            if scene.usage_for(volume) == crate::scene::Use::Fog {
+                "fog slabs vs reference integral"
+            } else {
+                "baked vs analytic"
+            },
+            e.max_lsb,
+            e.rms_lsb,
+            e.worst_pixel[0],
+            e.worst_pixel[1]
+        ),
+        None => "scene: the file names no analytic function".into(),
+    }
+}
+
+/// The ray debugger: while the pointer rests over the view (no button
+/// down), trace the ray of the pixel under it and show the trace, its
+/// values against the transfer function's `domain`.
+fn ray_under_pointer(
+    ui: &egui::Ui,
+    resp: &egui::Response,
+    rect: Rect,
+    domain: [f32; 2],
+    bridge: &mut Bridge,
+    req: &FrameRequest,
+) -> Option<super::ray_debugger::RayDebug> {
+    let pointer = resp.hover_pos().filter(|p| rect.contains(*p));
+    let (Some(pos), false) = (
+        pointer,
+        resp.dragged() || ui.input(|i| i.pointer.any_down()),
+    ) else {
+        return None;
+    };
+    let pixel = pixel_at(rect, pos, req.size);
+    let d = super::ray_debugger::RayDebug {
+        pixel,
+        trace: bridge.trace_ray(req, pixel),
+        domain,
+    };
+    super::ray_debugger::show(ui.ctx(), rect, pos, &d);
+    Some(d)
+}
+
+/// The camera after this frame's pointer and keys over the view, and
+/// whether it moved. Ctrl+drag in the scene preview moves the volume's
+/// placement instead (pushed to `out`), leaving the camera alone.
+fn camera_input(
+    ui: &egui::Ui,
+    resp: &egui::Response,
+    rect: Rect,
+    doc: &Document,
+    view: &ViewState,
+    out: &mut Vec<Command>,
+) -> (OrbitCamera, bool) {
+    let mut cam = view.camera;
+    let mut moved = camera_drag(ui, resp, rect, view, &mut cam, out);
+    if resp.hovered() {
+        moved |= camera_keys(ui, rect, doc, &mut cam);
+    }
+    if resp.double_clicked() {
+        cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
+        moved = true;
+    }
+    (cam, moved)
+}
+
+/// Dragging: orbit with the left button, pan with the right or middle one
+/// (or Shift+left); Ctrl+left in the scene preview moves the placement.
+/// True when the camera moved.
+fn camera_drag(
+    ui: &egui::Ui,
+    resp: &egui::Response,
+    rect: Rect,
+    view: &ViewState,
+    cam: &mut OrbitCamera,
+    out: &mut Vec<Command>,
+) -> bool {
+    let ctrl = ui.input(|i| i.modifiers.command);
+    if view.scene.enabled && ctrl && resp.dragged_by(egui::PointerButton::Primary) {
+        // Ctrl+drag in the scene preview moves the volume in the view
+        // plane (the placement's translation), a point per pixel at the
+        // target's depth.
+        let d = resp.drag_delta();
+        let (_, right, up) = cam.basis();
+        let per_px = crate::gui::scene_preview::world_per_point(cam, rect.height());
+        let shift = (right * d.x - up * d.y) * per_px;
+        crate::gui::panels::edit_view(view, out, |v| {
+            for (t, s) in v.scene.placement.translate.iter_mut().zip(shift.to_array()) {
+                *t += s as f64;
+            }
+        });
+        false
+    } else if resp.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
+        let d = resp.drag_delta();
+        cam.orbit(d.x, d.y);
+        true
+    } else if resp.dragged_by(egui::PointerButton::Secondary)
+        || resp.dragged_by(egui::PointerButton::Middle)
+        || resp.dragged_by(egui::PointerButton::Primary)
+    {
+        let d = resp.drag_delta();
+        cam.pan(d.x, d.y, rect.height());
+        true
+    } else {
+        false
+    }
+}
+
+/// Wheel, pinch and keys over the view: arrows orbit (Shift+arrows pan),
+/// scroll, pinch and +/− zoom, R resets, P toggles the projection and 1–6
+/// look along ±X/±Y/±Z. True when the camera moved.
+fn camera_keys(ui: &egui::Ui, rect: Rect, doc: &Document, cam: &mut OrbitCamera) -> bool {
+    let mut moved = false;
+    let (scroll, zoom, keys, shift) = ui.input(|i| {
+        let k = |key| i.key_pressed(key);
+        use egui::Key::*;
+        (
+            super::wheel_lines(i) * 40.0,
+            i.zoom_delta(),
+            [
+                k(ArrowLeft),
+                k(ArrowRight),
+                k(ArrowUp),
+                k(ArrowDown),
+                k(Plus) || k(Equals),
+                k(Minus),
+                k(R),
+                k(P),
+                k(Num1),
+                k(Num2),
+                k(Num3),
+                k(Num4),
+                k(Num5),
+                k(Num6),
+            ],
+            i.modifiers.shift,
+        )
+    });
+    let step = 20.0;
+    let dirs = [(-step, 0.0), (step, 0.0), (0.0, -step), (0.0, step)];
+    for (on, (dx, dy)) in keys[..4].iter().zip(dirs) {
+        if *on {
+            if shift {
+                cam.pan(dx, dy, rect.height());
+            } else {
+                cam.orbit(dx * 0.87, dy * 0.87);
+            }
+            moved = true;
+        }
+    }
+    let mut factor = zoom * (1.0 + scroll * 0.002).clamp(0.5, 2.0);
+    if keys[4] {
+        factor *= 1.2;
+    }
+    if keys[5] {
+        factor /= 1.2;
+    }
+    if (factor - 1.0).abs() > 1e-4 {
+        cam.zoom(factor);
+        moved = true;
+    }
+    if keys[6] {
+        cam.reset_fitted(doc.box_half(), rect.width() / rect.height().max(1.0));
+        moved = true;
+    }
+    if keys[7] {
+        cam.perspective = !cam.perspective;
+        moved = true;
+    }
+    for (i, v) in AxisView::ALL.iter().enumerate() {
+        if keys[8 + i] {
+            cam.look_along(*v);
+            moved = true;
+        }
+    }
+    moved
 }
 
 /// A small axes triad in the view's lower-left corner: the patient's R, A
