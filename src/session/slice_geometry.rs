@@ -1,9 +1,10 @@
 //! Where a slice's texels land on screen: the oriented mapping of a slice
-//! view (and of an exported one), and the zoom that fits a slice to its
-//! rectangle.
+//! view (and of an exported one), the zoom that fits a slice to its
+//! rectangle, and a view's placement of its slice in a frame.
 
-use super::orientation::Orientation;
-use super::state::{Axis, SliceZoom};
+use super::orientation::{self, Orientation};
+use super::slice;
+use super::state::{Axis, SliceZoom, ViewState};
 use crate::volume::Volume;
 use ecolor::Color32;
 use emath::{Pos2, Rect, Vec2};
@@ -117,4 +118,75 @@ pub fn effective_zoom(zoom: &SliceZoom, rect: Rect, tex: [u32; 2], asp: Vec2) ->
         .centre
         .unwrap_or([tex[0] as f32 / 2.0, tex[1] as f32 / 2.0]);
     (ppt, centre)
+}
+
+/// Where the slice lies in its view this frame: its axes, its size in
+/// texels (one tile and all), its zoom and the screen mapping.
+pub struct Placement {
+    /// The slice view's normal.
+    pub axis: Axis,
+    /// The normal's index.
+    pub ai: usize,
+    /// The in-plane axes (u, v).
+    pub pa: usize,
+    /// The second in-plane axis.
+    pub pb: usize,
+    /// One tile's size in texels.
+    pub w: u32,
+    /// One tile's height in texels.
+    pub h: u32,
+    /// Tiles along each side.
+    pub tiles: u32,
+    /// The whole image's size in texels.
+    pub tex: [u32; 2],
+    /// The texel's shape (spacing).
+    pub asp: Vec2,
+    /// Points per texel, and the texel at the view centre.
+    pub ppt: f32,
+    /// The texel at the view centre.
+    pub centre: [f32; 2],
+    /// How the volume lies on screen.
+    pub orient: Orientation,
+    /// Texels to screen.
+    pub geo: Geometry,
+    /// The smaller side of a texel on screen, in points.
+    pub texel_pts: f32,
+}
+
+impl Placement {
+    /// The placement of `axis`' slice in `rect` for `view`.
+    pub fn new(vol: &Volume, view: &ViewState, axis: Axis, rect: Rect) -> Self {
+        let ai = axis.index();
+        let (pa, pb) = axis.plane();
+        let (w, h) = slice::slice_size(vol, axis);
+        let tiles = view.tiles.clamp(1, 8);
+        let tex = [w * tiles, h * tiles];
+        let asp = aspect(vol, axis);
+        let zoom = view.zoom[ai];
+        let (ppt, centre) = effective_zoom(&zoom, rect, tex, asp);
+        let orient = orientation::of(&vol.grid, axis, view.convention);
+        let geo = Geometry::oriented(
+            rect.center(),
+            centre,
+            Vec2::new(ppt * asp.x, ppt * asp.y),
+            &orient,
+        );
+        let texel_pts = geo.scale.x.min(geo.scale.y);
+        Self {
+            axis,
+            ai,
+            pa,
+            pb,
+            w,
+            h,
+            tiles,
+            tex,
+            asp,
+            ppt,
+            centre,
+            orient,
+            geo,
+            texel_pts,
+        }
+    }
 }
