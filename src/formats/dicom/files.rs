@@ -124,11 +124,3 @@ pub(super) fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     out.dedup();
     Ok(out)
 }
-
-/// The name of a file in messages.
-pub fn name(p: &Path) -> String {
-    p.file_name().map_or_else(
-        || p.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
-}

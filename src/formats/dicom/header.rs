@@ -26,6 +26,10 @@ pub struct Header {
     pub pixel_len: Option<u64>,
     /// The file has a PixelData element.
     pub has_pixels: bool,
+    /// Where the header of the top-level PixelData element starts in the
+    /// file (None: deflated data set, a file without the DICM marker, or
+    /// no pixel data), for a later read of the pixel data alone.
+    pub pixel_at: Option<usize>,
     /// The file has float pixel data, which is not read.
     pub float_pixels: bool,
     /// SOP Class UID.
@@ -95,9 +99,15 @@ pub struct Header {
 }
 
 /// A file's bytes, bounds-checked and parsed. `until_pixels` stops before
-/// the pixel data (for grouping a series without holding every slice).
+/// the pixel data (for grouping a series without holding every slice); the
+/// file is then mapped to be read on demand, so that only the pages the
+/// bounds walk and the parse touch are read, not the pixel data.
 pub fn open(path: &Path, opts: &LoadOptions, until_pixels: bool) -> Result<(Object, Header)> {
-    let bytes = io::map_file(path)?;
+    let bytes = if until_pixels {
+        io::map_file_lazy(path, 0)?
+    } else {
+        io::map_file(path)?
+    };
     open_bytes(&bytes, opts, until_pixels)
 }
 
@@ -107,7 +117,7 @@ pub fn open_bytes(
     opts: &LoadOptions,
     until_pixels: bool,
 ) -> Result<(Object, Header)> {
-    let wrapped;
+    let mut wrapped = Vec::new();
     let bytes = if scan::meta_start(bytes).is_none() {
         match super::bare::wrap(bytes) {
             Some(w) => {
@@ -119,7 +129,11 @@ pub fn open_bytes(
     } else {
         bytes
     };
-    let scanned = scan::scan(bytes, opts)?;
+    let mut scanned = scan::scan(bytes, opts)?;
+    if !wrapped.is_empty() {
+        // The offsets are in the wrapped bytes, not in the file.
+        scanned.pixel_at = None;
+    }
     let mut o = OpenFileOptions::new();
     if until_pixels {
         o = o.read_until(tags::PIXEL_DATA);
@@ -274,6 +288,23 @@ pub fn per_frame(obj: &InMemDicomObject) -> Option<&[InMemDicomObject]> {
     obj.get(tags::PER_FRAME_FUNCTIONAL_GROUPS_SEQUENCE)?.items()
 }
 
+/// PixelSpacing, else ImagerPixelSpacing, else the first frame's pixel
+/// measures (enhanced multi-frame objects).
+fn pixel_spacing(o: &InMemDicomObject) -> Option<[f64; 2]> {
+    array::<2>(floats(o, tags::PIXEL_SPACING))
+        .or_else(|| array::<2>(floats(o, tags::IMAGER_PIXEL_SPACING)))
+        .or_else(|| {
+            per_frame(o).and_then(|f| {
+                array::<2>(functional(
+                    o,
+                    f.first(),
+                    tags::PIXEL_MEASURES_SEQUENCE,
+                    tags::PIXEL_SPACING,
+                ))
+            })
+        })
+}
+
 const PHI: [(Tag, &str); 10] = [
     (tags::PATIENT_NAME, "patient name"),
     (tags::PATIENT_ID, "patient id"),
@@ -301,18 +332,7 @@ impl Header {
             }
         };
         let us = |tag: Tag| int(o, tag).and_then(|v| u16::try_from(v).ok());
-        let ps = array::<2>(floats(o, tags::PIXEL_SPACING))
-            .or_else(|| array::<2>(floats(o, tags::IMAGER_PIXEL_SPACING)))
-            .or_else(|| {
-                per_frame(o).and_then(|f| {
-                    array::<2>(functional(
-                        o,
-                        f.first(),
-                        tags::PIXEL_MEASURES_SEQUENCE,
-                        tags::PIXEL_SPACING,
-                    ))
-                })
-            });
+        let ps = pixel_spacing(o);
         let slope = float(o, tags::RESCALE_SLOPE);
         let intercept = float(o, tags::RESCALE_INTERCEPT);
         let window = match (float(o, tags::WINDOW_CENTER), float(o, tags::WINDOW_WIDTH)) {
@@ -329,6 +349,7 @@ impl Header {
             big_endian: s.big_endian,
             pixel_len: s.pixel_len,
             has_pixels: s.has_pixels,
+            pixel_at: s.pixel_at,
             float_pixels: s.float_pixels,
             sop_class: obj.meta().media_storage_sop_class_uid().to_string(),
             rows: us(tags::ROWS).unwrap_or(0) as u32,

@@ -2,7 +2,6 @@
 //! orientation, units, window. Patient-identifying fields are left out
 //! unless the user asked for them (`--show-phi`); a note says they exist.
 
-use super::geometry;
 use super::header::Header;
 use dicom_encoding::transfer_syntax::TransferSyntaxIndex;
 use dicom_transfer_syntax_registry::TransferSyntaxRegistry;
@@ -32,11 +31,12 @@ pub fn units(h: &Header) -> Option<String> {
 
 /// Metadata pairs for a volume whose first slice has header `h`, with
 /// the orientation and window actually used (enhanced files keep them in
-/// functional groups).
+/// functional groups), as described by [`super::geometry::describe`] and
+/// [`super::window_text`].
 pub fn build(
     h: &Header,
-    orientation: Option<&[f64; 6]>,
-    window: Option<(f64, f64)>,
+    orientation: Option<String>,
+    window: Option<String>,
     show_phi: bool,
 ) -> Vec<(String, String)> {
     let mut m: Vec<(String, String)> = Vec::new();
@@ -51,16 +51,13 @@ pub fn build(
         put("series uid", v.clone());
     }
     if let Some(o) = orientation {
-        put("orientation", geometry::describe(o));
+        put("orientation", o);
     }
     if let Some(u) = units(h) {
         put("units", u);
     }
-    if let Some((c, w)) = window {
-        put(
-            "window",
-            format!("center {} width {}", geometry::num(c), geometry::num(w)),
-        );
+    if let Some(w) = window {
+        put("window", w);
     }
     if h.photometric != "MONOCHROME2" {
         let note = match h.photometric.as_str() {
@@ -102,17 +99,17 @@ mod tests {
     #[test]
     fn phi_only_when_asked() {
         let h = header();
-        let m = build(&h, None, h.window, false);
+        let m = build(&h, None, h.window.map(super::super::window_text), false);
         assert!(m.iter().all(|(_, v)| !v.contains("Doe")), "{m:?}");
         assert!(m.iter().any(|(k, _)| k == "patient"));
-        let m = build(&h, None, h.window, true);
+        let m = build(&h, None, h.window.map(super::super::window_text), true);
         assert!(m.contains(&("patient name".into(), "Doe^Jane".into())));
     }
 
     #[test]
     fn units_and_window() {
         let h = header();
-        let m = build(&h, None, h.window, false);
+        let m = build(&h, None, h.window.map(super::super::window_text), false);
         assert!(m.contains(&("units".into(), "HU".into())));
         assert!(m.contains(&("window".into(), "center 40 width 400".into())));
         assert!(m.contains(&("transfer".into(), "Explicit VR Little Endian".into())));

@@ -27,6 +27,10 @@ pub mod series;
 mod testfile;
 pub mod values;
 
+/// Load the series among `paths`, reading files in parallel and reporting
+/// progress. Where the files hold several series, `opts.series` picks one
+/// (the error lists them otherwise); [`list_series`] lists them up front.
+pub use series::load_series_with_progress;
 pub use series::{collect_files, dir_has_dicom, is_dicom_file, list_series, SeriesInfo};
 
 use super::{FormatError, LoadOptions, Loader, Result};
@@ -90,7 +94,7 @@ pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<Volume> {
     };
     build(
         &h,
-        raw,
+        vec![raw],
         Placement {
             dims,
             rescale: f.rescale,
@@ -114,17 +118,6 @@ pub fn load_dir(dir: &Path, opts: &LoadOptions) -> Result<Volume> {
 /// Load the series among `paths` (files, or folders to search).
 pub fn load_series(paths: &[PathBuf], opts: &LoadOptions) -> Result<Volume> {
     load_series_with_progress(paths, opts, &|_, _| {})
-}
-
-/// Load the series among `paths`, reading files in parallel and reporting
-/// progress. Where the files hold several series, `opts.series` picks one
-/// (the error lists them otherwise); [`list_series`] lists them up front.
-pub fn load_series_with_progress(
-    paths: &[PathBuf],
-    opts: &LoadOptions,
-    progress: Progress<'_>,
-) -> Result<Volume> {
-    series::load_series_with_progress(paths, opts, progress)
 }
 
 /// Where the slices go and how their values scale.
@@ -180,10 +173,19 @@ fn grid_of(p: &Placement, ps: [f64; 2]) -> Grid {
     )
 }
 
-/// Assemble the volume from stored values of all slices and their placement.
-fn build(h: &header::Header, raw: Raw, mut p: Placement, opts: &LoadOptions) -> Result<Volume> {
+/// Assemble the volume from the stored values of its slices (one buffer
+/// per file, all of one kind) and their placement.
+fn build(
+    h: &header::Header,
+    slabs: Vec<Raw>,
+    mut p: Placement,
+    opts: &LoadOptions,
+) -> Result<Volume> {
+    let raw = values::join(slabs);
     let channels = h.samples as u8;
-    let frame_len = h.frame_samples().unwrap_or(0) as usize;
+    // Rows x columns x samples per pixel, as the header's frame_samples
+    // (checked when the pixels were decoded).
+    let frame_len = p.dims.w as usize * p.dims.h as usize * channels as usize;
     let samples = if channels == 1 {
         values::finish(raw, &p.rescale, frame_len)
     } else {
@@ -197,15 +199,25 @@ fn build(h: &header::Header, raw: Raw, mut p: Placement, opts: &LoadOptions) -> 
             [1.0, 1.0]
         }
     };
+    // The orientation and window in words, with the grid: all that the
+    // volume takes from geometry.rs.
+    let orientation = p.orientation.as_ref().map(geometry::describe);
+    let window = p.window.map(window_text);
     let grid = grid_of(&p, ps);
+    let metadata = metadata::build(h, orientation, window, opts.show_phi);
     let mut v = Volume::with_levels(grid, channels, vec![samples])?;
     // Grey values are physical (HU, Gy, MR intensity); colour is unorm.
     v.normalized = channels > 1;
     v.srgb = false;
     v.format = "dicom".into();
-    v.metadata = metadata::build(h, p.orientation.as_ref(), p.window, opts.show_phi);
+    v.metadata = metadata;
     v.warnings = warnings;
     Ok(v)
+}
+
+/// A window (centre, width) for the metadata.
+fn window_text((c, w): (f64, f64)) -> String {
+    format!("center {} width {}", geometry::num(c), geometry::num(w))
 }
 
 /// Put the file's name into an error from one file of a series.

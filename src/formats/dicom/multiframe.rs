@@ -7,6 +7,7 @@ use super::geometry::{self, dot};
 use super::header::{functional, per_frame, Header, Object};
 use super::values::Rescale;
 use dicom_dictionary_std::tags;
+use dicom_object::InMemDicomObject;
 
 /// The geometry and value scale of a file's frames, in output order.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,114 +70,10 @@ pub fn layout(obj: &Object, h: &Header) -> Frames {
         window: h.window,
         warnings: Vec::new(),
     };
-    let mut points: Option<Vec<[f64; 3]>> = None;
-    if let Some(pf) = per_frame(obj) {
-        if pf.len() > n {
-            f.warnings.push(format!(
-                "the per-frame functional groups have {} items for {n} frame{}: the first {n} are used",
-                pf.len(),
-                if n == 1 { "" } else { "s" }
-            ));
-        }
-        let pf = &pf[..pf.len().min(n)];
-        if pf.len() == n {
-            let fg = |i: usize, seq, tag| functional(obj, pf.get(i), seq, tag);
-            f.orientation = arr(fg(
-                0,
-                tags::PLANE_ORIENTATION_SEQUENCE,
-                tags::IMAGE_ORIENTATION_PATIENT,
-            ))
-            .or(f.orientation);
-            f.pixel_spacing =
-                arr(fg(0, tags::PIXEL_MEASURES_SEQUENCE, tags::PIXEL_SPACING)).or(f.pixel_spacing);
-            if let Some(t) = fg(
-                0,
-                tags::PIXEL_MEASURES_SEQUENCE,
-                tags::SPACING_BETWEEN_SLICES,
-            )
-            .or_else(|| fg(0, tags::PIXEL_MEASURES_SEQUENCE, tags::SLICE_THICKNESS))
-            .and_then(|v| v.first().copied())
-            .filter(|t| *t > 0.0)
-            {
-                f.z_spacing = t;
-            }
-            let (c, w) = (
-                fg(0, tags::FRAME_VOILUT_SEQUENCE, tags::WINDOW_CENTER),
-                fg(0, tags::FRAME_VOILUT_SEQUENCE, tags::WINDOW_WIDTH),
-            );
-            if let (Some(c), Some(w)) = (c, w) {
-                if let (Some(&c), Some(&w)) = (c.first(), w.first()) {
-                    f.window = Some((c, w));
-                }
-            }
-            for (i, r) in f.rescale.iter_mut().enumerate() {
-                let s = fg(
-                    i,
-                    tags::PIXEL_VALUE_TRANSFORMATION_SEQUENCE,
-                    tags::RESCALE_SLOPE,
-                );
-                let b = fg(
-                    i,
-                    tags::PIXEL_VALUE_TRANSFORMATION_SEQUENCE,
-                    tags::RESCALE_INTERCEPT,
-                );
-                if let Some(s) = s.and_then(|v| v.first().copied()) {
-                    r.slope = s;
-                }
-                if let Some(b) = b.and_then(|v| v.first().copied()) {
-                    r.intercept = b;
-                }
-            }
-            let p: Option<Vec<[f64; 3]>> = (0..n)
-                .map(|i| {
-                    arr(fg(
-                        i,
-                        tags::PLANE_POSITION_SEQUENCE,
-                        tags::IMAGE_POSITION_PATIENT,
-                    ))
-                })
-                .collect();
-            points = p;
-        } else {
-            f.warnings.push(format!(
-                "the per-frame functional groups have {} items for {n} frames: frame positions ignored",
-                pf.len()
-            ));
-        }
-    }
+    let mut points = per_frame(obj).and_then(|pf| functional_groups(obj, pf, n, &mut f));
     if points.is_none() {
         if let Some(off) = &h.grid_offsets {
-            if off.len() == n {
-                let ipp = h.position.unwrap_or([0.0; 3]);
-                let nrm = f
-                    .orientation
-                    .as_ref()
-                    .and_then(geometry::normal)
-                    .unwrap_or([0.0, 0.0, 1.0]);
-                let z0 = dot(ipp, nrm);
-                // PS3.3 C.8.8.3.2: offsets are relative to the image
-                // position when the first is 0, else absolute z values.
-                let rel = off.first() == Some(&0.0);
-                points = Some(
-                    off.iter()
-                        .map(|&o| {
-                            let z = if rel { z0 + o } else { o };
-                            let d = z - z0;
-                            [
-                                ipp[0] + d * nrm[0],
-                                ipp[1] + d * nrm[1],
-                                ipp[2] + d * nrm[2],
-                            ]
-                        })
-                        .collect(),
-                );
-            } else if n > 1 {
-                f.warnings.push(format!(
-                    "GridFrameOffsetVector has {} values for {n} frames: frames kept in file order, z spacing {}",
-                    off.len(),
-                    geometry::num(f.z_spacing)
-                ));
-            }
+            points = grid_offsets(h, off, n, &mut f);
         }
     }
     if let Some(p) = points {
@@ -195,6 +92,114 @@ pub fn layout(obj: &Object, h: &Header) -> Frames {
         ));
     }
     f
+}
+
+/// Orientation, spacing, window and rescale from the functional groups of
+/// an enhanced object (`pf` the per-frame items), and each frame's
+/// position; None, with a warning, where there is not an item per frame.
+fn functional_groups(
+    obj: &Object,
+    pf: &[InMemDicomObject],
+    n: usize,
+    f: &mut Frames,
+) -> Option<Vec<[f64; 3]>> {
+    if pf.len() > n {
+        f.warnings.push(format!(
+            "the per-frame functional groups have {} items for {n} frame{}: the first {n} are used",
+            pf.len(),
+            if n == 1 { "" } else { "s" }
+        ));
+    }
+    let pf = &pf[..pf.len().min(n)];
+    if pf.len() != n {
+        f.warnings.push(format!(
+            "the per-frame functional groups have {} items for {n} frames: frame positions ignored",
+            pf.len()
+        ));
+        return None;
+    }
+    let fg = |i: usize, seq, tag| functional(obj, pf.get(i), seq, tag);
+    let first = |seq, tag| fg(0, seq, tag).and_then(|v| v.first().copied());
+    f.orientation = arr(fg(
+        0,
+        tags::PLANE_ORIENTATION_SEQUENCE,
+        tags::IMAGE_ORIENTATION_PATIENT,
+    ))
+    .or(f.orientation);
+    f.pixel_spacing =
+        arr(fg(0, tags::PIXEL_MEASURES_SEQUENCE, tags::PIXEL_SPACING)).or(f.pixel_spacing);
+    if let Some(t) = first(tags::PIXEL_MEASURES_SEQUENCE, tags::SPACING_BETWEEN_SLICES)
+        .or_else(|| first(tags::PIXEL_MEASURES_SEQUENCE, tags::SLICE_THICKNESS))
+        .filter(|t| *t > 0.0)
+    {
+        f.z_spacing = t;
+    }
+    let (c, w) = (
+        fg(0, tags::FRAME_VOILUT_SEQUENCE, tags::WINDOW_CENTER),
+        fg(0, tags::FRAME_VOILUT_SEQUENCE, tags::WINDOW_WIDTH),
+    );
+    if let (Some(c), Some(w)) = (c, w) {
+        if let (Some(&c), Some(&w)) = (c.first(), w.first()) {
+            f.window = Some((c, w));
+        }
+    }
+    let pvt = tags::PIXEL_VALUE_TRANSFORMATION_SEQUENCE;
+    for (i, r) in f.rescale.iter_mut().enumerate() {
+        if let Some(s) = fg(i, pvt, tags::RESCALE_SLOPE).and_then(|v| v.first().copied()) {
+            r.slope = s;
+        }
+        if let Some(b) = fg(i, pvt, tags::RESCALE_INTERCEPT).and_then(|v| v.first().copied()) {
+            r.intercept = b;
+        }
+    }
+    (0..n)
+        .map(|i| {
+            arr(fg(
+                i,
+                tags::PLANE_POSITION_SEQUENCE,
+                tags::IMAGE_POSITION_PATIENT,
+            ))
+        })
+        .collect()
+}
+
+/// Each frame's position from GridFrameOffsetVector (RT dose); None, with
+/// a warning where there are several frames, where it does not have one
+/// value per frame.
+fn grid_offsets(h: &Header, off: &[f64], n: usize, f: &mut Frames) -> Option<Vec<[f64; 3]>> {
+    if off.len() != n {
+        if n > 1 {
+            f.warnings.push(format!(
+                "GridFrameOffsetVector has {} values for {n} frames: frames kept in file order, z spacing {}",
+                off.len(),
+                geometry::num(f.z_spacing)
+            ));
+        }
+        return None;
+    }
+    let ipp = h.position.unwrap_or([0.0; 3]);
+    let nrm = f
+        .orientation
+        .as_ref()
+        .and_then(geometry::normal)
+        .unwrap_or([0.0, 0.0, 1.0]);
+    let z0 = dot(ipp, nrm);
+    // PS3.3 C.8.8.3.2: offsets are relative to the image position when the
+    // first is 0, else absolute z values.
+    let rel = off.first() == Some(&0.0);
+    Some(
+        off.iter()
+            .map(|&o| {
+                let z = if rel { z0 + o } else { o };
+                let d = z - z0;
+                [
+                    ipp[0] + d * nrm[0],
+                    ipp[1] + d * nrm[1],
+                    ipp[2] + d * nrm[2],
+                ]
+            })
+            .collect(),
+    )
 }
 
 /// Sort frames by their position along the normal and take the spacing

@@ -4,14 +4,16 @@
 //! dicom-pixeldata. Transfer syntaxes without a pure-Rust decoder get a
 //! "compressed with X" error.
 
-use super::super::{FormatError, LoadOptions, Result};
-use super::header::{Header, Object};
-use super::rle;
+use super::super::{io, FormatError, LoadOptions, Result};
+use super::header::{self, Header, Object};
 use super::values::{Layout, Raw};
+use super::{rle, scan};
 use dicom_core::value::{PrimitiveValue, Value};
 use dicom_dictionary_std::tags;
 use dicom_encoding::transfer_syntax::TransferSyntaxIndex;
+use dicom_object::InMemDicomObject;
 use dicom_transfer_syntax_registry::TransferSyntaxRegistry;
+use std::path::Path;
 
 /// RLE Lossless, decoded here for every bit depth.
 const RLE_LOSSLESS: &str = "1.2.840.10008.1.2.5";
@@ -134,9 +136,96 @@ fn unpack_bits(b: &[u8], n: usize) -> Vec<u8> {
 
 /// Decode all frames of a parsed file into stored values.
 pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
+    Ok(decode_element(obj, Some(obj), h, opts)?.0)
+}
+
+/// The pixels of one file of a series, `h` being its header from the
+/// header pass: the file is mapped once more, to be read on demand, and
+/// only its pixel data element is parsed, from where the header pass found
+/// it (the whole file is parsed where that element cannot be read alone).
+/// Checks that the file still holds the pixel data the header pass saw,
+/// and that it decodes to one frame's samples.
+pub fn read_slice(path: &Path, h: &Header, opts: &LoadOptions) -> Result<Raw> {
+    let bytes = io::map_file_lazy(path, 0)?;
+    let (raw, n) = match element_alone(&bytes, h)? {
+        Some(px) => decode_element(&px, None, h, opts)?,
+        None => {
+            let (obj, now) = header::open_bytes(&bytes, opts, false)?;
+            if !same_layout(h, &now) {
+                return Err(changed());
+            }
+            decode_element(&obj, Some(&obj), &now, opts)?
+        }
+    };
+    if raw.len() != n {
+        return Err(FormatError::invalid(format!(
+            "decoded {} samples where {} has {n}",
+            raw.len(),
+            h.describe()
+        )));
+    }
+    Ok(raw)
+}
+
+fn changed() -> FormatError {
+    FormatError::invalid("the file changed while it was read")
+}
+
+/// True when two files' pixels are laid out alike (size, samples, type
+/// and colour model), so that they can be slices of one volume.
+pub fn same_layout(a: &Header, b: &Header) -> bool {
+    (
+        a.rows,
+        a.cols,
+        a.samples,
+        a.bits_allocated,
+        a.signed,
+        &a.photometric,
+    ) == (
+        b.rows,
+        b.cols,
+        b.samples,
+        b.bits_allocated,
+        b.signed,
+        &b.photometric,
+    )
+}
+
+/// The top-level pixel data element of a file, parsed on its own from
+/// `h.pixel_at` after a bounds walk of that part; None where it cannot be
+/// read alone: a deflated data set, or compressed data other than RLE,
+/// whose decoders read the whole object.
+fn element_alone(bytes: &[u8], h: &Header) -> Result<Option<InMemDicomObject>> {
+    let Some(at) = h.pixel_at else {
+        return Ok(None);
+    };
+    if h.pixel_len.is_none() && h.ts_uid != RLE_LOSSLESS {
+        return Ok(None);
+    }
+    let ts = TransferSyntaxRegistry.get(&h.ts_uid).ok_or_else(|| {
+        FormatError::Unsupported(format!("transfer syntax {} (not a known one)", h.ts_uid))
+    })?;
+    let now = scan::scan_from(bytes, at, &h.ts_uid)?;
+    if now.pixel_at != Some(at) || now.pixel_len != h.pixel_len {
+        return Err(changed());
+    }
+    InMemDicomObject::read_dataset_with_ts(&bytes[at..], ts)
+        .map(Some)
+        .map_err(|e| FormatError::invalid(format!("DICOM parse error: {}", header::chain(&e))))
+}
+
+/// Decode the pixel data element of `pixels` into stored values, with the
+/// number of samples expected. `whole` is the file's object, which the
+/// decoders of compressed data other than RLE read.
+fn decode_element(
+    pixels: &InMemDicomObject,
+    whole: Option<&Object>,
+    h: &Header,
+    opts: &LoadOptions,
+) -> Result<(Raw, usize)> {
     check_supported(h)?;
     let (n, need) = sizes(h, opts)?;
-    let elem = obj
+    let elem = pixels
         .get(tags::PIXEL_DATA)
         .ok_or_else(|| FormatError::invalid("the file has no pixel data"))?;
     let layout = Layout {
@@ -146,38 +235,19 @@ pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
         signed: h.signed,
         big_endian: h.big_endian,
     };
-    let truncated = |have: u64| FormatError::Truncated {
-        what: format!("pixel data of {}", h.describe()),
-        expected: need,
-        actual: have,
+    // Decoders write native (little-endian) samples.
+    let decoded = Layout {
+        big_endian: false,
+        ..layout
     };
     let raw = match elem.value() {
         Value::PixelSequence(seq) if h.ts_uid == RLE_LOSSLESS => {
-            let frags = seq.fragments();
-            if frags.len() != h.frames as usize {
-                return Err(FormatError::invalid(format!(
-                    "RLE pixel data has {} fragments for {} frames (each frame must be one fragment)",
-                    frags.len(),
-                    h.frames
-                )));
-            }
-            let pixels = h.rows as usize * h.cols as usize;
-            let bps = (h.bits_allocated / 8) as usize;
-            let mut data = Vec::with_capacity(need as usize);
-            for f in frags {
-                rle::decode_frame(f, pixels, h.samples as usize, bps, &mut data)?;
-            }
-            Raw::from_bytes(
-                &data,
-                n,
-                Layout {
-                    big_endian: false,
-                    ..layout
-                },
-            )
+            Raw::from_bytes(&decode_rle(seq.fragments(), h, need)?, n, decoded)
         }
         Value::PixelSequence(_) => {
-            let data = decode_encapsulated(obj, h)?;
+            // Read alone only where the header pass found native or RLE data.
+            let whole = whole.ok_or_else(changed)?;
+            let data = decode_encapsulated(whole, h)?;
             if (data.len() as u64) < need {
                 return Err(FormatError::invalid(format!(
                     "compressed pixel data decodes to {} bytes; {} needs {need}",
@@ -185,37 +255,71 @@ pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
                     h.describe()
                 )));
             }
-            // Decoders write native (little-endian) samples.
-            Raw::from_bytes(
-                &data,
-                n,
-                Layout {
-                    big_endian: false,
-                    ..layout
-                },
-            )
+            Raw::from_bytes(&data, n, decoded)
         }
-        Value::Primitive(PrimitiveValue::U8(b)) if h.bits_allocated == 1 => {
+        Value::Primitive(p) => decode_native(p, h, n, need, layout)?,
+        _ => return Err(neither_bytes_nor_words()),
+    };
+    Ok((raw, n))
+}
+
+fn neither_bytes_nor_words() -> FormatError {
+    FormatError::invalid("pixel data is neither bytes (OB) nor words (OW)")
+}
+
+/// RLE fragments, one per frame, to the frames' bytes (little-endian).
+fn decode_rle(frags: &[Vec<u8>], h: &Header, need: u64) -> Result<Vec<u8>> {
+    if frags.len() != h.frames as usize {
+        return Err(FormatError::invalid(format!(
+            "RLE pixel data has {} fragments for {} frames (each frame must be one fragment)",
+            frags.len(),
+            h.frames
+        )));
+    }
+    let pixels = h.rows as usize * h.cols as usize;
+    let bps = (h.bits_allocated / 8) as usize;
+    let mut data = Vec::with_capacity(need as usize);
+    for f in frags {
+        rle::decode_frame(f, pixels, h.samples as usize, bps, &mut data)?;
+    }
+    Ok(data)
+}
+
+/// Native pixel data: bytes (OB) or words (OW), at least `need` bytes.
+fn decode_native(
+    p: &PrimitiveValue,
+    h: &Header,
+    n: usize,
+    need: u64,
+    layout: Layout,
+) -> Result<Raw> {
+    let truncated = |have: u64| FormatError::Truncated {
+        what: format!("pixel data of {}", h.describe()),
+        expected: need,
+        actual: have,
+    };
+    Ok(match p {
+        PrimitiveValue::U8(b) if h.bits_allocated == 1 => {
             if (b.len() as u64) < need {
                 return Err(truncated(b.len() as u64));
             }
             Raw::U8(unpack_bits(b, n))
         }
-        Value::Primitive(PrimitiveValue::U16(w)) if h.bits_allocated == 1 => {
+        PrimitiveValue::U16(w) if h.bits_allocated == 1 => {
             let b: Vec<u8> = w.iter().flat_map(|x| x.to_le_bytes()).collect();
             if (b.len() as u64) < need {
                 return Err(truncated(b.len() as u64));
             }
             Raw::U8(unpack_bits(&b, n))
         }
-        Value::Primitive(PrimitiveValue::U8(b)) => {
+        PrimitiveValue::U8(b) => {
             if (b.len() as u64) < need {
                 return Err(truncated(b.len() as u64));
             }
             let b = planar_to_interleaved(b, h);
             Raw::from_bytes(&b, n, layout)
         }
-        Value::Primitive(PrimitiveValue::U16(w)) => {
+        PrimitiveValue::U16(w) => {
             let have = w.len() as u64 * 2;
             if have < need {
                 return Err(truncated(have));
@@ -233,14 +337,9 @@ pub fn decode(obj: &Object, h: &Header, opts: &LoadOptions) -> Result<Raw> {
             let b = planar_to_interleaved(&b, h);
             Raw::from_bytes(&b, n, layout)
         }
-        Value::Primitive(PrimitiveValue::Empty) => return Err(truncated(0)),
-        _ => {
-            return Err(FormatError::invalid(
-                "pixel data is neither bytes (OB) nor words (OW)",
-            ))
-        }
-    };
-    Ok(raw)
+        PrimitiveValue::Empty => return Err(truncated(0)),
+        _ => return Err(neither_bytes_nor_words()),
+    })
 }
 
 /// Colour planes one after the other (PlanarConfiguration 1) to

@@ -36,6 +36,9 @@ pub struct Scanned {
     pub pixel_len: Option<u64>,
     /// The file holds FloatPixelData or DoubleFloatPixelData instead.
     pub float_pixels: bool,
+    /// Where the header of the top-level PixelData element starts in the
+    /// bytes walked; None when it is absent or the data set is deflated.
+    pub pixel_at: Option<usize>,
 }
 
 /// The byte offset where the file meta group starts (after "DICM"), or None
@@ -68,26 +71,43 @@ pub fn scan(bytes: &[u8], opts: &LoadOptions) -> Result<Scanned> {
         FormatError::invalid("the file meta group has no transfer syntax (0002,0010)")
     })?;
     let mut found = Found::default();
-    let big_endian = ts == EXPLICIT_BE;
-    let rest = &bytes[data_start.min(bytes.len())..];
+    let data_start = data_start.min(bytes.len());
+    let rest = &bytes[data_start..];
     if ts == DEFLATED_LE {
         let inflated = inflate(rest, opts.max_bytes)?;
         walk(&inflated, 0, Mode::EXPLICIT_LE, &mut found)?;
+        // The offsets are in the inflated bytes, not in the file.
+        found.pixel_at = None;
     } else {
-        let mode = match ts.as_str() {
-            IMPLICIT_LE => Mode::IMPLICIT_LE,
-            EXPLICIT_BE => Mode::EXPLICIT_BE,
-            _ => Mode::EXPLICIT_LE,
-        };
-        walk(rest, 0, mode, &mut found)?;
+        walk(rest, 0, data_set_mode(&ts), &mut found)?;
+        found.pixel_at = found.pixel_at.map(|p| data_start + p);
     }
-    Ok(Scanned {
-        ts_uid: ts,
-        big_endian,
-        has_pixels: found.pixels.is_some(),
-        pixel_len: found.pixels.flatten(),
-        float_pixels: found.float_pixels,
-    })
+    Ok(found.into_scanned(ts))
+}
+
+/// Walk the data set from `at` (the start of a top-level element) to the
+/// end, as [`scan`] does for the whole file: the bounds check for a read
+/// of the pixel data alone, from where the whole-file walk found it. The
+/// data set must not be deflated.
+pub fn scan_from(bytes: &[u8], at: usize, ts_uid: &str) -> Result<Scanned> {
+    let mut found = Found::default();
+    walk(
+        bytes.get(at..).unwrap_or_default(),
+        0,
+        data_set_mode(ts_uid),
+        &mut found,
+    )?;
+    found.pixel_at = found.pixel_at.map(|p| at + p);
+    Ok(found.into_scanned(ts_uid.to_string()))
+}
+
+/// How the (not deflated) data set of a transfer syntax is encoded.
+fn data_set_mode(ts: &str) -> Mode {
+    match ts {
+        IMPLICIT_LE => Mode::IMPLICIT_LE,
+        EXPLICIT_BE => Mode::EXPLICIT_BE,
+        _ => Mode::EXPLICIT_LE,
+    }
 }
 
 /// Walk the file meta group the way dicom-object reads it: (0002,0000)
@@ -218,7 +238,22 @@ struct Found {
     ts_uid: Option<String>,
     /// Some(None): encapsulated; Some(Some(n)): native of n bytes.
     pixels: Option<Option<u64>>,
+    /// Offset of the top-level pixel data element's header.
+    pixel_at: Option<usize>,
     float_pixels: bool,
+}
+
+impl Found {
+    fn into_scanned(self, ts_uid: String) -> Scanned {
+        Scanned {
+            big_endian: ts_uid == EXPLICIT_BE,
+            ts_uid,
+            has_pixels: self.pixels.is_some(),
+            pixel_len: self.pixels.flatten(),
+            float_pixels: self.float_pixels,
+            pixel_at: self.pixel_at,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -242,30 +277,11 @@ const UNDEFINED: u32 = 0xFFFF_FFFF;
 /// unknown ones included, have 2 reserved bytes and a 4-byte length, as
 /// dicom-parser reads them.
 fn short_vr(vr: [u8; 2]) -> bool {
-    matches!(
-        &vr,
-        b"AE"
-            | b"AS"
-            | b"AT"
-            | b"CS"
-            | b"DA"
-            | b"DS"
-            | b"DT"
-            | b"FL"
-            | b"FD"
-            | b"IS"
-            | b"LO"
-            | b"LT"
-            | b"PN"
-            | b"SH"
-            | b"SL"
-            | b"SS"
-            | b"ST"
-            | b"TM"
-            | b"UI"
-            | b"UL"
-            | b"US"
-    )
+    const SHORT: [&[u8; 2]; 21] = [
+        b"AE", b"AS", b"AT", b"CS", b"DA", b"DS", b"DT", b"FL", b"FD", b"IS", b"LO", b"LT", b"PN",
+        b"SH", b"SL", b"SS", b"ST", b"TM", b"UI", b"UL", b"US",
+    ];
+    SHORT.contains(&&vr)
 }
 
 /// Bytes per value of the binary VRs (1 for the others). dicom-parser reads
@@ -310,106 +326,154 @@ fn name_of(tag: Tag) -> String {
 
 /// Walk elements from `pos`. In meta mode, stops at the first element
 /// outside group 0002 and returns its offset; otherwise returns the end.
-fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize> {
-    let mut stack: Vec<Frame> = Vec::new();
-    let u16_at = |p: usize, big: bool| -> Option<u16> {
-        let b: [u8; 2] = d.get(p..p + 2)?.try_into().ok()?;
-        Some(if big {
+fn walk(d: &[u8], pos: usize, base: Mode, found: &mut Found) -> Result<usize> {
+    let mut w = Walk {
+        d,
+        pos,
+        base,
+        stack: Vec::new(),
+        found,
+    };
+    loop {
+        if let Some(end) = w.step()? {
+            return Ok(end);
+        }
+    }
+}
+
+/// The state of one walk: where it is and the containers it is inside.
+struct Walk<'a> {
+    d: &'a [u8],
+    pos: usize,
+    base: Mode,
+    stack: Vec<Frame>,
+    found: &'a mut Found,
+}
+
+impl Walk<'_> {
+    fn u16_at(&self, p: usize) -> Option<u16> {
+        let b: [u8; 2] = self.d.get(p..p + 2)?.try_into().ok()?;
+        Some(if self.base.big {
             u16::from_be_bytes(b)
         } else {
             u16::from_le_bytes(b)
         })
-    };
-    let u32_at = |p: usize, big: bool| -> Option<u32> {
-        let b: [u8; 4] = d.get(p..p + 4)?.try_into().ok()?;
-        Some(if big {
+    }
+
+    fn u32_at(&self, p: usize) -> Option<u32> {
+        let b: [u8; 4] = self.d.get(p..p + 4)?.try_into().ok()?;
+        Some(if self.base.big {
             u32::from_be_bytes(b)
         } else {
             u32::from_le_bytes(b)
         })
-    };
-    loop {
-        while let Some(f) = stack.last() {
+    }
+
+    fn remaining(&self) -> usize {
+        self.d.len() - self.pos
+    }
+
+    fn push(&mut self, kind: Kind, implicit: bool, end: Option<usize>) {
+        self.stack.push(Frame {
+            kind,
+            implicit,
+            end,
+        });
+    }
+
+    /// One element or item header and what it holds; Some(offset) where
+    /// the walk ends.
+    fn step(&mut self) -> Result<Option<usize>> {
+        while let Some(f) = self.stack.last() {
             match f.end {
-                Some(end) if pos >= end => {
-                    stack.pop();
+                Some(end) if self.pos >= end => {
+                    self.stack.pop();
                 }
                 _ => break,
             }
         }
         // Fewer than 8 bytes cannot hold a header: trailing padding, which
         // the parser reports itself if it minds.
-        if d.len().saturating_sub(pos) < 8 {
-            return Ok(d.len());
+        if self.d.len().saturating_sub(self.pos) < 8 {
+            return Ok(Some(self.d.len()));
         }
-        let implicit = stack.last().map_or(base.implicit, |f| f.implicit);
-        let big = base.big;
-        let (Some(group), Some(elem)) = (u16_at(pos, big), u16_at(pos + 2, big)) else {
-            return Ok(d.len());
+        let implicit = self.stack.last().map_or(self.base.implicit, |f| f.implicit);
+        let (Some(group), Some(elem)) = (self.u16_at(self.pos), self.u16_at(self.pos + 2)) else {
+            return Ok(Some(self.d.len()));
         };
         let tag = Tag(group, elem);
-        if base.meta && group != 0x0002 {
-            return Ok(pos);
+        if self.base.meta && group != 0x0002 {
+            return Ok(Some(self.pos));
         }
-        let in_fragments = stack.last().is_some_and(|f| f.kind == Kind::Fragments);
         // dicom-parser expects item headers only directly inside a sequence
         // or pixel data. At data set level (the top, or inside an item) an
         // item delimiter is skipped, and any other FFFE tag is read as a
         // plain element: its value read at its length, or, when undefined,
         // a sequence.
-        let data_set_level = stack.last().is_none_or(|f| f.kind == Kind::Item);
+        let data_set_level = self.stack.last().is_none_or(|f| f.kind == Kind::Item);
         if group == 0xFFFE && elem != 0xE00D && data_set_level {
-            let len = u32_at(pos + 4, big).unwrap_or(0);
-            pos += 8;
-            if len == UNDEFINED {
-                stack.push(Frame {
-                    kind: Kind::Seq,
-                    implicit,
-                    end: None,
-                });
-            } else {
-                check_fits(tag, len as u64, d.len() - pos)?;
-                // Explicit VR decoders give FFFE tags no VR (read as UN);
-                // implicit ones look them up, and group length (FFFE,0000)
-                // is UL there.
-                let read_as = if implicit { implicit_vr(tag) } else { *b"UN" };
-                check_whole_values(tag, read_as, len)?;
-                pos += len as usize;
-            }
-            continue;
+            self.item_tag_as_element(tag, implicit)?;
+        } else if group == 0xFFFE {
+            self.item_tag(tag, implicit)?;
+        } else {
+            let start = self.pos;
+            let (vr, len) = self.element_header(tag, implicit)?;
+            self.element(tag, start, vr, len, implicit)?;
         }
-        if group == 0xFFFE {
-            let len = u32_at(pos + 4, big).unwrap_or(0);
-            pos += 8;
-            match elem {
-                0xE000 if in_fragments || len != UNDEFINED => {
-                    check_fits(tag, len as u64, d.len() - pos)?;
-                    if in_fragments {
-                        pos += len as usize;
-                    } else {
-                        stack.push(Frame {
-                            kind: Kind::Item,
-                            implicit,
-                            end: Some(pos + len as usize),
-                        });
-                    }
-                }
-                0xE000 => stack.push(Frame {
-                    kind: Kind::Item,
-                    implicit,
-                    end: None,
-                }),
-                0xE00D => pop_until(&mut stack, |k| k == Kind::Item),
-                0xE0DD => pop_until(&mut stack, |k| k != Kind::Item),
-                _ => {
-                    check_fits(tag, len as u64, d.len() - pos)?;
-                    pos += len as usize;
+        Ok(None)
+    }
+
+    /// An FFFE tag at data set level, which dicom-parser reads as a plain
+    /// element.
+    fn item_tag_as_element(&mut self, tag: Tag, implicit: bool) -> Result<()> {
+        let len = self.u32_at(self.pos + 4).unwrap_or(0);
+        self.pos += 8;
+        if len == UNDEFINED {
+            self.push(Kind::Seq, implicit, None);
+            return Ok(());
+        }
+        check_fits(tag, len as u64, self.remaining())?;
+        // Explicit VR decoders give FFFE tags no VR (read as UN); implicit
+        // ones look them up, and group length (FFFE,0000) is UL there.
+        let read_as = if implicit { implicit_vr(tag) } else { *b"UN" };
+        check_whole_values(tag, read_as, len)?;
+        self.pos += len as usize;
+        Ok(())
+    }
+
+    /// An item, item delimiter or sequence delimiter inside a sequence or
+    /// pixel data (a fragment, in pixel data).
+    fn item_tag(&mut self, tag: Tag, implicit: bool) -> Result<()> {
+        let in_fragments = self.stack.last().is_some_and(|f| f.kind == Kind::Fragments);
+        let len = self.u32_at(self.pos + 4).unwrap_or(0);
+        self.pos += 8;
+        match tag.1 {
+            0xE000 if in_fragments || len != UNDEFINED => {
+                check_fits(tag, len as u64, self.remaining())?;
+                if in_fragments {
+                    self.pos += len as usize;
+                } else {
+                    let end = self.pos + len as usize;
+                    self.push(Kind::Item, implicit, Some(end));
                 }
             }
-            continue;
+            0xE000 => self.push(Kind::Item, implicit, None),
+            0xE00D => pop_until(&mut self.stack, |k| k == Kind::Item),
+            0xE0DD => pop_until(&mut self.stack, |k| k != Kind::Item),
+            _ => {
+                check_fits(tag, len as u64, self.remaining())?;
+                self.pos += len as usize;
+            }
         }
+        Ok(())
+    }
+
+    /// The VR and length of an element, with the walk moved past its
+    /// header. Implicit VR gives only sequence or not, from the dictionary.
+    fn element_header(&mut self, tag: Tag, implicit: bool) -> Result<([u8; 2], u32)> {
+        let pos = self.pos;
         let (vr, len, header) = if implicit {
-            let len = u32_at(pos + 4, big).unwrap_or(0);
+            let len = self.u32_at(pos + 4).unwrap_or(0);
             let vr = if dict_says_sequence(tag) {
                 *b"SQ"
             } else {
@@ -417,42 +481,55 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             };
             (vr, len, 8)
         } else {
-            let vr = [d[pos + 4], d[pos + 5]];
+            let vr = [self.d[pos + 4], self.d[pos + 5]];
             if short_vr(vr) {
-                (vr, u16_at(pos + 6, big).unwrap_or(0) as u32, 8)
+                (vr, self.u16_at(pos + 6).unwrap_or(0) as u32, 8)
             } else {
-                let Some(len) = u32_at(pos + 8, big) else {
+                let Some(len) = self.u32_at(pos + 8) else {
                     return Err(FormatError::Truncated {
                         what: format!("the header of {}", name_of(tag)),
                         expected: 12,
-                        actual: (d.len() - pos) as u64,
+                        actual: (self.d.len() - pos) as u64,
                     });
                 };
                 (vr, len, 12)
             }
         };
-        pos += header;
-        let remaining = d.len() - pos;
-        let top_level = stack.is_empty();
-        if tag == Tag(0x0002, 0x0010) && base.meta && len != UNDEFINED {
+        self.pos += header;
+        Ok((vr, len))
+    }
+
+    /// An element's value: skipped after its bounds check, or entered
+    /// where it is a sequence or encapsulated pixel data. Notes the
+    /// transfer syntax (meta group) and the top-level pixel data, whose
+    /// header starts at `start`.
+    fn element(
+        &mut self,
+        tag: Tag,
+        start: usize,
+        vr: [u8; 2],
+        len: u32,
+        implicit: bool,
+    ) -> Result<()> {
+        let remaining = self.remaining();
+        let top_level = self.stack.is_empty();
+        let pixel_data = tag == Tag(0x7FE0, 0x0010);
+        if tag == Tag(0x0002, 0x0010) && self.base.meta && len != UNDEFINED {
             check_fits(tag, len as u64, remaining)?;
-            let v = &d[pos..pos + len as usize];
+            let v = &self.d[self.pos..self.pos + len as usize];
             let s = String::from_utf8_lossy(v);
-            found.ts_uid = Some(s.trim_matches(['\0', ' ']).to_string());
+            self.found.ts_uid = Some(s.trim_matches(['\0', ' ']).to_string());
         }
-        if top_level && group == 0x7FE0 && (elem == 0x0008 || elem == 0x0009) {
-            found.float_pixels = true;
+        if top_level && tag.0 == 0x7FE0 && (tag.1 == 0x0008 || tag.1 == 0x0009) {
+            self.found.float_pixels = true;
         }
-        if tag == Tag(0x7FE0, 0x0010) && len == UNDEFINED {
+        if pixel_data && len == UNDEFINED {
             if top_level {
-                found.pixels = Some(None);
+                self.found.pixels = Some(None);
+                self.found.pixel_at = Some(start);
             }
-            stack.push(Frame {
-                kind: Kind::Fragments,
-                implicit,
-                end: None,
-            });
-            continue;
+            self.push(Kind::Fragments, implicit, None);
+            return Ok(());
         }
         if len == UNDEFINED {
             // A sequence, or any other element of undefined length, which
@@ -460,28 +537,23 @@ fn walk(d: &[u8], mut pos: usize, base: Mode, found: &mut Found) -> Result<usize
             // encoding (it does not switch an explicit UN to implicit VR,
             // as PS3.5 6.2.2 would have it; the walk must read what the
             // parser will).
-            stack.push(Frame {
-                kind: Kind::Seq,
-                implicit,
-                end: None,
-            });
-            continue;
+            self.push(Kind::Seq, implicit, None);
+            return Ok(());
         }
         check_fits(tag, len as u64, remaining)?;
         let read_as = if implicit { implicit_vr(tag) } else { vr };
         check_whole_values(tag, read_as, len)?;
-        if top_level && tag == Tag(0x7FE0, 0x0010) {
-            found.pixels = Some(Some(len as u64));
+        if top_level && pixel_data {
+            self.found.pixels = Some(Some(len as u64));
+            self.found.pixel_at = Some(start);
         }
         if &vr == b"SQ" {
-            stack.push(Frame {
-                kind: Kind::Seq,
-                implicit,
-                end: Some(pos + len as usize),
-            });
+            let end = self.pos + len as usize;
+            self.push(Kind::Seq, implicit, Some(end));
         } else {
-            pos += len as usize;
+            self.pos += len as usize;
         }
+        Ok(())
     }
 }
 

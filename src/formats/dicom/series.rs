@@ -5,7 +5,8 @@
 //! spacing is uneven or a slice is missing.
 //!
 //! Files are read in two parallel passes: headers only (to group, sort and
-//! check), then the pixel data of the chosen series.
+//! check), then the pixel data of the chosen series, where only the pixel
+//! data element is parsed, from where the header pass found it.
 
 use super::super::{FormatError, LoadOptions, Result};
 use super::geometry::{self, dot};
@@ -16,11 +17,11 @@ use super::{at_file, build, pixels, Placement, Progress};
 use crate::volume::{Dims, Volume};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use super::files::expand;
 pub use super::files::{collect_files, dir_has_dicom, is_dicom_file};
-use super::files::{expand, name};
 
 /// One series found among the files, for listing and picking.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -211,24 +212,6 @@ pub fn load_series_with_progress(
     Ok(v)
 }
 
-fn same_layout(a: &Header, b: &Header) -> bool {
-    (
-        a.rows,
-        a.cols,
-        a.samples,
-        a.bits_allocated,
-        a.signed,
-        &a.photometric,
-    ) == (
-        b.rows,
-        b.cols,
-        b.samples,
-        b.bits_allocated,
-        b.signed,
-        &b.photometric,
-    )
-}
-
 /// Sort, check and read a series of two or more files.
 fn stack(
     mut s: Vec<Entry>,
@@ -254,7 +237,7 @@ fn stack(
         || format!("a series of {} slices of {}", s.len(), first.describe()),
         dims.byte_count(first.samples as u8, 4),
     )?;
-    let raw = read_slices(&s, &first, opts, progress, total)?;
+    let raw = read_slices(&s, opts, progress, total)?;
     let rescale: Vec<Rescale> = s.iter().map(|e| file_rescale(&e.h)).collect();
     let (a, b) = (s[0].h.position, s[s.len() - 1].h.position);
     build(
@@ -291,7 +274,7 @@ fn check_slices(s: &[Entry], first: &Header) -> Result<(Option<[f64; 6]>, Vec<St
                 e.h.frames
             )));
         }
-        if !same_layout(first, &e.h) {
+        if !pixels::same_layout(first, &e.h) {
             return Err(FormatError::invalid(format!(
                 "the slices of this series differ in size or type: {} is {} {}, {} is {} {}",
                 name(&s[0].path),
@@ -406,51 +389,41 @@ fn drift(s: &[Entry], first: &Header, nrm: [f64; 3]) -> Option<String> {
     })
 }
 
-/// Each slice's pixels, read once, in parallel, joined in order.
+/// Each slice's pixels, read once, in parallel, in order; all of one
+/// sample type.
 fn read_slices(
     s: &[Entry],
-    first: &Header,
     opts: &LoadOptions,
     progress: Progress<'_>,
     total: usize,
-) -> Result<Raw> {
-    let frame_len = first.frame_samples().unwrap_or(0) as usize;
+) -> Result<Vec<Raw>> {
     let done = AtomicUsize::new(s.len().min(total / 2));
     let slabs: Vec<Result<Raw>> = s
         .par_iter()
         .map(|e| {
-            let r = (|| {
-                let (obj, h) = header::open(&e.path, opts, false)?;
-                if !same_layout(first, &h) {
-                    return Err(FormatError::invalid("the file changed while it was read"));
-                }
-                let raw = pixels::decode(&obj, &h, opts)?;
-                if raw.len() != frame_len {
-                    return Err(FormatError::invalid(format!(
-                        "decoded {} samples where {} has {frame_len}",
-                        raw.len(),
-                        h.describe()
-                    )));
-                }
-                Ok(raw)
-            })()
-            .map_err(|err| at_file(err, &name(&e.path)));
+            let r =
+                pixels::read_slice(&e.path, &e.h, opts).map_err(|err| at_file(err, &name(&e.path)));
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             r
         })
         .collect();
-    let mut slabs = slabs.into_iter();
-    let mut raw = slabs
-        .next()
-        .ok_or_else(|| FormatError::invalid("empty series"))??;
+    let mut out: Vec<Raw> = Vec::with_capacity(slabs.len());
     for r in slabs {
-        if !raw.append(r?) {
+        let r = r?;
+        if out
+            .first()
+            .is_some_and(|f| std::mem::discriminant(f) != std::mem::discriminant(&r))
+        {
             return Err(FormatError::invalid(
                 "slices decode to different sample types",
             ));
         }
+        out.push(r);
     }
-    Ok(raw)
+    if out.is_empty() {
+        return Err(FormatError::invalid("empty series"));
+    }
+    Ok(out)
 }
 
 /// Keep one volume of a series whose positions repeat: a 4D series (the
@@ -517,4 +490,12 @@ fn one_volume(
         opts.frame
     )];
     Ok((kept, z2, w))
+}
+
+/// The name of a file in messages.
+pub fn name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }

@@ -175,6 +175,18 @@ impl Rescale {
     };
 }
 
+/// Buffers of one kind (the caller checked that they are), one after the
+/// other.
+pub fn join(slabs: Vec<Raw>) -> Raw {
+    let mut slabs = slabs.into_iter();
+    let mut raw = slabs.next().unwrap_or(Raw::U8(Vec::new()));
+    for r in slabs {
+        let same_kind = raw.append(r);
+        debug_assert!(same_kind, "buffers of different kinds joined");
+    }
+    raw
+}
+
 /// The volume's samples: rescaled per frame (`rescale[k]` for frame k of
 /// `frame_len` samples). Integers are kept as integers where the rescale
 /// is an integer shift and the results fit; otherwise f32.
