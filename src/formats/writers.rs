@@ -22,6 +22,15 @@ pub struct SaveOptions {
     pub atlas: Option<AtlasLayout>,
 }
 
+/// The error of a writer that has no format for the volume's samples.
+pub(crate) fn no_format_for(v: &Volume, writer: &str) -> FormatError {
+    FormatError::Unsupported(format!(
+        "writing {} channels of {} to {writer}",
+        v.channels,
+        v.sample_type()
+    ))
+}
+
 /// Writer names accepted by `--format`.
 pub fn writer_names() -> &'static [&'static str] {
     &[

@@ -25,7 +25,7 @@ pub(crate) mod tests;
 pub use write::{dxgi_for, dxgi_for_bc, dxgi_for_samples, encode};
 
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{Compressed, Dims, Grid, Volume};
+use crate::volume::{Compressed, Dims, Grid, Samples, Volume};
 use header::{caps2, dim, flags, Header, MISC_TEXTURECUBE};
 use std::path::Path;
 use texel::{PixelFormat, Texel};
@@ -172,57 +172,119 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     if sh.volume && h.depth == 0 {
         warnings.push("the header says depth 0: read as one slice".into());
     }
-
-    let full = sh.dims.full_mip_count();
-    let claimed = h.mip_count.max(1);
-    let n_levels = if claimed > full {
+    let sizes = Sizes::of(&sh, &fmt, h.mip_count, &mut warnings)?;
+    let what = || sizes.describe(&sh, &fmt);
+    let avail = (b.len() - data_off) as u64;
+    if avail < sizes.total {
+        return Err(FormatError::Truncated {
+            what: what(),
+            expected: sizes.total,
+            actual: avail,
+        });
+    }
+    if avail > sizes.total {
         warnings.push(format!(
-            "header claims {claimed} mip levels; {} has at most {full}, so {full} were read",
-            sh.dims
+            "{} bytes after the image data were ignored",
+            avail - sizes.total
         ));
-        full
-    } else {
-        claimed
-    };
-    let overflow = || FormatError::invalid(format!("DDS {} {} overflows", fmt.name, sh.dims));
-    let level_sizes: Vec<u64> = (0..n_levels)
-        .map(|l| fmt.texel.level_bytes(sh.dims.mip(l)).ok_or_else(overflow))
-        .collect::<Result<_>>()?;
-    let layer_bytes = level_sizes
-        .iter()
-        .try_fold(0u64, |a, &s| a.checked_add(s))
-        .ok_or_else(overflow)?;
-    let total = layer_bytes
-        .checked_mul(sh.layers as u64)
-        .ok_or_else(overflow)?;
-    let what = || {
+    }
+    let (dims, parts) = chosen_parts(&sh, &sizes, opts, &mut warnings)?;
+    // Memory: decoded levels, plus the blocks kept for upload.
+    let mut need = 0u64;
+    for l in 0..parts.len() as u32 {
+        let ld = dims.mip(l);
+        need = fmt
+            .texel
+            .decoded_bytes(ld)
+            .and_then(|x| need.checked_add(x))
+            .ok_or_else(|| overflow(&sh, &fmt))?;
+        if let Texel::Block(_) = fmt.texel {
+            need = fmt
+                .texel
+                .level_bytes(ld)
+                .and_then(|x| need.checked_add(x))
+                .ok_or_else(|| overflow(&sh, &fmt))?;
+        }
+    }
+    opts.check_size(what, Some(need))?;
+    let (levels, blocks) = read_parts(&b[data_off..], &parts, &fmt, dims)?;
+    finish(&h, fmt, dims, levels, blocks, warnings)
+}
+
+fn overflow(sh: &Shape, fmt: &PixelFormat) -> FormatError {
+    FormatError::invalid(format!("DDS {} {} overflows", fmt.name, sh.dims))
+}
+
+/// The bytes of the levels of one surface, as the header's mip count
+/// (capped at the full chain, with a warning) gives them.
+struct Sizes {
+    n_levels: u32,
+    level_sizes: Vec<u64>,
+    layer_bytes: u64,
+    total: u64,
+}
+
+impl Sizes {
+    fn of(
+        sh: &Shape,
+        fmt: &PixelFormat,
+        mip_count: u32,
+        warnings: &mut Vec<String>,
+    ) -> Result<Self> {
+        let full = sh.dims.full_mip_count();
+        let claimed = mip_count.max(1);
+        let n_levels = if claimed > full {
+            warnings.push(format!(
+                "header claims {claimed} mip levels; {} has at most {full}, so {full} were read",
+                sh.dims
+            ));
+            full
+        } else {
+            claimed
+        };
+        let overflow = || overflow(sh, fmt);
+        let level_sizes: Vec<u64> = (0..n_levels)
+            .map(|l| fmt.texel.level_bytes(sh.dims.mip(l)).ok_or_else(overflow))
+            .collect::<Result<_>>()?;
+        let layer_bytes = level_sizes
+            .iter()
+            .try_fold(0u64, |a, &s| a.checked_add(s))
+            .ok_or_else(overflow)?;
+        let total = layer_bytes
+            .checked_mul(sh.layers as u64)
+            .ok_or_else(overflow)?;
+        Ok(Sizes {
+            n_levels,
+            level_sizes,
+            layer_bytes,
+            total,
+        })
+    }
+
+    /// The texture in words, for messages.
+    fn describe(&self, sh: &Shape, fmt: &PixelFormat) -> String {
         let mut s = format!("DDS {} {} {}", sh.kind, sh.dims, fmt.name);
-        if n_levels > 1 {
-            s += &format!(", {n_levels} mip levels");
+        if self.n_levels > 1 {
+            s += &format!(", {} mip levels", self.n_levels);
         }
         if sh.layers > 1 {
             s += &format!(", {} surfaces", sh.layers);
         }
         s
-    };
-    let avail = (b.len() - data_off) as u64;
-    if avail < total {
-        return Err(FormatError::Truncated {
-            what: what(),
-            expected: total,
-            actual: avail,
-        });
     }
-    if avail > total {
-        warnings.push(format!(
-            "{} bytes after the image data were ignored",
-            avail - total
-        ));
-    }
-    let data = &b[data_off..];
+}
 
-    // Which surface and which levels become the volume.
-    let (dims, parts): (Dims, Vec<Vec<(u64, u64)>>) = if sh.volume || sh.layers == 1 {
+/// Which surface and which levels become the volume: the volume's dims,
+/// and for each level the (offset, length) ranges of the image data it is
+/// gathered from. A 3D texture array gives the volume `opts.frame`; 2D
+/// arrays and cube maps give their surfaces as slices of level 0.
+fn chosen_parts(
+    sh: &Shape,
+    sizes: &Sizes,
+    opts: &LoadOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Dims, Vec<Vec<(u64, u64)>>)> {
+    if sh.volume || sh.layers == 1 {
         let layer = if sh.layers > 1 {
             if opts.frame as u64 >= sh.layers as u64 {
                 return Err(FormatError::invalid(format!(
@@ -238,8 +300,9 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
         } else {
             0
         };
-        let mut off = layer * layer_bytes;
-        let parts = level_sizes
+        let mut off = layer * sizes.layer_bytes;
+        let parts = sizes
+            .level_sizes
             .iter()
             .map(|&s| {
                 let r = vec![(off, s)];
@@ -247,47 +310,39 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
                 r
             })
             .collect();
-        (sh.dims, parts)
-    } else {
-        let what = if sh.kind == "cube map" {
-            format!(
-                "cube map: the {} faces are shown as slices (+X, −X, +Y, −Y, +Z, −Z{})",
-                sh.layers,
-                if sh.layers > 6 { " per cube" } else { "" }
-            )
-        } else {
-            format!("{}: the {} layers are shown as slices", sh.kind, sh.layers)
-        };
-        if n_levels > 1 {
-            warnings.push(format!("{what}; its {n_levels} mip levels were dropped"));
-        } else {
-            warnings.push(what);
-        }
-        let parts = (0..sh.layers as u64)
-            .map(|l| (l * layer_bytes, level_sizes[0]))
-            .collect();
-        (Dims::new(sh.dims.w, sh.dims.h, sh.layers), vec![parts])
-    };
-
-    // Memory: decoded levels, plus the blocks kept for upload.
-    let mut need = 0u64;
-    for l in 0..parts.len() as u32 {
-        let ld = dims.mip(l);
-        need = fmt
-            .texel
-            .decoded_bytes(ld)
-            .and_then(|x| need.checked_add(x))
-            .ok_or_else(overflow)?;
-        if let Texel::Block(_) = fmt.texel {
-            need = fmt
-                .texel
-                .level_bytes(ld)
-                .and_then(|x| need.checked_add(x))
-                .ok_or_else(overflow)?;
-        }
+        return Ok((sh.dims, parts));
     }
-    opts.check_size(what, Some(need))?;
+    let what = if sh.kind == "cube map" {
+        format!(
+            "cube map: the {} faces are shown as slices (+X, −X, +Y, −Y, +Z, −Z{})",
+            sh.layers,
+            if sh.layers > 6 { " per cube" } else { "" }
+        )
+    } else {
+        format!("{}: the {} layers are shown as slices", sh.kind, sh.layers)
+    };
+    if sizes.n_levels > 1 {
+        warnings.push(format!(
+            "{what}; its {} mip levels were dropped",
+            sizes.n_levels
+        ));
+    } else {
+        warnings.push(what);
+    }
+    let parts = (0..sh.layers as u64)
+        .map(|l| (l * sizes.layer_bytes, sizes.level_sizes[0]))
+        .collect();
+    Ok((Dims::new(sh.dims.w, sh.dims.h, sh.layers), vec![parts]))
+}
 
+/// Decode each level from its ranges of `data`, keeping the blocks of a
+/// block-compressed format for upload.
+fn read_parts(
+    data: &[u8],
+    parts: &[Vec<(u64, u64)>],
+    fmt: &PixelFormat,
+    dims: Dims,
+) -> Result<(Vec<Samples>, Vec<Vec<u8>>)> {
     let mut levels = Vec::with_capacity(parts.len());
     let mut blocks = Vec::new();
     for (l, ranges) in parts.iter().enumerate() {
@@ -305,7 +360,18 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             blocks.push(raw.into_owned());
         }
     }
+    Ok((levels, blocks))
+}
 
+/// The volume from its levels, with the format's flags and metadata.
+fn finish(
+    h: &Header,
+    fmt: PixelFormat,
+    dims: Dims,
+    levels: Vec<Samples>,
+    blocks: Vec<Vec<u8>>,
+    mut warnings: Vec<String>,
+) -> Result<Volume> {
     let channels = fmt.texel.channels();
     let mut v = Volume::with_levels(Grid::unit(dims), channels, levels)?;
     v.normalized = fmt.normalized && !fmt.texel.decoded_type().is_float();

@@ -3,7 +3,8 @@
 use super::dxgi;
 use super::header::{caps, caps2, dim, flags, pf, Dx10, Header, PixelFormat};
 use super::texel::pad_rgb_to_rgba;
-use crate::formats::{bc, FormatError, Result};
+use crate::formats::writers::no_format_for;
+use crate::formats::{bc, Result};
 use crate::volume::{BcFormat, ChannelSemantics, SampleType, Volume};
 use std::borrow::Cow;
 
@@ -109,13 +110,8 @@ pub fn encode(v: &Volume, bc: Option<BcFormat>) -> Result<Vec<u8>> {
         }
         None => {
             let ty = v.sample_type();
-            let (format, pad) =
-                dxgi_for_samples(ty, v.channels, v.normalized, v.srgb).ok_or_else(|| {
-                    FormatError::Unsupported(format!(
-                        "writing {} channels of {ty} to DDS",
-                        v.channels
-                    ))
-                })?;
+            let (format, pad) = dxgi_for_samples(ty, v.channels, v.normalized, v.srgb)
+                .ok_or_else(|| no_format_for(v, "DDS"))?;
             let levels = v
                 .levels
                 .iter()

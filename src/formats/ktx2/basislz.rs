@@ -18,19 +18,10 @@ pub(super) fn load(
     opts: &LoadOptions,
 ) -> Result<Volume> {
     let channels = Etc1sChannels::from_samples(&dfd.channels)?;
+    check_shape(h)?;
     let faces = h.face_count;
-    if faces != 1 && faces != 6 {
-        return Err(FormatError::invalid(format!(
-            "KTX2 face count {faces} (1 or 6 expected)"
-        )));
-    }
     let (w, ht) = (h.pixel_width, h.pixel_height.max(1));
     let volume = h.pixel_depth > 0;
-    if volume && (faces == 6 || h.pixel_height == 0) {
-        return Err(FormatError::invalid(
-            "KTX2 3D texture with 6 faces or height 0",
-        ));
-    }
     let layers = h.layer_count.max(1) as u64;
     let base = Dims::new(w, ht, h.pixel_depth.max(1));
     let full = base.full_mip_count();
@@ -52,19 +43,7 @@ pub(super) fn load(
             "KTX2 BasisLZ with {image_count} images"
         )));
     }
-    let sgd = usize::try_from(h.index.sgd_byte_offset)
-        .ok()
-        .zip(usize::try_from(h.index.sgd_byte_length).ok())
-        .and_then(|(o, n)| b.get(o..o.checked_add(n)?))
-        .ok_or_else(|| FormatError::Truncated {
-            what: "KTX2 BasisLZ global data".into(),
-            expected: h
-                .index
-                .sgd_byte_offset
-                .saturating_add(h.index.sgd_byte_length),
-            actual: b.len() as u64,
-        })?;
-    let global = GlobalData::parse(sgd, image_count as usize)?;
+    let global = GlobalData::parse(global_data(b, h)?, image_count as usize)?;
 
     // Which images to decode: all slices of one 3D layer per level, or
     // level 0's surfaces of a 2D array or cube map stacked as depth.
@@ -101,23 +80,7 @@ pub(super) fn load(
     });
     opts.check_size(|| format!("KTX2 BasisLZ {base}"), need)?;
 
-    let mut levels = Vec::with_capacity(used as usize);
-    for l in 0..used {
-        let e = entries[l as usize];
-        let data = &b[e.offset as usize..(e.offset + e.length) as usize];
-        let (first_image, images) = picks[l as usize];
-        let m = dims.mip(l);
-        let level = etc1s::Level {
-            data,
-            width: m.w,
-            height: m.h,
-            first_image: first_image as usize,
-            images: images as usize,
-        };
-        let px = etc1s::decode_level(&global, &level, channels)
-            .map_err(|e| FormatError::invalid(format!("level {l}: {e}")))?;
-        levels.push(Samples::U8(px.into()));
-    }
+    let levels = decode_levels(b, entries, &global, dims, &picks, channels)?;
     let mut v = Volume::with_levels(Grid::unit(dims), channels.channels(), levels)?;
     v.normalized = true;
     v.srgb = dfd.transfer == TRANSFER_SRGB;
@@ -132,4 +95,67 @@ pub(super) fn load(
         .push(("pixel format".into(), format!("{what} (BasisLZ)")));
     v.warnings = warnings;
     Ok(v)
+}
+
+/// One or six faces, and no faces or zero height for a 3D texture.
+fn check_shape(h: &ktx2::Header) -> Result<()> {
+    let faces = h.face_count;
+    if faces != 1 && faces != 6 {
+        return Err(FormatError::invalid(format!(
+            "KTX2 face count {faces} (1 or 6 expected)"
+        )));
+    }
+    if h.pixel_depth > 0 && (faces == 6 || h.pixel_height == 0) {
+        return Err(FormatError::invalid(
+            "KTX2 3D texture with 6 faces or height 0",
+        ));
+    }
+    Ok(())
+}
+
+/// The supercompression global data, checked to be in the file.
+fn global_data<'a>(b: &'a [u8], h: &ktx2::Header) -> Result<&'a [u8]> {
+    usize::try_from(h.index.sgd_byte_offset)
+        .ok()
+        .zip(usize::try_from(h.index.sgd_byte_length).ok())
+        .and_then(|(o, n)| b.get(o..o.checked_add(n)?))
+        .ok_or_else(|| FormatError::Truncated {
+            what: "KTX2 BasisLZ global data".into(),
+            expected: h
+                .index
+                .sgd_byte_offset
+                .saturating_add(h.index.sgd_byte_length),
+            actual: b.len() as u64,
+        })
+}
+
+/// Transcode each level used: `picks` gives its (first image, image
+/// count) in the global data.
+fn decode_levels(
+    b: &[u8],
+    entries: &[LevelEntry],
+    global: &GlobalData,
+    dims: Dims,
+    picks: &[(u64, u64)],
+    channels: Etc1sChannels,
+) -> Result<Vec<Samples>> {
+    let used = picks.len() as u32;
+    let mut levels = Vec::with_capacity(used as usize);
+    for l in 0..used {
+        let e = entries[l as usize];
+        let data = &b[e.offset as usize..(e.offset + e.length) as usize];
+        let (first_image, images) = picks[l as usize];
+        let m = dims.mip(l);
+        let level = etc1s::Level {
+            data,
+            width: m.w,
+            height: m.h,
+            first_image: first_image as usize,
+            images: images as usize,
+        };
+        let px = etc1s::decode_level(global, &level, channels)
+            .map_err(|e| FormatError::invalid(format!("level {l}: {e}")))?;
+        levels.push(Samples::U8(px.into()));
+    }
+    Ok(levels)
 }

@@ -183,6 +183,42 @@ const MODEL_UASTC: u8 = 166;
 
 /// Read a KTX2 file held in memory.
 pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
+    let h = read_header(b)?;
+    let scheme = h.supercompression_scheme.map_or(0, |s| s.value());
+    let vk_number = h.format.map_or(0, |f| f.value());
+    let entries = level_index(b, h.level_count.max(1))?;
+    let dfd = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
+    if scheme == 1 {
+        return match dfd {
+            Some(d) if d.model == MODEL_ETC1S && vk_number == 0 => {
+                basislz::load(b, &h, &entries, &d, opts)
+            }
+            _ => Err(FormatError::invalid(
+                "KTX2 BasisLZ supercompression needs vkFormat 0 and the ETC1S colour model (163) in its DFD",
+            )),
+        };
+    }
+    let fmt = pixel_format(b, vk_number, dfd.as_ref().map(|d| d.model))?;
+    let codec = match scheme {
+        0 => None,
+        2 => Some(Codec::Zstd),
+        3 => Some(Codec::Zlib),
+        s => {
+            return Err(FormatError::Unsupported(format!(
+                "KTX2 supercompression scheme {s}"
+            )))
+        }
+    };
+    let shape = Shape::of(&h, &fmt)?;
+    let mut warnings = Vec::new();
+    let plan = Plan::new(&shape, &fmt, entries.len(), codec, opts, &mut warnings)?;
+    check_levels(&plan, &shape, &fmt, &entries, opts)?;
+    let (levels, blocks) = read_levels(b, &plan, &shape, &fmt, &entries, opts, vk_number)?;
+    build(fmt, plan.dims, levels, blocks, warnings, vk_number)
+}
+
+/// The fixed-size header, parsed once it is known to be in the file.
+fn read_header(b: &[u8]) -> Result<ktx2::Header> {
     if !b.starts_with(&ktx2::MAGIC) {
         return Err(FormatError::Incompatible("KTX2"));
     }
@@ -194,26 +230,13 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
                 expected: HEADER as u64,
                 actual: b.len() as u64,
             })?;
-    let h = ktx2::Header::from_bytes(head)
-        .map_err(|e| FormatError::invalid(format!("KTX2 header: {e}")))?;
-    let scheme = h.supercompression_scheme.map_or(0, |s| s.value());
-    let vk_number = h.format.map_or(0, |f| f.value());
-    let basis = || {
-        FormatError::invalid(
-            "KTX2 BasisLZ supercompression needs vkFormat 0 and the ETC1S colour model (163) in its DFD",
-        )
-    };
-    let entries = level_index(b, h.level_count.max(1))?;
-    let dfd = check_dfd(b, h.index.dfd_byte_offset, h.index.dfd_byte_length)?;
-    let model = dfd.as_ref().map(|d| d.model);
-    if scheme == 1 {
-        return match dfd {
-            Some(d) if d.model == MODEL_ETC1S && vk_number == 0 => {
-                basislz::load(b, &h, &entries, &d, opts)
-            }
-            _ => Err(basis()),
-        };
-    }
+    ktx2::Header::from_bytes(head).map_err(|e| FormatError::invalid(format!("KTX2 header: {e}")))
+}
+
+/// The texel format: the vkFormat, or UASTC where vkFormat is 0 and the
+/// DFD's colour model names it. The crate re-checks the whole structure
+/// first; its errors are structural.
+fn pixel_format(b: &[u8], vk_number: u32, model: Option<u8>) -> Result<PixelFormat> {
     if vk_number == 0 && model != Some(MODEL_UASTC) {
         return Err(match model {
             Some(MODEL_ETC1S) => {
@@ -224,147 +247,214 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             ),
         });
     }
-    // The crate re-checks the whole structure; its errors are structural.
     ktx2::Reader::new(b).map_err(|e| FormatError::invalid(format!("KTX2 structure: {e}")))?;
-    // UASTC has no vkFormat: the DFD's colour model names it.
-    let uastc = (vk_number == 0).then(|| {
-        crate::formats::dds::texel::PixelFormat::new(
-            crate::formats::dds::texel::Texel::Uastc,
-            true,
-            false,
-            "UASTC 4x4",
-        )
-    });
-    let fmt = uastc.or_else(|| vk::format(vk_number)).ok_or_else(|| {
+    let uastc = (vk_number == 0).then(|| PixelFormat::new(Texel::Uastc, true, false, "UASTC 4x4"));
+    uastc.or_else(|| vk::format(vk_number)).ok_or_else(|| {
         FormatError::Unsupported(format!(
             "KTX2 vkFormat {vk_number} (volscope reads R/RG/RGB/RGBA of 8, 16 and 32 bits, the packed 16- and 32-bit formats, BC1-BC7 and ASTC)"
         ))
-    })?;
-    let codec = match scheme {
-        0 => None,
-        2 => Some(Codec::Zstd),
-        3 => Some(Codec::Zlib),
-        s => {
-            return Err(FormatError::Unsupported(format!(
-                "KTX2 supercompression scheme {s}"
-            )))
-        }
-    };
-    let w = h.pixel_width;
-    if h.pixel_height == 0 && h.pixel_depth > 0 {
-        return Err(FormatError::invalid(format!(
-            "KTX2 3D texture {w}x0x{}: height 0",
-            h.pixel_depth
-        )));
-    }
-    let volume = h.pixel_depth > 0;
-    if let crate::formats::dds::texel::Texel::Astc(f) = fmt.texel {
-        if f.block[2] > 1 && !volume {
+    })
+}
+
+/// What the header says the texture is: a volume or 2D, its faces and
+/// layers, and the size of level 0.
+struct Shape {
+    volume: bool,
+    layers: u32,
+    base: Dims,
+    kind: &'static str,
+}
+
+impl Shape {
+    fn of(h: &ktx2::Header, fmt: &PixelFormat) -> Result<Shape> {
+        let w = h.pixel_width;
+        if h.pixel_height == 0 && h.pixel_depth > 0 {
             return Err(FormatError::invalid(format!(
-                "KTX2 pixelDepth is 0, but {} has 3D blocks: only a 3D texture can use them",
-                fmt.name
+                "KTX2 3D texture {w}x0x{}: height 0",
+                h.pixel_depth
             )));
         }
-    }
-    let faces = h.face_count;
-    if faces != 1 && faces != 6 {
-        return Err(FormatError::invalid(format!(
-            "KTX2 face count {faces} (1 or 6 expected)"
-        )));
-    }
-    if volume && faces == 6 {
-        return Err(FormatError::invalid("KTX2 3D texture with 6 cube faces"));
-    }
-    let layers = h.layer_count.max(1).checked_mul(faces).ok_or_else(|| {
-        FormatError::invalid(format!(
-            "KTX2 {} layers of {faces} faces overflow",
-            h.layer_count
-        ))
-    })?;
-    let base = Dims::new(w, h.pixel_height.max(1), h.pixel_depth.max(1));
-    let kind = if volume {
-        "3D texture"
-    } else if faces == 6 {
-        "cube map"
-    } else if layers > 1 {
-        "2D texture array"
-    } else {
-        "2D texture"
-    };
-    let mut warnings = Vec::new();
-    let full = base.full_mip_count();
-    let n_levels = if entries.len() as u32 > full {
-        warnings.push(format!(
-            "header claims {} mip levels; {base} has at most {full}, so {full} were read",
-            entries.len()
-        ));
-        full
-    } else {
-        entries.len() as u32
-    };
-    let overflow = || FormatError::invalid(format!("KTX2 {} {base} overflows", fmt.name));
-    // Bytes of one surface of each level, and of the whole level.
-    let surface: Vec<u64> = (0..n_levels)
-        .map(|l| fmt.texel.level_bytes(base.mip(l)).ok_or_else(overflow))
-        .collect::<Result<_>>()?;
-    let what = |l: usize| format!("KTX2 {kind} {base} {} level {l}", fmt.name);
-
-    let stack = !volume && layers > 1;
-    let (dims, used, layer) = if stack {
-        warnings.push(if n_levels > 1 {
-            format!("{kind} of {layers} surfaces read as {layers} depth slices; its {n_levels} mip levels were dropped")
+        let volume = h.pixel_depth > 0;
+        if let Texel::Astc(f) = fmt.texel {
+            if f.block[2] > 1 && !volume {
+                return Err(FormatError::invalid(format!(
+                    "KTX2 pixelDepth is 0, but {} has 3D blocks: only a 3D texture can use them",
+                    fmt.name
+                )));
+            }
+        }
+        let faces = h.face_count;
+        if faces != 1 && faces != 6 {
+            return Err(FormatError::invalid(format!(
+                "KTX2 face count {faces} (1 or 6 expected)"
+            )));
+        }
+        if volume && faces == 6 {
+            return Err(FormatError::invalid("KTX2 3D texture with 6 cube faces"));
+        }
+        let layers = h.layer_count.max(1).checked_mul(faces).ok_or_else(|| {
+            FormatError::invalid(format!(
+                "KTX2 {} layers of {faces} faces overflow",
+                h.layer_count
+            ))
+        })?;
+        let kind = if volume {
+            "3D texture"
+        } else if faces == 6 {
+            "cube map"
+        } else if layers > 1 {
+            "2D texture array"
         } else {
-            format!("{kind} of {layers} surfaces read as {layers} depth slices")
-        });
-        (Dims::new(base.w, base.h, layers), 1, None)
-    } else {
-        let layer = array_layer(opts, layers as u64, &mut warnings)?;
-        (base, n_levels as usize, Some(layer))
-    };
+            "2D texture"
+        };
+        Ok(Shape {
+            volume,
+            layers,
+            base: Dims::new(w, h.pixel_height.max(1), h.pixel_depth.max(1)),
+            kind,
+        })
+    }
 
-    // Memory: decoded levels, blocks kept, and one decompressed level at a time.
+    fn overflow(&self, fmt: &PixelFormat) -> FormatError {
+        FormatError::invalid(format!("KTX2 {} {} overflows", fmt.name, self.base))
+    }
+
+    fn what(&self, fmt: &PixelFormat, l: usize) -> String {
+        format!("KTX2 {} {} {} level {l}", self.kind, self.base, fmt.name)
+    }
+}
+
+/// Which levels are read into what: the volume's dims, the levels used,
+/// the layer taken (None: every surface, as depth slices), and the bytes
+/// of one surface and of the whole of each level, and how levels are
+/// supercompressed.
+struct Plan {
+    dims: Dims,
+    codec: Option<Codec>,
+    used: usize,
+    layer: Option<u64>,
+    surface: Vec<u64>,
+    whole: Vec<u64>,
+}
+
+impl Plan {
+    fn new(
+        shape: &Shape,
+        fmt: &PixelFormat,
+        entries: usize,
+        codec: Option<Codec>,
+        opts: &LoadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Result<Plan> {
+        let (base, kind, layers) = (shape.base, shape.kind, shape.layers);
+        let full = base.full_mip_count();
+        let n_levels = if entries as u32 > full {
+            warnings.push(format!(
+                "header claims {entries} mip levels; {base} has at most {full}, so {full} were read"
+            ));
+            full
+        } else {
+            entries as u32
+        };
+        let surface: Vec<u64> = (0..n_levels)
+            .map(|l| {
+                fmt.texel
+                    .level_bytes(base.mip(l))
+                    .ok_or_else(|| shape.overflow(fmt))
+            })
+            .collect::<Result<_>>()?;
+        let (dims, used, layer) = if !shape.volume && layers > 1 {
+            warnings.push(if n_levels > 1 {
+                format!("{kind} of {layers} surfaces read as {layers} depth slices; its {n_levels} mip levels were dropped")
+            } else {
+                format!("{kind} of {layers} surfaces read as {layers} depth slices")
+            });
+            (Dims::new(base.w, base.h, layers), 1, None)
+        } else {
+            let layer = array_layer(opts, layers as u64, warnings)?;
+            (base, n_levels as usize, Some(layer))
+        };
+        let whole: Vec<u64> = surface
+            .iter()
+            .map(|s| {
+                s.checked_mul(layers as u64)
+                    .ok_or_else(|| shape.overflow(fmt))
+            })
+            .collect::<Result<_>>()?;
+        Ok(Plan {
+            dims,
+            codec,
+            used,
+            layer,
+            surface,
+            whole,
+        })
+    }
+}
+
+/// Memory (decoded levels, blocks kept, and one decompressed level at a
+/// time) within the cap, and uncompressed levels as long as they must be.
+fn check_levels(
+    plan: &Plan,
+    shape: &Shape,
+    fmt: &PixelFormat,
+    entries: &[LevelEntry],
+    opts: &LoadOptions,
+) -> Result<()> {
+    let codec = plan.codec;
     let mut need = 0u64;
-    for l in 0..used as u32 {
-        let ld = dims.mip(l);
+    for l in 0..plan.used as u32 {
+        let ld = plan.dims.mip(l);
         let mut add = fmt.texel.decoded_bytes(ld);
         if let Texel::Block(_) = fmt.texel {
             add = add.and_then(|a| a.checked_add(fmt.texel.level_bytes(ld)?));
         }
-        need = add.and_then(|a| need.checked_add(a)).ok_or_else(overflow)?;
+        need = add
+            .and_then(|a| need.checked_add(a))
+            .ok_or_else(|| shape.overflow(fmt))?;
     }
-    let whole: Vec<u64> = surface
-        .iter()
-        .map(|s| s.checked_mul(layers as u64).ok_or_else(overflow))
-        .collect::<Result<_>>()?;
     if codec.is_none() {
-        for l in 0..used {
-            if entries[l].length < whole[l] {
+        for l in 0..plan.used {
+            if entries[l].length < plan.whole[l] {
                 return Err(FormatError::Truncated {
-                    what: what(l),
-                    expected: whole[l],
+                    what: shape.what(fmt, l),
+                    expected: plan.whole[l],
                     actual: entries[l].length,
                 });
             }
         }
     }
-    let biggest = whole[..used].iter().copied().max().unwrap_or(0);
+    let biggest = plan.whole[..plan.used].iter().copied().max().unwrap_or(0);
     opts.check_size(
-        || format!("KTX2 {kind} {base} {}", fmt.name),
+        || format!("KTX2 {} {} {}", shape.kind, shape.base, fmt.name),
         need.checked_add(if codec.is_some() { biggest } else { 0 }),
     )?;
+    Ok(())
+}
 
-    let mut levels: Vec<Samples> = Vec::with_capacity(used);
+/// Each level used, decompressed and decoded, with its blocks where the
+/// format is block-compressed (kept for the GPU).
+fn read_levels(
+    b: &[u8],
+    plan: &Plan,
+    shape: &Shape,
+    fmt: &PixelFormat,
+    entries: &[LevelEntry],
+    opts: &LoadOptions,
+    vk_number: u32,
+) -> Result<(Vec<Samples>, Vec<Vec<u8>>)> {
+    let mut levels: Vec<Samples> = Vec::with_capacity(plan.used);
     let mut blocks = Vec::new();
-    for l in 0..used {
+    for l in 0..plan.used {
         let e = entries[l];
-        let expected = whole[l];
+        let expected = plan.whole[l];
         let stored = &b[e.offset as usize..(e.offset + e.length) as usize];
-        let data: std::borrow::Cow<'_, [u8]> = match codec {
+        let data: std::borrow::Cow<'_, [u8]> = match plan.codec {
             Some(c) => {
                 if e.uncompressed != expected {
                     return Err(FormatError::invalid(format!(
                         "{}: the level index says {} bytes uncompressed; the format needs {expected}",
-                        what(l),
+                        shape.what(fmt, l),
                         e.uncompressed
                     )));
                 }
@@ -373,7 +463,7 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             None => {
                 if e.length < expected {
                     return Err(FormatError::Truncated {
-                        what: what(l),
+                        what: shape.what(fmt, l),
                         expected,
                         actual: e.length,
                     });
@@ -381,14 +471,14 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
                 stored.into()
             }
         };
-        let raw: &[u8] = match layer {
+        let raw: &[u8] = match plan.layer {
             Some(k) => {
-                let s = surface[l];
+                let s = plan.surface[l];
                 &data[(k * s) as usize..((k + 1) * s) as usize]
             }
             None => &data[..expected as usize],
         };
-        let mut s = fmt.texel.decode(raw, dims.mip(l as u32))?;
+        let mut s = fmt.texel.decode(raw, plan.dims.mip(l as u32))?;
         if vk::is_bc1_rgb(vk_number) {
             if let Samples::U8(v) = &mut s {
                 v.iter_mut().skip(3).step_by(4).for_each(|a| *a = 255);
@@ -399,7 +489,7 @@ pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
             blocks.push(raw.to_vec());
         }
     }
-    build(fmt, dims, levels, blocks, warnings, vk_number)
+    Ok((levels, blocks))
 }
 
 fn build(

@@ -4,6 +4,7 @@
 
 use super::vk;
 use crate::formats::io::Codec;
+use crate::formats::writers::no_format_for;
 use crate::formats::{bc, FormatError, Result};
 use crate::volume::{BcFormat, Compressed, SampleType, Volume};
 use std::borrow::Cow;
@@ -92,39 +93,8 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
         }
     };
     let dims = v.dims();
-    let (vk_number, levels, texel_bytes): (u32, Vec<Cow<'_, [u8]>>, u64) = match usable_blocks(v) {
-        Some(c) => {
-            let levels = c
-                .levels
-                .iter()
-                .map(|b| Cow::Borrowed(b.as_slice()))
-                .collect();
-            (vk::for_bc(c.format), levels, c.format.block_bytes() as u64)
-        }
-        None => {
-            let ty = v.sample_type();
-            let n =
-                vk_format_for_samples(ty, v.channels, v.normalized, v.srgb).ok_or_else(|| {
-                    FormatError::Unsupported(format!(
-                        "writing {} channels of {ty} to KTX2",
-                        v.channels
-                    ))
-                })?;
-            let levels = v
-                .levels
-                .iter()
-                .map(|s| Cow::Borrowed(s.as_bytes()))
-                .collect();
-            (n, levels, (ty.size() * v.channels as usize) as u64)
-        }
-    };
-    let format = ktx2::Format::new(vk_number).ok_or_else(|| FormatError::invalid("vkFormat 0"))?;
-    let (basic, type_size) = ktx2::dfd::Basic::from_format(format).map_err(|e| {
-        FormatError::invalid(format!("no data format descriptor for {format:?}: {e}"))
-    })?;
-    let block = ktx2::dfd::Block::Basic(basic).to_vec();
-    let mut dfd = ((block.len() + 4) as u32).to_le_bytes().to_vec();
-    dfd.extend_from_slice(&block);
+    let (vk_number, levels, texel_bytes) = level_bytes(v)?;
+    let (dfd, type_size) = dfd_for(vk_number)?;
     let kvd = key_value_data();
 
     let n = levels.len();
@@ -137,27 +107,7 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
     } else {
         texel_bytes * 4 / gcd(texel_bytes, 4)
     };
-    let stored: Vec<Cow<'_, [u8]>> = match codec {
-        Some(Codec::Zstd) => levels
-            .iter()
-            .map(|l| {
-                Cow::Owned(ruzstd::encoding::compress_to_vec(
-                    &l[..],
-                    ruzstd::encoding::CompressionLevel::Fastest,
-                ))
-            })
-            .collect(),
-        Some(_) => levels
-            .iter()
-            .map(|l| {
-                let mut e =
-                    flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
-                e.write_all(l)?;
-                Ok(Cow::Owned(e.finish()?))
-            })
-            .collect::<Result<_>>()?,
-        None => levels.clone(),
-    };
+    let stored = supercompress(&levels, codec)?;
     // Smallest level first in the file; the index lists level 0 first.
     let mut index = vec![(0u64, 0u64, 0u64); n];
     for l in (0..n).rev() {
@@ -197,4 +147,68 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
         out.extend_from_slice(&stored[l]);
     }
     Ok(out)
+}
+
+/// The vkFormat, the bytes of each level (the blocks kept from the file,
+/// else the samples) and the bytes of one texel block.
+fn level_bytes(v: &Volume) -> Result<(u32, Vec<Cow<'_, [u8]>>, u64)> {
+    Ok(match usable_blocks(v) {
+        Some(c) => {
+            let levels = c
+                .levels
+                .iter()
+                .map(|b| Cow::Borrowed(b.as_slice()))
+                .collect();
+            (vk::for_bc(c.format), levels, c.format.block_bytes() as u64)
+        }
+        None => {
+            let ty = v.sample_type();
+            let n = vk_format_for_samples(ty, v.channels, v.normalized, v.srgb)
+                .ok_or_else(|| no_format_for(v, "KTX2"))?;
+            let levels = v
+                .levels
+                .iter()
+                .map(|s| Cow::Borrowed(s.as_bytes()))
+                .collect();
+            (n, levels, (ty.size() * v.channels as usize) as u64)
+        }
+    })
+}
+
+/// The data format descriptor of a vkFormat (with its total size in
+/// front), and the format's type size.
+fn dfd_for(vk_number: u32) -> Result<(Vec<u8>, u32)> {
+    let format = ktx2::Format::new(vk_number).ok_or_else(|| FormatError::invalid("vkFormat 0"))?;
+    let (basic, type_size) = ktx2::dfd::Basic::from_format(format).map_err(|e| {
+        FormatError::invalid(format!("no data format descriptor for {format:?}: {e}"))
+    })?;
+    let block = ktx2::dfd::Block::Basic(basic).to_vec();
+    let mut dfd = ((block.len() + 4) as u32).to_le_bytes().to_vec();
+    dfd.extend_from_slice(&block);
+    Ok((dfd, type_size))
+}
+
+/// Each level as stored: as it is, or zstd or zlib compressed.
+fn supercompress<'a>(levels: &[Cow<'a, [u8]>], codec: Option<Codec>) -> Result<Vec<Cow<'a, [u8]>>> {
+    Ok(match codec {
+        Some(Codec::Zstd) => levels
+            .iter()
+            .map(|l| {
+                Cow::Owned(ruzstd::encoding::compress_to_vec(
+                    &l[..],
+                    ruzstd::encoding::CompressionLevel::Fastest,
+                ))
+            })
+            .collect(),
+        Some(_) => levels
+            .iter()
+            .map(|l| {
+                let mut e =
+                    flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+                e.write_all(l)?;
+                Ok(Cow::Owned(e.finish()?))
+            })
+            .collect::<Result<_>>()?,
+        None => levels.to_vec(),
+    })
 }
