@@ -166,6 +166,17 @@ fn hdr_lum(y0: i32, y1: i32) -> Endpoints {
     }
 }
 
+/// Where mode 7 puts its extra bits, one column each: the modes that
+/// have the bit (a mask of one-hot modes), the component it goes to (red,
+/// green, blue, scale), which of bit0..bit6 it is, and its position.
+const RGBO_MODES: [i32; 17] = [
+    0x30, 0x3A, 0x30, 0x3A, 0x3D, 0x2D, 0x04, 0x3B, 0x04, 0x10, 0x0F, 0x05, 0x0A, 0x05, 0x02, 0x01,
+    0x02,
+];
+const RGBO_COMPONENT: [usize; 17] = [1, 1, 2, 2, 3, 3, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
+const RGBO_BIT: [usize; 17] = [0, 1, 2, 3, 6, 5, 4, 4, 3, 5, 2, 1, 0, 0, 6, 3, 5];
+const RGBO_AT: [i32; 17] = [6, 5, 6, 5, 5, 6, 7, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10];
+
 /// Mode 7: HDR RGB base and scale.
 fn hdr_rgbo(v: &[i32]) -> Endpoints {
     let (v0, v1, v2, v3) = (v[0], v[1], v[2], v[3]);
@@ -177,69 +188,31 @@ fn hdr_rgbo(v: &[i32]) -> Endpoints {
     } else {
         (0, 5)
     };
-    let mut red = v0 & 0x3F;
-    let mut green = v1 & 0x1F;
-    let mut blue = v2 & 0x1F;
-    let mut scale = v3 & 0x1F;
-    let bit0 = (v1 >> 6) & 1;
-    let bit1 = (v1 >> 5) & 1;
-    let bit2 = (v2 >> 6) & 1;
-    let bit3 = (v2 >> 5) & 1;
-    let bit4 = (v3 >> 7) & 1;
-    let bit5 = (v3 >> 6) & 1;
-    let bit6 = (v3 >> 5) & 1;
+    // bit0..bit6 of the spec (bits 6 and 5 of v1 and v2, 7 to 5 of v3),
+    // placed by mode (one-hot `oh`).
+    let bits = [
+        (v1, 6),
+        (v1, 5),
+        (v2, 6),
+        (v2, 5),
+        (v3, 7),
+        (v3, 6),
+        (v3, 5),
+    ]
+    .map(|(x, at)| (x >> at) & 1);
+    let mut comps = [v0 & 0x3F, v1 & 0x1F, v2 & 0x1F, v3 & 0x1F];
     let oh = 1 << mode;
-    if oh & 0x30 != 0 {
-        green |= bit0 << 6;
+    let places = RGBO_MODES
+        .iter()
+        .zip(RGBO_COMPONENT)
+        .zip(RGBO_BIT)
+        .zip(RGBO_AT);
+    for (((&modes, comp), bit), at) in places {
+        if oh & modes != 0 {
+            comps[comp] |= bits[bit] << at;
+        }
     }
-    if oh & 0x3A != 0 {
-        green |= bit1 << 5;
-    }
-    if oh & 0x30 != 0 {
-        blue |= bit2 << 6;
-    }
-    if oh & 0x3A != 0 {
-        blue |= bit3 << 5;
-    }
-    if oh & 0x3D != 0 {
-        scale |= bit6 << 5;
-    }
-    if oh & 0x2D != 0 {
-        scale |= bit5 << 6;
-    }
-    if oh & 0x04 != 0 {
-        scale |= bit4 << 7;
-    }
-    if oh & 0x3B != 0 {
-        red |= bit4 << 6;
-    }
-    if oh & 0x04 != 0 {
-        red |= bit3 << 6;
-    }
-    if oh & 0x10 != 0 {
-        red |= bit5 << 7;
-    }
-    if oh & 0x0F != 0 {
-        red |= bit2 << 7;
-    }
-    if oh & 0x05 != 0 {
-        red |= bit1 << 8;
-    }
-    if oh & 0x0A != 0 {
-        red |= bit0 << 8;
-    }
-    if oh & 0x05 != 0 {
-        red |= bit0 << 9;
-    }
-    if oh & 0x02 != 0 {
-        red |= bit6 << 9;
-    }
-    if oh & 0x01 != 0 {
-        red |= bit3 << 10;
-    }
-    if oh & 0x02 != 0 {
-        red |= bit5 << 10;
-    }
+    let [mut red, mut green, mut blue, mut scale] = comps;
     let shamt = [1, 1, 2, 3, 4, 5][mode as usize];
     red <<= shamt;
     green <<= shamt;

@@ -312,11 +312,22 @@ mod tests {
         }
     }
 
-    /// The spec's colour unquantization tables (§23.15, in ISE order), as
-    /// printed in the Khronos specification and astcenc.
+    /// Unquantizing each value of each colour mode in `spec` gives the
+    /// spec's table: (mode, values in ISE order).
+    fn check_colour_tables(spec: &[(usize, &[u32])]) {
+        for &(q, want) in spec {
+            let got: Vec<u32> = (0..want.len() as u32)
+                .map(|v| unquantize_colour(v, q))
+                .collect();
+            assert_eq!(got, want, "mode {q} ({} levels)", LEVELS[q]);
+        }
+    }
+
+    /// The spec's colour unquantization tables (§23.15, in ISE order) of
+    /// modes 4 to 12, as printed in the Khronos specification and astcenc.
     #[test]
-    fn colour_unquantization_matches_the_spec_tables() {
-        const SPEC: [(usize, &[u32]); 17] = [
+    fn colour_unquantization_matches_the_spec_tables_of_modes_4_to_12() {
+        const SPEC: [(usize, &[u32]); 9] = [
             (4, &[0, 255, 51, 204, 102, 153]),
             (5, &[0, 36, 73, 109, 146, 182, 219, 255]),
             (6, &[0, 255, 28, 227, 56, 199, 84, 171, 113, 142]),
@@ -356,6 +367,15 @@ mod tests {
                     197, 91, 164, 123, 132,
                 ],
             ),
+        ];
+        check_colour_tables(&SPEC);
+    }
+
+    /// The spec's colour unquantization tables (§23.15, in ISE order) of
+    /// modes 13 to 17, as printed in the Khronos specification and astcenc.
+    #[test]
+    fn colour_unquantization_matches_the_spec_tables_of_modes_13_to_17() {
+        const SPEC: [(usize, &[u32]); 5] = [
             (
                 13,
                 &[
@@ -407,6 +427,15 @@ mod tests {
                     245, 247, 249, 251, 253, 255,
                 ],
             ),
+        ];
+        check_colour_tables(&SPEC);
+    }
+
+    /// The spec's colour unquantization tables (§23.15, in ISE order) of
+    /// modes 18 to 20, as printed in the Khronos specification and astcenc.
+    #[test]
+    fn colour_unquantization_matches_the_spec_tables_of_modes_18_to_20() {
+        const SPEC: [(usize, &[u32]); 3] = [
             (
                 18,
                 &[
@@ -460,12 +489,7 @@ mod tests {
                 ],
             ),
         ];
-        for (q, want) in SPEC {
-            let got: Vec<u32> = (0..want.len() as u32)
-                .map(|v| unquantize_colour(v, q))
-                .collect();
-            assert_eq!(got, want, "mode {q} ({} levels)", LEVELS[q]);
-        }
+        check_colour_tables(&SPEC);
     }
 
     /// The spec's weight unquantization (§23.18, in ISE order), as printed

@@ -10,14 +10,15 @@
 //! decode to RGBA16F. Error blocks are magenta (LDR) or NaN (HDR), as the spec
 //! says a decoder shows them.
 
+mod block;
 mod endpoints;
 mod ise;
 #[cfg(test)]
 mod tests;
 
 use crate::volume::{Dims, Samples};
+use block::decode_block;
 use half::f16;
-use ise::Bits;
 use rayon::prelude::*;
 
 /// The 2D block footprints ASTC defines, in Vulkan's (and the spec's) order.
@@ -358,199 +359,6 @@ fn unorm16_to_f16(p: u32) -> u16 {
     let lz = p.leading_zeros() - 16;
     let q = ((p << (lz + 1)) & 0xFFFF) >> 6;
     (q | ((14 - lz) << 10)) as u16
-}
-
-/// Decode one block into `out` (block texels, x fastest).
-fn decode_block(f: Footprint, v: u128, out: &mut Vec<Texel>) {
-    let bits = Bits { v };
-    let [fx, fy, fz] = f.block;
-    let three_d = fz > 1;
-    let n = (fx * fy * fz) as usize;
-    let mode = bits.get(0, 11);
-    // Void extent: one colour for the whole block.
-    if mode & 0x1FF == 0x1FC {
-        // The extent must be all ones or a real range on every axis; 2D
-        // void extents also have two reserved bits that must be set.
-        let bad = if three_d {
-            let e = [10, 19, 28, 37, 46, 55].map(|at| bits.get(at, 9));
-            let ones = e.iter().all(|&x| x == 0x1FF);
-            !ones && (e[0] >= e[1] || e[2] >= e[3] || e[4] >= e[5])
-        } else {
-            let e = [12, 25, 38, 51].map(|at| bits.get(at, 13));
-            let ones = e.iter().all(|&x| x == 0x1FFF);
-            bits.get(10, 2) != 3 || (!ones && (e[0] >= e[1] || e[2] >= e[3]))
-        };
-        if bad {
-            return error_block(f, out);
-        }
-        let hdr_block = (mode >> 9) & 1 == 1;
-        let c = [0, 1, 2, 3].map(|i| bits.get(64 + 16 * i, 16));
-        let t = if f.hdr {
-            if hdr_block {
-                Texel::Hdr(c.map(|x| x as u16))
-            } else {
-                Texel::Hdr(c.map(unorm16_to_f16))
-            }
-        } else if hdr_block {
-            return error_block(f, out);
-        } else {
-            Texel::Ldr(c.map(|x| (x >> 8) as u8))
-        };
-        out.clear();
-        out.resize(n, t);
-        return;
-    }
-    let Some((wdims, dual, wq)) = block_mode(mode, three_d) else {
-        return error_block(f, out);
-    };
-    let [wx, wy, wz] = wdims;
-    let planes = if dual { 2 } else { 1 };
-    let wcount = (wx * wy * wz * planes) as usize;
-    let wbits = ise::bit_count(wcount as u32, wq);
-    if wcount > 64 || !(24..=96).contains(&wbits) || wx > fx || wy > fy || wz > fz {
-        return error_block(f, out);
-    }
-    let parts = bits.get(11, 2) + 1;
-    if parts == 4 && dual {
-        return error_block(f, out);
-    }
-    let mut below = 128 - wbits;
-    let mut cems = [0u32; 4];
-    let (seed, colour_start) = if parts == 1 {
-        cems[0] = bits.get(13, 4);
-        (0, 17)
-    } else {
-        let seed = bits.get(13, 10);
-        let cem = bits.get(23, 6);
-        if cem & 3 == 0 {
-            for c in cems.iter_mut().take(parts as usize) {
-                *c = cem >> 2;
-            }
-        } else {
-            let extra = 3 * parts - 4;
-            below -= extra;
-            let all = cem | (bits.get(below, extra) << 6);
-            let class = (all & 3) - 1;
-            for (i, c) in cems.iter_mut().enumerate().take(parts as usize) {
-                let ci = (all >> (2 + i as u32)) & 1;
-                let mi = (all >> (2 + parts + 2 * i as u32)) & 3;
-                *c = ((class + ci) << 2) | mi;
-            }
-        }
-        (seed, 29)
-    };
-    let ccs = if dual {
-        below -= 2;
-        bits.get(below, 2) as usize
-    } else {
-        0
-    };
-    let nvals: usize = cems[..parts as usize]
-        .iter()
-        .map(|&c| endpoints::value_count(c))
-        .sum();
-    if nvals > 18 || below < colour_start {
-        return error_block(f, out);
-    }
-    let avail = below - colour_start;
-    let Some(cq) = (0..21)
-        .rev()
-        .find(|&q| ise::bit_count(nvals as u32, q) <= avail)
-    else {
-        return error_block(f, out);
-    };
-    if cq < 4 {
-        // Fewer than 6 colour levels is not a legal encoding.
-        return error_block(f, out);
-    }
-    let raw = ise::decode(&bits, colour_start, nvals, cq);
-    let vals: Vec<i32> = raw
-        .iter()
-        .map(|&x| ise::unquantize_colour(x, cq) as i32)
-        .collect();
-    let mut eps: Vec<endpoints::Endpoints> = Vec::with_capacity(parts as usize);
-    let mut at = 0;
-    for &c in &cems[..parts as usize] {
-        let k = endpoints::value_count(c);
-        eps.push(endpoints::decode(c, &vals[at..at + k]));
-        at += k;
-    }
-    if !f.hdr {
-        // HDR endpoints in an LDR format: that partition shows the error
-        // colour (the rest of the block decodes), as astcenc does.
-        for e in eps.iter_mut().filter(|e| e.hdr_rgb || e.hdr_a) {
-            *e = endpoints::Endpoints {
-                e0: [255, 0, 255, 255],
-                e1: [255, 0, 255, 255],
-                hdr_rgb: false,
-                hdr_a: false,
-            };
-        }
-    }
-    // Weights are stored bit-reversed from the top of the block.
-    let rev = Bits {
-        v: v.reverse_bits(),
-    };
-    let wraw = ise::decode(&rev, 0, wcount, wq);
-    let wv: Vec<u32> = wraw
-        .iter()
-        .map(|&x| ise::unquantize_weight(x, wq))
-        .collect();
-    let small = n < 31;
-    out.clear();
-    for z in 0..fz {
-        for y in 0..fy {
-            for x in 0..fx {
-                let p = if parts > 1 {
-                    partition(seed, x, y, z, parts, small)
-                } else {
-                    0
-                };
-                let e = &eps[p];
-                let w0 = infill(&wv, [x, y, z], f.block, wdims, planes as usize, 0);
-                let w1 = if dual {
-                    infill(&wv, [x, y, z], f.block, wdims, 2, 1)
-                } else {
-                    w0
-                };
-                let mut c16 = [0u32; 4];
-                for (ch, slot) in c16.iter_mut().enumerate() {
-                    let w = if dual && ch == ccs { w1 } else { w0 };
-                    let is_hdr = if ch < 3 { e.hdr_rgb } else { e.hdr_a };
-                    // Endpoints widened to 16 bits: HDR as they are, LDR by
-                    // replication, sRGB as `e << 8 | 0x80` (§23.19).
-                    let widen = |x: i32| {
-                        let x = x as u32;
-                        if is_hdr {
-                            x
-                        } else if f.srgb {
-                            (x << 8) | 0x80
-                        } else {
-                            x * 257
-                        }
-                    };
-                    let c = (widen(e.e0[ch]) * (64 - w) + widen(e.e1[ch]) * w + 32) >> 6;
-                    *slot = if f.hdr {
-                        if is_hdr {
-                            lns_to_f16(c) as u32
-                        } else {
-                            unorm16_to_f16(c) as u32
-                        }
-                    } else {
-                        c
-                    };
-                }
-                out.push(if f.hdr {
-                    Texel::Hdr(c16.map(|x| x as u16))
-                } else {
-                    // The unorm8 result: the top 8 bits (the spec's
-                    // decode_unorm8 rounding, which astcenc uses for 8-bit
-                    // output too).
-                    Texel::Ldr(c16.map(|x| (x >> 8) as u8))
-                });
-            }
-        }
-    }
 }
 
 /// The weight of texel `t` of a block of `b` from a grid of `g` weights
