@@ -16,6 +16,10 @@ use super::{FormatError, Result};
 use crate::volume::{BcFormat, Dims, SampleType, Samples};
 use half::f16;
 use rayon::prelude::*;
+use texpresso_input::{check_input, texpresso_format, texpresso_params, to_bytes};
+
+#[path = "bc_texpresso.rs"]
+mod texpresso_input;
 
 /// Sample type of the decoded data.
 pub const fn decoded_type(f: BcFormat) -> SampleType {
@@ -192,19 +196,7 @@ pub fn encode(
     normalized: bool,
     perceptual: bool,
 ) -> Result<Vec<u8>> {
-    let tf = match f {
-        BcFormat::Bc1 { .. } => texpresso::Format::Bc1,
-        BcFormat::Bc2 { .. } => texpresso::Format::Bc2,
-        BcFormat::Bc3 { .. } => texpresso::Format::Bc3,
-        BcFormat::Bc4 { .. } => texpresso::Format::Bc4,
-        BcFormat::Bc5 { .. } => texpresso::Format::Bc5,
-        BcFormat::Bc6h { .. } | BcFormat::Bc7 { .. } => {
-            return Err(FormatError::Unsupported(format!(
-                "encoding {} (volscope encodes BC1-BC5; BC6H and BC7 blocks are only written when the volume was loaded with them)",
-                f.name()
-            )))
-        }
-    };
+    let tf = texpresso_format(f)?;
     let signed = matches!(
         f,
         BcFormat::Bc4 { signed: true } | BcFormat::Bc5 { signed: true }
@@ -214,63 +206,11 @@ pub fn encode(
         BcFormat::Bc5 { .. } => Some(2),
         _ => None,
     };
-    if let Some(n) = want {
-        if channels != n {
-            return Err(FormatError::Unsupported(format!(
-                "{} of a {channels}-channel volume ({} stores exactly {n}; use BC1/BC3 for colour, BC4 for one channel, BC5 for two)",
-                f.name(),
-                f.name()
-            )));
-        }
-    }
-    let ty = samples.sample_type();
-    if !normalized && !ty.is_float() && ty != SampleType::U8 {
-        return Err(FormatError::Unsupported(format!(
-            "BC encoding of {ty} samples taken at their integer value (BC stores normalized values; convert the volume first)"
-        )));
-    }
-    let expected = dims
-        .sample_count(channels)
-        .ok_or_else(|| FormatError::invalid(format!("{dims} overflows")))?;
-    if samples.len() != expected || dims.w == 0 || dims.h == 0 || dims.d == 0 {
-        return Err(FormatError::invalid(format!(
-            "level {dims} x{channels} needs {expected} samples, has {}",
-            samples.len()
-        )));
-    }
-    // 8-bit source; signed data is offset by 128 so the unsigned encoder
-    // can fit it (interpolation is linear, so the indices carry over).
-    let bytes: Vec<u8> = if signed {
-        match samples.convert(SampleType::I8, true) {
-            Samples::I8(v) => v.iter().map(|&s| (s as u8) ^ 0x80).collect(),
-            _ => unreachable!("convert returns the type asked for"),
-        }
-    } else if ty == SampleType::U8 {
-        match samples {
-            Samples::U8(v) => v.to_vec(),
-            _ => unreachable!("sample type is u8"),
-        }
-    } else {
-        match samples.convert(SampleType::U8, true) {
-            Samples::U8(v) => v.into_vec(),
-            _ => unreachable!("convert returns the type asked for"),
-        }
-    };
+    check_input(f, want, samples, dims, channels, normalized)?;
+    let bytes = to_bytes(samples, signed);
     let (w, h) = (dims.w as usize, dims.h as usize);
     let c = channels as usize;
-    let quality = Quality::for_voxels(dims.voxel_count().unwrap_or(usize::MAX) as u64);
-    let params = texpresso::Params {
-        algorithm: match quality {
-            Quality::Cluster => texpresso::Algorithm::ClusterFit,
-            Quality::Range => texpresso::Algorithm::RangeFit,
-        },
-        weights: if perceptual {
-            texpresso::COLOUR_WEIGHTS_PERCEPTUAL
-        } else {
-            texpresso::COLOUR_WEIGHTS_UNIFORM
-        },
-        weigh_colour_by_alpha: false,
-    };
+    let params = texpresso_params(dims, perceptual);
     let slice_out = tf.compressed_size(w, h);
     let mut out = vec![0u8; slice_out * dims.d as usize];
     out.par_chunks_mut(slice_out)
