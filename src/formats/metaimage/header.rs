@@ -56,42 +56,10 @@ pub struct Header {
 /// Parse the header at the start of `bytes`.
 pub fn parse(bytes: &[u8]) -> Result<Header> {
     let mut pos = 0usize;
-    let mut ndims: Option<usize> = None;
-    let mut dim_size: Option<Vec<u64>> = None;
-    let mut elem: Option<Elem> = None;
-    let mut channels = 1u64;
-    let mut spacing = None;
-    let mut size = None;
-    let mut origin = None;
-    let mut big_endian = false;
-    let mut binary = true;
-    let mut compressed = false;
-    let mut transform = None;
-    let mut orientation = None;
-    let mut compressed_size = None;
-    let mut header_size = 0i64;
-    let mut extra = Vec::new();
-    let too_long = || {
-        FormatError::invalid(format!(
-            "MetaImage header is longer than {}",
-            crate::formats::human_bytes(MAX_HEADER as u64)
-        ))
-    };
+    let mut p = Parts::new();
     let data_file = loop {
-        if pos >= bytes.len() {
-            return Err(FormatError::invalid(
-                "MetaImage header has no ElementDataFile line (it must be the last key)",
-            ));
-        }
-        let room = MAX_HEADER.checked_sub(pos).ok_or_else(too_long)?;
-        let rest = &bytes[pos..];
-        let (raw, used) = match rest.iter().take(room).position(|&b| b == b'\n') {
-            Some(p) => (&rest[..p], p + 1),
-            None if rest.len() <= room => (rest, rest.len()),
-            None => return Err(too_long()),
-        };
+        let (line, used) = next_line(bytes, pos)?;
         pos += used;
-        let line = text(raw)?.trim();
         if line.is_empty() {
             continue;
         }
@@ -99,100 +67,48 @@ pub fn parse(bytes: &[u8]) -> Result<Header> {
             break df;
         }
         let (key, value) = split(line)?;
-        let bad = |what: &str| {
-            FormatError::invalid(format!("MetaImage '{key} = {}': {what}", clip(value)))
-        };
-        let nums = || -> Result<Vec<f64>> {
-            value
-                .split_whitespace()
-                .map(|t| parse_float(t).filter(|x| x.is_finite()))
-                .collect::<Option<Vec<_>>>()
-                .ok_or_else(|| bad("expected numbers"))
-        };
-        match key.to_ascii_lowercase().as_str() {
-            "objecttype" => {
-                if !value.eq_ignore_ascii_case("image") {
-                    return Err(FormatError::Unsupported(format!(
-                        "MetaImage objects of type '{}' (only Image)",
-                        clip(value)
-                    )));
-                }
-            }
-            "ndims" => ndims = Some(value.parse().map_err(|_| bad("not a whole number"))?),
-            "dimsize" => {
-                dim_size = Some(
-                    value
-                        .split_whitespace()
-                        .map(|t| t.parse::<u64>())
-                        .collect::<std::result::Result<Vec<_>, _>>()
-                        .map_err(|_| bad("sizes must be whole numbers"))?,
-                )
-            }
-            "elementtype" => elem = Some(parse_type(value)?),
-            "elementnumberofchannels" => {
-                channels = value.parse().map_err(|_| bad("not a whole number"))?
-            }
-            "elementspacing" => spacing = Some(nums()?),
-            "elementsize" => size = Some(nums()?),
-            "offset" | "position" | "origin" => origin = Some(nums()?),
-            "transformmatrix" | "rotation" | "orientation" => transform = Some(nums()?),
-            "anatomicalorientation" => {
-                orientation = Some(value.to_string());
-                if extra.len() < 64 {
-                    extra.push((key.to_string(), value.to_string()));
-                }
-            }
-            "binarydatabyteordermsb" | "elementbyteordermsb" | "byteordermsb" => {
-                big_endian = parse_bool(value).ok_or_else(|| bad("expected True or False"))?
-            }
-            "binarydata" => {
-                binary = parse_bool(value).ok_or_else(|| bad("expected True or False"))?
-            }
-            "compresseddata" => {
-                compressed = parse_bool(value).ok_or_else(|| bad("expected True or False"))?
-            }
-            "compresseddatasize" => {
-                compressed_size = Some(value.parse().map_err(|_| bad("not a whole number"))?)
-            }
-            "headersize" => {
-                header_size = value.parse().map_err(|_| bad("not a whole number"))?;
-                if header_size < -1 {
-                    return Err(bad("HeaderSize is -1 or more"));
-                }
-            }
-            _ => {
-                if extra.len() < 64 {
-                    extra.push((key.to_string(), value.to_string()));
-                }
-            }
-        }
+        p.set(key, value)?;
     };
-    finish(Parts {
-        ndims,
-        dim_size,
-        elem,
-        channels,
-        spacing: spacing.or(size),
-        origin,
-        big_endian,
-        binary,
-        compressed,
-        transform,
-        orientation,
-        compressed_size,
-        header_size,
-        data_file,
-        extra,
-        len: pos,
-    })
+    p.spacing = p.spacing.or(p.element_size.take());
+    p.data_file = data_file;
+    p.len = pos;
+    finish(p)
 }
 
+/// The header line that starts at `pos` (trimmed), and the bytes it
+/// takes with its newline. Errors where the header ends before the
+/// ElementDataFile line or grows past [`MAX_HEADER`].
+fn next_line(bytes: &[u8], pos: usize) -> Result<(&str, usize)> {
+    let too_long = || {
+        FormatError::invalid(format!(
+            "MetaImage header is longer than {}",
+            crate::formats::human_bytes(MAX_HEADER as u64)
+        ))
+    };
+    if pos >= bytes.len() {
+        return Err(FormatError::invalid(
+            "MetaImage header has no ElementDataFile line (it must be the last key)",
+        ));
+    }
+    let room = MAX_HEADER.checked_sub(pos).ok_or_else(too_long)?;
+    let rest = &bytes[pos..];
+    let (raw, used) = match rest.iter().take(room).position(|&b| b == b'\n') {
+        Some(p) => (&rest[..p], p + 1),
+        None if rest.len() <= room => (rest, rest.len()),
+        None => return Err(too_long()),
+    };
+    Ok((text(raw)?.trim(), used))
+}
+
+/// The keys of the header, as read so far.
 struct Parts {
     ndims: Option<usize>,
     dim_size: Option<Vec<u64>>,
     elem: Option<Elem>,
     channels: u64,
     spacing: Option<Vec<f64>>,
+    /// ElementSize, the spacing where ElementSpacing is absent.
+    element_size: Option<Vec<f64>>,
     origin: Option<Vec<f64>>,
     big_endian: bool,
     binary: bool,
@@ -204,6 +120,101 @@ struct Parts {
     data_file: DataFile,
     extra: Vec<(String, String)>,
     len: usize,
+}
+
+impl Parts {
+    /// The values before any key is read.
+    fn new() -> Parts {
+        Parts {
+            ndims: None,
+            dim_size: None,
+            elem: None,
+            channels: 1,
+            spacing: None,
+            element_size: None,
+            origin: None,
+            big_endian: false,
+            binary: true,
+            compressed: false,
+            transform: None,
+            orientation: None,
+            compressed_size: None,
+            header_size: 0,
+            data_file: DataFile::Local,
+            extra: Vec::new(),
+            len: 0,
+        }
+    }
+
+    /// Take one `key = value` line.
+    fn set(&mut self, key: &str, value: &str) -> Result<()> {
+        let bad = |what: &str| {
+            FormatError::invalid(format!("MetaImage '{key} = {}': {what}", clip(value)))
+        };
+        let nums = || -> Result<Vec<f64>> {
+            value
+                .split_whitespace()
+                .map(|t| parse_float(t).filter(|x| x.is_finite()))
+                .collect::<Option<Vec<_>>>()
+                .ok_or_else(|| bad("expected numbers"))
+        };
+        let flag = || parse_bool(value).ok_or_else(|| bad("expected True or False"));
+        match key.to_ascii_lowercase().as_str() {
+            "objecttype" => {
+                if !value.eq_ignore_ascii_case("image") {
+                    return Err(FormatError::Unsupported(format!(
+                        "MetaImage objects of type '{}' (only Image)",
+                        clip(value)
+                    )));
+                }
+            }
+            "ndims" => self.ndims = Some(value.parse().map_err(|_| bad("not a whole number"))?),
+            "dimsize" => {
+                self.dim_size = Some(
+                    value
+                        .split_whitespace()
+                        .map(|t| t.parse::<u64>())
+                        .collect::<std::result::Result<Vec<_>, _>>()
+                        .map_err(|_| bad("sizes must be whole numbers"))?,
+                )
+            }
+            "elementtype" => self.elem = Some(parse_type(value)?),
+            "elementnumberofchannels" => {
+                self.channels = value.parse().map_err(|_| bad("not a whole number"))?
+            }
+            "elementspacing" => self.spacing = Some(nums()?),
+            "elementsize" => self.element_size = Some(nums()?),
+            "offset" | "position" | "origin" => self.origin = Some(nums()?),
+            "transformmatrix" | "rotation" | "orientation" => self.transform = Some(nums()?),
+            "anatomicalorientation" => {
+                self.orientation = Some(value.to_string());
+                self.keep(key, value);
+            }
+            "binarydatabyteordermsb" | "elementbyteordermsb" | "byteordermsb" => {
+                self.big_endian = flag()?
+            }
+            "binarydata" => self.binary = flag()?,
+            "compresseddata" => self.compressed = flag()?,
+            "compresseddatasize" => {
+                self.compressed_size = Some(value.parse().map_err(|_| bad("not a whole number"))?)
+            }
+            "headersize" => {
+                self.header_size = value.parse().map_err(|_| bad("not a whole number"))?;
+                if self.header_size < -1 {
+                    return Err(bad("HeaderSize is -1 or more"));
+                }
+            }
+            _ => self.keep(key, value),
+        }
+        Ok(())
+    }
+
+    /// Keep a key for display (the first 64).
+    fn keep(&mut self, key: &str, value: &str) {
+        if self.extra.len() < 64 {
+            self.extra.push((key.to_string(), value.to_string()));
+        }
+    }
 }
 
 fn finish(p: Parts) -> Result<Header> {

@@ -53,22 +53,7 @@ impl Loader for MetaImageLoader {
         let bytes = io::map_file_lazy(path, opts.map_min)?;
         let h = header::parse(&bytes)?;
         let nd = h.dim_size.len();
-        if h.dim_size.contains(&0) {
-            return Err(FormatError::invalid(format!(
-                "MetaImage DimSize {} has an axis of size 0",
-                join(&h.dim_size)
-            )));
-        }
-        let mut d = [1u32; 3];
-        for (a, &s) in h.dim_size.iter().take(3).enumerate() {
-            d[a] = u32::try_from(s).map_err(|_| {
-                FormatError::invalid(format!(
-                    "MetaImage DimSize {s} is larger than volscope takes ({})",
-                    u32::MAX
-                ))
-            })?;
-        }
-        let dims = Dims::new(d[0], d[1], d[2]);
+        let dims = volume_dims(&h)?;
         let frames = h.dim_size.get(3).copied().unwrap_or(1);
         let channels = h.channels as u8;
         let mut warnings = Vec::new();
@@ -138,19 +123,45 @@ impl Loader for MetaImageLoader {
             None => h.elem.decode(one, big_endian),
         };
         let grid = grid_of(&h, dims, &mut warnings);
-        let mut v = Volume::with_levels(grid, channels, vec![samples])?;
-        v.normalized = channels >= 3 && h.elem == Elem::U8;
-        v.semantics = ChannelSemantics::default_for(channels);
-        v.format = match h.data_file {
-            DataFile::Local => "mha".into(),
-            DataFile::File(_) => "mhd".into(),
-        };
-        warnings.extend(h.elem.widening_warning());
-        v.warnings = warnings;
-        v.metadata.push(("type".into(), h.elem.name().into()));
-        v.metadata.extend(h.extra.iter().cloned());
-        Ok(v)
+        let v = Volume::with_levels(grid, channels, vec![samples])?;
+        Ok(describe(v, &h, warnings))
     }
+}
+
+/// DimSize's first three axes as the volume's size; none may be 0.
+fn volume_dims(h: &header::Header) -> Result<Dims> {
+    if h.dim_size.contains(&0) {
+        return Err(FormatError::invalid(format!(
+            "MetaImage DimSize {} has an axis of size 0",
+            join(&h.dim_size)
+        )));
+    }
+    let mut d = [1u32; 3];
+    for (a, &s) in h.dim_size.iter().take(3).enumerate() {
+        d[a] = u32::try_from(s).map_err(|_| {
+            FormatError::invalid(format!(
+                "MetaImage DimSize {s} is larger than volscope takes ({})",
+                u32::MAX
+            ))
+        })?;
+    }
+    Ok(Dims::new(d[0], d[1], d[2]))
+}
+
+/// The volume's flags, warnings and metadata.
+fn describe(mut v: Volume, h: &header::Header, mut warnings: Vec<String>) -> Volume {
+    let channels = v.channels;
+    v.normalized = channels >= 3 && h.elem == Elem::U8;
+    v.semantics = ChannelSemantics::default_for(channels);
+    v.format = match h.data_file {
+        DataFile::Local => "mha".into(),
+        DataFile::File(_) => "mhd".into(),
+    };
+    warnings.extend(h.elem.widening_warning());
+    v.warnings = warnings;
+    v.metadata.push(("type".into(), h.elem.name().into()));
+    v.metadata.extend(h.extra.iter().cloned());
+    v
 }
 
 fn join(s: &[u64]) -> String {

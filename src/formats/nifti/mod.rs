@@ -231,17 +231,7 @@ fn load_with(
     opts: &LoadOptions,
 ) -> Result<Volume> {
     let (elem, channels) = datatype(h.datatype)?;
-    let mut d = [1u32; 3];
-    for (a, &n) in h.dims.iter().take(3).enumerate() {
-        d[a] = u32::try_from(n).map_err(|_| {
-            FormatError::invalid(format!(
-                "NIfTI dim[{}] = {n} is larger than volscope takes ({})",
-                a + 1,
-                u32::MAX
-            ))
-        })?;
-    }
-    let dims = Dims::new(d[0], d[1], d[2]);
+    let dims = spatial_dims(h)?;
     let frames = h
         .dims
         .iter()
@@ -274,18 +264,7 @@ fn load_with(
         _ => opts.check_size(what, all_bytes)?,
     };
     let frame_bytes = total / frames;
-    let min_offset = match (h.pair, h.version) {
-        (true, _) => 0.0,
-        (false, 1) => 352.0,
-        _ => 544.0,
-    };
-    if !(h.vox_offset.is_finite() && h.vox_offset >= 0.0 && h.vox_offset < 1e15) {
-        return Err(FormatError::invalid(format!(
-            "NIfTI vox_offset {} is not a valid byte offset",
-            h.vox_offset
-        )));
-    }
-    let offset = h.vox_offset.max(min_offset) as u64;
+    let offset = data_offset(h)?;
     let end = offset
         .checked_add(total)
         .ok_or_else(|| FormatError::invalid("NIfTI vox_offset plus data size overflows"))?;
@@ -296,25 +275,7 @@ fn load_with(
             dims.byte_count(channels, stored),
         )?;
     }
-    let unzipped;
-    let data: &[u8] = if gz {
-        unzipped = io::decompress(
-            io::Codec::Gzip,
-            bytes,
-            opts.max_bytes.saturating_add(offset),
-            Some(end),
-        )?;
-        &unzipped
-    } else {
-        if (bytes.len() as u64) < end {
-            return Err(FormatError::Truncated {
-                what: format!("a {offset}-byte header and {}", what()),
-                expected: end,
-                actual: bytes.len() as u64,
-            });
-        }
-        bytes
-    };
+    let data = stored_data(bytes, gz, offset, end, opts, &what)?;
     let start = (offset + frame * frame_bytes) as usize;
     let one = &data[start..start + frame_bytes as usize];
     let mapped = map_as
@@ -336,7 +297,81 @@ fn load_with(
         elem.decode(one, h.big_endian)
     };
     let grid = grid_of(h, dims, &mut warnings);
-    let mut v = Volume::with_levels(grid, channels, vec![samples])?;
+    let v = Volume::with_levels(grid, channels, vec![samples])?;
+    Ok(describe(v, h, elem, scaled, warnings))
+}
+
+/// dim[1..3] as the volume's size.
+fn spatial_dims(h: &Header) -> Result<Dims> {
+    let mut d = [1u32; 3];
+    for (a, &n) in h.dims.iter().take(3).enumerate() {
+        d[a] = u32::try_from(n).map_err(|_| {
+            FormatError::invalid(format!(
+                "NIfTI dim[{}] = {n} is larger than volscope takes ({})",
+                a + 1,
+                u32::MAX
+            ))
+        })?;
+    }
+    Ok(Dims::new(d[0], d[1], d[2]))
+}
+
+/// Where the voxels start: vox_offset, and never inside the header of a
+/// single file.
+fn data_offset(h: &Header) -> Result<u64> {
+    let min_offset = match (h.pair, h.version) {
+        (true, _) => 0.0,
+        (false, 1) => 352.0,
+        _ => 544.0,
+    };
+    if !(h.vox_offset.is_finite() && h.vox_offset >= 0.0 && h.vox_offset < 1e15) {
+        return Err(FormatError::invalid(format!(
+            "NIfTI vox_offset {} is not a valid byte offset",
+            h.vox_offset
+        )));
+    }
+    Ok(h.vox_offset.max(min_offset) as u64)
+}
+
+/// The file's bytes up to `end` (header and voxels): unzipped, within the
+/// cap, or checked to be there.
+fn stored_data<'a>(
+    bytes: &'a [u8],
+    gz: bool,
+    offset: u64,
+    end: u64,
+    opts: &LoadOptions,
+    what: &dyn Fn() -> String,
+) -> Result<std::borrow::Cow<'a, [u8]>> {
+    if gz {
+        let unzipped = io::decompress(
+            io::Codec::Gzip,
+            bytes,
+            opts.max_bytes.saturating_add(offset),
+            Some(end),
+        )?;
+        return Ok(unzipped.into());
+    }
+    if (bytes.len() as u64) < end {
+        return Err(FormatError::Truncated {
+            what: format!("a {offset}-byte header and {}", what()),
+            expected: end,
+            actual: bytes.len() as u64,
+        });
+    }
+    Ok(bytes.into())
+}
+
+/// The volume's flags, warnings and metadata: type, scaling, byte order,
+/// units, description.
+fn describe(
+    mut v: Volume,
+    h: &Header,
+    elem: Elem,
+    scaled: bool,
+    mut warnings: Vec<String>,
+) -> Volume {
+    let channels = v.channels;
     v.normalized = channels > 1;
     v.semantics = ChannelSemantics::default_for(channels);
     v.format = if h.version == 1 { "nifti" } else { "nifti2" }.into();
@@ -366,5 +401,5 @@ fn load_with(
     if !h.descrip.is_empty() {
         v.metadata.push(("description".into(), h.descrip.clone()));
     }
-    Ok(v)
+    v
 }

@@ -286,6 +286,11 @@ const INFORMATIONAL: &[&str] = &[
     "number",
 ];
 
+/// A field whose value is wrong, in words that quote it.
+fn bad_value(key: &str, v: &str, what: &str) -> FormatError {
+    FormatError::invalid(format!("NRRD field '{key}: {}': {what}", clip(v)))
+}
+
 impl Fields {
     fn once(&mut self, name: &'static str) -> Result<()> {
         if self.seen.contains(&name) {
@@ -299,8 +304,7 @@ impl Fields {
 
     fn set(&mut self, key: &str, v: &str) -> Result<()> {
         let k = key.to_ascii_lowercase();
-        let bad =
-            |what: &str| FormatError::invalid(format!("NRRD field '{key}: {}': {what}", clip(v)));
+        let bad = |what: &str| bad_value(key, v, what);
         match k.as_str() {
             "type" => {
                 self.once("type")?;
@@ -323,6 +327,38 @@ impl Fields {
                     .map_err(|_| bad("sizes must be whole numbers"))?;
                 self.sizes = Some(s);
             }
+            "encoding" | "endian" | "data file" | "datafile" | "line skip" | "lineskip"
+            | "byte skip" | "byteskip" => self.set_storage(&k, key, v)?,
+            "spacings" | "space directions" | "space origin" | "space" | "space dimension" => {
+                self.set_geometry(&k, key, v)?
+            }
+            "kinds" => {
+                self.once("kinds")?;
+                self.kinds = Some(v.split_whitespace().map(str::to_string).collect());
+            }
+            "content" => {
+                self.once("content")?;
+                self.content = Some(v.to_string());
+            }
+            "block size" | "blocksize" => {
+                return Err(FormatError::Unsupported("the NRRD 'block' type".into()))
+            }
+            k if INFORMATIONAL.contains(&k) => {}
+            _ => {
+                return Err(FormatError::invalid(format!(
+                    "unknown NRRD field '{}'",
+                    clip(key)
+                )))
+            }
+        }
+        Ok(())
+    }
+
+    /// The fields that say how and where the data is stored: encoding,
+    /// endian, data file, line and byte skip (`k` the lower-case name).
+    fn set_storage(&mut self, k: &str, key: &str, v: &str) -> Result<()> {
+        let bad = |what: &str| bad_value(key, v, what);
+        match k {
             "encoding" => {
                 self.once("encoding")?;
                 self.encoding = Some(match v.to_ascii_lowercase().as_str() {
@@ -343,6 +379,44 @@ impl Fields {
                     _ => return Err(bad("endian is 'little' or 'big'")),
                 });
             }
+            "line skip" | "lineskip" => {
+                self.once("line skip")?;
+                self.line_skip = v.parse().map_err(|_| bad("not a whole number ≥ 0"))?;
+            }
+            "byte skip" | "byteskip" => {
+                self.once("byte skip")?;
+                self.byte_skip = v.parse().map_err(|_| bad("not a whole number"))?;
+                if self.byte_skip < -1 {
+                    return Err(bad("byte skip is -1 or more"));
+                }
+            }
+            _ => {
+                self.once("data file")?;
+                let first = v.split_whitespace().next().unwrap_or("");
+                if first.eq_ignore_ascii_case("list") {
+                    self.list = true;
+                    self.data_file = Some("LIST".into());
+                    return Ok(());
+                }
+                if v.contains('%') {
+                    self.data_files = expand_pattern(v).map_err(|e| bad(&e))?;
+                    self.data_file = Some(v.to_string());
+                    return Ok(());
+                }
+                if v.is_empty() {
+                    return Err(bad("no file name"));
+                }
+                self.data_file = Some(v.to_string());
+            }
+        }
+        Ok(())
+    }
+
+    /// The fields that place the samples in space: spacings, space
+    /// directions and origin, space and space dimension.
+    fn set_geometry(&mut self, k: &str, key: &str, v: &str) -> Result<()> {
+        let bad = |what: &str| bad_value(key, v, what);
+        match k {
             "spacings" => {
                 self.once("spacings")?;
                 let s = v
@@ -378,60 +452,13 @@ impl Fields {
                 self.set_space_dim(d, key, v)?;
                 self.space = Some(v.to_string());
             }
-            "space dimension" => {
+            _ => {
                 self.once("space dimension")?;
                 let d: usize = v.parse().map_err(|_| bad("not a whole number"))?;
                 if !(1..=16).contains(&d) {
                     return Err(bad("space dimension must be 1 to 16"));
                 }
                 self.set_space_dim(d, key, v)?;
-            }
-            "kinds" => {
-                self.once("kinds")?;
-                self.kinds = Some(v.split_whitespace().map(str::to_string).collect());
-            }
-            "data file" | "datafile" => {
-                self.once("data file")?;
-                let first = v.split_whitespace().next().unwrap_or("");
-                if first.eq_ignore_ascii_case("list") {
-                    self.list = true;
-                    self.data_file = Some("LIST".into());
-                    return Ok(());
-                }
-                if v.contains('%') {
-                    self.data_files = expand_pattern(v).map_err(|e| bad(&e))?;
-                    self.data_file = Some(v.to_string());
-                    return Ok(());
-                }
-                if v.is_empty() {
-                    return Err(bad("no file name"));
-                }
-                self.data_file = Some(v.to_string());
-            }
-            "line skip" | "lineskip" => {
-                self.once("line skip")?;
-                self.line_skip = v.parse().map_err(|_| bad("not a whole number ≥ 0"))?;
-            }
-            "byte skip" | "byteskip" => {
-                self.once("byte skip")?;
-                self.byte_skip = v.parse().map_err(|_| bad("not a whole number"))?;
-                if self.byte_skip < -1 {
-                    return Err(bad("byte skip is -1 or more"));
-                }
-            }
-            "content" => {
-                self.once("content")?;
-                self.content = Some(v.to_string());
-            }
-            "block size" | "blocksize" => {
-                return Err(FormatError::Unsupported("the NRRD 'block' type".into()))
-            }
-            k if INFORMATIONAL.contains(&k) => {}
-            _ => {
-                return Err(FormatError::invalid(format!(
-                    "unknown NRRD field '{}'",
-                    clip(key)
-                )))
             }
         }
         Ok(())

@@ -156,46 +156,57 @@ impl Loader for NrrdLoader {
             (None, None) => h.elem.decode(one, big_endian),
         };
         drop(data);
-        let grid = layout.grid(&h);
-        let mut v = Volume::with_levels(grid, layout.channels, vec![samples])?;
-        v.normalized = layout.colour && !h.elem.is_float();
-        v.semantics = ChannelSemantics::default_for(layout.channels);
-        v.format = if h.data_file.is_some() {
-            "nrrd (detached)".into()
-        } else {
-            "nrrd".into()
-        };
-        warnings.extend(h.elem.widening_warning());
-        v.warnings = warnings;
-        v.metadata.push(("type".into(), h.elem.name().into()));
-        if let Some(c) = layout.component {
-            v.metadata.push(("component".into(), c.to_string()));
-            v.metadata
-                .push(("components".into(), layout.per_voxel.to_string()));
-        }
-        if let Some(c) = &h.content {
-            v.metadata.push(("content".into(), c.clone()));
-        }
-        if let Some(s) = &h.space {
-            v.metadata.push(("space".into(), s.clone()));
-        }
-        if let Some(k) = &h.kinds {
-            v.metadata.push(("kinds".into(), k.join(" ")));
-        }
-        for (k, val) in &h.pairs {
-            match k.as_str() {
-                NORMALIZED_KEY if !h.elem.is_float() => v.normalized = val == "true",
-                SEMANTICS_KEY => {
-                    if let Ok(s) = serde_json::from_value(serde_json::Value::String(val.clone())) {
-                        v.semantics = s;
-                    }
-                }
-                _ => {}
-            }
-        }
-        v.metadata.extend(h.pairs.iter().cloned());
-        Ok(v)
+        volume(&h, &layout, samples, warnings)
     }
+}
+
+/// The volume of the samples read, with the header's flags and metadata
+/// (and the pairs volscope writes: normalized, channel semantics).
+fn volume(
+    h: &Header,
+    layout: &Layout,
+    samples: Samples,
+    mut warnings: Vec<String>,
+) -> Result<Volume> {
+    let grid = layout.grid(h);
+    let mut v = Volume::with_levels(grid, layout.channels, vec![samples])?;
+    v.normalized = layout.colour && !h.elem.is_float();
+    v.semantics = ChannelSemantics::default_for(layout.channels);
+    v.format = if h.data_file.is_some() {
+        "nrrd (detached)".into()
+    } else {
+        "nrrd".into()
+    };
+    warnings.extend(h.elem.widening_warning());
+    v.warnings = warnings;
+    v.metadata.push(("type".into(), h.elem.name().into()));
+    if let Some(c) = layout.component {
+        v.metadata.push(("component".into(), c.to_string()));
+        v.metadata
+            .push(("components".into(), layout.per_voxel.to_string()));
+    }
+    if let Some(c) = &h.content {
+        v.metadata.push(("content".into(), c.clone()));
+    }
+    if let Some(s) = &h.space {
+        v.metadata.push(("space".into(), s.clone()));
+    }
+    if let Some(k) = &h.kinds {
+        v.metadata.push(("kinds".into(), k.join(" ")));
+    }
+    for (k, val) in &h.pairs {
+        match k.as_str() {
+            NORMALIZED_KEY if !h.elem.is_float() => v.normalized = val == "true",
+            SEMANTICS_KEY => {
+                if let Ok(s) = serde_json::from_value(serde_json::Value::String(val.clone())) {
+                    v.semantics = s;
+                }
+            }
+            _ => {}
+        }
+    }
+    v.metadata.extend(h.pairs.iter().cloned());
+    Ok(v)
 }
 
 /// The data of `data file: LIST` or a pattern: each file holds an equal
