@@ -211,39 +211,7 @@ fn describe(
     buf: &[u8],
     root_pos: usize,
 ) -> Result<(GridInfo, Head), NanoVdbError> {
-    if u64_at(buf, grid::MAGIC, "grid magic")? != MAGIC {
-        return Err(NanoVdbError::Invalid(format!(
-            "grid '{}' does not start with the NanoVDB magic",
-            file.name
-        )));
-    }
-    let version = u32_at(buf, grid::VERSION, "grid version")?;
-    if version >> 21 != MAJOR_VERSION {
-        return Err(NanoVdbError::Unsupported(format!(
-            "grid '{}' has NanoVDB version {}; this reader reads {MAJOR_VERSION}.x",
-            file.name,
-            version_string(version)
-        )));
-    }
-    let grid_type = u32_at(buf, grid::TYPE, "grid type")?;
-    let grid_class = u32_at(buf, grid::CLASS, "grid class")?;
-    if grid_type != file.grid_type || grid_class != file.grid_class {
-        return Err(NanoVdbError::Invalid(format!(
-            "grid '{}' is {} {} in the file header but {} {} in its buffer",
-            file.name,
-            class_name(file.grid_class),
-            type_name(file.grid_type),
-            class_name(grid_class),
-            type_name(grid_type)
-        )));
-    }
-    let grid_size = u64_at(buf, grid::SIZE, "grid size")?;
-    if grid_size != file.grid_size {
-        return Err(NanoVdbError::Invalid(format!(
-            "grid '{}' is {grid_size} bytes by its buffer but {} by the file header",
-            file.name, file.grid_size
-        )));
-    }
+    let (version, grid_type, grid_class) = check_grid(file, buf)?;
     let lay = layout::layout(grid_type);
     let mut background = [0.0f32; 3];
     if let Some(lay) = &lay {
@@ -266,13 +234,7 @@ fn describe(
         .all(|a| bbox[0][a] <= bbox[1][a])
         .then_some((bbox[0], bbox[1]));
 
-    let f64s = |at: usize, what: &str| -> Result<[f64; 3], NanoVdbError> {
-        Ok([
-            f64_at(buf, at, what)?,
-            f64_at(buf, at + 8, what)?,
-            f64_at(buf, at + 16, what)?,
-        ])
-    };
+    let f64s = |at: usize, what: &str| f64s_at(buf, at, what);
     let mut world_from_index = [
         [0.0, 0.0, 0.0, 0.0],
         [0.0; 4],
@@ -317,6 +279,54 @@ fn describe(
             background,
         },
     ))
+}
+
+/// The grid buffer's magic, major version, type, class and size, which
+/// must match the file header's; returns the version, type and class.
+fn check_grid(file: &FileGrid<'_>, buf: &[u8]) -> Result<(u32, u32, u32), NanoVdbError> {
+    if u64_at(buf, grid::MAGIC, "grid magic")? != MAGIC {
+        return Err(NanoVdbError::Invalid(format!(
+            "grid '{}' does not start with the NanoVDB magic",
+            file.name
+        )));
+    }
+    let version = u32_at(buf, grid::VERSION, "grid version")?;
+    if version >> 21 != MAJOR_VERSION {
+        return Err(NanoVdbError::Unsupported(format!(
+            "grid '{}' has NanoVDB version {}; this reader reads {MAJOR_VERSION}.x",
+            file.name,
+            version_string(version)
+        )));
+    }
+    let grid_type = u32_at(buf, grid::TYPE, "grid type")?;
+    let grid_class = u32_at(buf, grid::CLASS, "grid class")?;
+    if grid_type != file.grid_type || grid_class != file.grid_class {
+        return Err(NanoVdbError::Invalid(format!(
+            "grid '{}' is {} {} in the file header but {} {} in its buffer",
+            file.name,
+            class_name(file.grid_class),
+            type_name(file.grid_type),
+            class_name(grid_class),
+            type_name(grid_type)
+        )));
+    }
+    let grid_size = u64_at(buf, grid::SIZE, "grid size")?;
+    if grid_size != file.grid_size {
+        return Err(NanoVdbError::Invalid(format!(
+            "grid '{}' is {grid_size} bytes by its buffer but {} by the file header",
+            file.name, file.grid_size
+        )));
+    }
+    Ok((version, grid_type, grid_class))
+}
+
+/// Three f64 at `at`.
+fn f64s_at(buf: &[u8], at: usize, what: &str) -> Result<[f64; 3], NanoVdbError> {
+    Ok([
+        f64_at(buf, at, what)?,
+        f64_at(buf, at + 8, what)?,
+        f64_at(buf, at + 16, what)?,
+    ])
 }
 
 fn metadata(

@@ -445,25 +445,7 @@ fn load_files(files: &[PathBuf], opts: &LoadOptions, name_files: bool) -> Result
             if failed.load(Ordering::Relaxed) {
                 return;
             }
-            let r = (|| {
-                let bytes = io::map_file(&files[k])?;
-                let kind_k =
-                    Kind::sniff(&bytes).ok_or(FormatError::Incompatible("PNG, EXR or TIFF"))?;
-                let p = kind_k.probe(&bytes, opts)?;
-                if p.pages > 1 {
-                    return Err(FormatError::invalid(format!(
-                        "it holds {} pages; a slice of a stack is one image (open a multi-page TIFF on its own)",
-                        p.pages
-                    )));
-                }
-                if p.shape != shape {
-                    return Err(FormatError::invalid(format!(
-                        "the slice is {} but the first slice {first_name} is {shape}; every slice must match",
-                        p.shape
-                    )));
-                }
-                kind_k.decode_into(&bytes, &shape, out, opts, !many)
-            })();
+            let r = read_slice(&files[k], &shape, &first_name, out, opts, many);
             match r {
                 Ok(w) => {
                     if k == 0 {
@@ -494,15 +476,45 @@ fn load_files(files: &[PathBuf], opts: &LoadOptions, name_files: bool) -> Result
     kind.finish(&mut v);
     v.warnings = warnings.into_inner().unwrap_or_default();
     if many {
-        v.metadata.push((
-            "slices".into(),
-            format!(
-                "{} files, {} … {}",
-                files.len(),
-                name(0),
-                name(files.len() - 1)
-            ),
-        ));
+        v.metadata.push(("slices".into(), slices_line(files)));
     }
     Ok(v)
+}
+
+/// "N files, first … last", for the metadata.
+fn slices_line(files: &[PathBuf]) -> String {
+    format!(
+        "{} files, {} … {}",
+        files.len(),
+        file_name(&files[0]),
+        file_name(&files[files.len() - 1])
+    )
+}
+
+/// Decode one slice file into `out`, checked to be one image of the first
+/// slice's `shape`; returns its warnings.
+fn read_slice(
+    file: &Path,
+    shape: &Shape,
+    first_name: &str,
+    out: &mut [u8],
+    opts: &LoadOptions,
+    many: bool,
+) -> Result<Vec<String>> {
+    let bytes = io::map_file(file)?;
+    let kind = Kind::sniff(&bytes).ok_or(FormatError::Incompatible("PNG, EXR or TIFF"))?;
+    let p = kind.probe(&bytes, opts)?;
+    if p.pages > 1 {
+        return Err(FormatError::invalid(format!(
+            "it holds {} pages; a slice of a stack is one image (open a multi-page TIFF on its own)",
+            p.pages
+        )));
+    }
+    if p.shape != *shape {
+        return Err(FormatError::invalid(format!(
+            "the slice is {} but the first slice {first_name} is {shape}; every slice must match",
+            p.shape
+        )));
+    }
+    kind.decode_into(&bytes, shape, out, opts, !many)
 }

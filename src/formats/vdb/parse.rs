@@ -264,19 +264,13 @@ fn load(bytes: &[u8], header: &Header, index: usize) -> Result<Loaded, VdbError>
         topology: r,
     } = grid_header(bytes, gd)?;
     let (value_name, vt) = value_type(&gd.tree_type);
-    let class = match get(&metadata, "class") {
-        Some(c @ ("fog volume" | "level set" | "staggered")) => c.to_string(),
-        _ => "unknown".to_string(),
-    };
     let mut info = GridInfo {
         name: name.clone(),
         value_type: value_name,
         tree_type: gd.tree_type.clone(),
-        class,
-        active_voxels: get(&metadata, "file_voxel_count")
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0),
-        active_bbox: meta_bbox(&metadata),
+        class: String::new(),
+        active_voxels: 0,
+        active_bbox: None,
         background: Vec::new(),
         map_type: map_name,
         is_linear: false,
@@ -284,15 +278,9 @@ fn load(bytes: &[u8], header: &Header, index: usize) -> Result<Loaded, VdbError>
         world_from_index: identity(),
         saved_as_half: gd.half,
         is_points: matches!(vt, ValueType::Points(_)),
-        metadata,
+        metadata: Vec::new(),
     };
-    if let Ok(t) = &transform {
-        info.is_linear = t.linear;
-        info.voxel_size = t.voxel_size;
-        if t.linear {
-            info.world_from_index = t.matrix;
-        }
-    }
+    describe_from_metadata(&mut info, metadata, &transform);
     let (kind, layout) = match vt {
         ValueType::Voxels(k, l) => (k, Some(l)),
         ValueType::Points(k) => (k, None),
@@ -304,28 +292,8 @@ fn load(bytes: &[u8], header: &Header, index: usize) -> Result<Loaded, VdbError>
             });
         }
     };
-    // An instance shares its parent's tree: read the parent's topology and buffers.
-    let (compression, source_transform, mut r, source) = if gd.instance_parent.is_empty() {
-        (compression, transform.map(|_| ()), r, gd)
-    } else {
-        let parent = header
-            .grids
-            .iter()
-            .find(|p| p.unique_name == gd.instance_parent && p.instance_parent.is_empty())
-            .ok_or_else(|| {
-                VdbError::Invalid(format!(
-                    "instance parent {:?} not found",
-                    gd.instance_parent
-                ))
-            })?;
-        let head = grid_header(bytes, parent)?;
-        (
-            head.compression,
-            head.transform.map(|_| ()),
-            head.topology,
-            parent,
-        )
-    };
+    let (compression, source_transform, mut r, source) =
+        tree_source(bytes, header, gd, (compression, transform.map(|_| ()), r))?;
     if let Err(e) = source_transform {
         // Without the map's size the topology cannot be found.
         let why = format!("grid {name:?}: {e}");
@@ -360,6 +328,67 @@ fn load(bytes: &[u8], header: &Header, index: usize) -> Result<Loaded, VdbError>
         ))),
     };
     Ok(Loaded { info, body })
+}
+
+/// The class, voxel count and bounds the grid's metadata gives (until
+/// the tree is read), and the linear map's voxel size and matrix.
+fn describe_from_metadata(
+    info: &mut GridInfo,
+    metadata: Vec<(String, String)>,
+    transform: &Result<Transform, VdbError>,
+) {
+    info.class = match get(&metadata, "class") {
+        Some(c @ ("fog volume" | "level set" | "staggered")) => c.to_string(),
+        _ => "unknown".to_string(),
+    };
+    info.active_voxels = get(&metadata, "file_voxel_count")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    info.active_bbox = meta_bbox(&metadata);
+    info.metadata = metadata;
+    if let Ok(t) = transform {
+        info.is_linear = t.linear;
+        info.voxel_size = t.voxel_size;
+        if t.linear {
+            info.world_from_index = t.matrix;
+        }
+    }
+}
+
+/// The compression, whether the map was read, the reader at the topology,
+/// and the grid that holds the tree.
+type TreeSource<'a, 'h> = (u32, Result<(), VdbError>, Reader<'a>, &'h Descriptor);
+
+/// Where grid `gd`'s tree is read from: its own header (`own`: the
+/// compression, whether the map was read, the reader at the topology), or,
+/// for an instance, its parent's, which holds the shared topology and
+/// buffers.
+fn tree_source<'a, 'h>(
+    bytes: &'a [u8],
+    header: &'h Header,
+    gd: &'h Descriptor,
+    own: (u32, Result<(), VdbError>, Reader<'a>),
+) -> Result<TreeSource<'a, 'h>, VdbError> {
+    if gd.instance_parent.is_empty() {
+        return Ok((own.0, own.1, own.2, gd));
+    }
+    let parent = header
+        .grids
+        .iter()
+        .find(|p| p.unique_name == gd.instance_parent && p.instance_parent.is_empty())
+        .ok_or_else(|| {
+            VdbError::Invalid(format!(
+                "instance parent {:?} not found",
+                gd.instance_parent
+            ))
+        })?;
+    let head = grid_header(bytes, parent)?;
+    Ok((
+        head.compression,
+        head.transform.map(|_| ()),
+        head.topology,
+        parent,
+    ))
 }
 
 /// `file_bbox_min` / `file_bbox_max` metadata, for grids whose tree is not read.

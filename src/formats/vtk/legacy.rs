@@ -24,6 +24,41 @@ use super::legacy_values::{decode_name, text, Cursor};
 use super::parse::{Array, Association, ImageData, LookupTable, Result, Scalar, VtkError};
 
 pub(super) fn read(bytes: &[u8], budget: &mut Budget) -> Result<ImageData> {
+    let (c, version, header, binary) = preamble(bytes)?;
+    let mut r = Reader {
+        c,
+        binary,
+        arrays: Vec::new(),
+        luts: Vec::new(),
+        skipped: Vec::new(),
+    };
+    r.structured_points()?;
+    let (g, section) = r.geometry(budget)?;
+    let extent = g.extent.ok_or_else(|| invalid("no DIMENSIONS or EXTENT"))?;
+    let (point_dims, points, cells) = grid_counts(&extent)?;
+    r.attributes(section, points, cells, budget)?;
+    Ok(ImageData {
+        extent,
+        point_dims,
+        origin: g.origin,
+        spacing: g.spacing,
+        direction: g.direction,
+        arrays: r.arrays,
+        lookup_tables: r.luts,
+        version,
+        header,
+        storage: if binary {
+            "legacy BINARY (big-endian)".into()
+        } else {
+            "legacy ASCII".into()
+        },
+        skipped: r.skipped,
+    })
+}
+
+/// The version line, the title and ASCII or BINARY: the cursor after
+/// them, the version, the title, and whether the data is binary.
+fn preamble(bytes: &[u8]) -> Result<(Cursor<'_>, String, String, bool)> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let start = bytes
         .iter()
@@ -54,104 +89,111 @@ pub(super) fn read(bytes: &[u8], budget: &mut Budget) -> Result<ImageData> {
             text(&mode)
         )));
     };
-    let mut r = Reader {
-        c,
-        binary,
-        arrays: Vec::new(),
-        luts: Vec::new(),
-        skipped: Vec::new(),
-    };
-    match r.keyword().as_deref() {
-        Some("dataset") => {}
-        Some("field") => {
-            return Err(VtkError::Unsupported(
-                "legacy file of FIELD data only, no dataset".into(),
-            ))
+    Ok((c, version, header, binary))
+}
+
+/// The grid keywords of STRUCTURED_POINTS, as read.
+struct Geometry {
+    extent: Option<[i64; 6]>,
+    origin: [f64; 3],
+    spacing: [f64; 3],
+    direction: [[f64; 3]; 3],
+}
+
+impl Reader<'_> {
+    /// DATASET STRUCTURED_POINTS, the only dataset read.
+    fn structured_points(&mut self) -> Result<()> {
+        match self.keyword().as_deref() {
+            Some("dataset") => {}
+            Some("field") => {
+                return Err(VtkError::Unsupported(
+                    "legacy file of FIELD data only, no dataset".into(),
+                ))
+            }
+            Some(k) => return Err(invalid(format!("expected DATASET, found `{k}`"))),
+            None => return Err(truncated("no DATASET line")),
         }
-        Some(k) => return Err(invalid(format!("expected DATASET, found `{k}`"))),
-        None => return Err(truncated("no DATASET line")),
-    }
-    let kind = r.c.token().ok_or_else(|| truncated("no dataset type"))?;
-    if !kind.eq_ignore_ascii_case(b"structured_points") {
-        return Err(VtkError::Unsupported(format!(
-            "legacy DATASET {}; only STRUCTURED_POINTS is read",
-            text(kind).to_ascii_uppercase()
-        )));
+        let kind = self.c.token().ok_or_else(|| truncated("no dataset type"))?;
+        if !kind.eq_ignore_ascii_case(b"structured_points") {
+            return Err(VtkError::Unsupported(format!(
+                "legacy DATASET {}; only STRUCTURED_POINTS is read",
+                text(kind).to_ascii_uppercase()
+            )));
+        }
+        Ok(())
     }
 
-    let (mut extent, mut origin, mut spacing, mut direction) = (None, [0.0; 3], [1.0; 3], IDENTITY);
-    let mut section = None;
-    while let Some(k) = r.keyword() {
-        match k.as_str() {
-            "dimensions" => {
-                let d = r.ints::<3>("DIMENSIONS")?;
-                if d.iter().any(|&v| v < 1) {
-                    return Err(invalid(format!("DIMENSIONS {d:?}")));
+    /// The grid keywords up to the first POINT_DATA or CELL_DATA, which is
+    /// returned with them.
+    fn geometry(&mut self, budget: &mut Budget) -> Result<(Geometry, Option<String>)> {
+        let mut g = Geometry {
+            extent: None,
+            origin: [0.0; 3],
+            spacing: [1.0; 3],
+            direction: IDENTITY,
+        };
+        while let Some(k) = self.keyword() {
+            match k.as_str() {
+                "dimensions" => {
+                    let d = self.ints::<3>("DIMENSIONS")?;
+                    if d.iter().any(|&v| v < 1) {
+                        return Err(invalid(format!("DIMENSIONS {d:?}")));
+                    }
+                    g.extent = Some([0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1]);
                 }
-                extent = Some([0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1]);
-            }
-            "extent" => extent = Some(r.ints::<6>("EXTENT")?),
-            "spacing" | "aspect_ratio" => spacing = r.floats("SPACING")?,
-            "origin" => origin = r.floats("ORIGIN")?,
-            "direction" => {
-                let d: [f64; 9] = r.floats("DIRECTION")?;
-                direction = [[d[0], d[1], d[2]], [d[3], d[4], d[5]], [d[6], d[7], d[8]]];
-            }
-            "field" => r.field(None, budget)?,
-            "point_data" | "cell_data" => {
-                section = Some(k);
-                break;
-            }
-            _ => {
-                return Err(invalid(format!(
-                    "unrecognised keyword `{k}` in STRUCTURED_POINTS"
-                )))
+                "extent" => g.extent = Some(self.ints::<6>("EXTENT")?),
+                "spacing" | "aspect_ratio" => g.spacing = self.floats("SPACING")?,
+                "origin" => g.origin = self.floats("ORIGIN")?,
+                "direction" => {
+                    let d: [f64; 9] = self.floats("DIRECTION")?;
+                    g.direction = [[d[0], d[1], d[2]], [d[3], d[4], d[5]], [d[6], d[7], d[8]]];
+                }
+                "field" => self.field(None, budget)?,
+                "point_data" | "cell_data" => return Ok((g, Some(k))),
+                _ => {
+                    return Err(invalid(format!(
+                        "unrecognised keyword `{k}` in STRUCTURED_POINTS"
+                    )))
+                }
             }
         }
+        Ok((g, None))
     }
-    let extent = extent.ok_or_else(|| invalid("no DIMENSIONS or EXTENT"))?;
-    let (point_dims, points, cells) = grid_counts(&extent)?;
 
-    let mut current: Option<(Association, u64)> = None;
-    let mut next = section;
-    while let Some(k) = next.take().or_else(|| r.keyword()) {
-        if k == "point_data" || k == "cell_data" {
-            let (assoc, want) = if k == "point_data" {
-                (Association::Point, points)
-            } else {
-                (Association::Cell, cells)
-            };
-            let n = r.ints::<1>(&k.to_ascii_uppercase())?[0];
-            if u64::try_from(n).ok() != Some(want) {
-                return Err(invalid(format!(
-                    "{} {n}, but the grid has {want}",
-                    k.to_ascii_uppercase()
-                )));
+    /// The POINT_DATA and CELL_DATA sections from `section` on, each
+    /// checked against the grid's `points` or `cells`.
+    fn attributes(
+        &mut self,
+        section: Option<String>,
+        points: u64,
+        cells: u64,
+        budget: &mut Budget,
+    ) -> Result<()> {
+        let mut current: Option<(Association, u64)> = None;
+        let mut next = section;
+        while let Some(k) = next.take().or_else(|| self.keyword()) {
+            if k == "point_data" || k == "cell_data" {
+                let (assoc, want) = if k == "point_data" {
+                    (Association::Point, points)
+                } else {
+                    (Association::Cell, cells)
+                };
+                let n = self.ints::<1>(&k.to_ascii_uppercase())?[0];
+                if u64::try_from(n).ok() != Some(want) {
+                    return Err(invalid(format!(
+                        "{} {n}, but the grid has {want}",
+                        k.to_ascii_uppercase()
+                    )));
+                }
+                current = Some((assoc, want));
+                continue;
             }
-            current = Some((assoc, want));
-            continue;
+            let (assoc, n) =
+                current.ok_or_else(|| invalid(format!("`{k}` before POINT_DATA or CELL_DATA")))?;
+            self.attribute(&k, assoc, n, budget)?;
         }
-        let (assoc, n) =
-            current.ok_or_else(|| invalid(format!("`{k}` before POINT_DATA or CELL_DATA")))?;
-        r.attribute(&k, assoc, n, budget)?;
+        Ok(())
     }
-    Ok(ImageData {
-        extent,
-        point_dims,
-        origin,
-        spacing,
-        direction,
-        arrays: r.arrays,
-        lookup_tables: r.luts,
-        version,
-        header,
-        storage: if binary {
-            "legacy BINARY (big-endian)".into()
-        } else {
-            "legacy ASCII".into()
-        },
-        skipped: r.skipped,
-    })
 }
 
 /// The cursor and what has been read so far; the array readers are in

@@ -11,7 +11,7 @@ use super::elements::{
     array_bytes, decode, finite_floats, grid_counts, invalid, parse_numbers, too_big, truncated,
     Budget, Elem, IDENTITY,
 };
-use super::parse::{Array, Association, ImageData, Result, VtkError};
+use super::parse::{Array, Association, ImageData, Result, Scalar, VtkError};
 use super::payload::{read_payload, Layout, Source};
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -105,26 +105,7 @@ pub(super) fn read(bytes: &[u8], budget: &mut Budget) -> Result<ImageData> {
         let what = format!("array '{}'", spec.name);
         let nbytes = array_bytes(tuples, spec.comps, elem.size(), &what)?;
         budget.take(&what, nbytes)?;
-        let data = match spec.format {
-            Format::Ascii => {
-                let count = usize::try_from(nbytes / elem.size()).map_err(|_| too_big(&what))?;
-                let mut words = spec
-                    .text
-                    .split(|b| b.is_ascii_whitespace())
-                    .filter(|w| !w.is_empty());
-                parse_numbers(elem, count, &what, || words.next())?
-            }
-            Format::Binary | Format::Appended => {
-                let mut src = source(bytes, &scan, spec)?;
-                let layout = Layout {
-                    header64: scan.header64,
-                    big_endian: scan.big_endian,
-                    compressor: scan.compressor.as_deref(),
-                };
-                let payload = read_payload(&mut src, &layout, nbytes, &what)?;
-                decode(elem, &payload, scan.big_endian)
-            }
-        };
+        let data = array_data(bytes, &scan, spec, elem, nbytes, &what)?;
         let word = match spec.format {
             Format::Ascii => "ascii",
             Format::Binary => "inline base64",
@@ -144,17 +125,7 @@ pub(super) fn read(bytes: &[u8], budget: &mut Budget) -> Result<ImageData> {
             lookup_table: None,
         });
     }
-    let mut storage = format!("XML {}", formats.join(" + "));
-    if formats.iter().any(|f| *f != "ascii") {
-        let zlib = if scan.compressor.is_some() {
-            ", zlib"
-        } else {
-            ""
-        };
-        let words = if scan.header64 { "UInt64" } else { "UInt32" };
-        let order = if scan.big_endian { "big" } else { "little" };
-        storage += &format!("{zlib}, {words} headers, {order}-endian");
-    }
+    let storage = storage_words(&scan, &formats);
     Ok(ImageData {
         extent,
         point_dims,
@@ -168,6 +139,54 @@ pub(super) fn read(bytes: &[u8], budget: &mut Budget) -> Result<ImageData> {
         storage,
         skipped,
     })
+}
+
+/// One array's values: ASCII numbers, or the inline or appended binary
+/// payload (`nbytes` once decoded).
+fn array_data(
+    bytes: &[u8],
+    scan: &Scan,
+    spec: &Spec,
+    elem: Elem,
+    nbytes: u64,
+    what: &str,
+) -> Result<Scalar> {
+    Ok(match spec.format {
+        Format::Ascii => {
+            let count = usize::try_from(nbytes / elem.size()).map_err(|_| too_big(what))?;
+            let mut words = spec
+                .text
+                .split(|b| b.is_ascii_whitespace())
+                .filter(|w| !w.is_empty());
+            parse_numbers(elem, count, what, || words.next())?
+        }
+        Format::Binary | Format::Appended => {
+            let mut src = source(bytes, scan, spec)?;
+            let layout = Layout {
+                header64: scan.header64,
+                big_endian: scan.big_endian,
+                compressor: scan.compressor.as_deref(),
+            };
+            let payload = read_payload(&mut src, &layout, nbytes, what)?;
+            decode(elem, &payload, scan.big_endian)
+        }
+    })
+}
+
+/// How the arrays were stored, for the volume's description.
+fn storage_words(scan: &Scan, formats: &[&str]) -> String {
+    let mut storage = format!("XML {}", formats.join(" + "));
+    if formats.iter().any(|f| *f != "ascii") {
+        let zlib = if scan.compressor.is_some() {
+            ", zlib"
+        } else {
+            ""
+        };
+        let words = if scan.header64 { "UInt64" } else { "UInt32" };
+        let order = if scan.big_endian { "big" } else { "little" };
+        storage += &format!("{zlib}, {words} headers, {order}-endian");
+    }
+    storage
 }
 
 fn scan(bytes: &[u8]) -> Result<Scan> {
