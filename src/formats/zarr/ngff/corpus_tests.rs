@@ -158,45 +158,8 @@ fn real_formats_corpus() {
         let want_shapes: Vec<Vec<u64>> = serde_json::from_value(dims["levels"].clone()).unwrap();
         assert_eq!(shapes, want_shapes);
         let n = shapes[0].len();
-        let node = entry["ome_zarr_py"]["nodes"].get(0);
-        // ome-zarr-py is the reference where it read the file; it fails on the SpatialData
-        // version string and reports default t,c,z,y,x axes for the 3-D 0.6 store (both
-        // noted in the manifest), so those two are checked against the stored JSON.
-        let trusted = node.filter(|n| n["axes"].as_array().map(Vec::len) == Some(ms.axes.len()));
         let raw = &entry["multiscales_raw"];
-        let (axes, transforms) = match trusted {
-            Some(node) => {
-                assert_eq!(node["n_levels"].as_u64(), Some(ms.levels.len() as u64));
-                assert_eq!(node["level_shapes"], json!(shapes));
-                let t = node["coordinateTransformations"].as_array().cloned();
-                (node["axes"].clone(), t)
-            }
-            None if raw.get("coordinateSystems").is_some() => {
-                let cs = raw["coordinateSystems"].as_array().unwrap();
-                let out = &raw["datasets"][0]["coordinateTransformations"][0]["output"];
-                let sys = cs.iter().find(|c| &c["name"] == out).unwrap();
-                let t = raw["datasets"].as_array().unwrap();
-                (
-                    sys["axes"].clone(),
-                    Some(
-                        t.iter()
-                            .map(|d| d["coordinateTransformations"].clone())
-                            .collect(),
-                    ),
-                )
-            }
-            None => {
-                let t = raw["datasets"].as_array().unwrap();
-                (
-                    raw["axes"].clone(),
-                    Some(
-                        t.iter()
-                            .map(|d| d["coordinateTransformations"].clone())
-                            .collect(),
-                    ),
-                )
-            }
-        };
+        let (axes, transforms) = reference_axes_and_transforms(entry, &ms, &shapes);
         assert_eq!(our_axes(&ms.axes), expected_axes(&axes));
         let want = match transforms {
             Some(t) => expected_levels(&t, n),
@@ -216,18 +179,61 @@ fn real_formats_corpus() {
         println!("  shape factors {:?}", level_factors(&shapes));
         let world = ms.world_affine(0).unwrap();
         println!("  world_affine(0) {world:?}");
-        // The manifest's matrix is in array-axis order of the space axes; ours is x, y, z.
-        if let Some(m) = entry["world_from_voxel"]["matrix"].as_array() {
-            let m: Vec<Vec<f64>> = m.iter().map(f64s).collect();
-            let k = ms.spatial_axes().len();
-            for p in 0..k {
-                for q in 0..k {
-                    assert_eq!(world[k - 1 - p][k - 1 - q], m[p][q]);
-                }
-                assert_eq!(world[k - 1 - p][3], m[p][3]);
-            }
-        }
+        check_world_matrix(entry, &ms, &world);
         check_store_specifics(&file, &ms, &img, raw);
+    }
+}
+
+/// The axes and per-level transforms to expect: ome-zarr-py's where it
+/// read the file, else the stored JSON's.
+fn reference_axes_and_transforms(
+    entry: &Value,
+    ms: &Multiscale,
+    shapes: &[Vec<u64>],
+) -> (Value, Option<Vec<Value>>) {
+    let node = entry["ome_zarr_py"]["nodes"].get(0);
+    // ome-zarr-py is the reference where it read the file; it fails on the SpatialData
+    // version string and reports default t,c,z,y,x axes for the 3-D 0.6 store (both
+    // noted in the manifest), so those two are checked against the stored JSON.
+    let trusted = node.filter(|n| n["axes"].as_array().map(Vec::len) == Some(ms.axes.len()));
+    let raw = &entry["multiscales_raw"];
+    let stored = || {
+        let t = raw["datasets"].as_array().unwrap();
+        Some(
+            t.iter()
+                .map(|d| d["coordinateTransformations"].clone())
+                .collect(),
+        )
+    };
+    match trusted {
+        Some(node) => {
+            assert_eq!(node["n_levels"].as_u64(), Some(ms.levels.len() as u64));
+            assert_eq!(node["level_shapes"], json!(shapes));
+            let t = node["coordinateTransformations"].as_array().cloned();
+            (node["axes"].clone(), t)
+        }
+        None if raw.get("coordinateSystems").is_some() => {
+            let cs = raw["coordinateSystems"].as_array().unwrap();
+            let out = &raw["datasets"][0]["coordinateTransformations"][0]["output"];
+            let sys = cs.iter().find(|c| &c["name"] == out).unwrap();
+            (sys["axes"].clone(), stored())
+        }
+        None => (raw["axes"].clone(), stored()),
+    }
+}
+
+/// The manifest's world matrix, where it gives one, against ours. Its
+/// matrix is in array-axis order of the space axes; ours is x, y, z.
+fn check_world_matrix(entry: &Value, ms: &Multiscale, world: &[[f64; 4]; 4]) {
+    if let Some(m) = entry["world_from_voxel"]["matrix"].as_array() {
+        let m: Vec<Vec<f64>> = m.iter().map(f64s).collect();
+        let k = ms.spatial_axes().len();
+        for p in 0..k {
+            for q in 0..k {
+                assert_eq!(world[k - 1 - p][k - 1 - q], m[p][q]);
+            }
+            assert_eq!(world[k - 1 - p][3], m[p][3]);
+        }
     }
 }
 

@@ -5,10 +5,18 @@ use super::tests::{err, v04, yx};
 use super::*;
 use serde_json::json;
 
+/// Each attribute set fails with an error that holds its text.
+fn expect_errors(cases: Vec<(Value, &str)>) {
+    for (attrs, want) in cases {
+        let text = err(&attrs, 2).to_string();
+        assert!(text.contains(want), "{text:?} lacks {want:?}");
+    }
+}
+
 #[test]
-fn field_errors_name_the_field() {
+fn scale_errors_name_the_field() {
     let s = |scale: Value| json!([{"type": "scale", "scale": scale}]);
-    let cases: Vec<(Value, &str)> = vec![
+    expect_errors(vec![
         (
             v04(json!("yx"), s(json!([1, 1]))),
             "multiscales[0].axes: expected a list",
@@ -22,6 +30,13 @@ fn field_errors_name_the_field() {
             v04(yx(), s(json!([1, "2"]))),
             "scale[1]: expected a number, found a string",
         ),
+    ]);
+}
+
+#[test]
+fn axis_errors_name_the_field() {
+    let s = |scale: Value| json!([{"type": "scale", "scale": scale}]);
+    expect_errors(vec![
         (
             v04(
                 json!([{"name": "t", "type": "time"}, {"name": "t2", "type": "time"},
@@ -71,6 +86,12 @@ fn field_errors_name_the_field() {
             ),
             "unit: expected a string",
         ),
+    ]);
+}
+
+#[test]
+fn transform_and_structure_errors_name_the_field() {
+    expect_errors(vec![
         (
             v04(yx(), json!([{"type": "scale", "path": "s.bin"}])),
             "parameters in an array",
@@ -104,11 +125,11 @@ fn field_errors_name_the_field() {
         ),
         (json!({"ome": []}), "ome: expected an object"),
         (json!([]), "attributes: expected an object"),
-    ];
-    for (attrs, want) in cases {
-        let text = err(&attrs, 2).to_string();
-        assert!(text.contains(want), "{text:?} lacks {want:?}");
-    }
+    ]);
+}
+
+#[test]
+fn missing_zarr_format_and_overflow_are_named() {
     let e = parse_attributes(&json!({}), 4).unwrap_err().to_string();
     assert!(e.contains("zarr_format"), "{e}");
     let big = json!([{"type": "scale", "scale": [1e300, 1e300]}]);
