@@ -274,6 +274,9 @@ impl Sizes {
     }
 }
 
+/// The (offset, length) ranges of the image data one level is gathered from.
+type Ranges = Vec<(u64, u64)>;
+
 /// Which surface and which levels become the volume: the volume's dims,
 /// and for each level the (offset, length) ranges of the image data it is
 /// gathered from. A 3D texture array gives the volume `opts.frame`; 2D
@@ -283,7 +286,7 @@ fn chosen_parts(
     sizes: &Sizes,
     opts: &LoadOptions,
     warnings: &mut Vec<String>,
-) -> Result<(Dims, Vec<Vec<(u64, u64)>>)> {
+) -> Result<(Dims, Vec<Ranges>)> {
     if sh.volume || sh.layers == 1 {
         let layer = if sh.layers > 1 {
             if opts.frame as u64 >= sh.layers as u64 {
@@ -339,7 +342,7 @@ fn chosen_parts(
 /// block-compressed format for upload.
 fn read_parts(
     data: &[u8],
-    parts: &[Vec<(u64, u64)>],
+    parts: &[Ranges],
     fmt: &PixelFormat,
     dims: Dims,
 ) -> Result<(Vec<Samples>, Vec<Vec<u8>>)> {

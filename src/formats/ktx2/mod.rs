@@ -414,12 +414,13 @@ fn check_levels(
             .ok_or_else(|| shape.overflow(fmt))?;
     }
     if codec.is_none() {
-        for l in 0..plan.used {
-            if entries[l].length < plan.whole[l] {
+        let levels = entries.iter().zip(&plan.whole).take(plan.used);
+        for (l, (e, &whole)) in levels.enumerate() {
+            if e.length < whole {
                 return Err(FormatError::Truncated {
                     what: shape.what(fmt, l),
-                    expected: plan.whole[l],
-                    actual: entries[l].length,
+                    expected: whole,
+                    actual: e.length,
                 });
             }
         }
@@ -445,8 +446,7 @@ fn read_levels(
 ) -> Result<(Vec<Samples>, Vec<Vec<u8>>)> {
     let mut levels: Vec<Samples> = Vec::with_capacity(plan.used);
     let mut blocks = Vec::new();
-    for l in 0..plan.used {
-        let e = entries[l];
+    for (l, &e) in entries.iter().enumerate().take(plan.used) {
         let expected = plan.whole[l];
         let stored = &b[e.offset as usize..(e.offset + e.length) as usize];
         let data: std::borrow::Cow<'_, [u8]> = match plan.codec {

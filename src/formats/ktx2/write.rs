@@ -149,9 +149,12 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
     Ok(out)
 }
 
+/// The vkFormat, the bytes of each level and the bytes of one texel block.
+type LevelBytes<'a> = (u32, Vec<Cow<'a, [u8]>>, u64);
+
 /// The vkFormat, the bytes of each level (the blocks kept from the file,
 /// else the samples) and the bytes of one texel block.
-fn level_bytes(v: &Volume) -> Result<(u32, Vec<Cow<'_, [u8]>>, u64)> {
+fn level_bytes(v: &Volume) -> Result<LevelBytes<'_>> {
     Ok(match usable_blocks(v) {
         Some(c) => {
             let levels = c
