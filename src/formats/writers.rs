@@ -32,6 +32,15 @@ pub fn writes_stack(path: &Path, o: &SaveOptions) -> bool {
     o.atlas.is_none() && (o.stack || stack::is_numbered(path))
 }
 
+/// The error of a writer that has no format for the volume's samples.
+pub(crate) fn no_format_for(v: &Volume, writer: &str) -> FormatError {
+    FormatError::Unsupported(format!(
+        "writing {} channels of {} to {writer}",
+        v.channels,
+        v.sample_type()
+    ))
+}
+
 /// Writer names accepted by `--format`.
 pub fn writer_names() -> &'static [&'static str] {
     &[
