@@ -13,9 +13,10 @@ use std::path::Path;
 use std::process::Command as Process;
 use volscope::formats::image_out;
 use volscope::gui::command::Command;
-use volscope::gui::{tf_model, VolscopeApp};
+use volscope::gui::VolscopeApp;
 use volscope::session::compose::{ExportFormat, ExportSettings, ExportSize, ExportViews};
 use volscope::session::state::{Layout, RenderPath, ViewId};
+use volscope::session::tf_model;
 use volscope::session::Session;
 
 const SIZE: [f32; 2] = [1200.0, 800.0];

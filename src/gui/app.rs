@@ -6,19 +6,19 @@ use super::autosave::{self, Autosave, Tick};
 use super::bridge::Bridge;
 use super::command::Command;
 use super::compare::{CompareMode, CompareWorker, Comparison};
-use super::default_volume::default_volume;
 use super::document::Document;
-use super::export::ExportSettings;
 use super::loader::BackgroundLoader;
 use super::log::{Level, Log};
 use super::panels::{self, export_dialog::ExportDialog, raw_dialog::RawDialog, PanelCtx};
 use super::probe::Probe;
 use super::restart::{self, Restarter};
-use super::session::{Session, STORAGE_KEY};
-use super::state::{Axis, ViewId, ViewState};
 use super::tf_editor::TfEditor;
 use super::tf_worker::{self, TfTables, TfWorker};
 use super::views::{self, slice_view::SliceView, volume_view::VolumeView};
+use crate::session::compose::ExportSettings;
+use crate::session::default_volume::default_volume;
+use crate::session::state::{Axis, ViewId, ViewState};
+use crate::session::{Session, STORAGE_KEY};
 use egui::ColorImage;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -36,7 +36,7 @@ pub struct AppConfig {
     /// File to open (None: the default volume, or the last session's file).
     pub file: Option<PathBuf>,
     /// How the command line asks that file to be shown.
-    pub start: super::start_view::StartView,
+    pub start: crate::session::start_view::StartView,
     /// Restore and save the last session through eframe's storage.
     pub persist: bool,
     /// Where F12 screenshots go (None: the current folder).
@@ -89,7 +89,7 @@ pub struct VolscopeApp {
     pub(super) view_rects: Vec<(ViewId, egui::Rect)>,
     pub(super) pending_view: Option<ViewState>,
     /// The command line's view overrides, until the first volume arrives.
-    pub(super) start: Option<super::start_view::StartView>,
+    pub(super) start: Option<crate::session::start_view::StartView>,
     /// Fit the 3D camera to the box once the 3D view has a size (a new
     /// file, before the layout knows the view's aspect).
     pub(super) fit_camera: bool,
@@ -557,7 +557,7 @@ impl eframe::App for VolscopeApp {
 /// Fit `camera` to `doc`'s box at the 3D view's aspect; false (nothing
 /// done) while that view has not been laid out yet.
 pub(super) fn fit_camera_to_view(
-    camera: &mut super::camera::OrbitCamera,
+    camera: &mut crate::session::camera::OrbitCamera,
     doc: &Document,
     view_rects: &[(ViewId, egui::Rect)],
 ) -> bool {

@@ -4,14 +4,14 @@
 use super::app::VolscopeApp;
 use super::command::Command;
 use super::compare::{self, CompareDone, CompareMode, Comparison};
-use super::default_volume::default_volume;
 use super::document::Document;
-use super::export::{self, ExportFormat, ExportSettings, ExportSize, ExportViews};
 use super::loader::LoadRequest;
 use super::log::Level;
 use super::panels::export_dialog::ExportDialog;
-use super::session::{self, Session};
-use super::tf_model::TransferFunction;
+use crate::session::compose::{self, ExportFormat, ExportSettings, ExportSize, ExportViews};
+use crate::session::default_volume::default_volume;
+use crate::session::tf_model::TransferFunction;
+use crate::session::{self, Session};
 use documents::name_layout_fits;
 use std::path::{Path, PathBuf};
 
@@ -369,11 +369,11 @@ impl VolscopeApp {
         let session = self.session();
         let (vol, view, tables) = (&self.doc.volume, &self.view, &self.tables);
         let bridge = &mut self.bridge;
-        let pic = export::compose(vol, view, s.views, size, &mut |sz| {
+        let pic = compose::compose(vol, view, s.views, size, &mut |sz| {
             bridge.export_3d(vol, view, tables, sz)
         })?;
-        let text = export::settings_text(&pic, &session, vol, &bridge.export_adapter(), s.views);
-        export::write(&path, s.format, &pic, &text)?;
+        let text = compose::settings_text(&pic, &session, vol, &bridge.export_adapter(), s.views);
+        compose::write(&path, s.format, &pic, &text)?;
         Ok((path, [pic.width, pic.height]))
     }
 

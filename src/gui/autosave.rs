@@ -10,7 +10,7 @@
 //! eframe's storage, which is only the case when the last run did not end
 //! with eframe's own save.
 
-use super::session::Session;
+use crate::session::Session;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;

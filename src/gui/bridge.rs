@@ -26,15 +26,15 @@
 //! Frames are cached on their request: an unchanged request costs nothing,
 //! so the view can ask every frame.
 
-use super::camera::OrbitCamera;
 use super::cpu_raycast::{self, Field};
-use super::scene;
-use super::state::{AddressMode, ChannelView, Filter, RenderSettings, ViewState};
-use super::tf_model::TransferFunction;
 use super::tf_worker::TfTables;
 use crate::render::{
     self, GpuContext, Target, TargetFormat, TfTextures, VolumeRenderer, VolumeTexture,
 };
+use crate::session::camera::OrbitCamera;
+use crate::session::headless;
+use crate::session::state::{AddressMode, ChannelView, Filter, RenderSettings, ViewState};
+use crate::session::tf_model::TransferFunction;
 use crate::volume::Volume;
 use eframe::egui_wgpu::RenderState;
 use egui::{ColorImage, TextureHandle, TextureId, TextureOptions};
@@ -76,7 +76,7 @@ pub struct FrameRequest<'a> {
 }
 
 impl FrameRequest<'_> {
-    /// The view state this request draws, as `scene::settings` reads it.
+    /// The view state this request draws, as `headless::settings` reads it.
     fn view_state(&self) -> ViewState {
         ViewState {
             camera: self.camera,
@@ -159,7 +159,7 @@ pub struct Bridge {
     background_bytes: u64,
 }
 
-pub use super::scene::{channel_mode, render_tf};
+pub use crate::session::headless::{channel_mode, render_tf};
 
 /// What the ray debugger's 1D table was built for: (generation, range bits).
 type RayTableKey = (u64, [u32; 2]);
@@ -382,14 +382,14 @@ impl Bridge {
 
     /// Render the 3D view of `view` offscreen at `size` pixels, at full
     /// quality, for an exported image: on the GPU when it is there (see
-    /// [`scene::render_3d`]), else with the CPU ray caster.
+    /// [`headless::render_3d`]), else with the CPU ray caster.
     pub fn export_3d(
         &mut self,
         vol: &Arc<Volume>,
         view: &ViewState,
         tables: &TfTables,
         size: [u32; 2],
-    ) -> anyhow::Result<scene::Rendered> {
+    ) -> anyhow::Result<headless::Rendered> {
         if size[0] == 0 || size[1] == 0 || size[0] > 8192 || size[1] > 8192 {
             anyhow::bail!(
                 "an image of {}x{} pixels: each side must be 1 to 8192",
@@ -427,13 +427,14 @@ impl Bridge {
                 [l(c.r()), l(c.g()), l(c.b()), 1.0]
             })
             .collect();
-        let [sx, sy] = scene::pan_shift_px(&view.camera, size[1] as f32).map(|s| s.round() as i64);
-        Ok(scene::Rendered {
+        let [sx, sy] =
+            headless::pan_shift_px(&view.camera, size[1] as f32).map(|s| s.round() as i64);
+        Ok(headless::Rendered {
             width: size[0],
             height: size[1],
-            px: scene::shift(&px, size[0], size[1], sx, sy),
-            camera: scene::camera(&view.camera, vol),
-            settings: scene::settings(view, vol, view.render.slices),
+            px: headless::shift(&px, size[0], size[1], sx, sy),
+            camera: headless::camera(&view.camera, vol),
+            settings: headless::settings(view, vol, view.render.slices),
             target: TargetFormat::Rgba8,
             slices: view.render.slices,
             delta: 0.0,
@@ -575,8 +576,8 @@ pub use crate::render::quality::{Probe as QualityProbe, QualityPlan, TARGETS_LSB
 pub fn quality_modes(s: &RenderSettings) -> (render::RenderPath, render::Classify) {
     (
         match s.path {
-            crate::gui::state::RenderPath::Slices => render::RenderPath::Raster,
-            crate::gui::state::RenderPath::Compute => render::RenderPath::Compute,
+            crate::session::state::RenderPath::Slices => render::RenderPath::Raster,
+            crate::session::state::RenderPath::Compute => render::RenderPath::Compute,
         },
         if s.preintegrated {
             render::Classify::Preint

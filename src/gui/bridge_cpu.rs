@@ -62,7 +62,7 @@ impl Bridge {
             .and_then(|g| g.tables.as_ref())
             .and_then(|(_, _, t)| t.preint.as_ref());
         let view = req.view_state();
-        let mut settings = scene::settings(&view, vol, req.slices);
+        let mut settings = headless::settings(&view, vol, req.slices);
         settings.channel = mode;
         if preint.is_some() && !req.moving {
             settings.classify = render::Classify::Preint;
@@ -72,7 +72,7 @@ impl Bridge {
             table,
             preint,
         };
-        let camera = scene::camera(&req.camera, vol);
+        let camera = headless::camera(&req.camera, vol);
         let [w, h] = req.size.map(|x| x.clamp(1, 4096));
         trace_pixel(cv, tables, &camera, &settings, w, h, pixel[0], pixel[1])
             .map_err(|e| e.to_string())

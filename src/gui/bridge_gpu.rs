@@ -221,23 +221,23 @@ impl Gpu {
         self.volume = Some((vkey, premultiply, t));
     }
 
-    /// An offscreen still of `view` at `size` (see [`scene::render_3d`]),
+    /// An offscreen still of `view` at `size` (see [`headless::render_3d`]),
     /// on the window's device with the volume already uploaded.
     pub(super) fn export(
         &mut self,
         vol: &Arc<Volume>,
         view: &ViewState,
         size: [u32; 2],
-    ) -> Result<scene::Rendered, render::RenderError> {
+    ) -> Result<headless::Rendered, render::RenderError> {
         self.ctx.ensure_alive()?;
-        self.ensure_volume(vol, scene::upload_options(vol, view).premultiply, None)?;
+        self.ensure_volume(vol, headless::upload_options(vol, view).premultiply, None)?;
         let mut tables = TfTextures::new(&self.ctx, &render_tf(&view.tf))?;
         let Some((_, _, vt)) = &self.volume else {
             return Err(render::RenderError::Invalid(
                 "renderer state incomplete".into(),
             ));
         };
-        scene::render_3d(&self.ctx, &self.renderer, vt, &mut tables, vol, view, size)
+        headless::render_3d(&self.ctx, &self.renderer, vt, &mut tables, vol, view, size)
     }
 
     /// Install a finished pre-integration table; true when the frame should
@@ -360,13 +360,13 @@ impl Gpu {
             ));
         };
         let view = req.view_state();
-        let camera = scene::camera(cam, vol);
-        let settings = scene::settings(&view, vol, req.slices);
+        let camera = headless::camera(cam, vol);
+        let settings = headless::settings(&view, vol, req.slices);
         // Pre-integration for still frames, once its table (which depends on
         // the slab length) has been computed in the background; until then,
         // and while the camera moves, post-classification.
         let mut settings = settings;
-        if !req.moving && scene::wants_preint(&view, vol) {
+        if !req.moving && headless::wants_preint(&view, vol) {
             let (_, plan) = VolumeRenderer::plan(volume, &camera, &settings, w, h)?;
             if self.preint_ready(ctx, plan.delta) {
                 settings.classify = render::Classify::Preint;

@@ -2,12 +2,12 @@
 //! return commands; the app applies them after layout, so no panel reaches
 //! into another's state.
 
-use super::camera::OrbitCamera;
 use super::compare::CompareMode;
-use super::export::ExportSettings;
-use super::state::{Axis, Layout, SliceZoom, ViewId, ViewState};
-use super::tf_model::TransferFunction;
 use crate::formats::RawLayout;
+use crate::session::camera::OrbitCamera;
+use crate::session::compose::ExportSettings;
+use crate::session::state::{Axis, Layout, SliceZoom, ViewId, ViewState};
+use crate::session::tf_model::TransferFunction;
 use crate::volume::ChannelSemantics;
 use std::path::PathBuf;
 

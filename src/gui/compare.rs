@@ -132,11 +132,11 @@ pub fn heat_colour(t: f32) -> Color32 {
 
 /// The heat map of one slice of `magnitude` (x fastest on grid `dims`),
 /// scaled so that `max` is white, as one tile (row 0 at the top, as
-/// [`super::slice::render_slice`] lays it out).
+/// [`crate::session::slice::render_slice`] lays it out).
 pub fn heat_slice(
     magnitude: &[f32],
     dims: [u32; 3],
-    normal: super::state::Axis,
+    normal: crate::session::state::Axis,
     index: u32,
     max: f32,
 ) -> ColorImage {
@@ -147,7 +147,7 @@ pub fn heat_slice(
     let mut pixels = Vec::with_capacity((w * h) as usize);
     for v in 0..h {
         for u in 0..w {
-            let ijk = super::slice::voxel_of(normal, index, u, v);
+            let ijk = crate::session::slice::voxel_of(normal, index, u, v);
             let i = ijk[0] as usize
                 + dims[0] as usize * (ijk[1] as usize + dims[1] as usize * ijk[2] as usize);
             pixels.push(heat_colour(magnitude.get(i).map_or(0.0, |m| m * scale)));
@@ -327,7 +327,7 @@ mod tests {
         let mut m = vec![0.0f32; 24];
         // Voxel (2, 1, 1).
         m[2 + 4 * (1 + 3)] = 0.5;
-        let img = heat_slice(&m, dims, super::super::state::Axis::Z, 1, 0.5);
+        let img = heat_slice(&m, dims, super::crate::session::state::Axis::Z, 1, 0.5);
         assert_eq!(img.size, [4, 3]);
         for (p, c) in img.pixels.iter().enumerate() {
             let want = if p == 2 + 4 {

@@ -4,7 +4,7 @@
 //! It keeps the 3D view alive on machines where the GPU path fails; it
 //! holds a copy of the field downsampled to at most [`MAX_EDGE`] voxels a side.
 
-use super::camera::OrbitCamera;
+use crate::session::camera::OrbitCamera;
 use crate::volume::Volume;
 use egui::{Color32, ColorImage};
 use glam::Vec3;
@@ -172,11 +172,11 @@ fn hit_box(o: Vec3, d: Vec3, half: Vec3) -> Option<(f32, f32)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gui::tf_model::TransferFunction;
+    use crate::session::tf_model::TransferFunction;
 
     #[test]
     fn renders_the_volume_in_the_middle_only() {
-        let v = crate::gui::default_volume::default_volume();
+        let v = crate::session::default_volume::default_volume();
         let f = Field::new(&v, Some(0), |x| x);
         let lut = TransferFunction::grey().lut(256);
         let img = render(&f, &lut, &OrbitCamera::default(), 64, 48, 64);

@@ -4,7 +4,7 @@
 use super::app::VolscopeApp;
 use super::command::Command;
 use super::panels::edit_view;
-use super::state::{ChannelView, ViewId};
+use crate::session::state::{ChannelView, ViewId};
 use egui::{Key, Modifiers};
 
 /// Turn dropped files and global keys into commands.

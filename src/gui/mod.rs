@@ -63,13 +63,6 @@ pub mod views;
 pub mod volume_upload;
 pub mod wl_presets;
 
-pub use crate::session;
-pub use crate::session::{
-    camera, data_defaults, orientation, ruler, scene_state, start_view, state, state_limits,
-    tf_model,
-};
-#[cfg(feature = "app")]
-pub use crate::session::{compose as export, default_volume, headless as scene, slice};
 #[cfg(feature = "app")]
 pub use app::{AppConfig, VolscopeApp};
 
@@ -104,7 +97,10 @@ pub fn native_options() -> eframe::NativeOptions {
 /// Open the window on `file` (None: the default volume or the last
 /// session's file). Returns when the window closes.
 #[cfg(feature = "app")]
-pub fn run(file: Option<PathBuf>, start: start_view::StartView) -> anyhow::Result<()> {
+pub fn run(
+    file: Option<PathBuf>,
+    start: crate::session::start_view::StartView,
+) -> anyhow::Result<()> {
     let persist = std::env::var_os("VOLSCOPE_NO_SESSION").is_none();
     let config = AppConfig {
         file,

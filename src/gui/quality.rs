@@ -9,8 +9,8 @@
 //! (a transfer-function drag would otherwise restart it every frame).
 
 use super::bridge::{self, QualityPlan, QualityProbe};
-use super::state::RenderSettings;
-use super::tf_model::TransferFunction;
+use crate::session::state::RenderSettings;
+use crate::session::tf_model::TransferFunction;
 use crate::volume::Volume;
 use std::sync::mpsc::{channel, Receiver};
 use std::sync::{Arc, Mutex};

@@ -11,7 +11,7 @@
 //! stops a device that is lost at every start from restarting forever.
 
 use super::app::VolscopeApp;
-use super::session::Session;
+use crate::session::Session;
 use anyhow::{Context as _, Result};
 use std::path::{Path, PathBuf};
 

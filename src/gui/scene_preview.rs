@@ -4,7 +4,6 @@
 //! with the error over the lit surface. The state is saved in the session;
 //! the GPU objects live here, on the window's device.
 
-use crate::gui::camera::OrbitCamera;
 use crate::mesh::{Mesh, Shape};
 use crate::render::fog_pass::FogPass;
 use crate::render::scene_pass::{SceneImage, ScenePass, SCENE_HALF};
@@ -13,11 +12,12 @@ use crate::scene::compare::{covered, error_over, heat_over, shade_all, surfaces,
 use crate::scene::fog::{self, FogFrame, Twin};
 use crate::scene::shade::{from_analytic, from_texture, Surface};
 use crate::scene::{analytic_from_metadata, Analytic, Effect, Use};
+use crate::session::camera::OrbitCamera;
 use crate::volume::Volume;
 use egui::{ColorImage, TextureHandle, TextureOptions};
 use std::sync::Arc;
 
-pub use super::scene_state::{SceneState, Show};
+pub use crate::session::scene_state::{SceneState, Show};
 
 /// The GPU side, kept between frames.
 #[derive(Default)]

@@ -8,7 +8,7 @@
 //! The editor returns an edited copy; the app applies it.
 
 use super::document::Histogram;
-use super::tf_model::{PointKind, TransferFunction};
+use crate::session::tf_model::{PointKind, TransferFunction};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 use egui_plot::{Bar, BarChart, Line, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
 

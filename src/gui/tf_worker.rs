@@ -2,7 +2,7 @@
 //! a worker thread, so dragging a control point never stalls a frame.
 //! Only the newest request matters: older ones still queued are skipped.
 
-use super::tf_model::{preintegrate, TransferFunction};
+use crate::session::tf_model::{preintegrate, TransferFunction};
 use std::sync::mpsc::{channel, Receiver, Sender};
 
 /// Entries in the lookup table.

@@ -3,7 +3,7 @@
 //! stroke 40/40, bone 600/2800, lung −600/1500, abdomen 40/400, liver
 //! 60/160, mediastinum 50/350. Keys 1–8 over a slice view apply them.
 
-use crate::gui::state::Mapping;
+use crate::session::state::Mapping;
 
 /// One preset: its name, level and window (HU).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,7 +11,7 @@ use crate::gui::document::Document;
 use crate::gui::loader::{needs_raw_layout, LoadRequest, Loaded};
 use crate::gui::log::Level;
 use crate::gui::panels::raw_dialog::RawDialog;
-use crate::gui::session::{self, Session};
+use crate::session::{self, Session};
 use std::path::{Path, PathBuf};
 
 /// True when a raw file's name gives a layout whose size matches the file,
@@ -145,7 +145,7 @@ impl VolscopeApp {
             .single()
             .is_some_and(|c| c >= doc.volume.channels && c != 3)
         {
-            self.view.channel = crate::gui::state::ChannelView::Rgba;
+            self.view.channel = crate::session::state::ChannelView::Rgba;
         }
         let range = doc.range(ch);
         let (old, new) = (
@@ -166,7 +166,7 @@ impl VolscopeApp {
             // Negative values are a warning sign in a texture (a bx2 vector
             // baked wrong) but normal in physical data (air in HU, MR phase).
             self.view.bad_value_overlay = !physical(&doc.volume);
-            crate::gui::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
+            crate::session::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
             self.view.ruler = None;
             if let Some(s) = self.start.take() {
                 s.apply(&mut self.view);

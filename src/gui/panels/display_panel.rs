@@ -5,9 +5,9 @@
 use super::{edit_view, radio_row, PanelCtx};
 use crate::gui::command::Command;
 use crate::gui::document::Document;
-use crate::gui::orientation::Convention;
-use crate::gui::state::{AddressMode, ChannelView, Filter, Mapping, ViewState};
-use crate::gui::state_limits as limits;
+use crate::session::orientation::Convention;
+use crate::session::state::{AddressMode, ChannelView, Filter, Mapping, ViewState};
+use crate::session::state_limits as limits;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {

@@ -5,7 +5,7 @@
 
 use super::radio_row;
 use crate::gui::command::Command;
-use crate::gui::export::{ExportFormat, ExportSettings, ExportSize, ExportViews, MAX_SIDE};
+use crate::session::compose::{ExportFormat, ExportSettings, ExportSize, ExportViews, MAX_SIDE};
 use std::path::PathBuf;
 
 /// The dialog's fields.

@@ -2,8 +2,8 @@
 
 use super::PanelCtx;
 use crate::gui::command::Command;
-use crate::gui::state::{Axis, Layout, ViewId};
-use crate::gui::tf_model;
+use crate::session::state::{Axis, Layout, ViewId};
+use crate::session::tf_model;
 
 /// Draw the menu bar.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {

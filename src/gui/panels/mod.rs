@@ -24,7 +24,7 @@ use super::command::Command;
 use super::compare::Comparison;
 use super::document::Document;
 use super::probe::Probe;
-use super::state::ViewState;
+use crate::session::state::ViewState;
 use std::path::PathBuf;
 
 /// What panels may read.

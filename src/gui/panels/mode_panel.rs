@@ -4,9 +4,9 @@
 //! reason on hover.
 
 use super::PanelCtx;
-use crate::gui::state::RenderSettings;
-use crate::gui::state_limits as limits;
 use crate::render::{Light, RenderMode};
+use crate::session::state::RenderSettings;
+use crate::session::state_limits as limits;
 
 /// What each mode does, for its tooltip.
 fn about(m: RenderMode) -> &'static str {
@@ -24,7 +24,7 @@ fn about(m: RenderMode) -> &'static str {
 
 /// Draw the mode controls into `r` (the view's render settings).
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, r: &mut RenderSettings) {
-    let channel = crate::gui::scene::channel_mode(&p.doc.volume, p.view.channel);
+    let channel = crate::session::headless::channel_mode(&p.doc.volume, p.view.channel);
     egui::ComboBox::from_label("Mode")
         .selected_text(r.mode.name())
         .show_ui(ui, |ui| {

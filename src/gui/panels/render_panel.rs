@@ -2,11 +2,11 @@
 
 use super::{edit_view, radio_row, PanelCtx};
 use crate::gui::bridge::TARGETS_LSB;
-use crate::gui::camera::AxisView;
 use crate::gui::command::Command;
 use crate::gui::quality::estimate;
-use crate::gui::state::{RenderPath, RenderSettings};
-use crate::gui::state_limits as limits;
+use crate::session::camera::AxisView;
+use crate::session::state::{RenderPath, RenderSettings};
+use crate::session::state_limits as limits;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {

@@ -4,7 +4,7 @@
 use super::{edit_view, PanelCtx};
 use crate::gui::command::Command;
 use crate::gui::tf_editor::TfEditor;
-use crate::gui::tf_model;
+use crate::session::tf_model;
 
 /// Draw the section.
 pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, editor: &mut TfEditor, out: &mut Vec<Command>) {

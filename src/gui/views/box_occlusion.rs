@@ -6,8 +6,8 @@
 //! iso-value), at half-voxel steps: a few hundred thousand trilinear
 //! samples a frame for a 512³ volume, a few milliseconds.
 
-use crate::gui::camera::OrbitCamera;
 use crate::render::ChannelMode;
+use crate::session::camera::OrbitCamera;
 use crate::volume::Volume;
 use glam::{Mat3, Vec3};
 

@@ -9,7 +9,7 @@ pub mod slice_view;
 pub mod volume_view;
 
 use super::command::Command;
-use super::state::ViewId;
+use crate::session::state::ViewId;
 use egui::{Align2, Color32, FontId, Rect, Vec2};
 
 pub use crate::session::layout::{layout, GAP, HEADER};

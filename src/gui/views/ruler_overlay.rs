@@ -6,8 +6,8 @@
 use crate::gui::command::Command;
 use crate::gui::document::Document;
 use crate::gui::panels::edit_view;
-use crate::gui::ruler::Ruler;
-use crate::gui::state::{Axis, ViewState};
+use crate::session::ruler::Ruler;
+use crate::session::state::{Axis, ViewState};
 use egui::{Align2, Color32, FontId, Pos2, Stroke, Vec2};
 
 const COLOUR: Color32 = Color32::from_rgb(255, 210, 60);

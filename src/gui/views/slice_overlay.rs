@@ -2,8 +2,8 @@
 //! map's scale, and the orientation letters.
 
 use crate::gui::compare::{heat_colour, Comparison};
-use crate::gui::orientation::Orientation;
-use crate::gui::slice::SliceParams;
+use crate::session::orientation::Orientation;
+use crate::session::slice::SliceParams;
 use egui::{Align2, Color32, ColorImage, FontId, Pos2, Rect, Stroke, Vec2};
 
 /// Repeat one tile of a slice image as the view's tiling asks (the same

@@ -5,16 +5,16 @@
 //! probe also reads A, B and A − B, and the difference mode draws |A − B| as
 //! a heat map with its scale.
 
-pub use crate::session::slice_geometry::{
-    axis_colour, effective_zoom, Geometry, Placement, NEAREST_ABOVE,
-};
 use super::slice_overlay::{draw_heat_legend, draw_letters, tile_image};
 use crate::gui::command::Command;
 use crate::gui::compare::{heat_slice, CompareMode, CompareProbe, Comparison};
 use crate::gui::document::Document;
 use crate::gui::probe::{fmt_value, probe, Probe};
-use crate::gui::slice::{self, Arrow, SliceParams};
-use crate::gui::state::{Axis, Filter, SliceZoom, ViewState};
+use crate::session::slice::{self, Arrow, SliceParams};
+pub use crate::session::slice_geometry::{
+    axis_colour, effective_zoom, Geometry, Placement, NEAREST_ABOVE,
+};
+use crate::session::state::{Axis, Filter, SliceZoom, ViewState};
 use egui::{
     Align2, Color32, ColorImage, FontId, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions,
     Vec2,
@@ -22,7 +22,6 @@ use egui::{
 
 /// Points per texel above which texel values are printed.
 pub const VALUES_ABOVE: f32 = 44.0;
-
 
 /// A slice view and what it caches.
 pub struct SliceView {

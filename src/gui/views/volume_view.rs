@@ -5,12 +5,12 @@
 //! for [`REFINE_AFTER_SECS`] it is rendered again at full quality.
 
 use crate::gui::bridge::{Bridge, FrameInfo, FrameRequest};
-use crate::gui::camera::{AxisView, OrbitCamera};
 use crate::gui::command::Command;
 use crate::gui::document::Document;
-use crate::gui::state::ViewState;
 use crate::gui::tf_worker::TfTables;
 use crate::render::GpuContext;
+use crate::session::camera::{AxisView, OrbitCamera};
+use crate::session::state::ViewState;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 use glam::Vec3;
 use std::time::{Duration, Instant};
@@ -237,7 +237,7 @@ fn pixel_at(rect: Rect, pos: Pos2, size: [u32; 2]) -> [u32; 2] {
 /// how far apart they are, or that there is no analytic reference.
 fn scene_error_text(
     err: Option<crate::scene::compare::SurfaceError>,
-    scene: &crate::gui::scene_state::SceneState,
+    scene: &crate::session::scene_state::SceneState,
     volume: &crate::volume::Volume,
 ) -> String {
     match err {
@@ -485,7 +485,7 @@ fn draw_box(
         .then(|| {
             super::box_occlusion::Occluder::new(
                 &doc.volume,
-                crate::gui::scene::channel_mode(&doc.volume, view.channel),
+                crate::session::headless::channel_mode(&doc.volume, view.channel),
                 view.render.mode_params.iso,
                 half,
                 world_from_box,
