@@ -63,6 +63,11 @@ def nrrd_fixtures():
     nrrd.write(out("nrrd_rgb_u8.nrrd"), rgb,
                {"encoding": "gzip", "kinds": ["RGB-color", "domain", "domain", "domain"]},
                index_order="F")
+    # 3 axes, no kinds and no space fields, fastest axis of 3: an RGB image
+    # of 5x4 pixels (as VTK reads it), channel c of pixel (i, j) = i + 10j + 100c.
+    img = np.stack([pattern(np.uint8)[:, :, 0] + 100 * c for c in range(3)], axis=0)
+    nrrd.write(out("nrrd_rgb_image_u8.nrrd"), img.astype(np.uint8),
+               {"encoding": "raw"}, index_order="F")
 
 
 def metaimage_fixtures():

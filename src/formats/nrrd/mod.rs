@@ -326,7 +326,8 @@ impl Layout {
     /// Which axes are spatial. `kinds` decide where they say domain or not;
     /// without `kinds`, a `none` in `space directions` marks the non-spatial
     /// axis; with neither, a small first axis of a 4-axis file is channels
-    /// and a fourth axis otherwise time.
+    /// and a fourth axis otherwise time, and a first axis of 2 to 4 of a
+    /// 3-axis file with no space fields is channels.
     fn spatial_axes(h: &Header) -> Vec<bool> {
         let n = h.dimension;
         let kinds: Option<Vec<String>> = h
@@ -356,7 +357,12 @@ impl Layout {
                 .map(|ax| d.get(ax).is_some_and(Option::is_some))
                 .collect();
         }
-        let first_is_channels = n == 4 && h.sizes[0] <= 4;
+        // A 3-axis file that says nothing of its axes (no kinds, no space
+        // fields) with a fastest axis of 2 to 4 is an image with channels,
+        // as VTK reads it.
+        let image_with_channels =
+            n == 3 && h.kinds.is_none() && h.space.is_none() && (2..=4).contains(&h.sizes[0]);
+        let first_is_channels = (n == 4 && h.sizes[0] <= 4) || image_with_channels;
         (0..n)
             .map(|ax| if first_is_channels { ax > 0 } else { ax < 3 })
             .collect()

@@ -103,6 +103,41 @@ fn pynrrd_rgb_first_axis_is_channels() {
     check_pattern(&v, 0.0);
 }
 
+/// A 3-axis file with no kinds and no space fields whose fastest axis has
+/// 3 elements is an RGB image of 5×4 pixels, as VTK reads it (pynrrd wrote
+/// it: channel c of pixel (i, j) = i + 10j + 100c).
+#[test]
+fn pynrrd_three_axes_without_kinds_or_space_is_an_image_with_channels() {
+    let v = load(&fixture("nrrd_rgb_image_u8.nrrd")).unwrap();
+    assert_eq!((v.dims(), v.channels), (Dims::new(5, 4, 1), 3));
+    for j in 0..4 {
+        for i in 0..5 {
+            for c in 0..3u8 {
+                let want = (i + 10 * j + 100 * c as u32) as f32;
+                assert_eq!(v.value(i, j, 0, c), want, "({i},{j}) channel {c}");
+            }
+        }
+    }
+    // The same file with a space field is a volume of 3 voxels along x:
+    // the rule is exactly no kinds, no space fields, a fastest axis of 2–4.
+    let text = std::fs::read(fixture("nrrd_rgb_image_u8.nrrd")).unwrap();
+    let at = text.windows(9).position(|w| w == b"encoding:").unwrap();
+    let mut spaced = text[..at].to_vec();
+    spaced.extend_from_slice(
+        b"space: left-posterior-superior\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n",
+    );
+    spaced.extend_from_slice(&text[at..]);
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("spaced.nrrd");
+    std::fs::write(&p, spaced).unwrap();
+    let s = load(&p).unwrap();
+    assert_eq!((s.dims(), s.channels), (Dims::new(3, 5, 4), 1));
+    // A fastest axis of 5 stays space.
+    let five = String::from_utf8_lossy(&text).replace("sizes: 3 5 4", "sizes: 5 3 4");
+    std::fs::write(&p, five.as_bytes()).unwrap();
+    assert_eq!(load(&p).unwrap().channels, 1);
+}
+
 #[test]
 fn the_registry_picks_nrrd_by_magic() {
     let dir = tempfile::tempdir().unwrap();
