@@ -2,6 +2,7 @@
 
 use super::InputArgs;
 use crate::formats::human_bytes;
+use crate::volume::sig6_triple;
 use crate::volume::Volume;
 use anyhow::Result;
 use clap::Args;
@@ -156,6 +157,7 @@ pub fn to_json(v: &Volume) -> serde_json::Value {
         "compressed": v.compressed.as_ref().map(|c| c.format.name()),
         "spacing": v.grid.spacing,
         "origin": v.grid.origin,
+        "space_unit": v.length_unit(),
         "world_from_voxel": v.grid.world_from_voxel_matrix(),
         "frame": v.grid.frame.name(),
         "axis_codes": v.grid.axis_codes().map(|c| c.map(|c| c.to_string())),
@@ -232,8 +234,9 @@ pub fn describe(v: &Volume) -> String {
     let _ = writeln!(s, "type:      {ty}");
     let sp = v.grid.spacing;
     let o = v.grid.origin;
-    let _ = writeln!(s, "spacing:   {} x {} x {}", sp[0], sp[1], sp[2]);
-    let _ = writeln!(s, "origin:    {}, {}, {}", o[0], o[1], o[2]);
+    let unit = v.length_unit().map(|u| format!(" {u}")).unwrap_or_default();
+    let _ = writeln!(s, "spacing:   {}{unit}", sig6_triple(sp, " x "));
+    let _ = writeln!(s, "origin:    {}{unit}", sig6_triple(o, ", "));
     let g = &v.grid;
     let codes = g
         .axis_codes()

@@ -8,6 +8,7 @@
 mod buf;
 mod coords;
 pub mod kind;
+mod numbers;
 pub mod regions;
 mod samples;
 mod semantics;
@@ -16,6 +17,7 @@ mod stats;
 
 pub use buf::{Backing, Buf};
 pub use coords::{nearest_rotation, Dims, Frame, Grid};
+pub use numbers::{sig6, sig6_triple};
 pub use samples::{SampleType, Samples};
 pub use semantics::{BcFormat, ChannelDisplay, ChannelSemantics, Compressed};
 pub use source::{ActiveStats, SourceFacts};

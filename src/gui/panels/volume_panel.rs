@@ -7,6 +7,7 @@ use crate::formats::human_bytes;
 use crate::gui::command::Command;
 use crate::gui::document::Document;
 use crate::gui::probe::fmt_value;
+use crate::volume::sig6_triple;
 use crate::volume::{ChannelSemantics, Volume};
 
 /// Human names of the semantics, for the selector.
@@ -129,6 +130,7 @@ fn layout_rows(doc: &Document) -> Vec<InfoRow> {
     };
     let srgb = if v.srgb { " sRGB" } else { "" };
     let (s, o) = (v.grid.spacing, v.grid.origin);
+    let unit = v.length_unit().map(|u| format!(" {u}")).unwrap_or_default();
     rows.extend([
         ("Type", format!("{ty}{norm}{srgb}"), "Sample type as stored"),
         (
@@ -138,12 +140,12 @@ fn layout_rows(doc: &Document) -> Vec<InfoRow> {
         ),
         (
             "Spacing",
-            format!("{} × {} × {}", s[0], s[1], s[2]),
+            format!("{}{unit}", sig6_triple(s, " × ")),
             "Distance between voxel centres",
         ),
         (
             "Origin",
-            format!("{}, {}, {}", o[0], o[1], o[2]),
+            format!("{}{unit}", sig6_triple(o, ", ")),
             "World position of voxel (0,0,0)'s centre",
         ),
     ]);
