@@ -1,7 +1,7 @@
 //! `volscope scene` end to end on lavapipe: a bake written to NRRD keeps
 //! the function it bakes, the JSON error figures, the user's meshes (OBJ
-//! and a binary glTF written here byte by byte), and clear errors for
-//! broken meshes.
+//! and a binary glTF written here byte by byte), clear errors for broken
+//! meshes, and a volume that names no function rendered without one.
 
 mod cli_common;
 use cli_common::volscope;
@@ -173,4 +173,80 @@ fn broken_meshes_get_an_error_naming_the_file() {
         );
         assert!(!err.contains("panicked"), "{name}: {err}");
     }
+}
+
+/// A marble baked to DDS, which keeps no record of the function it bakes.
+fn marble_without_recipe(dir: &Path) -> std::path::PathBuf {
+    let marble = dir.join("marble.dds");
+    assert!(volscope(&[
+        "bake",
+        "marble",
+        "--size",
+        "16",
+        "-o",
+        marble.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let info =
+        String::from_utf8_lossy(&volscope(&["info", marble.to_str().unwrap()]).stdout).into_owned();
+    assert!(
+        info.contains("format:") && !info.contains("kind:") && !info.contains("marble"),
+        "the DDS names its function: {info}"
+    );
+    marble
+}
+
+#[test]
+fn a_solid_texture_renders_without_the_analytic_function() {
+    let dir = tempfile::tempdir().unwrap();
+    let marble = marble_without_recipe(dir.path());
+    let png = dir.path().join("vase.png");
+    let j = json(&[
+        "scene",
+        marble.to_str().unwrap(),
+        "--use",
+        "solid",
+        "--geometry",
+        "vase",
+        "--size",
+        "64x64",
+        "-o",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(png.is_file(), "no image written");
+    assert_eq!(j["use"], "solid", "{j}");
+    assert_eq!(j["geometry"], "vase", "{j}");
+    for k in ["max_lsb", "rms_lsb", "worst_pixel", "analytic_ms"] {
+        assert!(j[k].is_null(), "{k} is not null: {j}");
+    }
+    assert!(j["baked_ms"].as_f64().is_some_and(|t| t >= 0.0), "{j}");
+}
+
+#[test]
+fn compare_without_the_analytic_function_says_how_to_name_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let marble = marble_without_recipe(dir.path());
+    let png = dir.path().join("vase.png");
+    let o = volscope(&[
+        "scene",
+        marble.to_str().unwrap(),
+        "--use",
+        "solid",
+        "--compare",
+        "--size",
+        "32x32",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {err}");
+    assert!(
+        err.contains("--compare needs the analytic function")
+            && err.contains("--analytic KIND")
+            && err.contains("marble"),
+        "{err}"
+    );
+    assert!(!png.exists(), "an image was written");
 }

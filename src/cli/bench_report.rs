@@ -155,16 +155,7 @@ pub(super) fn pareto(path: &Path, rows: &[Row]) -> Result<()> {
         .iter()
         .filter(|r| r.gpu_ms > 0.0 && r.rmse > 0.0 && r.gpu_ms.is_finite() && r.rmse.is_finite())
         .collect();
-    let (mut t0, mut t1, mut e0, mut e1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-    for r in &fin {
-        t0 = t0.min(r.gpu_ms);
-        t1 = t1.max(r.gpu_ms);
-        e0 = e0.min(r.rmse);
-        e1 = e1.max(r.rmse);
-    }
-    if fin.is_empty() {
-        (t0, t1, e0, e1) = (0.1, 10.0, 1e-4, 1e-1);
-    }
+    let (t0, t1, e0, e1) = extents(&fin);
     let err = |e: String| anyhow::anyhow!("drawing {}: {e}", path.display());
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -219,17 +210,7 @@ pub(super) fn pareto(path: &Path, rows: &[Row]) -> Result<()> {
                 .label(format!("{case} {classify}"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
-        // Pareto front: sorted by time, keep each point with a new lowest error.
-        let mut pts: Vec<(f64, f64)> = mine.iter().map(|r| (r.gpu_ms, r.rmse)).collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut front = Vec::new();
-        let mut best = f64::INFINITY;
-        for p in pts {
-            if p.1 < best {
-                best = p.1;
-                front.push(p);
-            }
-        }
+        let front = pareto_front(mine.iter().map(|r| (r.gpu_ms, r.rmse)).collect());
         chart
             .draw_series(
                 front
@@ -246,4 +227,35 @@ pub(super) fn pareto(path: &Path, rows: &[Row]) -> Result<()> {
         .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
+}
+
+/// The smallest and largest time and error of the rows (t0, t1, e0, e1),
+/// or a decade-wide default when there are none, so the axes stay valid.
+fn extents(fin: &[&Row]) -> (f64, f64, f64, f64) {
+    if fin.is_empty() {
+        return (0.1, 10.0, 1e-4, 1e-1);
+    }
+    let (mut t0, mut t1, mut e0, mut e1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+    for r in fin {
+        t0 = t0.min(r.gpu_ms);
+        t1 = t1.max(r.gpu_ms);
+        e0 = e0.min(r.rmse);
+        e1 = e1.max(r.rmse);
+    }
+    (t0, t1, e0, e1)
+}
+
+/// The Pareto front of (time, error) points: sorted by time, each point
+/// that brings a new lowest error.
+fn pareto_front(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    for p in pts {
+        if p.1 < best {
+            best = p.1;
+            front.push(p);
+        }
+    }
+    front
 }

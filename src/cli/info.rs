@@ -197,24 +197,7 @@ pub fn describe(v: &Volume) -> String {
     use std::fmt::Write;
     let d = v.dims();
     let mut s = String::new();
-    let ty = format!(
-        "{}{}{}",
-        v.sample_type(),
-        match (v.sample_type().is_float(), v.normalized) {
-            (true, _) => "",
-            (false, true) =>
-                if matches!(
-                    v.sample_type(),
-                    crate::volume::SampleType::I8 | crate::volume::SampleType::I16
-                ) {
-                    " snorm"
-                } else {
-                    " unorm"
-                },
-            (false, false) => " integer",
-        },
-        if v.srgb { " sRGB" } else { "" }
-    );
+    let ty = type_name(v);
     let _ = writeln!(s, "format:    {}", v.format);
     if let Some(c) = &v.compressed {
         let _ = writeln!(
@@ -230,31 +213,7 @@ pub fn describe(v: &Volume) -> String {
     );
     let _ = writeln!(s, "channels:  {} ({:?})", v.channels, v.semantics);
     let _ = writeln!(s, "type:      {ty}");
-    let sp = v.grid.spacing;
-    let o = v.grid.origin;
-    let _ = writeln!(s, "spacing:   {} x {} x {}", sp[0], sp[1], sp[2]);
-    let _ = writeln!(s, "origin:    {}, {}, {}", o[0], o[1], o[2]);
-    let g = &v.grid;
-    let codes = g
-        .axis_codes()
-        .map_or("none".to_string(), |c| c.iter().collect::<String>());
-    let _ = writeln!(
-        s,
-        "frame:     {} (axis codes {codes}, oblique {:.2}°)",
-        g.frame.name(),
-        g.oblique_degrees()
-    );
-    for (r, row) in g.world_from_voxel_matrix().iter().enumerate().take(3) {
-        let _ = writeln!(
-            s,
-            "{}[{:>10.4} {:>10.4} {:>10.4} {:>10.4}]",
-            if r == 0 { "affine:    " } else { "           " },
-            row[0],
-            row[1],
-            row[2],
-            row[3]
-        );
-    }
+    describe_grid(v, &mut s);
     describe_source(v, &mut s);
     let _ = writeln!(s, "mips:      {}", v.mip_levels());
     let _ = writeln!(
@@ -288,6 +247,59 @@ pub fn describe(v: &Volume) -> String {
         let _ = writeln!(s, "warning:   {w}");
     }
     s
+}
+
+/// The sample type as `info` names it: the scalar type, then snorm, unorm
+/// or integer for non-float types, then sRGB where it applies.
+fn type_name(v: &Volume) -> String {
+    format!(
+        "{}{}{}",
+        v.sample_type(),
+        match (v.sample_type().is_float(), v.normalized) {
+            (true, _) => "",
+            (false, true) =>
+                if matches!(
+                    v.sample_type(),
+                    crate::volume::SampleType::I8 | crate::volume::SampleType::I16
+                ) {
+                    " snorm"
+                } else {
+                    " unorm"
+                },
+            (false, false) => " integer",
+        },
+        if v.srgb { " sRGB" } else { "" }
+    )
+}
+
+/// Spacing, origin, frame and the world-from-voxel affine's three rows.
+fn describe_grid(v: &Volume, s: &mut String) {
+    use std::fmt::Write;
+    let sp = v.grid.spacing;
+    let o = v.grid.origin;
+    let _ = writeln!(s, "spacing:   {} x {} x {}", sp[0], sp[1], sp[2]);
+    let _ = writeln!(s, "origin:    {}, {}, {}", o[0], o[1], o[2]);
+    let g = &v.grid;
+    let codes = g
+        .axis_codes()
+        .map_or("none".to_string(), |c| c.iter().collect::<String>());
+    let _ = writeln!(
+        s,
+        "frame:     {} (axis codes {codes}, oblique {:.2}°)",
+        g.frame.name(),
+        g.oblique_degrees()
+    );
+    for (r, row) in g.world_from_voxel_matrix().iter().enumerate().take(3) {
+        let _ = writeln!(
+            s,
+            "{}[{:>10.4} {:>10.4} {:>10.4} {:>10.4}]",
+            if r == 0 { "affine:    " } else { "           " },
+            row[0],
+            row[1],
+            row[2],
+            row[3]
+        );
+    }
 }
 
 /// Index origin, active voxels, and the file's other grids, datasets or

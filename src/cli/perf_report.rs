@@ -16,6 +16,24 @@ pub(super) fn write_outputs(
     timing: &str,
     secs: f64,
 ) -> Result<()> {
+    std::fs::write(a.out.join("perf.csv"), perf_csv(rows))?;
+    std::fs::write(
+        a.out.join("perf.json"),
+        serde_json::to_string_pretty(&serde_json::json!({
+            "adapter": adapter, "timing": timing, "size": a.size, "error_size": a.error_size,
+            "tf": a.tf,
+            "probes": probes.iter().map(|(n, p)| serde_json::json!({"dims": n, "probe": p})).collect::<Vec<_>>(),
+            "peak_rss_bytes": peaks.iter().map(|(n, b)| serde_json::json!({"dims": n, "after_upload": b})).collect::<Vec<_>>(),
+            "rows": rows,
+        }))?,
+    )?;
+    let md = perf_md_header(a, rows.len(), (probes, peaks), adapter, secs) + &perf_md_table(rows);
+    std::fs::write(a.out.join("perf.md"), md)?;
+    Ok(())
+}
+
+/// perf.csv: one line per row, every field of [`PerfRow`].
+fn perf_csv(rows: &[PerfRow]) -> String {
     let mut csv = String::from(
         "dims,path,classify,slices,termination,skip_empty,workgroup,ms,timing,samples,samples_per_s,fraction_of_texel_rate,bound,rmse,max_lsb,chunks,pool,ablation\n",
     );
@@ -42,21 +60,21 @@ pub(super) fn write_outputs(
             r.ablation
         );
     }
-    std::fs::write(a.out.join("perf.csv"), csv)?;
-    std::fs::write(
-        a.out.join("perf.json"),
-        serde_json::to_string_pretty(&serde_json::json!({
-            "adapter": adapter, "timing": timing, "size": a.size, "error_size": a.error_size,
-            "tf": a.tf,
-            "probes": probes.iter().map(|(n, p)| serde_json::json!({"dims": n, "probe": p})).collect::<Vec<_>>(),
-            "peak_rss_bytes": peaks.iter().map(|(n, b)| serde_json::json!({"dims": n, "after_upload": b})).collect::<Vec<_>>(),
-            "rows": rows,
-        }))?,
-    )?;
+    csv
+}
+
+/// perf.md's opening: the set-up, the texel probes and the peak memory.
+fn perf_md_header(
+    a: &PerfArgs,
+    n_rows: usize,
+    (probes, peaks): (&[(u32, ProbeResult)], &[Peak]),
+    adapter: &str,
+    secs: f64,
+) -> String {
     let mut md = format!(
         "Adapter: {adapter}. Image {0}×{0}, turbulence volumes (R8), TF `{1}`, camera azimuth 30° elevation 20°; \
          times are medians of {2} frames (GPU timestamps where plausible, else wall clock: see the timing column of perf.csv); error at {3}×{3} against the f64 reference. {4} rows in {secs:.0} s.\n\n",
-        a.size, a.tf, a.frames, a.error_size, rows.len()
+        a.size, a.tf, a.frames, a.error_size, n_rows
     );
     for (n, p) in probes {
         md += &format!(
@@ -72,7 +90,13 @@ pub(super) fn write_outputs(
             );
         }
     }
-    md += "\n| volume | path | classify | slices | term | skip | wg | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md
+}
+
+/// perf.md's table: one line per row, its volume and path annotated with
+/// chunks, streaming and ablation where they apply.
+fn perf_md_table(rows: &[PerfRow]) -> String {
+    let mut md = String::from("\n| volume | path | classify | slices | term | skip | wg | ms | G samples/s | % of probe | bound | rmse | max LSB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         md += &format!(
             "| {}³{} | {}{} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {} | {:.2e} | {:.1} |\n",
@@ -103,6 +127,5 @@ pub(super) fn write_outputs(
             r.max_lsb
         );
     }
-    std::fs::write(a.out.join("perf.md"), md)?;
-    Ok(())
+    md
 }

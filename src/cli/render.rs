@@ -196,82 +196,27 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
     if let Some(p) = &a.save_tf {
         tf.save(p).with_context(|| p.display().to_string())?;
     }
-    let (filter, classify, path, mut target) = frame_options(&a)?;
+    let (filter, classify, path, target) = frame_options(&a)?;
     let bg = parse_background(&a.background)?;
-    let settings = RenderSettings {
-        path,
-        classify,
-        filter,
-        address: parse_address(&a.address)?,
-        tile: a.tile,
-        channel: mode,
-        spacing: a.spacing,
-        slices: a.slice_count,
-        termination: a.termination,
-        skip_empty: !a.no_skip,
-        mode: render_mode,
-        params: mode_params,
-        clip: a.clip.as_deref().map(parse_clip).transpose()?,
-        mix: render::ChannelMix::for_volume(&v),
-    };
-    if let Some(why) = settings.mode.unavailable_for(settings.channel) {
-        bail!(
-            "--mode {} with --channel {:?}: {why}",
-            settings.mode.name(),
-            mode
-        );
-    }
-    let camera = Camera {
-        azimuth_deg: a.azimuth,
-        elevation_deg: a.elevation,
-        distance: a.distance,
-        ortho: a.ortho,
-        fov_y_deg: a.fov,
-        ..Camera::default()
-    };
+    let settings = settings_for(
+        &a,
+        &v,
+        mode,
+        (render_mode, mode_params),
+        (filter, classify, path),
+    )?;
+    let camera = camera_for(&a);
     if a.reference {
         return write_reference(&a, &v, &tf, &camera, &settings, bg);
     }
-    let mut ctx = GpuContext::new(&ContextOptions {
-        adapter: a.adapter.clone(),
-        prefer_cpu: false,
-    })?;
-    a.limits.apply(&mut ctx);
-    log::info!("rendering on {}", ctx.describe());
-    if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
-        if a.target != "auto" {
-            eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");
-        }
-        target = TargetFormat::Rgba16f;
-    }
+    let (ctx, target) = gpu_for(&a, path, target)?;
     let t0 = Instant::now();
     let v = std::sync::Arc::new(v);
-    let upload = UploadOptions {
-        mips: filter == Filter::Quadrilinear,
-        premultiply: mode == ChannelMode::Rgba,
-        use_bc: true,
-    };
-    let vt = match v.streamed {
-        Some(_) => VolumeTexture::streamed(&ctx, &v, upload)?,
-        None => VolumeTexture::new_shared(&ctx, &v, upload)?,
-    };
-    for n in &vt.notes {
-        eprintln!("volscope: {n}");
-    }
+    let vt = upload_volume(&ctx, &v, filter, mode)?;
     let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
     let mut tables = TfTextures::new(&ctx, &tf)?;
     let out = Target::new(&ctx, a.width, a.height, target)?;
-    let mut summary = serde_json::json!({
-        "input": a.input.file.display().to_string(),
-        "dims": vt.dims.to_string(),
-        "adapter": ctx.describe(),
-        "tf": { "name": tf.name, "domain": tf.domain },
-        "settings": settings,
-        "camera": camera,
-        "target": format!("{target:?}"),
-        "width": a.width,
-        "height": a.height,
-    });
+    let mut summary = summary_for(&a, &ctx, &vt, &tf, &settings, &camera, target);
     let gpu = Gpu {
         ctx: &ctx,
         vt: &vt,
@@ -303,6 +248,125 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
         a.height
     );
     Ok(())
+}
+
+/// What the image's summary starts with: the input, the adapter, the
+/// transfer function, the settings, the camera and the target; the draw
+/// adds its own figures.
+fn summary_for(
+    a: &RenderArgs,
+    ctx: &GpuContext,
+    vt: &VolumeTexture,
+    tf: &crate::tf::TransferFunction,
+    settings: &RenderSettings,
+    camera: &Camera,
+    target: TargetFormat,
+) -> serde_json::Value {
+    serde_json::json!({
+        "input": a.input.file.display().to_string(),
+        "dims": vt.dims.to_string(),
+        "adapter": ctx.describe(),
+        "tf": { "name": tf.name, "domain": tf.domain },
+        "settings": settings,
+        "camera": camera,
+        "target": format!("{target:?}"),
+        "width": a.width,
+        "height": a.height,
+    })
+}
+
+/// The GPU the options name, with their limits, and the target format it
+/// can draw into: RGBA16F where the raster path asks for RGBA32F and the
+/// GPU cannot blend it.
+fn gpu_for(
+    a: &RenderArgs,
+    path: RenderPath,
+    mut target: TargetFormat,
+) -> Result<(GpuContext, TargetFormat)> {
+    let mut ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    a.limits.apply(&mut ctx);
+    log::info!("rendering on {}", ctx.describe());
+    if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
+        if a.target != "auto" {
+            eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");
+        }
+        target = TargetFormat::Rgba16f;
+    }
+    Ok((ctx, target))
+}
+
+/// The render settings the options name for `v`, refused where the mode
+/// cannot show the channel.
+fn settings_for(
+    a: &RenderArgs,
+    v: &Volume,
+    mode: ChannelMode,
+    (render_mode, mode_params): (render::RenderMode, render::ModeParams),
+    (filter, classify, path): (Filter, Classify, RenderPath),
+) -> Result<RenderSettings> {
+    let settings = RenderSettings {
+        path,
+        classify,
+        filter,
+        address: parse_address(&a.address)?,
+        tile: a.tile,
+        channel: mode,
+        spacing: a.spacing,
+        slices: a.slice_count,
+        termination: a.termination,
+        skip_empty: !a.no_skip,
+        mode: render_mode,
+        params: mode_params,
+        clip: a.clip.as_deref().map(parse_clip).transpose()?,
+        mix: render::ChannelMix::for_volume(v),
+    };
+    if let Some(why) = settings.mode.unavailable_for(settings.channel) {
+        bail!(
+            "--mode {} with --channel {:?}: {why}",
+            settings.mode.name(),
+            mode
+        );
+    }
+    Ok(settings)
+}
+
+/// The camera the options place.
+fn camera_for(a: &RenderArgs) -> Camera {
+    Camera {
+        azimuth_deg: a.azimuth,
+        elevation_deg: a.elevation,
+        distance: a.distance,
+        ortho: a.ortho,
+        fov_y_deg: a.fov,
+        ..Camera::default()
+    }
+}
+
+/// `v` uploaded (streamed where it is too large to hold), with mips for
+/// quadrilinear filtering and premultiplied for RGBA; the upload's notes
+/// go to stderr.
+fn upload_volume(
+    ctx: &GpuContext,
+    v: &std::sync::Arc<Volume>,
+    filter: Filter,
+    mode: ChannelMode,
+) -> Result<VolumeTexture> {
+    let upload = UploadOptions {
+        mips: filter == Filter::Quadrilinear,
+        premultiply: mode == ChannelMode::Rgba,
+        use_bc: true,
+    };
+    let vt = match v.streamed {
+        Some(_) => VolumeTexture::streamed(ctx, v, upload)?,
+        None => VolumeTexture::new_shared(ctx, v, upload)?,
+    };
+    for n in &vt.notes {
+        eprintln!("volscope: {n}");
+    }
+    Ok(vt)
 }
 
 /// The channel `--channel` names, or the volume's default, if the volume

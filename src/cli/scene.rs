@@ -170,9 +170,7 @@ fn analytic_named(name: &str) -> Result<Analytic> {
             kmax: o.kmax,
             hh: false,
         },
-        other => bail!(
-            "--analytic {other}: expected point-light, tube-light, noise, turbulence, marble or specular-lut"
-        ),
+        other => bail!("--analytic {other}: expected {ANALYTIC_NAMES}"),
     })
 }
 
@@ -188,42 +186,13 @@ fn triple(s: &str, what: &str) -> Result<[f64; 3]> {
     }
 }
 
+/// The chapter functions `--analytic` accepts, as its messages list them.
+const ANALYTIC_NAMES: &str = "point-light, tube-light, noise, turbulence, marble or specular-lut";
+
 /// Run `scene`.
 pub fn run(a: SceneArgs) -> Result<()> {
     if a.sweep {
-        let ctx = GpuContext::new(&ContextOptions {
-            adapter: a.adapter.clone(),
-            prefer_cpu: false,
-        })?;
-        let rows = super::scene_sweep::run(&ctx, &a.output, a.quick)?;
-        let mut o = std::io::stdout();
-        let _ = writeln!(
-            o,
-            "| use | size | format | mirror-once | bytes | ms | max LSB | RMS LSB |"
-        );
-        let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
-        for r in &rows {
-            let _ = writeln!(
-                o,
-                "| {} | {}³ | {} | {} | {} | {:.1} | {:.2} | {:.3} |",
-                r.usage,
-                r.size,
-                r.format,
-                if r.mirror_once { "yes" } else { "no" },
-                r.bytes,
-                r.ms,
-                r.max_lsb,
-                r.rms_lsb
-            );
-        }
-        let _ = writeln!(
-            o,
-            "wrote {} rows to {} on {}",
-            rows.len(),
-            a.output.display(),
-            ctx.describe()
-        );
-        return Ok(());
+        return sweep(&a);
     }
     let file = a.file.clone().context("a volume file is needed")?;
     let [w, h] = crate::session::compose::parse_size(&a.size).context("--size")?;
@@ -239,30 +208,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let v = crate::formats::load(&file, &crate::formats::LoadOptions::default())
         .map_err(anyhow::Error::from)
         .with_context(|| file.display().to_string())?;
-    let asked = a
-        .usage
-        .as_deref()
-        .map(|u| {
-            Use::parse(u).ok_or_else(|| {
-                anyhow!("--use {u}: expected attenuation, light-vector, solid, specular or fog")
-            })
-        })
-        .transpose()?;
-    // The fog's analytic image is the reference integral of the volume
-    // itself, so it needs no baked function.
-    let analytic = match &a.analytic {
-        Some(n) => Some(analytic_named(n)?),
-        None => analytic_from_metadata(&v.metadata),
-    };
-    let usage = match (asked, &analytic) {
-        (Some(u), _) => u,
-        (None, Some(an)) => an.usage(),
-        (None, None) => bail!(
-            "{}: the file does not say which function it bakes; name it with --analytic, or use it as --use fog",
-            file.display()
-        ),
-    };
-
+    let (usage, analytic) = resolve_use(&a, &file, &v)?;
     if usage == Use::LightVector && v.channels < 4 {
         bail!(
             "--use light-vector needs RGB + A (a tube light); {} has {} channel(s)",
@@ -270,24 +216,15 @@ pub fn run(a: SceneArgs) -> Result<()> {
             v.channels
         );
     }
+    // The fog's analytic image is the reference integral of the volume
+    // itself, so only the other uses need a function to compare with.
+    if a.compare && usage != Use::Fog && analytic.is_none() {
+        bail!(
+            "--compare needs the analytic function: name it with --analytic KIND ({ANALYTIC_NAMES})"
+        );
+    }
     let (shape0, place0, mut camera, bump0) = defaults(usage);
-    let (mesh, geometry_name) = match &a.geometry {
-        Some(g) => match Shape::parse(g) {
-            Some(s) => (s.mesh(), s.name().to_string()),
-            None if [".glb", ".gltf", ".obj"]
-                .iter()
-                .any(|e| g.to_ascii_lowercase().ends_with(e)) =>
-            {
-                let m = crate::mesh::io::load(std::path::Path::new(g))
-                    .with_context(|| format!("--geometry {g}"))?;
-                (m, g.clone())
-            }
-            None => bail!(
-                "--geometry {g}: expected wall, floor, sphere, box, vase or a .glb/.gltf/.obj mesh"
-            ),
-        },
-        None => (shape0.mesh(), shape0.name().to_string()),
-    };
+    let (mesh, geometry_name) = receiver(a.geometry.as_deref(), shape0)?;
     let placement = Placement::parse(a.place.as_deref().unwrap_or(place0)).ok_or_else(|| {
         anyhow!("--place: expected TX,TY,TZ,RX,RY,RZ,S or ...,SX,SY,SZ with non-zero scales")
     })?;
@@ -300,31 +237,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     if let Some(x) = a.distance {
         camera.distance = x;
     }
-    let effect = Effect {
-        usage,
-        placement,
-        address: super::render_options::parse_address(&a.address)?,
-        octant: crate::scene::octant_bake(&v.metadata),
-        bump: a.bump.unwrap_or(bump0),
-        k: a.k,
-        kmax: analytic.as_ref().map_or(64.0, Analytic::kmax),
-        light: a
-            .light
-            .as_deref()
-            .map(|s| triple(s, "--light"))
-            .transpose()?,
-        albedo: if usage == Use::Fog {
-            crate::scene::fog::FOG_ALBEDO
-        } else {
-            Effect::default().albedo
-        },
-        fog: if usage == Use::Fog {
-            super::scene_fog::params(&a.tf, &a.range, a.spacing, &v)?
-        } else {
-            Default::default()
-        },
-        ..Effect::default()
-    };
+    let effect = effect_for(&a, usage, placement, bump0, &v, analytic.as_ref())?;
     let ctx = GpuContext::new(&ContextOptions {
         adapter: a.adapter.clone(),
         prefer_cpu: false,
@@ -353,17 +266,175 @@ pub fn run(a: SceneArgs) -> Result<()> {
         };
         return super::scene_fog::finish(&ctx, &vt, &v, img, &camera, &effect, baked_ms, &out);
     }
-    let analytic = analytic.ok_or_else(|| {
-        anyhow!(
-            "{}: the file does not say which function it bakes; name it with --analytic",
-            file.display()
-        )
+    let shot = Shot {
+        img: &img,
+        effect: &effect,
+        geometry: &geometry_name,
+        input: &file,
+        baked_ms,
+        size: [w, h],
+        png: ext == "png",
+    };
+    match &analytic {
+        Some(an) => compare_and_write(&a, &shot, &v, an),
+        None => write_uncompared(&a, &shot, &v),
+    }
+}
+
+/// `--sweep`: the bakes at every size and format, and their table.
+fn sweep(a: &SceneArgs) -> Result<()> {
+    let ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
     })?;
+    let rows = super::scene_sweep::run(&ctx, &a.output, a.quick)?;
+    let mut o = std::io::stdout();
+    let _ = writeln!(
+        o,
+        "| use | size | format | mirror-once | bytes | ms | max LSB | RMS LSB |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        let _ = writeln!(
+            o,
+            "| {} | {}³ | {} | {} | {} | {:.1} | {:.2} | {:.3} |",
+            r.usage,
+            r.size,
+            r.format,
+            if r.mirror_once { "yes" } else { "no" },
+            r.bytes,
+            r.ms,
+            r.max_lsb,
+            r.rms_lsb
+        );
+    }
+    let _ = writeln!(
+        o,
+        "wrote {} rows to {} on {}",
+        rows.len(),
+        a.output.display(),
+        ctx.describe()
+    );
+    Ok(())
+}
+
+/// The use (from --use, else from the analytic function) and the analytic
+/// function (from --analytic, else from the file's metadata, else none).
+fn resolve_use(
+    a: &SceneArgs,
+    file: &std::path::Path,
+    v: &crate::volume::Volume,
+) -> Result<(Use, Option<Analytic>)> {
+    let asked = a
+        .usage
+        .as_deref()
+        .map(|u| {
+            Use::parse(u).ok_or_else(|| {
+                anyhow!("--use {u}: expected attenuation, light-vector, solid, specular or fog")
+            })
+        })
+        .transpose()?;
+    let analytic = match &a.analytic {
+        Some(n) => Some(analytic_named(n)?),
+        None => analytic_from_metadata(&v.metadata),
+    };
+    let usage = match (asked, &analytic) {
+        (Some(u), _) => u,
+        (None, Some(an)) => an.usage(),
+        (None, None) => bail!(
+            "{}: the file does not say which function it bakes; name its use with --use (attenuation, light-vector, solid, specular or fog) or the function with --analytic",
+            file.display()
+        ),
+    };
+    Ok((usage, analytic))
+}
+
+/// The mesh `--geometry` names (a built-in shape or a mesh file) and its
+/// name for the summary, or the use's classic receiver.
+fn receiver(geometry: Option<&str>, default: Shape) -> Result<(crate::mesh::Mesh, String)> {
+    let Some(g) = geometry else {
+        return Ok((default.mesh(), default.name().to_string()));
+    };
+    match Shape::parse(g) {
+        Some(s) => Ok((s.mesh(), s.name().to_string())),
+        None if [".glb", ".gltf", ".obj"]
+            .iter()
+            .any(|e| g.to_ascii_lowercase().ends_with(e)) =>
+        {
+            let m = crate::mesh::io::load(std::path::Path::new(g))
+                .with_context(|| format!("--geometry {g}"))?;
+            Ok((m, g.to_string()))
+        }
+        None => bail!(
+            "--geometry {g}: expected wall, floor, sphere, box, vase or a .glb/.gltf/.obj mesh"
+        ),
+    }
+}
+
+/// The effect the command line asks for; the specular table's range comes
+/// from the analytic function where there is one.
+fn effect_for(
+    a: &SceneArgs,
+    usage: Use,
+    placement: Placement,
+    bump0: f64,
+    v: &crate::volume::Volume,
+    analytic: Option<&Analytic>,
+) -> Result<Effect> {
+    Ok(Effect {
+        usage,
+        placement,
+        address: super::render_options::parse_address(&a.address)?,
+        octant: crate::scene::octant_bake(&v.metadata),
+        bump: a.bump.unwrap_or(bump0),
+        k: a.k,
+        kmax: analytic.map_or(64.0, Analytic::kmax),
+        light: a
+            .light
+            .as_deref()
+            .map(|s| triple(s, "--light"))
+            .transpose()?,
+        albedo: if usage == Use::Fog {
+            crate::scene::fog::FOG_ALBEDO
+        } else {
+            Effect::default().albedo
+        },
+        fog: if usage == Use::Fog {
+            super::scene_fog::params(&a.tf, &a.range, a.spacing, v)?
+        } else {
+            Default::default()
+        },
+        ..Effect::default()
+    })
+}
+
+/// A rendered surface scene and what its summary names.
+struct Shot<'a> {
+    img: &'a crate::render::scene_pass::SceneImage,
+    effect: &'a Effect,
+    geometry: &'a str,
+    input: &'a std::path::Path,
+    baked_ms: f64,
+    size: [u32; 2],
+    png: bool,
+}
+
+/// The baked image measured against the analytic function (and its f64
+/// twin), written alone or with --compare beside the analytic image and
+/// the heat map of their difference, and the figures printed.
+fn compare_and_write(
+    a: &SceneArgs,
+    shot: &Shot,
+    v: &crate::volume::Volume,
+    an: &Analytic,
+) -> Result<()> {
+    let (img, effect) = (shot.img, shot.effect);
+    let [w, h] = shot.size;
     let s = surfaces(&img.position, &img.normal, &img.tangent);
     let t1 = Instant::now();
-    let exact = shade_all(&effect, &s, img.eye, from_analytic(&effect, &analytic));
+    let exact = shade_all(effect, &s, img.eye, from_analytic(effect, an));
     let analytic_ms = t1.elapsed().as_secs_f64() * 1e3;
-    let twin = shade_all(&effect, &s, img.eye, from_texture(&effect, &v));
+    let twin = shade_all(effect, &s, img.eye, from_texture(effect, v));
     let err = surface_error(&img.colour, &exact, &s, w);
     let golden = surface_error(&img.colour, &twin, &s, w);
     let (pixels, width) = if a.compare {
@@ -373,26 +444,19 @@ pub fn run(a: SceneArgs) -> Result<()> {
         (img.colour.clone(), w)
     };
     let summary = serde_json::json!({
-        "use": usage.name(),
-        "geometry": geometry_name,
+        "use": effect.usage.name(),
+        "geometry": shot.geometry,
         "max_lsb": err.max_lsb,
         "rms_lsb": err.rms_lsb,
         "worst_pixel": err.worst_pixel,
-        "baked_ms": baked_ms,
+        "baked_ms": shot.baked_ms,
         "analytic_ms": analytic_ms,
         "pixels": err.pixels,
         "gpu_vs_f64_twin_max_lsb": golden.max_lsb,
-        "placement": placement,
-        "input": file.display().to_string(),
+        "placement": effect.placement,
+        "input": shot.input.display().to_string(),
     });
-    write_image(
-        &a.output,
-        ext == "png",
-        &pixels,
-        width,
-        h,
-        &summary.to_string(),
-    )?;
+    write_image(&a.output, shot.png, &pixels, width, h, &summary.to_string())?;
     let mut o = std::io::stdout();
     if a.json {
         let _ = writeln!(o, "{}", serde_json::to_string_pretty(&summary)?);
@@ -402,12 +466,51 @@ pub fn run(a: SceneArgs) -> Result<()> {
             "wrote {} ({}x{h}, {} on the {}): baked vs analytic max {:.2} LSB, rms {:.3} LSB at pixel {:?} over {} lit pixels",
             a.output.display(),
             width,
-            usage.name(),
-            geometry_name,
+            effect.usage.name(),
+            shot.geometry,
             err.max_lsb,
             err.rms_lsb,
             err.worst_pixel,
             err.pixels
+        );
+    }
+    Ok(())
+}
+
+/// The baked image written with no analytic function to measure it by:
+/// the summary keeps the same fields, the errors against the analytic
+/// image null; the GPU is still checked against its f64 twin.
+fn write_uncompared(a: &SceneArgs, shot: &Shot, v: &crate::volume::Volume) -> Result<()> {
+    let (img, effect) = (shot.img, shot.effect);
+    let [w, h] = shot.size;
+    let s = surfaces(&img.position, &img.normal, &img.tangent);
+    let twin = shade_all(effect, &s, img.eye, from_texture(effect, v));
+    let golden = surface_error(&img.colour, &twin, &s, w);
+    let summary = serde_json::json!({
+        "use": effect.usage.name(),
+        "geometry": shot.geometry,
+        "max_lsb": null,
+        "rms_lsb": null,
+        "worst_pixel": null,
+        "baked_ms": shot.baked_ms,
+        "analytic_ms": null,
+        "pixels": golden.pixels,
+        "gpu_vs_f64_twin_max_lsb": golden.max_lsb,
+        "placement": effect.placement,
+        "input": shot.input.display().to_string(),
+    });
+    write_image(&a.output, shot.png, &img.colour, w, h, &summary.to_string())?;
+    let mut o = std::io::stdout();
+    if a.json {
+        let _ = writeln!(o, "{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let _ = writeln!(
+            o,
+            "wrote {} ({w}x{h}, {} on the {}) in {:.1} ms; no analytic function to compare with (name one with --analytic)",
+            a.output.display(),
+            effect.usage.name(),
+            shot.geometry,
+            shot.baked_ms
         );
     }
     Ok(())

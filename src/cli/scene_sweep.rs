@@ -87,6 +87,127 @@ fn variant(kind: Kind, n: u32, store: Store) -> Result<(Volume, u64)> {
     }
 }
 
+/// The analytic functions, cameras and effects the sweep's cases share.
+struct Setups {
+    tube: Analytic,
+    point: Analytic,
+    wall_cam: Camera,
+    floor_cam: Camera,
+    tube_effect: Effect,
+    floor_effect: Effect,
+    octant_effect: Effect,
+}
+
+/// The tube light on the bumped wall, the point light on the floor, and
+/// the floor lit by an octant mirrored once, as `scene`'s defaults set them.
+fn setups() -> Setups {
+    let o = BakeOptions::default();
+    let floor_effect = Effect {
+        usage: Use::Attenuation,
+        placement: Placement::parse("0,-0.6,0,0,0,0,1.2").unwrap_or_default(),
+        ..Effect::default()
+    };
+    Setups {
+        tube: Analytic::TubeLight {
+            a: o.a,
+            b: o.b,
+            radius: 0.5,
+        },
+        point: Analytic::PointLight {
+            curve: o.curve,
+            radius: 1.0,
+            k: o.falloff_k,
+        },
+        wall_cam: Camera {
+            azimuth_deg: 0.0,
+            elevation_deg: 10.0,
+            distance: 1.6,
+            ..Camera::default()
+        },
+        floor_cam: Camera::default(),
+        tube_effect: Effect {
+            usage: Use::LightVector,
+            placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
+            bump: 0.3,
+            ..Effect::default()
+        },
+        octant_effect: Effect {
+            octant: true,
+            address: [Address::MirrorOnce; 3],
+            ..floor_effect.clone()
+        },
+        floor_effect,
+    }
+}
+
+/// One bake and storage, the scene it lights and the function it is
+/// measured against.
+struct Case<'a> {
+    kind: Kind,
+    store: Store,
+    effect: &'a Effect,
+    analytic: &'a Analytic,
+    shape: Shape,
+    cam: &'a Camera,
+    /// An octant, mirrored once.
+    mirror: bool,
+}
+
+/// The tube light stored as `store`, on the wall.
+fn tube_case(s: &Setups, store: Store) -> Case<'_> {
+    Case {
+        kind: Kind::TubeLight,
+        store,
+        effect: &s.tube_effect,
+        analytic: &s.tube,
+        shape: Shape::Wall,
+        cam: &s.wall_cam,
+        mirror: false,
+    }
+}
+
+/// The point light stored as `store`, on the floor.
+fn point_case(s: &Setups, store: Store) -> Case<'_> {
+    Case {
+        kind: Kind::PointLight,
+        store,
+        effect: &s.floor_effect,
+        analytic: &s.point,
+        shape: Shape::Floor,
+        cam: &s.floor_cam,
+        mirror: false,
+    }
+}
+
+/// Every case the sweep measures: the light vectors in RGBA8, RGBA16F,
+/// BC1 and BC3, the attenuation in R8, R16F and BC4, and its octant.
+fn cases(s: &Setups) -> Vec<Case<'_>> {
+    vec![
+        tube_case(s, Store::Plain(TexelFormat::Rgba8)),
+        tube_case(s, Store::Plain(TexelFormat::Rgba16f)),
+        tube_case(
+            s,
+            Store::Bc(BcFormat::Bc1 { srgb: false }, TexelFormat::Rgba8),
+        ),
+        tube_case(
+            s,
+            Store::Bc(BcFormat::Bc3 { srgb: false }, TexelFormat::Rgba8),
+        ),
+        point_case(s, Store::Plain(TexelFormat::R8)),
+        point_case(s, Store::Plain(TexelFormat::R16f)),
+        point_case(
+            s,
+            Store::Bc(BcFormat::Bc4 { signed: false }, TexelFormat::R8),
+        ),
+        Case {
+            kind: Kind::SphereOctant,
+            effect: &s.octant_effect,
+            mirror: true,
+            ..point_case(s, Store::Plain(TexelFormat::R8))
+        },
+    ]
+}
+
 /// Run the sweep into `out`; `quick` stops at 64³.
 pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -96,160 +217,77 @@ pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
     } else {
         &[16, 32, 64, 128, 256]
     };
-    let o = BakeOptions::default();
-    let tube = Analytic::TubeLight {
-        a: o.a,
-        b: o.b,
-        radius: 0.5,
-    };
-    let point = Analytic::PointLight {
-        curve: o.curve,
-        radius: 1.0,
-        k: o.falloff_k,
-    };
-    let wall_cam = Camera {
-        azimuth_deg: 0.0,
-        elevation_deg: 10.0,
-        distance: 1.6,
-        ..Camera::default()
-    };
-    let floor_cam = Camera::default();
-    let tube_effect = Effect {
-        usage: Use::LightVector,
-        placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
-        bump: 0.3,
-        ..Effect::default()
-    };
-    let floor_effect = Effect {
-        usage: Use::Attenuation,
-        placement: Placement::parse("0,-0.6,0,0,0,0,1.2").unwrap_or_default(),
-        ..Effect::default()
-    };
-    let octant_effect = Effect {
-        octant: true,
-        address: [Address::MirrorOnce; 3],
-        ..floor_effect.clone()
-    };
-    #[allow(clippy::type_complexity)]
-    let cases: Vec<(Kind, Store, &Effect, &Analytic, Shape, &Camera, bool)> = vec![
-        (
-            Kind::TubeLight,
-            Store::Plain(TexelFormat::Rgba8),
-            &tube_effect,
-            &tube,
-            Shape::Wall,
-            &wall_cam,
-            false,
-        ),
-        (
-            Kind::TubeLight,
-            Store::Plain(TexelFormat::Rgba16f),
-            &tube_effect,
-            &tube,
-            Shape::Wall,
-            &wall_cam,
-            false,
-        ),
-        (
-            Kind::TubeLight,
-            Store::Bc(BcFormat::Bc1 { srgb: false }, TexelFormat::Rgba8),
-            &tube_effect,
-            &tube,
-            Shape::Wall,
-            &wall_cam,
-            false,
-        ),
-        (
-            Kind::TubeLight,
-            Store::Bc(BcFormat::Bc3 { srgb: false }, TexelFormat::Rgba8),
-            &tube_effect,
-            &tube,
-            Shape::Wall,
-            &wall_cam,
-            false,
-        ),
-        (
-            Kind::PointLight,
-            Store::Plain(TexelFormat::R8),
-            &floor_effect,
-            &point,
-            Shape::Floor,
-            &floor_cam,
-            false,
-        ),
-        (
-            Kind::PointLight,
-            Store::Plain(TexelFormat::R16f),
-            &floor_effect,
-            &point,
-            Shape::Floor,
-            &floor_cam,
-            false,
-        ),
-        (
-            Kind::PointLight,
-            Store::Bc(BcFormat::Bc4 { signed: false }, TexelFormat::R8),
-            &floor_effect,
-            &point,
-            Shape::Floor,
-            &floor_cam,
-            false,
-        ),
-        (
-            Kind::SphereOctant,
-            Store::Plain(TexelFormat::R8),
-            &octant_effect,
-            &point,
-            Shape::Floor,
-            &floor_cam,
-            true,
-        ),
-    ];
+    let s = setups();
     let mut rows = Vec::new();
     let mut timing = "wall";
-    for (kind, store, effect, analytic, shape, cam, mirror) in cases {
-        let mesh = shape.mesh();
+    for case in cases(&s) {
+        let mesh = case.shape.mesh();
         for &n in sizes {
-            // The octant holds one eighth of the texels for the same detail.
-            let n_eff = if mirror { (n / 2).max(2) } else { n };
-            let (v, bytes) = variant(kind, n_eff, store)?;
-            let vt = VolumeTexture::new(
-                ctx,
-                &v,
-                UploadOptions {
-                    mips: false,
-                    premultiply: false,
-                    use_bc: true,
-                },
-            )?;
-            let mut times = Vec::new();
-            let mut img = None;
-            // One frame to warm up, then the median of three.
-            pass.render(ctx, &vt, &mesh, effect, cam, 256, 256)?;
-            for _ in 0..3 {
-                let f = pass.render(ctx, &vt, &mesh, effect, cam, 256, 256)?;
-                times.push(f.ms);
-                timing = f.timing;
-                img = Some(f);
-            }
-            let img = img.context("no frame")?;
-            let s = surfaces(&img.position, &img.normal, &img.tangent);
-            let exact = shade_all(effect, &s, img.eye, from_analytic(effect, analytic));
-            let e = surface_error(&img.colour, &exact, &s, 256);
-            rows.push(SweepRow {
-                usage: effect.usage.name().into(),
-                size: n_eff,
-                format: store.name(),
-                mirror_once: mirror,
-                bytes,
-                ms: super::bench::median(&mut times),
-                max_lsb: e.max_lsb,
-                rms_lsb: e.rms_lsb,
-            });
+            let (row, t) = measure(ctx, &pass, &case, &mesh, n)?;
+            rows.push(row);
+            timing = t;
         }
     }
+    write_tables(ctx, out, &rows, timing)?;
+    plot(&out.join("sweep.svg"), &rows)?;
+    Ok(rows)
+}
+
+/// One case baked at `n`³ (half that for the octant), drawn once to warm
+/// up and three times to time, and measured over the lit pixels; with the
+/// timing the frames used.
+fn measure(
+    ctx: &GpuContext,
+    pass: &ScenePass,
+    case: &Case,
+    mesh: &crate::scene::geometry::Mesh,
+    n: u32,
+) -> Result<(SweepRow, &'static str)> {
+    let (effect, cam) = (case.effect, case.cam);
+    // The octant holds one eighth of the texels for the same detail.
+    let n_eff = if case.mirror { (n / 2).max(2) } else { n };
+    let (v, bytes) = variant(case.kind, n_eff, case.store)?;
+    let vt = VolumeTexture::new(
+        ctx,
+        &v,
+        UploadOptions {
+            mips: false,
+            premultiply: false,
+            use_bc: true,
+        },
+    )?;
+    let mut times = Vec::new();
+    let mut img = None;
+    let mut timing = "wall";
+    // One frame to warm up, then the median of three.
+    pass.render(ctx, &vt, mesh, effect, cam, 256, 256)?;
+    for _ in 0..3 {
+        let f = pass.render(ctx, &vt, mesh, effect, cam, 256, 256)?;
+        times.push(f.ms);
+        timing = f.timing;
+        img = Some(f);
+    }
+    let img = img.context("no frame")?;
+    let s = surfaces(&img.position, &img.normal, &img.tangent);
+    let exact = shade_all(effect, &s, img.eye, from_analytic(effect, case.analytic));
+    let e = surface_error(&img.colour, &exact, &s, 256);
+    let row = SweepRow {
+        usage: effect.usage.name().into(),
+        size: n_eff,
+        format: case.store.name(),
+        mirror_once: case.mirror,
+        bytes,
+        ms: super::bench::median(&mut times),
+        max_lsb: e.max_lsb,
+        rms_lsb: e.rms_lsb,
+    };
+    Ok((row, timing))
+}
+
+/// sweep.csv and sweep.json (with the adapter and how the frames were timed).
+fn write_tables(ctx: &GpuContext, out: &Path, rows: &[SweepRow], timing: &str) -> Result<()> {
     let mut csv = String::from("use,size,format,mirror_once,bytes,ms,max_lsb,rms_lsb\n");
-    for r in &rows {
+    for r in rows {
         csv += &format!(
             "{},{},{},{},{},{:.3},{:.3},{:.4}\n",
             r.usage, r.size, r.format, r.mirror_once, r.bytes, r.ms, r.max_lsb, r.rms_lsb
@@ -265,8 +303,7 @@ pub fn run(ctx: &GpuContext, out: &Path, quick: bool) -> Result<Vec<SweepRow>> {
             "rows": rows,
         }))?,
     )?;
-    plot(&out.join("sweep.svg"), &rows)?;
-    Ok(rows)
+    Ok(())
 }
 
 /// RMS error against bytes, log-log, one line per use and format.
