@@ -327,7 +327,7 @@ mod tests {
         let mut m = vec![0.0f32; 24];
         // Voxel (2, 1, 1).
         m[2 + 4 * (1 + 3)] = 0.5;
-        let img = heat_slice(&m, dims, super::crate::session::state::Axis::Z, 1, 0.5);
+        let img = heat_slice(&m, dims, crate::session::state::Axis::Z, 1, 0.5);
         assert_eq!(img.size, [4, 3]);
         for (p, c) in img.pixels.iter().enumerate() {
             let want = if p == 2 + 4 {

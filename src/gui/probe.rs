@@ -166,7 +166,7 @@ mod tests {
 
     #[test]
     fn bx2_vectors_are_decoded() {
-        let v = super::crate::session::default_volume::light_vector_volume();
+        let v = crate::session::default_volume::light_vector_volume();
         let p = probe(&v, [0.5, 0.5, 0.5]).unwrap();
         let (vec, len) = p.vector.unwrap();
         assert!((len - 1.0).abs() < 0.02);
