@@ -25,6 +25,10 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+#[path = "app_central.rs"]
+mod central;
+#[path = "app_chrome.rs"]
+mod chrome;
 #[path = "app_inspect.rs"]
 mod inspect;
 #[path = "app_workers.rs"]
@@ -186,39 +190,7 @@ impl VolscopeApp {
                 app.bridge.adapter_name()
             ),
         );
-        let mut restored_file = None;
-        let stored = cc
-            .storage
-            .filter(|_| config.persist)
-            .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY));
-        let autosaved = config
-            .autosave
-            .as_deref()
-            .and_then(|p| match autosave::newer_session(p) {
-                Ok(s) => s.inspect(|_| {
-                    app.log.push(
-                        Level::Info,
-                        format!(
-                            "restored the autosaved session {} (the last run did not exit cleanly)",
-                            p.display()
-                        ),
-                    )
-                }),
-                Err(e) => {
-                    app.log.push(
-                        Level::Warning,
-                        format!("the autosaved session could not be read: {e:#}"),
-                    );
-                    None
-                }
-            });
-        if let Some(s) = autosaved.or(stored) {
-            restored_file = s.file.clone().filter(|p| p.exists());
-            app.restore_session(s, false);
-            if restored_file.is_some() && config.file.is_none() {
-                app.pending_view = Some(app.view.clone());
-            }
-        }
+        let restored_file = app.restore_last_session(cc.storage, &config);
         app.autosave = config
             .autosave
             .clone()
@@ -228,6 +200,54 @@ impl VolscopeApp {
         }
         app.note_restart();
         app
+    }
+
+    /// Restore the last session: the autosave when it is newer than
+    /// eframe's storage (the last run did not exit cleanly), else the stored
+    /// one. Returns its file, still to be opened, when it exists; the view
+    /// restored waits for it unless the command line names another file.
+    fn restore_last_session(
+        &mut self,
+        storage: Option<&dyn eframe::Storage>,
+        config: &AppConfig,
+    ) -> Option<PathBuf> {
+        let stored = storage
+            .filter(|_| config.persist)
+            .and_then(|st| eframe::get_value::<Session>(st, STORAGE_KEY));
+        let autosaved = config
+            .autosave
+            .as_deref()
+            .and_then(|p| self.autosaved_session(p));
+        let s = autosaved.or(stored)?;
+        let restored_file = s.file.clone().filter(|p| p.exists());
+        self.restore_session(s, false);
+        if restored_file.is_some() && config.file.is_none() {
+            self.pending_view = Some(self.view.clone());
+        }
+        restored_file
+    }
+
+    /// The session autosaved at `path` when it is newer than eframe's
+    /// storage, logging what was found.
+    fn autosaved_session(&mut self, path: &Path) -> Option<Session> {
+        match autosave::newer_session(path) {
+            Ok(s) => s.inspect(|_| {
+                self.log.push(
+                    Level::Info,
+                    format!(
+                        "restored the autosaved session {} (the last run did not exit cleanly)",
+                        path.display()
+                    ),
+                )
+            }),
+            Err(e) => {
+                self.log.push(
+                    Level::Warning,
+                    format!("the autosaved session could not be read: {e:#}"),
+                );
+                None
+            }
+        }
     }
 
     /// Show a toast. The icons are plain text: the bundled fonts have no emoji.
@@ -304,228 +324,46 @@ impl VolscopeApp {
         let mut out = Vec::new();
         self.poll_workers(&mut out);
         super::input::global(self, ui.ctx(), &mut out);
-
-        let p = PanelCtx {
-            doc: &self.doc,
-            view: &self.view,
-            probe: self.probe.as_ref(),
-            recent: &self.recent,
-            files: &self.files,
-            compare: self.compare.as_ref(),
-        };
-        egui::Panel::top("menu").show(ui, |ui| panels::menu::show(ui, &p, &mut out));
-        let status = panels::status_bar::Status {
-            frame_ms: self.frame_ms,
-            render_ms: self.volume_view.last_frame.map(|f| f.render_ms),
-            slices: self.volume_view.last_frame.map(|f| f.slices),
-            reduced: self.volume_view.reduced,
-            stream: self.volume_view.last_frame.and_then(|f| f.stream),
-            adapter: self.bridge.adapter_name(),
-            path: self.bridge.path_name(),
-            loading: self.loader.busy().map(|(p, s, b)| {
-                (
-                    p.file_name().map_or_else(
-                        || p.display().to_string(),
-                        |n| n.to_string_lossy().into_owned(),
-                    ),
-                    s,
-                    b,
-                )
-            }),
-            load_progress: self.loader.progress(),
-            probe: self.probe.as_ref(),
-            errors: self.log.errors(),
-        };
-        egui::Panel::bottom("status").show(ui, |ui| {
-            if panels::status_bar::show(ui, &status) {
-                out.push(Command::ToggleLog);
-            }
-        });
-        if self.show_log {
-            egui::Panel::bottom("log")
-                .resizable(true)
-                .default_size(140.0)
-                .show(ui, |ui| panels::log_panel::show(ui, &self.log));
-        }
-        let tf_editor = &mut self.tf_editor;
-        let reveal = std::mem::take(&mut self.reveal_compare);
-        let mesh_name = self.volume_view.scene.mesh.as_ref().map(|m| m.0.clone());
-        egui::Panel::left("side")
-            .resizable(true)
-            .default_size(300.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical()
-                    .id_salt("side-scroll")
-                    .show(ui, |ui| {
-                        egui::CollapsingHeader::new("Volume")
-                            .default_open(true)
-                            .show(ui, |ui| panels::volume_panel::show(ui, &p, &mut out));
-                        egui::CollapsingHeader::new("Probe")
-                            .default_open(true)
-                            .show(ui, |ui| panels::probe_panel::show(ui, &p));
-                        egui::CollapsingHeader::new("Checks")
-                            .default_open(false)
-                            .show(ui, |ui| panels::checks_panel::show(ui, &p, &mut out));
-                        // Closed until a B arrives, then opened once.
-                        egui::CollapsingHeader::new("Compare A/B")
-                            .default_open(false)
-                            .open(reveal.then_some(true))
-                            .show(ui, |ui| panels::compare_panel::show(ui, &p, &mut out));
-                    });
-            });
-        egui::Panel::right("controls")
-            .resizable(true)
-            .default_size(320.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical()
-                    .id_salt("controls-scroll")
-                    .show(ui, |ui| {
-                        egui::CollapsingHeader::new("Transfer function")
-                            .default_open(true)
-                            .show(ui, |ui| panels::tf_panel::show(ui, &p, tf_editor, &mut out));
-                        egui::CollapsingHeader::new("Slice display")
-                            .default_open(true)
-                            .show(ui, |ui| panels::display_panel::show(ui, &p, &mut out));
-                        egui::CollapsingHeader::new("3D rendering")
-                            .default_open(false)
-                            .show(ui, |ui| panels::render_panel::show(ui, &p, &mut out));
-                        egui::CollapsingHeader::new("Scene")
-                            .default_open(false)
-                            .show(ui, |ui| {
-                                panels::scene_panel::show(ui, &p, mesh_name.as_deref(), &mut out)
-                            });
-                    });
-            });
-
-        let mut probe = None;
-        // While comparing, the views show A, B or (slices) |A-B|.
-        let (shown, layer) = match &self.compare {
-            Some(c) if c.mode == CompareMode::B => (&c.b, Some((&self.doc, c))),
-            Some(c) => (&self.doc, Some((&self.doc, c))),
-            None => (&self.doc, None),
-        };
-        let mode_tag = match &self.compare {
-            Some(c) => match c.mode {
-                CompareMode::A => format!("   [A: {}]", self.doc.name),
-                CompareMode::B => format!("   [B: {}]", c.b.name),
-                CompareMode::Difference => "   [|A-B|]".to_string(),
-            },
-            None => String::new(),
-        };
-        egui::CentralPanel::no_frame().show(ui, |ui| {
-            let area = ui.max_rect();
-            let rects = views::layout(area, self.view.layout, self.view.maximised);
-            let ppp = ui.ctx().pixels_per_point();
-            let px = |r: egui::Rect| (r.size() * ppp).round().max(egui::Vec2::splat(1.0));
-            let all = px(area);
-            self.window_px.1 = [all.x as u32, all.y as u32];
-            for (id, rect) in &rects {
-                if *id == ViewId::Volume {
-                    let c = px(rect.with_min_y(rect.min.y + views::HEADER));
-                    self.window_px.0 = [c.x as u32, c.y as u32];
-                }
-                let maxed = self.view.maximised.is_some();
-                let subtitle = match id {
-                    ViewId::Volume => match &self.compare {
-                        Some(c) if c.mode == CompareMode::B => format!("[B: {}]", c.b.name),
-                        Some(_) => format!("[A: {}]", self.doc.name),
-                        None => String::new(),
-                    },
-                    ViewId::Slice(a) => {
-                        let n = shown.volume.dims().to_array()[a.index()];
-                        format!("slice {} / {}{mode_tag}", self.view.crosshair[a.index()], n)
-                    }
-                };
-                let content = views::header(ui, *rect, *id, maxed, &subtitle, &mut out);
-                match id {
-                    ViewId::Volume => self.volume_view.show(
-                        ui,
-                        content,
-                        shown,
-                        &self.view,
-                        &mut self.bridge,
-                        &self.tables,
-                        &mut out,
-                    ),
-                    ViewId::Slice(a) => {
-                        if let Some(pr) = self.slices[a.index()]
-                            .show(ui, content, shown, &self.view, layer, &mut out)
-                        {
-                            probe = Some(pr);
-                        }
-                    }
-                }
-            }
-            self.view_rects = rects;
-            if self.fit_camera {
-                self.fit_camera =
-                    !fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
-            }
-            let hovering_files = ui.input(|i| !i.raw.hovered_files.is_empty());
-            if hovering_files {
-                ui.painter()
-                    .rect_filled(area, 0.0, egui::Color32::from_black_alpha(160));
-                ui.painter().text(
-                    area.center(),
-                    egui::Align2::CENTER_CENTER,
-                    "Drop to open (Shift: compare with it)",
-                    egui::FontId::proportional(28.0),
-                    egui::Color32::WHITE,
-                );
-            }
-        });
-        self.probe = probe;
-
-        panels::help::show(ui.ctx(), &mut self.show_help);
-        super::views::ruler_overlay::profile_window(ui.ctx(), &self.doc, &self.view, &mut out);
-        if let Some(d) = &mut self.raw_dialog {
-            if let Some(c) = d.show(ui.ctx()) {
-                out.push(c);
-            }
-        }
-        if let Some(d) = &mut self.url_dialog {
-            if let Some(c) = d.show(ui.ctx()) {
-                out.push(c);
-            }
-        }
-        if let Some(d) = &mut self.export_dialog {
-            if let Some(c) = d.show(ui.ctx(), self.window_px) {
-                out.push(c);
-            }
-        }
-        self.window_width = ui.ctx().content_rect().width();
-        self.toasts.show(ui.ctx());
-
+        self.panels(ui, &mut out);
+        self.central_views(ui, &mut out);
+        self.windows(ui.ctx(), &mut out);
         for c in out {
             self.apply(c);
         }
         self.update_title();
         let ms = t0.elapsed().as_secs_f32() * 1000.0;
-        if let Some(last) = &mut self.frame_log {
-            let f = self.volume_view.last_frame;
-            let now = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0.0, |d| d.as_secs_f64());
-            // One line per frame, parsed by scripts/measure-fps.
-            eprintln!(
-                "frame t={now:.6} dt={:.2} ui={ms:.2} 3d={:.2} slices={} size={}x{} reduced={}",
-                last.elapsed().as_secs_f32() * 1000.0,
-                f.map_or(0.0, |f| if f.rendered { f.render_ms } else { 0.0 }),
-                f.map_or(0, |f| f.slices),
-                f.map_or(0, |f| f.size[0]),
-                f.map_or(0, |f| f.size[1]),
-                u8::from(self.volume_view.reduced),
-            );
-            *last = Instant::now();
-            if std::env::var_os("VOLSCOPE_FRAME_LOG").is_some_and(|v| v == "continuous") {
-                self.ctx.request_repaint();
-            }
-        }
+        self.log_frame(ms);
         self.frame_ms = if self.frame_ms == 0.0 {
             ms
         } else {
             self.frame_ms * 0.9 + ms * 0.1
         };
+    }
+
+    /// With `VOLSCOPE_FRAME_LOG` set, print this frame's line to stderr
+    /// (`ms`: the time spent laying it out and applying its commands).
+    fn log_frame(&mut self, ms: f32) {
+        let Some(last) = &mut self.frame_log else {
+            return;
+        };
+        let f = self.volume_view.last_frame;
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64());
+        // One line per frame, parsed by scripts/measure-fps.
+        eprintln!(
+            "frame t={now:.6} dt={:.2} ui={ms:.2} 3d={:.2} slices={} size={}x{} reduced={}",
+            last.elapsed().as_secs_f32() * 1000.0,
+            f.map_or(0.0, |f| if f.rendered { f.render_ms } else { 0.0 }),
+            f.map_or(0, |f| f.slices),
+            f.map_or(0, |f| f.size[0]),
+            f.map_or(0, |f| f.size[1]),
+            u8::from(self.volume_view.reduced),
+        );
+        *last = Instant::now();
+        if std::env::var_os("VOLSCOPE_FRAME_LOG").is_some_and(|v| v == "continuous") {
+            self.ctx.request_repaint();
+        }
     }
 }
 

@@ -123,6 +123,25 @@ struct FrameKey {
     moving: bool,
 }
 
+impl FrameKey {
+    /// The key of `req` drawn at `size` (already clamped).
+    fn of(req: &FrameRequest<'_>, size: [u32; 2]) -> Self {
+        Self {
+            volume: Arc::as_ptr(req.volume) as usize,
+            channel: req.channel,
+            camera: req.camera,
+            size,
+            slices: req.slices,
+            generation: req.tables.generation,
+            range: req.tf.range.map(f32::to_bits),
+            settings: req.settings,
+            filter: req.filter,
+            address: req.address,
+            moving: req.moving,
+        }
+    }
+}
+
 /// The CPU path's field, keyed on (volume, channel, range bits).
 type FieldCache = Option<((usize, ChannelView, [u32; 2]), Field)>;
 
@@ -463,19 +482,7 @@ impl Bridge {
     pub fn frame(&mut self, ctx: &egui::Context, req: &FrameRequest<'_>) -> Option<FrameInfo> {
         let size = req.size.map(|x| x.clamp(1, 4096));
         let camera = req.camera;
-        let key = FrameKey {
-            volume: Arc::as_ptr(req.volume) as usize,
-            channel: req.channel,
-            camera,
-            size,
-            slices: req.slices,
-            generation: req.tables.generation,
-            range: req.tf.range.map(f32::to_bits),
-            settings: req.settings,
-            filter: req.filter,
-            address: req.address,
-            moving: req.moving,
-        };
+        let key = FrameKey::of(req, size);
         if let Some(g) = &mut self.gpu {
             if g.poll_preint() {
                 // A pre-integrated table arrived: draw the still frame again with it.
@@ -491,47 +498,7 @@ impl Bridge {
             }
         }
         let t = Instant::now();
-        let bb = self.background_bytes;
-        let mut result = self
-            .gpu
-            .as_mut()
-            .map(|g| g.frame(ctx, req, &camera, size, bb));
-        if let Some(Err(render::RenderError::DeviceLost(why))) = &result {
-            let why = why.clone();
-            log::error!("3D view: the GPU device was lost: {why}");
-            result = if self.recover(&why) {
-                self.gpu
-                    .as_mut()
-                    .map(|g| g.frame(ctx, req, &camera, size, bb))
-            } else {
-                None
-            };
-        }
-        if let Some(g) = &mut self.gpu {
-            self.messages.extend(g.notes.drain(..).map(|n| (false, n)));
-        }
-        let texture = match result {
-            Some(Ok(Some(id))) => Some(id),
-            Some(Ok(None)) => {
-                // Preparing on the worker thread: it wakes the window when
-                // done; until then the seconds shown count up.
-                self.last = None;
-                ctx.request_repaint_after(std::time::Duration::from_millis(250));
-                return None;
-            }
-            Some(Err(e)) => {
-                let msg = format!("3D rendering failed, using the CPU from now on: {e}");
-                log::error!("{msg}");
-                self.gpu_error = Some(msg.clone());
-                self.messages.push((true, msg));
-                if let Some(g) = self.gpu.take() {
-                    g.release();
-                }
-                None
-            }
-            None => None,
-        };
-        let texture = match texture {
+        let texture = match self.gpu_texture(ctx, req, size)? {
             Some(id) => id,
             None => self.cpu_frame(ctx, req, &camera, size)?,
         };
@@ -547,22 +514,7 @@ impl Bridge {
         if let Some(s) = stream.filter(|s| s.uploaded > 0) {
             log::info!("3D view: {}", s.describe());
         }
-        if let Some(s) = stream.filter(|s| !s.complete()) {
-            // Refine over the next frames while the view is still; while
-            // the bricks are on their way from a store, look again soon
-            // instead of drawing the same frame at once.
-            self.last = None;
-            // A frame costs a software GPU far more CPU than the bricks
-            // do: while more are on their way, draw a few times a second.
-            if s.source.in_flight > 0 {
-                let after = if s.uploaded == 0 { 40 } else { 250 };
-                ctx.request_repaint_after(std::time::Duration::from_millis(after));
-            } else {
-                ctx.request_repaint();
-            }
-        } else {
-            self.last = Some((key, info));
-        }
+        self.keep_or_refine(ctx, key, info);
         Some(info)
     }
 }

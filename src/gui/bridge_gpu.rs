@@ -396,3 +396,78 @@ impl Gpu {
         Ok(Some(*id))
     }
 }
+
+impl Bridge {
+    /// The frame drawn on the GPU, once more after recovering from a lost
+    /// device. `Some(None)`: the CPU draws it (no GPU path, or the GPU just
+    /// failed and was dropped); `None`: the volume is still preparing on a
+    /// worker thread, which wakes the window when done.
+    pub(super) fn gpu_texture(
+        &mut self,
+        ctx: &egui::Context,
+        req: &FrameRequest<'_>,
+        size: [u32; 2],
+    ) -> Option<Option<TextureId>> {
+        let camera = &req.camera;
+        let bb = self.background_bytes;
+        let mut result = self
+            .gpu
+            .as_mut()
+            .map(|g| g.frame(ctx, req, camera, size, bb));
+        if let Some(Err(render::RenderError::DeviceLost(why))) = &result {
+            let why = why.clone();
+            log::error!("3D view: the GPU device was lost: {why}");
+            result = if self.recover(&why) {
+                self.gpu
+                    .as_mut()
+                    .map(|g| g.frame(ctx, req, camera, size, bb))
+            } else {
+                None
+            };
+        }
+        if let Some(g) = &mut self.gpu {
+            self.messages.extend(g.notes.drain(..).map(|n| (false, n)));
+        }
+        match result {
+            Some(Ok(Some(id))) => Some(Some(id)),
+            Some(Ok(None)) => {
+                // Until it is done the seconds shown count up.
+                self.last = None;
+                ctx.request_repaint_after(std::time::Duration::from_millis(250));
+                None
+            }
+            Some(Err(e)) => {
+                let msg = format!("3D rendering failed, using the CPU from now on: {e}");
+                log::error!("{msg}");
+                self.gpu_error = Some(msg.clone());
+                self.messages.push((true, msg));
+                if let Some(g) = self.gpu.take() {
+                    g.release();
+                }
+                Some(None)
+            }
+            None => Some(None),
+        }
+    }
+
+    /// Cache the frame just drawn under `key`, or, while a streamed
+    /// volume's bricks are still arriving, ask for another frame instead.
+    pub(super) fn keep_or_refine(&mut self, ctx: &egui::Context, key: FrameKey, info: FrameInfo) {
+        if let Some(s) = info.stream.filter(|s| !s.complete()) {
+            // Refine over the next frames while the view is still; while
+            // the bricks are on their way from a store, look again soon
+            // instead of drawing the same frame at once.
+            self.last = None;
+            // A frame costs a software GPU far more CPU than the bricks
+            // do: while more are on their way, draw a few times a second.
+            if s.source.in_flight > 0 {
+                let after = if s.uploaded == 0 { 40 } else { 250 };
+                ctx.request_repaint_after(std::time::Duration::from_millis(after));
+            } else {
+                ctx.request_repaint();
+            }
+        } else {
+            self.last = Some((key, info));
+        }
+    }
+}
