@@ -28,9 +28,9 @@ pub enum SessionError {
     NotASession {
         /// The file it was read from.
         path: Option<PathBuf>,
-        /// What RON said.
+        /// What RON said (boxed: it is large, and rare).
         #[source]
-        source: ron::error::SpannedError,
+        source: Box<ron::error::SpannedError>,
     },
     /// The file could not be read.
     #[error("cannot read {}", .path.display())]
@@ -116,8 +116,10 @@ impl Session {
     /// hand-edited or damaged file) are repaired, see
     /// [`ViewState::sanitise`].
     pub fn from_ron(s: &str) -> Result<Self, SessionError> {
-        let mut session: Self =
-            ron::from_str(s).map_err(|source| SessionError::NotASession { path: None, source })?;
+        let mut session: Self = ron::from_str(s).map_err(|source| SessionError::NotASession {
+            path: None,
+            source: Box::new(source),
+        })?;
         session.view.sanitise();
         Ok(session)
     }

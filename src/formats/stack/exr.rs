@@ -331,7 +331,7 @@ pub(in crate::formats) fn text(bytes: &[u8], key: &str) -> Option<String> {
     h.own_attributes
         .other
         .iter()
-        .find(|(k, _)| k.to_string() == key)
+        .find(|(k, _)| *k == key)
         .and_then(|(_, v)| match v {
             AttributeValue::Text(t) => Some(t.to_string()),
             _ => None,

@@ -400,7 +400,7 @@ fn atlas_round_trip(v: &Volume, l: AtlasLayout, exr: bool) {
     assert_eq!((unasked.dims(), unasked.channels), (v.dims(), v.channels));
     same_bits(unasked.data(), v.data());
     // Tiles past the last slice are zero: read the image as a flat picture.
-    let flat = super::load_files(&[p.clone()], &LoadOptions::default(), false).unwrap();
+    let flat = super::load_files(std::slice::from_ref(&p), &LoadOptions::default(), false).unwrap();
     let d = v.dims();
     assert_eq!(flat.dims(), Dims::new(d.w * l.cols, d.h * l.rows, 1));
     for k in d.d..l.rows * l.cols {
