@@ -248,9 +248,8 @@ mod tests {
         assert_eq!(t.a.a, [-0.9, -0.1, 0.0]);
         assert_eq!(t.a.b, [0.9, 0.1, 0.0]);
         run(t.a).unwrap();
-        // A bare .raw name keeps no layout: the file goes where its name says it.
-        assert!(!out.exists());
-        let bytes = std::fs::read(dir.path().join("light_8x8x8_uint8x4.raw")).unwrap();
+        // -o writes exactly the path asked, also a raw name without a layout.
+        let bytes = std::fs::read(&out).unwrap();
         assert_eq!(bytes.len(), 8 * 8 * 8 * 4);
         let opts = BakeOptions {
             size: Some(8),
