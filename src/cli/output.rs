@@ -65,25 +65,13 @@ impl Planned {
     }
 }
 
-/// The writer `o` picks for `path`, as [`formats::save`] would.
-fn writer(path: &Path, o: &SaveOptions) -> String {
-    o.format.clone().map_or_else(
-        || {
-            path.extension()
-                .and_then(|e| e.to_str())
-                .unwrap_or_default()
-                .to_ascii_lowercase()
-        },
-        |f| f.to_ascii_lowercase(),
-    )
-}
-
 /// Decide what writing a volume of `layout` at `path` will put on disk, or
 /// refuse: a raw name that says another size or type would reopen as
 /// another volume, so it is refused with the name that says this one,
 /// unless `force` writes `path` as asked.
 pub fn plan(path: &Path, o: &SaveOptions, layout: Layout, force: bool) -> Result<Planned> {
-    let w = writer(path, o);
+    // A path no writer takes is refused by the write itself, with its words.
+    let w = formats::writer_for(path, o).unwrap_or_default();
     let mut planned = Planned::exactly(path);
     if w == "raw" {
         match raw::name_disagrees(path, layout) {
@@ -100,7 +88,8 @@ pub fn plan(path: &Path, o: &SaveOptions, layout: Layout, force: bool) -> Result
             _ => {}
         }
     }
-    if (w == "png" || w == "exr") && formats::writes_stack(path, o) {
+    // The writer is `png`/`exr` (not `atlas-…`) only for numbered slices.
+    if w == "png" || w == "exr" {
         let (d, exr) = (layout.0.d, w == "exr");
         let first = stack::slice_path(path, d, 0, exr)?;
         let last = stack::slice_path(path, d, d.saturating_sub(1), exr)?;

@@ -275,6 +275,19 @@ fn summary_for(
     })
 }
 
+/// The device `render` draws on: the adapter asked for, with the limits
+/// asked for (`--max-texture` and the like), said in the log. A session's
+/// render opens it the same way.
+pub(super) fn open_gpu(a: &RenderArgs) -> Result<GpuContext> {
+    let mut ctx = GpuContext::new(&ContextOptions {
+        adapter: a.adapter.clone(),
+        prefer_cpu: false,
+    })?;
+    a.limits.apply(&mut ctx);
+    log::info!("rendering on {}", ctx.describe());
+    Ok(ctx)
+}
+
 /// The GPU the options name, with their limits, and the target format it
 /// can draw into: RGBA16F where the raster path asks for RGBA32F and the
 /// GPU cannot blend it.
@@ -283,12 +296,7 @@ fn gpu_for(
     path: RenderPath,
     mut target: TargetFormat,
 ) -> Result<(GpuContext, TargetFormat)> {
-    let mut ctx = GpuContext::new(&ContextOptions {
-        adapter: a.adapter.clone(),
-        prefer_cpu: false,
-    })?;
-    a.limits.apply(&mut ctx);
-    log::info!("rendering on {}", ctx.describe());
+    let ctx = open_gpu(a)?;
     if target == TargetFormat::Rgba32f && path == RenderPath::Raster && !ctx.caps.f32_blendable {
         if a.target != "auto" {
             eprintln!("volscope: this GPU cannot blend into RGBA32F; rendering into RGBA16F");

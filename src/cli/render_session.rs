@@ -2,7 +2,6 @@
 //! would, through the same volume, view and renderer code path.
 
 use super::render::RenderArgs;
-use crate::render::{ContextOptions, GpuContext};
 use anyhow::{anyhow, bail, Context, Result};
 use std::io::Write;
 
@@ -34,12 +33,7 @@ pub(super) fn run_session(a: &RenderArgs, size: [u32; 2]) -> Result<()> {
     let mut view = s.view.clone();
     let n = vol.dims().to_array();
     view.crosshair = [0, 1, 2].map(|i| view.crosshair[i].min(n[i] - 1));
-    let mut ctx = GpuContext::new(&ContextOptions {
-        adapter: a.adapter.clone(),
-        prefer_cpu: false,
-    })?;
-    a.limits.apply(&mut ctx);
-    log::info!("rendering on {}", ctx.describe());
+    let ctx = super::render::open_gpu(a)?;
     let mut hr = crate::session::headless::Headless::new(ctx, &vol, &view)?;
     for n in hr.notes() {
         eprintln!("volscope: {n}");

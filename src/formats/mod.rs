@@ -41,7 +41,7 @@ pub mod zarr;
 pub use error::{human_bytes, FileError, FormatError, Result};
 pub use options::{AtlasLayout, LoadOptions, RawLayout};
 pub use writers::{
-    save, save_with_warnings, write_atomic, writer_names, writes_stack, SaveOptions,
+    save, save_with_warnings, write_atomic, writer_for, writer_names, writes_stack, SaveOptions,
 };
 
 use crate::volume::Volume;

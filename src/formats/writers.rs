@@ -95,7 +95,10 @@ fn geometry_loss(v: &Volume, fmt: &str, warnings: &mut Vec<String>) {
     }
 }
 
-fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
+/// The writer [`save`] uses for `path` with `o`: `--format` or the
+/// extension, a PNG/EXR as `atlas-png`/`atlas-exr` unless
+/// [`writes_stack`].
+pub fn writer_for(path: &Path, o: &SaveOptions) -> Result<String> {
     if let Some(f) = &o.format {
         let f = f.to_ascii_lowercase();
         // `--format png` follows the same rule as a `.png` name.
@@ -131,7 +134,7 @@ fn pick(path: &Path, o: &SaveOptions) -> Result<String> {
 }
 
 fn save_inner(v: &Volume, path: &Path, o: &SaveOptions, warnings: &mut Vec<String>) -> Result<()> {
-    let fmt = pick(path, o)?;
+    let fmt = writer_for(path, o)?;
     if matches!(
         fmt.as_str(),
         "raw" | "dds" | "ktx2" | "png" | "exr" | "atlas-png" | "atlas-exr"
