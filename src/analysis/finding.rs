@@ -84,8 +84,14 @@ impl Report {
     ) -> Self {
         findings.sort_by_key(|f| std::cmp::Reverse(f.severity));
         let count = |s| findings.iter().filter(|f| f.severity == s).count();
+        let from = match &v.recipe {
+            Some(r) if Expect::of_kind(r.kind()) == Some(expect) => {
+                format!(" (the recipe's {})", r.kind())
+            }
+            _ => String::new(),
+        };
         let summary = format!(
-            "{} {} {}ch checked as {:?}: {} error(s), {} warning(s), {} note(s)",
+            "{} {} {}ch checked as {:?}{from}: {} error(s), {} warning(s), {} note(s)",
             v.dims(),
             v.sample_type(),
             v.channels,

@@ -22,6 +22,7 @@ pub use diff::{diff, ChannelDiff, DiffReport};
 pub use field::Field;
 pub use finding::{Finding, Report, Severity};
 pub use storage::{StorageAdvice, StorageOption};
+pub use vectors::quantization_floor;
 
 use crate::volume::{ChannelSemantics, Volume};
 use serde::{Deserialize, Serialize};
@@ -56,13 +57,29 @@ impl Expect {
         })
     }
 
-    /// The guess when the user says nothing: vectors when the semantics say
-    /// so, otherwise generic scalar data.
+    /// The guess when the user says nothing: what the file's bake recipe
+    /// records, else vectors when the semantics say so, else generic
+    /// scalar data.
     pub fn infer(v: &Volume) -> Self {
+        if let Some(e) = v.recipe.as_ref().and_then(|r| Self::of_kind(r.kind())) {
+            return e;
+        }
         match v.semantics {
             ChannelSemantics::Bx2Vector | ChannelSemantics::SnormVector => Self::Vector,
             _ => Self::Scalar,
         }
+    }
+
+    /// What a bake kind should be checked as.
+    pub fn of_kind(kind: &str) -> Option<Self> {
+        Some(match kind {
+            "tube-light" => Self::Vector,
+            "point-light" | "sphere" | "sphere-octant" => Self::Attenuation,
+            "noise" | "turbulence" | "marble" => Self::Noise,
+            "specular-lut" => Self::Lut,
+            "marschner-lobb" => Self::Scalar,
+            _ => return None,
+        })
     }
 }
 

@@ -42,7 +42,7 @@ pub use sphere::chapter_coordinates;
 pub use tube_light::{nearest_on_segment, tube_light};
 pub use turbulence::{turbulence, TurbulenceParams};
 
-use crate::volume::{ChannelSemantics, Dims, SampleType, Samples, Volume, VolumeError};
+use crate::volume::{ChannelSemantics, Dims, Recipe, SampleType, Samples, Volume, VolumeError};
 use half::f16;
 use rayon::prelude::*;
 
@@ -282,6 +282,7 @@ pub fn bake(kind: Kind, opts: &BakeOptions, progress: Progress) -> Result<Volume
             "texel centres x = -1 + (2i+1)/N".to_string(),
         ),
         ("texel format".to_string(), format.name().to_string()),
+        ("size".to_string(), n.to_string()),
     ];
     use kinds::{bake_noise, bake_point_light, bake_specular, bake_sphere, bake_tube_light, Job};
     let job = Job {
@@ -314,6 +315,11 @@ pub fn bake(kind: Kind, opts: &BakeOptions, progress: Progress) -> Result<Volume
         kind.semantics()
     };
     v.format = "bake".into();
+    meta.push((
+        "volscope version".to_string(),
+        env!("CARGO_PKG_VERSION").to_string(),
+    ));
+    v.recipe = Recipe::new(meta.clone());
     v.metadata = meta;
     Ok(v)
 }

@@ -16,7 +16,7 @@ pub struct CheckArgs {
     /// Print the report as JSON (fields documented in the README).
     #[arg(long)]
     json: bool,
-    /// What the volume should be: vector, attenuation, noise, lut or scalar (default: from its semantics).
+    /// What the volume should be: vector, attenuation, noise, lut or scalar (default: what its bake recipe records, else from its semantics).
     #[arg(long)]
     expect: Option<String>,
     /// Exit 1 when a finding is at least this severe: warn or error.
@@ -50,8 +50,10 @@ pub fn run(a: CheckArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
+    // A vector volume (as asked, or as its recipe says) stored as colour
+    // is read as bx2.
     if a.bx2
-        || (expect == Some(Expect::Vector)
+        || (expect.unwrap_or_else(|| Expect::infer(&v)) == Expect::Vector
             && v.semantics == crate::volume::ChannelSemantics::ColourOpacity)
     {
         v.semantics = crate::volume::ChannelSemantics::Bx2Vector;

@@ -2,8 +2,8 @@
 
 use super::InputArgs;
 use crate::formats::human_bytes;
-use crate::volume::sig6_triple;
 use crate::volume::Volume;
+use crate::volume::{sig6, sig6_triple};
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
@@ -104,18 +104,18 @@ pub fn run(a: InfoArgs) -> Result<()> {
             let w = v.grid.world_from_voxel(p.map(f64::from));
             let names = v.grid.frame.axis_names();
             println!(
-                "probe {},{},{}: {} (stored {}) at {} {:.4}, {} {:.4}, {} {:.4}",
+                "probe {},{},{}: {} (stored {}) at {} {}, {} {}, {} {}",
                 p[0],
                 p[1],
                 p[2],
-                j["value"],
-                j["stored"],
+                readable(&j["value"]),
+                readable(&j["stored"]),
                 names[0],
-                w[0],
+                sig6(w[0]),
                 names[1],
-                w[1],
+                sig6(w[1]),
                 names[2],
-                w[2]
+                sig6(w[2])
             );
         }
         if a.timing {
@@ -175,6 +175,7 @@ pub fn to_json(v: &Volume) -> serde_json::Value {
             "min": finite(a.min), "max": finite(a.max), "mean": finite(a.mean),
         })),
         "metadata": v.metadata.iter().map(|(k, val)| (k.clone(), json!(val))).collect::<serde_json::Map<_, _>>(),
+        "recipe": v.recipe.as_ref().map(|r| r.pairs.iter().map(|(k, val)| (k.clone(), json!(val))).collect::<serde_json::Map<_, _>>()),
         "warnings": v.warnings,
     });
     let s = &v.source;
@@ -231,9 +232,21 @@ pub fn describe(v: &Volume) -> String {
             human_bytes(v.bytes_mapped())
         );
     }
-    if !v.metadata.is_empty() {
+    if let Some(r) = &v.recipe {
+        let _ = writeln!(s, "recipe:    {} (the bake that made it)", r.kind());
+        for (k, val) in r.pairs.iter().filter(|(k, _)| k != "kind") {
+            let _ = writeln!(s, "  {k}: {val}");
+        }
+    }
+    let in_recipe = |k: &str, val: &str| v.recipe.as_ref().is_some_and(|r| r.get(k) == Some(val));
+    let shown: Vec<_> = v
+        .metadata
+        .iter()
+        .filter(|(k, val)| !in_recipe(k, val))
+        .collect();
+    if !shown.is_empty() {
         let _ = writeln!(s, "metadata:");
-        for (k, val) in &v.metadata {
+        for (k, val) in shown {
             let _ = writeln!(s, "  {k}: {val}");
         }
     }
@@ -241,8 +254,13 @@ pub fn describe(v: &Volume) -> String {
     for (c, st) in v.stats().iter().enumerate() {
         let _ = writeln!(
             s,
-            "channel {}: min {:.6} max {:.6} mean {:.6} nan {} inf {}",
-            NAMES[c], st.min, st.max, st.mean, st.nan, st.inf
+            "channel {}: min {} max {} mean {} nan {} inf {}",
+            NAMES[c],
+            sig6(st.min),
+            sig6(st.max),
+            sig6(st.mean),
+            st.nan,
+            st.inf
         );
     }
     for w in &v.warnings {
@@ -320,7 +338,13 @@ fn describe_source(v: &Volume, s: &mut String) {
     if let Some(n) = src.active_voxels {
         let _ = write!(s, "active:    {n} voxels");
         if let Some(a) = src.active_stats {
-            let _ = write!(s, ", min {:.6} max {:.6} mean {:.6}", a.min, a.max, a.mean);
+            let _ = write!(
+                s,
+                ", min {} max {} mean {}",
+                sig6(a.min),
+                sig6(a.max),
+                sig6(a.mean)
+            );
         }
         let _ = writeln!(s);
     }
@@ -348,5 +372,18 @@ fn describe_source(v: &Volume, s: &mut String) {
             })
             .unwrap_or_default();
         let _ = writeln!(s, " {mark}{i:>3}  {fields}");
+    }
+}
+
+/// A probe's JSON value for reading: numbers to six significant digits,
+/// lists of them in brackets (the JSON keeps full precision).
+fn readable(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), sig6),
+        serde_json::Value::Array(a) => {
+            let items: Vec<String> = a.iter().map(readable).collect();
+            format!("[{}]", items.join(", "))
+        }
+        other => other.to_string(),
     }
 }

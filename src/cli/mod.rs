@@ -70,6 +70,11 @@ struct ViewerArgs {
     /// Clip box X0,Y0,Z0,X1,Y1,Z1 (fractions of the box).
     #[arg(long)]
     clip: Option<String>,
+    /// The analytic function the Scene preview compares with, for a file
+    /// that records no recipe (DDS, raw): point-light, tube-light, noise,
+    /// turbulence, marble or specular-lut.
+    #[arg(long)]
+    analytic: Option<String>,
 }
 
 impl ViewerArgs {
@@ -99,6 +104,9 @@ impl ViewerArgs {
             }
             None => None,
         };
+        if let Some(n) = &self.analytic {
+            crate::scene::Analytic::named(n).map_err(|e| anyhow!("--analytic {e}"))?;
+        }
         Ok(crate::session::start_view::StartView {
             mode,
             iso: self.iso,
@@ -109,6 +117,7 @@ impl ViewerArgs {
                 .as_deref()
                 .map(render_options::parse_clip)
                 .transpose()?,
+            analytic: self.analytic.clone(),
         })
     }
 }

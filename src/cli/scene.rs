@@ -7,7 +7,7 @@ use crate::render::{Camera, ContextOptions, GpuContext, UploadOptions, VolumeTex
 use crate::scene::compare::{heat_map, shade_all, surface_error, surfaces};
 use crate::scene::geometry::Shape;
 use crate::scene::shade::{from_analytic, from_texture};
-use crate::scene::{analytic_from_metadata, Analytic, Effect, Placement, Use};
+use crate::scene::{Analytic, Effect, Placement, Use};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use std::io::Write;
@@ -97,81 +97,27 @@ pub struct SceneArgs {
     adapter: Option<String>,
 }
 
-/// The use a bake kind is made for, its receiver, placement and camera.
+/// The stage a use is seen on (`Use::stage`) and its camera.
 fn defaults(u: Use) -> (Shape, &'static str, Camera, f64) {
     let cam = Camera::default();
-    match u {
-        Use::LightVector => (
-            Shape::Wall,
-            "0,0,-0.3,0,0,0,1.5",
-            Camera {
-                azimuth_deg: 0.0,
-                elevation_deg: 10.0,
-                ..cam
-            },
-            0.3,
-        ),
-        Use::Attenuation => (Shape::Floor, "0,-0.6,0,0,0,0,1.2", cam, 0.0),
-        Use::Solid => (
-            Shape::Vase,
-            "0,0,0,0,0,0,1.05",
-            Camera {
-                distance: 1.8,
-                ..cam
-            },
-            0.0,
-        ),
-        Use::Fog => (
-            Shape::Vase,
-            "0,0,0,0,0,0,1.4",
-            Camera {
-                distance: 2.2,
-                ..cam
-            },
-            0.0,
-        ),
-        Use::Specular => (
-            Shape::Sphere,
-            "0,0,0,0,0,0,1",
-            Camera {
-                distance: 1.8,
-                ..cam
-            },
-            0.0,
-        ),
-    }
-}
-
-fn analytic_named(name: &str) -> Result<Analytic> {
-    let o = crate::bake::BakeOptions::default();
-    let turb = |octaves, marble| Analytic::Turbulence {
-        noise: Box::new(crate::bake::Noise::reference()),
-        params: crate::bake::TurbulenceParams {
-            octaves,
-            ..Default::default()
+    let camera = match u {
+        Use::LightVector => Camera {
+            azimuth_deg: 0.0,
+            elevation_deg: 10.0,
+            ..cam
         },
-        marble,
+        Use::Attenuation => cam,
+        Use::Solid | Use::Specular => Camera {
+            distance: 1.8,
+            ..cam
+        },
+        Use::Fog => Camera {
+            distance: 2.2,
+            ..cam
+        },
     };
-    Ok(match name {
-        "point-light" => Analytic::PointLight {
-            curve: o.curve,
-            radius: 1.0,
-            k: o.falloff_k,
-        },
-        "tube-light" => Analytic::TubeLight {
-            a: o.a,
-            b: o.b,
-            radius: 0.5,
-        },
-        "noise" => turb(1, false),
-        "turbulence" => turb(5, false),
-        "marble" => turb(5, true),
-        "specular-lut" => Analytic::SpecularLut {
-            kmax: o.kmax,
-            hh: false,
-        },
-        other => bail!("--analytic {other}: expected {ANALYTIC_NAMES}"),
-    })
+    let stage = u.stage();
+    (stage.shape, stage.placement, camera, stage.bump)
 }
 
 fn triple(s: &str, what: &str) -> Result<[f64; 3]> {
@@ -185,9 +131,6 @@ fn triple(s: &str, what: &str) -> Result<[f64; 3]> {
         _ => bail!("{what} {s}: expected three finite numbers X,Y,Z"),
     }
 }
-
-/// The chapter functions `--analytic` accepts, as its messages list them.
-const ANALYTIC_NAMES: &str = "point-light, tube-light, noise, turbulence, marble or specular-lut";
 
 /// Run `scene`.
 pub fn run(a: SceneArgs) -> Result<()> {
@@ -220,7 +163,8 @@ pub fn run(a: SceneArgs) -> Result<()> {
     // itself, so only the other uses need a function to compare with.
     if a.compare && usage != Use::Fog && analytic.is_none() {
         bail!(
-            "--compare needs the analytic function: name it with --analytic KIND ({ANALYTIC_NAMES})"
+            "--compare needs the analytic function: name it with --analytic KIND ({})",
+            crate::scene::named::NAMES_TEXT
         );
     }
     let (shape0, place0, mut camera, bump0) = defaults(usage);
@@ -318,8 +262,9 @@ fn sweep(a: &SceneArgs) -> Result<()> {
     Ok(())
 }
 
-/// The use (from --use, else from the analytic function) and the analytic
-/// function (from --analytic, else from the file's metadata, else none).
+/// The use (from --use, else the file's: its recipe, the function named,
+/// or what its data looks made for, `scene::defaults`) and the analytic
+/// function (from --analytic, else the recipe's, else none).
 fn resolve_use(
     a: &SceneArgs,
     file: &std::path::Path,
@@ -334,18 +279,19 @@ fn resolve_use(
             })
         })
         .transpose()?;
-    let analytic = match &a.analytic {
-        Some(n) => Some(analytic_named(n)?),
-        None => analytic_from_metadata(&v.metadata),
+    let named = match &a.analytic {
+        Some(n) => Some(Analytic::named(n).map_err(|e| anyhow!("--analytic {e}"))?),
+        None => None,
     };
-    let usage = match (asked, &analytic) {
-        (Some(u), _) => u,
-        (None, Some(an)) => an.usage(),
-        (None, None) => bail!(
-            "{}: the file does not say which function it bakes; name its use with --use (attenuation, light-vector, solid, specular or fog) or the function with --analytic",
-            file.display()
-        ),
-    };
+    let analytic = named
+        .clone()
+        .or_else(|| crate::scene::named::analytic_for(v, None));
+    let name = file
+        .file_name()
+        .map(|n| n.to_string_lossy())
+        .unwrap_or_default();
+    let usage =
+        asked.unwrap_or_else(|| crate::scene::defaults::default_use(v, &name, named.as_ref()));
     Ok((usage, analytic))
 }
 

@@ -236,10 +236,13 @@ pub fn encode(v: &Volume, layout: &AtlasLayout, exr: bool) -> Result<Vec<u8>> {
         false,
     );
     let text = layout_text(layout);
+    let recipe = v.recipe.as_ref().map(|r| r.to_json());
+    let mut texts = vec![(LAYOUT_KEY, text.as_str())];
+    texts.extend(recipe.as_deref().map(|r| (crate::volume::recipe::KEY, r)));
     if exr {
-        stack::encode_exr(&shape, &image, v.normalized, (LAYOUT_KEY, &text))
+        stack::encode_exr(&shape, &image, v.normalized, &texts)
     } else {
-        stack::encode_png(&shape, image.as_bytes(), (LAYOUT_KEY, &text))
+        stack::encode_png(&shape, image.as_bytes(), &texts)
     }
 }
 

@@ -180,7 +180,8 @@ impl VolscopeApp {
             view,
         };
         let range = app.doc.range(0);
-        app.view.fit_to(app.doc.volume.dims(), range, false);
+        let colour = crate::volume::kind::is_colour(&app.doc.volume);
+        app.view.fit_to(app.doc.volume.dims(), range, false, colour);
         app.request_tables();
         app.log.push(
             Level::Info,
@@ -399,9 +400,17 @@ pub(super) fn fit_camera_to_view(
     doc: &Document,
     view_rects: &[(ViewId, egui::Rect)],
 ) -> bool {
-    let Some((_, r)) = view_rects.iter().find(|(v, _)| *v == ViewId::Volume) else {
+    let Some(aspect) = volume_aspect(view_rects) else {
         return false;
     };
-    camera.reset_fitted(doc.box_half(), r.width() / r.height().max(1.0));
+    camera.reset_fitted(doc.box_half(), aspect);
     true
+}
+
+/// Width over height of the 3D view's image (its rect below the header),
+/// once it has been laid out.
+pub(super) fn volume_aspect(view_rects: &[(ViewId, egui::Rect)]) -> Option<f32> {
+    let (_, r) = view_rects.iter().find(|(v, _)| *v == ViewId::Volume)?;
+    let c = r.with_min_y(r.min.y + views::HEADER);
+    Some(c.width() / c.height().max(1.0))
 }

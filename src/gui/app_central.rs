@@ -33,6 +33,9 @@ impl VolscopeApp {
                 self.fit_camera =
                     !fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
             }
+            if let Some(aspect) = volume_aspect(&self.view_rects) {
+                self.view.camera.keep_fitted(aspect);
+            }
             if ui.input(|i| !i.raw.hovered_files.is_empty()) {
                 drop_overlay(ui, area);
             }

@@ -102,23 +102,17 @@ pub fn trilinear(vol: &Volume, p: [f64; 3], c: u8) -> f32 {
     lerp(lerp(x00, x10, f[1]), lerp(x01, x11, f[1]), f[2])
 }
 
-/// Format a float for the probe and texel labels: short, but never hiding
-/// NaN or Inf.
+/// Format a float for the probe and texel labels: at most six significant
+/// digits, never hiding NaN or Inf.
 pub fn fmt_value(x: f32) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {
         if x > 0.0 { "+Inf" } else { "−Inf" }.into()
-    } else if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
-        format!("{x:.3e}")
     } else {
-        let s = format!("{x:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s.is_empty() || s == "-" {
-            "0".into()
-        } else {
-            s.into()
-        }
+        // Through the f32's shortest decimal form, so 1e-5 is not shown as
+        // the 9.99999e-6 its widening to f64 reads as.
+        crate::volume::sig6(x.to_string().parse().unwrap_or(x as f64))
     }
 }
 
@@ -181,6 +175,8 @@ mod tests {
         assert_eq!(fmt_value(0.5), "0.5");
         assert_eq!(fmt_value(2.0), "2");
         assert_eq!(fmt_value(0.0), "0");
-        assert_eq!(fmt_value(1e-5), "1.000e-5");
+        assert_eq!(fmt_value(1e-5), "1e-5");
+        assert_eq!(fmt_value(-1234.5678), "-1234.57");
+        assert_eq!(fmt_value(3_071_000.0), "3.071e6");
     }
 }

@@ -11,7 +11,7 @@ use crate::render::{Camera, GpuContext, UploadOptions, VolumeTexture};
 use crate::scene::compare::{covered, error_over, heat_over, shade_all, surfaces, SurfaceError};
 use crate::scene::fog::{self, FogFrame, Twin};
 use crate::scene::shade::{from_analytic, from_texture, Surface};
-use crate::scene::{analytic_from_metadata, Analytic, Effect, Use};
+use crate::scene::{Analytic, Effect, Use};
 use crate::session::camera::OrbitCamera;
 use crate::volume::Volume;
 use egui::{ColorImage, TextureHandle, TextureOptions};
@@ -103,7 +103,7 @@ impl ScenePreview {
         cam: &OrbitCamera,
         size: [u32; 2],
     ) -> Result<(egui::TextureId, Option<SurfaceError>), String> {
-        let usage = state.usage_for(vol);
+        let usage = state.usage();
         let key = format!(
             "{:p} {state:?} {usage:?} {:?} {size:?} {}",
             vol as *const Volume,
@@ -127,7 +127,7 @@ impl ScenePreview {
                 &builtin
             }
         };
-        let analytic = analytic_from_metadata(&vol.metadata);
+        let analytic = crate::scene::named::analytic_for(vol, state.analytic.as_deref());
         let effect = effect_for(vol, state, usage, analytic.as_ref());
         if usage == Use::LightVector && vol.channels < 4 {
             return Err("the light-vector use needs RGB + A (a tube light)".into());

@@ -75,7 +75,7 @@ impl Preset {
             Mapping::WindowLevel { window, level } => PRESETS
                 .iter()
                 .find(|p| (p.window - window).abs() < 1e-3 && (p.level - level).abs() < 1e-3),
-            Mapping::Tf => None,
+            Mapping::Tf | Mapping::Stored => None,
         }
     }
 }

@@ -12,9 +12,11 @@
 
 #[cfg(feature = "app")]
 pub mod compare;
+pub mod defaults;
 #[cfg(feature = "app")]
 pub mod fog;
 pub use crate::mesh::geometry;
+pub mod named;
 #[cfg(feature = "app")]
 pub mod sample;
 #[cfg(feature = "app")]

@@ -61,6 +61,13 @@ pub struct OrbitCamera {
     pub perspective: bool,
     /// Vertical field of view for perspective, radians.
     pub fov_y: f32,
+    /// The half extents of the box the camera was fitted to, while it
+    /// stays fitted (until a zoom or a pan): the view keeps the whole box
+    /// in as its aspect changes (a layout switch, a panel resized, the
+    /// first frames' layout settling). Turning keeps it, since the fit is
+    /// of the box's bounding sphere.
+    #[serde(skip)]
+    pub fitted: Option<[f32; 3]>,
 }
 
 impl Default for OrbitCamera {
@@ -72,6 +79,7 @@ impl Default for OrbitCamera {
             target: [0.0; 3],
             perspective: true,
             fov_y: 40f32.to_radians(),
+            fitted: None,
         }
     }
 }
@@ -93,12 +101,14 @@ impl OrbitCamera {
         let scale = self.view_height() / height.max(1.0);
         let t = Vec3::from(self.target) - right * dx * scale + up * dy * scale;
         self.target = t.to_array();
+        self.fitted = None;
     }
 
     /// Zoom by a factor (> 1 moves closer).
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
             self.distance = (self.distance / factor).clamp(0.2, 50.0);
+            self.fitted = None;
         }
     }
 
@@ -142,6 +152,18 @@ impl OrbitCamera {
     pub fn reset_fitted(&mut self, half: [f32; 3], aspect: f32) {
         self.reset();
         self.distance = self.fit_distance(half, aspect);
+        self.fitted = Some(half);
+    }
+
+    /// While fitted, move to the distance at which the box fits a view of
+    /// `aspect`; otherwise (the user zoomed or panned) leave the camera be.
+    pub fn keep_fitted(&mut self, aspect: f32) {
+        if let Some(half) = self.fitted {
+            let d = self.fit_distance(half, aspect);
+            if (d - self.distance).abs() > 1e-5 * d {
+                self.distance = d;
+            }
+        }
     }
 
     /// Eye position in world space.
@@ -315,5 +337,72 @@ mod tests {
         let t = Vec3::from(c.target);
         assert!(t.length() > 0.0);
         assert!(t.dot(f).abs() < 1e-4);
+    }
+
+    /// The box's eight corners in normalised device coordinates.
+    fn corners_ndc(c: &OrbitCamera, half: [f32; 3], aspect: f32) -> Vec<glam::Vec3> {
+        let m = c.clip_from_view(aspect) * c.view_from_world();
+        (0..8)
+            .map(|i| {
+                let p = Vec3::from(std::array::from_fn::<f32, 3, _>(|a| {
+                    if i >> a & 1 == 1 {
+                        half[a]
+                    } else {
+                        -half[a]
+                    }
+                }));
+                m.project_point3(p)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_fitted_box_stays_in_view_at_any_aspect_and_turn() {
+        // Flat, tall and long boxes (CT_AVM's is 0.5 x 0.47 x 0.42).
+        for half in [
+            [0.5, 0.47, 0.42],
+            [0.5, 0.1, 0.05],
+            [0.05, 0.5, 0.2],
+            [0.1, 0.1, 0.5],
+        ] {
+            for perspective in [true, false] {
+                let mut c = OrbitCamera {
+                    perspective,
+                    ..Default::default()
+                };
+                c.reset_fitted(half, 2.4);
+                for aspect in [0.3, 0.72, 1.0, 1.6, 4.0] {
+                    c.keep_fitted(aspect);
+                    for turn in 0..6 {
+                        let mut t = c;
+                        t.orbit(97.0 * turn as f32, 23.0 * turn as f32);
+                        for p in corners_ndc(&t, half, aspect) {
+                            assert!(
+                                p.x.abs() <= 1.0 && p.y.abs() <= 1.0,
+                                "{half:?} at aspect {aspect}, turn {turn}: corner at {p}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_zoom_or_a_pan_ends_the_fit() {
+        let half = [0.5, 0.2, 0.3];
+        let mut c = OrbitCamera::default();
+        c.reset_fitted(half, 2.0);
+        c.keep_fitted(0.5);
+        assert_eq!(c.distance, c.fit_distance(half, 0.5));
+        c.zoom(2.0);
+        let zoomed = c.distance;
+        c.keep_fitted(1.0);
+        assert_eq!(c.distance, zoomed, "the user's zoom is kept");
+        c.reset_fitted(half, 1.0);
+        c.pan(10.0, 0.0, 100.0);
+        let d = c.distance;
+        c.keep_fitted(3.0);
+        assert_eq!(c.distance, d);
     }
 }

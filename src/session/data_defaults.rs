@@ -3,7 +3,8 @@
 //! composites through the CT bone table, anything else composites through
 //! the transfer function fitted to its range. The iso-value starts at bone
 //! for CT, at the surface (0) for a level set, and mid-range otherwise. A
-//! fog volume composites through the density table.
+//! fog volume composites through the density table. The scene preview
+//! starts on the use the file's recipe or data suggests, on its stage.
 
 use crate::render::RenderMode;
 use crate::session::state::ViewState;
@@ -20,6 +21,9 @@ pub const BONE_ISO_HU: f64 = 300.0;
 /// Set the mode, transfer function and iso-value for a volume shown for the
 /// first time (`range`: its channel's value range).
 pub fn apply(view: &mut ViewState, v: &Volume, name: &str, range: (f32, f32)) {
+    view.scene.analytic = None;
+    view.scene
+        .start_on(crate::scene::defaults::default_use(v, name, None));
     let ct = kind::is_ct_hu(v);
     view.render.mode = RenderMode::default_for(v, Some(name));
     view.render.mode_params.iso = if ct {

@@ -2,8 +2,7 @@
 //! data, so that sessions load and are checked without the GPU side
 //! (`scene_preview`).
 
-use crate::scene::{analytic_from_metadata, Placement, Use};
-use crate::volume::Volume;
+use crate::scene::{Placement, Use};
 use serde::{Deserialize, Serialize};
 
 /// Which image the preview shows.
@@ -24,8 +23,14 @@ pub enum Show {
 pub struct SceneState {
     /// The 3D view shows the scene instead of the volume.
     pub enabled: bool,
-    /// The use (None: the one the bake recorded in the file suggests).
+    /// The use (None: the file's, [`SceneState::file_use`]).
     pub usage: Option<Use>,
+    /// The use the file starts with (`scene::defaults::default_use`), set
+    /// when it is first shown.
+    pub file_use: Use,
+    /// The analytic function the user named for a file with no recipe
+    /// (`--analytic`, the Scene panel); None: the recipe's.
+    pub analytic: Option<String>,
     /// A built-in shape's name, or "mesh" for the last mesh dropped.
     pub geometry: String,
     /// The volume's placement.
@@ -43,6 +48,8 @@ impl Default for SceneState {
         Self {
             enabled: false,
             usage: None,
+            file_use: Use::LightVector,
+            analytic: None,
             geometry: "wall".into(),
             placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
             show: Show::Baked,
@@ -53,14 +60,27 @@ impl Default for SceneState {
 }
 
 impl SceneState {
-    /// The use for a volume: the chosen one, or the bake's.
-    pub fn usage_for(&self, v: &Volume) -> Use {
-        self.usage.unwrap_or_else(
-            || match analytic_from_metadata(&v.metadata).map(|a| a.usage()) {
-                Some(u) if u != Use::LightVector => u,
-                _ if v.channels >= 4 => Use::LightVector,
-                _ => Use::Solid,
-            },
-        )
+    /// The use shown: the chosen one, or the file's.
+    pub fn usage(&self) -> Use {
+        self.usage.unwrap_or(self.file_use)
+    }
+
+    /// Show `u` on its stage: its receiver, placement and bump.
+    pub fn set_stage(&mut self, u: Use) {
+        let stage = u.stage();
+        self.geometry = stage.shape.name().into();
+        self.placement = Placement::parse(stage.placement).unwrap_or_default();
+        self.bump = if stage.bump > 0.0 {
+            stage.bump
+        } else {
+            self.bump
+        };
+    }
+
+    /// Start a newly shown file on `file_use`, on its stage.
+    pub fn start_on(&mut self, file_use: Use) {
+        self.file_use = file_use;
+        self.usage = None;
+        self.set_stage(file_use);
     }
 }

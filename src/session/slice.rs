@@ -109,7 +109,7 @@ fn window(mapping: Mapping, x: f32) -> f32 {
             };
             ((x - (level - w / 2.0)) / w).clamp(0.0, 1.0)
         }
-        Mapping::Tf => x.clamp(0.0, 1.0),
+        Mapping::Tf | Mapping::Stored => x.clamp(0.0, 1.0),
     }
 }
 

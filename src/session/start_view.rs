@@ -19,6 +19,9 @@ pub struct StartView {
     pub range: Option<[f32; 2]>,
     /// Clip box, fractions of the box per axis.
     pub clip: Option<[[f64; 3]; 2]>,
+    /// The analytic function the scene preview compares with, for a file
+    /// with no recipe (one of `scene::named::NAMES`).
+    pub analytic: Option<String>,
 }
 
 impl StartView {
@@ -43,6 +46,12 @@ impl StartView {
         if self.clip.is_some() {
             view.render.clip = self.clip;
         }
+        if let Some(n) = &self.analytic {
+            if let Ok(a) = crate::scene::Analytic::named(n) {
+                view.scene.analytic = Some(n.clone());
+                view.scene.start_on(a.usage());
+            }
+        }
     }
 }
 
@@ -62,11 +71,15 @@ mod tests {
             tf: Some("ct-bone".into()),
             range: Some([0.0, 4095.0]),
             clip: None,
+            analytic: Some("tube-light".into()),
         }
         .apply(&mut v);
         assert_eq!(v.render.mode, RenderMode::Iso);
         assert_eq!(v.render.mode_params.iso, 1150.0);
         assert_eq!(v.tf.range, [0.0, 4095.0]);
         assert_eq!(v.tf.colour, tf_model::preset("ct-bone").unwrap().colour);
+        assert_eq!(v.scene.analytic.as_deref(), Some("tube-light"));
+        assert_eq!(v.scene.usage(), crate::scene::Use::LightVector);
+        assert_eq!(v.scene.geometry, "wall");
     }
 }

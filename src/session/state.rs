@@ -167,6 +167,9 @@ pub enum Mapping {
     },
     /// Through the transfer function (scalar views only).
     Tf,
+    /// The stored values themselves, 0 to 1 as black to full: a colour
+    /// texture shown with the colours it has, not a window's contrast.
+    Stored,
 }
 
 /// Texture address mode along one axis, as a sampler would apply it.
@@ -369,8 +372,9 @@ impl Default for ViewState {
 impl ViewState {
     /// Fit the state to a newly loaded volume of `dims` with value range
     /// `[lo, hi]`: centre the crosshair when it falls outside, and reset the
-    /// window when the range changed.
-    pub fn fit_to(&mut self, dims: Dims, range: (f32, f32), same_file: bool) {
+    /// window when the range changed. A `colour` volume's slices show its
+    /// stored colours; a window is one click away.
+    pub fn fit_to(&mut self, dims: Dims, range: (f32, f32), same_file: bool, colour: bool) {
         let n = dims.to_array();
         let inside = (0..3).all(|a| self.crosshair[a] < n[a]);
         if !inside || !same_file {
@@ -380,9 +384,13 @@ impl ViewState {
             self.zoom = [SliceZoom::default(); 3];
             let (lo, hi) = range;
             let w = (hi - lo).max(f32::EPSILON);
-            self.mapping = Mapping::WindowLevel {
-                window: w,
-                level: lo + w / 2.0,
+            self.mapping = if colour {
+                Mapping::Stored
+            } else {
+                Mapping::WindowLevel {
+                    window: w,
+                    level: lo + w / 2.0,
+                }
             };
             self.tf.fit_range(lo, hi);
         }
@@ -420,10 +428,10 @@ mod tests {
             crosshair: [100, 2, 2],
             ..Default::default()
         };
-        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), true);
+        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), true, false);
         assert_eq!(s.crosshair, [4, 4, 4]);
         s.crosshair = [1, 2, 3];
-        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), true);
+        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), true, false);
         assert_eq!(s.crosshair, [1, 2, 3], "a reload keeps the crosshair");
         assert_eq!(
             s.mapping,
@@ -432,7 +440,7 @@ mod tests {
                 level: 0.5
             }
         );
-        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), false);
+        s.fit_to(Dims::new(8, 8, 8), (0.0, 2.0), false, false);
         assert_eq!(
             s.mapping,
             Mapping::WindowLevel {
@@ -440,5 +448,8 @@ mod tests {
                 level: 1.0
             }
         );
+        // A colour volume is shown as stored, whatever its range.
+        s.fit_to(Dims::new(8, 8, 8), (0.086, 0.259), false, true);
+        assert_eq!(s.mapping, Mapping::Stored);
     }
 }

@@ -44,6 +44,12 @@ pub fn is_level_set(v: &Volume) -> bool {
         .any(|(k, val)| k == "class" && val == "level set")
 }
 
+/// True when the channels are colours to be seen as stored: RGB(A) colour
+/// with opacity, or a file that declares sRGB.
+pub fn is_colour(v: &Volume) -> bool {
+    v.srgb || (v.channels >= 3 && v.semantics == super::ChannelSemantics::ColourOpacity)
+}
+
 /// True when the file says the volume is a fog volume (a density, zero
 /// outside): a VDB or NanoVDB grid of class "fog volume".
 pub fn is_fog(v: &Volume) -> bool {

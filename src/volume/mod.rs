@@ -9,6 +9,7 @@ mod buf;
 mod coords;
 pub mod kind;
 mod numbers;
+pub mod recipe;
 pub mod regions;
 mod samples;
 mod semantics;
@@ -18,6 +19,7 @@ mod stats;
 pub use buf::{Backing, Buf};
 pub use coords::{nearest_rotation, Dims, Frame, Grid};
 pub use numbers::{sig6, sig6_triple};
+pub use recipe::Recipe;
 pub use samples::{SampleType, Samples};
 pub use semantics::{BcFormat, ChannelDisplay, ChannelSemantics, Compressed};
 pub use source::{ActiveStats, SourceFacts};
@@ -62,6 +64,8 @@ pub struct Volume {
     /// How the file asks for each channel to be shown (OME-Zarr `omero`),
     /// channel order; empty when it says nothing.
     pub channel_display: Vec<ChannelDisplay>,
+    /// The bake recipe the file records, if any ([`Recipe`]).
+    pub recipe: Option<Recipe>,
     stats: OnceLock<Vec<ChannelStats>>,
 }
 
@@ -136,6 +140,7 @@ impl Volume {
             source: SourceFacts::default(),
             streamed: None,
             channel_display: Vec::new(),
+            recipe: None,
             stats: OnceLock::new(),
         })
     }

@@ -181,8 +181,24 @@ fn array_layer(opts: &LoadOptions, layers: u64, warnings: &mut Vec<String>) -> R
 const MODEL_ETC1S: u8 = 163;
 const MODEL_UASTC: u8 = 166;
 
-/// Read a KTX2 file held in memory.
+/// Read a KTX2 file held in memory, with the recipe its key/value data
+/// records.
 pub fn load_bytes(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
+    let mut v = load_texels(b, opts)?;
+    if let Ok(r) = ktx2::Reader::new(b) {
+        let recipe = r
+            .key_value_data()
+            .find(|(k, _)| *k == crate::volume::recipe::KEY)
+            .and_then(|(_, value)| crate::volume::Recipe::parse_bytes(value));
+        if let Some(recipe) = recipe {
+            v.set_recipe(recipe);
+        }
+    }
+    Ok(v)
+}
+
+/// The texels of a KTX2 file held in memory.
+fn load_texels(b: &[u8], opts: &LoadOptions) -> Result<Volume> {
     let h = read_header(b)?;
     let scheme = h.supercompression_scheme.map_or(0, |s| s.value());
     let vk_number = h.format.map_or(0, |f| f.value());

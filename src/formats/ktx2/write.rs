@@ -49,15 +49,24 @@ fn usable_blocks(v: &Volume) -> Option<&Compressed> {
 /// The `KTXwriter` value.
 pub(crate) const KTX_WRITER: &str = concat!("volscope ", env!("CARGO_PKG_VERSION"));
 
-fn key_value_data() -> Vec<u8> {
-    let mut kv = Vec::new();
-    kv.extend_from_slice(b"KTXwriter\0");
-    kv.extend_from_slice(KTX_WRITER.as_bytes());
-    kv.push(0);
-    let mut out = (kv.len() as u32).to_le_bytes().to_vec();
-    out.extend_from_slice(&kv);
-    while !out.len().is_multiple_of(4) {
-        out.push(0);
+/// The key/value data: `KTXwriter`, then the recipe where the volume has
+/// one. The spec wants the keys sorted by their bytes, which this order is
+/// ('K' before 'v'), each entry padded to 4 bytes.
+fn key_value_data(v: &Volume) -> Vec<u8> {
+    let mut out = Vec::new();
+    let recipe = v.recipe.as_ref().map(|r| r.to_json());
+    let entries = std::iter::once(("KTXwriter", KTX_WRITER.to_string()))
+        .chain(recipe.map(|r| (crate::volume::recipe::KEY, r)));
+    for (key, value) in entries {
+        let mut kv = key.as_bytes().to_vec();
+        kv.push(0);
+        kv.extend_from_slice(value.as_bytes());
+        kv.push(0);
+        out.extend_from_slice(&(kv.len() as u32).to_le_bytes());
+        out.extend_from_slice(&kv);
+        while !out.len().is_multiple_of(4) {
+            out.push(0);
+        }
     }
     out
 }
@@ -95,7 +104,7 @@ pub(crate) fn encode_with(v: &Volume, codec: Option<Codec>) -> Result<Vec<u8>> {
     let dims = v.dims();
     let (vk_number, levels, texel_bytes) = level_bytes(v)?;
     let (dfd, type_size) = dfd_for(vk_number)?;
-    let kvd = key_value_data();
+    let kvd = key_value_data(v);
 
     let n = levels.len();
     let dfd_offset = 80 + 24 * n;

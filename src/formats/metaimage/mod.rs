@@ -19,7 +19,9 @@ mod tests;
 
 use super::nrrd::elements::{self, pick_frame, Elem};
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Frame, Grid, SampleType, Samples, Volume};
+use crate::volume::{
+    recipe, ChannelSemantics, Dims, Frame, Grid, Recipe, SampleType, Samples, Volume,
+};
 use header::DataFile;
 use std::io::Write;
 use std::path::Path;
@@ -160,7 +162,13 @@ fn describe(mut v: Volume, h: &header::Header, mut warnings: Vec<String>) -> Vol
     warnings.extend(h.elem.widening_warning());
     v.warnings = warnings;
     v.metadata.push(("type".into(), h.elem.name().into()));
-    v.metadata.extend(h.extra.iter().cloned());
+    let is_recipe = |k: &str| k == recipe::METAIMAGE_KEY;
+    v.metadata
+        .extend(h.extra.iter().filter(|(k, _)| !is_recipe(k)).cloned());
+    let recorded = h.extra.iter().find(|(k, _)| is_recipe(k));
+    if let Some(r) = recorded.and_then(|(_, text)| Recipe::parse(text)) {
+        v.set_recipe(r);
+    }
     v
 }
 
@@ -372,6 +380,9 @@ pub fn encode_with(v: &Volume, compress: bool, warnings: &mut Vec<String>) -> Re
     h += &format!("DimSize = {} {} {}\n", d.w, d.h, d.d);
     if v.channels > 1 {
         h += &format!("ElementNumberOfChannels = {}\n", v.channels);
+    }
+    if let Some(r) = &v.recipe {
+        h += &format!("{} = {}\n", recipe::METAIMAGE_KEY, r.to_json());
     }
     h += &format!("ElementType = {ty}\nElementDataFile = LOCAL\n");
     let mut out = h.into_bytes();

@@ -16,6 +16,7 @@
 //! too) are read by [`pair`] with the same rules. The writer is in
 //! [`write`].
 
+mod extension;
 mod header;
 pub mod pair;
 #[cfg(test)]
@@ -276,6 +277,10 @@ fn load_with(
         )?;
     }
     let data = stored_data(bytes, gz, offset, end, opts, &what)?;
+    let header_len = if h.version == 1 { 348 } else { 540 };
+    let recipe = (!h.pair)
+        .then(|| extension::find_recipe(&data[..offset as usize], header_len, h.big_endian))
+        .flatten();
     let start = (offset + frame * frame_bytes) as usize;
     let one = &data[start..start + frame_bytes as usize];
     let mapped = map_as
@@ -298,7 +303,11 @@ fn load_with(
     };
     let grid = grid_of(h, dims, &mut warnings);
     let v = Volume::with_levels(grid, channels, vec![samples])?;
-    Ok(describe(v, h, elem, scaled, warnings))
+    let mut v = describe(v, h, elem, scaled, warnings);
+    if let Some(r) = recipe {
+        v.set_recipe(r);
+    }
+    Ok(v)
 }
 
 /// dim[1..3] as the volume's size.

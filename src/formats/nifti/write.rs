@@ -83,7 +83,15 @@ pub fn encode(v: &Volume, warnings: &mut Vec<String>) -> Result<Vec<u8>> {
     for (i, &p) in pixdim.iter().enumerate() {
         put_f32(&mut h, 76 + 4 * i, p);
     }
-    put_f32(&mut h, 108, 352.0);
+    let extension = v
+        .recipe
+        .as_ref()
+        .map(super::extension::recipe_extension)
+        .unwrap_or_default();
+    if !extension.is_empty() {
+        h[348] = 1;
+    }
+    put_f32(&mut h, 108, (352 + extension.len()) as f64);
     put_f32(&mut h, 112, 1.0);
     h[123] = 2; // xyzt_units: millimetres
     let descrip = b"volscope";
@@ -106,6 +114,7 @@ pub fn encode(v: &Volume, warnings: &mut Vec<String>) -> Result<Vec<u8>> {
         }
     }
     h[344..348].copy_from_slice(b"n+1\0");
+    h.extend_from_slice(&extension);
     h.extend_from_slice(&data);
     Ok(h)
 }

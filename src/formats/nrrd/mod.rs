@@ -25,7 +25,9 @@ mod tests;
 mod write;
 
 use super::{io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{ChannelSemantics, Dims, Frame, Grid, SampleType, Samples, Volume};
+use crate::volume::{
+    recipe, ChannelSemantics, Dims, Frame, Grid, Recipe, SampleType, Samples, Volume,
+};
 use elements::{pick_frame, Elem};
 use header::{Encoding, Header};
 use std::io::Write;
@@ -37,8 +39,9 @@ pub use write::encode;
 const NORMALIZED_KEY: &str = "volscope normalized";
 /// Key of the pair that records the channel semantics.
 const SEMANTICS_KEY: &str = "volscope semantics";
-/// Metadata keys a bake writes (src/bake/mod.rs), kept as key/value pairs.
-const BAKE_KEYS: [&str; 13] = [
+/// Metadata keys a bake wrote as plain pairs before the recipe had a key
+/// of its own: a file with them still names its bake.
+const LEGACY_BAKE_KEYS: [&str; 13] = [
     "kind",
     "domain",
     "sampling",
@@ -205,7 +208,21 @@ fn volume(
             _ => {}
         }
     }
-    v.metadata.extend(h.pairs.iter().cloned());
+    let recipe = h.pairs.iter().find(|(k, _)| k == recipe::KEY);
+    v.metadata
+        .extend(h.pairs.iter().filter(|(k, _)| k != recipe::KEY).cloned());
+    let legacy = || {
+        let pairs = h.pairs.iter();
+        Recipe::new(
+            pairs
+                .filter(|(k, _)| LEGACY_BAKE_KEYS.contains(&k.as_str()))
+                .cloned()
+                .collect(),
+        )
+    };
+    if let Some(r) = recipe.map_or_else(legacy, |(_, text)| Recipe::parse(text)) {
+        v.set_recipe(r);
+    }
     Ok(v)
 }
 

@@ -87,12 +87,10 @@ pub fn encode(v: &Volume, gzip: bool) -> Result<Vec<u8>> {
             h += &format!("{SEMANTICS_KEY}:={name}\n");
         }
     }
-    // What a bake recorded (kind and parameters), so the scene preview can
-    // find the function a file bakes after a round trip.
-    for (k, val) in &v.metadata {
-        if BAKE_KEYS.contains(&k.as_str()) && !val.contains('\n') && !k.contains(":=") {
-            h += &format!("{k}:={val}\n");
-        }
+    // What a bake recorded (kind and parameters), so the file says what it
+    // is after a round trip.
+    if let Some(r) = &v.recipe {
+        h += &format!("{}:={}\n", recipe::KEY, r.to_json());
     }
     h += "\n";
     let mut out = h.into_bytes();

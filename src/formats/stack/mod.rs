@@ -48,7 +48,7 @@ mod tiff_tests;
 pub use write::{is_numbered, slice_path, write_stack};
 
 use super::{atlas, io, FormatError, LoadOptions, Loader, Result};
-use crate::volume::{Dims, Grid, SampleType, Samples, Volume};
+use crate::volume::{recipe, Dims, Grid, Recipe, SampleType, Samples, Volume};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -72,31 +72,47 @@ impl Loader for ImageLoader {
     }
 
     fn load(&self, path: &Path, opts: &LoadOptions) -> Result<Volume> {
-        if let Some(layout) = &opts.atlas {
-            return atlas::load(path, layout, opts);
+        let mut v = load_image(path, opts)?;
+        if let Some(r) = recorded_recipe(path) {
+            v.set_recipe(r);
         }
-        let bytes = io::map_file(path)?;
-        let kind = Kind::sniff(&bytes).ok_or(FormatError::Incompatible("PNG, EXR or TIFF"))?;
-        // An atlas volscope wrote says its layout, so it opens as a volume.
-        if let Some(layout) = atlas::recorded_layout(&bytes) {
-            drop(bytes);
-            return atlas::load(path, &layout, opts);
-        }
-        if kind == Kind::Tiff {
-            let probe = tiff::probe(&bytes, opts)?;
-            if probe.pages.len() > 1 {
-                return tiff::load_pages(&bytes, &probe, opts);
-            }
-        }
+        Ok(v)
+    }
+}
+
+/// The bake recipe a PNG's text or an EXR's attributes record, if any.
+fn recorded_recipe(path: &Path) -> Option<Recipe> {
+    let bytes = io::map_file(path).ok()?;
+    Recipe::parse(&header_text(&bytes, recipe::KEY)?)
+}
+
+/// A PNG, EXR or TIFF: an atlas (as asked, or as it records), a multi-page
+/// TIFF, or one slice of a numbered sequence.
+fn load_image(path: &Path, opts: &LoadOptions) -> Result<Volume> {
+    if let Some(layout) = &opts.atlas {
+        return atlas::load(path, layout, opts);
+    }
+    let bytes = io::map_file(path)?;
+    let kind = Kind::sniff(&bytes).ok_or(FormatError::Incompatible("PNG, EXR or TIFF"))?;
+    // An atlas volscope wrote says its layout, so it opens as a volume.
+    if let Some(layout) = atlas::recorded_layout(&bytes) {
         drop(bytes);
-        match sequence::numbered_siblings(path)? {
-            Some(files) => {
-                let mut v = load_files(&files, opts, true)?;
-                v.warnings.extend(sequence::gap_warning(&files));
-                Ok(v)
-            }
-            None => load_files(&[path.to_path_buf()], opts, false),
+        return atlas::load(path, &layout, opts);
+    }
+    if kind == Kind::Tiff {
+        let probe = tiff::probe(&bytes, opts)?;
+        if probe.pages.len() > 1 {
+            return tiff::load_pages(&bytes, &probe, opts);
         }
+    }
+    drop(bytes);
+    match sequence::numbered_siblings(path)? {
+        Some(files) => {
+            let mut v = load_files(&files, opts, true)?;
+            v.warnings.extend(sequence::gap_warning(&files));
+            Ok(v)
+        }
+        None => load_files(&[path.to_path_buf()], opts, false),
     }
 }
 
@@ -116,7 +132,11 @@ pub fn load_dir(dir: &Path, opts: &LoadOptions) -> Result<Volume> {
             }
         }
     }
-    load_files(&files, opts, true)
+    let mut v = load_files(&files, opts, true)?;
+    if let Some(r) = files.first().and_then(|f| recorded_recipe(f)) {
+        v.set_recipe(r);
+    }
+    Ok(v)
 }
 
 /// The image formats a slice can be in.
@@ -311,9 +331,9 @@ pub(in crate::formats) fn decode_image(bytes: &[u8], opts: &LoadOptions) -> Resu
 pub(in crate::formats) fn encode_png(
     shape: &Shape,
     data: &[u8],
-    text: (&str, &str),
+    texts: &[(&str, &str)],
 ) -> Result<Vec<u8>> {
-    png::encode_with_text(shape, data, text.0, text.1)
+    png::encode_with_text(shape, data, texts)
 }
 
 /// The text under `key` in a PNG's or EXR's header, if it has one.
@@ -335,9 +355,9 @@ pub(in crate::formats) fn encode_exr(
     shape: &Shape,
     data: &Samples,
     normalized: bool,
-    text: (&str, &str),
+    texts: &[(&str, &str)],
 ) -> Result<Vec<u8>> {
-    exr::encode(shape, data, 0, normalized, &[text])
+    exr::encode(shape, data, 0, normalized, texts)
 }
 
 /// Apply the format's sample conventions (normalized, sRGB, format name).

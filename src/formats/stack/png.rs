@@ -113,23 +113,24 @@ pub(in crate::formats) fn encode(shape: &Shape, data: &[u8]) -> Result<Vec<u8>> 
 pub(in crate::formats) fn encode_with_text(
     shape: &Shape,
     data: &[u8],
-    key: &str,
-    text: &str,
+    texts: &[(&str, &str)],
 ) -> Result<Vec<u8>> {
     let png = encode(shape, data)?;
     // Signature (8 bytes), then IHDR: length, type, 13 bytes, CRC.
     const AFTER_IHDR: usize = 8 + 4 + 4 + 13 + 4;
-    let mut body = b"tEXt".to_vec();
-    body.extend_from_slice(key.as_bytes());
-    body.push(0);
-    body.extend_from_slice(text.as_bytes());
-    let mut crc = flate2::Crc::new();
-    crc.update(&body);
-    let mut out = Vec::with_capacity(png.len() + body.len() + 8);
+    let mut out = Vec::with_capacity(png.len() + 1024);
     out.extend_from_slice(&png[..AFTER_IHDR]);
-    out.extend_from_slice(&((body.len() - 4) as u32).to_be_bytes());
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&crc.sum().to_be_bytes());
+    for (key, text) in texts {
+        let mut body = b"tEXt".to_vec();
+        body.extend_from_slice(key.as_bytes());
+        body.push(0);
+        body.extend_from_slice(text.as_bytes());
+        let mut crc = flate2::Crc::new();
+        crc.update(&body);
+        out.extend_from_slice(&((body.len() - 4) as u32).to_be_bytes());
+        out.extend_from_slice(&body);
+        out.extend_from_slice(&crc.sum().to_be_bytes());
+    }
     out.extend_from_slice(&png[AFTER_IHDR..]);
     Ok(out)
 }

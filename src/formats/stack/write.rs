@@ -155,17 +155,23 @@ fn write_slices(
     let size = shape.ty.size();
     let data = v.data();
     let bytes = data.as_bytes();
+    let recipe = v.recipe.as_ref().map(|r| r.to_json());
+    let texts: Vec<(&str, &str)> = recipe
+        .as_deref()
+        .map(|r| (crate::volume::recipe::KEY, r))
+        .into_iter()
+        .collect();
     (0..v.dims().d)
         .into_par_iter()
         .map(|k| {
             let start = k as usize * n;
             let encoded = if exr {
-                exr::encode(shape, data, start, v.normalized, &[])?
+                exr::encode(shape, data, start, v.normalized, &texts)?
             } else {
                 let b = bytes
                     .get(start * size..(start + n) * size)
                     .ok_or_else(|| FormatError::invalid("volume data shorter than its size"))?;
-                png::encode(shape, b)?
+                png::encode_with_text(shape, b, &texts)?
             };
             let name = slice_name(prefix, k, digits, ext);
             std::fs::write(dir.join(&name), encoded)?;

@@ -161,7 +161,12 @@ impl VolscopeApp {
                 (f - 0.5).floor().clamp(0.0, (new[a] - 1) as f64) as u32
             });
         }
-        self.view.fit_to(doc.volume.dims(), range, same_file);
+        self.view.fit_to(
+            doc.volume.dims(),
+            range,
+            same_file,
+            crate::volume::kind::is_colour(&doc.volume),
+        );
         if !same_file {
             // Negative values are a warning sign in a texture (a bx2 vector
             // baked wrong) but normal in physical data (air in HU, MR phase).

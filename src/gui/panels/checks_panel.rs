@@ -7,7 +7,7 @@ use super::{edit_view, PanelCtx};
 use crate::analysis::Severity;
 use crate::gui::command::Command;
 use crate::gui::scene_preview::Show;
-use crate::scene::{Placement, Use};
+use crate::scene::Use;
 
 /// Report text with the symbols the default UI font lacks spelled out, so
 /// they never draw as boxes.
@@ -84,12 +84,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, out: &mut Vec<Command>) {
                     let s = &mut v.scene;
                     s.enabled = true;
                     s.usage = Some(u);
-                    let (geometry, place) = match u {
-                        Use::Attenuation => ("floor", "0,-0.6,0,0,0,0,1.2"),
-                        _ => ("wall", "0,0,-0.3,0,0,0,1.5"),
-                    };
-                    s.geometry = geometry.into();
-                    s.placement = Placement::parse(place).unwrap_or_default();
+                    s.set_stage(u);
                     s.show = Show::Difference;
                 });
             }

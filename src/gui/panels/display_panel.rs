@@ -63,17 +63,30 @@ fn mapping_controls(ui: &mut egui::Ui, v: &mut ViewState, doc: &Document) {
         .unwrap_or(0)
         .min(doc.volume.channels.saturating_sub(1));
     let (lo, hi) = doc.range(ch);
-    let mut use_tf = v.mapping == Mapping::Tf;
+    #[derive(PartialEq, Clone, Copy)]
+    enum Pick {
+        Stored,
+        Window,
+        Tf,
+    }
+    let was = match v.mapping {
+        Mapping::Stored => Pick::Stored,
+        Mapping::WindowLevel { .. } => Pick::Window,
+        Mapping::Tf => Pick::Tf,
+    };
+    let mut pick = was;
     ui.horizontal(|ui| {
-        ui.radio_value(&mut use_tf, false, "Window/level")
-            .on_hover_text("Map values to grey with a linear ramp");
-        ui.radio_value(&mut use_tf, true, "Transfer function")
+        ui.radio_value(&mut pick, Pick::Stored, "As stored")
+            .on_hover_text("The stored values themselves: a colour texture's own colours");
+        ui.radio_value(&mut pick, Pick::Window, "Window/level")
+            .on_hover_text("Map values to grey with a linear ramp (starts on the channel's range)");
+        ui.radio_value(&mut pick, Pick::Tf, "Transfer function")
             .on_hover_text("Colour the slices with the transfer function");
     });
-    v.mapping = if use_tf {
-        Mapping::Tf
-    } else {
-        window_level(ui, &v.mapping, lo, hi)
+    v.mapping = match pick {
+        Pick::Stored => Mapping::Stored,
+        Pick::Tf => Mapping::Tf,
+        Pick::Window => window_level(ui, &v.mapping, lo, hi),
     };
 }
 
@@ -82,7 +95,7 @@ fn mapping_controls(ui: &mut egui::Ui, v: &mut ViewState, doc: &Document) {
 fn window_level(ui: &mut egui::Ui, mapping: &Mapping, lo: f32, hi: f32) -> Mapping {
     let (mut window, mut level) = match *mapping {
         Mapping::WindowLevel { window, level } => (window, level),
-        Mapping::Tf => (hi - lo, (lo + hi) / 2.0),
+        Mapping::Tf | Mapping::Stored => (hi - lo, (lo + hi) / 2.0),
     };
     let span = (hi - lo).abs().max(f32::EPSILON);
     // The sliders span the data's range but do not clamp: a CT

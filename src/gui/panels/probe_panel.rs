@@ -10,12 +10,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
         ui.weak("Hover a slice view to probe it.");
         return;
     };
-    let f3 = |v: [f64; 3], digits: usize| {
-        format!(
-            "{:.*}, {:.*}, {:.*}",
-            digits, v[0], digits, v[1], digits, v[2]
-        )
-    };
+    let f3 = |v: [f64; 3]| crate::volume::sig6_triple(v, ", ");
     egui::Grid::new("probe").num_columns(2).show(ui, |ui| {
         ui.label("voxel (i,j,k)")
             .on_hover_text("Nearest voxel index");
@@ -23,21 +18,22 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>) {
         ui.end_row();
         ui.label("texture (s,t,r)")
             .on_hover_text("Texture coordinate, texel centres at (i + 0.5) / n");
-        ui.monospace(f3(pr.str_, 4));
+        ui.monospace(f3(pr.str_));
         ui.end_row();
         let frame = p.doc.volume.grid.frame;
         if frame == crate::volume::Frame::None {
             ui.label("world")
                 .on_hover_text("World position: the affine applied to the voxel index");
-            ui.monospace(f3(pr.world, 3));
+            ui.monospace(f3(pr.world));
         } else {
             let names = frame.axis_names();
             ui.label(format!("world ({})", frame.name())).on_hover_text(
                 "World position in the file's frame: the affine applied to the voxel index",
             );
+            let w = pr.world.map(crate::volume::sig6);
             ui.monospace(format!(
-                "{} {:.3}  {} {:.3}  {} {:.3}",
-                names[0], pr.world[0], names[1], pr.world[1], names[2], pr.world[2]
+                "{} {}  {} {}  {} {}",
+                names[0], w[0], names[1], w[1], names[2], w[2]
             ));
         }
         ui.end_row();

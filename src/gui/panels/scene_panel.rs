@@ -19,7 +19,8 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
         if !s.enabled {
             return;
         }
-        let auto = s.usage_for(&p.doc.volume);
+        let auto = s.file_use;
+        let before = s.usage();
         egui::ComboBox::from_label("Use")
             .selected_text(
                 s.usage
@@ -33,6 +34,11 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
                     ui.selectable_value(&mut s.usage, Some(u), u.name());
                 }
             });
+        if s.usage() != before {
+            // Each use is seen on its own receiver.
+            s.set_stage(s.usage());
+        }
+        analytic_combo(ui, s, p.doc.volume.recipe.as_ref().map(|r| r.kind()));
         egui::ComboBox::from_label("Geometry")
             .selected_text(s.geometry.clone())
             .show_ui(ui, |ui| {
@@ -69,7 +75,7 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
                 *x = 1e-3;
             }
         }
-        if s.usage_for(&p.doc.volume) == Use::Fog {
+        if s.usage() == Use::Fog {
             ui.add(
                 egui::Slider::new(&mut s.fog_spacing, 0.1..=4.0)
                     .logarithmic(true)
@@ -85,4 +91,29 @@ pub fn show(ui: &mut egui::Ui, p: &PanelCtx<'_>, mesh: Option<&str>, out: &mut V
                 .on_hover_text("Slope of the wall's procedural normal map");
         }
     });
+}
+
+/// The analytic function compared with: the recipe's, or one named.
+fn analytic_combo(
+    ui: &mut egui::Ui,
+    s: &mut crate::session::scene_state::SceneState,
+    recorded: Option<&str>,
+) {
+    let from_file = match recorded {
+        Some(kind) => format!("{kind} (the file's recipe)"),
+        None => "none (no recipe in the file)".into(),
+    };
+    egui::ComboBox::from_label("Analytic")
+        .selected_text(s.analytic.clone().unwrap_or_else(|| from_file.clone()))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut s.analytic, None, from_file);
+            for n in crate::scene::named::NAMES {
+                ui.selectable_value(&mut s.analytic, Some(n.to_string()), n);
+            }
+        })
+        .response
+        .on_hover_text(
+            "The chapter function the baked image is measured against; files with no \
+             room for a recipe (DDS, raw) need it named",
+        );
 }

@@ -77,7 +77,7 @@ pub fn draw(
     painter.text(
         a + d * 0.5 + n * 2.0,
         Align2::CENTER_CENTER,
-        format!("{:.2} {}", l.value, l.unit),
+        format!("{} {}", crate::volume::sig6(l.value), l.unit),
         FontId::monospace(12.0),
         COLOUR,
     );
@@ -101,8 +101,8 @@ pub fn profile_window(
         .show(ctx, |ui| {
             ui.horizontal(|ui| {
                 ui.label(format!(
-                    "length {:.2} {} on {} slice {}",
-                    l.value,
+                    "length {} {} on {} slice {}",
+                    crate::volume::sig6(l.value),
                     l.unit,
                     r.axis.view_name(),
                     r.slice
@@ -120,7 +120,11 @@ pub fn profile_window(
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
                     (a.min(p.1), b.max(p.1))
                 });
-            ui.label(format!("values {lo:.4} to {hi:.4}"));
+            ui.label(format!(
+                "values {} to {}",
+                crate::volume::sig6(lo),
+                crate::volume::sig6(hi)
+            ));
             let line = egui_plot::Line::new(
                 "profile",
                 egui_plot::PlotPoints::from_iter(pts.iter().map(|p| [p.0, p.1])),

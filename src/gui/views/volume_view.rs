@@ -177,7 +177,7 @@ impl VolumeView {
                 Ok((tex, err)) => {
                     paint_image(&painter, tex, rect);
                     self.scene_error = err;
-                    scene_error_text(err, &view.scene, &doc.volume)
+                    scene_error_text(err, &view.scene)
                 }
                 Err(e) => format!("scene: {e}"),
             },
@@ -238,12 +238,11 @@ fn pixel_at(rect: Rect, pos: Pos2, size: [u32; 2]) -> [u32; 2] {
 fn scene_error_text(
     err: Option<crate::scene::compare::SurfaceError>,
     scene: &crate::session::scene_state::SceneState,
-    volume: &crate::volume::Volume,
 ) -> String {
     match err {
         Some(e) => format!(
             "scene: {} max {:.2} LSB, rms {:.3} LSB at ({}, {})",
-            if scene.usage_for(volume) == crate::scene::Use::Fog {
+            if scene.usage() == crate::scene::Use::Fog {
                 "fog slabs vs reference integral"
             } else {
                 "baked vs analytic"
@@ -253,7 +252,7 @@ fn scene_error_text(
             e.worst_pixel[0],
             e.worst_pixel[1]
         ),
-        None => "scene: the file names no analytic function".into(),
+        None => "scene: no analytic function to compare with (the file records no recipe: name one under Scene preview)".into(),
     }
 }
 
