@@ -15,11 +15,11 @@ impl VolscopeApp {
             let ppp = ui.ctx().pixels_per_point();
             let px = |r: egui::Rect| (r.size() * ppp).round().max(egui::Vec2::splat(1.0));
             let all = px(area);
-            self.window_px.1 = [all.x as u32, all.y as u32];
+            self.views.window_px.1 = [all.x as u32, all.y as u32];
             for (id, rect) in &rects {
                 if *id == ViewId::Volume {
                     let c = px(rect.with_min_y(rect.min.y + views::HEADER));
-                    self.window_px.0 = [c.x as u32, c.y as u32];
+                    self.views.window_px.0 = [c.x as u32, c.y as u32];
                 }
                 let maxed = self.view.maximised.is_some();
                 let subtitle = self.subtitle(*id);
@@ -28,37 +28,40 @@ impl VolscopeApp {
                     probe = Some(pr);
                 }
             }
-            self.view_rects = rects;
-            if self.fit_camera {
-                self.fit_camera =
-                    !fit_camera_to_view(&mut self.view.camera, &self.doc, &self.view_rects);
+            self.views.view_rects = rects;
+            if self.views.fit_camera {
+                self.views.fit_camera = !fit_camera_to_view(
+                    &mut self.view.camera,
+                    &self.documents.doc,
+                    &self.views.view_rects,
+                );
             }
             if ui.input(|i| !i.raw.hovered_files.is_empty()) {
                 drop_overlay(ui, area);
             }
         });
-        self.probe = probe;
+        self.views.probe = probe;
     }
 
     /// The text in a view's header: which side of a comparison it shows,
     /// and for a slice its position.
     fn subtitle(&self, id: ViewId) -> String {
         match id {
-            ViewId::Volume => match &self.compare {
+            ViewId::Volume => match &self.documents.compare {
                 Some(c) if c.mode == CompareMode::B => format!("[B: {}]", c.b.name),
-                Some(_) => format!("[A: {}]", self.doc.name),
+                Some(_) => format!("[A: {}]", self.documents.doc.name),
                 None => String::new(),
             },
             ViewId::Slice(a) => {
-                let mode_tag = match &self.compare {
+                let mode_tag = match &self.documents.compare {
                     Some(c) => match c.mode {
-                        CompareMode::A => format!("   [A: {}]", self.doc.name),
+                        CompareMode::A => format!("   [A: {}]", self.documents.doc.name),
                         CompareMode::B => format!("   [B: {}]", c.b.name),
                         CompareMode::Difference => "   [|A-B|]".to_string(),
                     },
                     None => String::new(),
                 };
-                let (shown, _) = shown(&self.doc, self.compare.as_ref());
+                let (shown, _) = shown(&self.documents.doc, self.documents.compare.as_ref());
                 let n = shown.volume.dims().to_array()[a.index()];
                 format!("slice {} / {}{mode_tag}", self.view.crosshair[a.index()], n)
             }
@@ -73,22 +76,22 @@ impl VolscopeApp {
         content: egui::Rect,
         out: &mut Vec<Command>,
     ) -> Option<Probe> {
-        let (shown, layer) = shown(&self.doc, self.compare.as_ref());
+        let (shown, layer) = shown(&self.documents.doc, self.documents.compare.as_ref());
         match id {
             ViewId::Volume => {
-                self.volume_view.show(
+                self.views.volume_view.show(
                     ui,
                     content,
                     shown,
                     &self.view,
-                    &mut self.bridge,
-                    &self.tables,
+                    &mut self.views.bridge,
+                    &self.views.tables,
                     out,
                 );
                 None
             }
             ViewId::Slice(a) => {
-                self.slices[a.index()].show(ui, content, shown, &self.view, layer, out)
+                self.views.slices[a.index()].show(ui, content, shown, &self.view, layer, out)
             }
         }
     }

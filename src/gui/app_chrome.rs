@@ -8,12 +8,12 @@ impl VolscopeApp {
     /// order egui lays them out around the central views.
     pub(super) fn panels(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
         let p = PanelCtx {
-            doc: &self.doc,
+            doc: &self.documents.doc,
             view: &self.view,
-            probe: self.probe.as_ref(),
-            recent: &self.recent,
-            files: &self.files,
-            compare: self.compare.as_ref(),
+            probe: self.views.probe.as_ref(),
+            recent: &self.documents.recent,
+            files: &self.documents.files,
+            compare: self.documents.compare.as_ref(),
         };
         egui::Panel::top("menu").show(ui, |ui| panels::menu::show(ui, &p, out));
         let status = self.status();
@@ -22,29 +22,35 @@ impl VolscopeApp {
                 out.push(Command::ToggleLog);
             }
         });
-        if self.show_log {
+        if self.chrome.show_log {
             egui::Panel::bottom("log")
                 .resizable(true)
                 .default_size(140.0)
-                .show(ui, |ui| panels::log_panel::show(ui, &self.log));
+                .show(ui, |ui| panels::log_panel::show(ui, &self.chrome.log));
         }
-        let reveal = std::mem::take(&mut self.reveal_compare);
-        let mesh_name = self.volume_view.scene.mesh.as_ref().map(|m| m.0.clone());
+        let reveal = std::mem::take(&mut self.chrome.reveal_compare);
+        let mesh_name = self
+            .views
+            .volume_view
+            .scene
+            .mesh
+            .as_ref()
+            .map(|m| m.0.clone());
         side_panel(ui, &p, reveal, out);
-        controls_panel(ui, &p, &mut self.tf_editor, mesh_name.as_deref(), out);
+        controls_panel(ui, &p, &mut self.views.tf_editor, mesh_name.as_deref(), out);
     }
 
     /// What the status bar shows this frame.
     fn status(&self) -> panels::status_bar::Status<'_> {
         panels::status_bar::Status {
-            frame_ms: self.frame_ms,
-            render_ms: self.volume_view.last_frame.map(|f| f.render_ms),
-            slices: self.volume_view.last_frame.map(|f| f.slices),
-            reduced: self.volume_view.reduced,
-            stream: self.volume_view.last_frame.and_then(|f| f.stream),
-            adapter: self.bridge.adapter_name(),
-            path: self.bridge.path_name(),
-            loading: self.loader.busy().map(|(p, s, b)| {
+            frame_ms: self.lifecycle.frame_ms,
+            render_ms: self.views.volume_view.last_frame.map(|f| f.render_ms),
+            slices: self.views.volume_view.last_frame.map(|f| f.slices),
+            reduced: self.views.volume_view.reduced,
+            stream: self.views.volume_view.last_frame.and_then(|f| f.stream),
+            adapter: self.views.bridge.adapter_name(),
+            path: self.views.bridge.path_name(),
+            loading: self.workers.loader.busy().map(|(p, s, b)| {
                 (
                     p.file_name().map_or_else(
                         || p.display().to_string(),
@@ -54,34 +60,34 @@ impl VolscopeApp {
                     b,
                 )
             }),
-            load_progress: self.loader.progress(),
-            probe: self.probe.as_ref(),
-            errors: self.log.errors(),
+            load_progress: self.workers.loader.progress(),
+            probe: self.views.probe.as_ref(),
+            errors: self.chrome.log.errors(),
         }
     }
 
     /// The help, the line profile and the open dialogs as windows, then the
     /// toasts on top, wrapped inside the window's current width.
     pub(super) fn windows(&mut self, ctx: &egui::Context, out: &mut Vec<Command>) {
-        panels::help::show(ctx, &mut self.show_help);
-        super::views::ruler_overlay::profile_window(ctx, &self.doc, &self.view, out);
-        if let Some(d) = &mut self.raw_dialog {
+        panels::help::show(ctx, &mut self.chrome.show_help);
+        super::views::ruler_overlay::profile_window(ctx, &self.documents.doc, &self.view, out);
+        if let Some(d) = &mut self.chrome.raw_dialog {
             if let Some(c) = d.show(ctx) {
                 out.push(c);
             }
         }
-        if let Some(d) = &mut self.url_dialog {
+        if let Some(d) = &mut self.chrome.url_dialog {
             if let Some(c) = d.show(ctx) {
                 out.push(c);
             }
         }
-        if let Some(d) = &mut self.export_dialog {
-            if let Some(c) = d.show(ctx, self.window_px) {
+        if let Some(d) = &mut self.chrome.export_dialog {
+            if let Some(c) = d.show(ctx, self.views.window_px) {
                 out.push(c);
             }
         }
-        self.window_width = ctx.content_rect().width();
-        self.toasts.show(ctx);
+        self.chrome.window_width = ctx.content_rect().width();
+        self.chrome.toasts.show(ctx);
     }
 }
 

@@ -7,7 +7,7 @@ use super::*;
 impl VolscopeApp {
     /// The document on screen.
     pub fn document(&self) -> &Document {
-        &self.doc
+        &self.documents.doc
     }
 
     /// The view state.
@@ -17,128 +17,128 @@ impl VolscopeApp {
 
     /// True while a load runs (a comparison volume's included).
     pub fn is_loading(&self) -> bool {
-        self.loader.busy().is_some() || self.compare_worker.busy()
+        self.workers.loader.busy().is_some() || self.workers.compare_worker.busy()
     }
 
     /// The A/B comparison, if one is loaded.
     pub fn comparison(&self) -> Option<&Comparison> {
-        self.compare.as_ref()
+        self.documents.compare.as_ref()
     }
 
     /// The document the slice and 3D views show: B while comparing in B
     /// mode, else A.
     pub fn shown_document(&self) -> &Document {
-        match &self.compare {
+        match &self.documents.compare {
             Some(c) if c.mode == CompareMode::B => &c.b,
-            _ => &self.doc,
+            _ => &self.documents.doc,
         }
     }
 
     /// The image a slice view last drew (one texel per pixel, all tiles).
     pub fn slice_image(&self, axis: Axis) -> Option<&ColorImage> {
-        self.slices[axis.index()].image()
+        self.views.slices[axis.index()].image()
     }
 
     /// The log.
     pub fn log(&self) -> &Log {
-        &self.log
+        &self.chrome.log
     }
 
     /// The last screenshot or exported image written.
     pub fn last_screenshot(&self) -> Option<&Path> {
-        self.last_screenshot.as_deref()
+        self.chrome.last_screenshot.as_deref()
     }
 
     /// The export dialog, if open.
     pub fn export_dialog(&self) -> Option<&ExportDialog> {
-        self.export_dialog.as_ref()
+        self.chrome.export_dialog.as_ref()
     }
 
     /// The export dialog's fields, if open (tests fill them in).
     pub fn export_dialog_mut(&mut self) -> Option<&mut ExportDialog> {
-        self.export_dialog.as_mut()
+        self.chrome.export_dialog.as_mut()
     }
 
     /// The settings of the last export.
     pub fn last_export(&self) -> Option<&ExportSettings> {
-        self.last_export.as_ref()
+        self.chrome.last_export.as_ref()
     }
 
     /// The raw-layout dialog, if open.
     pub fn raw_dialog(&self) -> Option<&RawDialog> {
-        self.raw_dialog.as_ref()
+        self.chrome.raw_dialog.as_ref()
     }
 
     /// The TF editor's widget state (tests aim at its rects).
     pub fn tf_editor(&self) -> &TfEditor {
-        &self.tf_editor
+        &self.views.tf_editor
     }
 
     /// Screen rects of the visible views in the last frame.
     pub fn view_rects(&self) -> &[(ViewId, egui::Rect)] {
-        &self.view_rects
+        &self.views.view_rects
     }
 
     /// The generation of the transfer-function tables in use.
     pub fn tables_generation(&self) -> u64 {
-        self.tables.generation
+        self.views.tables.generation
     }
 
     /// The 3D view's last frame, if one was drawn.
     pub fn last_3d_frame(&self) -> Option<crate::gui::bridge::FrameInfo> {
-        self.volume_view.last_frame
+        self.views.volume_view.last_frame
     }
 
     /// The ray debugger's trace of the 3D view's pixel under the pointer.
     pub fn ray_debug(&self) -> Option<&crate::gui::views::ray_debugger::RayDebug> {
-        self.volume_view.ray.as_ref()
+        self.views.volume_view.ray.as_ref()
     }
 
     /// The last 3D image, read back from the GPU (or the CPU copy).
     pub fn last_3d_image(&self) -> Option<ColorImage> {
-        self.bridge.read_last_image()
+        self.views.bridge.read_last_image()
     }
 
     /// True while the 3D view is still improving its frame: moving, or
     /// waiting for a pre-integration table computed in the background.
     pub fn is_refining(&self) -> bool {
-        self.volume_view.reduced
-            || self.bridge.preint_pending()
-            || self.bridge.preparing().is_some()
+        self.views.volume_view.reduced
+            || self.views.bridge.preint_pending()
+            || self.views.bridge.preparing().is_some()
             || self.stream_status().is_some_and(|s| !s.complete())
     }
 
     /// True when the last 3D frame was pre-integrated.
     pub fn last_3d_preintegrated(&self) -> bool {
-        self.bridge.last_preintegrated()
+        self.views.bridge.last_preintegrated()
     }
 
     /// Frames laid out so far.
     pub fn frames(&self) -> u64 {
-        self.frames
+        self.lifecycle.frames
     }
 
     /// Mark the 3D view's GPU device as lost, as a driver reset would; the
     /// next frame rebuilds the renderer (test hook for the recovery path).
     pub fn simulate_gpu_device_loss(&mut self) {
-        self.bridge.simulate_device_loss();
+        self.views.bridge.simulate_device_loss();
     }
 
     /// Report the window's own GPU device as lost (test hook): the next
     /// frame saves the session and restarts as [`Restarter`] says.
     pub fn simulate_window_device_loss(&mut self, why: &str) {
-        self.bridge.simulate_window_device_loss(why);
+        self.views.bridge.simulate_window_device_loss(why);
     }
 
     /// Record restarts instead of replacing the process (tests).
     pub fn record_restarts(&mut self) {
-        self.restarter = Restarter::Record(Vec::new());
+        self.lifecycle.restarter = Restarter::Record(Vec::new());
     }
 
     /// The session files restarts were recorded on (see
     /// [`Self::record_restarts`]).
     pub fn recorded_restarts(&self) -> &[PathBuf] {
-        match &self.restarter {
+        match &self.lifecycle.restarter {
             Restarter::Record(p) => p,
             Restarter::Exec => &[],
         }
@@ -146,62 +146,62 @@ impl VolscopeApp {
 
     /// Times the 3D renderer was rebuilt after a device loss.
     pub fn gpu_recoveries(&self) -> u32 {
-        self.bridge.recoveries()
+        self.views.bridge.recoveries()
     }
 
     /// Cap the 3D texture size below the device's (None: the device's
     /// limit); larger volumes are downsampled on upload, with a message.
     pub fn set_gpu_max_texture_3d(&mut self, n: Option<u32>) {
-        self.bridge.set_max_texture_3d(n);
+        self.views.bridge.set_max_texture_3d(n);
     }
 
     /// Stream volumes over `bytes` of GPU memory (None: the default), as on
     /// a GPU with less memory (tests; `$VOLSCOPE_GPU_BUDGET` otherwise).
     pub fn set_gpu_budget(&mut self, bytes: Option<u64>, brick: Option<u32>) {
-        self.bridge.set_gpu_budget(bytes, brick);
+        self.views.bridge.set_gpu_budget(bytes, brick);
     }
 
     /// Prepare 3D-view volumes over `bytes` (level 0) on a worker thread
     /// (tests lower the 32 MiB default to reach that path with small
     /// volumes).
     pub fn set_background_upload_bytes(&mut self, bytes: u64) {
-        self.bridge.set_background_upload_bytes(bytes);
+        self.views.bridge.set_background_upload_bytes(bytes);
     }
 
     /// How long the 3D view's volume has been preparing on a worker thread,
     /// while it is.
     pub fn preparing_3d(&self) -> Option<std::time::Duration> {
-        self.bridge.preparing()
+        self.views.bridge.preparing()
     }
 
     /// A streamed volume's state after the last 3D frame.
     pub fn stream_status(&self) -> Option<crate::render::paging::StreamStatus> {
-        self.volume_view.last_frame.and_then(|f| f.stream)
+        self.views.volume_view.last_frame.and_then(|f| f.stream)
     }
 
     /// Why the GPU 3D path is off, if it is.
     pub fn gpu_error(&self) -> Option<&str> {
-        self.bridge.gpu_error()
+        self.views.bridge.gpu_error()
     }
 
     /// The GPU adapter's name and backend.
     pub fn adapter_name(&self) -> &str {
-        self.bridge.adapter_name()
+        self.views.bridge.adapter_name()
     }
 
     /// Smoothed CPU time per frame, milliseconds.
     pub fn frame_ms(&self) -> f32 {
-        self.frame_ms
+        self.lifecycle.frame_ms
     }
 
     /// The probe under the pointer in the last frame.
     pub fn probe(&self) -> Option<&Probe> {
-        self.probe.as_ref()
+        self.views.probe.as_ref()
     }
 
     /// The slice index a slice view shows (from the image it last drew).
     pub fn slice_shown(&self, axis: Axis) -> Option<u32> {
-        self.slices[axis.index()].shown_index()
+        self.views.slices[axis.index()].shown_index()
     }
 
     /// Show an in-memory volume (a baked or generated one) as if loaded.
@@ -212,11 +212,11 @@ impl VolscopeApp {
 
     /// Recent files.
     pub fn recent(&self) -> &[PathBuf] {
-        &self.recent
+        &self.documents.recent
     }
 
     /// The file list.
     pub fn files(&self) -> &[PathBuf] {
-        &self.files
+        &self.documents.files
     }
 }

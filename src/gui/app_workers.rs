@@ -7,72 +7,78 @@ use super::*;
 impl VolscopeApp {
     /// Put everything that arrived from the workers in place.
     pub(super) fn poll_workers(&mut self, out: &mut Vec<Command>) {
-        if let Some(done) = self.loader.poll() {
+        if let Some(done) = self.workers.loader.poll() {
             self.finish_load(done);
         }
-        if let Some(done) = self.compare_worker.poll() {
+        if let Some(done) = self.workers.compare_worker.poll() {
             self.finish_compare(done);
         }
-        if let Some(t) = self.tf_worker.poll() {
-            self.tables = t;
+        if let Some(t) = self.workers.tf_worker.poll() {
+            self.views.tables = t;
         }
-        while let Ok((path, img)) = self.shot_rx.try_recv() {
+        while let Ok((path, img)) = self.workers.shot_rx.try_recv() {
             match crate::gui::screenshot::save_png_atomic(&img, &path) {
                 Ok(()) => {
-                    self.log
+                    self.chrome
+                        .log
                         .push(Level::Info, format!("screenshot saved: {}", path.display()));
-                    self.notify(Level::Info, format!("Saved {}", path.display()));
-                    self.last_screenshot = Some(path);
+                    self.chrome
+                        .notify(Level::Info, format!("Saved {}", path.display()));
+                    self.chrome.last_screenshot = Some(path);
                 }
                 Err(e) => {
                     let msg = format!("screenshot failed: {e:#}");
-                    self.notify(Level::Error, msg.clone());
-                    self.log.push(Level::Error, msg);
+                    self.chrome.error(msg);
                 }
             }
         }
         // Reload when the file changes on disk.
-        if self.last_watch.elapsed() > Duration::from_secs(1) {
-            self.last_watch = Instant::now();
-            if let (Some(p), Some(m)) = (&self.doc.path, self.doc.modified) {
-                if self.loader.busy().is_none()
+        if self.workers.last_watch.elapsed() > Duration::from_secs(1) {
+            self.workers.last_watch = Instant::now();
+            if let (Some(p), Some(m)) = (&self.documents.doc.path, self.documents.doc.modified) {
+                if self.workers.loader.busy().is_none()
                     && crate::gui::document::modified_time(p).is_some_and(|now| now != m)
                 {
-                    self.log
+                    self.chrome
+                        .log
                         .push(Level::Info, format!("{} changed on disk", p.display()));
                     out.push(Command::Reload);
                 }
             }
         }
-        if self.doc.path.is_some() {
-            self.ctx.request_repaint_after(Duration::from_secs(1));
+        if self.documents.doc.path.is_some() {
+            self.lifecycle
+                .ctx
+                .request_repaint_after(Duration::from_secs(1));
         }
-        if self.loader.busy().is_some() {
-            self.ctx.request_repaint_after(Duration::from_millis(100));
+        if self.workers.loader.busy().is_some() {
+            self.lifecycle
+                .ctx
+                .request_repaint_after(Duration::from_millis(100));
         }
     }
 
     /// Write the autosave when the session changed (at most once a second);
     /// a failure is reported once, not every frame.
     pub(super) fn autosave_tick(&mut self, ctx: &egui::Context) {
-        if self.autosave.is_none() {
+        if self.workers.autosave.is_none() {
             return;
         }
         let now = ctx.input(|i| i.time);
         let session = self.session();
-        let Some(a) = &mut self.autosave else {
+        let Some(a) = &mut self.workers.autosave else {
             return;
         };
         match a.tick(now, &session) {
             Ok(Tick::Later(wait)) => ctx.request_repaint_after(Duration::from_secs_f64(wait)),
-            Ok(_) => self.autosave_failed = false,
-            Err(e) if !self.autosave_failed => {
-                self.autosave_failed = true;
+            Ok(_) => self.workers.autosave_failed = false,
+            Err(e) if !self.workers.autosave_failed => {
+                self.workers.autosave_failed = true;
                 let msg = format!(
                     "cannot autosave the session to {}: {e:#}",
                     a.path().display()
                 );
-                self.log.push(Level::Warning, msg);
+                self.chrome.log.push(Level::Warning, msg);
             }
             Err(_) => {}
         }

@@ -71,10 +71,13 @@ impl VolscopeApp {
             | Command::ToggleAB
             | Command::ToggleDifference
             | Command::CloseCompare => self.apply_compare(c),
-            Command::ToggleHelp => self.show_help = !self.show_help,
-            Command::ToggleLog => self.show_log = !self.show_log,
-            Command::ClearRecent => self.recent.clear(),
-            Command::Quit => self.ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            Command::ToggleHelp => self.chrome.show_help = !self.chrome.show_help,
+            Command::ToggleLog => self.chrome.show_log = !self.chrome.show_log,
+            Command::ClearRecent => self.documents.recent.clear(),
+            Command::Quit => self
+                .lifecycle
+                .ctx
+                .send_viewport_cmd(egui::ViewportCommand::Close),
         }
     }
 
@@ -87,12 +90,12 @@ impl VolscopeApp {
                 let Some(first) = ps.first().cloned() else {
                     return;
                 };
-                self.files = ps;
+                self.documents.files = ps;
                 self.open(first);
             }
             Command::OpenRaw(p, layout) => {
-                self.raw_dialog = None;
-                self.loader.request(LoadRequest {
+                self.chrome.raw_dialog = None;
+                self.workers.loader.request(LoadRequest {
                     path: p,
                     raw: Some(layout),
                     reload: false,
@@ -107,39 +110,42 @@ impl VolscopeApp {
                     self.open(p);
                 }
             }
-            Command::Reload | Command::LoadComponent(_) => match &self.doc.path {
-                Some(p) => self.loader.request(LoadRequest {
+            Command::Reload | Command::LoadComponent(_) => match &self.documents.doc.path {
+                Some(p) => self.workers.loader.request(LoadRequest {
                     path: p.clone(),
-                    raw: self.doc.raw,
+                    raw: self.documents.doc.raw,
                     reload: true,
                     component: match c {
                         Command::LoadComponent(k) => k,
-                        _ => self.doc.component(),
+                        _ => self.documents.doc.component(),
                     },
                 }),
-                None => self.notify(Level::Info, "The default volume has no file to reload"),
+                None => self
+                    .chrome
+                    .notify(Level::Info, "The default volume has no file to reload"),
             },
             Command::LoadDefault => {
                 let d = Document::new(default_volume(), None, None);
                 self.show_document(d, false);
             }
             Command::NextFile(step) => {
-                if self.files.len() > 1 {
-                    let n = self.files.len() as i64;
+                if self.documents.files.len() > 1 {
+                    let n = self.documents.files.len() as i64;
                     let cur = self
+                        .documents
                         .doc
                         .path
                         .as_ref()
-                        .and_then(|p| self.files.iter().position(|f| f == p))
+                        .and_then(|p| self.documents.files.iter().position(|f| f == p))
                         .unwrap_or(0) as i64;
                     let next = (cur + step as i64).rem_euclid(n) as usize;
-                    let p = self.files[next].clone();
+                    let p = self.documents.files[next].clone();
                     self.open(p);
                 }
             }
-            Command::CloseRawDialog => self.raw_dialog = None,
-            Command::OpenUrlDialog => self.url_dialog = Some(Default::default()),
-            Command::CloseUrlDialog => self.url_dialog = None,
+            Command::CloseRawDialog => self.chrome.raw_dialog = None,
+            Command::OpenUrlDialog => self.chrome.url_dialog = Some(Default::default()),
+            Command::CloseUrlDialog => self.chrome.url_dialog = None,
             other => unreachable!("not a file command: {other:?}"),
         }
     }
@@ -149,12 +155,12 @@ impl VolscopeApp {
     fn apply_view(&mut self, c: Command) {
         match c {
             Command::SetCrosshair(c) => {
-                let n = self.doc.volume.dims().to_array();
+                let n = self.documents.doc.volume.dims().to_array();
                 self.view.crosshair = [0, 1, 2].map(|a| c[a].min(n[a] - 1));
             }
             Command::StepSlice(axis, d) => {
                 let a = axis.index();
-                let n = self.doc.volume.dims().to_array()[a] as i64;
+                let n = self.documents.doc.volume.dims().to_array()[a] as i64;
                 let v = (self.view.crosshair[a] as i64 + d as i64).clamp(0, n - 1);
                 self.view.crosshair[a] = v as u32;
             }
@@ -180,18 +186,20 @@ impl VolscopeApp {
                 self.view.tf = tf;
                 self.request_tables();
             }
-            Command::SetSemantics(s) => match std::sync::Arc::get_mut(&mut self.doc.volume) {
-                Some(v) => {
-                    v.semantics = s;
-                    for sv in &mut self.slices {
-                        sv.invalidate();
+            Command::SetSemantics(s) => {
+                match std::sync::Arc::get_mut(&mut self.documents.doc.volume) {
+                    Some(v) => {
+                        v.semantics = s;
+                        for sv in &mut self.views.slices {
+                            sv.invalidate();
+                        }
                     }
+                    None => self.chrome.log.push(
+                        Level::Warning,
+                        "the volume is in use; semantics not changed",
+                    ),
                 }
-                None => self.log.push(
-                    Level::Warning,
-                    "the volume is in use; semantics not changed",
-                ),
-            },
+            }
             other => unreachable!("not a view command: {other:?}"),
         }
     }
@@ -209,8 +217,12 @@ impl VolscopeApp {
                 let save_as = Some("transfer-function.json");
                 if let Some(p) = chosen(p, ("transfer function", "json"), save_as) {
                     match session::write_atomic(&p, self.view.tf.to_json().as_bytes()) {
-                        Ok(()) => self.info(format!("transfer function saved: {}", p.display())),
-                        Err(e) => self.error(format!("cannot save {}: {e}", p.display())),
+                        Ok(()) => self
+                            .chrome
+                            .info(format!("transfer function saved: {}", p.display())),
+                        Err(e) => self
+                            .chrome
+                            .error(format!("cannot save {}: {e}", p.display())),
                     }
                 }
             }
@@ -218,8 +230,8 @@ impl VolscopeApp {
                 let save_as = Some("session.volscope.ron");
                 if let Some(p) = chosen(p, ("volscope session", "ron"), save_as) {
                     match self.session().save(&p) {
-                        Ok(()) => self.info(format!("session saved: {}", p.display())),
-                        Err(e) => self.error(format!("{e:#}")),
+                        Ok(()) => self.chrome.info(format!("session saved: {}", p.display())),
+                        Err(e) => self.chrome.error(format!("{e:#}")),
                     }
                 }
             }
@@ -230,7 +242,7 @@ impl VolscopeApp {
                             s.file = s.file.take().map(|f| session::resolve_file(&f, &p));
                             self.restore_session(s, true)
                         }
-                        Err(e) => self.error(format!("{e:#}")),
+                        Err(e) => self.chrome.error(format!("{e:#}")),
                     }
                 }
             }
@@ -243,18 +255,22 @@ impl VolscopeApp {
         match c {
             Command::Screenshot(p) => {
                 let path = p.unwrap_or_else(|| {
-                    super::screenshot::next_name(&self.screenshot_dir, &self.doc.name)
+                    super::screenshot::next_name(
+                        &self.chrome.screenshot_dir,
+                        &self.documents.doc.name,
+                    )
                 });
-                let tx = self.shot_tx.clone();
-                let ctx = self.ctx.clone();
-                self.ctx
+                let tx = self.workers.shot_tx.clone();
+                let ctx = self.lifecycle.ctx.clone();
+                self.lifecycle
+                    .ctx
                     .send_viewport_cmd(egui::ViewportCommand::Screenshot(
                         egui::ScreenshotCallback::new(move |img| {
                             let _ = tx.send((path, img));
                             ctx.request_repaint();
                         }),
                     ));
-                self.ctx.request_repaint();
+                self.lifecycle.ctx.request_repaint();
             }
             Command::ScreenshotDialog => {
                 if let Some(p) = rfd::FileDialog::new()
@@ -266,19 +282,19 @@ impl VolscopeApp {
                 }
             }
             Command::ExportDialog => {
-                let s = self.last_export.clone().unwrap_or_default();
+                let s = self.chrome.last_export.clone().unwrap_or_default();
                 let window = match s.views {
-                    ExportViews::Volume3d => self.window_px.0,
-                    ExportViews::All => self.window_px.1,
+                    ExportViews::Volume3d => self.views.window_px.0,
+                    ExportViews::All => self.views.window_px.1,
                 };
-                self.export_dialog = Some(ExportDialog::new(&s, window));
+                self.chrome.export_dialog = Some(ExportDialog::new(&s, window));
             }
-            Command::CloseExportDialog => self.export_dialog = None,
+            Command::CloseExportDialog => self.chrome.export_dialog = None,
             Command::Export(s) => {
-                self.export_dialog = None;
+                self.chrome.export_dialog = None;
                 self.export_image(s);
             }
-            Command::ExportAgain => match self.last_export.clone() {
+            Command::ExportAgain => match self.chrome.last_export.clone() {
                 Some(mut s) => {
                     // Same settings, fresh name: in the folder of the last
                     // chosen file, or the screenshot folder.
@@ -287,7 +303,7 @@ impl VolscopeApp {
                             .filter(|d| !d.as_os_str().is_empty())
                             .map(Path::to_path_buf)
                     }) {
-                        self.screenshot_dir = dir;
+                        self.chrome.screenshot_dir = dir;
                     }
                     self.export_image(s);
                 }
@@ -310,12 +326,12 @@ impl VolscopeApp {
                 }
             }
             Command::SetCompareMode(m) => {
-                if let Some(c) = &mut self.compare {
+                if let Some(c) = &mut self.documents.compare {
                     c.mode = m;
                 }
             }
             Command::ToggleAB => {
-                if let Some(c) = &mut self.compare {
+                if let Some(c) = &mut self.documents.compare {
                     c.mode = match c.mode {
                         CompareMode::B => CompareMode::A,
                         _ => CompareMode::B,
@@ -323,7 +339,7 @@ impl VolscopeApp {
                 }
             }
             Command::ToggleDifference => {
-                if let Some(c) = &mut self.compare {
+                if let Some(c) = &mut self.documents.compare {
                     c.mode = match c.mode {
                         CompareMode::Difference => CompareMode::A,
                         _ => CompareMode::Difference,
@@ -331,8 +347,9 @@ impl VolscopeApp {
                 }
             }
             Command::CloseCompare => {
-                if let Some(c) = self.compare.take() {
-                    self.info(format!("comparison with {} closed", c.b.name));
+                if let Some(c) = self.documents.compare.take() {
+                    self.chrome
+                        .info(format!("comparison with {} closed", c.b.name));
                 }
             }
             other => unreachable!("not a comparison command: {other:?}"),
@@ -344,11 +361,12 @@ impl VolscopeApp {
     fn export_image(&mut self, s: ExportSettings) {
         match self.try_export(&s) {
             Ok((path, [w, h])) => {
-                self.info(format!("exported {} ({w}×{h})", path.display()));
-                self.last_screenshot = Some(path);
-                self.last_export = Some(s);
+                self.chrome
+                    .info(format!("exported {} ({w}×{h})", path.display()));
+                self.chrome.last_screenshot = Some(path);
+                self.chrome.last_export = Some(s);
             }
-            Err(e) => self.error(format!("export failed: {e:#}")),
+            Err(e) => self.chrome.error(format!("export failed: {e:#}")),
         }
     }
 
@@ -356,40 +374,29 @@ impl VolscopeApp {
         let size = match s.size {
             ExportSize::Custom(sz) => sz,
             ExportSize::Window => match s.views {
-                ExportViews::Volume3d => self.window_px.0,
-                ExportViews::All => self.window_px.1,
+                ExportViews::Volume3d => self.views.window_px.0,
+                ExportViews::All => self.views.window_px.1,
             },
         };
         let ext = s.format.extension();
         let path = match &s.path {
             Some(p) if ExportFormat::of_path(p) == Some(s.format) => p.clone(),
             Some(p) => p.with_extension(ext),
-            None => super::screenshot::next_name_ext(&self.screenshot_dir, &self.doc.name, ext),
+            None => super::screenshot::next_name_ext(
+                &self.chrome.screenshot_dir,
+                &self.documents.doc.name,
+                ext,
+            ),
         };
         let session = self.session();
-        let (vol, view, tables) = (&self.doc.volume, &self.view, &self.tables);
-        let bridge = &mut self.bridge;
+        let (vol, view, tables) = (&self.documents.doc.volume, &self.view, &self.views.tables);
+        let bridge = &mut self.views.bridge;
         let pic = compose::compose(vol, view, s.views, size, &mut |sz| {
             bridge.export_3d(vol, view, tables, sz)
         })?;
         let text = compose::settings_text(&pic, &session, vol, &bridge.export_adapter(), s.views);
         compose::write(&path, s.format, &pic, &text)?;
         Ok((path, [pic.width, pic.height]))
-    }
-
-    pub(super) fn info(&mut self, msg: String) {
-        self.notify(Level::Info, msg.clone());
-        self.log.push(Level::Info, msg);
-    }
-
-    pub(super) fn error(&mut self, msg: String) {
-        self.notify(Level::Error, msg.clone());
-        self.log.push(Level::Error, msg);
-    }
-
-    pub(super) fn warn(&mut self, msg: String) {
-        self.notify(Level::Warning, msg.clone());
-        self.log.push(Level::Warning, msg);
     }
 
     fn load_tf(&mut self, p: &Path) {
@@ -400,22 +407,24 @@ impl VolscopeApp {
             Ok(tf) => {
                 self.view.tf = tf;
                 self.request_tables();
-                self.info(format!("transfer function loaded: {}", p.display()));
+                self.chrome
+                    .info(format!("transfer function loaded: {}", p.display()));
             }
-            Err(e) => self.error(format!("{}: {e}", p.display())),
+            Err(e) => self.chrome.error(format!("{}: {e}", p.display())),
         }
     }
 
     /// Load `p` as B in the background and compare it with A.
     fn start_compare(&mut self, p: PathBuf) {
         let fits = name_layout_fits(&p);
-        let req = compare::request_for(p, &self.doc, fits);
-        self.log.push(
+        let req = compare::request_for(p, &self.documents.doc, fits);
+        self.chrome.log.push(
             Level::Info,
             format!("loading {} to compare", req.path.display()),
         );
-        self.compare_worker
-            .request(req, std::sync::Arc::clone(&self.doc.volume));
+        self.workers
+            .compare_worker
+            .request(req, std::sync::Arc::clone(&self.documents.doc.volume));
     }
 
     /// Take a finished comparison, or report why not and keep what was
@@ -425,32 +434,38 @@ impl VolscopeApp {
         let (b, report) = match done.result {
             Ok(r) => r,
             Err(e) => {
-                self.error(format!("could not compare with {path}: {e}"));
+                self.chrome
+                    .error(format!("could not compare with {path}: {e}"));
                 return;
             }
         };
         // A was replaced while B loaded: compare with the A on screen now.
-        let report = if std::sync::Arc::ptr_eq(&done.a, &self.doc.volume) {
+        let report = if std::sync::Arc::ptr_eq(&done.a, &self.documents.doc.volume) {
             report
         } else {
-            match compare::compare(&self.doc.volume, &b) {
+            match compare::compare(&self.documents.doc.volume, &b) {
                 Ok(r) => r,
                 Err(e) => {
-                    self.error(format!("could not compare with {path}: {e}"));
+                    self.chrome
+                        .error(format!("could not compare with {path}: {e}"));
                     return;
                 }
             }
         };
-        let mode = self.compare.as_ref().map_or(CompareMode::A, |c| c.mode);
-        let mut c = Comparison::new(&self.doc.volume, b, report);
+        let mode = self
+            .documents
+            .compare
+            .as_ref()
+            .map_or(CompareMode::A, |c| c.mode);
+        let mut c = Comparison::new(&self.documents.doc.volume, b, report);
         c.mode = mode;
-        self.info(format!(
+        self.chrome.info(format!(
             "comparing {} (A) with {} (B): max |A-B| {}; B swaps, D shows the difference",
-            self.doc.name,
+            self.documents.doc.name,
             c.b.name,
             c.scale_text()
         ));
-        self.compare = Some(c);
-        self.reveal_compare = true;
+        self.documents.compare = Some(c);
+        self.chrome.reveal_compare = true;
     }
 }

@@ -17,12 +17,14 @@ pub fn global(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
     // Channel keys act over a slice view only (R resets the 3D camera).
     let pointer = ctx.input(|i| i.pointer.hover_pos());
     let over_slice = pointer.is_some_and(|p| {
-        app.view_rects
+        app.views
+            .view_rects
             .iter()
             .any(|(id, r)| matches!(id, ViewId::Slice(_)) && r.contains(p))
     });
     let over_3d = pointer.is_some_and(|p| {
-        app.view_rects
+        app.views
+            .view_rects
             .iter()
             .any(|(id, r)| *id == ViewId::Volume && r.contains(p))
     });
@@ -103,11 +105,11 @@ fn app_keys(app: &VolscopeApp, ctx: &egui::Context, out: &mut Vec<Command>) {
 /// What Esc closes: the raw dialog, else the export dialog, else the
 /// shortcut sheet, else the maximised view.
 fn escape(app: &VolscopeApp) -> Command {
-    if app.raw_dialog.is_some() {
+    if app.chrome.raw_dialog.is_some() {
         Command::CloseRawDialog
-    } else if app.export_dialog.is_some() {
+    } else if app.chrome.export_dialog.is_some() {
         Command::CloseExportDialog
-    } else if app.show_help {
+    } else if app.chrome.show_help {
         Command::ToggleHelp
     } else {
         Command::Maximise(None)
@@ -127,7 +129,7 @@ fn compare_keys(
     out: &mut Vec<Command>,
 ) {
     let key = |m: Modifiers, k: Key| pressed(ctx, m, k);
-    if app.compare.is_none() && app.view.scene.enabled && over_3d {
+    if app.documents.compare.is_none() && app.view.scene.enabled && over_3d {
         use crate::gui::scene_preview::Show;
         if key(Modifiers::NONE, Key::B) {
             edit_view(&app.view, out, |v| {
@@ -142,7 +144,7 @@ fn compare_keys(
             edit_view(&app.view, out, |v| v.scene.show = Show::Difference);
         }
     }
-    if app.compare.is_some() {
+    if app.documents.compare.is_some() {
         if over_slice && key(Modifiers::SHIFT, Key::B) {
             edit_view(&app.view, out, |v| v.channel = ChannelView::B);
         }

@@ -43,6 +43,8 @@ pub mod log;
 #[cfg(feature = "app")]
 pub mod panels;
 #[cfg(feature = "app")]
+mod parts;
+#[cfg(feature = "app")]
 pub mod probe;
 #[cfg(feature = "app")]
 pub mod quality;

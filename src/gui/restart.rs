@@ -111,19 +111,19 @@ impl VolscopeApp {
             MAX_RESTARTS
         );
         log::warn!("{msg}");
-        self.warn(msg);
+        self.chrome.warn(msg);
     }
 
     /// The window's device is lost: save the session and start again on
     /// it (see the module docs); after [`MAX_RESTARTS`] say so instead.
     pub(super) fn restart_after_device_loss(&mut self, why: &str) {
-        if self.restart_tried {
+        if self.lifecycle.restart_tried {
             return;
         }
-        self.restart_tried = true;
+        self.lifecycle.restart_tried = true;
         log::error!("the window's GPU device was lost: {why}");
         if restarts_so_far() >= MAX_RESTARTS {
-            self.error(format!(
+            self.chrome.error(format!(
                 "the window's GPU device was lost ({why}) after {} restarts; \
                  not restarting again: save the session (Ctrl+S) and restart volscope",
                 MAX_RESTARTS
@@ -133,20 +133,20 @@ impl VolscopeApp {
         let path = session_path();
         let session = self.session();
         if let Err(e) = save(&session, &path) {
-            self.error(format!(
+            self.chrome.error(format!(
                 "the window's GPU device was lost ({why}) and the session could not be saved \
                  for a restart: {e:#}"
             ));
             return;
         }
-        self.warn(format!(
+        self.chrome.warn(format!(
             "the window's GPU device was lost ({why}): restarting on the session {}",
             path.display()
         ));
-        match &mut self.restarter {
+        match &mut self.lifecycle.restarter {
             Restarter::Exec => {
                 let e = exec(&path, why);
-                self.error(format!("{e:#}"));
+                self.chrome.error(format!("{e:#}"));
             }
             Restarter::Record(paths) => paths.push(path),
         }

@@ -32,7 +32,7 @@ fn physical(v: &crate::volume::Volume) -> bool {
 
 impl VolscopeApp {
     pub(super) fn open(&mut self, p: PathBuf) {
-        self.url_dialog = None;
+        self.chrome.url_dialog = None;
         if session::is_session_file(&p) {
             self.apply(Command::OpenSession(Some(p)));
             return;
@@ -41,16 +41,17 @@ impl VolscopeApp {
             self.open_mesh(&p);
             return;
         }
-        if !self.files.contains(&p) {
-            self.files = vec![p.clone()];
+        if !self.documents.files.contains(&p) {
+            self.documents.files = vec![p.clone()];
         }
         if needs_raw_layout(&p) && !name_layout_fits(&p) {
-            self.raw_dialog = Some(RawDialog::new(p));
+            self.chrome.raw_dialog = Some(RawDialog::new(p));
             return;
         }
-        self.log
+        self.chrome
+            .log
             .push(Level::Info, format!("loading {}", p.display()));
-        self.loader.request(LoadRequest {
+        self.workers.loader.request(LoadRequest {
             path: p,
             raw: None,
             reload: false,
@@ -62,9 +63,9 @@ impl VolscopeApp {
     pub(in crate::gui) fn finish_load(&mut self, done: Loaded) {
         match done.result {
             Ok(doc) => {
-                let same = doc.path == self.doc.path;
+                let same = doc.path == self.documents.doc.path;
                 if let Some(p) = &doc.path {
-                    session::push_recent(&mut self.recent, p);
+                    session::push_recent(&mut self.documents.recent, p);
                 }
                 let verb = if done.request.reload {
                     "reloaded"
@@ -78,24 +79,25 @@ impl VolscopeApp {
                     doc.load_secs
                 );
                 for w in &doc.volume.warnings {
-                    self.log.push(Level::Warning, format!("{}: {w}", doc.name));
+                    self.chrome
+                        .log
+                        .push(Level::Warning, format!("{}: {w}", doc.name));
                 }
-                self.log.push(Level::Info, msg.clone());
-                self.notify(Level::Info, msg);
+                self.chrome.log.push(Level::Info, msg.clone());
+                self.chrome.notify(Level::Info, msg);
                 self.show_document(doc, same || done.request.reload);
-                if let Some(v) = self.pending_view.take() {
-                    let n = self.doc.volume.dims().to_array();
+                if let Some(v) = self.documents.pending_view.take() {
+                    let n = self.documents.doc.volume.dims().to_array();
                     self.view = v;
-                    self.fit_camera = false;
+                    self.views.fit_camera = false;
                     self.view.crosshair = [0, 1, 2].map(|a| self.view.crosshair[a].min(n[a] - 1));
                     self.request_tables();
                 }
             }
             Err(e) => {
-                self.pending_view = None;
+                self.documents.pending_view = None;
                 let msg = format!("could not open {}: {e}", done.request.path.display());
-                self.notify(Level::Error, msg.clone());
-                self.log.push(Level::Error, msg);
+                self.chrome.error(msg);
             }
         }
     }
@@ -113,16 +115,15 @@ impl VolscopeApp {
                     "mesh {name}: {} triangles, shown in the scene preview",
                     m.indices.len() / 3
                 );
-                self.volume_view.scene.mesh = Some((name, std::sync::Arc::new(m)));
+                self.views.volume_view.scene.mesh = Some((name, std::sync::Arc::new(m)));
                 self.view.scene.geometry = "mesh".into();
                 self.view.scene.enabled = true;
-                self.log.push(Level::Info, msg.clone());
-                self.notify(Level::Info, msg);
+                self.chrome.log.push(Level::Info, msg.clone());
+                self.chrome.notify(Level::Info, msg);
             }
             Err(e) => {
                 let msg = format!("could not open {}: {e}", p.display());
-                self.notify(Level::Error, msg.clone());
-                self.log.push(Level::Error, msg);
+                self.chrome.error(msg);
             }
         }
     }
@@ -149,7 +150,7 @@ impl VolscopeApp {
         }
         let range = doc.range(ch);
         let (old, new) = (
-            self.doc.volume.dims().to_array(),
+            self.documents.doc.volume.dims().to_array(),
             doc.volume.dims().to_array(),
         );
         if same_file && old != new {
@@ -168,36 +169,35 @@ impl VolscopeApp {
             self.view.bad_value_overlay = !physical(&doc.volume);
             crate::session::data_defaults::apply(&mut self.view, &doc.volume, &doc.name, range);
             self.view.ruler = None;
-            if let Some(s) = self.start.take() {
+            if let Some(s) = self.documents.start.take() {
                 s.apply(&mut self.view);
             }
             // The whole box in view, whatever its shape: now if the 3D view
             // has a size, else once it is laid out.
-            self.fit_camera = true;
+            self.views.fit_camera = true;
         }
         self.view.use_file_window(doc.file_window(), same_file);
-        self.doc = doc;
-        if self.fit_camera {
-            self.fit_camera = !crate::gui::app::fit_camera_to_view(
+        self.documents.doc = doc;
+        if self.views.fit_camera {
+            self.views.fit_camera = !crate::gui::app::fit_camera_to_view(
                 &mut self.view.camera,
-                &self.doc,
-                &self.view_rects,
+                &self.documents.doc,
+                &self.views.view_rects,
             );
         }
         self.request_tables();
         // A new A: compare it with the same B when the grids still match.
-        if let Some(c) = self.compare.take() {
-            match compare::compare(&self.doc.volume, &c.b) {
+        if let Some(c) = self.documents.compare.take() {
+            match compare::compare(&self.documents.doc.volume, &c.b) {
                 Ok(r) => {
                     let mode = c.mode;
-                    let mut n = Comparison::new(&self.doc.volume, c.b, r);
+                    let mut n = Comparison::new(&self.documents.doc.volume, c.b, r);
                     n.mode = mode;
-                    self.compare = Some(n);
+                    self.documents.compare = Some(n);
                 }
                 Err(e) => {
                     let msg = format!("comparison closed: {e}");
-                    self.notify(Level::Warning, msg.clone());
-                    self.log.push(Level::Warning, msg);
+                    self.chrome.warn(msg);
                 }
             }
         }
@@ -206,19 +206,19 @@ impl VolscopeApp {
     /// Take over a saved session; `open_file` also loads its file.
     pub fn restore_session(&mut self, mut s: Session, open_file: bool) {
         if s.view.sanitise() {
-            self.log.push(
+            self.chrome.log.push(
                 Level::Warning,
                 "the session held view settings out of range; they were reset",
             );
         }
         self.view = s.view;
-        self.fit_camera = false;
-        self.recent = s.recent;
-        self.files = s.files;
+        self.views.fit_camera = false;
+        self.documents.recent = s.recent;
+        self.documents.files = s.files;
         self.request_tables();
         if open_file {
             if let Some(f) = s.file {
-                self.pending_view = Some(self.view.clone());
+                self.documents.pending_view = Some(self.view.clone());
                 match s.raw {
                     Some(r) => self.apply(Command::OpenRaw(f, r.into())),
                     None => self.open(f),
