@@ -137,6 +137,15 @@ fn check_expects_what_the_recipe_says() {
     assert_ne!(r["expect"], "vector", "{r}");
 }
 
+/// The scene's JSON names `usage` on `geometry`.
+fn assert_stage(j: &Value, usage: &str, geometry: &str) {
+    assert_eq!(
+        (j["use"].as_str(), j["geometry"].as_str()),
+        (Some(usage), Some(geometry)),
+        "{j}"
+    );
+}
+
 #[test]
 fn scene_takes_use_and_function_from_the_recipe_or_the_data() {
     let dir = tempfile::tempdir().unwrap();
@@ -150,21 +159,13 @@ fn scene_takes_use_and_function_from_the_recipe_or_the_data() {
     // The marble's recipe: the solid use on the vase, measured.
     let m = bake(dir.path(), "marble", "m.ktx2", &[]);
     let j = scene(&m, &[]);
-    assert_eq!(
-        (j["use"].as_str(), j["geometry"].as_str()),
-        (Some("solid"), Some("vase")),
-        "{j}"
-    );
+    assert_stage(&j, "solid", "vase");
     assert!(j["max_lsb"].as_f64().is_some(), "{j}");
     // A tube light in DDS: unit vectors say light vector, on the wall, with
     // nothing to compare with until the function is named.
     let t = bake(dir.path(), "tube-light", "t.dds", &[]);
     let j = scene(&t, &[]);
-    assert_eq!(
-        (j["use"].as_str(), j["geometry"].as_str()),
-        (Some("light-vector"), Some("wall")),
-        "{j}"
-    );
+    assert_stage(&j, "light-vector", "wall");
     assert!(j["max_lsb"].is_null(), "{j}");
     // Named, the function takes the bake's defaults: the same error as the
     // same bake whose KTX2 recipe names it.
@@ -180,11 +181,7 @@ fn scene_takes_use_and_function_from_the_recipe_or_the_data() {
     // seen on the floor.
     let p = bake(dir.path(), "point-light", "p.dds", &[]);
     let j = scene(&p, &[]);
-    assert_eq!(
-        (j["use"].as_str(), j["geometry"].as_str()),
-        (Some("attenuation"), Some("floor")),
-        "{j}"
-    );
+    assert_stage(&j, "attenuation", "floor");
     // A name that is no function is refused with the list.
     let o = volscope(&["scene", &t, "--analytic", "sphere", "-o", png]);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -189,20 +189,25 @@ fn the_first_frame_and_reset_view_fit_the_whole_box() {
         h.step();
     }
     assert_eq!(h.state().view().camera.distance, zoomed.distance);
-    use egui_kittest::kittest::Queryable;
-    h.get_by_label("3D rendering").scroll_to_me();
+    // R over the 3D view is Reset view.
+    let (_, r) = *h
+        .state()
+        .view_rects()
+        .iter()
+        .find(|(v, _)| *v == ViewId::Volume)
+        .unwrap();
+    h.hover_at(r.center());
     h.step();
-    h.get_by_label("3D rendering").click();
-    for _ in 0..3 {
-        h.step();
-    }
-    h.get_by_label("Reset").scroll_to_me();
-    h.step();
-    h.get_by_label("Reset").click();
+    h.key_press(egui::Key::R);
     for _ in 0..4 {
         h.step();
     }
-    assert!(h.state().view().camera.distance > zoomed.distance);
+    let d = h.state().view().camera.distance;
+    assert!(
+        d > zoomed.distance,
+        "R did not reset: {d} after the zoom to {}",
+        zoomed.distance
+    );
     assert_box_in_view(&h, "after Reset");
     // A tall, narrow window.
     h.set_size(egui::vec2(700.0, 1100.0));

@@ -223,7 +223,7 @@ fn shift_drag_measures_a_line_and_plots_its_profile() {
     let len = r.length(&h.state().document().volume);
     assert_eq!(len.unit, "voxels");
     assert!((len.value - (r.b[0] - r.a[0]) as f64).abs() < 1e-3);
-    let label = format!("length {:.2} voxels", len.value);
+    let label = format!("length {} voxels", volscope::volume::sig6(len.value));
     assert!(
         h.query_all_by_label_contains(&label).next().is_some(),
         "no '{label}' in the profile window"

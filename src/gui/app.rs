@@ -84,6 +84,9 @@ impl VolscopeApp {
         let colour = crate::volume::kind::is_colour(&app.documents.doc.volume);
         app.view
             .fit_to(app.documents.doc.volume.dims(), range, false, colour);
+        let doc = &app.documents.doc;
+        let file_use = crate::scene::defaults::default_use(&doc.volume, &doc.name, None);
+        app.view.scene.start_on(file_use);
         app.request_tables();
         app.chrome.log.push(
             Level::Info,

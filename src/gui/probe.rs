@@ -102,17 +102,29 @@ pub fn trilinear(vol: &Volume, p: [f64; 3], c: u8) -> f32 {
     lerp(lerp(x00, x10, f[1]), lerp(x01, x11, f[1]), f[2])
 }
 
-/// Format a float for the probe and texel labels: at most six significant
-/// digits, never hiding NaN or Inf.
+/// Format a float for the probe, the statistics and texel labels: short
+/// (four decimals at most, so the side panel stays narrow), never more
+/// than six significant digits, never hiding NaN or Inf.
 pub fn fmt_value(x: f32) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {
         if x > 0.0 { "+Inf" } else { "−Inf" }.into()
-    } else {
+    } else if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
         // Through the f32's shortest decimal form, so 1e-5 is not shown as
         // the 9.99999e-6 its widening to f64 reads as.
         crate::volume::sig6(x.to_string().parse().unwrap_or(x as f64))
+    } else {
+        let s = format!("{x:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        let digits = s.trim_start_matches(['-', '0', '.']).replace('.', "").len();
+        if digits > 6 {
+            crate::volume::sig6(x as f64)
+        } else if s.is_empty() || s == "-" {
+            "0".into()
+        } else {
+            s.into()
+        }
     }
 }
 
@@ -178,5 +190,7 @@ mod tests {
         assert_eq!(fmt_value(1e-5), "1e-5");
         assert_eq!(fmt_value(-1234.5678), "-1234.57");
         assert_eq!(fmt_value(3_071_000.0), "3.071e6");
+        assert_eq!(fmt_value(0.21176471), "0.2118");
+        assert_eq!(fmt_value(99.123456), "99.1235");
     }
 }

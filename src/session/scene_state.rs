@@ -48,10 +48,12 @@ impl Default for SceneState {
         Self {
             enabled: false,
             usage: None,
-            file_use: Use::LightVector,
+            // Solid works for any channel count, as a session from before
+            // the file's use was kept finds it.
+            file_use: Use::Solid,
             analytic: None,
-            geometry: "wall".into(),
-            placement: Placement::parse("0,0,-0.3,0,0,0,1.5").unwrap_or_default(),
+            geometry: "vase".into(),
+            placement: Placement::parse(Use::Solid.stage().placement).unwrap_or_default(),
             show: Show::Baked,
             bump: 0.3,
             fog_spacing: 1.0,

@@ -294,7 +294,7 @@ mod tests {
             v.scene.placement, d.placement,
             "a zero scale cannot be inverted"
         );
-        assert_eq!((v.scene.bump, v.scene.geometry.as_str()), (d.bump, "wall"));
+        assert_eq!((v.scene.bump, v.scene.geometry.as_str()), (d.bump, "vase"));
     }
 
     #[test]

@@ -75,7 +75,8 @@ fn mapping_controls(ui: &mut egui::Ui, v: &mut ViewState, doc: &Document) {
         Mapping::Tf => Pick::Tf,
     };
     let mut pick = was;
-    ui.horizontal(|ui| {
+    // Wrapped, so the three choices never widen the side panel.
+    ui.horizontal_wrapped(|ui| {
         ui.radio_value(&mut pick, Pick::Stored, "As stored")
             .on_hover_text("The stored values themselves: a colour texture's own colours");
         ui.radio_value(&mut pick, Pick::Window, "Window/level")

@@ -15,8 +15,8 @@ pub struct Lifecycle {
     pub(in crate::gui) persist: bool,
     /// Smoothed CPU time per frame, milliseconds.
     pub(in crate::gui) frame_ms: f32,
-    /// `VOLSCOPE_FRAME_LOG` set: print every frame's interval, CPU time and
-    /// 3D render time to stderr; `=continuous` also repaints every frame, to
+    /// `VOLSCOPE_FRAME_LOG` set: print every frame's interval, CPU time, 3D
+    /// render time and where the last paint went to stderr; `=continuous` also repaints every frame, to
     /// measure what painting the window costs by itself.
     pub(in crate::gui) frame_log: Option<Instant>,
     /// Frames laid out so far.
@@ -65,15 +65,25 @@ impl Lifecycle {
         let now = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64());
+        // The previous frame's paint (eframe paints after `ui` returns):
+        // texture uploads, acquiring the surface, submit and present.
+        let p = eframe::egui_wgpu::winit::last_paint_times();
         // One line per frame, parsed by scripts/measure-fps.
         eprintln!(
-            "frame t={now:.6} dt={:.2} ui={ms:.2} 3d={:.2} slices={} size={}x{} reduced={}",
+            "frame t={now:.6} dt={:.2} ui={ms:.2} 3d={:.2} slices={} size={}x{} reduced={} \
+             paint={:.2} upload={:.2} upload_kb={} acquire={:.2} submit={:.2} present={:.2}",
             last.elapsed().as_secs_f32() * 1000.0,
             f.map_or(0.0, |f| if f.rendered { f.render_ms } else { 0.0 }),
             f.map_or(0, |f| f.slices),
             f.map_or(0, |f| f.size[0]),
             f.map_or(0, |f| f.size[1]),
             u8::from(volume_view.reduced),
+            p.total_ms,
+            p.upload_ms,
+            p.upload_bytes / 1024,
+            p.acquire_ms,
+            p.submit_ms,
+            p.present_ms,
         );
         *last = Instant::now();
         if std::env::var_os("VOLSCOPE_FRAME_LOG").is_some_and(|v| v == "continuous") {
