@@ -90,7 +90,11 @@ pub fn native_options() -> eframe::NativeOptions {
             },
             ..Default::default()
         },
-        dithering: std::env::var_os("VOLSCOPE_DITHER").is_none_or(|v| v != "0"),
+        // Off unless VOLSCOPE_DITHER=1: the window then shows the rendered
+        // colours exactly (dithering moves each pixel by up to half a step,
+        // which a colour picker or a window screenshot would read), and a
+        // software rasterizer does not shade the noise for every fragment.
+        dithering: std::env::var_os("VOLSCOPE_DITHER").is_some_and(|v| v == "1"),
         persist_window: true,
         ..Default::default()
     }
