@@ -1,5 +1,6 @@
 //! Uploads on lavapipe: BC blocks against their CPU decode, the fallbacks
-//! for missing features, shrinking over the 3D limit, and planes.
+//! for missing features, shrinking over the 3D limit, planes, and the
+//! texels that slab-by-slab uploads leave in a texture.
 
 mod gpu_common;
 use gpu_common::*;
@@ -195,4 +196,189 @@ fn planes_show_the_voxels() {
         )
         .unwrap_err();
     assert!(e.to_string().contains("0 to 15"), "{e}");
+}
+
+/// The bytes of mip level `mip` of a 3D `texture` of `format`, `size`
+/// texels at that level, block rows packed tight as uploads read them.
+fn read_texture(tex: &wgpu::Texture, mip: u32, size: [u32; 3]) -> Vec<u8> {
+    let c = ctx();
+    let format = tex.format();
+    let (bw, bh) = format.block_dimensions();
+    let bb = format.block_copy_size(None).unwrap() as usize;
+    let (cols, rows) = (size[0].div_ceil(bw), size[1].div_ceil(bh));
+    let tight = cols as usize * bb;
+    let padded = tight.div_ceil(256) * 256;
+    let buf = c.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("texture readback"),
+        size: (padded * rows as usize * size[2] as usize) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = c.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: tex,
+            mip_level: mip,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded as u32),
+                rows_per_image: Some(rows),
+            },
+        },
+        wgpu::Extent3d {
+            width: cols * bw,
+            height: rows * bh,
+            depth_or_array_layers: size[2],
+        },
+    );
+    c.queue.submit([enc.finish()]);
+    let slice = buf.slice(..);
+    volscope::render::readback::map_read(c, &slice).unwrap();
+    let view = slice.get_mapped_range().unwrap();
+    view.chunks_exact(padded)
+        .flat_map(|r| &r[..tight])
+        .copied()
+        .collect()
+}
+
+/// A 3D texture for the slab tests.
+fn texture_3d(format: wgpu::TextureFormat, size: [u32; 3], mips: u32) -> wgpu::Texture {
+    ctx().device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("slab test"),
+        size: wgpu::Extent3d {
+            width: size[0],
+            height: size[1],
+            depth_or_array_layers: size[2],
+        },
+        mip_level_count: mips,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_DST
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// Writing a level in slabs (whole slices, rows within a slice, flushed
+/// as the budget fills) gives the texture one write gives, byte for byte,
+/// and so does a strided box of a larger level (as chunks are cut).
+#[test]
+fn slab_uploads_match_one_write() {
+    use volscope::render::staging::{write_box, BoxSource, BoxTarget, StagingBudget};
+    let c = ctx();
+    // Rg8: 74-byte rows, not a multiple of the 256-byte copy alignment.
+    let (format, tb) = (wgpu::TextureFormat::Rg8Unorm, 2usize);
+    let size = [37u32, 29, 11];
+    let bytes: Vec<u8> = (0..size.iter().product::<u32>() as usize * tb)
+        .map(|i| (i * 31 + i / 97) as u8)
+        .collect();
+    let row = size[0] as usize * tb;
+    let whole = texture_3d(format, size, 1);
+    c.queue.write_texture(
+        whole.as_image_copy(),
+        &bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(row as u32),
+            rows_per_image: Some(size[1]),
+        },
+        wgpu::Extent3d {
+            width: size[0],
+            height: size[1],
+            depth_or_array_layers: size[2],
+        },
+    );
+    c.flush_uploads();
+    let want = read_texture(&whole, 0, size);
+    assert_eq!(want, bytes);
+    let src = BoxSource {
+        bytes: &bytes,
+        row_stride: row,
+        rows_per_image: size[1],
+    };
+    // Five rows per slab (rows within a slice), then three slices per slab
+    // (a remainder of two), each with a budget that flushes every few.
+    for (slab, limit) in [(5 * row, 1000), (3 * row * size[1] as usize, 5000)] {
+        let tex = texture_3d(format, size, 1);
+        let mut budget = StagingBudget::with_limit(c, limit);
+        let dst = BoxTarget {
+            texture: &tex,
+            mip: 0,
+            origin: [0; 3],
+            blocks: size,
+            block_dims: (1, 1),
+            block_bytes: tb,
+        };
+        write_box(c, &mut budget, src, dst, slab);
+        budget.finish();
+        assert!(read_texture(&tex, 0, size) == want, "slabs of {slab} bytes");
+    }
+    // A box from (5, 3, 2) of 20 × 17 × 6 texels, in slabs of 4 rows.
+    let (at, part) = ([5usize, 3, 2], [20u32, 17, 6]);
+    let first = (at[2] * size[1] as usize + at[1]) * row + at[0] * tb;
+    let tex = texture_3d(format, part, 1);
+    let mut budget = StagingBudget::with_limit(c, 700);
+    let dst = BoxTarget {
+        texture: &tex,
+        mip: 0,
+        origin: [0; 3],
+        blocks: part,
+        block_dims: (1, 1),
+        block_bytes: tb,
+    };
+    let boxed = BoxSource {
+        bytes: &bytes[first..],
+        ..src
+    };
+    write_box(c, &mut budget, boxed, dst, 4 * part[0] as usize * tb);
+    budget.finish();
+    let mut cut = Vec::new();
+    for z in 0..part[2] as usize {
+        for y in 0..part[1] as usize {
+            let o = first + (z * size[1] as usize + y) * row;
+            cut.extend_from_slice(&bytes[o..o + part[0] as usize * tb]);
+        }
+    }
+    assert!(read_texture(&tex, 0, part) == cut, "the strided box");
+}
+
+/// Every level written by an upload holds the prepared bytes: CPU-built
+/// mips down to 1³, and BC blocks in block rows.
+#[test]
+fn uploaded_levels_hold_the_prepared_bytes() {
+    let c = ctx();
+    let mips = UploadOptions {
+        mips: true,
+        ..Default::default()
+    };
+    let v = sphere(24);
+    let p = PreparedVolume::new(&v, c.caps, 4096, &filterable, mips).unwrap();
+    assert!(p.levels.len() > 3);
+    let bc = PreparedVolume::for_context(
+        &bc4_volume(32),
+        c,
+        UploadOptions {
+            use_bc: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(bc.bc.is_some(), "{:?}", bc.notes);
+    for p in [p, bc] {
+        let d = p.dims;
+        let tex = texture_3d(p.format, [d.w, d.h, d.d], p.levels.len() as u32);
+        p.write_levels(c, &tex, None).unwrap();
+        for (l, want) in p.levels.iter().enumerate() {
+            let d = p.level_dims(l);
+            let got = read_texture(&tex, l as u32, [d.w, d.h, d.d]);
+            assert!(&got == want, "{:?} level {l} ({d})", p.format);
+        }
+    }
 }

@@ -214,6 +214,11 @@ pub fn run(mut a: RenderArgs) -> Result<()> {
     let v = std::sync::Arc::new(v);
     let vt = upload_volume(&ctx, &v, filter, mode)?;
     let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
+    // The draw reads the texture only (a streamed pool keeps its own
+    // share of the volume): on a CPU device the texture is host memory
+    // too, so holding the samples through the draw would keep the volume
+    // in memory twice while the shaders compile and the frame renders.
+    drop(v);
     let mut tables = TfTextures::new(&ctx, &tf)?;
     let out = Target::new(&ctx, a.width, a.height, target)?;
     let mut summary = summary_for(&a, &ctx, &vt, &tf, &settings, &camera, target);

@@ -25,6 +25,7 @@
 //! own mip chain would not line up with the whole level's texels; the
 //! shader blends two levels itself.
 
+use super::staging::{write_box, BoxSource, BoxTarget, StagingBudget, SLAB_BYTES};
 use super::{GpuContext, RenderError};
 use crate::volume::Dims;
 use wgpu::util::DeviceExt;
@@ -167,6 +168,7 @@ impl ChunkTextures {
         let chunks = layout.chunks();
         let mut bytes = 0u64;
         let views = ctx.scoped("uploading the volume's chunks", || {
+            let mut budget = StagingBudget::new(ctx);
             let mut views = Vec::with_capacity(chunks.len());
             for (li, start, size) in &chunks {
                 let l = &layout.levels[*li];
@@ -191,45 +193,30 @@ impl ChunkTextures {
                 });
                 let row = l.dims.w as usize * texel_bytes;
                 let slice = row * l.dims.h as usize;
-                // One z slab of the chunk at a time keeps each copy's source
-                // range small.
-                for z in 0..size[2] {
-                    let offset = (start[2] + z) as usize * slice
-                        + start[1] as usize * row
-                        + start[0] as usize * texel_bytes;
-                    let len = (size[1] as usize - 1) * row + size[0] as usize * texel_bytes;
-                    if let Some(src) = data.get(offset..offset + len) {
-                        ctx.queue.write_texture(
-                            wgpu::TexelCopyTextureInfo {
-                                texture: &tex,
-                                mip_level: 0,
-                                origin: wgpu::Origin3d { x: 0, y: 0, z },
-                                aspect: wgpu::TextureAspect::All,
-                            },
-                            src,
-                            wgpu::TexelCopyBufferLayout {
-                                offset: 0,
-                                bytes_per_row: Some(row as u32),
-                                rows_per_image: Some(size[1]),
-                            },
-                            wgpu::Extent3d {
-                                width: size[0],
-                                height: size[1],
-                                depth_or_array_layers: 1,
-                            },
-                        );
-                    }
-                }
-                let chunk_bytes =
-                    size.iter().map(|&s| s as u64).product::<u64>() * texel_bytes as u64;
-                bytes += chunk_bytes;
-                // Free the staging copies chunk by chunk (see
-                // `GpuContext::flush_uploads`).
-                if chunk_bytes >= 16 << 20 {
-                    ctx.flush_uploads();
-                }
+                let first = start[2] as usize * slice
+                    + start[1] as usize * row
+                    + start[0] as usize * texel_bytes;
+                // The chunk's box of its level, written in slabs whose
+                // staging copies are freed as the budget fills (a chunk
+                // can be as large as the 3D limit allows).
+                let src = BoxSource {
+                    bytes: data.get(first..).unwrap_or(&[]),
+                    row_stride: row,
+                    rows_per_image: l.dims.h,
+                };
+                let dst = BoxTarget {
+                    texture: &tex,
+                    mip: 0,
+                    origin: [0; 3],
+                    blocks: *size,
+                    block_dims: (1, 1),
+                    block_bytes: texel_bytes,
+                };
+                write_box(ctx, &mut budget, src, dst, SLAB_BYTES);
+                bytes += size.iter().map(|&s| s as u64).product::<u64>() * texel_bytes as u64;
                 views.push(tex.create_view(&Default::default()));
             }
+            budget.finish();
             views
         })?;
         let table = ctx

@@ -44,6 +44,7 @@ pub mod resample;
 pub mod residency;
 pub mod scene_pass;
 pub mod slicer;
+pub mod staging;
 pub mod table_read;
 pub mod tables;
 pub mod texels;

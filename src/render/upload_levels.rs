@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::render::bricks::BrickGrid;
+use crate::render::staging::{write_box, BoxSource, BoxTarget, StagingBudget, SLAB_BYTES};
 use crate::render::{GpuContext, RenderError};
 use crate::volume::{Dims, Volume};
 
@@ -166,53 +167,51 @@ impl PreparedVolume {
                 view_formats: &[],
             })
         })?;
-        let (bw, bh) = self.format.block_dimensions();
+        self.write_levels(ctx, &tex, source)?;
+        Ok(tex)
+    }
+
+    /// Write every level into `tex`, a texture of this format, size and
+    /// level count (made by the caller when it needs other usages, as a
+    /// test that reads the texels back does), reading a level 0 left in
+    /// `source`. Each level goes in slabs of a few MiB whose staging copies
+    /// are freed as they fill a small budget ([`crate::render::staging`]).
+    pub fn write_levels(
+        &self,
+        ctx: &GpuContext,
+        tex: &wgpu::Texture,
+        source: Option<&Volume>,
+    ) -> Result<(), RenderError> {
+        if self.level0_in_source && source.is_none() {
+            return Err(level0_missing());
+        }
+        let block_dims = self.format.block_dimensions();
         let block_bytes = self.format.block_copy_size(None).unwrap_or(4) as usize;
         ctx.scoped("uploading the volume", || {
-            let mut flushed = 0usize;
+            let mut budget = StagingBudget::new(ctx);
             for l in 0..self.levels.len() {
-                let data = self.level_bytes(l, source).unwrap_or(&[]);
                 let ld = self.level_dims(l);
-                let (blocks_w, blocks_h) = (ld.w.div_ceil(bw), ld.h.div_ceil(bh));
-                let row = blocks_w as usize * block_bytes;
-                let slice = row * blocks_h as usize;
-                // Upload in chunks of slices so the staging buffer stays small.
-                let per_chunk = ((32usize << 20) / slice.max(1)).clamp(1, ld.d as usize);
-                let mut z = 0u32;
-                while z < ld.d {
-                    let n = (per_chunk as u32).min(ld.d - z);
-                    let start = z as usize * slice;
-                    let end = start + n as usize * slice;
-                    if let Some(bytes) = data.get(start..end) {
-                        ctx.queue.write_texture(
-                            wgpu::TexelCopyTextureInfo {
-                                texture: &tex,
-                                mip_level: l as u32,
-                                origin: wgpu::Origin3d { x: 0, y: 0, z },
-                                aspect: wgpu::TextureAspect::All,
-                            },
-                            bytes,
-                            wgpu::TexelCopyBufferLayout {
-                                offset: 0,
-                                bytes_per_row: Some(row as u32),
-                                rows_per_image: Some(blocks_h),
-                            },
-                            wgpu::Extent3d {
-                                width: blocks_w * bw,
-                                height: blocks_h * bh,
-                                depth_or_array_layers: n,
-                            },
-                        );
-                    }
-                    z += n;
-                    flushed += n as usize * slice;
-                    if flushed >= 128 << 20 {
-                        ctx.flush_uploads();
-                        flushed = 0;
-                    }
-                }
+                let blocks = [
+                    ld.w.div_ceil(block_dims.0),
+                    ld.h.div_ceil(block_dims.1),
+                    ld.d,
+                ];
+                let src = BoxSource {
+                    bytes: self.level_bytes(l, source).unwrap_or(&[]),
+                    row_stride: blocks[0] as usize * block_bytes,
+                    rows_per_image: blocks[1],
+                };
+                let dst = BoxTarget {
+                    texture: tex,
+                    mip: l as u32,
+                    origin: [0; 3],
+                    blocks,
+                    block_dims,
+                    block_bytes,
+                };
+                write_box(ctx, &mut budget, src, dst, SLAB_BYTES);
             }
-        })?;
-        Ok(tex)
+            budget.finish();
+        })
     }
 }
