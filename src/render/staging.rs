@@ -159,8 +159,9 @@ pub struct BoxTarget<'a> {
 }
 
 /// Write a box of texels from `src` into `dst` in slabs of at most
-/// `slab_bytes`, counting each in `budget`. Slabs the source does not
-/// reach are left out, as one short write would be.
+/// `slab_bytes`, counting each in `budget`. A slab past the end of the
+/// source is skipped, leaving its texels zero, where one write of the
+/// whole short box would have been refused.
 pub fn write_box(
     ctx: &GpuContext,
     budget: &mut StagingBudget,
