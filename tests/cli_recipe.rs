@@ -47,10 +47,8 @@ fn recorded_by_the_format(path: &str) -> Value {
             let m = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(&bytes), false)
                 .unwrap();
             let attrs = &m.headers[0].own_attributes.other;
-            match attrs
-                .iter()
-                .find(|(k, _)| k.to_string() == "volscope-recipe")
-            {
+            let key = "volscope-recipe";
+            match attrs.iter().find(|(k, _)| *k == key) {
                 Some((_, exr::meta::attribute::AttributeValue::Text(t))) => t.to_string(),
                 other => panic!("no volscope-recipe text attribute: {other:?}"),
             }

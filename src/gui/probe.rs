@@ -191,6 +191,6 @@ mod tests {
         assert_eq!(fmt_value(-1234.5678), "-1234.57");
         assert_eq!(fmt_value(3_071_000.0), "3.071e6");
         assert_eq!(fmt_value(0.21176471), "0.2118");
-        assert_eq!(fmt_value(99.123456), "99.1235");
+        assert_eq!(fmt_value(99.12345), "99.1235");
     }
 }

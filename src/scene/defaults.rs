@@ -171,7 +171,7 @@ fn falls_off_from_centre(v: &Volume) -> bool {
         n += 1;
     }
     let range = hi - lo;
-    if n == 0 || !(range > 0.0) {
+    if n == 0 || range.is_nan() || range <= 0.0 {
         return false;
     }
     let corners = (0..8)
