@@ -47,7 +47,7 @@ impl AxisView {
 }
 
 /// Orbit camera state.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct OrbitCamera {
     /// Rotation around the world up axis (y), radians.
     pub yaw: f32,
@@ -81,6 +81,22 @@ impl Default for OrbitCamera {
             fov_y: 40f32.to_radians(),
             fitted: None,
         }
+    }
+}
+
+/// Two cameras are the same when they show the same view: whether one is
+/// still fitted to a box is how it reacts to the next layout, not part of
+/// what it shows (and not saved).
+impl PartialEq for OrbitCamera {
+    fn eq(&self, o: &Self) -> bool {
+        (
+            self.yaw,
+            self.pitch,
+            self.distance,
+            self.target,
+            self.perspective,
+            self.fov_y,
+        ) == (o.yaw, o.pitch, o.distance, o.target, o.perspective, o.fov_y)
     }
 }
 
