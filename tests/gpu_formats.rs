@@ -271,7 +271,7 @@ fn texture_3d(format: wgpu::TextureFormat, size: [u32; 3], mips: u32) -> wgpu::T
 /// and so does a strided box of a larger level (as chunks are cut).
 #[test]
 fn slab_uploads_match_one_write() {
-    use volscope::render::staging::{write_box, BoxSource, BoxTarget, StagingBudget};
+    use volscope::render::staging::{write_box, BoxSource, StagingBudget};
     let c = ctx();
     // Rg8: 74-byte rows, not a multiple of the 256-byte copy alignment.
     let (format, tb) = (wgpu::TextureFormat::Rg8Unorm, 2usize);
@@ -308,14 +308,7 @@ fn slab_uploads_match_one_write() {
     for (slab, limit) in [(5 * row, 1000), (3 * row * size[1] as usize, 5000)] {
         let tex = texture_3d(format, size, 1);
         let mut budget = StagingBudget::with_limit(c, limit);
-        let dst = BoxTarget {
-            texture: &tex,
-            mip: 0,
-            origin: [0; 3],
-            blocks: size,
-            block_dims: (1, 1),
-            block_bytes: tb,
-        };
+        let dst = level0(&tex, size, tb);
         write_box(c, &mut budget, src, dst, slab);
         budget.finish();
         assert!(read_texture(&tex, 0, size) == want, "slabs of {slab} bytes");
@@ -325,14 +318,7 @@ fn slab_uploads_match_one_write() {
     let first = (at[2] * size[1] as usize + at[1]) * row + at[0] * tb;
     let tex = texture_3d(format, part, 1);
     let mut budget = StagingBudget::with_limit(c, 700);
-    let dst = BoxTarget {
-        texture: &tex,
-        mip: 0,
-        origin: [0; 3],
-        blocks: part,
-        block_dims: (1, 1),
-        block_bytes: tb,
-    };
+    let dst = level0(&tex, part, tb);
     let boxed = BoxSource {
         bytes: &bytes[first..],
         ..src
@@ -380,5 +366,21 @@ fn uploaded_levels_hold_the_prepared_bytes() {
             let got = read_texture(&tex, l as u32, [d.w, d.h, d.d]);
             assert!(&got == want, "{:?} level {l} ({d})", p.format);
         }
+    }
+}
+
+/// All of level 0 of `texture`: `blocks` texels of `tb` bytes each.
+fn level0(
+    texture: &wgpu::Texture,
+    blocks: [u32; 3],
+    tb: usize,
+) -> volscope::render::staging::BoxTarget<'_> {
+    volscope::render::staging::BoxTarget {
+        texture,
+        mip: 0,
+        origin: [0; 3],
+        blocks,
+        block_dims: (1, 1),
+        block_bytes: tb,
     }
 }
