@@ -10,23 +10,7 @@ use std::path::Path;
 /// The key of the settings text in both formats.
 pub const SETTINGS_KEY: &str = "volscope-render";
 
-/// ASCII-only text (non-ASCII as JSON `\uXXXX` escapes): tEXt chunks are
-/// Latin-1 and EXR text attributes are bytes, and JSON reads the escapes
-/// back as the original characters.
-pub fn ascii(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        if c.is_ascii() {
-            out.push(c);
-        } else {
-            let mut b = [0u16; 2];
-            for u in c.encode_utf16(&mut b) {
-                out.push_str(&format!("\\u{u:04x}"));
-            }
-        }
-    }
-    out
-}
+pub use crate::volume::recipe::ascii;
 
 fn encoding(what: &str, e: impl std::fmt::Display) -> FormatError {
     FormatError::Invalid(format!("encoding the {what}: {e}"))

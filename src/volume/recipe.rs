@@ -58,18 +58,7 @@ impl Recipe {
         for (k, v) in &self.pairs {
             m.insert(k.clone(), Value::String(v.clone()));
         }
-        let mut out = String::new();
-        for c in Value::Object(m).to_string().chars() {
-            if c.is_ascii() {
-                out.push(c);
-            } else {
-                let mut units = [0u16; 2];
-                for u in c.encode_utf16(&mut units) {
-                    out.push_str(&format!("\\u{u:04x}"));
-                }
-            }
-        }
-        out
+        ascii(&Value::Object(m).to_string())
     }
 
     /// Read a recipe back from its JSON; None when the text is not a JSON
@@ -116,6 +105,25 @@ impl super::Volume {
     pub fn recipe_pairs(&self) -> &[(String, String)] {
         self.recipe.as_ref().map_or(&self.metadata, |r| &r.pairs)
     }
+}
+
+/// ASCII-only text (non-ASCII as JSON `\uXXXX` escapes): PNG tEXt chunks
+/// are Latin-1, EXR text attributes are bytes, NRRD and MetaImage readers
+/// expect plain header lines, and JSON reads the escapes back as the
+/// original characters.
+pub fn ascii(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if c.is_ascii() {
+            out.push(c);
+        } else {
+            let mut b = [0u16; 2];
+            for u in c.encode_utf16(&mut b) {
+                out.push_str(&format!("\\u{u:04x}"));
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
