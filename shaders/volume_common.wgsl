@@ -88,7 +88,8 @@ fn filter_mode() -> u32 {
 }
 
 // Bit 0 premultiplied texels, bits 1-3 mirror-once per axis, bit 4 brick
-// skipping, bits 8-10 the volume's channel count.
+// skipping (empty bricks in the composites, bricks that cannot change the
+// ray in MIP and MinIP), bits 8-10 the volume's channel count.
 fn flags() -> u32 {
     if (FLAGS != 4294967295u) {
         return FLAGS;

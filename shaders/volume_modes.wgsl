@@ -3,7 +3,9 @@
 // iso-value crossing, and Blinn-Phong lighting from on-the-fly central
 // differences (also used by the shaded composite). Sample points are the
 // same view-aligned planes the composite uses, so a mode's sampling error
-// shrinks with the slice spacing exactly as the composite's does.
+// shrinks with the slice spacing exactly as the composite's does. MIP and
+// MinIP step over bricks that cannot change the ray's running maximum or
+// minimum (brick_bounds, group 1 binding 2).
 
 // Keep in sync with RenderMode::code in src/render/mode.rs.
 const MODE_COMPOSITE: u32 = 0u;
@@ -25,6 +27,19 @@ fn render_mode() -> u32 {
         return RENDER_MODE;
     }
     return frame.mode.x;
+}
+
+// Pipeline-overridable copy of whether MIP is depth-cued (mode_params.y >
+// 0; 255: read the frame block). Baked in so that plain MIP does not also
+// evaluate the cue's exp() per sample where both sides of a uniform branch
+// run (lavapipe).
+override DEPTH_CUED: u32 = 255u;
+
+fn depth_cued() -> bool {
+    if (DEPTH_CUED != 255u) {
+        return DEPTH_CUED == 1u;
+    }
+    return frame.mode_params.y > 0.0;
 }
 
 fn scalar_at(p: vec3<f32>, lod: f32) -> f32 {
@@ -107,9 +122,100 @@ fn projected(u: f32) -> vec4<f32> {
     return vec4<f32>(tf_lookup(u).rgb, 1.0);
 }
 
+// Per brick (one texel each), the least (x) and greatest (y) value a
+// sample inside it can take, for MIP and MinIP (src/render/brick_bounds.rs).
+// A texture rather than a buffer: lavapipe loads a buffer at varying
+// indices one lane at a time, a texel fetch for all lanes at once. Bound
+// for every compute pipeline; read only when flags() bit 4 is set.
+@group(1) @binding(2) var brick_bounds: texture_3d<f32>;
+
+// A ray's walk through the brick grid for MIP and MinIP, in brick units
+// (brick i spans [i, i + 1) on each axis) as a function of the plane
+// index k: the point on plane k is q0 + k·dq. What brick_at
+// (slice_compute.wgsl) divides by per brick is done here once per ray: on
+// a SIMD CPU (lavapipe) a brick test
+// costs its whole code at every loop iteration it is in, whichever lanes
+// need it, so it must cost little next to the samples it can save.
+struct BrickWalk {
+    q0: vec3<f32>,     // the ray's point on plane 0
+    dq: vec3<f32>,     // its step from one plane to the next
+    inv_dq: vec3<f32>, // 1 / dq, finite
+    ahead: vec3<f32>,  // 1 where the ray leaves a brick by its upper face
+    word: u32,         // which bound to read: 0 the least, 1 the greatest
+};
+
+// The walk of the ray o + t·d whose plane k lies at t = t0 + k·dt.
+fn brick_walk(o: vec3<f32>, d: vec3<f32>, t0: f32, dt: f32, word: u32) -> BrickWalk {
+    let h = frame.box_half.xyz;
+    let per_world = vec3<f32>(volume_dims()) / (f32(frame.bricks.w) * 2.0 * h);
+    let dq = d * per_world * dt;
+    let inv = safe_inverse(dq);
+    let ahead = select(vec3<f32>(0.0), vec3<f32>(1.0), inv > vec3<f32>(0.0));
+    return BrickWalk((o + d * t0 + h) * per_world, dq, inv, ahead, word);
+}
+
+// The brick the ray is in on plane k: x is the first plane past it (the
+// exit rounded up; at least k), y the brick's bound (the least or the
+// greatest value a sample in it can take, as w.word says). A point a
+// rounding error outside the grid is clamped into it, and a plane a
+// rounding error past the exit still reads only the brick's apron, which
+// the bound covers.
+fn brick_bound_at(w: BrickWalk, k: u32) -> vec2<f32> {
+    let q = w.q0 + w.dq * f32(k);
+    let last = vec3<f32>(frame.bricks.xyz) - vec3<f32>(1.0);
+    let bf = clamp(floor(q), vec3<f32>(0.0), last);
+    let exit = (bf + w.ahead - w.q0) * w.inv_dq;
+    let k_next = max(ceil(min(min(exit.x, exit.y), exit.z)), f32(k));
+    let b = textureLoad(brick_bounds, vec3<u32>(bf), 0);
+    return vec2<f32>(k_next, select(b.x, b.y, w.word == 1u));
+}
+
+// Tests set this to see that projections skip: the pixel's alpha is then
+// the number of samples its ray stepped over instead of 1.
+override COUNT_SKIPS: bool = false;
+
+// Headroom on the depth-cued bound below for the rounding of exp(), which
+// is not exactly monotonic: ten ulps or more, still far below an 8-bit step.
+const CUE_SLACK: f32 = 1.00001;
+
+// Whether no sample of a brick whose bound is `bound` (brick_bound_at),
+// the first of them at ray parameter t, can change the running `best` of
+// MIP or MinIP. Plain MIP and MinIP compare the raw value, which is what
+// they take the maximum or minimum of (the colour map comes after).
+// Depth-cued MIP maximises u·exp(−k·d): u over the brick is at most the TF
+// coordinate of the bound on the side the domain rises to (tf_u is
+// monotonic), and the cue only falls further along the ray.
+fn brick_cannot_change(mode: u32, best: f32, bound: f32, t: f32, t_in: f32) -> bool {
+    if (mode == MODE_MINIP) {
+        return best <= bound;
+    }
+    if (depth_cued()) {
+        let cue = frame.mode_params.y;
+        return best >= tf_u(bound) * exp(-cue * (t - t_in) / frame.mode_params.w) * CUE_SLACK;
+    }
+    return best >= bound;
+}
+
+// Planes sampled after each brick test, in a loop of fixed count that the
+// compiler unrolls. On a CPU's SIMD lanes (lavapipe) both sides of every
+// branch run and each loop iteration carries its own bookkeeping: a loop
+// of one plane an iteration spent about as much again on the loop as on
+// the sample (eight planes an iteration took 0.6 of its time, MIP of 128³
+// turbulence at 512²), and a brick test costs about a sample at every
+// iteration it sits in, used or not. After a skip the march takes eight
+// planes before it tests again; a brick is about 16 planes deep at half a
+// voxel's spacing, and a plane taken that could have been skipped is never
+// wrong.
+const PLANES_PER_TEST: u32 = 8u;
+
 // Maximum, minimum or mean of the value over the ray's samples on planes
 // k_lo..k_hi; NaN samples are skipped. Depth-cued MIP takes the maximum of
-// u·exp(−k·d), d = distance from t_in over the box diagonal.
+// u·exp(−k·d), d = distance from t_in over the box diagonal. With brick
+// skipping on, MIP and MinIP test the brick the ray is in every
+// PLANES_PER_TEST planes and step to its exit when it cannot change the
+// running value; the test waits for a first sample, since before it the
+// pixel's coverage is still open. Every plane where a sample could change
+// the result is sampled either way, so the image is the same.
 fn march_projection(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
                     k_lo: u32, k_hi: i32, t_in: f32) -> vec4<f32> {
     let mode = render_mode();
@@ -117,42 +223,80 @@ fn march_projection(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
     let delta = frame.slices.y;
     let fwd = frame.forward.xyz;
     let cue = frame.mode_params.y;
+    let cued = depth_cued();
+    let skip = (flags() & 16u) != 0u && mode != MODE_AVERAGE;
     var best = 3.4e38;
     if (mode == MODE_MIP) {
         best = -3.4e38;
     }
     var sum = 0.0;
     var n = 0u;
-    for (var k = k_lo; i32(k) <= k_hi; k = k + 1u) {
-        let t = (first + f32(k) * delta - d_origin) / cosv;
-        let p = origin + dir * t;
-        let s = scalar_at(p, lod_at(dot(p - frame.eye.xyz, fwd)));
-        if (is_nan(s)) {
-            continue;
+    var skipped = 0u;
+    // MIP bounds a brick by its greatest value, MinIP by its least, and
+    // depth-cued MIP by the one whose TF coordinate is the larger.
+    var word = 1u;
+    if (mode == MODE_MINIP || (cued && frame.tf.y < frame.tf.x)) {
+        word = 0u;
+    }
+    // Plane k lies at t = t0 + k·dt (to rounding: the samples below divide
+    // as they always did; the walk only needs where the bricks are).
+    let dt = delta / cosv;
+    let t0 = (first - d_origin) / cosv;
+    let walk = brick_walk(origin, dir, t0, dt, word);
+    var k = k_lo;
+    loop {
+        if (i32(k) > k_hi) {
+            break;
         }
-        n = n + 1u;
-        if (mode == MODE_MIP) {
-            if (cue > 0.0) {
-                best = max(best, tf_u(s) * exp(-cue * (t - t_in) / frame.mode_params.w));
-            } else {
-                best = max(best, s);
+        if (skip && n > 0u) {
+            let b = brick_bound_at(walk, k);
+            if (brick_cannot_change(mode, best, b.y, t0 + f32(k) * dt, t_in)) {
+                let k_next = u32(b.x);
+                if (COUNT_SKIPS) {
+                    skipped = skipped + min(k_next, u32(k_hi + 1)) - k;
+                }
+                k = k_next;
             }
-        } else if (mode == MODE_MINIP) {
-            best = min(best, s);
-        } else {
-            sum = sum + s;
+        }
+        for (var u = 0u; u < PLANES_PER_TEST; u = u + 1u) {
+            if (i32(k) > k_hi) {
+                break;
+            }
+            let t = (first + f32(k) * delta - d_origin) / cosv;
+            let p = origin + dir * t;
+            let s = scalar_at(p, lod_at(dot(p - frame.eye.xyz, fwd)));
+            k = k + 1u;
+            if (is_nan(s)) {
+                continue;
+            }
+            n = n + 1u;
+            if (mode == MODE_MIP) {
+                if (cued) {
+                    best = max(best, tf_u(s) * exp(-cue * (t - t_in) / frame.mode_params.w));
+                } else {
+                    best = max(best, s);
+                }
+            } else if (mode == MODE_MINIP) {
+                best = min(best, s);
+            } else {
+                sum = sum + s;
+            }
         }
     }
+    var out: vec4<f32>;
     if (n == 0u) {
-        return vec4<f32>(0.0);
+        out = vec4<f32>(0.0);
+    } else if (mode == MODE_AVERAGE) {
+        out = projected(tf_u(sum / f32(n)));
+    } else if (mode == MODE_MIP && cued) {
+        out = projected(clamp(best, 0.0, 1.0));
+    } else {
+        out = projected(tf_u(best));
     }
-    if (mode == MODE_AVERAGE) {
-        return projected(tf_u(sum / f32(n)));
+    if (COUNT_SKIPS) {
+        out.a = f32(skipped);
     }
-    if (mode == MODE_MIP && cue > 0.0) {
-        return projected(clamp(best, 0.0, 1.0));
-    }
-    return projected(tf_u(best));
+    return out;
 }
 
 // The iso-surface's colour: fixed, or the TF's at the iso-value.

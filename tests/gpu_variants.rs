@@ -28,7 +28,8 @@ fn frame(modes: [u32; 4], perspective: bool, render_mode: u32) -> FrameUniforms 
 /// The base variant and each override's every value with the others at
 /// the base: channel modes 0-8, post and pre-integrated, three filters,
 /// flags (premultiplied, mirror-once, brick skipping, 1-4 channels), both
-/// projections, render modes 0-5.
+/// projections, render modes 0-5, and MIP and MinIP skipping bricks, MIP
+/// depth-cued.
 fn variants(compute: bool) -> Vec<FrameUniforms> {
     let base = [0u32, 0, 1, 1 << 8];
     let mut out = vec![frame(base, false, 0)];
@@ -46,6 +47,14 @@ fn variants(compute: bool) -> Vec<FrameUniforms> {
         for m in 1..=5 {
             out.push(frame(base, m % 2 == 0, m));
         }
+        // MIP and MinIP skipping bricks by their bounds, and depth-cued
+        // MIP (DEPTH_CUED), which bakes its own pipeline.
+        let skipping = [base[0], base[1], base[2], base[3] | 16];
+        out.push(frame(skipping, true, 1));
+        out.push(frame(skipping, false, 2));
+        let mut cued = frame(skipping, true, 1);
+        cued.mode_params[1] = 2.0;
+        out.push(cued);
     }
     out
 }

@@ -116,7 +116,8 @@ pub struct RenderArgs {
     /// Compute path: stop rays at this opacity (1 = never; error ≤ (1 - t) × max emission).
     #[arg(long, default_value_t = 1.0)]
     pub(super) termination: f32,
-    /// Compute path: do not skip empty bricks.
+    /// Compute path: do not skip bricks (empty ones, or in MIP and MinIP
+    /// those that cannot change a ray), to measure what skipping saves.
     #[arg(long)]
     pub(super) no_skip: bool,
     /// Background colour R,G,B (linear, 0-1) for PNG output.

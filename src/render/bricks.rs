@@ -8,7 +8,11 @@
 //! texel outside it, and a pre-integrated slab also reaches its back sample
 //! one slab further on, so the ring of neighbours consulted grows with the
 //! slab length. Skipping an empty brick therefore changes no pixel.
+//!
+//! The same ranges bound what MIP and MinIP can find in a brick
+//! ([`BrickGrid::value_bounds`], [`super::brick_bounds`]).
 
+use super::brick_ranges::{brick_ranges, Ranges};
 use super::{ChannelMix, ChannelMode};
 use crate::tf::TransferFunction;
 use crate::volume::Dims;
@@ -18,9 +22,6 @@ use std::sync::{Arc, Mutex};
 /// Brick edge in texels.
 pub const BRICK: u32 = 8;
 
-/// Scalars tracked per brick: R, G, B, A, luminance, |2c − 1|, |c|.
-const SCALARS: usize = 7;
-
 /// Per-brick value ranges of level 0.
 #[derive(Debug, Clone)]
 pub struct BrickGrid {
@@ -28,15 +29,26 @@ pub struct BrickGrid {
     pub dims: [u32; 3],
     /// (min, max) of each scalar, brick-major; NaN texels make the brick
     /// never empty.
-    ranges: Vec<[(f32, f32); SCALARS]>,
+    ranges: Vec<Ranges>,
     nan: Vec<bool>,
+    /// The same over each brick's texels and the one-texel apron around
+    /// them: what a sample inside the brick can read, which MIP and MinIP
+    /// skip by ([`super::brick_ranges`]).
+    apron: Vec<(Ranges, bool)>,
     channels: u8,
     /// The last occupancy computed and what it was computed for: the flags
     /// only change with the transfer function, the channel and the ring,
     /// and computing them for a 512³ volume (262 144 bricks) took ~30 ms of
     /// CPU per frame when it was redone every frame.
     memo: Arc<Mutex<Option<Memo>>>,
+    /// The projection bounds last computed and the channel mode they are
+    /// for ([`Self::value_bounds`]): they do not depend on the transfer
+    /// function, so a session computes them once per channel.
+    bounds_memo: Arc<Mutex<Option<BoundsMemo>>>,
 }
+
+/// The channel mode projection bounds were taken for, and the bounds.
+type BoundsMemo = (ChannelMode, Arc<Vec<u32>>);
 
 #[derive(Debug)]
 struct Memo {
@@ -46,25 +58,6 @@ struct Memo {
     ring: u32,
     flags: Arc<Vec<u32>>,
 }
-
-fn scalars(t: &[f32], ch: usize) -> [f32; SCALARS] {
-    let g = |c: usize| {
-        if c < ch {
-            t[c]
-        } else if c == 3 {
-            1.0
-        } else {
-            0.0
-        }
-    };
-    let (r, gg, b, a) = (g(0), g(1), g(2), g(3));
-    let bx2 = ((2.0 * r - 1.0).powi(2) + (2.0 * gg - 1.0).powi(2) + (2.0 * b - 1.0).powi(2)).sqrt();
-    let len = (r * r + gg * gg + b * b).sqrt();
-    [r, gg, b, a, 0.2126 * r + 0.7152 * gg + 0.0722 * b, bx2, len]
-}
-
-/// One brick's (min, max) of every scalar.
-type Ranges = [(f32, f32); SCALARS];
 
 impl BrickGrid {
     /// Build from level-0 texels (`channels` per texel, x fastest).
@@ -91,27 +84,18 @@ impl BrickGrid {
         channels: u8,
         row: impl Fn(usize, usize, &mut [f32]) -> bool + Sync,
     ) -> Self {
-        let ch = channels as usize;
         let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
-        let layer = (bd[0] * bd[1]) as usize;
-        // One layer of bricks (BRICK slices) per task: a 1024³ volume is a
-        // billion voxels, half a minute on one core.
-        let layers: Vec<(Vec<Ranges>, Vec<bool>)> = (0..bd[2])
-            .into_par_iter()
-            .map(|bz| layer_ranges(dims, ch, bz, &row))
-            .collect();
-        let mut ranges = Vec::with_capacity(layer * bd[2] as usize);
-        let mut nan = Vec::with_capacity(layer * bd[2] as usize);
-        for (r, n) in layers {
-            ranges.extend(r);
-            nan.extend(n);
-        }
+        let r = brick_ranges(dims, channels as usize, &row);
+        let (ranges, nan) = r.own.into_iter().unzip();
+        let apron = r.apron;
         Self {
             dims: bd,
             ranges,
             nan,
+            apron,
             channels,
             memo: Arc::new(Mutex::new(None)),
+            bounds_memo: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -167,6 +151,41 @@ impl BrickGrid {
             flags: Arc::clone(&flags),
         });
         flags
+    }
+
+    /// Bounds of the scalar that MIP and MinIP project in `mode`, per
+    /// brick with its apron, as f32 bit pairs (low, high): what the
+    /// compute march reads to step over bricks that cannot change a ray's
+    /// running maximum or minimum ([`super::brick_bounds`]). Colour+opacity
+    /// and mixed channels have no one scalar, so their bricks are all
+    /// unbounded.
+    pub fn value_bounds(&self, mode: ChannelMode) -> Arc<Vec<u32>> {
+        let mut memo = self.bounds_memo.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((m, b)) = memo.as_ref() {
+            if *m == mode {
+                return Arc::clone(b);
+            }
+        }
+        let s = self.scalar_for(mode);
+        let scalar = !matches!(mode, ChannelMode::Rgba | ChannelMode::Mix);
+        let ranges: Vec<super::brick_bounds::Range> = self
+            .apron
+            .iter()
+            .map(|(r, nan)| {
+                let (lo, hi) = r[s];
+                // Interpolated vectors can be shorter than any texel, and
+                // luminance can cancel between large channels.
+                let lo = if matches!(s, 5 | 6) { 0.0 } else { lo };
+                let channels = if s == 4 { &r[..3] } else { &r[s..=s] };
+                let mag = channels
+                    .iter()
+                    .fold(0.0f32, |m, c| m.max(c.0.abs()).max(c.1.abs()));
+                (scalar && !nan).then_some((lo, hi, mag))
+            })
+            .collect();
+        let b = Arc::new(super::brick_bounds::bounds(&ranges));
+        *memo = Some((mode, Arc::clone(&b)));
+        b
     }
 
     fn compute_occupancy(
@@ -243,165 +262,120 @@ impl BrickGrid {
     }
 }
 
-/// The ranges and NaN flags of the bricks of layer `bz` (BRICK slices)
-/// of a volume of `dims` with `ch` channels, read by `row`.
-fn layer_ranges(
-    dims: Dims,
-    ch: usize,
-    bz: u32,
-    row: &impl Fn(usize, usize, &mut [f32]) -> bool,
-) -> (Vec<Ranges>, Vec<bool>) {
-    let bd = [dims.w, dims.h, dims.d].map(|n| n.div_ceil(BRICK));
-    let layer = (bd[0] * bd[1]) as usize;
-    let w = dims.w as usize;
-    let b = BRICK as usize;
-    let mut ranges = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; layer];
-    let mut nan = vec![false; layer];
-    let mut line = vec![0.0f32; w * ch];
-    if ch == 1 {
-        let r = value_ranges(dims, bz, row, &mut line, &mut nan);
-        scalar_ranges_over(&r, &mut ranges);
-        return (ranges, nan);
-    }
-    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
-        for j in 0..dims.h {
-            if !row(dims.voxel_index(0, j, k), w, &mut line) {
-                continue;
-            }
-            for (i, t) in line.chunks_exact(ch).enumerate() {
-                let bi = ((j / BRICK) * bd[0]) as usize + i / b;
-                let s = scalars(t, ch);
-                for (r, x) in ranges[bi].iter_mut().zip(s) {
-                    if x.is_nan() {
-                        nan[bi] = true;
-                    } else {
-                        r.0 = r.0.min(x);
-                        r.1 = r.1.max(x);
-                    }
-                }
-            }
-        }
-    }
-    (ranges, nan)
-}
-
-/// The interval of R in each brick of layer `bz` of a one-channel volume
-/// (rows read by `row` into `line`), NaNs flagged in `nan`.
-fn value_ranges(
-    dims: Dims,
-    bz: u32,
-    row: &impl Fn(usize, usize, &mut [f32]) -> bool,
-    line: &mut [f32],
-    nan: &mut [bool],
-) -> Vec<(f32, f32)> {
-    let w = dims.w as usize;
-    let bricks_x = dims.w.div_ceil(BRICK);
-    let mut r = vec![(f32::INFINITY, f32::NEG_INFINITY); nan.len()];
-    for k in bz * BRICK..((bz + 1) * BRICK).min(dims.d) {
-        for j in 0..dims.h {
-            if !row(dims.voxel_index(0, j, k), w, line) {
-                continue;
-            }
-            let first = ((j / BRICK) * bricks_x) as usize;
-            for (bi, run) in line.chunks(BRICK as usize).enumerate() {
-                let (mut lo, mut hi) = r[first + bi];
-                let mut any_nan = false;
-                for &x in run.iter() {
-                    any_nan |= x.is_nan();
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
-                r[first + bi] = (lo, hi);
-                nan[first + bi] |= any_nan;
-            }
-        }
-    }
-    r
-}
-
-/// The scalars' ranges of one-channel bricks from R's interval `r` in
-/// each: every scalar is a function of R alone, monotonic on each side of
-/// R = 0 (|c|) and R = ½ (|2c − 1|), so it is taken over R's interval,
-/// without the seven scalars of each voxel (half the preparation time of a
-/// streamed volume). Over the interval, |c| and |2c − 1| reach 0 and ½
-/// where R crosses them, as trilinear samples between the brick's texels
-/// do.
-fn scalar_ranges_over(r: &[(f32, f32)], ranges: &mut [Ranges]) {
-    for (out, &(lo, hi)) in ranges.iter_mut().zip(r) {
-        if lo > hi {
-            continue;
-        }
-        for x in [lo, hi, 0.0, 0.5] {
-            if x < lo || x > hi {
-                continue;
-            }
-            for (o, y) in out.iter_mut().zip(scalars(&[x], 1)) {
-                o.0 = o.0.min(y);
-                o.1 = o.1.max(y);
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::brick_ranges::{scalars, SCALARS};
     use super::*;
     use crate::tf::preset;
 
-    #[test]
-    fn one_channel_ranges_are_taken_over_the_interval_of_r() {
-        // Bricks that straddle 0 and ½, lie on one side, hold a NaN or are
-        // cut by the volume's edge: the ranges taken from R alone must be
-        // the per-voxel minimum and maximum of all seven scalars.
-        let d = Dims::new(20, 9, 11);
+    /// Texels of `d` with `ch` channels: smooth values either side of 0
+    /// and ½, and a NaN at voxel 700.
+    fn wavy(d: Dims, ch: usize) -> Vec<f32> {
         let n = d.voxel_count().unwrap();
-        let t: Vec<f32> = (0..n)
-            .map(|v| {
+        (0..n * ch)
+            .map(|x| {
+                let (v, c) = (x / ch, (x % ch) as f32);
                 let [i, j, k] = [v % 20, (v / 20) % 9, v / 180].map(|x| x as f32);
                 if v == 700 {
                     f32::NAN
                 } else {
-                    (0.37 * i - 0.21 * j + 0.13 * k).sin() * (1.0 + 0.1 * k) - 0.1
+                    (0.37 * i - 0.21 * j + 0.13 * k + c).sin() * (1.0 + 0.1 * k) - 0.1
                 }
             })
-            .collect();
-        let g = BrickGrid::build(&t, d, 1);
-        let mut want = vec![[(f32::INFINITY, f32::NEG_INFINITY); SCALARS]; g.len()];
-        let mut nan = vec![false; g.len()];
-        for (v, &x) in t.iter().enumerate() {
-            let (i, j, k) = ((v % 20) as u32, ((v / 20) % 9) as u32, (v / 180) as u32);
-            let b = (((k / BRICK) * g.dims[1] + j / BRICK) * g.dims[0] + i / BRICK) as usize;
-            for (r, y) in want[b].iter_mut().zip(scalars(&[x], 1)) {
-                if y.is_nan() {
-                    nan[b] = true;
-                } else {
-                    r.0 = r.0.min(y);
-                    r.1 = r.1.max(y);
+            .collect()
+    }
+
+    /// Every brick's per-voxel ranges and NaN flags, by brute force, with
+    /// `apron` texels more on every side.
+    fn brute(t: &[f32], d: Dims, ch: usize, g: &BrickGrid, apron: i64) -> Vec<(Ranges, bool)> {
+        let mut want = vec![([(f32::INFINITY, f32::NEG_INFINITY); SCALARS], false); g.len()];
+        let span = |b: u32, n: u32| {
+            let lo = (b as i64 * BRICK as i64 - apron).max(0);
+            lo..((b as i64 + 1) * BRICK as i64 + apron).min(n as i64)
+        };
+        for (bi, w) in want.iter_mut().enumerate() {
+            let b = bi as u32;
+            let (x, y, z) = (
+                b % g.dims[0],
+                (b / g.dims[0]) % g.dims[1],
+                b / (g.dims[0] * g.dims[1]),
+            );
+            for k in span(z, d.d) {
+                for j in span(y, d.h) {
+                    for i in span(x, d.w) {
+                        let v = d.voxel_index(i as u32, j as u32, k as u32);
+                        for (r, y) in w.0.iter_mut().zip(scalars(&t[v * ch..(v + 1) * ch], ch)) {
+                            w.1 |= y.is_nan();
+                            r.0 = r.0.min(y);
+                            r.1 = r.1.max(y);
+                        }
+                    }
                 }
             }
         }
-        // R, G, B, A and luminance are monotonic in R: the same ranges.
-        // |2c − 1| and |c| get their minimum over R's interval, which
-        // trilinear samples between the brick's texels reach: at most the
-        // per-voxel minimum, and the same maximum.
-        for (got, w) in g.ranges.iter().zip(&want) {
-            assert_eq!(got[..5], w[..5]);
-            for s in 5..SCALARS {
-                assert!(
-                    got[s].0 <= w[s].0 && got[s].1 == w[s].1,
-                    "{s}: {got:?} {w:?}"
-                );
-            }
-        }
-        assert!(g
+        want
+    }
+
+    #[test]
+    fn one_channel_ranges_are_taken_over_the_interval_of_r() {
+        // Bricks that straddle 0 and ½, lie on one side, hold a NaN or are
+        // cut by the volume's edge: the ranges taken from R alone, of the
+        // brick and of the brick with its apron, must be the per-voxel
+        // minimum and maximum of all seven scalars.
+        let d = Dims::new(20, 9, 11);
+        let t = wavy(d, 1);
+        let g = BrickGrid::build(&t, d, 1);
+        let own: Vec<_> = g
             .ranges
             .iter()
-            .zip(&want)
-            .any(|(a, b)| a[6].0 == 0.0 && b[6].0 > 0.0));
-        assert_eq!(g.nan, nan);
-        assert!(nan.iter().any(|&x| x));
-        let straddles = |b: &Ranges, c: f32| b[0].0 < c && b[0].1 > c;
-        assert!(want.iter().any(|b| straddles(b, 0.0)) && want.iter().any(|b| straddles(b, 0.5)));
+            .copied()
+            .zip(g.nan.iter().copied())
+            .collect();
+        for (got, apron) in [(&own, 0), (&g.apron, 1)] {
+            let want = brute(&t, d, 1, &g, apron);
+            // R, G, B, A and luminance are monotonic in R: the same ranges.
+            // |2c − 1| and |c| get their minimum over R's interval, which
+            // trilinear samples between the brick's texels reach: at most
+            // the per-voxel minimum, and the same maximum.
+            for ((got, gn), (w, wn)) in got.iter().zip(&want) {
+                assert_eq!(got[..5], w[..5], "apron {apron}");
+                assert_eq!(gn, wn, "apron {apron}");
+                for s in 5..SCALARS {
+                    assert!(
+                        got[s].0 <= w[s].0 && got[s].1 == w[s].1,
+                        "{s}: {got:?} {w:?}"
+                    );
+                }
+            }
+            assert!(got
+                .iter()
+                .zip(&want)
+                .any(|(a, b)| a.0[6].0 == 0.0 && b.0[6].0 > 0.0));
+            assert!(want.iter().any(|w| w.1) && want.iter().any(|w| !w.1));
+            let straddles = |b: &Ranges, c: f32| b[0].0 < c && b[0].1 > c;
+            assert!(
+                want.iter().any(|b| straddles(&b.0, 0.0))
+                    && want.iter().any(|b| straddles(&b.0, 0.5))
+            );
+        }
+        // The apron reaches into the neighbours: wider than the brick's own.
+        assert!(g
+            .apron
+            .iter()
+            .zip(&g.ranges)
+            .any(|(a, o)| a.0[0].1 > o[0].1));
+    }
+
+    #[test]
+    fn several_channels_have_their_aprons_texel_by_texel() {
+        let d = Dims::new(20, 9, 11);
+        for ch in [2, 4] {
+            let t = wavy(d, ch);
+            let g = BrickGrid::build(&t, d, ch as u8);
+            assert_eq!(g.apron, brute(&t, d, ch, &g, 1), "{ch} channels");
+            let own: Vec<_> = brute(&t, d, ch, &g, 0).into_iter().map(|x| x.0).collect();
+            assert_eq!(g.ranges, own, "{ch} channels");
+        }
     }
 
     #[test]

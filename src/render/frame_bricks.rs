@@ -1,5 +1,6 @@
 //! What a frame needs of its bricks: the flags of the bricks worth
-//! drawing (empty-space skipping), their buffer, and for a streamed volume
+//! drawing (empty-space skipping) or the value bounds MIP and MinIP skip
+//! by, their buffer, and for a streamed volume
 //! the bricks the view wants loaded; and the still that waits for a
 //! streamed volume's every brick before it is written out.
 
@@ -109,6 +110,59 @@ impl VolumeRenderer {
         b
     }
 
+    /// The view of the bricks' value bounds for a frame: `bounds` (f32 bit
+    /// pairs, low and high) of a grid of `dims` bricks as one Rg32Float
+    /// texel a brick, cached while they are the same memoised Arc; a
+    /// single texel when the frame reads none (the binding must hold
+    /// something).
+    pub(super) fn bounds_view(
+        &self,
+        ctx: &GpuContext,
+        bounds: Option<(&BrickFlags, [u32; 3])>,
+    ) -> wgpu::TextureView {
+        let mut cache = self
+            .bounds_texture
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if let Some((b, view)) = cache.as_ref() {
+            let same = match (b, bounds) {
+                (Some(b), Some((o, _))) => std::sync::Arc::ptr_eq(b, o),
+                (None, None) => true,
+                _ => false,
+            };
+            if same {
+                return view.clone();
+            }
+        }
+        let (data, dims): (&[u32], [u32; 3]) = match bounds {
+            Some((b, dims)) => (b.as_slice(), dims),
+            None => (&[0, 0], [1; 3]),
+        };
+        let size = wgpu::Extent3d {
+            width: dims[0],
+            height: dims[1],
+            depth_or_array_layers: dims[2],
+        };
+        let tex = ctx.device.create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("brick bounds"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format: wgpu::TextureFormat::Rg32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(data),
+        );
+        let view = tex.create_view(&wgpu::TextureViewDescriptor::default());
+        *cache = Some((bounds.map(|(b, _)| b.clone()), view.clone()));
+        view
+    }
+
     /// Load what a streamed volume's frame needs: level 0 of every
     /// visible brick, or (the viewer) the level of about a pixel.
     pub(super) fn stream(
@@ -145,6 +199,30 @@ impl VolumeRenderer {
             p.full_resolution(),
         );
         p.update(ctx, &wants)
+    }
+
+    /// Per-brick value bounds for MIP and MinIP, when skipping applies to
+    /// this frame: the march then steps over a brick whose maximum (MinIP:
+    /// minimum) cannot change the ray's running one. Bounds of level 0
+    /// with a one-texel apron hold for the trilinear and nearest samples
+    /// of one level, so a mip-mapped filter, tiling or a wrapping address
+    /// leave skipping off, as does a streamed volume that may still draw
+    /// coarser levels (a viewer's level of detail), whose samples reach
+    /// past the apron.
+    pub(super) fn projection_bounds(
+        volume: &VolumeTexture,
+        s: &RenderSettings,
+    ) -> Option<BrickFlags> {
+        let bricks = volume.bricks.as_ref()?;
+        let applies = s.skip_empty
+            && s.path == RenderPath::Compute
+            && matches!(s.mode, RenderMode::Mip | RenderMode::Minip)
+            && s.channel.is_scalar()
+            && s.filter != Filter::Quadrilinear
+            && s.tile == 0
+            && s.address.iter().all(|a| *a == Address::Clamp)
+            && volume.paged.as_ref().is_none_or(|p| p.full_resolution());
+        applies.then(|| bricks.value_bounds(s.channel))
     }
 
     /// Brick flags for empty-space skipping, when it applies to this frame.

@@ -17,6 +17,8 @@
 //! Pixel conventions: row 0 of every image is the top; camera azimuth 0,
 //! elevation 0 looks down −z with +y up and +x to the right.
 
+pub mod brick_bounds;
+mod brick_ranges;
 pub mod brick_source;
 pub mod bricks;
 pub mod chunks;
@@ -273,7 +275,9 @@ pub struct RenderSettings {
     /// Compute path: stop a ray once its opacity reaches this (≥ 1: never).
     /// The colour missed is at most (1 − threshold) × the brightest emission.
     pub termination: f32,
-    /// Compute path: skip bricks that the transfer function makes empty.
+    /// Compute path: skip bricks that the transfer function makes empty,
+    /// and in MIP and MinIP those that cannot change a ray's maximum or
+    /// minimum. Neither changes the image; off, every sample is taken.
     pub skip_empty: bool,
     /// What each ray computes (composite, a projection, an iso-surface).
     #[serde(default)]

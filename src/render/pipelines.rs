@@ -37,10 +37,11 @@ pub fn measured_workgroup(info: &wgpu::AdapterInfo) -> [u32; 2] {
 }
 
 /// What a specialised pipeline bakes in: the frame block's channel mode,
-/// classification, filter and flags (`modes`), its projection and render
-/// mode (see CHANNEL_MODE in volume_common.wgsl). All are fixed for a
-/// frame, and few combinations occur in a session.
-pub type SpecKey = [u32; 6];
+/// classification, filter and flags (`modes`), its projection, render
+/// mode and whether MIP is depth-cued (see CHANNEL_MODE in
+/// volume_common.wgsl and DEPTH_CUED in volume_modes.wgsl). All are fixed
+/// for a frame, and few combinations occur in a session.
+pub type SpecKey = [u32; 7];
 
 /// The key of a frame's uniforms.
 pub fn spec_key(u: &FrameUniforms) -> SpecKey {
@@ -52,12 +53,14 @@ pub fn spec_key(u: &FrameUniforms) -> SpecKey {
         flags,
         u32::from(u.eye[3] > 0.5),
         u.mode[0],
+        // Only MIP reads it: other modes share one pipeline whatever it is.
+        u32::from(u.mode[0] == super::RenderMode::Mip.code() && u.mode_params[1] > 0.0),
     ]
 }
 
 /// The override constants of a key. The raster shader has no RENDER_MODE
-/// (it only composites), so it takes the first five.
-fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 6] {
+/// or DEPTH_CUED (it only composites), so it takes the first five.
+fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 7] {
     [
         ("CHANNEL_MODE", f64::from(k[0])),
         ("CLASSIFY_MODE", f64::from(k[1])),
@@ -65,6 +68,7 @@ fn spec_constants(k: &SpecKey) -> [(&'static str, f64); 6] {
         ("FLAGS", f64::from(k[3])),
         ("PROJECTION", f64::from(k[4])),
         ("RENDER_MODE", f64::from(k[5])),
+        ("DEPTH_CUED", f64::from(k[6])),
     ]
 }
 
@@ -396,7 +400,8 @@ fn frame_layout(dev: &wgpu::Device) -> wgpu::BindGroupLayout {
     })
 }
 
-/// Group 1 of the compute path: the output image and the brick flags.
+/// Group 1 of the compute path: the output image, the brick flags and the
+/// bricks' value bounds (MIP and MinIP).
 fn output_layout(dev: &wgpu::Device, f: TargetFormat) -> wgpu::BindGroupLayout {
     dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("compute output"),
@@ -418,6 +423,16 @@ fn output_layout(dev: &wgpu::Device, f: TargetFormat) -> wgpu::BindGroupLayout {
                     ty: wgpu::BufferBindingType::Storage { read_only: true },
                     has_dynamic_offset: false,
                     min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D3,
+                    multisampled: false,
                 },
                 count: None,
             },

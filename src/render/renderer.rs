@@ -18,7 +18,8 @@ use super::{
 };
 use wgpu::util::DeviceExt;
 
-/// Per-brick flags (1: something to draw), memoised in `bricks.rs`.
+/// Per-brick flags (1: something to draw), or the value bounds of MIP and
+/// MinIP as f32 bit pairs (low, high), memoised in `bricks.rs`.
 pub(super) type BrickFlags = std::sync::Arc<Vec<u32>>;
 
 /// Long-lived pipelines and layouts.
@@ -31,6 +32,10 @@ pub struct VolumeRenderer {
     /// same Arc the buffer is reused instead of uploaded every frame (1 MiB
     /// for a 512³ volume).
     pub(super) brick_buffer: std::sync::Mutex<Option<(BrickFlags, wgpu::Buffer)>>,
+    /// The brick bounds last uploaded for MIP and MinIP (None: the 1-texel
+    /// stand-in bound when no frame reads them), with their texture's
+    /// view, reused while they stay the same memoised Arc.
+    pub(super) bounds_texture: std::sync::Mutex<Option<(Option<BrickFlags>, wgpu::TextureView)>>,
 }
 
 /// What both passes of a frame record with.
@@ -194,6 +199,7 @@ impl VolumeRenderer {
             pipes: Pipelines::new(ctx, wg, table, constants)?,
             resolve: Resolve::new(ctx)?,
             brick_buffer: Default::default(),
+            bounds_texture: Default::default(),
         })
     }
 
@@ -299,6 +305,8 @@ impl VolumeRenderer {
             )?),
             None => None,
         };
+        // What MIP and MinIP skip by: each brick's value bounds.
+        let bounds = Self::projection_bounds(volume, settings);
         let uniforms = FrameUniforms::new(&FrameInputs {
             view: &view,
             plan: &plan,
@@ -307,9 +315,11 @@ impl VolumeRenderer {
             domain: tables.tf.domain,
             table_size: tables.table_size,
             preint: tables.preint_params(),
-            bricks: occupancy
+            bricks: volume
+                .bricks
                 .as_ref()
-                .and(volume.bricks.as_ref().map(|b| b.dims)),
+                .map(|b| b.dims)
+                .filter(|_| occupancy.is_some() || bounds.is_some()),
         });
         let promote = settings.path == RenderPath::Raster && promote;
         let (scratch, note) = blend_scratch(ctx, &target, plan.count, promote, mode_note)?;
@@ -335,9 +345,13 @@ impl VolumeRenderer {
                     &plan,
                     scratch.as_ref(),
                 )?,
-                RenderPath::Compute => {
-                    self.record_compute(ctx, &mut enc, &pass, volume, occupancy.as_ref())
-                }
+                RenderPath::Compute => self.record_compute(
+                    ctx,
+                    &mut enc,
+                    &pass,
+                    volume,
+                    (occupancy.as_ref(), bounds.as_ref()),
+                ),
             }
             if let Some(t) = timer {
                 t.resolve(&mut enc);
@@ -467,14 +481,15 @@ impl VolumeRenderer {
     }
 
     /// One invocation a pixel, reading the volume from its one texture,
-    /// its chunks or the brick pool.
+    /// its chunks or the brick pool, skipping bricks by the busy flags
+    /// (composites) or the value bounds (MIP and MinIP) where given.
     fn record_compute(
         &self,
         ctx: &GpuContext,
         enc: &mut wgpu::CommandEncoder,
         pass: &Pass<'_>,
         volume: &VolumeTexture,
-        occupancy: Option<&BrickFlags>,
+        (occupancy, bounds): (Option<&BrickFlags>, Option<&BrickFlags>),
     ) {
         let dev = &ctx.device;
         let t = &pass.target;
@@ -490,6 +505,8 @@ impl VolumeRenderer {
             (None, None) => unreachable!("a kit is only made for chunks or the pool"),
         });
         let bbuf = self.brick_buffer(dev, occupancy);
+        let grid = volume.bricks.as_ref().map_or([1; 3], |b| b.dims);
+        let bview = self.bounds_view(ctx, bounds.map(|b| (b, grid)));
         let out = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compute output"),
             layout: self.pipes.output_layout(t.format),
@@ -501,6 +518,10 @@ impl VolumeRenderer {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: bbuf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&bview),
                 },
             ],
         });

@@ -112,7 +112,8 @@ pub struct FrameInputs<'a> {
     pub table_size: u32,
     /// Pre-integration table side and slab length.
     pub preint: (u32, f64),
-    /// Bricks per axis, when skipping is on.
+    /// Bricks per axis, when skipping is on (empty bricks, or MIP and
+    /// MinIP bounds).
     pub bricks: Option<[u32; 3]>,
 }
 
@@ -223,7 +224,8 @@ fn modes(s: &RenderSettings, flags: u32) -> [u32; 4] {
 }
 
 /// `modes.w`: bit 0 the texture is premultiplied, bits 1-3 mirror-once
-/// on x/y/z, bit 4 skip empty bricks, bits 8-10 texture channels.
+/// on x/y/z, bit 4 skip bricks (by the busy flags or, in MIP and MinIP,
+/// the value bounds the brick buffer holds), bits 8-10 texture channels.
 fn texture_flags(f: &FrameInputs<'_>) -> u32 {
     let mut flags = 0u32;
     if f.volume.premultiplied {

@@ -4,9 +4,9 @@
 //! chunks), and the pipeline's body; the compute body has a target-format
 //! declaration and the non-composite modes before it. Variants within a
 //! module are `override` constants (channel mode, classification, filter,
-//! flags, projection, render mode, table read, workgroup shape, and the
-//! bench's ablations), set when a pipeline is built
-//! (`renderer::Pipelines`).
+//! flags, projection, render mode, depth cue, table read, workgroup shape,
+//! the bench's ablations and the tests' count of skipped samples), set when
+//! a pipeline is built (`renderer::Pipelines`).
 
 use super::TargetFormat;
 
