@@ -197,15 +197,15 @@ fn brick_cannot_change(mode: u32, best: f32, bound: f32, t: f32, t_in: f32) -> b
 }
 
 // Planes sampled after each brick test, in a loop of fixed count that the
-// compiler unrolls. On a CPU's SIMD lanes (lavapipe) both sides of every
-// branch run and each loop iteration carries its own bookkeeping: a loop
-// of one plane an iteration spent about as much again on the loop as on
-// the sample (eight planes an iteration took 0.6 of its time, MIP of 128³
-// turbulence at 512²), and a brick test costs about a sample at every
-// iteration it sits in, used or not. After a skip the march takes eight
-// planes before it tests again; a brick is about 16 planes deep at half a
-// voxel's spacing, and a plane taken that could have been skipped is never
-// wrong.
+// compiler unrolls. On a CPU's SIMD lanes (lavapipe) both sides of a
+// branch run, so a brick test costs about a sample at every loop iteration
+// it sits in, whether a lane needs it or not: a test before every plane
+// took about twice the time of none where nothing could be skipped, one
+// every eight planes 5-14 % more, and eight did best on turbulence
+// (bench/results/README.md, modes-lavapipe-skip). After a skip the march
+// takes eight planes before it tests again; a brick is about 16 planes
+// deep at half a voxel's spacing, and a plane taken that could have been
+// skipped is never wrong.
 const PLANES_PER_TEST: u32 = 8u;
 
 // Maximum, minimum or mean of the value over the ray's samples on planes
