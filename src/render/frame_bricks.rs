@@ -210,10 +210,17 @@ impl VolumeRenderer {
     /// coarser levels (a viewer's level of detail), whose samples reach
     /// past the apron.
     pub(super) fn projection_bounds(
+        ctx: &GpuContext,
         volume: &VolumeTexture,
         s: &RenderSettings,
     ) -> Option<BrickFlags> {
         let bricks = volume.bricks.as_ref()?;
+        // One texel a brick: a grid past the device's 3D limit (a volume
+        // of more than eight times that in chunks) is drawn unskipped.
+        let max_3d = ctx.device.limits().max_texture_dimension_3d;
+        if bricks.dims.iter().any(|&n| n > max_3d) {
+            return None;
+        }
         let applies = s.skip_empty
             && s.path == RenderPath::Compute
             && matches!(s.mode, RenderMode::Mip | RenderMode::Minip)

@@ -306,7 +306,7 @@ impl VolumeRenderer {
             None => None,
         };
         // What MIP and MinIP skip by: each brick's value bounds.
-        let bounds = Self::projection_bounds(volume, settings);
+        let bounds = Self::projection_bounds(ctx, volume, settings);
         let uniforms = FrameUniforms::new(&FrameInputs {
             view: &view,
             plan: &plan,
