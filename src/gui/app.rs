@@ -212,7 +212,23 @@ impl VolscopeApp {
     }
 }
 
+impl VolscopeApp {
+    /// The window clears to the panel fill ([`eframe::App::clear_color`]),
+    /// so its panels are drawn without a fill of their own. eframe's window
+    /// does; the test harness clears to transparent and does not.
+    pub fn clear_to_panel_fill(mut self) -> Self {
+        self.chrome.backdrop = true;
+        self
+    }
+}
+
 impl eframe::App for VolscopeApp {
+    /// The panel fill, so that panels need not fill themselves (see
+    /// [`VolscopeApp::clear_to_panel_fill`]).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
         self.lifecycle.frames += 1;

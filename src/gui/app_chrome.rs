@@ -15,15 +15,19 @@ impl VolscopeApp {
             files: &self.documents.files,
             compare: self.documents.compare.as_ref(),
         };
-        egui::Panel::top("menu").show(ui, |ui| panels::menu::show(ui, &p, out));
+        let frame = panel_frame(ui, self.chrome.backdrop);
+        egui::Panel::top("menu")
+            .frame(frame)
+            .show(ui, |ui| panels::menu::show(ui, &p, out));
         let status = self.status();
-        egui::Panel::bottom("status").show(ui, |ui| {
+        egui::Panel::bottom("status").frame(frame).show(ui, |ui| {
             if panels::status_bar::show(ui, &status) {
                 out.push(Command::ToggleLog);
             }
         });
         if self.chrome.show_log {
             egui::Panel::bottom("log")
+                .frame(frame)
                 .resizable(true)
                 .default_size(140.0)
                 .show(ui, |ui| panels::log_panel::show(ui, &self.chrome.log));
@@ -36,8 +40,9 @@ impl VolscopeApp {
             .mesh
             .as_ref()
             .map(|m| m.0.clone());
-        side_panel(ui, &p, reveal, out);
-        controls_panel(ui, &p, &mut self.views.tf_editor, mesh_name.as_deref(), out);
+        side_panel(ui, frame, &p, reveal, out);
+        let tf_editor = &mut self.views.tf_editor;
+        controls_panel(ui, frame, &p, tf_editor, mesh_name.as_deref(), out);
     }
 
     /// What the status bar shows this frame.
@@ -94,8 +99,15 @@ impl VolscopeApp {
 /// The left panel: the volume, the probe, the checks and the comparison.
 /// `reveal` opens the comparison once (a B just arrived); it stays closed
 /// until then.
-fn side_panel(ui: &mut egui::Ui, p: &PanelCtx<'_>, reveal: bool, out: &mut Vec<Command>) {
-    scrolling_panel(ui, egui::Panel::left("side"), 300.0, "side-scroll", |ui| {
+fn side_panel(
+    ui: &mut egui::Ui,
+    frame: egui::Frame,
+    p: &PanelCtx<'_>,
+    reveal: bool,
+    out: &mut Vec<Command>,
+) {
+    let panel = egui::Panel::left("side").frame(frame);
+    scrolling_panel(ui, panel, 300.0, "side-scroll", |ui| {
         egui::CollapsingHeader::new("Volume")
             .default_open(true)
             .show(ui, |ui| panels::volume_panel::show(ui, p, out));
@@ -116,6 +128,7 @@ fn side_panel(ui: &mut egui::Ui, p: &PanelCtx<'_>, reveal: bool, out: &mut Vec<C
 /// rendering and the scene.
 fn controls_panel(
     ui: &mut egui::Ui,
+    frame: egui::Frame,
     p: &PanelCtx<'_>,
     tf_editor: &mut TfEditor,
     mesh_name: Option<&str>,
@@ -123,7 +136,7 @@ fn controls_panel(
 ) {
     scrolling_panel(
         ui,
-        egui::Panel::right("controls"),
+        egui::Panel::right("controls").frame(frame),
         320.0,
         "controls-scroll",
         |ui| {
@@ -141,6 +154,20 @@ fn controls_panel(
                 .show(ui, |ui| panels::scene_panel::show(ui, p, mesh_name, out));
         },
     );
+}
+
+/// A panel's frame. The window clears to the panel fill
+/// ([`VolscopeApp`]'s `clear_color`), so there (`backdrop`) panels are
+/// left unfilled: a software rasterizer pays for every pixel filled, and
+/// the side panels' fills were a third of the pixels a frame painted.
+/// The test harness clears to transparent, so there they keep their fill.
+fn panel_frame(ui: &egui::Ui, backdrop: bool) -> egui::Frame {
+    let frame = egui::Frame::side_top_panel(ui.style());
+    if backdrop {
+        frame.fill(egui::Color32::TRANSPARENT)
+    } else {
+        frame
+    }
 }
 
 /// A resizable side `panel`, `width` points wide at first, whose contents

@@ -118,7 +118,7 @@ pub fn run(
     eframe::run_native(
         "volscope",
         native_options(),
-        Box::new(move |cc| Ok(Box::new(VolscopeApp::new(cc, config)))),
+        Box::new(move |cc| Ok(Box::new(VolscopeApp::new(cc, config).clear_to_panel_fill()))),
     )
     .map_err(|e| anyhow::anyhow!(gpu::explain_start_failure(&e.to_string())))
 }

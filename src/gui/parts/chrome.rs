@@ -34,6 +34,9 @@ pub struct Chrome {
     pub(in crate::gui) last_screenshot: Option<PathBuf>,
     /// The window title as last sent.
     pub(in crate::gui) title: String,
+    /// The window clears to the panel fill, so panels need none of their
+    /// own (see `app_chrome::panel_frame`). Off under the test harness.
+    pub(in crate::gui) backdrop: bool,
 }
 
 impl Chrome {
@@ -54,6 +57,7 @@ impl Chrome {
             screenshot_dir,
             last_screenshot: None,
             title: String::new(),
+            backdrop: false,
         }
     }
 
