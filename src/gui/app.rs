@@ -218,6 +218,7 @@ impl VolscopeApp {
     /// does; the test harness clears to transparent and does not.
     pub fn clear_to_panel_fill(mut self) -> Self {
         self.chrome.backdrop = true;
+        self.views.volume_view.backdrop = true;
         self
     }
 }

@@ -33,6 +33,9 @@ pub struct VolumeView {
     pub scene: crate::gui::scene_preview::ScenePreview,
     /// The scene preview's last error over the lit surface.
     pub scene_error: Option<crate::scene::compare::SurfaceError>,
+    /// The window clears to the panel fill, the view's background, so the
+    /// view paints none under its image (see [`backdrop`]).
+    pub backdrop: bool,
 }
 
 /// The image size and slice count for a view of `rect_px` pixels.
@@ -102,7 +105,7 @@ impl VolumeView {
             moving: reduced,
         };
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
+        backdrop(&painter, rect, self.backdrop);
         self.volume_frame(ui, &painter, rect, bridge, &req);
         if r.bounding_box {
             draw_box(&painter, rect, &cam, doc, view);
@@ -168,7 +171,7 @@ impl VolumeView {
         size: [u32; 2],
     ) {
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_rgb(20, 20, 26));
+        backdrop(&painter, rect, self.backdrop);
         let text = match gpu {
             Some(gpu) => match self
                 .scene
@@ -211,6 +214,18 @@ impl VolumeView {
                 egui::Label::new(egui::RichText::new(t).color(Color32::from_gray(220))),
             );
         }
+    }
+}
+
+/// The view's background, the panel fill. Where the window already clears
+/// to it (`cleared`) nothing is painted: the image covers the whole view,
+/// and a software rasterizer would shade every pixel of it twice, a third
+/// of what a frame painted while dragging in the maximised view. The test
+/// harness clears to transparent, so there it is painted.
+fn backdrop(painter: &egui::Painter, rect: Rect, cleared: bool) {
+    if !cleared {
+        let fill = painter.ctx().global_style().visuals.panel_fill;
+        painter.rect_filled(rect, 0.0, fill);
     }
 }
 
