@@ -36,7 +36,7 @@ fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
 // multiply-adds instead of the ray parameter's division, the world point
 // and the map (about a dozen instructions; bench/results/h100-run18 and
 // docs/speed-work.md have what it saved). Same planes, same order as the
-// general loop in cs_main, which the pre-integrated and lit marches take;
+// general loop in cs_main, which the lit march takes;
 // the coordinates differ from it by rounding only.
 fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
                       k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
@@ -70,11 +70,7 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
             }
             busy_until = b.x;
         }
-        var tc = tc0 + kf * dtc;
-        if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
-        if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
-        if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
-        let s = sample_coord(tc, lod_at(first + f32(k) * delta));
+        let s = sample_coord(mirrored(tc0 + kf * dtc, f), lod_at(first + f32(k) * delta));
         var c: vec4<f32>;
         if ((ABLATE & 8u) != 0u) {
             c = vec4<f32>(s.r * 1e-3);
@@ -92,6 +88,83 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
             break;
         }
         k = k + 1u;
+    }
+    return acc;
+}
+
+// Texture coordinate tc with mirror-once addressing on the axes whose
+// flag bits (1-3) are set.
+fn mirrored(tc_in: vec3<f32>, f: u32) -> vec3<f32> {
+    var tc = tc_in;
+    if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
+    if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
+    if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
+    return tc;
+}
+
+// The pre-integrated composite, stepped as march_post_stepped is. The
+// general loop in cs_main reads a slab's front and back samples and carries
+// the back one over as the next slab's front, but choosing between the
+// carried sample and a fresh one is a branch, and a software rasterizer
+// (lavapipe) runs both sides of every branch: two fetches a slab. Here each
+// plane is fetched once, when it is reached, and closes the slab open
+// behind it; the slab from the last plane ends where the ray leaves the
+// box, with one more fetch there. The same slabs in the same order as the
+// general loop: a slab starts on every plane outside a skipped brick, and
+// the march stops once the opacity reaches the termination threshold.
+fn march_preint_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+                        k_lo: u32, k_hi: i32, t_out: f32, acc_in: vec4<f32>,
+                        skip: bool, thr: f32) -> vec4<f32> {
+    let first = frame.slices.x;
+    let delta = frame.slices.y;
+    let delta_ray = delta / cosv;
+    let t0 = (first + f32(k_lo) * delta - d_origin) / cosv;
+    let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
+    let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
+    let dtc = dir * delta_ray * a;
+    let f = flags();
+    var acc = acc_in;
+    var k = k_lo;
+    var busy_until = -1.0;
+    // The sample on the plane where the open slab starts, and that plane.
+    var s_open = vec4<f32>(0.0);
+    var k_open = k_lo;
+    var open = false;
+    loop {
+        if (i32(k) > k_hi) {
+            break;
+        }
+        let kf = f32(k - k_lo);
+        let t = t0 + kf * delta_ray;
+        let s = sample_coord(mirrored(tc0 + kf * dtc, f), lod_at(first + f32(k) * delta));
+        if (open) {
+            acc = acc + (1.0 - acc.a) * classify_preint(s_open, s, delta_ray);
+            if (acc.a >= thr) {
+                open = false;
+                break;
+            }
+        }
+        if (skip && t >= busy_until) {
+            let b = brick_at(origin + dir * t, origin, dir);
+            if (b.y == 0.0) {
+                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
+                k = max(k + 1u, u32(max(k_next, 0.0)));
+                open = false;
+                continue;
+            }
+            busy_until = b.x;
+        }
+        s_open = s;
+        k_open = k;
+        open = true;
+        k = k + 1u;
+    }
+    if (open) {
+        let kf = f32(k_open - k_lo);
+        let len = clamp(t_out - (t0 + kf * delta_ray), 0.0, delta_ray);
+        let depth = first + f32(k_open) * delta + len * cosv;
+        let sb = sample_coord(mirrored(tc0 + (kf + len / delta_ray) * dtc, f), lod_at(depth));
+        acc = acc + (1.0 - acc.a) * classify_preint(s_open, sb, len);
     }
     return acc;
 }
@@ -173,6 +246,11 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         if (!preint && !lit) {
             acc = march_post_stepped(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
+            textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
+            return;
+        }
+        if (!lit) {
+            acc = march_preint_stepped(origin, dir, cosv, d_origin, k, k_hi, t_out, acc, skip, thr);
             textureStore(out_image, vec2<i32>(i32(gid.x), i32(gid.y)), acc);
             return;
         }
