@@ -30,6 +30,40 @@ fn brick_at(p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(min(far.x, far.y), far.z), busy);
 }
 
+// The plane a march goes on from when the ray at t, on plane k, is in an
+// empty brick: the first past it (always after k). When the brick is busy,
+// k itself, and *busy_until becomes where the ray leaves the brick: until
+// there no brick is looked up.
+fn skip_from(k: u32, t: f32, origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32,
+             busy_until: ptr<function, f32>) -> u32 {
+    let b = brick_at(origin + dir * t, origin, dir);
+    if (b.y == 0.0) {
+        let k_next = ceil((d_origin + b.x * cosv - frame.slices.x) / frame.slices.y);
+        return max(k + 1u, u32(max(k_next, 0.0)));
+    }
+    *busy_until = b.x;
+    return k;
+}
+
+// A ray's planes as steps from its first plane inside the box (k_lo): plane
+// k_lo + i is at ray parameter t0 + i·dt and texture coordinate tc0 + i·dtc.
+// The first plane's point is computed as the general loop computes it, so
+// that the rounding a step adds stays small.
+struct Steps {
+    t0: f32,
+    dt: f32,
+    tc0: vec3<f32>,
+    dtc: vec3<f32>,
+};
+
+fn steps_of(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f32, k_lo: u32) -> Steps {
+    let dt = frame.slices.y / cosv;
+    let t0 = (frame.slices.x + f32(k_lo) * frame.slices.y - d_origin) / cosv;
+    let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
+    let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
+    return Steps(t0, dt, tc0, dir * dt * a);
+}
+
 // The post-classified, unlit composite march, with each plane's texture
 // coordinate the first plane's plus k steps: tex_coord's scale and offset
 // are folded into one affine map per ray, so a sample costs three fused
@@ -43,14 +77,8 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
                       skip: bool, thr: f32) -> vec4<f32> {
     let first = frame.slices.x;
     let delta = frame.slices.y;
-    let delta_ray = delta / cosv;
-    // Steps count from the ray's first plane inside the box, whose point
-    // is computed as the general loop computes it, so that the rounding a
-    // step adds stays small.
-    let t0 = (first + f32(k_lo) * delta - d_origin) / cosv;
-    let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
-    let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
-    let dtc = dir * delta_ray * a;
+    let st = steps_of(origin, dir, cosv, d_origin, k_lo);
+    let delta_ray = st.dt;
     let f = flags();
     var acc = acc_in;
     var k = k_lo;
@@ -60,17 +88,15 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
             break;
         }
         let kf = f32(k - k_lo);
-        let t = t0 + kf * delta_ray;
+        let t = st.t0 + kf * delta_ray;
         if (skip && t >= busy_until) {
-            let b = brick_at(origin + dir * t, origin, dir);
-            if (b.y == 0.0) {
-                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
-                k = max(k + 1u, u32(max(k_next, 0.0)));
+            let k_next = skip_from(k, t, origin, dir, cosv, d_origin, &busy_until);
+            if (k_next != k) {
+                k = k_next;
                 continue;
             }
-            busy_until = b.x;
         }
-        let s = sample_coord(mirrored(tc0 + kf * dtc, f), lod_at(first + f32(k) * delta));
+        let s = sample_coord(mirrored(st.tc0 + kf * st.dtc, f), lod_at(first + f32(k) * delta));
         var c: vec4<f32>;
         if ((ABLATE & 8u) != 0u) {
             c = vec4<f32>(s.r * 1e-3);
@@ -117,11 +143,8 @@ fn march_preint_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: 
                         skip: bool, thr: f32) -> vec4<f32> {
     let first = frame.slices.x;
     let delta = frame.slices.y;
-    let delta_ray = delta / cosv;
-    let t0 = (first + f32(k_lo) * delta - d_origin) / cosv;
-    let a = frame.tex_scale.xyz / (2.0 * frame.box_half.xyz);
-    let tc0 = (origin + dir * t0) * a + (0.5 * frame.tex_scale.xyz + frame.tex_offset.xyz);
-    let dtc = dir * delta_ray * a;
+    let st = steps_of(origin, dir, cosv, d_origin, k_lo);
+    let delta_ray = st.dt;
     let f = flags();
     var acc = acc_in;
     var k = k_lo;
@@ -135,8 +158,8 @@ fn march_preint_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: 
             break;
         }
         let kf = f32(k - k_lo);
-        let t = t0 + kf * delta_ray;
-        let s = sample_coord(mirrored(tc0 + kf * dtc, f), lod_at(first + f32(k) * delta));
+        let t = st.t0 + kf * delta_ray;
+        let s = sample_coord(mirrored(st.tc0 + kf * st.dtc, f), lod_at(first + f32(k) * delta));
         if (open) {
             acc = acc + (1.0 - acc.a) * classify_preint(s_open, s, delta_ray);
             if (acc.a >= thr) {
@@ -145,14 +168,12 @@ fn march_preint_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: 
             }
         }
         if (skip && t >= busy_until) {
-            let b = brick_at(origin + dir * t, origin, dir);
-            if (b.y == 0.0) {
-                let k_next = ceil((d_origin + b.x * cosv - first) / delta);
-                k = max(k + 1u, u32(max(k_next, 0.0)));
+            let k_next = skip_from(k, t, origin, dir, cosv, d_origin, &busy_until);
+            if (k_next != k) {
+                k = k_next;
                 open = false;
                 continue;
             }
-            busy_until = b.x;
         }
         s_open = s;
         k_open = k;
@@ -161,9 +182,9 @@ fn march_preint_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: 
     }
     if (open) {
         let kf = f32(k_open - k_lo);
-        let len = clamp(t_out - (t0 + kf * delta_ray), 0.0, delta_ray);
+        let len = clamp(t_out - (st.t0 + kf * delta_ray), 0.0, delta_ray);
         let depth = first + f32(k_open) * delta + len * cosv;
-        let sb = sample_coord(mirrored(tc0 + (kf + len / delta_ray) * dtc, f), lod_at(depth));
+        let sb = sample_coord(mirrored(st.tc0 + (kf + len / delta_ray) * st.dtc, f), lod_at(depth));
         acc = acc + (1.0 - acc.a) * classify_preint(s_open, sb, len);
     }
     return acc;
@@ -264,14 +285,12 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             // Bricks are tested once each, where the ray enters them, not
             // at every sample: inside a busy brick nothing is looked up.
             if (skip && t >= busy_until) {
-                let b = brick_at(p, origin, dir);
-                if (b.y == 0.0) {
-                    let k_next = ceil((d_origin + b.x * cosv - first) / delta);
-                    k = max(k + 1u, u32(max(k_next, 0.0)));
+                let k_next = skip_from(k, t, origin, dir, cosv, d_origin, &busy_until);
+                if (k_next != k) {
+                    k = k_next;
                     carried = false;
                     continue;
                 }
-                busy_until = b.x;
             }
             // The slab from this plane, clipped where the ray leaves the
             // box, as shade() does for the raster path, but with the ray's
