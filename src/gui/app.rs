@@ -64,6 +64,10 @@ impl VolscopeApp {
     /// Build the app from eframe's creation context.
     pub fn new(cc: &eframe::CreationContext<'_>, config: AppConfig) -> Self {
         let ctx = cc.egui_ctx.clone();
+        // Dark whatever the desktop's theme: the views' backgrounds, the
+        // overlays and the 3D view (whose background is the panel fill)
+        // are made for it, and the window then looks as its pictures do.
+        ctx.set_theme(egui::ThemePreference::Dark);
         let mut workers = Workers::new(&ctx);
         let view = ViewState::default();
         let (g, _) = workers.tf_worker.request(&view.tf);
