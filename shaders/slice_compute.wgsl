@@ -118,16 +118,6 @@ fn march_post_stepped(origin: vec3<f32>, dir: vec3<f32>, cosv: f32, d_origin: f3
     return acc;
 }
 
-// Texture coordinate tc with mirror-once addressing on the axes whose
-// flag bits (1-3) are set.
-fn mirrored(tc_in: vec3<f32>, f: u32) -> vec3<f32> {
-    var tc = tc_in;
-    if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
-    if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
-    if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
-    return tc;
-}
-
 // The pre-integrated composite, stepped as march_post_stepped is. The
 // general loop in cs_main reads a slab's front and back samples and carries
 // the back one over as the next slab's front, but choosing between the

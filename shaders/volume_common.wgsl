@@ -112,13 +112,19 @@ fn is_nan(x: f32) -> bool {
 // Texture coordinates of a world point, with mirror-once emulated as
 // |t| (the sampler clamps afterwards).
 fn tex_coord(p: vec3<f32>) -> vec3<f32> {
-    var t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * frame.tex_scale.xyz
+    let t = (p / (2.0 * frame.box_half.xyz) + vec3<f32>(0.5)) * frame.tex_scale.xyz
         + frame.tex_offset.xyz;
-    let f = flags();
-    if ((f & 2u) != 0u) { t.x = abs(t.x); }
-    if ((f & 4u) != 0u) { t.y = abs(t.y); }
-    if ((f & 8u) != 0u) { t.z = abs(t.z); }
-    return t;
+    return mirrored(t, flags());
+}
+
+// Texture coordinate tc with mirror-once addressing on the axes whose
+// flag bits f (1-3) are set.
+fn mirrored(tc_in: vec3<f32>, f: u32) -> vec3<f32> {
+    var tc = tc_in;
+    if ((f & 2u) != 0u) { tc.x = abs(tc.x); }
+    if ((f & 4u) != 0u) { tc.y = abs(tc.y); }
+    if ((f & 8u) != 0u) { tc.z = abs(tc.z); }
+    return tc;
 }
 
 // Mip level from the pixel footprint at `depth` (quadrilinear only).
